@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.20)
+project(aam_avatar VERSION 0.1.0 LANGUAGES C CXX)
+
+# One place for every build switch. The device build (cross toolchains in firmware-config/)
+# turns the desktop parts off and builds the dependency-free runtime and player only.
+option(AAM_BUILD_DESKTOP "Trainer, reports and desktop tools (needs Eigen and OpenCV)" ON)
+option(AAM_BUILD_CAPTURE "Capture frontends and aam-capture (V4L2; libcamera if found)" ON)
+option(AAM_BUILD_TESTS "Catch2 tests" ON)
+option(AAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+add_compile_options(-Wall -Wextra)
+if(AAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Paths the tests and tools use to find the bundled data and page files.
+set(AAM_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
+
+add_subdirectory(runtime)
+if(AAM_BUILD_DESKTOP)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  find_package(OpenCVParts REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(model)
+endif()
+if(AAM_BUILD_CAPTURE AND EXISTS ${PROJECT_SOURCE_DIR}/capture/CMakeLists.txt)
+  add_subdirectory(capture)
+endif()
+add_subdirectory(tools)
+if(AAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

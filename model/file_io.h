@@ -1,0 +1,25 @@
+// File helpers shared by the desktop tools: whole-file reads and atomic writes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace aam {
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path);
+std::string readFileText(const std::string& path);
+
+// Writes bytes to `path` through a temporary file in the same folder, flushed and renamed, so
+// a crash or a full disk leaves either the old file or the new one, never half of one.
+void writeFileAtomic(const std::string& path, const void* data, std::size_t size);
+inline void writeFileAtomic(const std::string& path, const std::string& text)
+{
+    writeFileAtomic(path, text.data(), text.size());
+}
+inline void writeFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes)
+{
+    writeFileAtomic(path, bytes.data(), bytes.size());
+}
+
+}  // namespace aam

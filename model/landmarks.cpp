@@ -1,0 +1,191 @@
+#include "landmarks.h"
+
+#include "error.h"
+#include "file_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <vector>
+
+namespace aam {
+
+namespace {
+
+std::string trim(const std::string& s)
+{
+    auto b = s.find_first_not_of(" \t\r\n");
+    if (b == std::string::npos)
+        return "";
+    auto e = s.find_last_not_of(" \t\r\n");
+    return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> lines(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line))
+        out.push_back(line);
+    return out;
+}
+
+// Parses a whole token as a finite double; false if it is not one.
+bool parseNumber(const std::string& token, double& value)
+{
+    if (token.empty())
+        return false;
+    char* end = nullptr;
+    value = std::strtod(token.c_str(), &end);
+    return end == token.c_str() + token.size() && std::isfinite(value);
+}
+
+std::vector<std::string> tokens(const std::string& line)
+{
+    std::vector<std::string> out;
+    std::istringstream in(line);
+    std::string t;
+    while (in >> t)
+        out.push_back(t);
+    return out;
+}
+
+}  // namespace
+
+Shape readPts(const std::string& path)
+{
+    const auto all = lines(readFileText(path));
+    int expected = -1;
+    std::size_t i = 0;
+    // Header: "key: value" lines up to the opening brace; n_points is required.
+    for (; i < all.size(); ++i) {
+        std::string line = trim(all[i]);
+        if (line.empty())
+            continue;
+        if (line == "{")
+            break;
+        auto colon = line.find(':');
+        if (colon == std::string::npos)
+            failAt(path, int(i + 1), "expected 'key: value' or '{', found '" + line + "'");
+        std::string key = trim(line.substr(0, colon));
+        std::string value = trim(line.substr(colon + 1));
+        if (key == "n_points") {
+            double n = 0;
+            if (!parseNumber(value, n) || n < 1 || n > 100000 || n != std::floor(n))
+                failAt(path, int(i + 1), "n_points must be a positive whole number, found '" + value + "'");
+            expected = int(n);
+        }
+    }
+    if (i == all.size())
+        failAt(path, 0, "no '{' opening the point list");
+    if (expected < 0)
+        failAt(path, int(i + 1), "no n_points line before '{'");
+    std::vector<double> xy;
+    for (++i; i < all.size(); ++i) {
+        std::string line = trim(all[i]);
+        if (line.empty())
+            continue;
+        if (line == "}") {
+            if (int(xy.size() / 2) != expected)
+                failAt(path, int(i + 1), "n_points says " + std::to_string(expected) + " but the list has " +
+                                             std::to_string(xy.size() / 2) + " points");
+            Shape s(xy.size());
+            for (std::size_t k = 0; k < xy.size(); ++k)
+                s[Eigen::Index(k)] = xy[k];
+            return s;
+        }
+        auto t = tokens(line);
+        double x = 0, y = 0;
+        if (t.size() != 2 || !parseNumber(t[0], x) || !parseNumber(t[1], y))
+            failAt(path, int(i + 1), "expected two finite numbers 'x y', found '" + line + "'");
+        xy.push_back(x);
+        xy.push_back(y);
+    }
+    failAt(path, int(all.size()), "the point list is not closed with '}' (file truncated?)");
+}
+
+Shape readAsf(const std::string& path, int image_width, int image_height)
+{
+    const auto all = lines(readFileText(path));
+    int expected = -1;
+    std::vector<double> xy;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        std::string line = trim(all[i]);
+        if (line.empty() || line[0] == '#')
+            continue;
+        auto t = tokens(line);
+        if (expected < 0) {
+            double n = 0;
+            if (t.size() != 1 || !parseNumber(t[0], n) || n < 1 || n > 100000 || n != std::floor(n))
+                failAt(path, int(i + 1), "expected the number of points, found '" + line + "'");
+            expected = int(n);
+            continue;
+        }
+        if (int(xy.size() / 2) == expected)
+            break;  // the host image name and anything after the points
+        // <path#> <type> <x rel.> <y rel.> <point#> <connects from> <connects to> ...
+        double x = 0, y = 0, index = 0;
+        if (t.size() < 7 || !parseNumber(t[2], x) || !parseNumber(t[3], y) || !parseNumber(t[4], index))
+            failAt(path, int(i + 1), "expected a point line '<path> <type> <x> <y> <point#> <from> <to>', found '" +
+                                         line + "'");
+        if (int(index) != int(xy.size() / 2))
+            failAt(path, int(i + 1), "point number " + t[4] + " out of order (expected " +
+                                         std::to_string(xy.size() / 2) + ")");
+        if (x < 0 || x > 1 || y < 0 || y > 1)
+            failAt(path, int(i + 1), "relative coordinates must lie in [0, 1], found '" + t[2] + " " + t[3] + "'");
+        xy.push_back(x * image_width);
+        xy.push_back(y * image_height);
+    }
+    if (expected < 0)
+        failAt(path, 0, "no point count (not an .asf file?)");
+    if (int(xy.size() / 2) != expected)
+        failAt(path, int(all.size()), "the header says " + std::to_string(expected) + " points but the file has " +
+                                          std::to_string(xy.size() / 2) + " (file truncated?)");
+    Shape s(xy.size());
+    for (std::size_t k = 0; k < xy.size(); ++k)
+        s[Eigen::Index(k)] = xy[k];
+    return s;
+}
+
+Shape readLandmarks(const std::string& path, int image_width, int image_height)
+{
+    auto dot = path.rfind('.');
+    std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+    if (ext == ".pts")
+        return readPts(path);
+    if (ext == ".asf")
+        return readAsf(path, image_width, image_height);
+    failAt(path, 0, "unknown landmark format (expected .pts or .asf)");
+}
+
+std::string ptsText(const Shape& shape)
+{
+    std::string out = "version: 1\nn_points: " + std::to_string(pointCount(shape)) + "\n{\n";
+    char buf[64];
+    for (int k = 0; k < pointCount(shape); ++k) {
+        std::snprintf(buf, sizeof buf, "%.7f %.7f\n", shape[2 * k], shape[2 * k + 1]);
+        out += buf;
+    }
+    return out + "}\n";
+}
+
+void writePts(const std::string& path, const Shape& shape)
+{
+    writeFileAtomic(path, ptsText(shape));
+}
+
+void checkInsideImage(const std::string& path, const Shape& shape, int width, int height)
+{
+    for (int k = 0; k < pointCount(shape); ++k) {
+        double x = shape[2 * k], y = shape[2 * k + 1];
+        if (!std::isfinite(x) || !std::isfinite(y) || x < 0 || y < 0 || x > width || y > height) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "point %d (%.2f, %.2f) lies outside the %dx%d image", k, x, y, width,
+                          height);
+            failAt(path, 0, buf);
+        }
+    }
+}
+
+}  // namespace aam

@@ -1,0 +1,32 @@
+// Landmark files: iBUG .pts (pixel coordinates) and IMM .asf (coordinates relative to the
+// image size). Shapes are stacked as (x1, y1, x2, y2, ...), pixels, origin top-left.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace aam {
+
+using Shape = Eigen::VectorXd;  // 2n: x1, y1, ..., xn, yn
+
+inline int pointCount(const Shape& s) { return static_cast<int>(s.size() / 2); }
+
+// Reads an iBUG .pts file. Errors (aam::Error) name the file and line.
+Shape readPts(const std::string& path);
+
+// Reads an IMM .asf file; relative coordinates are scaled by the image size.
+Shape readAsf(const std::string& path, int image_width, int image_height);
+
+// Reads either kind by extension (.pts or .asf). image size is needed for .asf only.
+Shape readLandmarks(const std::string& path, int image_width, int image_height);
+
+// The iBUG .pts text for a shape (the same numbers readPts gives back).
+std::string ptsText(const Shape& shape);
+
+// Writes a .pts file atomically (temporary file, then rename).
+void writePts(const std::string& path, const Shape& shape);
+
+// Throws naming `path` when a point is not finite or lies outside [0, w] x [0, h].
+void checkInsideImage(const std::string& path, const Shape& shape, int width, int height);
+
+}  // namespace aam
