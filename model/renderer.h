@@ -1,0 +1,41 @@
+// The float reference renderer: shape and texture from c, photometric de-normalisation and a
+// piecewise-affine warp with bilinear sampling into an output image. The device runtime
+// (runtime/) renders the same picture in fixed point and is checked against this one.
+#pragma once
+
+#include "aam_model.h"
+
+#include <opencv2/core.hpp>
+
+namespace aam {
+
+// Where the face goes in the output: a point p of the reference frame lands at
+//   scale * R(rotation) * (p - anchor) + (tx, ty)
+// where anchor is the centre of the mean shape's bounding box in the reference frame.
+struct Pose {
+    double scale = 1.0;
+    double rotation = 0.0;  // radians, counter-clockwise on screen
+    double tx = 0.0, ty = 0.0;
+};
+
+// The default placement: the mean shape's bounding box scaled to fill the frame less a margin
+// of `margin` (share of the smaller side) on every side, centred. The runtime uses the same rule.
+constexpr double kDefaultMargin = 0.05;
+Pose defaultPose(const AamModel& model, int width, int height, double margin = kDefaultMargin);
+
+// Reference-frame texture image (CV_32FC1 or CV_32FC3, RGB, grey levels 0..255 after
+// de-normalisation) for a normalised texture vector; pixels around the mesh are filled from the
+// nearest inside pixel so bilinear sampling at the mesh border does not pull in black.
+cv::Mat referenceImage(const AamModel& model, const Vec& texture_normalised, double alpha, double beta);
+
+// Renders c into a width x height image (CV_8UC1 grey or CV_8UC3 RGB) on `background`.
+// Pixels are covered by a triangle when their centre (integer coordinates) lies inside it, with
+// a top-left rule on shared edges: no cracks, no pixel drawn twice.
+cv::Mat renderFloat(const AamModel& model, const Vec& c, const Pose& pose, int width, int height,
+                    const cv::Scalar& background = cv::Scalar::all(0));
+
+// Warps a reference-frame image onto `shape` (pixel coordinates of `out`), writing only the
+// covered pixels; returns the coverage mask (CV_8UC1, 255 where drawn).
+cv::Mat warpReferenceToShape(const AamModel& model, const cv::Mat& reference, const Shape& shape, cv::Mat& out);
+
+}  // namespace aam

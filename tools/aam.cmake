@@ -1,0 +1,8 @@
+# `aam`: the desktop trainer and tools. Subcommands: tools/aam_cmd_*.cpp. A part that needs more
+# libraries (e.g. the annotator) adds them in its own tools/aam_<part>.cmake.
+if(AAM_BUILD_DESKTOP)
+  file(GLOB AAM_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/aam_cmd_*.cpp)
+  add_executable(aam aam_main.cpp ${AAM_COMMAND_SOURCES})
+  target_include_directories(aam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(aam PRIVATE aam_model CLI11::CLI11)
+endif()

@@ -1,0 +1,65 @@
+// `aam`: the desktop trainer and tools. Each subcommand is in a tools/aam_cmd_*.cpp file.
+#include "commands.h"
+
+#include "error.h"
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace aam::cli {
+
+namespace {
+
+struct Entry {
+    int order;
+    std::string name, description;
+    CommandSetup setup;
+};
+
+std::vector<Entry>& registry()
+{
+    static std::vector<Entry> entries;
+    return entries;
+}
+
+}  // namespace
+
+CommandRegistration::CommandRegistration(int order, const char* name, const char* description, CommandSetup setup)
+{
+    registry().push_back({order, name, description, std::move(setup)});
+}
+
+}  // namespace aam::cli
+
+int main(int argc, char** argv)
+{
+    using namespace aam::cli;
+    CLI::App app{"aam: train a person's Active Appearance Model from annotated photos, inspect, project, "
+                 "render and export it"};
+    app.require_subcommand(1);
+    auto entries = registry();
+    std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
+    std::function<int()> chosen;
+    for (auto& e : entries) {
+        CLI::App* sub = app.add_subcommand(e.name, e.description);
+        auto run = std::make_shared<std::function<int()>>(e.setup(*sub));
+        sub->callback([run, &chosen] { chosen = *run; });
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        return chosen ? chosen() : 2;
+    } catch (const aam::Error& e) {
+        std::cerr << "aam: error: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "aam: error: " << e.what() << "\n";
+        return 1;
+    }
+}
