@@ -23,9 +23,22 @@ struct Pose {
 constexpr double kDefaultMargin = 0.05;
 Pose defaultPose(const AamModel& model, int width, int height, double margin = kDefaultMargin);
 
+// How each pixel of the reference frame gets its texture: from up to three sample points with
+// weights (dense sampling: the one sample at that pixel, weight 1; subdivision: the corners of
+// the subdivided triangle holding the pixel, barycentric weights). Pixels just outside the mesh
+// (up to kBorderFill pixels) copy the sources of the nearest inside pixel, so that bilinear
+// sampling at the mesh border does not pull in undefined texture. Pixels not listed are unused.
+constexpr int kBorderFill = 2;
+struct ReferencePixel {
+    int x = 0, y = 0;
+    std::array<int, 3> sample{0, 0, 0};
+    std::array<double, 3> weight{1, 0, 0};
+};
+std::vector<ReferencePixel> referenceRaster(const AamModel& model);
+
 // Reference-frame texture image (CV_32FC1 or CV_32FC3, RGB, grey levels 0..255 after
 // de-normalisation) for a normalised texture vector; pixels around the mesh are filled from the
-// nearest inside pixel so bilinear sampling at the mesh border does not pull in black.
+// nearest inside pixel (referenceRaster) so bilinear sampling at the border does not pull in black.
 cv::Mat referenceImage(const AamModel& model, const Vec& texture_normalised, double alpha, double beta);
 
 // Renders c into a width x height image (CV_8UC1 grey or CV_8UC3 RGB) on `background`.
