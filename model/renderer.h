@@ -41,7 +41,21 @@ std::vector<ReferencePixel> referenceRaster(const AamModel& model);
 // nearest inside pixel (referenceRaster) so bilinear sampling at the border does not pull in black.
 cv::Mat referenceImage(const AamModel& model, const Vec& texture_normalised, double alpha, double beta);
 
-// Renders c into a width x height image (CV_8UC1 grey or CV_8UC3 RGB) on `background`.
+// Where a reference-frame shape lands in the output under a pose.
+Shape placeShape(const AamModel& model, const Shape& reference_shape, const Pose& pose);
+
+// c with every value clamped to +-limit_sd standard deviations of its mode; NaN and infinite
+// values become 0 (the mean). Throws when c has the wrong length.
+constexpr double kClampSd = 3.0;
+Vec clampParams(const AamModel& model, const Vec& c, double limit_sd = kClampSd);
+
+// Renders a reference-frame shape and a normalised texture (de-normalised with the model's alpha
+// and beta) placed by a pose; renderFloat is this for shapeFor(c), textureFor(c).
+cv::Mat renderShapeTexture(const AamModel& model, const Shape& reference_shape, const Vec& texture_normalised,
+                           const Pose& pose, int width, int height, const cv::Scalar& background = cv::Scalar::all(0));
+
+// Renders c (clamped to +-3 sd, NaN as 0) into a width x height image (CV_8UC1 grey or CV_8UC3
+// RGB) on `background`.
 // Pixels are covered by a triangle when their centre (integer coordinates) lies inside it, with
 // a top-left rule on shared edges: no cracks, no pixel drawn twice.
 cv::Mat renderFloat(const AamModel& model, const Vec& c, const Pose& pose, int width, int height,

@@ -1,0 +1,356 @@
+#include "aam_model.h"
+
+#include "crc32.h"
+#include "error.h"
+#include "file_io.h"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <sstream>
+
+namespace aam {
+
+// ---- synthesis ----
+
+Mat AamModel::shapeFromC() const
+{
+    const Eigen::Index ts = shape.modes();
+    return shape.basis * appearance.basis.topRows(ts) / shape_weight;
+}
+
+Mat AamModel::textureFromC() const
+{
+    const Eigen::Index ts = shape.modes(), tg = texture.modes();
+    return texture.basis * appearance.basis.middleRows(ts, tg);
+}
+
+Vec AamModel::shapeFor(const Vec& c) const
+{
+    const Eigen::Index ts = shape.modes();
+    return shape.mean + shape.basis * (appearance.basis.topRows(ts) * c) / shape_weight;
+}
+
+Vec AamModel::textureFor(const Vec& c) const
+{
+    const Eigen::Index ts = shape.modes(), tg = texture.modes();
+    return texture.mean + texture.basis * (appearance.basis.middleRows(ts, tg) * c);
+}
+
+Vec AamModel::appearanceSd() const
+{
+    return appearance.variances.array().sqrt();
+}
+
+// ---- file format ----
+//
+// "AAMMODEL", u32 format version, u32 record count, records, u32 CRC-32 of all bytes before it.
+// A record: u32 name length, name, u32 kind (1 f64 matrix, 2 i32 matrix, 3 text), u64 rows,
+// u64 cols, then rows*cols values row-major (text: rows bytes). Little-endian throughout.
+
+namespace {
+
+constexpr char kMagic[8] = {'A', 'A', 'M', 'M', 'O', 'D', 'E', 'L'};
+enum Kind : std::uint32_t { kF64 = 1, kI32 = 2, kText = 3 };
+
+static_assert(std::endian::native == std::endian::little, "model files are little-endian; add byte swapping");
+
+class Writer {
+public:
+    void raw(const void* p, std::size_t n)
+    {
+        const auto* b = static_cast<const std::uint8_t*>(p);
+        bytes.insert(bytes.end(), b, b + n);
+    }
+    template <class T>
+    void value(T v) { raw(&v, sizeof v); }
+
+    void header(const std::string& name, Kind kind, std::uint64_t rows, std::uint64_t cols)
+    {
+        value(std::uint32_t(name.size()));
+        raw(name.data(), name.size());
+        value(std::uint32_t(kind));
+        value(rows);
+        value(cols);
+        ++records;
+    }
+    void matrix(const std::string& name, const Mat& m)
+    {
+        header(name, kF64, std::uint64_t(m.rows()), std::uint64_t(m.cols()));
+        for (Eigen::Index r = 0; r < m.rows(); ++r)
+            for (Eigen::Index c = 0; c < m.cols(); ++c)
+                value(m(r, c));
+    }
+    void vector(const std::string& name, const Vec& v) { matrix(name, Mat(v)); }
+    void scalar(const std::string& name, double v) { matrix(name, Mat::Constant(1, 1, v)); }
+    void triangles(const std::string& name, const std::vector<Triangle>& t)
+    {
+        header(name, kI32, t.size(), 3);
+        for (const auto& tri : t)
+            for (int v : tri)
+                value(std::int32_t(v));
+    }
+    void text(const std::string& name, const std::string& s)
+    {
+        header(name, kText, s.size(), 1);
+        raw(s.data(), s.size());
+    }
+
+    std::vector<std::uint8_t> bytes;
+    std::uint32_t records = 0;
+};
+
+struct Record {
+    Kind kind;
+    std::uint64_t rows, cols;
+    const std::uint8_t* data;
+};
+
+class Reader {
+public:
+    Reader(std::string path, const std::vector<std::uint8_t>& bytes) : path_(std::move(path)), bytes_(bytes) {}
+
+    void parse()
+    {
+        if (bytes_.size() < sizeof kMagic + 12 || std::memcmp(bytes_.data(), kMagic, sizeof kMagic) != 0)
+            failAt(path_, 0, "not an aam model file (no AAMMODEL header)");
+        std::uint32_t stored_crc;
+        std::memcpy(&stored_crc, bytes_.data() + bytes_.size() - 4, 4);
+        if (crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
+            failAt(path_, 0, "checksum mismatch: the file is damaged or truncated");
+        pos_ = sizeof kMagic;
+        std::uint32_t version = take<std::uint32_t>("format version");
+        if (version != AamModel::kFormatVersion)
+            failAt(path_, 0, "model format version " + std::to_string(version) + " is not supported (this build reads " +
+                                 std::to_string(AamModel::kFormatVersion) + ")");
+        std::uint32_t count = take<std::uint32_t>("record count");
+        const std::size_t end = bytes_.size() - 4;
+        for (std::uint32_t i = 0; i < count; ++i) {
+            std::uint32_t name_len = take<std::uint32_t>("record name length");
+            need(name_len, "record name");
+            std::string name(reinterpret_cast<const char*>(bytes_.data() + pos_), name_len);
+            pos_ += name_len;
+            Record r;
+            r.kind = Kind(take<std::uint32_t>("record kind"));
+            r.rows = take<std::uint64_t>("record rows");
+            r.cols = take<std::uint64_t>("record cols");
+            std::uint64_t element = r.kind == kF64 ? 8 : r.kind == kI32 ? 4 : r.kind == kText ? 1 : 0;
+            if (element == 0)
+                failAt(path_, 0, "record '" + name + "' has an unknown kind");
+            if (r.cols != 0 && r.rows > (end - pos_) / r.cols / element)
+                failAt(path_, 0, "record '" + name + "' is larger than the file");
+            r.data = bytes_.data() + pos_;
+            pos_ += std::size_t(r.rows * r.cols * element);
+            records_[name] = r;
+        }
+        if (pos_ != end)
+            failAt(path_, 0, "trailing bytes after the last record");
+    }
+
+    const Record& get(const std::string& name, Kind kind) const
+    {
+        auto it = records_.find(name);
+        if (it == records_.end())
+            failAt(path_, 0, "missing record '" + name + "'");
+        if (it->second.kind != kind)
+            failAt(path_, 0, "record '" + name + "' has the wrong kind");
+        return it->second;
+    }
+    Mat matrix(const std::string& name, Eigen::Index rows = -1, Eigen::Index cols = -1) const
+    {
+        const Record& r = get(name, kF64);
+        if ((rows >= 0 && Eigen::Index(r.rows) != rows) || (cols >= 0 && Eigen::Index(r.cols) != cols))
+            failAt(path_, 0, "record '" + name + "' is " + std::to_string(r.rows) + "x" + std::to_string(r.cols) +
+                                 ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
+        Mat m(Eigen::Index(r.rows), Eigen::Index(r.cols));
+        for (Eigen::Index i = 0; i < m.rows(); ++i)
+            for (Eigen::Index j = 0; j < m.cols(); ++j) {
+                double v;
+                std::memcpy(&v, r.data + 8 * (std::size_t(i) * r.cols + std::size_t(j)), 8);
+                if (!std::isfinite(v))
+                    failAt(path_, 0, "record '" + name + "' holds a value that is not finite");
+                m(i, j) = v;
+            }
+        return m;
+    }
+    Vec vector(const std::string& name, Eigen::Index size = -1) const { return matrix(name, size, 1).col(0); }
+    double scalar(const std::string& name) const { return matrix(name, 1, 1)(0, 0); }
+    std::vector<Triangle> triangles(const std::string& name, int vertex_count) const
+    {
+        const Record& r = get(name, kI32);
+        if (r.cols != 3)
+            failAt(path_, 0, "record '" + name + "' must have 3 columns");
+        std::vector<Triangle> t(r.rows);
+        for (std::size_t i = 0; i < r.rows; ++i)
+            for (int c = 0; c < 3; ++c) {
+                std::int32_t v;
+                std::memcpy(&v, r.data + 4 * (3 * i + std::size_t(c)), 4);
+                if (v < 0 || v >= vertex_count)
+                    failAt(path_, 0, "record '" + name + "' refers to vertex " + std::to_string(v) + " of " +
+                                         std::to_string(vertex_count));
+                t[i][std::size_t(c)] = v;
+            }
+        return t;
+    }
+    std::string text(const std::string& name) const
+    {
+        const Record& r = get(name, kText);
+        return std::string(reinterpret_cast<const char*>(r.data), r.rows);
+    }
+    [[noreturn]] void invalid(const std::string& what) const { failAt(path_, 0, what); }
+
+private:
+    void need(std::size_t n, const char* what)
+    {
+        if (n > bytes_.size() - 4 - pos_)
+            failAt(path_, 0, std::string("truncated while reading the ") + what);
+    }
+    template <class T>
+    T take(const char* what)
+    {
+        need(sizeof(T), what);
+        T v;
+        std::memcpy(&v, bytes_.data() + pos_, sizeof v);
+        pos_ += sizeof v;
+        return v;
+    }
+
+    std::string path_;
+    const std::vector<std::uint8_t>& bytes_;
+    std::size_t pos_ = 0;
+    std::map<std::string, Record> records_;
+};
+
+std::string joinNames(const std::vector<NamedParams>& list)
+{
+    std::string s;
+    for (const auto& p : list)
+        s += p.name + "\n";
+    return s;
+}
+
+Mat stackParams(const std::vector<NamedParams>& list, Eigen::Index modes)
+{
+    Mat m(Eigen::Index(list.size()), modes);
+    for (std::size_t i = 0; i < list.size(); ++i)
+        m.row(Eigen::Index(i)) = list[i].c.transpose();
+    return m;
+}
+
+std::vector<NamedParams> unstackParams(const Reader& in, const std::string& prefix, Eigen::Index modes)
+{
+    std::istringstream names(in.text(prefix + ".names"));
+    std::vector<NamedParams> list;
+    for (std::string name; std::getline(names, name);)
+        list.push_back({name, Vec()});
+    Mat c = in.matrix(prefix + ".c", Eigen::Index(list.size()), modes);
+    for (std::size_t i = 0; i < list.size(); ++i)
+        list[i].c = c.row(Eigen::Index(i)).transpose();
+    return list;
+}
+
+void writeLinear(Writer& w, const std::string& prefix, const LinearModel& m)
+{
+    w.vector(prefix + ".mean", m.mean);
+    w.matrix(prefix + ".basis", m.basis);
+    w.vector(prefix + ".variances", m.variances);
+    w.vector(prefix + ".all_variances", m.all_variances);
+}
+
+LinearModel readLinear(const Reader& in, const std::string& prefix, Eigen::Index dimension)
+{
+    LinearModel m;
+    m.mean = in.vector(prefix + ".mean", dimension);
+    m.basis = in.matrix(prefix + ".basis", dimension);
+    m.variances = in.vector(prefix + ".variances", m.basis.cols());
+    m.all_variances = in.vector(prefix + ".all_variances");
+    if ((m.variances.array() <= 0).any())
+        in.invalid("record '" + prefix + ".variances' holds a variance that is not positive");
+    return m;
+}
+
+}  // namespace
+
+void saveModel(const std::string& path, const AamModel& model)
+{
+    Writer w;
+    w.raw(kMagic, sizeof kMagic);
+    w.value(std::uint32_t(AamModel::kFormatVersion));
+    const std::size_t count_at = w.bytes.size();
+    w.value(std::uint32_t(0));
+    const ReferenceFrame& f = model.frame;
+    Mat meta(1, 5);
+    meta << model.channels, f.width, f.height, f.sampling == Sampling::Dense ? 0 : 1, f.subdivisions;
+    w.matrix("meta", meta);
+    w.vector("frame.mean_shape", f.mean_shape);
+    w.triangles("frame.triangles", f.triangles);
+    Mat samples(Eigen::Index(f.samples.size()), 6);
+    for (std::size_t i = 0; i < f.samples.size(); ++i) {
+        const auto& s = f.samples[i];
+        samples.row(Eigen::Index(i)) << s.triangle, s.w0, s.w1, s.w2, s.x, s.y;
+    }
+    w.matrix("frame.samples", samples);
+    w.triangles("frame.sample_triangles", f.sample_triangles);
+    w.vector("point_weights", model.point_weights);
+    writeLinear(w, "shape", model.shape);
+    writeLinear(w, "texture", model.texture);
+    writeLinear(w, "appearance", model.appearance);
+    w.scalar("shape_weight", model.shape_weight);
+    w.scalar("alpha", model.alpha);
+    w.scalar("beta", model.beta);
+    w.text("training.names", joinNames(model.training_params));
+    w.matrix("training.c", stackParams(model.training_params, model.appearanceModes()));
+    w.text("expressions.names", joinNames(model.expressions));
+    w.matrix("expressions.c", stackParams(model.expressions, model.appearanceModes()));
+    std::memcpy(w.bytes.data() + count_at, &w.records, 4);
+    std::uint32_t crc = crc32(w.bytes.data(), w.bytes.size());
+    w.value(crc);
+    writeFileAtomic(path, w.bytes);
+}
+
+AamModel loadModel(const std::string& path)
+{
+    const auto bytes = readFileBytes(path);
+    Reader in(path, bytes);
+    in.parse();
+    AamModel m;
+    Mat meta = in.matrix("meta", 1, 5);
+    m.channels = int(meta(0, 0));
+    ReferenceFrame& f = m.frame;
+    f.width = int(meta(0, 1));
+    f.height = int(meta(0, 2));
+    f.sampling = meta(0, 3) == 0 ? Sampling::Dense : Sampling::Subdivide;
+    f.subdivisions = int(meta(0, 4));
+    if ((m.channels != 1 && m.channels != 3) || f.width < 1 || f.height < 1 || f.width > 16384 ||
+        f.height > 16384 || f.subdivisions < 0 || f.subdivisions > 12)
+        in.invalid("implausible model dimensions in 'meta'");
+    f.mean_shape = in.vector("frame.mean_shape");
+    const int n = int(f.mean_shape.size() / 2);
+    if (n < 3 || f.mean_shape.size() % 2)
+        in.invalid("the mean shape must have at least 3 points");
+    f.triangles = in.triangles("frame.triangles", n);
+    Mat samples = in.matrix("frame.samples", -1, 6);
+    f.samples.resize(std::size_t(samples.rows()));
+    for (std::size_t i = 0; i < f.samples.size(); ++i) {
+        auto r = samples.row(Eigen::Index(i));
+        if (r(0) < 0 || r(0) >= double(f.triangles.size()))
+            in.invalid("sample " + std::to_string(i) + " refers to a triangle that does not exist");
+        f.samples[i] = SamplePoint{int(r(0)), r(1), r(2), r(3), r(4), r(5)};
+    }
+    f.sample_triangles = in.triangles("frame.sample_triangles", int(f.samples.size()));
+    m.point_weights = in.vector("point_weights", n);
+    m.shape = readLinear(in, "shape", 2 * n);
+    m.texture = readLinear(in, "texture", Eigen::Index(f.samples.size()) * m.channels);
+    m.appearance = readLinear(in, "appearance", m.shape.modes() + m.texture.modes());
+    m.shape_weight = in.scalar("shape_weight");
+    if (!(m.shape_weight > 0))
+        in.invalid("shape_weight must be positive");
+    m.alpha = in.scalar("alpha");
+    m.beta = in.scalar("beta");
+    m.training_params = unstackParams(in, "training", m.appearanceModes());
+    m.expressions = unstackParams(in, "expressions", m.appearanceModes());
+    return m;
+}
+
+}  // namespace aam

@@ -1,0 +1,84 @@
+#include "projection.h"
+
+#include "error.h"
+#include "raster.h"
+#include "renderer.h"
+#include "texture.h"
+
+#include <cmath>
+
+namespace aam {
+
+double psnrFromRms(double rms)
+{
+    return rms > 0 ? 20.0 * std::log10(255.0 / rms) : 99.0;
+}
+
+Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points)
+{
+    if (pointCount(points) != model.pointCount())
+        fail("the model has " + std::to_string(model.pointCount()) + " points, the photo's landmarks " +
+             std::to_string(pointCount(points)));
+    if (photo.channels() != model.channels)
+        fail("the photo has " + std::to_string(photo.channels()) + " channels, the model " +
+             std::to_string(model.channels));
+    Projection p;
+    // Shape parameters: align to the mean shape, then project onto the shape modes.
+    p.to_frame = alignSimilarity(points, model.shape.mean, model.point_weights);
+    Shape aligned = applySimilarity(p.to_frame, points);
+    p.b_shape = model.shape.basis.transpose() * (aligned - model.shape.mean);
+    // Texture parameters: sample through the mesh, normalise against the mean texture.
+    Vec g;
+    Photometric photometric = normaliseTexture(sampleTexture(photo, points, model.frame), model.texture.mean, g);
+    p.alpha = photometric.alpha;
+    p.beta = photometric.beta;
+    p.b_texture = model.texture.basis.transpose() * (g - model.texture.mean);
+    // Appearance parameters.
+    const Eigen::Index ts = model.shape.modes(), tg = model.texture.modes();
+    Vec b(ts + tg);
+    b << model.shape_weight * p.b_shape, p.b_texture;
+    p.c = model.appearance.basis.transpose() * b;
+
+    // Rebuild from c alone, back in the photo's coordinates and lighting.
+    p.rebuilt_points = applySimilarity(inverseSimilarity(p.to_frame), model.shapeFor(p.c));
+    cv::Mat reference = referenceImage(model, model.textureFor(p.c), p.alpha, p.beta);
+    p.rebuilt = photo.clone();
+    warpReferenceToShape(model, reference, p.rebuilt_points, p.rebuilt);
+
+    double squared = 0;
+    for (int k = 0; k < pointCount(points); ++k)
+        squared += std::pow(p.rebuilt_points[2 * k] - points[2 * k], 2) +
+                   std::pow(p.rebuilt_points[2 * k + 1] - points[2 * k + 1], 2);
+    p.shape_rms_px = std::sqrt(squared / pointCount(points));
+
+    // Texture error over the face region the photo's own landmarks cover.
+    p.face_mask = cv::Mat(photo.rows, photo.cols, CV_8UC1, cv::Scalar(0));
+    const int channels = photo.channels();
+    double err = 0;
+    long count = 0;
+    for (const Triangle& t : model.frame.triangles)
+        rasterTriangle(points[2 * t[0]], points[2 * t[0] + 1], points[2 * t[1]], points[2 * t[1] + 1],
+                       points[2 * t[2]], points[2 * t[2] + 1], photo.cols, photo.rows,
+                       [&](int x, int y, double, double, double) {
+                           p.face_mask.at<std::uint8_t>(y, x) = 255;
+                           const std::uint8_t* a = photo.ptr<std::uint8_t>(y) + x * channels;
+                           const std::uint8_t* r = p.rebuilt.ptr<std::uint8_t>(y) + x * channels;
+                           for (int c = 0; c < channels; ++c) {
+                               double d = double(a[c]) - double(r[c]);
+                               err += d * d;
+                               ++count;
+                           }
+                       });
+    p.texture_rms = count ? std::sqrt(err / double(count)) : 0;
+    p.psnr_db = psnrFromRms(p.texture_rms);
+    return p;
+}
+
+cv::Mat sideBySide(const cv::Mat& photo, const cv::Mat& rebuilt)
+{
+    cv::Mat out;
+    cv::hconcat(photo, rebuilt, out);
+    return out;
+}
+
+}  // namespace aam

@@ -1,0 +1,178 @@
+#include "report.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace aam {
+
+Vec cumulativeShare(const Vec& all_variances)
+{
+    Vec out(all_variances.size());
+    double total = all_variances.sum(), sum = 0;
+    for (Eigen::Index k = 0; k < all_variances.size(); ++k) {
+        sum += all_variances[k];
+        out[k] = total > 0 ? sum / total : 0;
+    }
+    return out;
+}
+
+namespace {
+
+std::vector<double> toList(const Vec& v)
+{
+    return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+nlohmann::json modesJson(const LinearModel& m)
+{
+    Vec sd = m.all_variances.array().sqrt();
+    return {{"modes_kept", m.modes()},
+            {"modes_found", m.all_variances.size()},
+            {"variance_explained", m.modes() ? cumulativeShare(m.all_variances)[m.modes() - 1] : 0.0},
+            {"total_variance", m.all_variances.sum()},
+            {"sd", toList(sd)},
+            {"cumulative_variance", toList(cumulativeShare(m.all_variances))}};
+}
+
+std::string modeTable(const std::string& title, const std::string& unit, const LinearModel& m)
+{
+    std::ostringstream out;
+    Vec cum = cumulativeShare(m.all_variances);
+    out << title << " (" << m.modes() << " of " << m.all_variances.size() << " modes kept";
+    char buf[128];
+    if (m.modes()) {
+        std::snprintf(buf, sizeof buf, ", %.2f%% of the variance", 100 * cum[m.modes() - 1]);
+        out << buf;
+    }
+    out << ")\n";
+    std::snprintf(buf, sizeof buf, "  %4s  %14s  %12s\n", "mode", ("sd (" + unit + ")").c_str(), "cumulative");
+    out << buf;
+    for (Eigen::Index k = 0; k < m.all_variances.size(); ++k) {
+        std::snprintf(buf, sizeof buf, "  %4d  %14.5g  %11.2f%%%s\n", int(k + 1), std::sqrt(m.all_variances[k]),
+                      100 * cum[k], k < m.modes() ? "" : "  (not kept)");
+        out << buf;
+        if (k >= m.modes() + 2 && k + 1 < m.all_variances.size()) {
+            out << "  ...\n";
+            break;
+        }
+    }
+    return out.str();
+}
+
+const char* samplingName(const AamModel& model)
+{
+    return model.frame.sampling == Sampling::Dense ? "dense" : "subdivide";
+}
+
+}  // namespace
+
+nlohmann::json modelSummaryJson(const AamModel& model)
+{
+    return {{"format_version", AamModel::kFormatVersion},
+            {"channels", model.channels},
+            {"color", model.channels == 3},
+            {"points", model.pointCount()},
+            {"triangles", model.frame.triangles.size()},
+            {"sampling", samplingName(model)},
+            {"subdivisions", model.frame.subdivisions},
+            {"samples", model.sampleCount()},
+            {"reference_frame", {{"width", model.frame.width}, {"height", model.frame.height}}},
+            {"shape_modes", model.shape.modes()},
+            {"texture_modes", model.texture.modes()},
+            {"appearance_modes", model.appearanceModes()},
+            {"shape_weight", model.shape_weight},
+            {"alpha", model.alpha},
+            {"beta", model.beta},
+            {"appearance_sd", toList(model.appearanceSd())},
+            {"training_images", model.training_params.size()},
+            {"expressions", [&] {
+                 std::vector<std::string> names;
+                 for (const auto& e : model.expressions)
+                     names.push_back(e.name);
+                 return names;
+             }()}};
+}
+
+std::string modelSummary(const AamModel& model)
+{
+    std::ostringstream out;
+    out << "aam model, format version " << AamModel::kFormatVersion << "\n"
+        << "  " << (model.channels == 3 ? "colour (RGB)" : "grey-level") << ", " << model.pointCount()
+        << " landmarks, " << model.frame.triangles.size() << " triangles\n"
+        << "  reference frame " << model.frame.width << "x" << model.frame.height << ", " << samplingName(model)
+        << " sampling";
+    if (model.frame.sampling == Sampling::Subdivide)
+        out << " (" << model.frame.subdivisions << " rounds)";
+    out << ", " << model.sampleCount() << " sample points\n"
+        << "  modes: shape " << model.shape.modes() << ", texture " << model.texture.modes() << ", appearance "
+        << model.appearanceModes() << " (shape weight r = " << model.shape_weight << ")\n"
+        << "  photometric de-normalisation: alpha " << model.alpha << ", beta " << model.beta << "\n"
+        << "  trained on " << model.training_params.size() << " photos; " << model.expressions.size()
+        << " named expressions";
+    for (const auto& e : model.expressions)
+        out << " " << e.name;
+    out << "\n  appearance sd:";
+    Vec sd = model.appearanceSd();
+    for (Eigen::Index k = 0; k < sd.size(); ++k)
+        out << " " << sd[k];
+    out << "\n";
+    return out.str();
+}
+
+nlohmann::json reportJson(const AamModel& model, const TrainOptions& options, const TrainReport& report)
+{
+    nlohmann::json timings = nlohmann::json::object();
+    double total = 0;
+    for (const auto& t : report.timings) {
+        timings[t.stage] = t.seconds;
+        total += t.seconds;
+    }
+    timings["total"] = total;
+    return {{"model", modelSummaryJson(model)},
+            {"images", report.images},
+            {"face_width", options.face_width},
+            {"procrustes",
+             {{"iterations", report.procrustes_iterations},
+              {"converged", report.procrustes_converged},
+              {"tolerance", options.procrustes_tolerance},
+              {"residual_px", report.procrustes_residual}}},
+            {"photometric",
+             {{"iterations", report.photometric_iterations},
+              {"converged", report.photometric_converged},
+              {"tolerance", options.photometric_tolerance},
+              {"last_change", report.photometric_change}}},
+            {"shape", modesJson(model.shape)},
+            {"texture", modesJson(model.texture)},
+            {"appearance", modesJson(model.appearance)},
+            {"timings_s", timings}};
+}
+
+std::string reportTable(const AamModel& model, const TrainReport& report)
+{
+    std::ostringstream out;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%d photos, %d points, %d triangles; %d sample points (%s)\n"
+                  "Procrustes: %d iterations, %s, residual %.3f px (reference frame)\n"
+                  "Photometric normalisation: %d iterations, %s\n\n",
+                  report.images, report.points, report.triangles, report.samples, samplingName(model),
+                  report.procrustes_iterations, report.procrustes_converged ? "converged" : "NOT converged",
+                  report.procrustes_residual, report.photometric_iterations,
+                  report.photometric_converged ? "converged" : "NOT converged");
+    out << buf;
+    out << modeTable("Shape modes (Table 1)", "px", model.shape) << "\n";
+    out << modeTable("Texture modes (Table 2)", "norm.", model.texture) << "\n";
+    out << modeTable("Appearance modes (Table 3)", "norm.", model.appearance) << "\n";
+    double total = 0;
+    out << "Timings:";
+    for (const auto& t : report.timings) {
+        std::snprintf(buf, sizeof buf, " %s %.2f s;", t.stage.c_str(), t.seconds);
+        out << buf;
+        total += t.seconds;
+    }
+    std::snprintf(buf, sizeof buf, " total %.2f s\n", total);
+    out << buf;
+    return out.str();
+}
+
+}  // namespace aam

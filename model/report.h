@@ -1,0 +1,25 @@
+// The training report: the paper's Tables 1-3 (per-mode standard deviation and cumulative
+// variance for shape, texture and appearance), sample counts, convergence and timings.
+#pragma once
+
+#include "aam_model.h"
+#include "trainer.h"
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace aam {
+
+nlohmann::json reportJson(const AamModel& model, const TrainOptions& options, const TrainReport& report);
+
+// A readable summary with the three mode tables.
+std::string reportTable(const AamModel& model, const TrainReport& report);
+
+// `aam inspect`: what a model file holds.
+nlohmann::json modelSummaryJson(const AamModel& model);
+std::string modelSummary(const AamModel& model);
+
+// Cumulative variance share after each mode of `all_variances` (1.0 at the end).
+Vec cumulativeShare(const Vec& all_variances);
+
+}  // namespace aam

@@ -1,0 +1,69 @@
+// aam expression add MODEL NAME IMAGE POINTS | list MODEL | remove MODEL NAME
+// Named expressions: the appearance parameters of an annotated photo, stored in the model under
+// a name, so a player script can say "smile 0.8".
+#include "commands.h"
+
+#include "dataset.h"
+#include "error.h"
+#include "params.h"
+#include "projection.h"
+
+#include <algorithm>
+#include <iostream>
+
+namespace {
+
+void checkName(const std::string& name)
+{
+    if (name.empty() || name.size() > 63 ||
+        !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-'; }))
+        aam::fail("expression name '" + name + "' must be 1-63 letters, digits, '_' or '-'");
+}
+
+aam::cli::CommandSetup setup = [](CLI::App& app) {
+    struct Args {
+        std::string model, name, image, points;
+    };
+    auto args = std::make_shared<Args>();
+    app.require_subcommand(1);
+    auto* add = app.add_subcommand("add", "project an annotated photo and store its c under NAME");
+    add->add_option("model", args->model, "model file (rewritten in place, atomically)")->required();
+    add->add_option("name", args->name, "expression name, e.g. smile")->required();
+    add->add_option("image", args->image, "photo showing the expression")->required();
+    add->add_option("points", args->points, "its landmarks")->required();
+    auto* list = app.add_subcommand("list", "list the model's named expressions");
+    list->add_option("model", args->model, "model file")->required();
+    auto* remove = app.add_subcommand("remove", "delete a named expression");
+    remove->add_option("model", args->model, "model file")->required();
+    remove->add_option("name", args->name, "expression name")->required();
+    return [args, add, remove] {
+        aam::AamModel model = aam::loadModel(args->model);
+        auto& list = model.expressions;
+        auto found = std::find_if(list.begin(), list.end(), [&](const auto& e) { return e.name == args->name; });
+        if (add->parsed()) {
+            checkName(args->name);
+            aam::AnnotatedImage a = aam::readAnnotatedImage(args->image, args->points);
+            aam::Projection p = aam::project(model, aam::loadImage(args->image, model.channels), a.points);
+            if (found != list.end())
+                found->c = p.c;
+            else
+                list.push_back({args->name, p.c});
+            aam::saveModel(args->model, model);
+            std::cout << "expression '" << args->name << "' = " << aam::formatParams(p.c) << " (rebuild PSNR "
+                      << p.psnr_db << " dB)\n";
+        } else if (remove->parsed()) {
+            if (found == list.end())
+                aam::failAt(args->model, 0, "has no expression named '" + args->name + "'");
+            list.erase(found);
+            aam::saveModel(args->model, model);
+        } else {
+            for (const auto& e : list)
+                std::cout << e.name << " " << aam::formatParams(e.c) << "\n";
+        }
+        return 0;
+    };
+};
+
+AAM_COMMAND(50, "expression", "named expressions stored in a model (add, list, remove)", setup);
+
+}  // namespace

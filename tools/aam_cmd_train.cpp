@@ -1,0 +1,121 @@
+// aam train DIR... -o MODEL [--report FILE.json] [--sheets DIR] [options]
+#include "commands.h"
+
+#include "dataset.h"
+#include "error.h"
+#include "file_io.h"
+#include "report.h"
+#include "sheets.h"
+#include "trainer.h"
+
+#include <iostream>
+
+namespace {
+
+struct TrainArgs {
+    std::vector<std::string> folders;
+    std::string output, report_path, sheets_dir, sampling = "dense";
+    aam::TrainOptions options;
+    bool quiet = false;
+};
+
+aam::Sampling parseSampling(const std::string& text, int& rounds)
+{
+    if (text == "dense")
+        return aam::Sampling::Dense;
+    const std::string prefix = "subdivide:";
+    if (text.rfind(prefix, 0) == 0) {
+        try {
+            std::size_t used = 0;
+            rounds = std::stoi(text.substr(prefix.size()), &used);
+            if (used == text.size() - prefix.size())
+                return aam::Sampling::Subdivide;
+        } catch (const std::exception&) {
+        }
+    }
+    aam::fail("--sampling must be 'dense' or 'subdivide:K' (K rounds), got '" + text + "'");
+}
+
+void addModeOptions(CLI::App& app, const std::string& kind, aam::ModeChoice& choice)
+{
+    app.add_option("--" + kind + "-variance", choice.share,
+                   "share of the " + kind + " variance the kept modes explain (the paper used about 0.9)")
+        ->check(CLI::Range(0.01, 1.0))
+        ->capture_default_str();
+    app.add_option("--" + kind + "-modes", choice.count, "keep this many " + kind + " modes instead of a share")
+        ->check(CLI::PositiveNumber);
+}
+
+int runTrain(const TrainArgs& args)
+{
+    aam::TrainOptions options = args.options;
+    options.sampling = parseSampling(args.sampling, options.subdivisions);
+    auto images = aam::readDataset(args.folders, args.quiet);
+    if (!args.quiet)
+        std::cerr << "training on " << images.size() << " annotated photos\n";
+    int last_percent = -1;
+    std::string last_stage;
+    aam::Progress progress = [&](const std::string& stage, int done, int total) {
+        if (args.quiet)
+            return;
+        if (total == 0) {
+            std::cerr << "  " << stage << "...\n";
+            return;
+        }
+        int percent = 100 * done / total;
+        if (stage != last_stage || percent / 10 != last_percent / 10 || done == total) {
+            std::cerr << "\r  " << stage << " " << done << "/" << total << " (" << percent << "%)"
+                      << (done == total ? "\n" : "") << std::flush;
+            last_percent = percent;
+            last_stage = stage;
+        }
+    };
+    aam::TrainReport report;
+    aam::AamModel model = aam::train(images, options, report, progress);
+    aam::saveModel(args.output, model);
+    std::cout << aam::reportTable(model, report);
+    std::cout << "model written to " << args.output << "\n";
+    if (!args.report_path.empty()) {
+        aam::writeFileAtomic(args.report_path, aam::reportJson(model, options, report).dump(2) + "\n");
+        std::cout << "report written to " << args.report_path << "\n";
+    }
+    if (!args.sheets_dir.empty()) {
+        if (!args.quiet)
+            std::cerr << "  drawing mode sheets...\n";
+        for (const auto& path : aam::writeSheets(model, args.sheets_dir))
+            std::cout << "picture written to " << path << "\n";
+    }
+    return 0;
+}
+
+aam::cli::CommandSetup setup = [](CLI::App& app) {
+    auto args = std::make_shared<TrainArgs>();
+    app.add_option("folders", args->folders, "folders of photos with a .pts or .asf beside each")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    app.add_option("-o,--output", args->output, "model file to write")->required();
+    app.add_option("--report", args->report_path, "write the training report as JSON here");
+    app.add_option("--sheets", args->sheets_dir, "write the mean face, mode sheets and variance plot (PNG) here");
+    app.add_option("--sampling", args->sampling, "dense (every reference pixel) or subdivide:K (K rounds)")
+        ->capture_default_str();
+    app.add_flag("--color,--colour", args->options.color, "colour (RGB) model instead of grey levels");
+    app.add_option("--face-width", args->options.face_width, "width of the mean face in the reference frame, pixels")
+        ->capture_default_str();
+    app.add_option("--mesh", args->options.mesh_path, "triangle mesh file (default: Delaunay of the mean shape)")
+        ->check(CLI::ExistingFile);
+    addModeOptions(app, "shape", args->options.shape_modes);
+    addModeOptions(app, "texture", args->options.texture_modes);
+    addModeOptions(app, "appearance", args->options.appearance_modes);
+    app.add_option("--procrustes-tolerance", args->options.procrustes_tolerance,
+                   "stop aligning when the mean shape moves less than this (unit-size shapes)")
+        ->capture_default_str();
+    app.add_option("--photometric-tolerance", args->options.photometric_tolerance,
+                   "stop normalising when the mean texture changes less than this (RMS)")
+        ->capture_default_str();
+    app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
+    return [args] { return runTrain(*args); };
+};
+
+AAM_COMMAND(10, "train", "train a model from folders of annotated photos", setup);
+
+}  // namespace
