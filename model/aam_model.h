@@ -34,7 +34,8 @@ struct SamplePoint {
 
 struct ReferenceFrame {
     int width = 0, height = 0;        // pixels
-    Shape mean_shape;                 // 2n, reference-frame pixels
+    Shape mean_shape;                 // 2n, reference-frame pixels: the Procrustes mean, which
+                                      // photos are aligned to and textures are sampled on
     std::vector<Triangle> triangles;  // the mesh over the landmarks
     Sampling sampling = Sampling::Dense;
     int subdivisions = 0;             // rounds of midpoint subdivision (Subdivide only)

@@ -23,8 +23,9 @@ Projection project(const AamModel& model, const cv::Mat& photo, const Shape& poi
         fail("the photo has " + std::to_string(photo.channels()) + " channels, the model " +
              std::to_string(model.channels));
     Projection p;
-    // Shape parameters: align to the mean shape, then project onto the shape modes.
-    p.to_frame = alignSimilarity(points, model.shape.mean, model.point_weights);
+    // Shape parameters: align to the shape training aligned to (the Procrustes mean in the
+    // reference frame), then project onto the shape modes.
+    p.to_frame = alignSimilarity(points, model.frame.mean_shape, model.point_weights);
     Shape aligned = applySimilarity(p.to_frame, points);
     p.b_shape = model.shape.basis.transpose() * (aligned - model.shape.mean);
     // Texture parameters: sample through the mesh, normalise against the mean texture.

@@ -1,0 +1,16 @@
+# Trainer tests: real photos of the bundled sets (data/).
+if(AAM_BUILD_DESKTOP)
+  add_library(aam_model_test_support STATIC model/test_support.cpp)
+  target_link_libraries(aam_model_test_support PUBLIC aam_model)
+  aam_add_test(aam_model_tests
+    SOURCES model/landmarks_test.cpp model/geometry_test.cpp model/model_test.cpp
+    LIBS aam_model_test_support)
+  target_compile_definitions(aam_model_test_support PRIVATE AAM_DATA_DIR="${AAM_DATA_DIR}")
+endif()
+
+# The command line: exit codes and messages on real data and on bad input.
+if(AAM_BUILD_DESKTOP)
+  set(_cli ${CMAKE_CURRENT_SOURCE_DIR}/model/cli_test.sh)
+  add_test(NAME "aam command line: train, inspect, project, evaluate, render, expression and bad input"
+           COMMAND bash ${_cli} $<TARGET_FILE:aam> ${AAM_DATA_DIR})
+endif()

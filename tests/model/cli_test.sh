@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Runs the aam command as a user would on the bundled data and checks outputs, exit codes and
+# error messages. Usage: cli_test.sh AAM DATA_DIR
+set -euo pipefail
+aam=$1
+data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# expect_error "what must appear in stderr" command...: must exit non-zero with that message.
+expect_error() {
+  local want=$1; shift
+  if "$@" >"$tmp/out" 2>"$tmp/err"; then fail "succeeded: $*"; fi
+  grep -qF -- "$want" "$tmp/err" || { cat "$tmp/err" >&2; fail "no '$want' in the error of: $*"; }
+}
+
+"$aam" train "$data/cootes/train" -o "$tmp/m.aam" --report "$tmp/r.json" --sheets "$tmp/sheets" -q >"$tmp/train.txt"
+grep -q "Shape modes (Table 1)" "$tmp/train.txt" || fail "no shape table"
+grep -q "Appearance modes (Table 3)" "$tmp/train.txt" || fail "no appearance table"
+for f in mean shape_modes texture_modes appearance_modes variance; do
+  head -c 8 "$tmp/sheets/$f.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "$f.png is not a PNG"
+done
+grep -q '"cumulative_variance"' "$tmp/r.json" || fail "report lacks cumulative variance"
+"$aam" inspect "$tmp/m.aam" | grep -q "format version 1" || fail "inspect"
+"$aam" inspect --json "$tmp/m.aam" | grep -q '"appearance_modes"' || fail "inspect --json"
+
+"$aam" project "$tmp/m.aam" "$data/cootes/test/107_0782.png" "$data/cootes/test/107_0782.pts" --json \
+  -o "$tmp/side.png" >"$tmp/p.json"
+for key in shape_rms_px texture_rms psnr_db '"c"'; do grep -q "$key" "$tmp/p.json" || fail "project --json lacks $key"; done
+[ -s "$tmp/side.png" ] || fail "no side-by-side picture"
+"$aam" evaluate "$tmp/m.aam" "$data/cootes/test" | grep -q "^mean" || fail "evaluate"
+
+"$aam" render "$tmp/m.aam" --params 0 -o "$tmp/mean.png" --size 200x160 >/dev/null
+[ -s "$tmp/mean.png" ] || fail "render"
+printf '0\n# a comment\n10, -5\n' >"$tmp/params.txt"
+"$aam" render "$tmp/m.aam" --params-file "$tmp/params.txt" -o "$tmp/frames" >/dev/null
+[ -s "$tmp/frames/000002.png" ] || fail "render --params-file"
+
+cp "$tmp/m.aam" "$tmp/e.aam"
+"$aam" expression add "$tmp/e.aam" smile "$data/cootes/test/107_0788.png" "$data/cootes/test/107_0788.pts" >/dev/null
+"$aam" expression list "$tmp/e.aam" | grep -q "^smile " || fail "expression list"
+
+# Bad input: a clear message naming the file, a non-zero exit, nothing overwritten.
+expect_error "no annotated images" "$aam" train "$tmp/sheets" -o "$tmp/x.aam" -q
+printf 'version: 1\nn_points: 58\n{\n1 2\n' >"$tmp/broken.pts"
+expect_error "broken.pts" "$aam" project "$tmp/m.aam" "$data/cootes/test/107_0782.png" "$tmp/broken.pts"
+head -c 1000 "$tmp/m.aam" >"$tmp/short.aam"
+expect_error "short.aam" "$aam" inspect "$tmp/short.aam"
+expect_error "not a number" "$aam" render "$tmp/m.aam" --params 1,x -o "$tmp/y.png"
+expect_error "--sampling" "$aam" train "$data/cootes/train" -o "$tmp/y.aam" --sampling sparse -q
+cp "$tmp/m.aam" "$tmp/keep.aam"
+expect_error "broken.pts:1:" "$aam" train "$data/cootes/train" -o "$tmp/keep.aam" --mesh "$tmp/broken.pts" -q
+cmp -s "$tmp/m.aam" "$tmp/keep.aam" || fail "a failed training run changed the existing model"
+[ ! -e "$tmp/x.aam" ] || fail "a failed run left a model behind"
+ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
+echo "cli ok"
