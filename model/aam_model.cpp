@@ -311,7 +311,11 @@ void saveModel(const std::string& path, const AamModel& model)
 
 AamModel loadModel(const std::string& path)
 {
-    const auto bytes = readFileBytes(path);
+    return parseModel(readFileBytes(path), path);
+}
+
+AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& path)
+{
     Reader in(path, bytes);
     in.parse();
     AamModel m;

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -91,5 +92,6 @@ struct AamModel {
 // Full-precision model files (binary, versioned, CRC-checked; docs/model.md).
 void saveModel(const std::string& path, const AamModel& model);  // atomic
 AamModel loadModel(const std::string& path);                      // throws aam::Error naming the file
+AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& path);
 
 }  // namespace aam

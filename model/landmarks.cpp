@@ -55,7 +55,12 @@ std::vector<std::string> tokens(const std::string& line)
 
 Shape readPts(const std::string& path)
 {
-    const auto all = lines(readFileText(path));
+    return parsePts(readFileText(path), path);
+}
+
+Shape parsePts(const std::string& text, const std::string& path)
+{
+    const auto all = lines(text);
     int expected = -1;
     std::size_t i = 0;
     // Header: "key: value" lines up to the opening brace; n_points is required.
@@ -107,7 +112,12 @@ Shape readPts(const std::string& path)
 
 Shape readAsf(const std::string& path, int image_width, int image_height)
 {
-    const auto all = lines(readFileText(path));
+    return parseAsf(readFileText(path), path, image_width, image_height);
+}
+
+Shape parseAsf(const std::string& text, const std::string& path, int image_width, int image_height)
+{
+    const auto all = lines(text);
     int expected = -1;
     std::vector<double> xy;
     for (std::size_t i = 0; i < all.size(); ++i) {

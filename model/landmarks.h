@@ -17,6 +17,10 @@ Shape readPts(const std::string& path);
 // Reads an IMM .asf file; relative coordinates are scaled by the image size.
 Shape readAsf(const std::string& path, int image_width, int image_height);
 
+// The same from text already in memory; `path` names it in errors.
+Shape parsePts(const std::string& text, const std::string& path);
+Shape parseAsf(const std::string& text, const std::string& path, int image_width, int image_height);
+
 // Reads either kind by extension (.pts or .asf). image size is needed for .asf only.
 Shape readLandmarks(const std::string& path, int image_width, int image_height);
 

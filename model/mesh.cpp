@@ -47,7 +47,7 @@ std::vector<Triangle> delaunay(const Shape& shape)
     cv::Subdiv2D subdiv(bounds);
     std::map<std::pair<float, float>, int> index;
     for (int k = 0; k < n; ++k) {
-        cv::Point2f p(float(shape[2 * k]), float(shape[2 * k + 1]));
+        const cv::Point2f p{float(shape[2 * k]), float(shape[2 * k + 1])};
         if (index.count({p.x, p.y}))
             fail("Delaunay triangulation: points " + std::to_string(index[{p.x, p.y}]) + " and " +
                  std::to_string(k) + " of the mean shape coincide");
@@ -77,7 +77,12 @@ std::vector<Triangle> delaunay(const Shape& shape)
 
 std::vector<Triangle> readMesh(const std::string& path, int point_count)
 {
-    std::istringstream in(readFileText(path));
+    return parseMesh(readFileText(path), path, point_count);
+}
+
+std::vector<Triangle> parseMesh(const std::string& text, const std::string& path, int point_count)
+{
+    std::istringstream in(text);
     std::string line;
     std::vector<Triangle> mesh;
     for (int number = 1; std::getline(in, line); ++number) {

@@ -15,6 +15,7 @@ std::vector<Triangle> delaunay(const Shape& shape);
 // Reads a mesh file: one triangle a line, three 0-based point indices separated by commas
 // and/or spaces (as data/cootes/triangles.txt). Errors name the file and line.
 std::vector<Triangle> readMesh(const std::string& path, int point_count);
+std::vector<Triangle> parseMesh(const std::string& text, const std::string& path, int point_count);
 
 // Checks a mesh against a shape: indices in range, no repeated or degenerate triangle.
 void checkMesh(const std::string& what, const std::vector<Triangle>& mesh, const Shape& shape);

@@ -117,7 +117,7 @@ cv::Mat modeSheet(const AamModel& model, ModeKind kind, int cell, double sd_mult
 cv::Mat variancePlot(const AamModel& model, int width, int height)
 {
     cv::Mat plot(height, width, CV_8UC3, cv::Scalar::all(255));
-    const int left = 70, right = 170, top = 40, bottom = 60;
+    const int left = 70, right = 200, top = 40, bottom = 60;
     const int pw = width - left - right, ph = height - top - bottom;
     const struct {
         const LinearModel* m;

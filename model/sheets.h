@@ -18,7 +18,7 @@ cv::Mat meanFace(const AamModel& model, int size);
 cv::Mat modeSheet(const AamModel& model, ModeKind kind, int cell = 160, double sd_multiple = 3.0);
 
 // Cumulative share of variance against the number of modes for shape, texture, appearance.
-cv::Mat variancePlot(const AamModel& model, int width = 720, int height = 480);
+cv::Mat variancePlot(const AamModel& model, int width = 780, int height = 480);
 
 // Writes mean.png, shape_modes.png, texture_modes.png, appearance_modes.png and variance.png
 // into `folder` (created if missing); returns the paths written.

@@ -77,7 +77,7 @@ FrameMapping buildReferenceFrame(const Shape& unit_mean, const TrainOptions& opt
 }
 
 AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& options, TrainReport& report,
-               const Progress& progress)
+               const Progress& progress, const ImageSource& source)
 {
     auto tell = [&](const std::string& stage, int done, int total) {
         if (progress)
@@ -137,7 +137,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     for (Eigen::Index i = 0; i < m; ++i) {
         const auto& a = images[std::size_t(i)];
         tell("sampling textures", int(i), int(m));
-        cv::Mat img = loadImage(a.image_path, model.channels);
+        cv::Mat img = source ? source(a, model.channels) : loadImage(a.image_path, model.channels);
         raw.col(i) = sampleTexture(img, a.points, frame);
     }
     tell("sampling textures", int(m), int(m));

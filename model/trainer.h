@@ -48,8 +48,12 @@ struct TrainReport {
 // Called with (stage, done, total) as training goes; total 0 when a stage has no steps.
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
 
+// Loads the pixels of a training photo (default: loadImage(image_path, channels)); the
+// benchmark supplies photos from memory.
+using ImageSource = std::function<cv::Mat(const AnnotatedImage& image, int channels)>;
+
 AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& options, TrainReport& report,
-               const Progress& progress = {});
+               const Progress& progress = {}, const ImageSource& source = {});
 
 // The reference frame for a mean shape (unit-norm, centred) scaled to face_width: returns the
 // scale factor and offset that map aligned shapes into the frame, and fills size, mesh, samples.
