@@ -1,0 +1,108 @@
+// aam-panel-fw: the init sequence of a MIPI DBI panel (text) to the firmware file the kernel's
+// panel-mipi-dbi driver loads, and back (--decode) for checking a file.
+//   aam-panel-fw firmware-config/panels/st7789-240x240.txt -o st7789-aam.bin
+//   aam-panel-fw --decode /lib/firmware/st7789-aam.bin
+#include "panel_firmware.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage: aam-panel-fw INPUT.txt -o OUTPUT.bin   compile an init sequence\n"
+    "       aam-panel-fw --decode FIRMWARE.bin     print a firmware file as text\n"
+    "Input lines: 'command CMD [PARAM...]' or 'delay MS', numbers decimal or 0x hex, '#' comments.\n";
+
+bool readFile(const std::string& path, std::string& out)
+{
+    std::ifstream file(path, std::ios::binary);
+    if (!file)
+        return false;
+    out.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    return !file.bad();
+}
+
+// Writes a temporary beside the output and renames it, so a failed write leaves no bad file.
+int writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes)
+{
+    std::string temporary = path + ".tmp." + std::to_string(getpid());
+    std::FILE* file = std::fopen(temporary.c_str(), "wb");
+    if (!file) {
+        std::fprintf(stderr, "aam-panel-fw: %s: cannot create: %s\n", temporary.c_str(), std::strerror(errno));
+        return 1;
+    }
+    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+    ok = (std::fflush(file) == 0) && ok;
+    ok = (fsync(fileno(file)) == 0) && ok;
+    int error = errno;
+    ok = (std::fclose(file) == 0) && ok;
+    if (!ok || std::rename(temporary.c_str(), path.c_str()) != 0) {
+        if (ok)
+            error = errno;
+        std::remove(temporary.c_str());
+        std::fprintf(stderr, "aam-panel-fw: %s: cannot write: %s\n", path.c_str(), std::strerror(error));
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    std::string input, output;
+    bool decode = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string arg = argv[i];
+        if (arg == "-h" || arg == "--help") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (arg == "--decode") {
+            decode = true;
+        } else if (arg == "-o" && i + 1 < argc) {
+            output = argv[++i];
+        } else if (arg.rfind("-", 0) == 0 && arg != "-") {
+            std::fprintf(stderr, "aam-panel-fw: unknown option '%s'\n%s", arg.c_str(), kUsage);
+            return 2;
+        } else if (input.empty()) {
+            input = arg;
+        } else {
+            std::fprintf(stderr, "aam-panel-fw: more than one input\n%s", kUsage);
+            return 2;
+        }
+    }
+    if (input.empty() || (!decode && output.empty())) {
+        std::fputs(kUsage, stderr);
+        return 2;
+    }
+    std::string text;
+    if (!readFile(input, text)) {
+        std::fprintf(stderr, "aam-panel-fw: %s: cannot read: %s\n", input.c_str(), std::strerror(errno));
+        return 1;
+    }
+    aam::player::Diagnostic diag;
+    if (decode) {
+        std::vector<uint8_t> bytes(text.begin(), text.end());
+        std::string listing;
+        if (aam::player::decodePanelFirmware(bytes, input.c_str(), listing, diag) < 0) {
+            std::fprintf(stderr, "aam-panel-fw: %s\n", diag.text);
+            return 1;
+        }
+        std::fputs(listing.c_str(), stdout);
+        return 0;
+    }
+    std::vector<uint8_t> bytes;
+    if (aam::player::compilePanelFirmware(text, input.c_str(), bytes, diag) < 0) {
+        std::fprintf(stderr, "aam-panel-fw: %s\n", diag.text);
+        return 1;
+    }
+    return writeAtomically(output, bytes);
+}

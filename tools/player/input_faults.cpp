@@ -1,0 +1,40 @@
+#include "input_faults.h"
+
+namespace aam::player {
+
+const char* faultName(Fault fault)
+{
+    switch (fault) {
+    case Fault::BadNumber: return "not a number";
+    case Fault::NonFinite: return "NaN or infinite value";
+    case Fault::TooManyValues: return "more values than the model has parameters";
+    case Fault::UnknownExpression: return "unknown expression";
+    case Fault::BadWeight: return "expression weight is not a number";
+    case Fault::ExtraTokens: return "text after 'name weight'";
+    case Fault::LineTooLong: return "line too long";
+    case Fault::OscMalformed: return "malformed OSC packet";
+    case Fault::OscUnknownAddress: return "unknown OSC address";
+    case Fault::OscBadArguments: return "OSC arguments of the wrong type";
+    case Fault::OscTooLarge: return "OSC packet too large";
+    case Fault::Count: break;
+    }
+    return "?";
+}
+
+void FaultCounter::record(Fault fault, const char* source, const char* detail)
+{
+    uint64_t& n = counts_[int(fault)];
+    if (n++ == 0 && log_)
+        std::fprintf(log_, "aam-play: %s: %s (%s); skipped, further ones are only counted\n", source,
+                     faultName(fault), detail);
+}
+
+uint64_t FaultCounter::total() const
+{
+    uint64_t sum = 0;
+    for (uint64_t n : counts_)
+        sum += n;
+    return sum;
+}
+
+}  // namespace aam::player

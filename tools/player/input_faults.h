@@ -1,0 +1,41 @@
+// Bad live input (a malformed line on stdin, a bad OSC packet) is counted by kind, logged the
+// first time each kind occurs, and skipped; the face keeps its last good target.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+
+namespace aam::player {
+
+enum class Fault : uint8_t {
+    BadNumber,          // a token that is not a number where numbers are expected
+    NonFinite,          // NaN or infinity
+    TooManyValues,      // more c values than the model has
+    UnknownExpression,  // a name the model does not define
+    BadWeight,          // `name weight` whose weight is not a number
+    ExtraTokens,        // text after `name weight`
+    LineTooLong,        // a stdin line longer than the line buffer
+    OscMalformed,       // truncated packet, bad padding, missing type tags, bad bundle
+    OscUnknownAddress,  // an address other than /aam/c and /aam/expr
+    OscBadArguments,    // argument types that do not fit the address
+    OscTooLarge,        // a datagram larger than the receive buffer
+    Count
+};
+
+const char* faultName(Fault fault);
+
+class FaultCounter {
+public:
+    // Log lines go to `log` (stderr by default; nullptr silences them).
+    explicit FaultCounter(std::FILE* log = stderr) : log_(log) {}
+    // Counts one fault; the first of each kind is logged with the source and a detail.
+    void record(Fault fault, const char* source, const char* detail);
+    uint64_t count(Fault fault) const { return counts_[int(fault)]; }
+    uint64_t total() const;
+
+private:
+    std::FILE* log_;
+    uint64_t counts_[int(Fault::Count)] = {};
+};
+
+}  // namespace aam::player

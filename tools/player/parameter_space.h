@@ -1,0 +1,50 @@
+// What the player needs to know about the model's appearance parameters c: how many there are,
+// how far each may go (the runtime clamps to +-3 sd), and the named expressions the trainer stored
+// (`aam expression add`). The runtime's loaded model will implement this; ExpressionTable is a
+// plain implementation for tests and for models without expressions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace aam::player {
+
+// Upper bound on the number of c parameters, so per-frame vectors live on the stack.
+constexpr int kMaxParams = 128;
+
+class ParameterSpace {
+public:
+    virtual ~ParameterSpace() = default;
+    virtual int dimension() const = 0;  // 1..kMaxParams
+    // The largest allowed |c[i]|.
+    virtual float limit(int i) const = 0;
+    // Copies the expression's c (dimension() values) into c; false when unknown. "neutral" need
+    // not be stored: the player treats it as all zeros unless the model has its own.
+    virtual bool expression(const char* name, float* c) const = 0;
+};
+
+class ExpressionTable final : public ParameterSpace {
+public:
+    // limits.size() is the dimension.
+    explicit ExpressionTable(std::vector<float> limits);
+    // c is padded with zeros or must not be longer than the dimension; false otherwise.
+    bool add(const std::string& name, const std::vector<float>& c);
+
+    int dimension() const override { return int(limits_.size()); }
+    float limit(int i) const override { return limits_[size_t(i)]; }
+    bool expression(const char* name, float* c) const override;
+
+private:
+    std::vector<float> limits_;
+    std::vector<std::string> names_;
+    std::vector<std::vector<float>> values_;
+};
+
+// Clamps each value into +-limit(i); NaN becomes 0. Returns how many values were changed.
+int clampToSpace(const ParameterSpace& space, float* c);
+
+// Looks up `name` (with "neutral" as zeros when the space does not define it) and scales it by
+// weight into c. False when the name is unknown.
+bool weightedExpression(const ParameterSpace& space, const char* name, float weight, float* c);
+
+}  // namespace aam::player

@@ -1,0 +1,166 @@
+#include "player.h"
+
+#include "drm_display.h"
+#include "fbdev_display.h"
+#include "stop_signal.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <unistd.h>
+
+namespace aam::player {
+
+Player::Player() = default;
+Player::~Player() = default;
+
+int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diagnostic& diag, std::FILE* log)
+{
+    options_ = options;
+    space_ = &space;
+    log_ = log;
+    faults_ = FaultCounter(log);
+    if (space.dimension() < 1 || space.dimension() > kMaxParams)
+        return diag.fail(-EINVAL, "model has %d parameters (1..%d supported)", space.dimension(), kMaxParams);
+
+    if (!options.script.empty()) {
+        script_ = std::make_unique<KeyframeScript>();
+        if (int r = script_->load(options.script.c_str(), space, options.interpolation, diag); r < 0)
+            return r;
+    }
+    live_ = std::make_unique<LiveTarget>(space);
+    smoother_ = std::make_unique<Smoother>(space.dimension(), options.smoothing, 1.0 / options.fps);
+    if (options.stdinInput)
+        stdin_ = std::make_unique<LineInput>(STDIN_FILENO, "stdin", *live_, faults_);
+    if (options.oscInput) {
+        osc_ = std::make_unique<OscInput>(*live_, faults_);
+        if (int r = osc_->open(options.oscBind.c_str(), options.oscPort, diag); r < 0)
+            return r;
+    }
+
+    if (options.display == DisplayKind::Fbdev) {
+        auto fb = std::make_unique<FbdevDisplay>();
+        FbdevSettings s;
+        s.path = options.displayPath.c_str();
+        s.haveFileLayout = options.haveFbMode;
+        s.fileLayout = options.fbMode;
+        s.byteSwap = options.byteSwap;
+        s.rotation = options.rotate;
+        if (int r = fb->open(s, diag); r < 0)
+            return r;
+        display_ = std::move(fb);
+    } else if (options.display == DisplayKind::Drm) {
+        auto drm = std::make_unique<DrmDisplay>();
+        DrmSettings s;
+        s.path = options.displayPath.c_str();
+        s.connector = options.drmConnector.c_str();
+        s.width = options.drmWidth;
+        s.height = options.drmHeight;
+        s.byteSwap = options.byteSwap;
+        s.rotation = options.rotate;
+        if (int r = drm->open(s, diag); r < 0)
+            return r;
+        display_ = std::move(drm);
+    }
+    if (int r = installStopHandlers(); r < 0)
+        return diag.fail(r, "cannot install signal handlers: %s", std::strerror(-r));
+    clock_ = FrameClock(options.fps);
+    frame_ = -1;
+    shown_ = 0;
+    return 0;
+}
+
+int Player::beginFrame(const float** c, Diagnostic& diag)
+{
+    const int n = space_->dimension();
+    int64_t now = monotonicNanoseconds();
+    if (frame_ < 0) {
+        clock_.startAt(now);
+        deadlineEnd_ = options_.timeout > 0 ? now + int64_t(options_.timeout * 1e9) : 0;
+        frame_ = 0;
+    } else {
+        int64_t next = options_.pace ? clock_.nextFrame(frame_, now) : frame_ + 1;
+        stats_.addDropped(uint64_t(next - frame_ - 1));
+        frame_ = next;
+    }
+    if (options_.frames > 0 && int64_t(shown_) >= options_.frames)
+        return 0;
+    if (options_.pace) {
+        while (!stopRequested() && clock_.waitFor(frame_) == -EINTR) {
+        }
+    }
+    if (stopRequested())
+        return 0;
+    frameStart_ = monotonicNanoseconds();
+    if (deadlineEnd_ && frameStart_ >= deadlineEnd_)
+        return 0;
+
+    if (stdin_) {
+        if (int r = stdin_->poll(); r < 0)
+            return diag.fail(r, "reading stdin: %s", std::strerror(-r));
+    }
+    if (osc_) {
+        if (int r = osc_->poll(); r < 0)
+            return diag.fail(r, "reading OSC: %s", std::strerror(-r));
+    }
+    // Nothing more can come: stdin ended and there is neither script, OSC nor a limit.
+    if (stdin_ && stdin_->atEnd() && !osc_ && !script_ && options_.frames == 0 && options_.timeout == 0 &&
+        !display_)
+        return 0;
+
+    if (live_->hasTarget()) {
+        if (!smootherStarted_) {
+            // Start from where the face is (script or mean) so the first live target is eased in.
+            if (script_)
+                script_->evaluate(frameTime(), c_);
+            else
+                std::memset(c_, 0, sizeof c_);
+            clampToSpace(*space_, c_);
+            smoother_->reset(c_);
+            smootherStarted_ = true;
+        }
+        std::memcpy(c_, smoother_->step(live_->values()), size_t(n) * sizeof(float));
+    } else if (script_) {
+        script_->evaluate(frameTime(), c_);
+    } else {
+        std::memset(c_, 0, size_t(n) * sizeof(float));
+    }
+    clampToSpace(*space_, c_);
+    *c = c_;
+    return 1;
+}
+
+int Player::endFrame(const Frame& frame, Diagnostic& diag)
+{
+    if (display_) {
+        if (int r = display_->present(frame, diag); r < 0)
+            return r;
+    }
+    ++shown_;
+    int64_t now = monotonicNanoseconds();
+    stats_.addFrame(now - frameStart_);
+    if (options_.verbose > 0) {
+        char line[200];
+        if (stats_.report(now, false, line, sizeof line) && log_)
+            std::fprintf(log_, "%s\n", line);
+    }
+    return 0;
+}
+
+int Player::finish(Diagnostic& diag)
+{
+    int result = 0;
+    if (display_ && options_.onStop == StopAction::Blank)
+        result = display_->clear(options_.background, diag);
+    if (options_.verbose > 0 && log_) {
+        char line[200];
+        stats_.report(monotonicNanoseconds(), true, line, sizeof line);
+        std::fprintf(log_, "%s\n", line);
+        std::fprintf(log_, "aam-play: %llu frames shown, %llu dropped, %llu bad input lines/packets skipped\n",
+                     (unsigned long long)shown_, (unsigned long long)clock_.dropped(),
+                     (unsigned long long)faults_.total());
+    }
+    return result;
+}
+
+}  // namespace aam::player

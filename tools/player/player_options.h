@@ -1,0 +1,71 @@
+// The player's options, from `--config FILE` (one `key = value` a line, '#' comments, keys are
+// the long option names without "--") and the command line, which wins. Options the player does
+// not know (aam-play's own: --model, --size, --format, -o, ...) are handed back in order for
+// the program's own parser, with the config file's values for them first as `--key=value`
+// (`--key` for the value "true", nothing for "false") unless the command line gives them too.
+// Runs once at start; allocation is fine here.
+#pragma once
+
+#include "diagnostic.h"
+#include "frame.h"
+#include "keyframe_script.h"
+#include "screen_layout.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace aam::player {
+
+enum class DisplayKind : uint8_t { None, Fbdev, Drm };
+enum class StopAction : uint8_t { Blank, Keep };
+
+struct PlayerOptions {
+    double fps = 30.0;
+    int64_t frames = 0;    // 0: no limit
+    double timeout = 0.0;  // seconds, 0: no limit
+    std::string script;    // keyframe script file
+    Interpolation interpolation = Interpolation::Smooth;
+    bool stdinInput = false;
+    bool oscInput = false;
+    std::string oscBind = "127.0.0.1";
+    int oscPort = 9000;
+    double smoothing = 0.1;  // seconds, time constant toward live targets
+
+    DisplayKind display = DisplayKind::None;
+    std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file
+    bool haveFbMode = false;  // fb-mode given: layout for a file-backed framebuffer
+    ScreenLayout fbMode;
+    int rotate = 0;
+    bool byteSwap = false;
+    std::string drmConnector;  // empty: the first connected one
+    int drmWidth = 0, drmHeight = 0;  // 0: the connector's preferred mode
+
+    StopAction onStop = StopAction::Blank;
+    Rgb background = {0, 0, 0};
+    double margin = 0.05;  // fraction of the display kept free around the face
+    bool testPattern = false;
+    int verbose = 0;
+    bool pace = true;  // sleep to the frame rate (off when only writing files, see docs)
+    std::string configFile;
+};
+
+struct ConfigEntry {
+    std::string key, value;
+    int line = 0;
+};
+
+// Parses `key = value` lines. Errors are "FILE:LINE: problem" (a line without '=', an empty or
+// invalid key, a key given twice).
+int parseConfigText(const std::string& text, const char* name, std::vector<ConfigEntry>& entries,
+                    Diagnostic& diag);
+int loadConfigFile(const char* path, std::vector<ConfigEntry>& entries, Diagnostic& diag);
+
+// argv[0] is skipped. On success `rest` holds the options for the program's own parser.
+int parsePlayerOptions(int argc, const char* const* argv, PlayerOptions& options,
+                       std::vector<std::string>& rest, Diagnostic& diag);
+
+// The player's options with a line of help each, for --help.
+const char* playerOptionsHelp();
+
+}  // namespace aam::player

@@ -1,0 +1,110 @@
+#include "target_text.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace aam::player {
+
+namespace {
+
+bool isSeparator(char ch) { return ch == ' ' || ch == '\t' || ch == ',' || ch == '\r'; }
+
+// The next token of [*pos, end): skips separators, returns false at the end.
+bool nextToken(const char** pos, const char* end, const char** tokenBegin, const char** tokenEnd)
+{
+    const char* p = *pos;
+    while (p < end && isSeparator(*p))
+        ++p;
+    if (p == end)
+        return false;
+    *tokenBegin = p;
+    while (p < end && !isSeparator(*p))
+        ++p;
+    *tokenEnd = p;
+    *pos = p;
+    return true;
+}
+
+void setDetail(TextParse& parse, const char* begin, const char* end)
+{
+    int n = int(end - begin);
+    std::snprintf(parse.detail, sizeof parse.detail, "'%.*s'", n > 40 ? 40 : n, begin);
+}
+
+TextParse failed(Fault fault, const char* begin, const char* end)
+{
+    TextParse parse;
+    parse.result = TextResult::Fault;
+    parse.fault = fault;
+    setDetail(parse, begin, end);
+    return parse;
+}
+
+bool looksNumeric(char ch)
+{
+    return (ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == '.';
+}
+
+}  // namespace
+
+bool parseNumber(const char* begin, const char* end, float* value)
+{
+    if (begin < end && *begin == '+')
+        ++begin;
+    if (begin == end)
+        return false;
+    auto [ptr, ec] = std::from_chars(begin, end, *value);
+    return ec == std::errc() && ptr == end;
+}
+
+TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c)
+{
+    if (const void* hash = std::memchr(begin, '#', size_t(end - begin)))
+        end = static_cast<const char*>(hash);
+    const int n = space.dimension();
+    const char* pos = begin;
+    const char *tb, *te;
+    if (!nextToken(&pos, end, &tb, &te))
+        return TextParse{};
+
+    TextParse ok;
+    ok.result = TextResult::Target;
+    if (looksNumeric(*tb) || (te - tb >= 3 && (std::strncmp(tb, "nan", 3) == 0 || std::strncmp(tb, "inf", 3) == 0))) {
+        int count = 0;
+        do {
+            float v;
+            if (!parseNumber(tb, te, &v))
+                return failed(Fault::BadNumber, tb, te);
+            if (!std::isfinite(v))
+                return failed(Fault::NonFinite, tb, te);
+            if (count == n)
+                return failed(Fault::TooManyValues, tb, te);
+            c[count++] = v;
+        } while (nextToken(&pos, end, &tb, &te));
+        for (int i = count; i < n; ++i)
+            c[i] = 0.0f;
+        return ok;
+    }
+
+    char name[64];
+    if (te - tb >= int(sizeof name))
+        return failed(Fault::UnknownExpression, tb, te);
+    std::memcpy(name, tb, size_t(te - tb));
+    name[te - tb] = '\0';
+    float weight = 1.0f;
+    if (nextToken(&pos, end, &tb, &te)) {
+        if (!parseNumber(tb, te, &weight))
+            return failed(Fault::BadWeight, tb, te);
+        if (!std::isfinite(weight))
+            return failed(Fault::NonFinite, tb, te);
+        if (nextToken(&pos, end, &tb, &te))
+            return failed(Fault::ExtraTokens, tb, te);
+    }
+    if (!weightedExpression(space, name, weight, c))
+        return failed(Fault::UnknownExpression, name, name + std::strlen(name));
+    return ok;
+}
+
+}  // namespace aam::player
