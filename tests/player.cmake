@@ -1,0 +1,49 @@
+# Tests of the device player library (tools/player/) and aam-panel-fw.
+# liblo, when found, sends the OSC packets of the loopback test (an independent implementation).
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(AAM_TEST_LIBLO QUIET IMPORTED_TARGET liblo)
+endif()
+
+set(_player_test_dir ${CMAKE_CURRENT_SOURCE_DIR}/player)
+set(_player_test_libs aam_player)
+if(AAM_TEST_LIBLO_FOUND)
+  list(APPEND _player_test_libs PkgConfig::AAM_TEST_LIBLO)
+endif()
+aam_add_test(player_tests
+  SOURCES
+    ${_player_test_dir}/test_clock.cpp
+    ${_player_test_dir}/test_fbdev.cpp
+    ${_player_test_dir}/test_live_input.cpp
+    ${_player_test_dir}/test_options.cpp
+    ${_player_test_dir}/test_osc.cpp
+    ${_player_test_dir}/test_panel_fw.cpp
+    ${_player_test_dir}/test_player.cpp
+    ${_player_test_dir}/test_script.cpp
+    ${_player_test_dir}/test_fuzz_replay.cpp
+    ${_player_test_dir}/fuzz_player.cpp
+  LIBS ${_player_test_libs})
+if(AAM_TEST_LIBLO_FOUND)
+  target_compile_definitions(player_tests PRIVATE AAM_TEST_HAVE_LIBLO=1)
+endif()
+# The tool test runs the built aam-panel-fw.
+add_dependencies(player_tests aam-panel-fw)
+
+# Replaces malloc/new to count allocations: not under ASan.
+aam_add_test(player_alloc_test
+  SOURCES ${_player_test_dir}/alloc_test.cpp
+  LIBS aam_player
+  LABELS no-sanitizer)
+
+# libFuzzer target for every parser of untrusted player input (clang only):
+#   cmake -DCMAKE_CXX_COMPILER=clang++ ... && ./tests/fuzz_player -max_total_time=60 CORPUS
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # The library's sources are compiled again with coverage instrumentation.
+  get_target_property(_player_sources aam_player SOURCES)
+  get_target_property(_player_dir aam_player SOURCE_DIR)
+  list(TRANSFORM _player_sources PREPEND ${_player_dir}/)
+  add_executable(fuzz_player ${_player_test_dir}/fuzz_player.cpp ${_player_sources})
+  target_include_directories(fuzz_player PRIVATE ${_player_dir})
+  target_compile_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -1,0 +1,150 @@
+// Options: the config file, the command line winning over it, and the pass-through of the
+// program's own options.
+#include "player_options.h"
+#include "test_helpers.h"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+using namespace aam::player;
+using aam::player::test::TempDir;
+
+namespace {
+
+int parse(std::vector<std::string> args, PlayerOptions& o, std::vector<std::string>& rest, Diagnostic& diag)
+{
+    std::vector<const char*> argv = {"aam-play"};
+    for (const std::string& a : args)
+        argv.push_back(a.c_str());
+    return parsePlayerOptions(int(argv.size()), argv.data(), o, rest, diag);
+}
+
+}  // namespace
+
+TEST_CASE("config text: key = value lines, comments, quotes, errors name the line")
+{
+    std::vector<ConfigEntry> entries;
+    Diagnostic diag;
+    REQUIRE(parseConfigText("# player\nfps = 25\n\n  display=fbdev:/dev/fb1  # SPI panel\nscript = \"a b.script\"\n",
+                            "play.conf", entries, diag) == 0);
+    REQUIRE(entries.size() == 3);
+    CHECK(entries[0].key == "fps");
+    CHECK(entries[0].value == "25");
+    CHECK(entries[0].line == 2);
+    CHECK(entries[1].value == "fbdev:/dev/fb1");
+    CHECK(entries[2].value == "a b.script");
+
+    entries.clear();
+    CHECK(parseConfigText("fps = 25\nrotate 90\n", "play.conf", entries, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == "play.conf:2: expected 'key = value', got 'rotate 90'");
+    entries.clear();
+    CHECK(parseConfigText("fps = 25\nfps = 30\n", "play.conf", entries, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == "play.conf:2: 'fps' is already set on line 1");
+    entries.clear();
+    CHECK(parseConfigText("Frame Rate = 25\n", "play.conf", entries, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == "play.conf:1: 'Frame Rate' is not an option name (a-z, 0-9, '-')");
+    entries.clear();
+    CHECK(parseConfigText("config = other.conf\n", "play.conf", entries, diag) == -EINVAL);
+}
+
+TEST_CASE("options: the config file gives defaults, the command line wins")
+{
+    TempDir dir;
+    std::string conf = dir.file("aam-play.conf");
+    aam::player::test::writeText(conf,
+                                 "fps = 25\n"
+                                 "display = fbdev:/dev/fb1\n"
+                                 "rotate = 90\n"
+                                 "byte-swap = true\n"
+                                 "input = stdin,osc\n"
+                                 "osc-port = 9100\n"
+                                 "verbose = true\n"
+                                 "model = /opt/aam/face.aamq\n"  // aam-play's own option
+                                 "format = rgb565\n"
+                                 "raw = true\n"
+                                 "size = 240x240\n"
+                                 "loop-forever = false\n");
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    REQUIRE(parse({"--config", conf, "--fps=60", "--rotate", "180", "--size", "320x240", "-o", "-"}, o, rest, diag) ==
+            0);
+    CHECK(o.fps == 60.0);  // command line wins
+    CHECK(o.rotate == 180);
+    CHECK(o.display == DisplayKind::Fbdev);
+    CHECK(o.displayPath == "/dev/fb1");
+    CHECK(o.byteSwap);
+    CHECK(o.stdinInput);
+    CHECK(o.oscInput);
+    CHECK(o.oscPort == 9100);
+    CHECK(o.verbose == 1);
+    CHECK(o.configFile == conf);
+    // The program's own options: config values first (unless given on the command line), then
+    // the command line in order. "false" flags are left out.
+    CHECK(rest == std::vector<std::string>{"--model=/opt/aam/face.aamq", "--format=rgb565", "--raw", "--size",
+                                           "320x240", "-o", "-"});
+}
+
+TEST_CASE("options: values are checked with the place they came from")
+{
+    TempDir dir;
+    std::string conf = dir.file("bad.conf");
+    aam::player::test::writeText(conf, "fps = 25\nrotate = 45\n");
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    CHECK(parse({"--config", conf}, o, rest, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == conf + ":2: bad value '45' for rotate (expected 0, 90, 180 or 270)");
+    CHECK(parse({"--fps", "fast"}, o, rest, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == "--fps: bad value 'fast' for fps (expected a rate in (0, 1000])");
+    CHECK(parse({"--display", "hdmi"}, o, rest, diag) == -EINVAL);
+    CHECK(parse({"--input", "midi"}, o, rest, diag) == -EINVAL);
+    CHECK(parse({"--fb-mode", "240x240-24"}, o, rest, diag) == -EINVAL);
+    CHECK(parse({"--margin", "0.7"}, o, rest, diag) == -EINVAL);
+    CHECK(parse({"--background", "blue"}, o, rest, diag) == -EINVAL);
+    CHECK(parse({"--fps"}, o, rest, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == "--fps needs a value");
+    CHECK(parse({"--config", dir.file("missing.conf")}, o, rest, diag) == -ENOENT);
+    std::string flags = dir.file("flags.conf");
+    aam::player::test::writeText(flags, "byte-swap = maybe\n");
+    CHECK(parse({"--config", flags}, o, rest, diag) == -EINVAL);
+    CHECK(std::string(diag.text) == flags + ":1: byte-swap takes true or false, not 'maybe'");
+}
+
+TEST_CASE("options: every player option parses")
+{
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    REQUIRE(parse({"--frames", "60", "--timeout", "2.5", "--script", "s.txt", "--interpolation", "linear",
+                   "--osc-bind", "0.0.0.0", "--smoothing", "0", "--display", "fbdev:/tmp/fb", "--fb-mode",
+                   "320x240-16", "--fb-channels", "r:0/5,g:5/6,b:11/5", "--drm-connector", "SPI-1", "--drm-mode",
+                   "320x240", "--on-stop", "keep", "--background", "#102030", "--margin", "0.1", "--test-pattern",
+                   "--pace", "false", "-v", "-v"},
+                  o, rest, diag) == 0);
+    CHECK(rest.empty());
+    CHECK(o.frames == 60);
+    CHECK(o.timeout == 2.5);
+    CHECK(o.script == "s.txt");
+    CHECK(o.interpolation == Interpolation::Linear);
+    CHECK(o.oscBind == "0.0.0.0");
+    CHECK(o.smoothing == 0.0);
+    CHECK(o.haveFbMode);
+    CHECK(o.fbMode.width == 320);
+    CHECK(o.fbMode.height == 240);
+    CHECK(o.fbMode.bitsPerPixel == 16);
+    CHECK(o.fbMode.red.offset == 0);
+    CHECK(o.fbMode.blue.offset == 11);
+    CHECK(o.drmConnector == "SPI-1");
+    CHECK(o.drmWidth == 320);
+    CHECK(o.onStop == StopAction::Keep);
+    CHECK(o.background.r == 0x10);
+    CHECK(o.background.b == 0x30);
+    CHECK(o.margin == 0.1);
+    CHECK(o.testPattern);
+    CHECK_FALSE(o.pace);
+    CHECK(o.verbose == 2);
+    CHECK(std::string(playerOptionsHelp()).find("--osc-port") != std::string::npos);
+}

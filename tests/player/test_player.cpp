@@ -1,0 +1,207 @@
+// The frame loop end to end without a model: script or OSC input drive c, the test-pattern
+// renderer draws it into a caller-owned frame, the player shows it on a file-backed
+// framebuffer, and the file's pixels are checked.
+#include "osc_packets.h"
+#include "player.h"
+#include "stop_signal.h"
+#include "test_helpers.h"
+#include "test_pattern.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+using namespace aam::player;
+using aam::player::test::OscBuilder;
+using aam::player::test::TempDir;
+using aam::player::test::UdpSender;
+
+namespace {
+
+constexpr int kSize = 32;
+
+PlayerOptions fakeDisplayOptions(const TempDir& dir)
+{
+    PlayerOptions o;
+    o.display = DisplayKind::Fbdev;
+    o.displayPath = dir.file("fb");
+    o.haveFbMode = true;
+    o.fbMode = rgb565Layout(kSize, kSize);
+    o.pace = false;
+    return o;
+}
+
+// White pixels in the fake framebuffer row y (RGB565 words).
+int whiteInRow(const std::string& fbPath, int y)
+{
+    std::vector<uint8_t> fb = aam::player::test::readBytes(fbPath);
+    int white = 0;
+    for (int x = 0; x < kSize; ++x) {
+        size_t at = size_t(y * kSize + x) * 2;
+        white += (fb[at] | fb[at + 1] << 8) == 0xFFFF;
+    }
+    return white;
+}
+
+// The test pattern's bar row of parameter i for a 32x32 frame and `bars` parameters.
+int barRow(int i, int bars) { return kSize / 2 + i * ((kSize / 2) / bars) + 1; }
+
+struct FrameBuffer {
+    std::vector<uint8_t> pixels;
+    Frame frame;
+    explicit FrameBuffer(Display& d)
+    {
+        frame.width = d.frameWidth();
+        frame.height = d.frameHeight();
+        frame.format = d.preferredFormat();
+        frame.stride = frame.width * bytesPerPixel(frame.format);
+        pixels.resize(size_t(frame.stride) * frame.height);
+        frame.pixels = pixels.data();
+    }
+};
+
+}  // namespace
+
+TEST_CASE("player: a script drives c frame by frame at the frame's time, shown on the framebuffer")
+{
+    TempDir dir;
+    ExpressionTable space({3.0f, 3.0f});
+    space.add("smile", {1.5f, -3.0f});
+    std::string script = dir.file("wave.script");
+    aam::player::test::writeText(script, "0 neutral\n1 smile 2\n");  // smile 2 -> (3, -6) clamped to (3, -3)
+    PlayerOptions o = fakeDisplayOptions(dir);
+    o.script = script;
+    o.interpolation = Interpolation::Linear;
+    o.fps = 10;
+    o.frames = 11;
+    o.onStop = StopAction::Keep;
+    Player player;
+    Diagnostic diag;
+    REQUIRE(player.open(o, space, diag) == 0);
+    REQUIRE(player.display());
+    CHECK(player.display()->frameWidth() == kSize);
+    FrameBuffer buffer(*player.display());
+    CHECK(buffer.frame.format == PixelFormat::Rgb565);
+
+    const float* c = nullptr;
+    int frames = 0;
+    while (player.beginFrame(&c, diag) == 1) {
+        CHECK(player.frameIndex() == frames);
+        double t = frames / 10.0;
+        CHECK(c[0] == Approx(3.0 * t).margin(1e-5));
+        CHECK(c[1] == Approx(std::max(-6.0 * t, -3.0)).margin(1e-5));  // clamped to the limit
+        renderTestPattern(space, c, buffer.frame);
+        REQUIRE(player.endFrame(buffer.frame, diag) == 0);
+        ++frames;
+    }
+    CHECK(frames == 11);
+    CHECK(player.framesShown() == 11);
+    REQUIRE(player.finish(diag) == 0);
+    // The last frame (c0 = 3: full bar right of the centre, 16 + 1 pixels; c1 = -3 the left).
+    CHECK(whiteInRow(o.displayPath, barRow(0, 2)) == 16);
+    CHECK(whiteInRow(o.displayPath, barRow(1, 2)) == 16);
+}
+
+TEST_CASE("player: OSC packets over loopback change the rendered frames")
+{
+    TempDir dir;
+    ExpressionTable space({3.0f, 3.0f});
+    PlayerOptions o = fakeDisplayOptions(dir);
+    o.oscInput = true;
+    o.oscPort = 0;
+    o.smoothing = 0.0;
+    o.onStop = StopAction::Blank;
+    o.background = {0, 0, 255};
+    Player player;
+    Diagnostic diag;
+    REQUIRE(player.open(o, space, diag) == 0);
+    FrameBuffer buffer(*player.display());
+    const float* c = nullptr;
+
+    REQUIRE(player.beginFrame(&c, diag) == 1);
+    CHECK(c[0] == 0.0f);  // no input yet: the mean face
+    renderTestPattern(space, c, buffer.frame);
+    REQUIRE(player.endFrame(buffer.frame, diag) == 0);
+    CHECK(whiteInRow(o.displayPath, barRow(0, 2)) == 1);  // just the centre
+
+    UdpSender sender(player.oscPort());
+    REQUIRE(sender.send(OscBuilder().string("/aam/c").string(",ff").float32(1.5f).float32(-3.0f).bytes()));
+    bool arrived = false;
+    for (int i = 0; i < 2000 && !arrived; ++i) {
+        REQUIRE(player.beginFrame(&c, diag) == 1);
+        arrived = c[0] == 1.5f;
+        renderTestPattern(space, c, buffer.frame);
+        REQUIRE(player.endFrame(buffer.frame, diag) == 0);
+        if (!arrived)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    REQUIRE(arrived);
+    CHECK(c[1] == -3.0f);
+    CHECK(whiteInRow(o.displayPath, barRow(0, 2)) == 9);   // centre 16 to 16 + round(0.5 * 15) = 24
+    CHECK(whiteInRow(o.displayPath, barRow(1, 2)) == 16);  // 1 .. 16
+
+    // Stopping blanks the display to the background colour.
+    requestStop();
+    CHECK(player.beginFrame(&c, diag) == 0);
+    clearStopRequest();
+    REQUIRE(player.finish(diag) == 0);
+    std::vector<uint8_t> fb = aam::player::test::readBytes(o.displayPath);
+    for (size_t i = 0; i < fb.size(); i += 2)
+        REQUIRE((fb[i] | fb[i + 1] << 8) == 0x001F);
+}
+
+TEST_CASE("player: live targets are eased in with the smoothing time constant")
+{
+    TempDir dir;
+    ExpressionTable space({3.0f});
+    PlayerOptions o = fakeDisplayOptions(dir);
+    o.oscInput = true;
+    o.oscPort = 0;
+    o.fps = 30;
+    o.smoothing = 0.1;
+    Player player;
+    Diagnostic diag;
+    REQUIRE(player.open(o, space, diag) == 0);
+    FrameBuffer buffer(*player.display());
+    UdpSender sender(player.oscPort());
+    REQUIRE(sender.send(OscBuilder().string("/aam/c").string(",f").float32(2.0f).bytes()));
+    const float* c = nullptr;
+    for (int i = 0; i < 2000 && player.liveTarget().updates() == 0; ++i) {
+        REQUIRE(player.beginFrame(&c, diag) == 1);
+        REQUIRE(player.endFrame(buffer.frame, diag) == 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    REQUIRE(player.liveTarget().updates() == 1);
+    const double alpha = 1 - std::exp(-1.0 / 30 / 0.1);
+    // The frame that took the target made the first step; each further frame one more.
+    double expected = 2.0 * alpha;
+    CHECK(c[0] == Approx(expected));
+    for (int k = 0; k < 5; ++k) {
+        REQUIRE(player.beginFrame(&c, diag) == 1);
+        expected += (2.0 - expected) * alpha;
+        CHECK(c[0] == Approx(expected));
+    }
+}
+
+TEST_CASE("player: a missing script or a taken port fails at open with the reason")
+{
+    TempDir dir;
+    ExpressionTable space({3.0f});
+    PlayerOptions o;
+    o.script = dir.file("none.script");
+    Player player;
+    Diagnostic diag;
+    CHECK(player.open(o, space, diag) == -ENOENT);
+    CHECK(std::string(diag.text).find("none.script: cannot open script: No such file") != std::string::npos);
+
+    PlayerOptions d;
+    d.display = DisplayKind::Drm;
+    d.displayPath = dir.file("card9");
+    Player drm;
+    CHECK(drm.open(d, space, diag) < 0);
+    CHECK(std::string(diag.text).find("card9") != std::string::npos);
+}
