@@ -47,3 +47,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   target_compile_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# The guest program of scripts/ci/50-player-qemu.sh (the kernel's vfb under qemu-system); the
+# initramfs builder copies the shared libraries it needs.
+add_executable(player_fb_probe ${_player_test_dir}/qemu/fb_probe.cpp)
+target_link_libraries(player_fb_probe PRIVATE aam_player)

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -147,4 +148,22 @@ TEST_CASE("options: every player option parses")
     CHECK_FALSE(o.pace);
     CHECK(o.verbose == 2);
     CHECK(std::string(playerOptionsHelp()).find("--osc-port") != std::string::npos);
+}
+
+TEST_CASE("firmware-config: the default player config parses and hands the model on")
+{
+    std::string root = std::filesystem::path(AAM_DATA_DIR).parent_path().string();
+    std::string conf = root + "/firmware-config/aam-play.conf";
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    REQUIRE(parse({"--config", conf, "--display", "none"}, o, rest, diag) == 0);
+    CHECK(o.display == DisplayKind::None);  // the command line wins
+    CHECK(o.oscInput);
+    CHECK(o.oscBind == "127.0.0.1");
+    CHECK(o.script == "/etc/aam-avatar/idle.script");
+    CHECK(rest == std::vector<std::string>{"--model=/var/lib/aam-play/face.aamq"});
+    REQUIRE(parse({"--config", conf}, o, rest, diag) == 0);
+    CHECK(o.display == DisplayKind::Fbdev);
+    CHECK(o.displayPath == "/dev/fb0");
 }

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 using namespace aam::player;
@@ -194,4 +195,19 @@ TEST_CASE("script: a model's own neutral expression is used instead of zeros")
     script.evaluate(0, c);
     CHECK(c[0] == Approx(1.0));
     CHECK(c[1] == Approx(0.5));
+}
+
+TEST_CASE("firmware-config: the example idle script parses for a model of three modes")
+{
+    std::string root = std::filesystem::path(AAM_DATA_DIR).parent_path().string();
+    std::string path = root + "/firmware-config/examples/idle.script";
+    ExpressionTable space({3.0f, 3.0f, 3.0f});
+    KeyframeScript script;
+    Diagnostic diag;
+    REQUIRE(script.load(path.c_str(), space, Interpolation::Linear, diag) == 0);
+    CHECK(script.loops());
+    CHECK(script.duration() == 6.0);
+    float c[3];
+    script.evaluate(7.5, c);  // 7.5 mod 6 = 1.5: the second keyframe
+    CHECK(c[0] == Approx(0.8));
 }
