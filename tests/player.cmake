@@ -52,3 +52,9 @@ endif()
 # initramfs builder copies the shared libraries it needs.
 add_executable(player_fb_probe ${_player_test_dir}/qemu/fb_probe.cpp)
 target_link_libraries(player_fb_probe PRIVATE aam_player)
+# Its DRM/KMS counterpart against vkms, when the player has libdrm.
+get_property(_player_have_drm GLOBAL PROPERTY AAM_PLAYER_HAVE_DRM)
+if(_player_have_drm)
+  add_executable(player_drm_probe ${_player_test_dir}/qemu/drm_probe.cpp)
+  target_link_libraries(player_drm_probe PRIVATE aam_player)
+endif()

@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
-# CI stage: the player's framebuffer output against the kernel's real vfb driver, booted under
-# qemu-system-x86_64 with Debian's own kernel and a busybox initramfs (the reusable harness in
-# tests/qemu/, from the capture work). The guest program tests/player/qemu/fb_probe.cpp shows
-# frames on /dev/fb0 through the player, reads the device back and compares it byte for byte with
-# a render into a file-backed framebuffer of the same layout: first vfb's 16-bit mode (red at bit
-# 0, blue at bit 11), then, after reloading vfb, its 32-bit mode (red at bit 0, blue at bit 16).
-# Needs the main build in build/ (scripts/test.sh makes it). One boot, about 10-20 s without KVM,
-# plus the kernel download (apt-get download, cached in AAM_QEMU_CACHE) on the first run.
+# CI stage: the player's display outputs against real kernel drivers, booted under
+# qemu-system-x86_64 (no KVM needed) with Debian's own kernel and a busybox initramfs, using the
+# reusable harness in tests/qemu/ (fetch-kernel.sh, make-initramfs.sh, run-vm.sh).
+#  - fbdev: the kernel's vfb as /dev/fb0, first in its 16-bit mode (red at bit 0, blue at bit 11),
+#    then reloaded in its 32-bit mode (red at bit 0, blue at bit 16). tests/player/qemu/fb_probe.cpp
+#    shows frames through the player, reads the device back and compares it byte for byte with a
+#    render into a file-backed framebuffer of the same layout, for every frame format, rotation
+#    and byte order, and runs the frame loop with a script at 30 fps.
+#  - DRM/KMS: vkms as /dev/dri/card0 (Debian's kernel has vkms off: it is built here out of tree
+#    from linux-source against the matching linux-headers, once, and cached).
+#    tests/player/qemu/drm_probe.cpp plays frames with page flips, then reads the buffer the CRTC
+#    scans out back through the kernel and compares it with a file render of the last frame.
+# Needs the main build in build/ (scripts/test.sh makes it). One boot of about 25 s; the first
+# run also downloads the kernel, its headers and sources (apt-get download) and builds vkms
+# (about 1.5 minutes), cached in AAM_QEMU_CACHE.
 set -euo pipefail
 root=$(cd "$1" && pwd)
 harness=$root/tests/qemu
@@ -14,8 +21,11 @@ if [ ! -f "$harness/run-vm.sh" ] || [ ! -f "$harness/make-initramfs.sh" ] || [ !
   echo "50-player-qemu: tests/qemu (the qemu harness) is not in this tree; stage not run" >&2
   exit 0
 fi
-probe=${AAM_PLAYER_FB_PROBE:-$root/build/tests/player_fb_probe}
-[ -x "$probe" ] || { echo "50-player-qemu: $probe missing: build the project first (scripts/build.sh)" >&2; exit 1; }
+fb_probe=${AAM_PLAYER_FB_PROBE:-$root/build/tests/player_fb_probe}
+drm_probe=${AAM_PLAYER_DRM_PROBE:-$root/build/tests/player_drm_probe}
+for p in "$fb_probe" "$drm_probe"; do
+  [ -x "$p" ] || { echo "50-player-qemu: $p missing: build the project first (with libdrm-dev)" >&2; exit 1; }
+done
 
 cache=${AAM_QEMU_CACHE:-${TMPDIR:-/tmp}/aam-qemu-cache}/amd64
 if ! ls "$cache"/root/boot/vmlinuz-* > /dev/null 2>&1; then
@@ -23,38 +33,61 @@ if ! ls "$cache"/root/boot/vmlinuz-* > /dev/null 2>&1; then
 fi
 kroot=$cache/root
 kernel=$(ls "$kroot"/boot/vmlinuz-* | head -n 1)
-kver=$(ls "$kroot/lib/modules" | head -n 1)
-vfb_ko=$(find "$kroot/lib/modules/$kver" -name 'vfb.ko*' | head -n 1)
-[ -n "$vfb_ko" ] || { echo "50-player-qemu: no vfb module in kernel $kver" >&2; exit 1; }
+kver=$(ls "$kroot/lib/modules" | head -n 1)  # e.g. 6.1.0-58-amd64
+series=${kver%%.0-*}                           # 6.1
+find "$kroot/lib/modules/$kver" -name 'vfb.ko*' | grep -q . || { echo "50-player-qemu: no vfb module in $kver" >&2; exit 1; }
+
+# vkms, built once per kernel version against Debian's headers for it.
+vkms_ko=$cache/vkms-$kver.ko
+if [ ! -f "$vkms_ko" ]; then
+  src=$(mktemp -d "$cache/vkms-build.XXXXXX")
+  chmod 0777 "$src"  # apt-get download runs as _apt
+  echo "50-player-qemu: building vkms for $kver" >&2
+  (cd "$src" && apt-get download -qq "linux-source-$series" "linux-headers-$kver" \
+     "linux-headers-${kver%-*}-common" "linux-kbuild-$series" 2> >(grep -v unsandboxed >&2))
+  mkdir -p "$src/root"
+  for deb in "$src"/linux-headers-*.deb "$src"/linux-kbuild-*.deb; do dpkg-deb -x "$deb" "$src/root"; done
+  headers=$src/root/usr/src/linux-headers-$kver
+  # The headers' Makefile includes the common part by absolute path: point it into this tree.
+  sed -i "s#include /usr/src/#include $src/root/usr/src/#" "$headers/Makefile"
+  dpkg-deb --fsys-tarfile "$src"/linux-source-*.deb | tar -x -C "$src" --wildcards "./usr/src/linux-source-$series.tar.xz"
+  tar -xJf "$src/usr/src/linux-source-$series.tar.xz" -C "$src" "linux-source-$series/drivers/gpu/drm/vkms"
+  make -s -C "$headers" M="$src/linux-source-$series/drivers/gpu/drm/vkms" CONFIG_DRM_VKMS=m modules -j"$(nproc)" \
+    2>&1 | grep -v 'Skipping BTF' >&2 || true
+  cp "$src/linux-source-$series/drivers/gpu/drm/vkms/vkms.ko" "$vkms_ko"
+  rm -rf "$src"
+fi
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# vfb as a module ignores video=; its mode comes from module parameters. The second run reloads
-# it in 32-bit mode. fbcon is kept off the framebuffer (fbcon=map:9 and unbinding) so nothing
-# draws over the test.
+# vfb as a module ignores video=; its mode comes from module parameters, and the second fbdev
+# run reloads it in 32-bit mode. drm_kms_helper without fbdev emulation keeps vfb /dev/fb0;
+# fbcon stays off the framebuffer (fbcon=map:9, and unbound) so nothing draws over the test.
 cat > "$work/guest.sh" <<'GUEST'
 for vt in /sys/class/vtconsole/vtcon*/bind; do [ -e "$vt" ] && echo 0 > "$vt" 2>/dev/null; done
 status=0
 /usr/local/bin/player_fb_probe /dev/fb0 || status=1
 rmmod vfb || status=1
 insmod /modules/vfb.ko vfb_enable=1 videomemorysize=307200 mode_option=320x240-32 || status=1
-[ -e /dev/fb0 ] || { sleep 1; }
 /usr/local/bin/player_fb_probe /dev/fb0 || status=1
+/usr/local/bin/player_drm_probe /dev/dri/card0 || status=1
 exit $status
 GUEST
 bash "$harness/make-initramfs.sh" --kernel-root "$kroot" --out "$work/initrd.gz" --run "$work/guest.sh" \
   --module "vfb vfb_enable=1 videomemorysize=153600 mode_option=320x240-16" \
-  --bundle "$probe:/usr/local/bin/player_fb_probe"
+  --module "drm_shmem_helper" --module "drm_kms_helper fbdev_emulation=0" --module-file "$vkms_ko" \
+  --bundle "$fb_probe:/usr/local/bin/player_fb_probe" --bundle "$drm_probe:/usr/local/bin/player_drm_probe"
 set +e
 bash "$harness/run-vm.sh" --arch x86_64 --kernel "$kernel" --initrd "$work/initrd.gz" --log "$work/vm.log" \
   --timeout 240 --append "fbcon=map:9" -- -vga none > /dev/null
 status=$?
 set -e
 grep -E '^PLAYER-QEMU|^aam-play|AAM-QEMU' "$work/vm.log" || true
-passes=$(grep -c '^PLAYER-QEMU PASS' "$work/vm.log" || true)
-if [ "$status" -ne 0 ] || [ "$passes" -ne 2 ]; then
-  echo "50-player-qemu: FAILED (guest status $status, $passes of 2 probe runs passed); guest log:" >&2
+fb_passes=$(grep -c '^PLAYER-QEMU PASS' "$work/vm.log" || true)
+drm_passes=$(grep -c '^PLAYER-QEMU-DRM PASS' "$work/vm.log" || true)
+if [ "$status" -ne 0 ] || [ "$fb_passes" -ne 2 ] || [ "$drm_passes" -ne 2 ]; then
+  echo "50-player-qemu: FAILED (guest status $status; fbdev $fb_passes of 2, DRM $drm_passes of 2 passed); guest log:" >&2
   tail -n 40 "$work/vm.log" >&2
   exit 1
 fi
-echo "50-player-qemu: vfb 16 and 32 bpp match the file renders"
+echo "50-player-qemu: vfb (16 and 32 bpp) and vkms show exactly the file renders"
