@@ -58,3 +58,7 @@ if(_player_have_drm)
   add_executable(player_drm_probe ${_player_test_dir}/qemu/drm_probe.cpp)
   target_link_libraries(player_drm_probe PRIVATE aam_player)
 endif()
+
+# Benchmark of the display conversion (prints figures; not a test).
+add_executable(player_bench_blit ${_player_test_dir}/bench_blit.cpp)
+target_link_libraries(player_bench_blit PRIVATE aam_player)

@@ -100,6 +100,65 @@ uint32_t packPixel(const ScreenLayout& l, Rgb c)
     return packChannel(c.r, l.red) | packChannel(c.g, l.green) | packChannel(c.b, l.blue);
 }
 
+namespace {
+
+template <PixelFormat F>
+inline Rgb decodePixel(const uint8_t* p)
+{
+    if constexpr (F == PixelFormat::Gray8) {
+        return {p[0], p[0], p[0]};
+    } else if constexpr (F == PixelFormat::Rgb888) {
+        return {p[0], p[1], p[2]};
+    } else if constexpr (F == PixelFormat::Xrgb8888) {
+        return {p[2], p[1], p[0]};
+    } else {
+        unsigned word = F == PixelFormat::Rgb565 ? unsigned(p[0] | p[1] << 8) : unsigned(p[1] | p[0] << 8);
+        unsigned r = word >> 11, g = (word >> 5) & 63, b = word & 31;
+        return {uint8_t(r << 3 | r >> 2), uint8_t(g << 2 | g >> 4), uint8_t(b << 3 | b >> 2)};
+    }
+}
+
+// Walks the display in memory order; the frame pixel of display pixel (px, py) is at
+// base + px * stepX + py * stepY. The source format is a template parameter so the per-pixel
+// loop has no switch.
+template <PixelFormat F>
+void convertRows(const uint8_t* base, ptrdiff_t stepX, ptrdiff_t stepY, const ScreenLayout& l, uint8_t* screen)
+{
+    const int outBytes = l.bitsPerPixel / 8;
+    const int rShift = 8 - l.red.length, gShift = 8 - l.green.length, bShift = 8 - l.blue.length;
+    for (int py = 0; py < l.height; ++py) {
+        uint8_t* out = screen + ptrdiff_t(py) * l.lineLength;
+        const uint8_t* src = base + py * stepY;
+        for (int px = 0; px < l.width; ++px, src += stepX, out += outBytes) {
+            Rgb c = decodePixel<F>(src);
+            uint32_t word = uint32_t(c.r >> rShift) << l.red.offset | uint32_t(c.g >> gShift) << l.green.offset |
+                            uint32_t(c.b >> bShift) << l.blue.offset;
+            if (l.byteSwap)
+                word = swapBytes(word, l.bitsPerPixel);
+            storeWord(out, word, l.bitsPerPixel);
+        }
+    }
+}
+
+// The frame already holds display words: only the addressing differs (rotation).
+void copyPixels(const uint8_t* base, ptrdiff_t stepX, ptrdiff_t stepY, const ScreenLayout& l, uint8_t* screen)
+{
+    const int outBytes = l.bitsPerPixel / 8;
+    for (int py = 0; py < l.height; ++py) {
+        uint8_t* out = screen + ptrdiff_t(py) * l.lineLength;
+        const uint8_t* src = base + py * stepY;
+        if (outBytes == 2) {
+            for (int px = 0; px < l.width; ++px, src += stepX, out += 2)
+                std::memcpy(out, src, 2);
+        } else {
+            for (int px = 0; px < l.width; ++px, src += stepX, out += 4)
+                std::memcpy(out, src, 4);
+        }
+    }
+}
+
+}  // namespace
+
 int blitToScreen(const Frame& frame, const ScreenLayout& l, uint8_t* screen)
 {
     if (!frameIsValid(frame) || frame.width != logicalWidth(l) || frame.height != logicalHeight(l))
@@ -115,27 +174,24 @@ int blitToScreen(const Frame& frame, const ScreenLayout& l, uint8_t* screen)
     case 270: base = (w - 1) * bpp; stepX = stride; stepY = -bpp; break;
     default: break;
     }
-    const int outBytes = l.bitsPerPixel / 8;
-    // The common case: same bytes, no rotation: copy rows.
-    PixelFormat direct;
-    if (l.rotation == 0 && matchingFrameFormat(l, &direct) && direct == frame.format) {
-        for (int y = 0; y < l.height; ++y)
-            std::memcpy(screen + ptrdiff_t(y) * l.lineLength, frame.pixels + y * stride,
-                        size_t(l.width) * outBytes);
+    const uint8_t* origin = frame.pixels + base;
+    PixelFormat native;
+    if (matchingFrameFormat(l, &native) && native == frame.format) {
+        if (l.rotation == 0) {
+            for (int y = 0; y < l.height; ++y)
+                std::memcpy(screen + ptrdiff_t(y) * l.lineLength, frame.pixels + y * stride,
+                            size_t(l.width) * size_t(bpp));
+        } else {
+            copyPixels(origin, stepX, stepY, l, screen);
+        }
         return 0;
     }
-    Frame pixelView = frame;
-    for (int py = 0; py < l.height; ++py) {
-        uint8_t* out = screen + ptrdiff_t(py) * l.lineLength;
-        const uint8_t* src = frame.pixels + base + py * stepY;
-        for (int px = 0; px < l.width; ++px, src += stepX, out += outBytes) {
-            // readPixel on a one-pixel view at src keeps the format decoding in one place.
-            pixelView.pixels = const_cast<uint8_t*>(src);
-            uint32_t word = packPixel(l, readPixel(pixelView, 0, 0));
-            if (l.byteSwap)
-                word = swapBytes(word, l.bitsPerPixel);
-            storeWord(out, word, l.bitsPerPixel);
-        }
+    switch (frame.format) {
+    case PixelFormat::Gray8: convertRows<PixelFormat::Gray8>(origin, stepX, stepY, l, screen); break;
+    case PixelFormat::Rgb888: convertRows<PixelFormat::Rgb888>(origin, stepX, stepY, l, screen); break;
+    case PixelFormat::Rgb565: convertRows<PixelFormat::Rgb565>(origin, stepX, stepY, l, screen); break;
+    case PixelFormat::Rgb565Be: convertRows<PixelFormat::Rgb565Be>(origin, stepX, stepY, l, screen); break;
+    case PixelFormat::Xrgb8888: convertRows<PixelFormat::Xrgb8888>(origin, stepX, stepY, l, screen); break;
     }
     return 0;
 }
