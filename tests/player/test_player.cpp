@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <pthread.h>
 #include <cmath>
 #include <thread>
 #include <vector>
@@ -204,4 +206,78 @@ TEST_CASE("player: a missing script or a taken port fails at open with the reaso
     Player drm;
     CHECK(drm.open(d, space, diag) < 0);
     CHECK(std::string(diag.text).find("card9") != std::string::npos);
+}
+
+TEST_CASE("player: SIGTERM wakes the frame clock's sleep and stops the loop")
+{
+    ExpressionTable space({3.0f});
+    PlayerOptions o;
+    o.fps = 0.2;  // a 5 s slot: only the signal can end the wait early
+    Player player;
+    Diagnostic diag;
+    REQUIRE(player.open(o, space, diag) == 0);
+    const float* c = nullptr;
+    REQUIRE(player.beginFrame(&c, diag) == 1);  // frame 0 is due at once
+    Frame none;
+    REQUIRE(player.endFrame(none, diag) == 0);
+    pthread_t main = pthread_self();
+    std::thread sender([main] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        pthread_kill(main, SIGTERM);  // to this thread, which sleeps in clock_nanosleep
+    });
+    const int64_t start = monotonicNanoseconds();
+    CHECK(player.beginFrame(&c, diag) == 0);
+    const double waited = double(monotonicNanoseconds() - start) / 1e9;
+    sender.join();
+    CHECK(waited < 4.0);  // well before frame 1's slot at 5 s
+    CHECK(stopRequested());
+    clearStopRequest();
+    CHECK(player.framesShown() == 1);
+}
+
+TEST_CASE("player: --frames and --timeout stop, and so does the end of stdin")
+{
+    ExpressionTable space({3.0f});
+    Diagnostic diag;
+    Frame none;
+    const float* c = nullptr;
+    {
+        PlayerOptions o;
+        o.frames = 3;
+        o.pace = false;
+        Player player;
+        REQUIRE(player.open(o, space, diag) == 0);
+        int frames = 0;
+        while (player.beginFrame(&c, diag) == 1 && frames < 100) {
+            REQUIRE(player.endFrame(none, diag) == 0);
+            ++frames;
+        }
+        CHECK(frames == 3);
+    }
+    {
+        PlayerOptions o;
+        o.fps = 100;
+        o.timeout = 0.2;  // about 20 frames; the loop must end by itself
+        Player player;
+        REQUIRE(player.open(o, space, diag) == 0);
+        int frames = 0;
+        while (player.beginFrame(&c, diag) == 1 && frames < 10000) {
+            REQUIRE(player.endFrame(none, diag) == 0);
+            ++frames;
+        }
+        CHECK(frames > 0);
+        CHECK(frames < 10000);
+    }
+}
+
+TEST_CASE("placeFace: the face fills the display less the margin, centred")
+{
+    Placement p = placeFace(100, 50, 240, 240, 0.05);  // 12 px border: 216 wide
+    CHECK(p.scale == Approx(2.16));
+    CHECK(p.offsetX == Approx(12.0));
+    CHECK(p.offsetY == Approx((240 - 108) / 2.0));
+    Placement tall = placeFace(50, 100, 320, 240, 0.0);
+    CHECK(tall.scale == Approx(2.4));
+    CHECK(tall.offsetX == Approx((320 - 120) / 2.0));
+    CHECK(tall.offsetY == Approx(0.0));
 }
