@@ -285,6 +285,8 @@ int DrmDisplay::show(int buffer, Diagnostic& diag)
             front_ = buffer;
             return 0;
         }
+        if (e == EBUSY)  // the previous flip has still not landed: this frame is not shown
+            return 0;
         return diag.fail(-e, "DRM page flip on %s: %s", connectorName_.c_str(), std::strerror(e));
     }
     flipPending_ = true;

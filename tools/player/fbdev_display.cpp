@@ -108,6 +108,17 @@ int FbdevDisplay::open(const FbdevSettings& s, Diagnostic& diag)
         ::close(fd);
         return diag.failAt(-e, s.path, 0, "cannot map the framebuffer: %s", std::strerror(e));
     }
+    if (device) {
+        // Show the first page from the top-left corner and wake a blanked screen; drivers that
+        // cannot pan or blank (many cannot) are fine as they are.
+        if (var.xoffset != 0 || var.yoffset != 0) {
+            fb_var_screeninfo pan = var;
+            pan.xoffset = 0;
+            pan.yoffset = 0;
+            retryIoctl(fd, FBIOPAN_DISPLAY, &pan);
+        }
+        retryIoctl(fd, FBIOBLANK, reinterpret_cast<void*>(FB_BLANK_UNBLANK));
+    }
     fd_ = fd;
     map_ = static_cast<uint8_t*>(map);
     mapSize_ = needed;
