@@ -64,6 +64,7 @@ trap 'rm -rf "$work"' EXIT
 # run reloads it in 32-bit mode. drm_kms_helper without fbdev emulation keeps vfb /dev/fb0;
 # fbcon stays off the framebuffer (fbcon=map:9, and unbound) so nothing draws over the test.
 cat > "$work/guest.sh" <<'GUEST'
+echo  # the console's first line starts with terminal escapes
 for vt in /sys/class/vtconsole/vtcon*/bind; do [ -e "$vt" ] && echo 0 > "$vt" 2>/dev/null; done
 status=0
 /usr/local/bin/player_fb_probe /dev/fb0 || status=1
