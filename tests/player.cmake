@@ -1,7 +1,8 @@
 # Tests of the device player library (tools/player/) and aam-panel-fw.
 # liblo, when found, sends the OSC packets of the loopback test (an independent implementation).
+# (Not in cross builds unless pkg-config is pointed at the target: it would find the host's.)
 find_package(PkgConfig QUIET)
-if(PKG_CONFIG_FOUND)
+if(PKG_CONFIG_FOUND AND (NOT CMAKE_CROSSCOMPILING OR DEFINED ENV{PKG_CONFIG_LIBDIR} OR DEFINED ENV{PKG_CONFIG_SYSROOT_DIR}))
   pkg_check_modules(AAM_TEST_LIBLO QUIET IMPORTED_TARGET liblo)
 endif()
 
@@ -26,8 +27,12 @@ aam_add_test(player_tests
 if(AAM_TEST_LIBLO_FOUND)
   target_compile_definitions(player_tests PRIVATE AAM_TEST_HAVE_LIBLO=1)
 endif()
-# The tool test runs the built aam-panel-fw.
+# The tool test runs the built aam-panel-fw (not in cross builds: the emulator runs the test
+# program, not the programs it starts).
 add_dependencies(player_tests aam-panel-fw)
+if(NOT CMAKE_CROSSCOMPILING)
+  target_compile_definitions(player_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
+endif()
 
 # Replaces malloc/new to count allocations: not under ASan.
 aam_add_test(player_alloc_test

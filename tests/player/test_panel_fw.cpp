@@ -46,6 +46,7 @@ std::string compileError(const std::string& text)
 }
 
 std::string repoRoot() { return std::filesystem::path(AAM_DATA_DIR).parent_path().string(); }
+#ifdef AAM_TEST_RUNS_TOOLS
 std::string tool() { return std::string(AAM_BINARY_DIR) + "/tools/aam-panel-fw"; }
 
 int run(const std::string& command)
@@ -53,6 +54,7 @@ int run(const std::string& command)
     int status = std::system((command + " 2>/dev/null >/dev/null").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+#endif
 
 }  // namespace
 
@@ -108,6 +110,7 @@ TEST_CASE("panel firmware: decoding rejects files that are not firmware")
     CHECK(decodePanelFirmware(version2, "x.bin", text, diag) == -EINVAL);
 }
 
+#ifdef AAM_TEST_RUNS_TOOLS
 TEST_CASE("aam-panel-fw: writes the file, fails cleanly on bad input and leaves no file behind")
 {
     TempDir dir;
@@ -128,6 +131,7 @@ TEST_CASE("aam-panel-fw: writes the file, fails cleanly on bad input and leaves 
     CHECK(run(tool() + " " + input) == 2);  // no -o
     CHECK(run(tool() + " " + input + " -o " + dir.file("no/dir/out.bin")) == 1);
 }
+#endif
 
 TEST_CASE("firmware-config: the shipped panel init sequences compile")
 {

@@ -27,7 +27,13 @@ target_compile_options(aam_player PRIVATE -fno-exceptions)
 
 option(AAM_PLAYER_DRM "DRM/KMS output in the player (needs libdrm)" ON)
 find_package(PkgConfig QUIET)
-if(AAM_PLAYER_DRM AND PKG_CONFIG_FOUND)
+# In a cross build the host's pkg-config would report the host's libdrm: only ask it when it
+# has been pointed at the target's libraries (PKG_CONFIG_LIBDIR or PKG_CONFIG_SYSROOT_DIR).
+set(_player_pkg_config_usable ON)
+if(CMAKE_CROSSCOMPILING AND NOT DEFINED ENV{PKG_CONFIG_LIBDIR} AND NOT DEFINED ENV{PKG_CONFIG_SYSROOT_DIR})
+  set(_player_pkg_config_usable OFF)
+endif()
+if(AAM_PLAYER_DRM AND PKG_CONFIG_FOUND AND _player_pkg_config_usable)
   pkg_check_modules(AAM_LIBDRM QUIET IMPORTED_TARGET libdrm)
 endif()
 if(AAM_LIBDRM_FOUND)
