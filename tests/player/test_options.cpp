@@ -146,6 +146,7 @@ TEST_CASE("options: every player option parses")
     CHECK(o.margin == 0.1);
     CHECK(o.testPattern);
     CHECK_FALSE(o.pace);
+    CHECK(o.paceGiven);
     CHECK(o.verbose == 2);
     CHECK(std::string(playerOptionsHelp()).find("--osc-port") != std::string::npos);
 }

@@ -236,6 +236,7 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
         else return bad("true, false or a level 0..9");
     } else if (key == "pace") {
         if (!parseBool(value, &o.pace)) return bad("true or false");
+        o.paceGiven = true;
     }
     return 0;
 }

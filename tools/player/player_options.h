@@ -46,7 +46,9 @@ struct PlayerOptions {
     double margin = 0.05;  // fraction of the display kept free around the face
     bool testPattern = false;
     int verbose = 0;
-    bool pace = true;  // sleep to the frame rate (off when only writing files, see docs)
+    bool pace = true;        // sleep to the frame rate
+    bool paceGiven = false;  // --pace was given: the program keeps it (else it may decide,
+                             // e.g. no sleeping when only writing files)
     std::string configFile;
 };
 
