@@ -257,7 +257,7 @@ TEST_CASE("player: --frames and --timeout stop, and so does the end of stdin")
     {
         PlayerOptions o;
         o.fps = 100;
-        o.timeout = 0.2;  // about 20 frames; the loop must end by itself
+        o.timeout = 0.2;  // 20 slots, paced by the clock
         Player player;
         REQUIRE(player.open(o, space, diag) == 0);
         int frames = 0;
@@ -265,8 +265,8 @@ TEST_CASE("player: --frames and --timeout stop, and so does the end of stdin")
             REQUIRE(player.endFrame(none, diag) == 0);
             ++frames;
         }
-        CHECK(frames > 0);
-        CHECK(frames < 10000);
+        CHECK(frames + int(player.dropped()) == 20);
+        CHECK(player.frameIndex() == 20);
     }
 }
 
@@ -280,4 +280,33 @@ TEST_CASE("placeFace: the face fills the display less the margin, centred")
     CHECK(tall.scale == Approx(2.4));
     CHECK(tall.offsetX == Approx((320 - 120) / 2.0));
     CHECK(tall.offsetY == Approx(0.0));
+}
+
+TEST_CASE("player: 2 s at 30 fps is 60 frames, and keyframe frames carry the keyframes' c exactly")
+{
+    aam::player::test::TempDir dir;
+    ExpressionTable space({3.0f, 3.0f});
+    space.add("smile", {1.0f, -0.5f});
+    std::string script = dir.file("two.script");
+    aam::player::test::writeText(script, "0 neutral\n0.5 0.25 0.5\n1.5 smile 0.8\n2 neutral\n");
+    PlayerOptions o;
+    o.script = script;
+    o.fps = 30;
+    o.timeout = 2.0;
+    o.pace = false;  // as for file outputs: no sleeping, same frames
+    Player player;
+    Diagnostic diag;
+    REQUIRE(player.open(o, space, diag) == 0);
+    Frame none;
+    const float* c = nullptr;
+    std::vector<std::vector<float>> frames;
+    while (player.beginFrame(&c, diag) == 1) {
+        frames.push_back({c[0], c[1]});
+        REQUIRE(player.endFrame(none, diag) == 0);
+    }
+    REQUIRE(frames.size() == 60);
+    CHECK(frames[0] == std::vector<float>{0.0f, 0.0f});
+    CHECK(frames[15] == std::vector<float>{0.25f, 0.5f});  // t = 0.5
+    CHECK(frames[45] == std::vector<float>{0.8f, -0.4f});  // t = 1.5: smile 0.8
+    CHECK(frames[30][0] == Approx(0.25 + (0.8 - 0.25) * 0.5));  // t = 1.0, half way, smooth(0.5) = 0.5
 }

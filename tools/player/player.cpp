@@ -76,7 +76,9 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
     int64_t now = monotonicNanoseconds();
     if (frame_ < 0) {
         clock_.startAt(now);
-        deadlineEnd_ = options_.timeout > 0 ? now + int64_t(options_.timeout * 1e9) : 0;
+        // --timeout counts frame slots (media time), so 2 s at 30 fps is exactly 60 frames,
+        // paced or not; paced, the slots follow the wall clock.
+        lastFrame_ = options_.timeout > 0 ? int64_t(std::ceil(options_.timeout * options_.fps - 1e-9)) : 0;
         frame_ = 0;
     } else {
         int64_t next = options_.pace ? clock_.nextFrame(frame_, now) : frame_ + 1;
@@ -91,9 +93,9 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
     }
     if (stopRequested())
         return 0;
-    frameStart_ = monotonicNanoseconds();
-    if (deadlineEnd_ && frameStart_ >= deadlineEnd_)
+    if (lastFrame_ > 0 && frame_ >= lastFrame_)
         return 0;
+    frameStart_ = monotonicNanoseconds();
 
     if (stdin_) {
         if (int r = stdin_->poll(); r < 0)

@@ -48,7 +48,8 @@ public:
     Display* display() { return display_.get(); }
 
     // 1: render the frame for *c (space.dimension() values, valid until the next call);
-    // 0: stop (signal, --frames, --timeout, or end of stdin with nothing else to play);
+    // 0: stop (signal, --frames, --timeout: frame slots of 1/fps, or end of stdin with
+    // nothing else to play);
     // negative errno: an input failed (diag says which).
     int beginFrame(const float** c, Diagnostic& diag);
     // Shows the rendered frame on the display (if any) and records the frame time.
@@ -81,7 +82,7 @@ private:
     FrameStats stats_;
     int64_t frame_ = -1;
     int64_t frameStart_ = 0;
-    int64_t deadlineEnd_ = 0;
+    int64_t lastFrame_ = 0;  // from --timeout: the first frame not shown (0: no limit)
     uint64_t shown_ = 0;
     uint64_t liveUpdatesSeen_ = 0;
     bool smootherStarted_ = false;

@@ -115,7 +115,7 @@ constexpr OptionSpec kOptions[] = {
     {"config", true, "FILE   more options, one 'key = value' a line (the command line wins)"},
     {"fps", true, "N      frame rate (default 30)"},
     {"frames", true, "N      stop after N frames (0: no limit)"},
-    {"timeout", true, "S      stop after S seconds (0: no limit)"},
+    {"timeout", true, "S      stop after S seconds of frames, S x fps slots (0: no limit)"},
     {"script", true, "FILE   keyframe script: 'TIME TARGET [linear|smooth]' lines"},
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
     {"input", true, "LIST   live inputs: stdin, osc or stdin,osc"},
