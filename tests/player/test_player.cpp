@@ -279,7 +279,7 @@ TEST_CASE("placeFace: the face fills the display less the margin, centred")
     Placement tall = placeFace(50, 100, 320, 240, 0.0);
     CHECK(tall.scale == Approx(2.4));
     CHECK(tall.offsetX == Approx((320 - 120) / 2.0));
-    CHECK(tall.offsetY == Approx(0.0));
+    CHECK(tall.offsetY == Approx(0.0).margin(1e-9));  // aarch64 may contract to -1e-14
 }
 
 TEST_CASE("player: 2 s at 30 fps is 60 frames, and keyframe frames carry the keyframes' c exactly")
