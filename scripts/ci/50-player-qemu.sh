@@ -27,9 +27,10 @@ for p in "$fb_probe" "$drm_probe"; do
   [ -x "$p" ] || { echo "50-player-qemu: $p missing: build the project first (with libdrm-dev)" >&2; exit 1; }
 done
 
-cache=${AAM_QEMU_CACHE:-${TMPDIR:-/tmp}/aam-qemu-cache}/amd64
+cache=${AAM_QEMU_CACHE:-${TMPDIR:-/tmp}/aam-qemu-cache}/player-amd64
 if ! ls "$cache"/root/boot/vmlinuz-* > /dev/null 2>&1; then
-  bash "$harness/fetch-kernel.sh" amd64 "$cache" > /dev/null
+  # Only the display drivers' part of the module tree (vfb, drm and their helpers).
+  bash "$harness/fetch-kernel.sh" amd64 "$cache" drivers/video drivers/gpu drivers/i2c > /dev/null
 fi
 kroot=$cache/root
 kernel=$(ls "$kroot"/boot/vmlinuz-* | head -n 1)
