@@ -138,6 +138,13 @@ TEST_CASE("options: every player option parses")
     CHECK(o.fbMode.bitsPerPixel == 16);
     CHECK(o.fbMode.red.offset == 0);
     CHECK(o.fbMode.blue.offset == 11);
+    // The other order: channels first, then the mode.
+    PlayerOptions reversed;
+    REQUIRE(parse({"--fb-channels", "r:0/8,g:8/8,b:16/8", "--fb-mode", "64x32-32"}, reversed, rest, diag) == 0);
+    CHECK(reversed.fbMode.bitsPerPixel == 32);
+    CHECK(reversed.fbMode.red.offset == 0);
+    CHECK(reversed.fbMode.blue.offset == 16);
+    CHECK(reversed.fbMode.blue.length == 8);
     CHECK(o.drmConnector == "SPI-1");
     CHECK(o.drmWidth == 320);
     CHECK(o.onStop == StopAction::Keep);

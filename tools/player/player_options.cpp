@@ -197,14 +197,15 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "fb-mode") {
         ScreenLayout mode;
         if (!parseFbMode(value, &mode)) return bad("WxH-16 or WxH-32");
-        // Keep channels given earlier.
-        if (o.haveFbMode && o.fbMode.bitsPerPixel == mode.bitsPerPixel) {
-            mode.red = o.fbMode.red; mode.green = o.fbMode.green; mode.blue = o.fbMode.blue;
-        }
         o.fbMode = mode;
         o.haveFbMode = true;
     } else if (key == "fb-channels") {
-        if (!parseChannels(value, &o.fbMode)) return bad("r:O/L,g:O/L,b:O/L");
+        ScreenLayout channels;
+        if (!parseChannels(value, &channels)) return bad("r:O/L,g:O/L,b:O/L");
+        o.haveFbChannels = true;
+        o.fbRed = channels.red;
+        o.fbGreen = channels.green;
+        o.fbBlue = channels.blue;
     } else if (key == "rotate") {
         if (!parseInt(value, &i) || (i != 0 && i != 90 && i != 180 && i != 270)) return bad("0, 90, 180 or 270");
         o.rotate = int(i);
@@ -389,7 +390,13 @@ int parsePlayerOptions(int argc, const char* const* argv, PlayerOptions& options
         if (int r = applyOption(options, g.key, g.value, "--" + g.key, diag); r < 0)
             return r;
     }
-    if (options.display == DisplayKind::Fbdev && options.haveFbMode) {
+    // fb-channels applies to fb-mode whichever came first.
+    if (options.haveFbMode && options.haveFbChannels) {
+        options.fbMode.red = options.fbRed;
+        options.fbMode.green = options.fbGreen;
+        options.fbMode.blue = options.fbBlue;
+    }
+    if (options.haveFbMode) {
         options.fbMode.rotation = options.rotate;
         options.fbMode.byteSwap = options.byteSwap;
     }

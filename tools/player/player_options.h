@@ -35,7 +35,9 @@ struct PlayerOptions {
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file
     bool haveFbMode = false;  // fb-mode given: layout for a file-backed framebuffer
-    ScreenLayout fbMode;
+    ScreenLayout fbMode;      // fb-channels, when given, replaces its channel fields
+    bool haveFbChannels = false;
+    ChannelField fbRed, fbGreen, fbBlue;
     int rotate = 0;
     bool byteSwap = false;
     std::string drmConnector;  // empty: the first connected one
