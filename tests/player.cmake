@@ -1,0 +1,69 @@
+# Tests of the device player library (tools/player/) and aam-panel-fw.
+# liblo, when found, sends the OSC packets of the loopback test (an independent implementation).
+# (Not in cross builds unless pkg-config is pointed at the target: it would find the host's.)
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND AND (NOT CMAKE_CROSSCOMPILING OR DEFINED ENV{PKG_CONFIG_LIBDIR} OR DEFINED ENV{PKG_CONFIG_SYSROOT_DIR}))
+  pkg_check_modules(AAM_TEST_LIBLO QUIET IMPORTED_TARGET liblo)
+endif()
+
+set(_player_test_dir ${CMAKE_CURRENT_SOURCE_DIR}/player)
+set(_player_test_libs aam_player)
+if(AAM_TEST_LIBLO_FOUND)
+  list(APPEND _player_test_libs PkgConfig::AAM_TEST_LIBLO)
+endif()
+aam_add_test(player_tests
+  SOURCES
+    ${_player_test_dir}/test_clock.cpp
+    ${_player_test_dir}/test_fbdev.cpp
+    ${_player_test_dir}/test_live_input.cpp
+    ${_player_test_dir}/test_options.cpp
+    ${_player_test_dir}/test_osc.cpp
+    ${_player_test_dir}/test_panel_fw.cpp
+    ${_player_test_dir}/test_player.cpp
+    ${_player_test_dir}/test_script.cpp
+    ${_player_test_dir}/test_fuzz_replay.cpp
+    ${_player_test_dir}/fuzz_player.cpp
+  LIBS ${_player_test_libs})
+if(AAM_TEST_LIBLO_FOUND)
+  target_compile_definitions(player_tests PRIVATE AAM_TEST_HAVE_LIBLO=1)
+endif()
+# The tool test runs the built aam-panel-fw (not in cross builds: the emulator runs the test
+# program, not the programs it starts).
+add_dependencies(player_tests aam-panel-fw)
+if(NOT CMAKE_CROSSCOMPILING)
+  target_compile_definitions(player_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
+endif()
+
+# Replaces malloc/new to count allocations: not under ASan.
+aam_add_test(player_alloc_test
+  SOURCES ${_player_test_dir}/alloc_test.cpp
+  LIBS aam_player
+  LABELS no-sanitizer)
+
+# libFuzzer target for every parser of untrusted player input (clang only):
+#   cmake -DCMAKE_CXX_COMPILER=clang++ ... && ./tests/fuzz_player -max_total_time=60 CORPUS
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # The library's sources are compiled again with coverage instrumentation.
+  get_target_property(_player_sources aam_player SOURCES)
+  get_target_property(_player_dir aam_player SOURCE_DIR)
+  list(TRANSFORM _player_sources PREPEND ${_player_dir}/)
+  add_executable(fuzz_player ${_player_test_dir}/fuzz_player.cpp ${_player_sources})
+  target_include_directories(fuzz_player PRIVATE ${_player_dir})
+  target_compile_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_player PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+
+# The guest program of scripts/ci/50-player-qemu.sh (the kernel's vfb under qemu-system); the
+# initramfs builder copies the shared libraries it needs.
+add_executable(player_fb_probe ${_player_test_dir}/qemu/fb_probe.cpp)
+target_link_libraries(player_fb_probe PRIVATE aam_player)
+# Its DRM/KMS counterpart against vkms, when the player has libdrm.
+get_property(_player_have_drm GLOBAL PROPERTY AAM_PLAYER_HAVE_DRM)
+if(_player_have_drm)
+  add_executable(player_drm_probe ${_player_test_dir}/qemu/drm_probe.cpp)
+  target_link_libraries(player_drm_probe PRIVATE aam_player)
+endif()
+
+# Benchmark of the display conversion (prints figures; not a test).
+add_executable(player_bench_blit ${_player_test_dir}/bench_blit.cpp)
+target_link_libraries(player_bench_blit PRIVATE aam_player)
