@@ -43,3 +43,5 @@ if(AAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(packaging)

@@ -1,0 +1,30 @@
+# Debian packages of the device programs (CPack): `cpack -G DEB` in a cross build directory
+# (firmware-config/README.md) gives aam-avatar_<version>_arm64.deb or _armhf.deb with the player,
+# its config (a conffile), the systemd unit and user, the panel init sequences and the Pi snippets.
+install(FILES firmware-config/aam-play.conf firmware-config/examples/idle.script DESTINATION /etc/aam-avatar)
+install(DIRECTORY firmware-config/panels/ DESTINATION share/aam-avatar/panels)
+install(DIRECTORY firmware-config/rpi/ DESTINATION share/aam-avatar/rpi)
+install(FILES firmware-config/systemd/aam-play.service DESTINATION lib/systemd/system)
+install(FILES firmware-config/systemd/aam-play.sysusers DESTINATION lib/sysusers.d RENAME aam-play.conf)
+install(FILES firmware-config/README.md docs/player.md DESTINATION share/doc/aam-avatar)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME aam-avatar)
+set(CPACK_PACKAGE_CONTACT "aam-avatar maintainers <aam-avatar@example.org>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Person-specific face avatar player for small displays")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE armhf)
+endif()
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6 (>= 2.36), libstdc++6 (>= 12), systemd")
+get_property(_have_drm GLOBAL PROPERTY AAM_PLAYER_HAVE_DRM)
+if(_have_drm)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libdrm2 (>= 2.4.114)")
+endif()
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/firmware-config/debian/conffiles
+    ${PROJECT_SOURCE_DIR}/firmware-config/debian/postinst ${PROJECT_SOURCE_DIR}/firmware-config/debian/prerm)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+include(CPack)
