@@ -1,0 +1,43 @@
+# Capture: frame sources (V4L2, libcamera when found, recordings and raw dumps), the recording
+# format, frame conversion and the output folder. Built for the board as well as the desktop:
+# it needs OpenCV core+imgproc, zlib (CRC-32) and stb_image_write, not imgcodecs.
+if(NOT TARGET aam::opencv_core)
+  find_package(OpenCVParts REQUIRED)
+endif()
+if(NOT TARGET CLI11::CLI11)
+  find_package(CLI11 REQUIRED)
+endif()
+find_package(ZLIB REQUIRED)
+find_path(AAM_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
+endif()
+
+# The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
+# that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
+add_library(aam_capture_format STATIC
+  status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp log.cpp)
+target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB)
+
+add_library(aam_capture STATIC
+  v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp)
+target_include_directories(aam_capture PRIVATE ${AAM_STB_INCLUDE_DIR})
+target_link_libraries(aam_capture PUBLIC aam_capture_format aam::opencv_core)
+if(LIBCAMERA_FOUND)
+  target_sources(aam_capture PRIVATE libcamera_source.cpp)
+  target_link_libraries(aam_capture PRIVATE PkgConfig::LIBCAMERA)
+  target_compile_definitions(aam_capture PUBLIC AAM_HAVE_LIBCAMERA=1)
+  message(STATUS "capture: libcamera ${LIBCAMERA_VERSION} backend enabled")
+else()
+  message(STATUS "capture: libcamera not found, building without the libcamera backend")
+endif()
+
+# libFuzzer target for the recording reader (clang only): see docs/capture.md.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND AAM_FUZZ_CAPTURE)
+  add_executable(fuzz_recording fuzz/fuzz_recording.cpp)
+  target_compile_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_recording PRIVATE aam_capture_format)
+endif()

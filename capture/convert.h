@@ -1,0 +1,19 @@
+// Conversion of raw frames to 8-bit images with OpenCV imgproc: YUYV and NV12 (BT.601 limited
+// range, as webcams send them) to RGB, GREY as is; any of them to grey on request (the luma).
+// MJPEG payloads are JPEG files already and are not decoded here.
+#pragma once
+
+#include "frame.h"
+#include "pixel_format.h"
+#include "status.h"
+
+#include <opencv2/core.hpp>
+
+namespace aam::capture {
+
+enum class ImageKind { Natural, Grey };  // Natural: RGB for colour formats, grey for GREY
+
+// `out` becomes CV_8UC3 (R, G, B order) or CV_8UC1, continuous, width x height.
+Status convertFrame(const FrameFormat& format, const Frame& frame, ImageKind kind, cv::Mat& out);
+
+}  // namespace aam::capture

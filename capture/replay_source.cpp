@@ -1,0 +1,178 @@
+#include "replay_source.h"
+
+#include "recording.h"
+
+#include <chrono>
+#include <cerrno>
+#include <cstdio>
+#include <thread>
+
+namespace aam::capture {
+
+std::atomic<bool>& stopRequested()
+{
+    static std::atomic<bool> flag{false};
+    return flag;
+}
+
+namespace {
+
+// Sleeps until `deadline` in short steps so that a stop request is noticed.
+bool sleepUntil(std::chrono::steady_clock::time_point deadline)
+{
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (stopRequested())
+            return false;
+        const auto left = deadline - std::chrono::steady_clock::now();
+        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(left, std::chrono::milliseconds(50)));
+    }
+    return !stopRequested();
+}
+
+class RecordingSource : public FrameSource {
+public:
+    RecordingSource(std::unique_ptr<RecordingReader> reader, ReplayPace pace)
+        : reader_(std::move(reader)), pace_(pace), name_(reader_->path())
+    {
+    }
+    const FrameFormat& format() const override { return reader_->format(); }
+    const std::string& name() const override { return name_; }
+    Status start() override { return Status::ok(); }
+    void stop() override {}
+
+    Status next(Frame& frame) override
+    {
+        if (stopRequested())
+            return Status::interrupted();
+        Status s = reader_->next(frame);
+        if (!s.isOk() || pace_ == ReplayPace::Fast)
+            return s;
+        const auto now = std::chrono::steady_clock::now();
+        if (first_) {
+            first_ = false;
+            startClock_ = now;
+            startStamp_ = frame.timestampNs;
+            return s;
+        }
+        // Timestamps that run backwards replay at once rather than never.
+        const std::uint64_t offset = frame.timestampNs > startStamp_ ? frame.timestampNs - startStamp_ : 0;
+        if (!sleepUntil(startClock_ + std::chrono::nanoseconds(offset)))
+            return Status::interrupted();
+        return s;
+    }
+
+private:
+    std::unique_ptr<RecordingReader> reader_;
+    ReplayPace pace_;
+    std::string name_;
+    bool first_ = true;
+    std::chrono::steady_clock::time_point startClock_;
+    std::uint64_t startStamp_ = 0;
+};
+
+class RawDumpSource : public FrameSource {
+public:
+    RawDumpSource(std::string path, std::FILE* file, FrameFormat format, double fps)
+        : name_(std::move(path)), file_(file), format_(format), periodNs_(std::uint64_t(1e9 / fps))
+    {
+    }
+    ~RawDumpSource() override { std::fclose(file_); }
+    const FrameFormat& format() const override { return format_; }
+    const std::string& name() const override { return name_; }
+    Status start() override { return Status::ok(); }
+    void stop() override {}
+
+    Status next(Frame& frame) override
+    {
+        if (!failure_.isOk())
+            return failure_;
+        if (stopRequested())
+            return Status::interrupted();
+        const std::uint64_t start = offset_;
+        Status s = isCompressed(format_.fourcc) ? readJpeg(frame) : readFixed(frame);
+        if (s.isError())
+            return failure_ = Status::error(name_ + ": frame " + std::to_string(index_) + " at offset " +
+                                            std::to_string(start) + ": " + s.message());
+        if (s.isOk()) {
+            frame.sequence = index_;
+            frame.timestampNs = std::uint64_t(index_) * periodNs_;
+            ++index_;
+        }
+        return s;
+    }
+
+private:
+    Status readFixed(Frame& frame)
+    {
+        const std::size_t size = uncompressedFrameBytes(format_);
+        frame.payload.resize(size);
+        const std::size_t got = std::fread(frame.payload.data(), 1, size, file_);
+        offset_ += got;
+        if (got == 0 && std::feof(file_))
+            return Status::endOfStream();
+        if (got < size)
+            return Status::error("truncated frame (" + std::to_string(got) + " of " + std::to_string(size) + " bytes)");
+        return Status::ok();
+    }
+
+    // A JPEG runs from FF D8 to FF D9; the scan is byte-wise because entropy-coded data never
+    // holds FF D9 (FF bytes in it are stuffed with 00).
+    Status readJpeg(Frame& frame)
+    {
+        frame.payload.clear();
+        int c = std::fgetc(file_);
+        if (c == EOF)
+            return Status::endOfStream();
+        int previous = -1;
+        const std::size_t limit = maxFrameBytes(format_);
+        while (c != EOF) {
+            ++offset_;
+            frame.payload.push_back(std::uint8_t(c));
+            if (frame.payload.size() == 2 && (frame.payload[0] != 0xff || frame.payload[1] != 0xd8))
+                return Status::error("no JPEG start-of-image marker");
+            if (frame.payload.size() > 2 && previous == 0xff && c == 0xd9)
+                return Status::ok();
+            if (frame.payload.size() > limit)
+                return Status::error("JPEG longer than " + std::to_string(limit) + " bytes without an end marker");
+            previous = c;
+            c = std::fgetc(file_);
+        }
+        return Status::error("truncated JPEG (" + std::to_string(frame.payload.size()) + " bytes, no end-of-image marker)");
+    }
+
+    std::string name_;
+    std::FILE* file_;
+    FrameFormat format_;
+    std::uint64_t periodNs_;
+    std::uint64_t offset_ = 0;
+    std::uint32_t index_ = 0;
+    Status failure_;
+};
+
+}  // namespace
+
+Status openRecording(const std::string& path, ReplayPace pace, std::unique_ptr<FrameSource>& source)
+{
+    auto reader = std::make_unique<RecordingReader>();
+    if (Status s = reader->open(path); !s.isOk())
+        return s;
+    source = std::make_unique<RecordingSource>(std::move(reader), pace);
+    return Status::ok();
+}
+
+Status openRawDump(const std::string& path, FrameFormat format, double fps, std::unique_ptr<FrameSource>& source)
+{
+    if (format.bytesPerLine == 0)
+        format.bytesPerLine = minBytesPerLine(format.fourcc, format.width);
+    if (Status s = validate(format, path); !s.isOk())
+        return s;
+    if (!(fps > 0 && fps <= 1000))
+        return Status::error(path + ": frame rate " + std::to_string(fps) + " is out of range");
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file)
+        return Status::error(withErrno(path + ": cannot open raw dump", errno), errno);
+    source = std::make_unique<RawDumpSource>(path, file, format, fps);
+    return Status::ok();
+}
+
+}  // namespace aam::capture

@@ -1,0 +1,240 @@
+// aam-capture: collects training frames from a camera (V4L2 or libcamera) or a recording into
+// PNG files and a manifest, and records raw frames for later replay. See docs/capture.md.
+#include "capture_session.h"
+#include "log.h"
+#include "replay_source.h"
+#include "v4l2_source.h"
+#ifdef AAM_HAVE_LIBCAMERA
+#include "libcamera_source.h"
+#endif
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+namespace {
+
+using namespace aam::capture;
+
+struct Options {
+    bool list = false;
+    std::string device, camera, replay, replayRaw;
+    unsigned width = 0, height = 0;
+    double fps = 0;
+    std::string format;
+    unsigned count = 0, every = 1, buffers = 4;
+    int timeoutMs = 5000;
+    std::string record, out;
+    bool realtime = false, grey = false, still = false, quiet = false;
+    int verbose = 0;
+};
+
+void onSignal(int)
+{
+    stopRequested() = true;
+}
+
+void installSignalHandlers()
+{
+    struct sigaction action {};
+    action.sa_handler = onSignal;  // no SA_RESTART: a blocking poll returns EINTR and sees the flag
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+}
+
+std::string fpsList(const std::vector<double>& fps)
+{
+    std::string text;
+    for (double f : fps) {
+        char number[32];
+        std::snprintf(number, sizeof number, "%s%.4g", text.empty() ? "" : ", ", f);
+        text += number;
+    }
+    return text.empty() ? "" : " @ " + text + " fps";
+}
+
+void printDevice(const V4l2DeviceInfo& device)
+{
+    std::printf("%s: %s (driver %s, %s)%s\n", device.path.c_str(), device.card.c_str(), device.driver.c_str(),
+                device.busInfo.c_str(), device.canCapture ? "" : " - not a capture device");
+    for (const auto& format : device.formats) {
+        std::printf("  %s '%s'%s\n", fourccName(format.fourcc).c_str(), format.description.c_str(),
+                    format.supported ? "" : " (not supported by aam-capture)");
+        for (const auto& size : format.sizes) {
+            if (size.minWidth != size.width || size.minHeight != size.height)
+                std::printf("    %ux%u to %ux%u%s\n", size.minWidth, size.minHeight, size.width, size.height,
+                            fpsList(size.fps).c_str());
+            else
+                std::printf("    %ux%u%s\n", size.width, size.height, fpsList(size.fps).c_str());
+        }
+    }
+}
+
+int listSources(const Options& options)
+{
+    int failures = 0;
+    if (!options.device.empty()) {
+        V4l2DeviceInfo info;
+        if (Status s = queryV4l2Device(options.device, info); !s.isOk()) {
+            std::cerr << "aam-capture: error: " << s.message() << "\n";
+            return 1;
+        }
+        printDevice(info);
+        return 0;
+    }
+    const auto devices = listV4l2Devices();
+    if (devices.empty())
+        std::printf("V4L2: no devices (/dev/video0 to /dev/video63)\n");
+    for (const auto& device : devices)
+        printDevice(device);
+#ifdef AAM_HAVE_LIBCAMERA
+    std::vector<LibcameraInfo> cameras;
+    if (Status s = listLibcameraCameras(cameras); !s.isOk()) {
+        std::cerr << "aam-capture: error: " << s.message() << "\n";
+        ++failures;
+    } else if (cameras.empty()) {
+        std::printf("libcamera: no cameras\n");
+    } else {
+        for (std::size_t i = 0; i < cameras.size(); ++i)
+            std::printf("libcamera camera %zu: %s (%s)\n", i, cameras[i].id.c_str(), cameras[i].model.c_str());
+    }
+#else
+    std::printf("libcamera: not built in\n");
+#endif
+    return failures ? 1 : 0;
+}
+
+Status parseFormat(const Options& options, std::uint32_t& fourcc)
+{
+    fourcc = 0;
+    if (options.format.empty())
+        return Status::ok();
+    const auto parsed = parseFormatName(options.format);
+    if (!parsed)
+        return Status::error("unknown format '" + options.format + "' (use yuyv, mjpeg, grey or nv12)");
+    fourcc = *parsed;
+    return Status::ok();
+}
+
+Status openSource(const Options& options, std::unique_ptr<FrameSource>& source)
+{
+    std::uint32_t fourcc = 0;
+    if (Status s = parseFormat(options, fourcc); !s.isOk())
+        return s;
+    if (!options.replay.empty())
+        return openRecording(options.replay, options.realtime ? ReplayPace::Recorded : ReplayPace::Fast, source);
+    if (!options.replayRaw.empty()) {
+        if (fourcc == 0 || options.width == 0 || options.height == 0)
+            return Status::error(options.replayRaw + ": a raw dump has no header: give --format, --width and --height");
+        FrameFormat format;
+        format.fourcc = fourcc;
+        format.width = options.width;
+        format.height = options.height;
+        return openRawDump(options.replayRaw, format, options.fps > 0 ? options.fps : 30.0, source);
+    }
+    if (!options.camera.empty()) {
+#ifdef AAM_HAVE_LIBCAMERA
+        LibcameraRequest request;
+        request.camera = options.camera;
+        request.fourcc = fourcc;
+        request.width = options.width;
+        request.height = options.height;
+        request.still = options.still;
+        request.timeoutMs = options.timeoutMs;
+        if (options.fps > 0)
+            log::warning("--fps is not applied to libcamera cameras yet; the camera's default rate is used");
+        return openLibcamera(request, source);
+#else
+        return Status::error("--camera needs libcamera, which this build does not have (use --device)");
+#endif
+    }
+    V4l2Request request;
+    request.device = options.device.empty() ? "/dev/video0" : options.device;
+    request.fourcc = fourcc;
+    request.width = options.width;
+    request.height = options.height;
+    request.fps = options.fps;
+    request.buffers = options.buffers;
+    request.timeoutMs = options.timeoutMs;
+    return openV4l2(request, source);
+}
+
+int capture(const Options& options)
+{
+    if ((options.width == 0) != (options.height == 0)) {
+        std::cerr << "aam-capture: error: give --width and --height together\n";
+        return 2;
+    }
+    std::unique_ptr<FrameSource> source;
+    if (Status s = openSource(options, source); !s.isOk()) {
+        std::cerr << "aam-capture: error: " << s.message() << "\n";
+        return 1;
+    }
+    log::info(source->name() + ": " + describe(source->format()));
+    SessionOptions session;
+    session.count = options.count;
+    session.every = options.every;
+    session.outDir = options.out;
+    session.recordPath = options.record;
+    session.kind = options.grey ? ImageKind::Grey : ImageKind::Natural;
+    SessionResult result;
+    installSignalHandlers();
+    const Status outcome = runSession(*source, session, result);
+    if (!options.out.empty() && !options.quiet)
+        std::printf("saved %u frames (%s) to %s\n", result.saved, describe(source->format()).c_str(), options.out.c_str());
+    if (!options.record.empty() && !options.quiet)
+        std::printf("recorded %u frames to %s\n", result.recorded, options.record.c_str());
+    if (!outcome.isOk()) {
+        std::cerr << "aam-capture: error: " << outcome.message() << "\n";
+        return 1;
+    }
+    if (options.count != 0 && (options.out.empty() ? result.recorded : result.saved) < options.count)
+        log::warning(source->name() + " ended after " + std::to_string(result.received) + " frames, before " +
+                     std::to_string(options.count) + " were saved");
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options options;
+    CLI::App app{"aam-capture: collect training frames from a camera (V4L2, libcamera) or a recording"};
+    app.add_flag("--list,--list-devices,--list-cameras", options.list, "List devices and cameras with their formats");
+    auto* device = app.add_option("-d,--device", options.device, "V4L2 device (default /dev/video0)");
+    auto* camera = app.add_option("--camera", options.camera, "libcamera camera: index or id (see --list)");
+    auto* replay = app.add_option("--replay", options.replay, "Replay a recording made with --record");
+    auto* raw = app.add_option("--replay-raw", options.replayRaw,
+                               "Replay a raw dump from `v4l2-ctl --stream-to` (needs --format --width --height)");
+    camera->excludes(device);
+    replay->excludes(device, camera);
+    raw->excludes(device, camera, replay);
+    app.add_option("--width", options.width, "Frame width")->check(CLI::Range(1u, kMaxDimension));
+    app.add_option("--height", options.height, "Frame height")->check(CLI::Range(1u, kMaxDimension));
+    app.add_option("--fps,--framerate", options.fps, "Frame rate")->check(CLI::Range(0.1, 1000.0));
+    app.add_option("-f,--format,--pixelformat", options.format, "yuyv, mjpeg, grey or nv12");
+    app.add_option("-n,--count,--frames", options.count, "Frames to save (0: until the source ends or Ctrl-C)");
+    app.add_option("--every", options.every, "Save every K-th frame")->check(CLI::PositiveNumber);
+    app.add_option("--record", options.record, "Also record every frame received, raw, to FILE");
+    app.add_option("-o,--out,--output", options.out, "Folder for the PNG (or JPEG) frames and manifest.csv");
+    app.add_option("-t,--timeout", options.timeoutMs, "Error when no frame arrives for this many ms")
+        ->check(CLI::Range(1, 3600000));
+    app.add_option("--buffers", options.buffers, "V4L2 mmap buffers")->check(CLI::Range(2u, 32u));
+    app.add_flag("--realtime", options.realtime, "Replay with the recorded timing (default: as fast as possible)");
+    app.add_flag("--grey,--gray", options.grey, "Save grey images (the luma) instead of RGB");
+    app.add_flag("--still", options.still, "libcamera: configure a still-capture stream instead of a viewfinder");
+    app.add_flag("-v,--verbose", options.verbose, "More messages (repeat for debug)");
+    app.add_flag("-q,--quiet", options.quiet, "Errors only");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    log::setVerbosity(options.quiet ? 0 : 1 + options.verbose);
+    if (options.list)
+        return listSources(options);
+    return capture(options);
+}
