@@ -30,8 +30,10 @@ if(LIBCAMERA_FOUND)
   target_link_libraries(aam_capture PRIVATE PkgConfig::LIBCAMERA)
   target_compile_definitions(aam_capture PUBLIC AAM_HAVE_LIBCAMERA=1)
   message(STATUS "capture: libcamera ${LIBCAMERA_VERSION} backend enabled")
+  set(AAM_CAPTURE_LIBCAMERA ON CACHE INTERNAL "aam_capture has the libcamera backend")
 else()
   message(STATUS "capture: libcamera not found, building without the libcamera backend")
+  set(AAM_CAPTURE_LIBCAMERA OFF CACHE INTERNAL "aam_capture has the libcamera backend")
 endif()
 
 # libFuzzer target for the recording reader (clang only): see docs/capture.md.

@@ -33,6 +33,10 @@ Status convertFrame(const FrameFormat& format, const Frame& frame, ImageKind kin
     } else {
         return Status::error("no converter for " + fourccName(format.fourcc));
     }
+    // Webcam luma runs 16..235 (limited range); a grey image wants 0..255. A GREY sensor's
+    // output is full range already.
+    if (grey && format.fourcc != kFourccGrey)
+        out.convertTo(out, CV_8U, 255.0 / 219.0, -16.0 * 255.0 / 219.0);
     if (!out.isContinuous())
         out = out.clone();
     return Status::ok();

@@ -1,0 +1,226 @@
+// The recording format: round trips, the committed fixtures, and every kind of damage a file
+// can have, each reported with the frame index and offset while the frames before it stay usable.
+#include "recording.h"
+#include "replay_source.h"
+#include "test_util.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+using namespace aam::capture;
+using namespace aam::capture::test;
+
+namespace {
+
+std::vector<Frame> readAll(const std::string& path, Status& last, FrameFormat* format = nullptr)
+{
+    RecordingReader reader;
+    std::vector<Frame> frames;
+    last = reader.open(path);
+    if (format)
+        *format = reader.format();
+    Frame frame;
+    while (last.isOk() && (last = reader.next(frame)).isOk())
+        frames.push_back(frame);
+    return frames;
+}
+
+constexpr std::size_t kHeader = recording::kHeaderBytes, kFrameHeader = recording::kFrameHeaderBytes;
+
+}  // namespace
+
+TEST_CASE("the committed fixtures hold four franck frames each", "[capture][recording]")
+{
+    const struct {
+        const char* name;
+        std::uint32_t fourcc;
+    } fixtures[] = {{"franck_yuyv.aamrec", kFourccYuyv}, {"franck_grey.aamrec", kFourccGrey},
+                    {"franck_nv12.aamrec", kFourccNv12}, {"franck_mjpeg.aamrec", kFourccMjpeg}};
+    for (const auto& f : fixtures) {
+        INFO(f.name);
+        Status last;
+        FrameFormat format;
+        const auto frames = readAll(fixture(f.name), last, &format);
+        CHECK(last.isEnd());
+        CHECK(frames.size() == 4);
+        CHECK(format.fourcc == f.fourcc);
+        CHECK(format.width == 160);
+        CHECK(format.height == 128);
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            CHECK(frames[i].sequence == i);
+            CHECK(frames[i].timestampNs == 1000000000ull + i * 33333333ull);
+        }
+    }
+}
+
+TEST_CASE("a recording written and read back is identical, MJPEG sizes vary", "[capture][recording]")
+{
+    TempDir dir;
+    Status last;
+    FrameFormat format;
+    const auto original = readAll(fixture("franck_mjpeg.aamrec"), last, &format);
+    REQUIRE(original.size() == 4);
+    CHECK(original[0].payload.size() != original[1].payload.size());
+    RecordingWriter writer;
+    REQUIRE(writer.create(dir / "copy.aamrec", format).isOk());
+    for (const Frame& f : original)
+        REQUIRE(writer.append(f).isOk());
+    CHECK(temporaries(dir.path()).size() == 1);  // written under a temporary name until finished
+    REQUIRE(writer.finish().isOk());
+    CHECK(temporaries(dir.path()).empty());
+    CHECK(readBytes(dir / "copy.aamrec") == readBytes(fixture("franck_mjpeg.aamrec")));
+}
+
+TEST_CASE("a writer destroyed before finish leaves nothing behind", "[capture][recording]")
+{
+    TempDir dir;
+    {
+        RecordingWriter writer;
+        REQUIRE(writer.create(dir / "gone.aamrec", {kFourccGrey, 4, 2, 4}).isOk());
+    }
+    CHECK(std::filesystem::is_empty(dir.path()));
+}
+
+TEST_CASE("the writer refuses payloads that do not fit the format", "[capture][recording]")
+{
+    TempDir dir;
+    RecordingWriter writer;
+    REQUIRE(writer.create(dir / "r.aamrec", {kFourccGrey, 4, 2, 4}).isOk());
+    Frame frame;
+    frame.payload.assign(7, 0);
+    const Status s = writer.append(frame);
+    REQUIRE(s.isError());
+    CHECK_THAT(s.message(), Catch::Contains("7 bytes") && Catch::Contains("8 bytes"));
+}
+
+TEST_CASE("a recording truncated anywhere keeps every complete frame before the cut", "[capture][recording]")
+{
+    TempDir dir;
+    const auto bytes = readBytes(fixture("franck_yuyv.aamrec"));
+    const std::size_t frameBytes = kFrameHeader + 160 * 128 * 2;
+    REQUIRE(bytes.size() == kHeader + 4 * frameBytes);
+    // Cut inside frame 2's header, inside its payload, and one byte short of the end.
+    const struct {
+        std::size_t cut;
+        std::size_t goodFrames;
+        const char* problem;
+    } cuts[] = {{kHeader + 2 * frameBytes + 10, 2, "truncated frame header (10 of 24 bytes)"},
+                {kHeader + 2 * frameBytes + kFrameHeader + 1000, 2, "truncated payload (1000 of 40960 bytes)"},
+                {bytes.size() - 1, 3, "truncated payload (40959 of 40960 bytes)"}};
+    for (const auto& c : cuts) {
+        INFO("cut at " << c.cut);
+        writeBytes(dir / "cut.aamrec", {bytes.begin(), bytes.begin() + std::ptrdiff_t(c.cut)});
+        Status last;
+        const auto frames = readAll(dir / "cut.aamrec", last);
+        CHECK(frames.size() == c.goodFrames);
+        REQUIRE(last.isError());
+        const std::string offset = std::to_string(kHeader + c.goodFrames * frameBytes);
+        CHECK_THAT(last.message(), Catch::Contains("cut.aamrec: frame " + std::to_string(c.goodFrames) + " at offset " +
+                                                   offset + ": " + c.problem));
+    }
+}
+
+TEST_CASE("corrupt recordings are refused with the frame and offset", "[capture][recording]")
+{
+    TempDir dir;
+    const auto bytes = readBytes(fixture("franck_grey.aamrec"));
+    const std::size_t frameBytes = kFrameHeader + 160 * 128;
+    auto damaged = [&](std::size_t at, std::uint8_t value) {
+        auto copy = bytes;
+        copy[at] = value;
+        writeBytes(dir / "bad.aamrec", copy);
+        Status last;
+        const auto frames = readAll(dir / "bad.aamrec", last);
+        return std::make_pair(frames.size(), last);
+    };
+    SECTION("a flipped payload byte fails the CRC")
+    {
+        const auto [good, s] = damaged(kHeader + frameBytes + kFrameHeader + 500, bytes[kHeader + frameBytes + kFrameHeader + 500] ^ 1);
+        CHECK(good == 1);
+        CHECK_THAT(s.message(), Catch::Contains("frame 1 at offset " + std::to_string(kHeader + frameBytes)) &&
+                                    Catch::Contains("CRC-32 mismatch"));
+    }
+    SECTION("a broken frame marker")
+    {
+        const auto [good, s] = damaged(kHeader + 3 * frameBytes, 'X');
+        CHECK(good == 3);
+        CHECK_THAT(s.message(), Catch::Contains("frame 3") && Catch::Contains("bad frame marker"));
+    }
+    SECTION("a payload size larger than any frame")
+    {
+        const auto [good, s] = damaged(kHeader + 16 + 3, 0x7f);
+        CHECK(good == 0);
+        CHECK_THAT(s.message(), Catch::Contains("frame 0 at offset 32: payload size") && Catch::Contains("impossible"));
+    }
+    SECTION("not a recording at all")
+    {
+        const auto [good, s] = damaged(1, 'X');
+        CHECK(good == 0);
+        CHECK_THAT(s.message(), Catch::Contains("not an aam-capture recording"));
+    }
+    SECTION("a future version")
+    {
+        const auto [good, s] = damaged(8, 9);
+        CHECK_THAT(s.message(), Catch::Contains("version 9 is not supported"));
+    }
+    SECTION("an unknown pixel format in the header")
+    {
+        const auto [good, s] = damaged(12, 'Q');
+        CHECK_THAT(s.message(), Catch::Contains("unsupported pixel format QREY"));
+    }
+    SECTION("an impossible frame size in the header")
+    {
+        const auto [good, s] = damaged(16 + 3, 0x10);
+        CHECK_THAT(s.message(), Catch::Contains("out of range"));
+    }
+    SECTION("a header cut short")
+    {
+        writeBytes(dir / "bad.aamrec", {bytes.begin(), bytes.begin() + 20});
+        Status last;
+        readAll(dir / "bad.aamrec", last);
+        CHECK_THAT(last.message(), Catch::Contains("truncated header (20 of 32 bytes"));
+    }
+}
+
+TEST_CASE("a missing recording names the file", "[capture][recording]")
+{
+    Status last;
+    readAll("/nonexistent/x.aamrec", last);
+    CHECK_THAT(last.message(), Catch::Contains("/nonexistent/x.aamrec: cannot open recording"));
+}
+
+TEST_CASE("raw dumps as v4l2-ctl writes them replay frame by frame", "[capture][recording]")
+{
+    TempDir dir;
+    for (const char* name : {"franck_yuyv.aamrec", "franck_mjpeg.aamrec"}) {
+        INFO(name);
+        Status last;
+        FrameFormat format;
+        const auto frames = readAll(fixture(name), last, &format);
+        std::vector<std::uint8_t> dump;
+        for (const Frame& f : frames)
+            dump.insert(dump.end(), f.payload.begin(), f.payload.end());
+        writeBytes(dir / "dump.raw", dump);
+        std::unique_ptr<FrameSource> source;
+        REQUIRE(openRawDump(dir / "dump.raw", {format.fourcc, format.width, format.height, 0}, 25, source).isOk());
+        Frame frame;
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            REQUIRE(source->next(frame).isOk());
+            CHECK(frame.payload == frames[i].payload);
+            CHECK(frame.sequence == i);
+            CHECK(frame.timestampNs == i * 40000000ull);
+        }
+        CHECK(source->next(frame).isEnd());
+
+        // Cut the last frame short: the three before it are still delivered.
+        dump.resize(dump.size() - frames.back().payload.size() / 2);
+        writeBytes(dir / "dump.raw", dump);
+        REQUIRE(openRawDump(dir / "dump.raw", {format.fourcc, format.width, format.height, 0}, 25, source).isOk());
+        for (int i = 0; i < 3; ++i)
+            REQUIRE(source->next(frame).isOk());
+        const Status s = source->next(frame);
+        REQUIRE(s.isError());
+        CHECK_THAT(s.message(), Catch::Contains("frame 3 at offset") && Catch::Contains("truncated"));
+    }
+}
