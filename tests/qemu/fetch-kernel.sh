@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Downloads Debian's own kernel package for ARCH (amd64 or arm64) with `apt-get download` and
+# unpacks it (never installs it) into OUTDIR/root. Prints the kernel release, e.g. 6.1.0-58-amd64.
+#   tests/qemu/fetch-kernel.sh amd64 /tmp/k [MODULE_DIR...]
+#     ->  /tmp/k/root/boot/vmlinuz-*, /tmp/k/root/lib/modules/*/{modules.*,kernel/...}
+# MODULE_DIRs (e.g. drivers/media) limit what is unpacked under kernel/ (all of it by default,
+# about 400 MB); the dependencies of the modules you load must lie inside them.
+# arm64 uses a private apt configuration (lists in OUTDIR/apt) so the host's dpkg is untouched.
+set -euo pipefail
+arch=${1:?usage: fetch-kernel.sh amd64|arm64 OUTDIR}
+out=${2:?usage: fetch-kernel.sh amd64|arm64 OUTDIR}
+shift 2
+patterns=('./boot/vmlinu*' './lib/modules/*/modules.*')
+if [ $# -eq 0 ]; then
+  patterns+=('./lib/modules/*/kernel/*')
+else
+  for dir in "$@"; do patterns+=("./lib/modules/*/kernel/$dir/*"); done
+fi
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+
+apt_opts=()
+if [ "$arch" != "$(dpkg --print-architecture)" ]; then
+  # A private apt state for a foreign architecture: same sources, own lists and cache.
+  mkdir -p "$out/apt/lists/partial" "$out/apt/cache/archives/partial" "$out/apt/status"
+  : > "$out/apt/status/status"
+  apt_opts=(-o "APT::Architecture=$arch" -o "APT::Architectures::=$arch"
+            -o "Dir::State::Lists=$out/apt/lists" -o "Dir::State::status=$out/apt/status/status"
+            -o "Dir::Cache=$out/apt/cache" -o "Debug::NoLocking=1")
+  apt-get "${apt_opts[@]}" update -qq >&2
+fi
+
+meta=linux-image-$arch
+pkg=$(apt-cache "${apt_opts[@]}" depends "$meta" 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
+if [ -z "$pkg" ]; then
+  [ ${#apt_opts[@]} -eq 0 ] && apt-get update -qq >&2
+  pkg=$(apt-cache "${apt_opts[@]}" depends "$meta" | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
+fi
+[ -n "$pkg" ] || { echo "fetch-kernel: cannot find the package behind $meta" >&2; exit 1; }
+pkg=${pkg%%:*}
+# _apt cannot write into root-owned temporary folders; download in a folder it may use.
+chmod 0777 "$out"
+(cd "$out" && apt-get "${apt_opts[@]}" download -qq "$pkg:$arch" >&2 2> >(grep -v 'unsandboxed' >&2))
+deb=$(ls "$out"/"$pkg"_*.deb | head -n 1)
+rm -rf "$out/root"
+mkdir -p "$out/root"
+dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$out/root" --wildcards "${patterns[@]}"
+rm -f "$deb"
+ls "$out/root/lib/modules"
