@@ -36,10 +36,15 @@ else()
   set(AAM_CAPTURE_LIBCAMERA OFF CACHE INTERNAL "aam_capture has the libcamera backend")
 endif()
 
-# libFuzzer target for the recording reader (clang only): see docs/capture.md.
+# The recording reader's fuzz target. With clang and AAM_FUZZ_CAPTURE=ON it is a libFuzzer
+# binary (fuzz_recording); every build also has fuzz_recording_inputs, the same target with a
+# main that runs the files it is given (the tests feed it the fixtures and damaged copies).
+option(AAM_FUZZ_CAPTURE "Build the libFuzzer target for recordings (clang)" OFF)
+add_executable(fuzz_recording_inputs fuzz/fuzz_recording.cpp fuzz/run_inputs.cpp)
+target_link_libraries(fuzz_recording_inputs PRIVATE aam_capture)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND AAM_FUZZ_CAPTURE)
   add_executable(fuzz_recording fuzz/fuzz_recording.cpp)
   target_compile_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_recording PRIVATE aam_capture_format)
+  target_link_libraries(fuzz_recording PRIVATE aam_capture)
 endif()

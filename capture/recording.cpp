@@ -78,10 +78,23 @@ RecordingReader::~RecordingReader()
 
 Status RecordingReader::open(const std::string& path)
 {
-    path_ = path;
-    file_ = std::fopen(path.c_str(), "rb");
-    if (!file_)
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file) {
+        path_ = path;
         return failure_ = Status::error(withErrno(path + ": cannot open recording", errno), errno);
+    }
+    return open(file, path);
+}
+
+Status RecordingReader::open(std::FILE* file, const std::string& path)
+{
+    if (file_)
+        std::fclose(file_);
+    path_ = path;
+    file_ = file;
+    offset_ = 0;
+    framesRead_ = 0;
+    failure_ = Status::ok();
     std::uint8_t header[recording::kHeaderBytes];
     const std::size_t got = std::fread(header, 1, sizeof header, file_);
     if (got >= 8 && std::memcmp(header, recording::kMagic, 8) != 0)

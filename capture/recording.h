@@ -35,6 +35,8 @@ public:
     RecordingReader& operator=(const RecordingReader&) = delete;
 
     Status open(const std::string& path);
+    // Reads from an open stream (taken over and closed by the reader); `name` is for messages.
+    Status open(std::FILE* file, const std::string& name);
     // Reads the next frame: ok, endOfStream at a clean end of file, or an error naming the
     // frame index and its byte offset.
     Status next(Frame& frame);

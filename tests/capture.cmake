@@ -33,3 +33,11 @@ if(TARGET aam-capture AND TARGET aam::opencv_codecs)
     target_compile_definitions(capture_libcamera_test PRIVATE ${_cap_defs})
   endif()
 endif()
+
+# The fuzz target run over the committed fixtures (a libFuzzer build, clang with
+# -DAAM_FUZZ_CAPTURE=ON, explores further; see docs/capture.md).
+if(TARGET fuzz_recording_inputs)
+  file(GLOB _cap_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/capture/fixtures/*.aamrec)
+  add_test(NAME capture_fuzz_target_on_fixtures COMMAND fuzz_recording_inputs ${_cap_fixtures})
+  set_tests_properties(capture_fuzz_target_on_fixtures PROPERTIES PASS_REGULAR_EXPRESSION "ran 4 inputs")
+endif()

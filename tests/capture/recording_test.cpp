@@ -224,3 +224,25 @@ TEST_CASE("raw dumps as v4l2-ctl writes them replay frame by frame", "[capture][
         CHECK_THAT(s.message(), Catch::Contains("frame 3 at offset") && Catch::Contains("truncated"));
     }
 }
+
+TEST_CASE("every cut of a recording keeps exactly the complete frames before it", "[capture][recording]")
+{
+    TempDir dir;
+    const auto bytes = readBytes(fixture("franck_grey.aamrec"));
+    const std::size_t frameBytes = kFrameHeader + 160 * 128;
+    for (std::size_t cut = kHeader; cut < bytes.size(); cut += 397) {
+        INFO("cut at " << cut);
+        writeBytes(dir / "cut.aamrec", {bytes.begin(), bytes.begin() + std::ptrdiff_t(cut)});
+        Status last;
+        const auto frames = readAll(dir / "cut.aamrec", last);
+        const std::size_t complete = (cut - kHeader) / frameBytes;
+        CHECK(frames.size() == complete);
+        if ((cut - kHeader) % frameBytes == 0) {
+            CHECK(last.isEnd());  // a cut between frames is a shorter, valid recording
+        } else {
+            REQUIRE(last.isError());
+            CHECK_THAT(last.message(), Catch::Contains("frame " + std::to_string(complete) + " at offset " +
+                                                       std::to_string(kHeader + complete * frameBytes)));
+        }
+    }
+}
