@@ -2,10 +2,21 @@
 # format, frame conversion and the output folder. Built for the board as well as the desktop:
 # it needs OpenCV core+imgproc, zlib (CRC-32) and stb_image_write, not imgcodecs.
 if(NOT TARGET aam::opencv_core)
-  find_package(OpenCVParts REQUIRED)
+  find_package(OpenCVParts QUIET)
+endif()
+if(NOT TARGET aam::opencv_core)
+  # A board build may have only core and imgproc (FindOpenCVParts also wants imgcodecs).
+  find_path(AAM_CAPTURE_CV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  find_library(AAM_CAPTURE_CV_CORE opencv_core REQUIRED)
+  find_library(AAM_CAPTURE_CV_IMGPROC opencv_imgproc REQUIRED)
+  add_library(aam::opencv_core INTERFACE IMPORTED GLOBAL)
+  set_target_properties(aam::opencv_core PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${AAM_CAPTURE_CV_INCLUDE}"
+    INTERFACE_LINK_LIBRARIES "${AAM_CAPTURE_CV_CORE};${AAM_CAPTURE_CV_IMGPROC}")
 endif()
 if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 REQUIRED)
+  set_target_properties(CLI11::CLI11 PROPERTIES IMPORTED_GLOBAL TRUE)  # tools/ links it too
 endif()
 find_package(ZLIB REQUIRED)
 find_path(AAM_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)

@@ -1,46 +1,88 @@
 #!/usr/bin/env bash
 # Real-driver test of aam-capture: boots Debian's own kernel (linux-image package, downloaded
-# and unpacked, not installed) under qemu-system-x86_64 without KVM, with a busybox initramfs
-# that loads the vivid virtual camera and runs tests/capture/vivid_guest.sh: capture YUYV,
-# NV12 and GREY through the kernel's V4L2 mmap streaming, check frame count, size and format,
-# replay the recording. Takes about a minute (boot plus test 20-45 s on a busy 2-core machine).
-# aam-capture and its shared libraries are bundled into the initramfs at their host paths.
+# with `apt-get download` and unpacked, not installed) under qemu without KVM, with a busybox
+# initramfs that loads the vivid virtual camera and runs tests/capture/vivid_guest.sh: capture
+# YUYV, NV12 and GREY through the kernel's V4L2 mmap streaming, check frame count, size and
+# format, replay the recording. The host then re-reads the guest's manifests from the log.
+#   x86_64:  the Release build's aam-capture with its shared libraries (ldd).
+#   aarch64: aam-capture cross-built with g++-aarch64-linux-gnu against a sysroot of Debian arm64
+#            packages, booted under qemu-system-aarch64 -cpu cortex-a53. AAM_CAPTURE_QEMU_AARCH64=0
+#            skips it.
 set -euo pipefail
 root=${1:?usage: 40-capture-qemu.sh REPO_ROOT}
-program=${AAM_CAPTURE_PROGRAM:-$root/build/tools/aam-capture}
-if [ ! -x "$program" ]; then
-  echo "40-capture-qemu: $program not built (AAM_BUILD_CAPTURE off?); building it" >&2
-  cmake -S "$root" -B "$root/build-capture-qemu" -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAM_BUILD_TESTS=OFF > /dev/null
-  cmake --build "$root/build-capture-qemu" --target aam-capture -j "$(nproc)"
-  program=$root/build-capture-qemu/tools/aam-capture
-fi
+qemu_dir=$root/tests/qemu
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 start=$(date +%s)
+elapsed() { echo "$(( $(date +%s) - start )) s"; }
 
-kver=$(bash "$root/tests/qemu/fetch-kernel.sh" amd64 "$work/kernel" drivers/media)
-echo "40-capture-qemu: kernel $kver unpacked after $(( $(date +%s) - start )) s"
-bash "$root/tests/qemu/make-initramfs.sh" --kernel-root "$work/kernel/root" \
-  --module "vivid n_devs=1 node_types=0x1" \
-  --bundle "$program:/usr/local/bin/aam-capture" \
-  --run "$root/tests/capture/vivid_guest.sh" --out "$work/initrd.gz"
-status=0
-bash "$root/tests/qemu/run-vm.sh" --arch x86_64 --kernel "$work/kernel/root/boot/vmlinuz-$kver" \
-  --initrd "$work/initrd.gz" --memory 1024 --timeout 300 --log "$work/vm.log" > /dev/null || status=$?
-grep -E '^(CHECK|==|AAM-QEMU)' "$work/vm.log" || true
-# The host reads the guest's manifests too: 10 rows each, in the asked format and size.
-for spec in "yuyv YUYV" "nv12 NV12" "grey GREY"; do
-  set -- $spec
-  rows=$(awk -v dir="/tmp/$1" '$0 == "-- manifest " dir {on = 1; next} on && /^frame_/ {n++} on && /^(CHECK|==)/ {on = 0} END {print n + 0}' "$work/vm.log")
-  good=$(awk -v dir="/tmp/$1" -v f="$2" -F, '$0 == "-- manifest " dir {on = 1; next} on && /^frame_/ && $4 == f && $5 == 320 && $6 == 180 {n++} on && /^(CHECK|==)/ {on = 0} END {print n + 0}' "$work/vm.log")
-  if [ "$rows" -ne 10 ] || [ "$good" -ne 10 ]; then
-    echo "40-capture-qemu: $2 manifest has $rows rows, $good of them 320x180 $2 (expected 10)" >&2
-    status=1
+# Reads the guest log: every check passed, and each format's manifest has 10 rows of 320x180.
+check_log() {  # LOG ARCH
+  local log=$1 arch=$2 failed=0 rows good
+  grep -E '^(CHECK|AAM-QEMU)' "$log" || true
+  grep -q '^AAM-QEMU-CHECKS failed=0$' "$log" || failed=1
+  for spec in "yuyv YUYV" "nv12 NV12" "grey GREY"; do
+    set -- $spec
+    rows=$(awk -v dir="/tmp/$1" '$0 == "-- manifest " dir {on = 1; next} on && /^frame_/ {n++} on && /^(CHECK|==)/ {on = 0} END {print n + 0}' "$log")
+    good=$(awk -v dir="/tmp/$1" -v f="$2" -F, '$0 == "-- manifest " dir {on = 1; next} on && /^frame_/ && $4 == f && $5 == 320 && $6 == 180 {n++} on && /^(CHECK|==)/ {on = 0} END {print n + 0}' "$log")
+    if [ "$rows" -ne 10 ] || [ "$good" -ne 10 ]; then
+      echo "40-capture-qemu: $arch: $2 manifest has $rows rows, $good of them 320x180 $2 (expected 10)" >&2
+      failed=1
+    fi
+  done
+  if [ "$failed" -ne 0 ]; then
+    echo "40-capture-qemu: $arch FAILED; end of the guest log:" >&2
+    tail -n 60 "$log" >&2
+    return 1
   fi
-done
-if [ "$status" -ne 0 ]; then
-  echo "40-capture-qemu: FAILED (status $status); guest log:" >&2
-  tail -n 80 "$work/vm.log" >&2
-  exit 1
+  echo "40-capture-qemu: $arch vivid capture passed ($(elapsed) so far)"
+}
+
+run_guest() {  # ARCH KERNEL INITRD LOG
+  bash "$qemu_dir/run-vm.sh" --arch "$1" --kernel "$2" --initrd "$3" --memory 1024 --timeout 300 --log "$4" > /dev/null || true
+  check_log "$4" "$1"
+}
+
+x86_64() {
+  local program=${AAM_CAPTURE_PROGRAM:-$root/build/tools/aam-capture}
+  if [ ! -x "$program" ]; then
+    echo "40-capture-qemu: $program not built; building it" >&2
+    cmake -S "$root" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAM_BUILD_TESTS=OFF > /dev/null
+    cmake --build "$work/build" --target aam-capture -j "$(nproc)"
+    program=$work/build/tools/aam-capture
+  fi
+  local kver
+  kver=$(bash "$qemu_dir/fetch-kernel.sh" amd64 "$work/kernel-amd64" drivers/media)
+  bash "$qemu_dir/make-initramfs.sh" --kernel-root "$work/kernel-amd64/root" \
+    --module "vivid n_devs=1 node_types=0x1" --bundle "$program:/usr/local/bin/aam-capture" \
+    --run "$root/tests/capture/vivid_guest.sh" --out "$work/initrd-amd64.gz"
+  run_guest x86_64 "$work/kernel-amd64/root/boot/vmlinuz-$kver" "$work/initrd-amd64.gz" "$work/vm-x86_64.log"
+}
+
+aarch64() {
+  export AAM_QEMU_APT_DIR=$work/apt-arm64  # one private arm64 apt state for both downloads
+  local sysroot=$work/sysroot-arm64/root kver
+  # OpenCV core+imgproc and what they load, zlib, the headers, and the guest's busybox.
+  bash "$qemu_dir/fetch-debs.sh" arm64 "$work/sysroot-arm64" \
+    libopencv-core-dev libopencv-core406 libopencv-imgproc-dev libopencv-imgproc406 zlib1g zlib1g-dev \
+    libglx0 libglvnd0 libx11-6 libxcb1 libxau6 libxdmcp6 libbsd0 libmd0 liblapack3 libblas3 libgfortran5 \
+    libtbb12 libstb-dev libcli11-dev busybox-static
+  kver=$(bash "$qemu_dir/fetch-kernel.sh" arm64 "$work/kernel-arm64" drivers/media)
+  echo "40-capture-qemu: arm64 sysroot and kernel $kver ready ($(elapsed) so far)"
+  cmake -S "$root" -B "$work/build-arm64" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_TOOLCHAIN_FILE="$qemu_dir/toolchain-aarch64.cmake" -DAAM_SYSROOT="$sysroot" \
+    -DAAM_BUILD_DESKTOP=OFF -DAAM_BUILD_TESTS=OFF > "$work/cmake-arm64.log" || { cat "$work/cmake-arm64.log" >&2; return 1; }
+  cmake --build "$work/build-arm64" --target aam-capture -j "$(nproc)"
+  echo "40-capture-qemu: aam-capture cross-built for aarch64 ($(elapsed) so far)"
+  bash "$qemu_dir/make-initramfs.sh" --kernel-root "$work/kernel-arm64/root" --busybox "$sysroot/bin/busybox" \
+    --module "vivid n_devs=1 node_types=0x1" --bundle "$work/build-arm64/tools/aam-capture:/usr/local/bin/aam-capture" \
+    --lib-path "$sysroot/usr/lib/aarch64-linux-gnu:$sysroot/lib/aarch64-linux-gnu:/usr/aarch64-linux-gnu/lib" \
+    --run "$root/tests/capture/vivid_guest.sh" --out "$work/initrd-arm64.gz"
+  run_guest aarch64 "$work/kernel-arm64/root/boot/vmlinuz-$kver" "$work/initrd-arm64.gz" "$work/vm-aarch64.log"
+}
+
+x86_64
+if [ "${AAM_CAPTURE_QEMU_AARCH64:-1}" != 0 ]; then
+  aarch64
 fi
-echo "40-capture-qemu: vivid capture passed in $(( $(date +%s) - start )) s"
+echo "40-capture-qemu: all passed in $(elapsed)"

@@ -5,7 +5,8 @@
 #     ->  /tmp/k/root/boot/vmlinuz-*, /tmp/k/root/lib/modules/*/{modules.*,kernel/...}
 # MODULE_DIRs (e.g. drivers/media) limit what is unpacked under kernel/ (all of it by default,
 # about 400 MB); the dependencies of the modules you load must lie inside them.
-# arm64 uses a private apt configuration (lists in OUTDIR/apt) so the host's dpkg is untouched.
+# A foreign ARCH uses a private apt state (OUTDIR/apt, or $AAM_QEMU_APT_DIR) so the host's dpkg
+# is untouched.
 set -euo pipefail
 arch=${1:?usage: fetch-kernel.sh amd64|arm64 OUTDIR}
 out=${2:?usage: fetch-kernel.sh amd64|arm64 OUTDIR}
@@ -19,16 +20,11 @@ fi
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
-apt_opts=()
-if [ "$arch" != "$(dpkg --print-architecture)" ]; then
-  # A private apt state for a foreign architecture: same sources, own lists and cache.
-  mkdir -p "$out/apt/lists/partial" "$out/apt/cache/archives/partial" "$out/apt/status"
-  : > "$out/apt/status/status"
-  apt_opts=(-o "APT::Architecture=$arch" -o "APT::Architectures::=$arch"
-            -o "Dir::State::Lists=$out/apt/lists" -o "Dir::State::status=$out/apt/status/status"
-            -o "Dir::Cache=$out/apt/cache" -o "Debug::NoLocking=1")
-  apt-get "${apt_opts[@]}" update -qq >&2
-fi
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+# shellcheck source=tests/qemu/foreign-apt.sh
+source "$here/foreign-apt.sh"
+foreign_apt_setup "$arch" "${AAM_QEMU_APT_DIR:-$out/apt}"
+apt_opts=("${foreign_apt_opts[@]}")
 
 meta=linux-image-$arch
 pkg=$(apt-cache "${apt_opts[@]}" depends "$meta" 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')

@@ -8,13 +8,15 @@
 #                     [--bundle HOSTPATH:GUESTPATH]... a program plus the shared libraries ldd lists
 #                     [--file HOSTPATH:GUESTPATH]...  plain files
 #                     [--busybox PATH]                static busybox (default /bin/busybox)
-#                     [--no-ldd]                      --bundle copies only the program (cross builds: static binaries)
+#                     [--lib-path DIR:DIR...]         resolve --bundle's libraries with readelf in these
+#                                                     folders instead of ldd (cross builds); they go to /lib
+#                     [--no-ldd]                      --bundle copies only the program (a static binary)
 #
 # The guest's /init (tests/qemu/init.sh) mounts proc, sys, devtmpfs and a tmpfs on /tmp,
 # insmods the modules, runs /test/run.sh and prints "AAM-QEMU-EXIT <status>" before powering off.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-kroot="" out="" run="" busybox=/bin/busybox use_ldd=1
+kroot="" out="" run="" busybox=/bin/busybox use_ldd=1 lib_path=""
 modules=() module_files=() bundles=() files=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,6 +29,7 @@ while [ $# -gt 0 ]; do
     --file) files+=("$2"); shift 2 ;;
     --busybox) busybox=$2; shift 2 ;;
     --no-ldd) use_ldd=0; shift ;;
+    --lib-path) lib_path=$2; shift 2 ;;
     *) echo "make-initramfs: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -79,10 +82,34 @@ copy_to() {  # HOSTPATH GUESTPATH
   mkdir -p "$stage/$(dirname "$2")"
   cp -L "$1" "$stage/$2"
 }
+find_lib() {  # NAME -> the first match in --lib-path
+  local dir
+  IFS=: read -r -a dirs <<< "$lib_path"
+  for dir in "${dirs[@]}"; do
+    [ -e "$dir/$1" ] && { echo "$dir/$1"; return 0; }
+  done
+  return 1
+}
+bundle_cross() {  # ELF file: its interpreter at its own path, its NEEDED libraries (recursively) in /lib
+  local interp needed lib
+  interp=$(readelf -l "$1" 2>/dev/null | sed -n 's/.*Requesting program interpreter: \(.*\)]/\1/p')
+  if [ -n "$interp" ] && [ ! -e "$stage/$interp" ]; then
+    lib=$(find_lib "$(basename "$interp")") || { echo "make-initramfs: interpreter $interp not in --lib-path" >&2; exit 1; }
+    copy_to "$lib" "$interp"
+  fi
+  for needed in $(readelf -d "$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+    [ -e "$stage/lib/$needed" ] && continue
+    lib=$(find_lib "$needed") || { echo "make-initramfs: $needed (needed by $1) not in --lib-path" >&2; exit 1; }
+    copy_to "$lib" "/lib/$needed"
+    bundle_cross "$lib"
+  done
+}
 for spec in "${bundles[@]}"; do
   host=${spec%%:*} guest=${spec#*:}
   copy_to "$host" "$guest"
-  if [ "$use_ldd" = 1 ]; then
+  if [ -n "$lib_path" ]; then
+    bundle_cross "$host"
+  elif [ "$use_ldd" = 1 ]; then
     # Libraries at the same absolute paths as on the host, the loader included.
     ldd "$host" | awk '$2 == "=>" && $3 ~ /^\// {print $3} $1 ~ /^\// {print $1}' | sort -u | while read -r lib; do
       [ -e "$stage/$lib" ] || copy_to "$lib" "$lib"
