@@ -115,28 +115,87 @@ private:
         return Status::ok();
     }
 
-    // A JPEG runs from FF D8 to FF D9; the scan is byte-wise because entropy-coded data never
-    // holds FF D9 (FF bytes in it are stuffed with 00).
+    // Cuts one JPEG by walking its markers: segments carry their length (so an EXIF thumbnail's
+    // own FF D9 inside APP1 is skipped), and after start-of-scan the entropy-coded data runs to
+    // the next marker (FF followed by anything but 00 stuffing or a restart marker D0..D7).
     Status readJpeg(Frame& frame)
     {
         frame.payload.clear();
-        int c = std::fgetc(file_);
+        int c = getByte(frame);
         if (c == EOF)
             return Status::endOfStream();
-        int previous = -1;
-        const std::size_t limit = maxFrameBytes(format_);
-        while (c != EOF) {
-            ++offset_;
-            frame.payload.push_back(std::uint8_t(c));
-            if (frame.payload.size() == 2 && (frame.payload[0] != 0xff || frame.payload[1] != 0xd8))
-                return Status::error("no JPEG start-of-image marker");
-            if (frame.payload.size() > 2 && previous == 0xff && c == 0xd9)
+        if (c != 0xff || getByte(frame) != 0xd8)
+            return Status::error("no JPEG start-of-image marker");
+        int marker = -1;  // a marker the entropy-coded data ended at
+        for (;;) {
+            if (frame.payload.size() > maxFrameBytes(format_))
+                return Status::error("JPEG longer than " + std::to_string(maxFrameBytes(format_)) + " bytes");
+            if (marker < 0) {
+                c = getByte(frame);
+                if (c == EOF)
+                    return truncatedJpeg(frame);
+                if (c != 0xff)
+                    return Status::error("JPEG marker expected at byte " + std::to_string(frame.payload.size() - 1) +
+                                         " of the image");
+                marker = getByte(frame);
+            }
+            while (marker == 0xff)  // fill bytes before a marker
+                marker = getByte(frame);
+            if (marker == EOF)
+                return truncatedJpeg(frame);
+            if (marker == 0xd9)
                 return Status::ok();
-            if (frame.payload.size() > limit)
-                return Status::error("JPEG longer than " + std::to_string(limit) + " bytes without an end marker");
-            previous = c;
-            c = std::fgetc(file_);
+            const int current = marker;
+            marker = -1;
+            if (current == 0x01 || (current >= 0xd0 && current <= 0xd7))
+                continue;  // markers without a length
+            const int high = getByte(frame), low = getByte(frame);
+            if (low == EOF)
+                return truncatedJpeg(frame);
+            const int length = high << 8 | low;
+            if (length < 2)
+                return Status::error("JPEG segment with length " + std::to_string(length));
+            for (int i = 0; i < length - 2; ++i)
+                if (getByte(frame) == EOF)
+                    return truncatedJpeg(frame);
+            if (current == 0xda)
+                if (Status s = skipEntropyCoded(frame, marker); !s.isOk())
+                    return s;
         }
+    }
+
+    // Reads the entropy-coded data after start-of-scan up to and including the marker that ends
+    // it, which is returned in `marker`.
+    Status skipEntropyCoded(Frame& frame, int& marker)
+    {
+        for (;;) {
+            int c = getByte(frame);
+            if (c == EOF)
+                return truncatedJpeg(frame);
+            if (c != 0xff)
+                continue;
+            const int next = getByte(frame);
+            if (next == EOF)
+                return truncatedJpeg(frame);
+            if (next == 0x00 || (next >= 0xd0 && next <= 0xd7))
+                continue;  // a stuffed FF or a restart marker: still inside the scan
+            marker = next;
+            return Status::ok();
+        }
+    }
+
+    int getByte(Frame& frame)
+    {
+        const int c = std::fgetc(file_);
+        if (c != EOF) {
+            frame.payload.push_back(std::uint8_t(c));
+            ++offset_;
+        }
+        return c;
+    }
+
+    static Status truncatedJpeg(const Frame& frame)
+    {
         return Status::error("truncated JPEG (" + std::to_string(frame.payload.size()) + " bytes, no end-of-image marker)");
     }
 

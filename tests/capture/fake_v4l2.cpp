@@ -64,7 +64,7 @@ struct FakeBuffer {
 };
 
 struct FakeDevice {
-    bool configured = false;
+    bool loaded = false;
     std::string path, recordingPath;
     FrameFormat format;
     std::uint32_t sizeImage = 0;
@@ -76,10 +76,14 @@ struct FakeDevice {
     bool streaming = false;
     long nextFrame = 0;
     int deadErrno = 0;
-    // Full-disk emulation.
-    std::string fullDir;
-    long long diskLeft = -1;
-    std::set<int> diskFds;
+};
+
+// Full-disk emulation, configured from the environment on first use.
+struct FullDisk {
+    bool configured = false;
+    const char* dir = nullptr;  // from getenv: no allocation this early in a process's life
+    long long left = -1;
+    std::set<int> fds;
 };
 
 std::recursive_mutex& lock()
@@ -88,20 +92,37 @@ std::recursive_mutex& lock()
     return m;
 }
 
-void loadConfiguration(FakeDevice& d)
+FullDisk& fullDisk()
 {
-    d.configured = true;
-    if (const char* dir = std::getenv("AAM_FAKE_FULL_DISK_DIR")) {
-        d.fullDir = dir;
-        const char* bytes = std::getenv("AAM_FAKE_FULL_DISK_BYTES");
-        d.diskLeft = bytes ? std::atoll(bytes) : 0;
+    static FullDisk disk;
+    if (!disk.configured) {
+        disk.configured = true;
+        if (const char* dir = std::getenv("AAM_FAKE_FULL_DISK_DIR")) {
+            disk.dir = dir;
+            const char* bytes = std::getenv("AAM_FAKE_FULL_DISK_BYTES");
+            disk.left = bytes ? std::atoll(bytes) : 0;
+        }
     }
-    const char* recording = std::getenv("AAM_FAKE_V4L2_RECORDING");
-    if (!recording)
-        return;
-    d.recordingPath = recording;
+    return disk;
+}
+
+// The fake's device path, or null when no recording is configured. Reads only the environment:
+// libraries open files from their constructors, long before the recording can be loaded.
+const char* fakePath()
+{
+    if (!std::getenv("AAM_FAKE_V4L2_RECORDING"))
+        return nullptr;
     const char* path = std::getenv("AAM_FAKE_V4L2_DEVICE");
-    d.path = path ? path : "/dev/video0";
+    return path ? path : "/dev/video0";
+}
+
+// Loads the recording, the first time the device is opened (from main, never earlier).
+void loadRecording(FakeDevice& d)
+{
+    d.loaded = true;
+    const char* recording = std::getenv("AAM_FAKE_V4L2_RECORDING");
+    d.recordingPath = recording;
+    d.path = fakePath();
     RecordingReader reader;
     Status s = reader.open(recording);
     Frame frame;
@@ -139,8 +160,6 @@ void loadConfiguration(FakeDevice& d)
 FakeDevice& device()
 {
     static FakeDevice d;
-    if (!d.configured)
-        loadConfiguration(d);
     return d;
 }
 
@@ -158,8 +177,7 @@ bool takeFault(FakeDevice& d, const char* kind, long frame, bool consume = true)
 
 bool isOurs(int fd)
 {
-    FakeDevice& d = device();
-    return fd >= 0 && fd == d.fd;
+    return fd >= 0 && fd == device().fd;
 }
 
 int fail(int err)
@@ -389,8 +407,13 @@ int fakePoll(FakeDevice& d, pollfd* fds, nfds_t count, int timeout)
 int openCommon(const char* path, int flags, mode_t mode, int (*real)(const char*, int, ...))
 {
     std::lock_guard guard(lock());
-    FakeDevice& d = device();
-    if (!d.path.empty() && path && d.path == path) {
+    const char* fake = fakePath();
+    if (fake && path && std::strcmp(fake, path) == 0) {
+        FakeDevice& d = device();
+        if (!d.loaded)
+            loadRecording(d);
+        if (d.path.empty())
+            return fail(EIO);  // the recording could not be loaded (said on stderr)
         if (d.fd >= 0)
             return fail(EBUSY);  // one opener at a time keeps the fake simple
         d.fd = real("/dev/null", O_RDWR | (flags & O_CLOEXEC));
@@ -401,8 +424,9 @@ int openCommon(const char* path, int flags, mode_t mode, int (*real)(const char*
         return d.fd;
     }
     const int fd = real(path, flags, mode);
-    if (fd >= 0 && !d.fullDir.empty() && path && std::strncmp(path, d.fullDir.c_str(), d.fullDir.size()) == 0)
-        d.diskFds.insert(fd);
+    FullDisk& disk = fullDisk();
+    if (fd >= 0 && disk.dir && path && std::strncmp(path, disk.dir, std::strlen(disk.dir)) == 0)
+        disk.fds.insert(fd);
     return fd;
 }
 
@@ -453,7 +477,7 @@ __attribute__((visibility("default"))) int close(int fd)
     {
         std::lock_guard guard(lock());
         FakeDevice& d = device();
-        d.diskFds.erase(fd);
+        fullDisk().fds.erase(fd);
         if (isOurs(fd)) {
             d.fd = -1;
             d.streaming = false;
@@ -526,14 +550,14 @@ __attribute__((visibility("default"))) ssize_t write(int fd, const void* data, s
     static auto real = realFunction<ssize_t (*)(int, const void*, size_t)>("write");
     {
         std::lock_guard guard(lock());
-        FakeDevice& d = device();
-        if (d.diskFds.count(fd)) {
-            if (d.diskLeft <= 0) {
+        FullDisk& disk = fullDisk();
+        if (disk.fds.count(fd)) {
+            if (disk.left <= 0) {
                 errno = ENOSPC;
                 return -1;
             }
-            size = std::min<size_t>(size, size_t(d.diskLeft));  // a short write, then ENOSPC
-            d.diskLeft -= (long long)size;
+            size = std::min<size_t>(size, size_t(disk.left));  // a short write, then ENOSPC
+            disk.left -= (long long)size;
         }
     }
     return real(fd, data, size);

@@ -246,3 +246,30 @@ TEST_CASE("every cut of a recording keeps exactly the complete frames before it"
         }
     }
 }
+
+TEST_CASE("raw MJPEG dumps are cut at each image's own end, not a thumbnail's", "[capture][recording]")
+{
+    TempDir dir;
+    Status last;
+    FrameFormat format;
+    const auto frames = readAll(fixture("franck_mjpeg.aamrec"), last, &format);
+    REQUIRE(frames.size() == 4);
+    // An APP1 segment right after start-of-image holding a tiny "thumbnail" with its own
+    // SOI/EOI markers, as EXIF cameras write.
+    std::vector<std::uint8_t> withThumbnail = {0xff, 0xd8, 0xff, 0xe1, 0x00, 0x0a, 'E', 'x', 'i', 'f', 0xff, 0xd8, 0xff, 0xd9};
+    withThumbnail.insert(withThumbnail.end(), frames[1].payload.begin() + 2, frames[1].payload.end());
+    std::vector<std::uint8_t> dump = frames[0].payload;
+    dump.insert(dump.end(), withThumbnail.begin(), withThumbnail.end());
+    dump.insert(dump.end(), frames[2].payload.begin(), frames[2].payload.end());
+    writeBytes(dir / "dump.mjpeg", dump);
+    std::unique_ptr<FrameSource> source;
+    REQUIRE(openRawDump(dir / "dump.mjpeg", {kFourccMjpeg, 160, 128, 0}, 30, source).isOk());
+    Frame frame;
+    REQUIRE(source->next(frame).isOk());
+    CHECK(frame.payload == frames[0].payload);
+    REQUIRE(source->next(frame).isOk());
+    CHECK(frame.payload == withThumbnail);
+    REQUIRE(source->next(frame).isOk());
+    CHECK(frame.payload == frames[2].payload);
+    CHECK(source->next(frame).isEnd());
+}
