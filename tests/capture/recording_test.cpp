@@ -256,8 +256,10 @@ TEST_CASE("raw MJPEG dumps are cut at each image's own end, not a thumbnail's", 
     REQUIRE(frames.size() == 4);
     // An APP1 segment right after start-of-image holding a tiny "thumbnail" with its own
     // SOI/EOI markers, as EXIF cameras write.
-    std::vector<std::uint8_t> withThumbnail = {0xff, 0xd8, 0xff, 0xe1, 0x00, 0x0a, 'E', 'x', 'i', 'f', 0xff, 0xd8, 0xff, 0xd9};
-    withThumbnail.insert(withThumbnail.end(), frames[1].payload.begin() + 2, frames[1].payload.end());
+    const std::uint8_t app1[] = {0xff, 0xd8, 0xff, 0xe1, 0x00, 0x0a, 'E', 'x', 'i', 'f', 0xff, 0xd8, 0xff, 0xd9};
+    std::vector<std::uint8_t> withThumbnail(frames[1].payload.size() - 2 + sizeof app1);
+    std::memcpy(withThumbnail.data(), app1, sizeof app1);
+    std::memcpy(withThumbnail.data() + sizeof app1, frames[1].payload.data() + 2, frames[1].payload.size() - 2);
     std::vector<std::uint8_t> dump = frames[0].payload;
     dump.insert(dump.end(), withThumbnail.begin(), withThumbnail.end());
     dump.insert(dump.end(), frames[2].payload.begin(), frames[2].payload.end());
