@@ -23,12 +23,39 @@ struct Pose {
 constexpr double kDefaultMargin = 0.05;
 Pose defaultPose(const AamModel& model, int width, int height, double margin = kDefaultMargin);
 
+// How each pixel of the reference frame gets its texture: from up to three sample points with
+// weights (dense sampling: the one sample at that pixel, weight 1; subdivision: the corners of
+// the subdivided triangle holding the pixel, barycentric weights). Pixels just outside the mesh
+// (up to kBorderFill pixels) copy the sources of the nearest inside pixel, so that bilinear
+// sampling at the mesh border does not pull in undefined texture. Pixels not listed are unused.
+constexpr int kBorderFill = 2;
+struct ReferencePixel {
+    int x = 0, y = 0;
+    std::array<int, 3> sample{0, 0, 0};
+    std::array<double, 3> weight{1, 0, 0};
+};
+std::vector<ReferencePixel> referenceRaster(const AamModel& model);
+
 // Reference-frame texture image (CV_32FC1 or CV_32FC3, RGB, grey levels 0..255 after
 // de-normalisation) for a normalised texture vector; pixels around the mesh are filled from the
-// nearest inside pixel so bilinear sampling at the mesh border does not pull in black.
+// nearest inside pixel (referenceRaster) so bilinear sampling at the border does not pull in black.
 cv::Mat referenceImage(const AamModel& model, const Vec& texture_normalised, double alpha, double beta);
 
-// Renders c into a width x height image (CV_8UC1 grey or CV_8UC3 RGB) on `background`.
+// Where a reference-frame shape lands in the output under a pose.
+Shape placeShape(const AamModel& model, const Shape& reference_shape, const Pose& pose);
+
+// c with every value clamped to +-limit_sd standard deviations of its mode; NaN and infinite
+// values become 0 (the mean). Throws when c has the wrong length.
+constexpr double kClampSd = 3.0;
+Vec clampParams(const AamModel& model, const Vec& c, double limit_sd = kClampSd);
+
+// Renders a reference-frame shape and a normalised texture (de-normalised with the model's alpha
+// and beta) placed by a pose; renderFloat is this for shapeFor(c), textureFor(c).
+cv::Mat renderShapeTexture(const AamModel& model, const Shape& reference_shape, const Vec& texture_normalised,
+                           const Pose& pose, int width, int height, const cv::Scalar& background = cv::Scalar::all(0));
+
+// Renders c (clamped to +-3 sd, NaN as 0) into a width x height image (CV_8UC1 grey or CV_8UC3
+// RGB) on `background`.
 // Pixels are covered by a triangle when their centre (integer coordinates) lies inside it, with
 // a top-left rule on shared edges: no cracks, no pixel drawn twice.
 cv::Mat renderFloat(const AamModel& model, const Vec& c, const Pose& pose, int width, int height,
