@@ -25,6 +25,13 @@ if(PkgConfig_FOUND)
   pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
 endif()
 
+# A libFuzzer build instruments the capture libraries for coverage (build only the
+# fuzz_recording target then: other programs would need the sanitizers at link time too).
+option(AAM_FUZZ_CAPTURE "Build the libFuzzer target for recordings (clang)" OFF)
+if(AAM_FUZZ_CAPTURE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+endif()
+
 # The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
 # that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
 add_library(aam_capture_format STATIC
@@ -50,7 +57,6 @@ endif()
 # The recording reader's fuzz target. With clang and AAM_FUZZ_CAPTURE=ON it is a libFuzzer
 # binary (fuzz_recording); every build also has fuzz_recording_inputs, the same target with a
 # main that runs the files it is given (the tests feed it the fixtures and damaged copies).
-option(AAM_FUZZ_CAPTURE "Build the libFuzzer target for recordings (clang)" OFF)
 add_executable(fuzz_recording_inputs fuzz/fuzz_recording.cpp fuzz/run_inputs.cpp)
 target_link_libraries(fuzz_recording_inputs PRIVATE aam_capture)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND AAM_FUZZ_CAPTURE)

@@ -8,6 +8,8 @@
 #   aarch64: aam-capture cross-built with g++-aarch64-linux-gnu against a sysroot of Debian arm64
 #            packages, booted under qemu-system-aarch64 -cpu cortex-a53. AAM_CAPTURE_QEMU_AARCH64=0
 #            skips it.
+# Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
+# ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 30; 0 skips) from the fixtures.
 set -euo pipefail
 root=${1:?usage: 40-capture-qemu.sh REPO_ROOT}
 qemu_dir=$root/tests/qemu
@@ -81,8 +83,27 @@ aarch64() {
   run_guest aarch64 "$work/kernel-arm64/root/boot/vmlinuz-$kver" "$work/initrd-arm64.gz" "$work/vm-aarch64.log"
 }
 
+fuzz() {
+  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-30} c=$root/capture
+  clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+    -I"$c" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
+    "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core -lopencv_imgproc
+  mkdir -p "$work/corpus"
+  cp "$root"/tests/capture/fixtures/*.aamrec "$work/corpus/"
+  echo "40-capture-qemu: fuzzing recordings for $seconds s"
+  ASAN_OPTIONS=detect_leaks=1 "$work/fuzz_recording" -max_total_time="$seconds" -max_len=200000 \
+    -artifact_prefix="$work/fuzz-" "$work/corpus" 2>&1 | grep -E "^Done |ERROR|SUMMARY" || true
+  if ls "$work"/fuzz-* > /dev/null 2>&1; then
+    echo "40-capture-qemu: the recording fuzzer found a failing input: $(ls "$work"/fuzz-*)" >&2
+    return 1
+  fi
+}
+
 x86_64
 if [ "${AAM_CAPTURE_QEMU_AARCH64:-1}" != 0 ]; then
   aarch64
+fi
+if [ "${AAM_CAPTURE_FUZZ_SECONDS:-30}" != 0 ]; then
+  fuzz
 fi
 echo "40-capture-qemu: all passed in $(elapsed)"
