@@ -22,9 +22,16 @@ for deb in "$out"/debs/*.deb; do
   dpkg-deb -x "$deb" "$out/root"
 done
 rm -rf "$out/debs"
-triplet=$(dpkg-architecture -a "$arch" -qDEB_HOST_MULTIARCH 2>/dev/null)
+case "$arch" in  # Debian's multiarch folder names (dpkg-architecture is in dpkg-dev, not always there)
+  amd64) triplet=x86_64-linux-gnu ;;
+  arm64) triplet=aarch64-linux-gnu ;;
+  armhf) triplet=arm-linux-gnueabihf ;;
+  *) triplet=$(dpkg-architecture -a "$arch" -qDEB_HOST_MULTIARCH) ;;
+esac
 for lib in blas/libblas.so.3 lapack/liblapack.so.3 blas/libblas.so lapack/liblapack.so; do
   target="$out/root/usr/lib/$triplet/$lib"
-  [ -e "$target" ] && ln -sfn "$lib" "$out/root/usr/lib/$triplet/$(basename "$lib")"
+  if [ -e "$target" ]; then
+    ln -sfn "$lib" "$out/root/usr/lib/$triplet/$(basename "$lib")"
+  fi
 done
 echo "fetch-debs: $# packages of $arch in $out/root" >&2
