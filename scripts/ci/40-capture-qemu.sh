@@ -10,6 +10,8 @@
 #            skips it.
 # Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
 # ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 30; 0 skips) from the fixtures.
+# Whole stage: about 3 minutes on 2 quiet cores (x86_64 30 s, aarch64 2 min, fuzzing 45 s),
+# about 7 minutes when the machine is busy.
 set -euo pipefail
 root=${1:?usage: 40-capture-qemu.sh REPO_ROOT}
 qemu_dir=$root/tests/qemu
