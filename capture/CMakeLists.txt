@@ -1,0 +1,67 @@
+# Capture: frame sources (V4L2, libcamera when found, recordings and raw dumps), the recording
+# format, frame conversion and the output folder. Built for the board as well as the desktop:
+# it needs OpenCV core+imgproc, zlib (CRC-32) and stb_image_write, not imgcodecs.
+if(NOT TARGET aam::opencv_core)
+  find_package(OpenCVParts QUIET)
+endif()
+if(NOT TARGET aam::opencv_core)
+  # A board build may have only core and imgproc (FindOpenCVParts also wants imgcodecs).
+  find_path(AAM_CAPTURE_CV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  find_library(AAM_CAPTURE_CV_CORE opencv_core REQUIRED)
+  find_library(AAM_CAPTURE_CV_IMGPROC opencv_imgproc REQUIRED)
+  add_library(aam::opencv_core INTERFACE IMPORTED GLOBAL)
+  set_target_properties(aam::opencv_core PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${AAM_CAPTURE_CV_INCLUDE}"
+    INTERFACE_LINK_LIBRARIES "${AAM_CAPTURE_CV_CORE};${AAM_CAPTURE_CV_IMGPROC}")
+endif()
+if(NOT TARGET CLI11::CLI11)
+  find_package(CLI11 REQUIRED)
+  set_target_properties(CLI11::CLI11 PROPERTIES IMPORTED_GLOBAL TRUE)  # tools/ links it too
+endif()
+find_package(ZLIB REQUIRED)
+find_path(AAM_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
+endif()
+
+# A libFuzzer build instruments the capture libraries for coverage (build only the
+# fuzz_recording target then: other programs would need the sanitizers at link time too).
+option(AAM_FUZZ_CAPTURE "Build the libFuzzer target for recordings (clang)" OFF)
+if(AAM_FUZZ_CAPTURE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+endif()
+
+# The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
+# that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
+add_library(aam_capture_format STATIC
+  status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp log.cpp)
+target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB)
+
+add_library(aam_capture STATIC
+  v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp)
+target_include_directories(aam_capture PRIVATE ${AAM_STB_INCLUDE_DIR})
+target_link_libraries(aam_capture PUBLIC aam_capture_format aam::opencv_core)
+if(LIBCAMERA_FOUND)
+  target_sources(aam_capture PRIVATE libcamera_source.cpp)
+  target_link_libraries(aam_capture PRIVATE PkgConfig::LIBCAMERA)
+  target_compile_definitions(aam_capture PUBLIC AAM_HAVE_LIBCAMERA=1)
+  message(STATUS "capture: libcamera ${LIBCAMERA_VERSION} backend enabled")
+  set(AAM_CAPTURE_LIBCAMERA ON CACHE INTERNAL "aam_capture has the libcamera backend")
+else()
+  message(STATUS "capture: libcamera not found, building without the libcamera backend")
+  set(AAM_CAPTURE_LIBCAMERA OFF CACHE INTERNAL "aam_capture has the libcamera backend")
+endif()
+
+# The recording reader's fuzz target. With clang and AAM_FUZZ_CAPTURE=ON it is a libFuzzer
+# binary (fuzz_recording); every build also has fuzz_recording_inputs, the same target with a
+# main that runs the files it is given (the tests feed it the fixtures and damaged copies).
+add_executable(fuzz_recording_inputs fuzz/fuzz_recording.cpp fuzz/run_inputs.cpp)
+target_link_libraries(fuzz_recording_inputs PRIVATE aam_capture)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND AAM_FUZZ_CAPTURE)
+  add_executable(fuzz_recording fuzz/fuzz_recording.cpp)
+  target_compile_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_recording PRIVATE aam_capture)
+endif()
