@@ -1,2 +1,12 @@
-# The dependency-free edge runtime (quantized model loader and fixed-point renderer).
-# Built by the runtime issue; see docs/aamq-format.md once it lands.
+# The dependency-free edge runtime: .aamq loader (docs/aamq-format.md) and fixed-point renderer
+# (docs/runtime.md). Only the C++ standard library, no exceptions, no RTTI, no allocation after
+# load, so it builds for the board with any cross compiler (firmware-config/toolchains/).
+add_library(aam_runtime STATIC
+  src/crc32.cpp
+  src/model.cpp
+  src/raster.cpp
+  src/renderer.cpp
+  src/status.cpp)
+target_include_directories(aam_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(aam_runtime PRIVATE -fno-exceptions -fno-rtti)

@@ -1,0 +1,74 @@
+// A validated, read-only view of an .aamq model inside the caller's buffer (no copy is made:
+// the buffer must outlive the Model and stay unchanged).
+#pragma once
+
+#include "aamrt/status.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace aamrt {
+
+class Model {
+public:
+    // Checks everything (header, table, every section's bounds, alignment, size and CRC, every
+    // index and weight) before accepting the buffer. `data` must be 16-byte aligned.
+    // On failure the model stays unloaded and `diagnostic` (if given) says what is wrong.
+    Status load(const void* data, std::size_t size, Diagnostic* diagnostic = nullptr);
+    bool isLoaded() const { return loaded_; }
+
+    int channels() const { return channels_; }
+    int pointCount() const { return points_; }
+    int triangleCount() const { return triangles_; }
+    int modeCount() const { return modes_; }
+    int sampleCount() const { return samples_; }
+    int referenceWidth() const { return ref_width_; }
+    int referenceHeight() const { return ref_height_; }
+    int shapeBasisBits() const { return shape_bits_; }  // 8, 16 or 32
+    int textureBasisBits() const { return texture_bits_; }
+    int textureMeanBits() const { return mean_bits_; }
+    bool subdivided() const { return subdivided_; }
+    std::size_t fileBytes() const { return file_bytes_; }
+    float modeSd(int mode) const;
+
+    int expressionCount() const { return expressions_; }
+    const char* expressionName(int index) const;  // nullptr when out of range
+    // Copies the expression's c (modeCount() values) to `c`; false when out of range.
+    bool expressionParams(int index, float* c) const;
+    int findExpression(const char* name) const;  // -1 when absent
+
+    // Raw section access for the renderer (valid after a successful load).
+    struct Sections {
+        const float* mode_sd;
+        const std::int32_t* shape_mean;
+        const float* shape_scale;
+        const void* shape_basis;
+        const void* texture_mean;
+        const float* texture_scale;
+        const void* texture_basis;
+        const std::uint16_t* triangles;
+        const float* ref_shape;
+        const std::uint8_t* copy_pixels;
+        const std::uint8_t* blend_pixels;
+        const std::uint8_t* expressions;
+        std::uint32_t copy_count, blend_count;  // copy runs, blend pixels
+        std::uint32_t texture_length;  // padded to whole blocks
+        float anchor_x, anchor_y, box_width, box_height;
+        // Fixed-point fraction bits of the shape's per-frame mode weights, derived at load from
+        // the scales so that no accumulator can overflow (docs/aamq-format.md, "Arithmetic").
+        // The texture's depend on the clamp too: the renderer derives them.
+        int shape_shift;
+    };
+    const Sections& sections() const { return s_; }
+
+private:
+    bool loaded_ = false;
+    int channels_ = 0, points_ = 0, triangles_ = 0, modes_ = 0, samples_ = 0;
+    int ref_width_ = 0, ref_height_ = 0;
+    int shape_bits_ = 0, texture_bits_ = 0, mean_bits_ = 0, expressions_ = 0;
+    bool subdivided_ = false;
+    std::size_t file_bytes_ = 0;
+    Sections s_{};
+};
+
+}  // namespace aamrt

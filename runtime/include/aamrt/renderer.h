@@ -1,0 +1,97 @@
+// The fixed-point renderer: appearance parameters c -> a frame, into caller-owned memory.
+//
+// Life cycle (TFLite Micro style): ask arenaBytes(model), hand that much 16-byte-aligned memory
+// to init(), then call render() as often as needed. After init nothing is allocated, nothing
+// throws, and every per-frame loop has bounds fixed by the model and the frame size.
+#pragma once
+
+#include "aamrt/model.h"
+#include "aamrt/status.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace aamrt {
+
+enum class PixelFormat : int {
+    Gray8,     // 1 byte: luma (BT.601 weights for colour models)
+    Rgb888,    // 3 bytes: R, G, B
+    Rgb565,    // 2 bytes, little-endian u16 rrrrrggggggbbbbb (the usual framebuffer layout)
+    Rgb565Be,  // 2 bytes, big-endian u16 (SPI display controllers)
+    Xrgb8888,  // 4 bytes, little-endian u32 0xXXRRGGBB: bytes B, G, R, 0xFF
+};
+int bytesPerPixel(PixelFormat format);
+const char* formatName(PixelFormat format);
+// Parses "gray8", "rgb888", "rgb565", "rgb565be", "xrgb8888"; false when unknown.
+bool parseFormat(const char* name, PixelFormat* format);
+
+struct Frame {
+    std::uint8_t* pixels = nullptr;
+    int width = 0, height = 0;
+    int stride = 0;  // bytes per row, at least width * bytesPerPixel(format)
+    PixelFormat format = PixelFormat::Rgb888;
+};
+
+struct Color {
+    std::uint8_t r = 0, g = 0, b = 0;
+};
+
+// Where the face goes: a reference-frame point p lands at scale * R(rotation) * (p - anchor) + t,
+// anchor = centre of the mean shape's bounding box (the float renderer's rule).
+struct Pose {
+    float scale = 1.0f;
+    float rotation = 0.0f;  // radians, counter-clockwise on screen
+    float tx = 0.0f, ty = 0.0f;
+};
+// The mean shape's bounding box scaled to fill width x height less margin*min(width,height) on
+// every side, centred.
+Pose defaultPose(const Model& model, int width, int height, float margin = 0.05f);
+
+// Working memory the renderer needs for `model`, in bytes (independent of the frame size).
+std::size_t arenaBytes(const Model& model);
+
+class Renderer {
+public:
+    // `arena` must be 16-byte aligned and at least arenaBytes(model) long; it and `model` must
+    // outlive the renderer. Carves every buffer out of the arena and clears it.
+    Status init(const Model& model, void* arena, std::size_t arena_bytes);
+
+    // Values of c beyond +-limit sd are clamped (default 3). Range (0, 6]; larger values could
+    // overflow the fixed-point accumulators, so they are refused.
+    Status setClampSd(float limit);
+    float clampSd() const { return clamp_sd_; }
+
+    // Renders c (count <= modeCount() values; missing modes are 0; NaN and infinities are taken
+    // as 0) placed by `pose` on `background`. Fills the whole frame.
+    Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background);
+
+    // Counts of the last render, for tests and the benchmark.
+    std::uint32_t lastCoveredPixels() const { return covered_; }
+    std::uint32_t lastNonFiniteParams() const { return non_finite_; }
+
+    // Arena bytes the carved buffers actually use (equals arenaBytes(model)).
+    std::size_t arenaUsed() const { return used_; }
+
+private:
+    void computeWeights(const float* c, int count);
+    void computeShape();
+    void placeShape(const Pose& pose);
+    void computeTexture();
+    void fillReference();
+
+    const Model* model_ = nullptr;
+    float clamp_sd_ = 3.0f;
+    int texture_fraction_ = 0;  // fraction bits of the int16 texture accumulators
+    std::uint32_t covered_ = 0, non_finite_ = 0;
+    std::size_t used_ = 0;
+    // Buffers inside the arena.
+    std::int32_t* shape_weights_ = nullptr;    // [m]
+    std::int16_t* texture_weights_ = nullptr;  // [m]
+    float* shape_ = nullptr;                   // [2n] reference-frame pixels
+    std::int64_t* placed_ = nullptr;           // [2n] output pixels, 1/256 fixed point
+    std::uint8_t* far_ = nullptr;              // [n] 1 when a placed point is too far out to draw
+    std::int16_t* texture_ = nullptr;          // [L] grey levels per sample and channel, unclamped
+    std::uint8_t* reference_ = nullptr;        // [(W+2)(H+2)ch] with a one-pixel zero border
+};
+
+}  // namespace aamrt

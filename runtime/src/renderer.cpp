@@ -1,0 +1,694 @@
+// The per-frame path: mode weights -> shape and texture (integer dot products) -> reference
+// image -> piecewise-affine warp into the frame. Everything lives in the arena carved by init().
+#include "aamrt/renderer.h"
+
+#include "aamrt/format.h"
+#include "aamrt/raster.h"
+#include "fixed_point.h"
+
+#include <cmath>
+#include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#endif
+
+namespace aamrt {
+
+namespace {
+
+constexpr std::size_t kAlign = 16;
+constexpr std::int16_t kTextureLimit = 4096;  // grey levels; far beyond what 0..255 clamps to
+constexpr int kMaxFrameSide = 8192;
+// Placed points further out than this (pixels) are not drawn: it keeps the int64 edge functions
+// of the rasterizer far from overflow whatever the pose.
+constexpr float kMaxPlacedCoordinate = float(1 << 20);
+
+std::size_t alignUp(std::size_t v) { return (v + kAlign - 1) / kAlign * kAlign; }
+
+struct ArenaLayout {
+    std::size_t shape_weights, texture_weights, shape, placed, far, texture, reference, total;
+};
+
+ArenaLayout layout(const Model& model)
+{
+    const std::size_t m = std::size_t(model.modeCount()), n = std::size_t(model.pointCount());
+    const std::size_t ref = std::size_t(model.referenceWidth() + 2) * std::size_t(model.referenceHeight() + 2) *
+                            std::size_t(model.channels() == 1 ? 1 : 4);
+    ArenaLayout l{};
+    std::size_t at = 0;
+    auto take = [&](std::size_t bytes) {
+        const std::size_t here = at;
+        at += alignUp(bytes);
+        return here;
+    };
+    l.shape_weights = take(4 * m);
+    l.texture_weights = take(2 * m);
+    l.shape = take(4 * 2 * n);
+    l.placed = take(8 * 2 * n);
+    l.far = take(n);
+    l.texture = take(2 * std::size_t(model.sections().texture_length));
+    l.reference = take(ref);
+    l.total = at;
+    return l;
+}
+
+// ---- linear parts: value_i = mean_i + sum_j code_ij * w_j / 2^F --------------------------------
+
+template <class Code>
+void shapeKernel(const std::int32_t* mean, const Code* basis, const std::int32_t* w, int modes, int length, int shift,
+                 float* out)
+{
+    const double unit = 1.0 / double(std::int64_t(1) << shift);
+    for (int i = 0; i < length; ++i) {
+        std::int64_t acc = std::int64_t(mean[i]) * (std::int64_t(1) << (shift - format::kShapeMeanFractionBits));
+        for (int j = 0; j < modes; ++j)
+            acc += std::int64_t(basis[std::size_t(j) * length + i]) * w[j];
+        out[i] = float(double(acc) * unit);
+    }
+}
+
+// One block of kTextureBlock values at a time, accumulated in int16 with a multiply-high per
+// term (fixed_point.h, textureFraction): the fixed trip count and the 16-bit lanes let the
+// compiler vectorise it (SSE2 pmulhw, NEON smull/uzp2), 8 values an instruction.
+inline std::int16_t codeAs16(std::int8_t code) { return std::int16_t(code * 256); }
+inline std::int16_t codeAs16(std::int16_t code) { return code; }
+
+template <class Code, class Mean>
+void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, int modes, int blocks, int fraction,
+                   int mean_fraction, std::int16_t* out)
+{
+    constexpr int B = int(format::kTextureBlock);
+    constexpr int S = 32;  // a strip of accumulators small enough to stay in SIMD registers over all modes
+    // Each multiply-high floors (on average half a unit low): start half a unit per mode higher.
+    const int bias = modes / 2;
+    const int drop = mean_fraction ? 8 - fraction : 0, round = drop ? (1 << drop) >> 1 : 0;
+    const int lift = mean_fraction ? 0 : fraction;
+    const int pre = fraction > 0 ? fraction - 1 : 0, post = fraction > 0 ? 1 : 0;
+    for (int b = 0; b < blocks; ++b) {
+        const Mean* mb = mean + std::size_t(b) * B;
+        const Code* block = basis + std::size_t(b) * modes * B;
+        std::int16_t* ob = out + std::size_t(b) * B;
+        for (int s0 = 0; s0 < B; s0 += S) {
+            std::int16_t acc[S];
+            for (int k = 0; k < S; ++k)  // mean in G fraction bits (a Q8 mean rounded down to G)
+                acc[k] = std::int16_t((((int(mb[s0 + k]) + round) >> drop) << lift) + bias);
+            for (int j = 0; j < modes; ++j) {
+                const Code* col = block + std::size_t(j) * B + s0;
+                const std::int16_t wj = w[j];  // int16 x int16: the compiler's multiply-high pattern
+                for (int k = 0; k < S; ++k)
+                    acc[k] = std::int16_t(acc[k] + std::int16_t((std::int32_t(codeAs16(col[k])) * wj) >> 16));
+            }
+            // Round to grey levels in int16 (so it vectorises): ((acc >> (G - 1)) + 1) >> 1.
+            for (int k = 0; k < S; ++k) {
+                const std::int16_t v = std::int16_t((std::int16_t(acc[k] >> pre) + post) >> post);
+                ob[s0 + k] = v < -kTextureLimit ? std::int16_t(-kTextureLimit) : (v > kTextureLimit ? std::int16_t(kTextureLimit) : v);
+            }
+        }
+    }
+}
+
+template <class Code>
+void textureDispatchMean(const Model& model, const Code* basis, const std::int16_t* w, int fraction, std::int16_t* out)
+{
+    const auto& s = model.sections();
+    const int blocks = int(s.texture_length / format::kTextureBlock);
+    if (model.textureMeanBits() == 8)
+        textureKernel(static_cast<const std::uint8_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction, 0,
+                      out);
+    else
+        textureKernel(static_cast<const std::uint16_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction,
+                      8, out);
+}
+
+// ---- reference image ---------------------------------------------------------------------------
+
+inline std::uint8_t toGrey(std::int32_t v)
+{
+    return std::uint8_t(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
+
+// Bytes a reference-image pixel takes: grey 1; colour 4 (R, G, B, 0) so one 32-bit load
+// fetches a pixel for the bilinear sample.
+template <int C>
+constexpr int kRefBytes = C == 1 ? 1 : 4;
+
+// Runs of consecutive samples onto consecutive pixels of a row: a clamping copy that
+// vectorises (dense sampling is nearly all runs; border pixels are runs of one).
+template <int C>
+void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::uint8_t* reference,
+                int padded_width)
+{
+    for (std::uint32_t i = 0; i < count; ++i) {
+        const std::uint8_t* e = table + i * format::kCopyRunBytes;
+        std::uint16_t x, y, length;
+        std::uint32_t sample;
+        std::memcpy(&x, e, 2);
+        std::memcpy(&y, e + 2, 2);
+        std::memcpy(&length, e + 4, 2);
+        std::memcpy(&sample, e + 8, 4);
+        std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
+        const std::int16_t* src = texture + std::size_t(sample) * C;
+        for (int i = 0; i < int(length); ++i)
+            for (int c = 0; c < C; ++c)
+                dst[i * kRefBytes<C> + c] = toGrey(src[i * C + c]);
+    }
+}
+
+template <int C>
+void blendPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::uint8_t* reference,
+                 int padded_width)
+{
+    for (std::uint32_t i = 0; i < count; ++i) {
+        const std::uint8_t* e = table + i * format::kBlendPixelBytes;
+        std::uint16_t x, y, w[3];
+        std::uint32_t s[3];
+        std::memcpy(&x, e, 2);
+        std::memcpy(&y, e + 2, 2);
+        std::memcpy(s, e + 4, 12);
+        std::memcpy(w, e + 16, 6);
+        std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
+        for (int c = 0; c < C; ++c) {
+            // |texture| <= 4096 and the weights sum to 2^15: no overflow.
+            const std::int32_t v = w[0] * texture[std::size_t(s[0]) * C + c] + w[1] * texture[std::size_t(s[1]) * C + c] +
+                                   w[2] * texture[std::size_t(s[2]) * C + c];
+            dst[c] = toGrey((v + std::int32_t(format::kWeightOne / 2)) >> 15);
+        }
+    }
+}
+
+// ---- pixels ------------------------------------------------------------------------------------
+
+struct Rgb {
+    std::uint32_t r, g, b;
+};
+
+inline std::uint8_t luma(std::uint32_t r, std::uint32_t g, std::uint32_t b)
+{
+    return std::uint8_t((77 * r + 150 * g + 29 * b + 128) >> 8);  // BT.601
+}
+
+template <PixelFormat F>
+inline void putPixel(std::uint8_t* p, std::uint32_t r, std::uint32_t g, std::uint32_t b)
+{
+    if constexpr (F == PixelFormat::Gray8) {
+        p[0] = luma(r, g, b);
+    } else if constexpr (F == PixelFormat::Rgb888) {
+        p[0] = std::uint8_t(r), p[1] = std::uint8_t(g), p[2] = std::uint8_t(b);
+    } else if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+        const std::uint32_t v = ((r >> 3) << 11) | ((g >> 2) << 5) | (b >> 3);
+        if constexpr (F == PixelFormat::Rgb565)
+            p[0] = std::uint8_t(v), p[1] = std::uint8_t(v >> 8);
+        else
+            p[0] = std::uint8_t(v >> 8), p[1] = std::uint8_t(v);
+    } else {
+        p[0] = std::uint8_t(b), p[1] = std::uint8_t(g), p[2] = std::uint8_t(r), p[3] = 0xFF;
+    }
+}
+
+// A pixel given as R | G << 8 | B << 16.
+template <PixelFormat F>
+inline void putRgb(std::uint8_t* p, std::uint32_t rgb)
+{
+    if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+        const std::uint32_t v = ((rgb << 8) & 0xF800) | ((rgb >> 5) & 0x07E0) | ((rgb >> 19) & 0x1F);
+        if constexpr (F == PixelFormat::Rgb565)
+            p[0] = std::uint8_t(v), p[1] = std::uint8_t(v >> 8);
+        else
+            p[0] = std::uint8_t(v >> 8), p[1] = std::uint8_t(v);
+    } else {
+        putPixel<F>(p, rgb & 0xFF, (rgb >> 8) & 0xFF, (rgb >> 16) & 0xFF);
+    }
+}
+
+template <PixelFormat F>
+inline void putGrey(std::uint8_t* p, std::uint32_t v)
+{
+    if constexpr (F == PixelFormat::Gray8)
+        p[0] = std::uint8_t(v);
+    else
+        putPixel<F>(p, v, v, v);
+}
+
+template <PixelFormat F>
+constexpr int bpp()
+{
+    return F == PixelFormat::Gray8 ? 1 : F == PixelFormat::Rgb888 ? 3 : F == PixelFormat::Xrgb8888 ? 4 : 2;
+}
+
+// Bilinear interpolation with weights in 1/65536 (w00 capped at 65535 so every weight fits 16
+// bits): each term is (p * w) >> 8, the sum rounded >> 8. SSE2 and NEON compute exactly these
+// integers for the four channels of a colour pixel at once; the scalar code is the definition.
+// The four weights packed in two words as the SIMD code loads them: top = w00 | w01 << 16,
+// bottom = w10 | w11 << 16.
+struct Weights {
+    std::uint32_t top, bottom;
+    std::uint32_t w00() const { return top & 0xFFFF; }
+    std::uint32_t w01() const { return top >> 16; }
+    std::uint32_t w10() const { return bottom & 0xFFFF; }
+    std::uint32_t w11() const { return bottom >> 16; }
+};
+
+inline Weights bilinearWeights(std::int32_t u, std::int32_t v)
+{
+    const std::uint32_t fx = (std::uint32_t(u) >> 8) & 0xFF, fy = (std::uint32_t(v) >> 8) & 0xFF;
+    std::uint32_t w00 = (256 - fx) * (256 - fy);
+    w00 -= w00 >> 16;  // 65536 (fx = fy = 0) -> 65535, so it fits 16 bits
+    return {w00 | (fx * (256 - fy)) << 16, ((256 - fx) * fy) | (fx * fy) << 16};
+}
+
+inline std::uint32_t lerpGrey(std::uint32_t p00, std::uint32_t p01, std::uint32_t p10, std::uint32_t p11, const Weights& w)
+{
+    return (((p00 * w.w00()) >> 8) + ((p01 * w.w01()) >> 8) + ((p10 * w.w10()) >> 8) + ((p11 * w.w11()) >> 8) + 128) >> 8;
+}
+
+// p0: the top-left neighbour's 4 bytes, p1: the bottom-left's; returns R | G << 8 | B << 16.
+inline std::uint32_t lerpRgb(const std::uint8_t* p0, const std::uint8_t* p1, const Weights& w)
+{
+#if defined(__SSE2__)
+    std::uint32_t q[4];
+    std::memcpy(&q[0], p0, 4), std::memcpy(&q[1], p0 + 4, 4), std::memcpy(&q[2], p1, 4), std::memcpy(&q[3], p1 + 4, 4);
+    const __m128i zero = _mm_setzero_si128();
+    // Bytes into the high halves of 16-bit lanes: p << 8, so the multiply-high gives (p * w) >> 8.
+    // Lanes 0-3 hold the left neighbour, lanes 4-7 the right one (top row, then bottom row).
+    const __m128i top = _mm_unpacklo_epi8(zero, _mm_unpacklo_epi32(_mm_cvtsi32_si128(int(q[0])), _mm_cvtsi32_si128(int(q[1]))));
+    const __m128i bottom =
+        _mm_unpacklo_epi8(zero, _mm_unpacklo_epi32(_mm_cvtsi32_si128(int(q[2])), _mm_cvtsi32_si128(int(q[3]))));
+    __m128i wt = _mm_cvtsi32_si128(int(w.top));
+    __m128i wb = _mm_cvtsi32_si128(int(w.bottom));
+    wt = _mm_unpacklo_epi16(wt, wt);  // w00 w00 w01 w01
+    wb = _mm_unpacklo_epi16(wb, wb);
+    wt = _mm_unpacklo_epi32(wt, wt);  // lanes 0-3: w00, lanes 4-7: w01
+    wb = _mm_unpacklo_epi32(wb, wb);
+    __m128i sum = _mm_add_epi16(_mm_mulhi_epu16(top, wt), _mm_mulhi_epu16(bottom, wb));
+    sum = _mm_add_epi16(sum, _mm_srli_si128(sum, 8));
+    sum = _mm_srli_epi16(_mm_add_epi16(sum, _mm_set1_epi16(128)), 8);
+    return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(sum, zero)));
+#elif defined(__ARM_NEON)
+    const uint16x8_t top = vmovl_u8(vld1_u8(p0)), bottom = vmovl_u8(vld1_u8(p1));
+    uint16x4_t sum = vshrn_n_u32(vmull_n_u16(vget_low_u16(top), std::uint16_t(w.w00())), 8);
+    sum = vadd_u16(sum, vshrn_n_u32(vmull_n_u16(vget_high_u16(top), std::uint16_t(w.w01())), 8));
+    sum = vadd_u16(sum, vshrn_n_u32(vmull_n_u16(vget_low_u16(bottom), std::uint16_t(w.w10())), 8));
+    sum = vadd_u16(sum, vshrn_n_u32(vmull_n_u16(vget_high_u16(bottom), std::uint16_t(w.w11())), 8));
+    const uint8x8_t bytes = vmovn_u16(vcombine_u16(vshr_n_u16(vadd_u16(sum, vdup_n_u16(128)), 8), vdup_n_u16(0)));
+    return vget_lane_u32(vreinterpret_u32_u8(bytes), 0);
+#else
+    std::uint32_t out = 0;
+    for (int c = 0; c < 3; ++c)
+        out |= lerpGrey(p0[c], p0[4 + c], p1[c], p1[4 + c], w) << (8 * c);
+    return out;
+#endif
+}
+
+// Bilinear sample at (u, v) in 16.16 reference-frame pixels, already clamped to [-1, W) x [-1, H):
+// the one-pixel zero border of the reference image makes every neighbour addressable.
+template <int C, PixelFormat F>
+inline void sampleAt(const std::uint8_t* reference, int padded_width, std::uint32_t offset, Weights w, std::uint8_t* out)
+{
+    const std::uint8_t* p0 = reference + std::size_t(offset) * kRefBytes<C>;
+    const std::uint8_t* p1 = p0 + std::size_t(padded_width) * kRefBytes<C>;
+    if constexpr (C == 1) {
+        putGrey<F>(out, lerpGrey(p0[0], p0[1], p1[0], p1[1], w));
+    } else {
+        putRgb<F>(out, lerpRgb(p0, p1, w));
+    }
+}
+
+inline std::uint32_t referenceOffset(std::int32_t u, std::int32_t v, int padded_width)
+{
+    return std::uint32_t(((v >> 16) + 1) * padded_width + (u >> 16) + 1);
+}
+
+template <int C, PixelFormat F>
+inline void samplePut(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v, std::uint8_t* out)
+{
+    sampleAt<C, F>(reference, padded_width, referenceOffset(u, v, padded_width), bilinearWeights(u, v), out);
+}
+
+// A run of pixels inside the reference image, in batches: first the offsets and weights of a
+// batch (a plain loop the compiler vectorises), then the gathers and interpolations.
+template <int C, PixelFormat F>
+void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v, std::int32_t du,
+               std::int32_t dv, int count, std::uint8_t* out)
+{
+    constexpr int kBatch = 64;
+    std::uint32_t offset[kBatch], top[kBatch], bottom[kBatch];
+    for (int start = 0; start < count; start += kBatch) {
+        const int n = count - start < kBatch ? count - start : kBatch;
+        for (int i = 0; i < n; ++i) {
+            // |i * du| stays below the reference image's size in 16.16: the caller checked both ends.
+            const std::int32_t ui = u + i * du, vi = v + i * dv;
+            offset[i] = std::uint32_t(((vi >> 16) + 1) * padded_width + (ui >> 16) + 1);
+            const std::uint32_t fx = std::uint32_t(ui >> 8) & 0xFF, fy = std::uint32_t(vi >> 8) & 0xFF;
+            const std::uint32_t gx = 256 - fx, gy = 256 - fy;
+            std::uint32_t w00 = gx * gy;
+            w00 -= w00 >> 16;
+            top[i] = w00 | ((fx * gy) << 16);
+            bottom[i] = (gx * fy) | ((fx * fy) << 16);
+        }
+        for (int i = 0; i < n; ++i, out += bpp<F>())
+            sampleAt<C, F>(reference, padded_width, offset[i], {top[i], bottom[i]}, out);
+        u += n * du;
+        v += n * dv;
+    }
+}
+
+struct Affine {
+    double ux, uy, u0, vx, vy, v0;  // u = ux * X + uy * Y + u0 (reference pixels from output pixels)
+};
+
+template <int C, PixelFormat F>
+void drawTriangle(const TriangleRaster& raster, const Affine& map, const std::uint8_t* reference, int ref_w, int ref_h,
+                  const Frame& frame, std::uint32_t& covered)
+{
+    const int padded_width = ref_w + 2;
+    const double one = 65536.0;
+    const std::int32_t du = std::int32_t(std::lrint(map.ux * one)), dv = std::int32_t(std::lrint(map.vx * one));
+    const double u_lo = -1.0, u_hi = double(ref_w) - 1.0 / one, v_lo = -1.0, v_hi = double(ref_h) - 1.0 / one;
+    const TriangleRows rows = raster.rows();
+    for (int y = rows.y0; y < rows.y1; ++y) {
+        const Span span = raster.span(y);
+        if (span.x0 >= span.x1)
+            continue;
+        covered += std::uint32_t(span.x1 - span.x0);
+        std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
+        const double us = map.ux * span.x0 + map.uy * y + map.u0, vs = map.vx * span.x0 + map.vy * y + map.v0;
+        const int last = span.x1 - 1 - span.x0;
+        const double ue = us + double(du) / one * last, ve = vs + double(dv) / one * last;
+        const bool inside = us >= u_lo && us <= u_hi && ue >= u_lo && ue <= u_hi && vs >= v_lo && vs <= v_hi &&
+                            ve >= v_lo && ve <= v_hi;
+        if (inside) {  // the common case: the whole span samples inside the reference image
+            std::int32_t u = std::int32_t(std::lrint(us * one)), v = std::int32_t(std::lrint(vs * one));
+            // Rounding of the start may step a hair outside; keep the fixed-point walk in range.
+            const std::int32_t lo = -65536, uh = ref_w * 65536 - 1, vh = ref_h * 65536 - 1;
+            if (u + std::int64_t(du) * last < lo || u + std::int64_t(du) * last > uh || u < lo || u > uh ||
+                v + std::int64_t(dv) * last < lo || v + std::int64_t(dv) * last > vh || v < lo || v > vh) {
+                u = u < lo ? lo : (u > uh ? uh : u);
+                v = v < lo ? lo : (v > vh ? vh : v);
+                for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
+                    const std::int32_t cu = u < lo ? lo : (u > uh ? uh : u), cv = v < lo ? lo : (v > vh ? vh : v);
+                    samplePut<C, F>(reference, padded_width, cu, cv, out);
+                    u = cu + du, v = cv + dv;
+                }
+                continue;
+            }
+            sampleRun<C, F>(reference, padded_width, u, v, du, dv, span.x1 - span.x0, out);
+        } else {  // a sliver reaching outside the reference image: clamp every position
+            for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
+                double u = map.ux * x + map.uy * y + map.u0, v = map.vx * x + map.vy * y + map.v0;
+                u = u < u_lo ? u_lo : (u > u_hi ? u_hi : u);
+                v = v < v_lo ? v_lo : (v > v_hi ? v_hi : v);
+                if (!(u == u))  // NaN cannot come from finite inputs, but never index with it
+                    u = u_lo;
+                if (!(v == v))
+                    v = v_lo;
+                samplePut<C, F>(reference, padded_width, std::int32_t(std::lrint(u * one)), std::int32_t(std::lrint(v * one)),
+                                out);
+            }
+        }
+    }
+}
+
+template <PixelFormat F>
+void fillBackground(const Frame& frame, Color bg)
+{
+    std::uint8_t pixel[4];
+    putPixel<F>(pixel, bg.r, bg.g, bg.b);
+    std::uint8_t* first = frame.pixels;
+    for (int x = 0; x < frame.width; ++x)
+        for (int k = 0; k < bpp<F>(); ++k)
+            first[x * bpp<F>() + k] = pixel[k];
+    const std::size_t row_bytes = std::size_t(frame.width) * bpp<F>();
+    for (int y = 1; y < frame.height; ++y)
+        std::memcpy(frame.pixels + std::size_t(y) * frame.stride, first, row_bytes);
+}
+
+template <int C, PixelFormat F>
+void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
+             const Frame& frame, std::uint32_t& covered)
+{
+    const auto& s = model.sections();
+    for (int t = 0; t < model.triangleCount(); ++t) {
+        const std::uint16_t* tri = s.triangles + 3 * t;
+        if (far[tri[0]] | far[tri[1]] | far[tri[2]])
+            continue;
+        const std::int64_t xs[3] = {placed[2 * tri[0]], placed[2 * tri[1]], placed[2 * tri[2]]};
+        const std::int64_t ys[3] = {placed[2 * tri[0] + 1], placed[2 * tri[1] + 1], placed[2 * tri[2] + 1]};
+        TriangleRaster raster;
+        if (!raster.setup(xs, ys, frame.width, frame.height))
+            continue;
+        // Affine map from output pixels to the reference frame through barycentric coordinates
+        // of the snapped output triangle (the same vertices the coverage test uses).
+        const double sub = 1.0 / (1 << kSubpixelBits);
+        const double x0 = xs[0] * sub, y0 = ys[0] * sub;
+        const double e1x = (xs[1] - xs[0]) * sub, e1y = (ys[1] - ys[0]) * sub;
+        const double e2x = (xs[2] - xs[0]) * sub, e2y = (ys[2] - ys[0]) * sub;
+        const double det = e1x * e2y - e1y * e2x;
+        const float* r0 = s.ref_shape + 2 * tri[0];
+        const float* r1 = s.ref_shape + 2 * tri[1];
+        const float* r2 = s.ref_shape + 2 * tri[2];
+        const double du1 = r1[0] - r0[0], du2 = r2[0] - r0[0], dv1 = r1[1] - r0[1], dv2 = r2[1] - r0[1];
+        // l1 = (dx*e2y - dy*e2x)/det, l2 = (e1x*dy - e1y*dx)/det; u = r0 + l1*du1 + l2*du2.
+        Affine a{};
+        a.ux = (e2y * du1 - e1y * du2) / det;
+        a.uy = (-e2x * du1 + e1x * du2) / det;
+        a.vx = (e2y * dv1 - e1y * dv2) / det;
+        a.vy = (-e2x * dv1 + e1x * dv2) / det;
+        a.u0 = r0[0] - a.ux * x0 - a.uy * y0;
+        a.v0 = r0[1] - a.vx * x0 - a.vy * y0;
+        drawTriangle<C, F>(raster, a, reference, model.referenceWidth(), model.referenceHeight(), frame, covered);
+    }
+}
+
+template <int C>
+void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
+                const Frame& frame, Color bg, std::uint32_t& covered)
+{
+    switch (frame.format) {
+    case PixelFormat::Gray8:
+        fillBackground<PixelFormat::Gray8>(frame, bg);
+        return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, frame, covered);
+    case PixelFormat::Rgb888:
+        fillBackground<PixelFormat::Rgb888>(frame, bg);
+        return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, frame, covered);
+    case PixelFormat::Rgb565:
+        fillBackground<PixelFormat::Rgb565>(frame, bg);
+        return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, frame, covered);
+    case PixelFormat::Rgb565Be:
+        fillBackground<PixelFormat::Rgb565Be>(frame, bg);
+        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, frame, covered);
+    case PixelFormat::Xrgb8888:
+        fillBackground<PixelFormat::Xrgb8888>(frame, bg);
+        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, frame, covered);
+    }
+}
+
+bool finite(float v) { return v - v == 0.0f; }
+
+}  // namespace
+
+int bytesPerPixel(PixelFormat format)
+{
+    switch (format) {
+    case PixelFormat::Gray8: return 1;
+    case PixelFormat::Rgb888: return 3;
+    case PixelFormat::Rgb565:
+    case PixelFormat::Rgb565Be: return 2;
+    case PixelFormat::Xrgb8888: return 4;
+    }
+    return 0;
+}
+
+const char* formatName(PixelFormat format)
+{
+    switch (format) {
+    case PixelFormat::Gray8: return "gray8";
+    case PixelFormat::Rgb888: return "rgb888";
+    case PixelFormat::Rgb565: return "rgb565";
+    case PixelFormat::Rgb565Be: return "rgb565be";
+    case PixelFormat::Xrgb8888: return "xrgb8888";
+    }
+    return "unknown";
+}
+
+bool parseFormat(const char* name, PixelFormat* format)
+{
+    const PixelFormat all[] = {PixelFormat::Gray8, PixelFormat::Rgb888, PixelFormat::Rgb565, PixelFormat::Rgb565Be,
+                               PixelFormat::Xrgb8888};
+    for (PixelFormat f : all)
+        if (name && std::strcmp(name, formatName(f)) == 0) {
+            *format = f;
+            return true;
+        }
+    return false;
+}
+
+Pose defaultPose(const Model& model, int width, int height, float margin)
+{
+    Pose pose;
+    if (!model.isLoaded() || width <= 0 || height <= 0)
+        return pose;
+    const auto& s = model.sections();
+    const float inset = 2.0f * margin * float(width < height ? width : height);
+    const float sx = (float(width) - inset) / s.box_width, sy = (float(height) - inset) / s.box_height;
+    pose.scale = sx < sy ? sx : sy;
+    pose.rotation = 0.0f;
+    // Pixel centres are integers, so the frame's centre is at ((W - 1) / 2, (H - 1) / 2).
+    pose.tx = 0.5f * float(width - 1);
+    pose.ty = 0.5f * float(height - 1);
+    return pose;
+}
+
+std::size_t arenaBytes(const Model& model)
+{
+    return model.isLoaded() ? layout(model).total : 0;
+}
+
+Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
+{
+    model_ = nullptr;
+    if (!model.isLoaded())
+        return Status::NotLoaded;
+    if (!arena || reinterpret_cast<std::uintptr_t>(arena) % kAlign != 0)
+        return Status::BufferMisaligned;
+    const ArenaLayout l = layout(model);
+    if (arena_bytes < l.total)
+        return Status::ArenaTooSmall;
+    auto* base = static_cast<std::uint8_t*>(arena);
+    std::memset(base, 0, l.total);  // the reference image's unused pixels and border stay 0
+    shape_weights_ = reinterpret_cast<std::int32_t*>(base + l.shape_weights);
+    texture_weights_ = reinterpret_cast<std::int16_t*>(base + l.texture_weights);
+    shape_ = reinterpret_cast<float*>(base + l.shape);
+    placed_ = reinterpret_cast<std::int64_t*>(base + l.placed);
+    far_ = base + l.far;
+    texture_ = reinterpret_cast<std::int16_t*>(base + l.texture);
+    reference_ = base + l.reference;
+    used_ = l.total;
+    model_ = &model;
+    texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
+                                        clamp_sd_);
+    return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
+}
+
+Status Renderer::setClampSd(float limit)
+{
+    if (!(limit > 0.0f && limit <= kMaxClampSd))
+        return Status::BadOption;
+    clamp_sd_ = limit;
+    if (model_)  // never negative: the loader checked the largest clamp
+        texture_fraction_ = textureFraction(model_->sections().texture_scale, model_->modeCount(),
+                                            model_->textureBasisBits(), clamp_sd_);
+    return Status::Ok;
+}
+
+void Renderer::computeWeights(const float* c, int count)
+{
+    const auto& s = model_->sections();
+    const double shape_unit = double(std::int64_t(1) << s.shape_shift);
+    const float texture_unit = float(1 << (16 + texture_fraction_)) / (model_->textureBasisBits() == 8 ? 256.0f : 1.0f);
+    non_finite_ = 0;
+    for (int j = 0; j < model_->modeCount(); ++j) {
+        float u = 0.0f;
+        if (j < count) {
+            if (finite(c[j]))
+                u = c[j] / s.mode_sd[j];
+            else
+                ++non_finite_;
+        }
+        u = u < -clamp_sd_ ? -clamp_sd_ : (u > clamp_sd_ ? clamp_sd_ : u);
+        // The shifts guarantee |w| <= 32767 at the clamp; the clamp here only guards rounding.
+        auto toWeight = [](float v) {
+            const long r = std::lrint(v);
+            return std::int16_t(r < -32767 ? -32767 : (r > 32767 ? 32767 : r));
+        };
+        const double ws = double(u) * double(s.shape_scale[j]) * shape_unit;  // |ws| < 2^31 by the shift
+        shape_weights_[j] = std::int32_t(ws < -2147483647.0 ? -2147483647.0 : (ws > 2147483647.0 ? 2147483647.0 : std::nearbyint(ws)));
+        texture_weights_[j] = toWeight(u * s.texture_scale[j] * texture_unit);
+    }
+}
+
+void Renderer::computeShape()
+{
+    const auto& s = model_->sections();
+    const int length = 2 * model_->pointCount();
+    if (model_->shapeBasisBits() == 8)
+        shapeKernel(s.shape_mean, static_cast<const std::int8_t*>(s.shape_basis), shape_weights_, model_->modeCount(),
+                    length, s.shape_shift, shape_);
+    else if (model_->shapeBasisBits() == 16)
+        shapeKernel(s.shape_mean, static_cast<const std::int16_t*>(s.shape_basis), shape_weights_, model_->modeCount(),
+                    length, s.shape_shift, shape_);
+    else
+        shapeKernel(s.shape_mean, static_cast<const std::int32_t*>(s.shape_basis), shape_weights_, model_->modeCount(),
+                    length, s.shape_shift, shape_);
+}
+
+void Renderer::placeShape(const Pose& pose)
+{
+    const auto& s = model_->sections();
+    const float cs = pose.scale * std::cos(pose.rotation), sn = pose.scale * std::sin(pose.rotation);
+    const float sub = float(1 << kSubpixelBits);
+    for (int i = 0; i < model_->pointCount(); ++i) {
+        const float dx = shape_[2 * i] - s.anchor_x, dy = shape_[2 * i + 1] - s.anchor_y;
+        // Counter-clockwise on screen with y down: x' = c dx + s dy, y' = -s dx + c dy.
+        const float x = cs * dx + sn * dy + pose.tx, y = -sn * dx + cs * dy + pose.ty;
+        const bool out = !(x > -kMaxPlacedCoordinate && x < kMaxPlacedCoordinate && y > -kMaxPlacedCoordinate &&
+                           y < kMaxPlacedCoordinate);
+        far_[i] = out ? 1 : 0;
+        placed_[2 * i] = out ? 0 : std::llrint(double(x) * sub);
+        placed_[2 * i + 1] = out ? 0 : std::llrint(double(y) * sub);
+    }
+}
+
+void Renderer::computeTexture()
+{
+    const auto& s = model_->sections();
+    if (model_->textureBasisBits() == 8)
+        textureDispatchMean(*model_, static_cast<const std::int8_t*>(s.texture_basis), texture_weights_,
+                            texture_fraction_, texture_);
+    else
+        textureDispatchMean(*model_, static_cast<const std::int16_t*>(s.texture_basis), texture_weights_,
+                            texture_fraction_, texture_);
+}
+
+void Renderer::fillReference()
+{
+    const auto& s = model_->sections();
+    const int pw = model_->referenceWidth() + 2;
+    if (model_->channels() == 1) {
+        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, reference_, pw);
+        blendPixels<1>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
+    } else {
+        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, reference_, pw);
+        blendPixels<3>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
+    }
+}
+
+Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background)
+{
+    if (!model_)
+        return Status::NotLoaded;
+    if ((count > 0 && !c) || count < 0 || count > model_->modeCount())
+        return Status::BadParams;
+    const int bytes = bytesPerPixel(frame.format);
+    if (!frame.pixels || bytes == 0 || frame.width < 1 || frame.height < 1 || frame.width > kMaxFrameSide ||
+        frame.height > kMaxFrameSide || frame.stride < frame.width * bytes)
+        return Status::BadFrame;
+    if (!finite(pose.scale) || !finite(pose.rotation) || !finite(pose.tx) || !finite(pose.ty) ||
+        std::fabs(pose.scale) > 1e4f || std::fabs(pose.tx) > 1e6f || std::fabs(pose.ty) > 1e6f)
+        return Status::BadPose;
+    computeWeights(c, count);
+    computeShape();
+    placeShape(pose);
+    computeTexture();
+    fillReference();
+    covered_ = 0;
+    if (model_->channels() == 1)
+        warpFormat<1>(*model_, placed_, far_, reference_, frame, background, covered_);
+    else
+        warpFormat<3>(*model_, placed_, far_, reference_, frame, background, covered_);
+    return Status::Ok;
+}
+
+}  // namespace aamrt

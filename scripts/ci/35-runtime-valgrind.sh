@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The player's frame loop allocates nothing: valgrind's heap totals for 10 and 1,000 frames of
+# aam-play (Release build from the main CI stage, committed Cootes colour fixture) must be equal.
+set -euo pipefail
+root=$1
+player="${AAM_BUILD_DIR:-$root/build}/tools/aam-play"
+model="$root/tests/runtime/fixtures/cootes-colour.aamq"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# The mode count is the header's u32 at byte 44 (docs/aamq-format.md).
+modes=$(od -An -t u4 -j 44 -N 4 "$model" | tr -d ' ')
+# Frame i sweeps mode (i mod modes) through -3..3 in units of 1 (the runtime clamps to 3 sd).
+for frames in 10 1000; do
+  awk -v n="$frames" -v m="$modes" 'BEGIN { for (i = 0; i < n; i++) { line = "";
+      for (j = 0; j < m; j++) line = line (j ? " " : "") ((j == i % m) ? ((i % 7) - 3) * 20 : 0);
+      print line } }' > "$work/params-$frames.txt"
+  valgrind --tool=memcheck --error-exitcode=3 "$player" --model "$model" --params-file "$work/params-$frames.txt" \
+    -o "$work/out-$frames.y4m" --size 240x240 --format rgb565 -q 2> "$work/valgrind-$frames.log"
+  grep -E "total heap usage" "$work/valgrind-$frames.log" | sed "s/^==[0-9]*==/  $frames frames:/"
+done
+allocs() { grep -Eo "total heap usage: [0-9,]+ allocs, [0-9,]+ frees, [0-9,]+ bytes" "$work/valgrind-$1.log"; }
+if [ "$(allocs 10)" != "$(allocs 1000)" ]; then
+  echo "aam-play allocates per frame: 10 frames '$(allocs 10)' vs 1000 frames '$(allocs 1000)'" >&2
+  exit 1
+fi
+echo "-- heap totals equal for 10 and 1000 frames: the frame loop allocates nothing"

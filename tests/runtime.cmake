@@ -1,0 +1,41 @@
+# Tests of the edge runtime (issue 3). The runtime tests need only the runtime and the
+# dependency-free .aamq writer (model/export/aamq_writer.cpp, compiled in directly), so they also
+# build with -DAAM_BUILD_DESKTOP=OFF for the board and run under qemu-user (scripts/ci/20-runtime-cross.sh).
+# Real models come from the committed fixtures in tests/runtime/fixtures/ (exported from the
+# bundled Cootes photos, see docs/runtime.md); the conformance test against the float renderer
+# needs the trainer and is desktop-only.
+set(_rt ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+add_library(aam_runtime_testlib STATIC ${_rt}/synthetic_model.cpp ${PROJECT_SOURCE_DIR}/model/export/aamq_writer.cpp)
+target_include_directories(aam_runtime_testlib PUBLIC ${_rt} ${PROJECT_SOURCE_DIR}/model/export)
+target_link_libraries(aam_runtime_testlib PUBLIC aam_runtime)
+
+aam_add_test(runtime_tests
+  SOURCES ${_rt}/test_loader.cpp ${_rt}/test_raster.cpp ${_rt}/test_render.cpp ${_rt}/test_fixture.cpp
+  LIBS aam_runtime_testlib
+  LABELS runtime)
+target_compile_definitions(runtime_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
+
+# Replaces malloc and operator new: cannot run under ASan.
+aam_add_test(runtime_allocation_tests
+  SOURCES ${_rt}/test_allocations.cpp
+  LIBS aam_runtime_testlib
+  LABELS runtime no-sanitizer)
+target_compile_definitions(runtime_allocation_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
+
+# Runs the aam-play program itself: not in cross builds (the test would spawn a foreign binary).
+if(NOT CMAKE_CROSSCOMPILING)
+  aam_add_test(runtime_player_tests
+    SOURCES ${_rt}/test_player.cpp
+    LIBS aam_runtime_testlib
+    LABELS runtime)
+  target_compile_definitions(runtime_player_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
+  add_dependencies(runtime_player_tests aam-play)
+endif()
+
+if(AAM_BUILD_DESKTOP AND TARGET aam_export)
+  aam_add_test(runtime_conformance_tests
+    SOURCES ${_rt}/test_conformance.cpp
+    LIBS aam_export aam_runtime_testlib
+    LABELS runtime desktop)
+  target_compile_definitions(runtime_conformance_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
+endif()

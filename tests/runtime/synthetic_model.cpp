@@ -1,0 +1,63 @@
+#include "synthetic_model.h"
+
+#include <cstdio>
+
+namespace aamtest {
+
+aam::aamq::Content syntheticContent(int channels, bool blend, int side)
+{
+    aam::aamq::Content c;
+    c.channels = channels;
+    c.points = 5;
+    c.modes = 2;
+    c.ref_width = side;
+    c.ref_height = side;
+    c.subdivided = blend;
+    const float hi = float(side - 1);
+    c.ref_shape = {0, 0, hi, 0, hi, hi, 0, hi, hi / 2, hi / 2};
+    for (float v : c.ref_shape)
+        c.shape_mean.push_back(std::int32_t(v * 65536));
+    c.triangles = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
+    c.anchor_x = hi / 2, c.anchor_y = hi / 2, c.box_width = hi, c.box_height = hi;
+    c.mode_sd = {1.5f, 1.5f};
+    // Shape mode 0: centre point +2, +1 pixels per sd; codes 2 and 1 at scale 1 (16-bit).
+    c.shape_scale = {1.0f, 1.0f};
+    c.shape_basis.assign(2 * 10, 0);
+    c.shape_basis[8] = 2, c.shape_basis[9] = 1;
+    c.samples = side * side;
+    const int length = c.samples * channels;
+    c.texture_scale = {1.0f, 10.0f / 127.0f};
+    c.texture_basis.assign(std::size_t(2) * length, 0);
+    for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+            const int s = y * side + x;
+            const int values[3] = {40 + 8 * x, 200 - 8 * y, 100};
+            for (int k = 0; k < channels; ++k) {
+                c.texture_mean.push_back(std::uint16_t(values[k] < 0 ? 0 : (values[k] > 255 ? 255 : values[k])));
+                c.texture_basis[std::size_t(length) + s * channels + k] = 127;  // mode 1
+            }
+            if (!blend) {
+                c.copy_pixels.push_back({std::uint16_t(x), std::uint16_t(y), std::uint32_t(s)});
+            } else {
+                const std::uint32_t other = std::uint32_t(y * side + (x + 1) % side);
+                c.blend_pixels.push_back({std::uint16_t(x), std::uint16_t(y), {std::uint32_t(s), other, 0}, {8192, 24576, 0}});
+            }
+        }
+    c.expressions = {{"smile", {1.5f, 0.0f}}, {"bright", {0.0f, 3.0f}}};
+    return c;
+}
+
+std::vector<std::uint8_t> readFile(const char* path)
+{
+    std::vector<std::uint8_t> bytes;
+    if (FILE* f = std::fopen(path, "rb")) {
+        std::uint8_t buffer[65536];
+        std::size_t got;
+        while ((got = std::fread(buffer, 1, sizeof buffer, f)) > 0)
+            bytes.insert(bytes.end(), buffer, buffer + got);
+        std::fclose(f);
+    }
+    return bytes;
+}
+
+}  // namespace aamtest

@@ -1,0 +1,41 @@
+// Small hand-built .aamq models for the runtime tests: a square face of 5 points and 4 triangles
+// with a known texture, so expected pixels can be computed by hand. Real models (exported from
+// the bundled Cootes photos) are tested in test_fixture.cpp and test_conformance.cpp.
+#pragma once
+
+#include "aamq_writer.h"
+
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+namespace aamtest {
+
+// side x side reference frame; points: 4 corners and the centre, 4 triangles around the centre.
+// Texture at pixel (x, y): mean = 40 + 8x (channel 0), 200 - 8y (channel 1), 100 (channel 2).
+// Mode 0 moves the centre point by (+2, +1) pixels per sd; mode 1 brightens every value by 10
+// grey levels per sd. Both sd 1.5. Colour when channels == 3; subdivided when `blend` is set
+// (every pixel then averages two samples with weights 1/4 and 3/4).
+aam::aamq::Content syntheticContent(int channels, bool blend = false, int side = 16);
+
+// 16-byte-aligned copy of a byte vector (the runtime requires aligned buffers).
+struct AlignedBytes {
+    explicit AlignedBytes(const std::vector<std::uint8_t>& bytes) : size(bytes.size())
+    {
+        data.reset(static_cast<std::uint8_t*>(std::aligned_alloc(16, (size + 15) / 16 * 16 + 16)));
+        if (size)
+            std::memcpy(data.get(), bytes.data(), size);
+    }
+    struct Free {
+        void operator()(std::uint8_t* p) const { std::free(p); }
+    };
+    std::unique_ptr<std::uint8_t, Free> data;
+    std::size_t size;
+};
+
+// Reads a whole file; empty when missing.
+std::vector<std::uint8_t> readFile(const char* path);
+
+}  // namespace aamtest

@@ -1,0 +1,54 @@
+// The committed real models (exported from the bundled Cootes photos by `aam export`, grey and
+// colour): they load, render the mean face in the frame's middle, and every mode and expression
+// renders. Runs in the cross builds too, so it is the board-side proof on real data.
+#include "aamrt/renderer.h"
+#include "synthetic_model.h"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+using namespace aamrt;
+
+TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fixture]")
+{
+    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq"}) {
+        INFO(name);
+        const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
+        REQUIRE_FALSE(file.empty());
+        aamtest::AlignedBytes bytes(file);
+        Model model;
+        Diagnostic d;
+        REQUIRE(model.load(bytes.data.get(), bytes.size, &d) == Status::Ok);
+        CHECK(model.pointCount() == 58);
+        CHECK(model.channels() == (std::string(name).find("colour") != std::string::npos ? 3 : 1));
+        aamtest::AlignedBytes arena(std::vector<std::uint8_t>(arenaBytes(model)));
+        Renderer renderer;
+        REQUIRE(renderer.init(model, arena.data.get(), arena.size) == Status::Ok);
+        std::vector<std::uint8_t> pixels(240 * 240 * 3);
+        const Frame frame{pixels.data(), 240, 240, 240 * 3, PixelFormat::Rgb888};
+        REQUIRE(renderer.render(nullptr, 0, defaultPose(model, 240, 240), frame, {0, 0, 255}) == Status::Ok);
+        // A face fills a good part of the frame; the corners stay background.
+        CHECK(renderer.lastCoveredPixels() > 240 * 240 / 3);
+        CHECK((pixels[0] == 0 && pixels[1] == 0 && pixels[2] == 255));
+        const std::uint8_t* centre = pixels.data() + (120 * 240 + 120) * 3;
+        CHECK(!(centre[0] == 0 && centre[1] == 0 && centre[2] == 255));
+        // Every mode at +-3 sd changes the picture and keeps it a face of similar size.
+        std::vector<float> c(std::size_t(model.modeCount()), 0.0f);
+        const std::vector<std::uint8_t> mean = pixels;
+        for (int j = 0; j < model.modeCount(); ++j)
+            for (float sd : {-3.0f, 3.0f}) {
+                c.assign(c.size(), 0.0f);
+                c[std::size_t(j)] = sd * model.modeSd(j);
+                REQUIRE(renderer.render(c.data(), int(c.size()), defaultPose(model, 240, 240), frame, {0, 0, 255}) ==
+                        Status::Ok);
+                INFO("mode " << j << " at " << sd << " sd");
+                CHECK(pixels != mean);
+                CHECK(renderer.lastCoveredPixels() > 240 * 240 / 4);
+            }
+        for (int e = 0; e < model.expressionCount(); ++e) {
+            REQUIRE(model.expressionParams(e, c.data()));
+            CHECK(renderer.render(c.data(), int(c.size()), defaultPose(model, 240, 240), frame, {}) == Status::Ok);
+        }
+    }
+}

@@ -1,0 +1,377 @@
+// The loader against valid, corrupt and hostile files: every header field out of range,
+// truncation at every section boundary and every byte, flipped bits, hostile offsets and values.
+#include "aamrt/crc32.h"
+#include "aamrt/format.h"
+#include "aamrt/model.h"
+#include "synthetic_model.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <string>
+
+using namespace aamrt;
+namespace fmt = aamrt::format;
+
+namespace {
+
+std::uint32_t getU32(const std::vector<std::uint8_t>& b, std::size_t at)
+{
+    std::uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+}
+
+void setU32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) { std::memcpy(b.data() + at, &v, 4); }
+
+void fixHeaderCrc(std::vector<std::uint8_t>& b)
+{
+    setU32(b, fmt::header::kHeaderCrcOffset, crc32(b.data(), fmt::header::kHeaderCrcOffset));
+}
+
+void fixTableCrc(std::vector<std::uint8_t>& b)
+{
+    setU32(b, fmt::header::kTableCrcOffset,
+           crc32(b.data() + fmt::kHeaderBytes, fmt::kSectionKinds * fmt::kSectionEntryBytes));
+    fixHeaderCrc(b);
+}
+
+// Entry index of a section in the table.
+std::size_t entryOf(const std::vector<std::uint8_t>& b, fmt::SectionId id)
+{
+    for (std::size_t i = 0; i < fmt::kSectionKinds; ++i)
+        if (getU32(b, fmt::kHeaderBytes + i * fmt::kSectionEntryBytes) == std::uint32_t(id))
+            return fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
+    FAIL("section missing");
+    return 0;
+}
+
+void fixSectionCrc(std::vector<std::uint8_t>& b, fmt::SectionId id)
+{
+    const std::size_t e = entryOf(b, id);
+    setU32(b, e + 12, crc32(b.data() + getU32(b, e + 4), getU32(b, e + 8)));
+    fixTableCrc(b);
+}
+
+Status load(const std::vector<std::uint8_t>& bytes, std::string* message = nullptr)
+{
+    aamtest::AlignedBytes aligned(bytes);
+    Model model;
+    Diagnostic d;
+    const Status st = model.load(aligned.data.get(), aligned.size, &d);
+    if (message)
+        *message = d.message;
+    CHECK(model.isLoaded() == (st == Status::Ok));
+    return st;
+}
+
+std::vector<std::uint8_t> validFile(int channels = 3, bool blend = false)
+{
+    return aam::aamq::write(aamtest::syntheticContent(channels, blend));
+}
+
+}  // namespace
+
+TEST_CASE("a valid synthetic model loads with its dimensions", "[runtime][loader]")
+{
+    for (int channels : {1, 3})
+        for (bool blend : {false, true}) {
+            const auto bytes = validFile(channels, blend);
+            aamtest::AlignedBytes aligned(bytes);
+            Model model;
+            Diagnostic d;
+            REQUIRE(model.load(aligned.data.get(), aligned.size, &d) == Status::Ok);
+            CHECK(model.channels() == channels);
+            CHECK(model.pointCount() == 5);
+            CHECK(model.triangleCount() == 4);
+            CHECK(model.modeCount() == 2);
+            CHECK(model.subdivided() == blend);
+            CHECK(model.modeSd(1) == 1.5f);
+            REQUIRE(model.expressionCount() == 2);
+            CHECK(std::string(model.expressionName(0)) == "smile");
+            CHECK(model.findExpression("bright") == 1);
+            CHECK(model.findExpression("frown") == -1);
+            float c[2];
+            REQUIRE(model.expressionParams(1, c));
+            CHECK(c[1] == 3.0f);
+            CHECK_FALSE(model.expressionParams(2, c));
+        }
+}
+
+TEST_CASE("basic identity checks: magic, version, endianness, alignment, size", "[runtime][loader]")
+{
+    const auto good = validFile();
+    std::string message;
+    {
+        auto b = good;
+        b[1] = 'B';
+        CHECK(load(b, &message) == Status::BadMagic);
+        CHECK(message.find("magic") != std::string::npos);
+    }
+    {
+        auto b = good;
+        setU32(b, fmt::header::kVersionOffset, 2);
+        fixHeaderCrc(b);
+        CHECK(load(b, &message) == Status::UnsupportedVersion);
+        CHECK(message.find("version 2") != std::string::npos);
+    }
+    {
+        auto b = good;
+        setU32(b, fmt::header::kEndianOffset, 0x04030201u);
+        fixHeaderCrc(b);
+        CHECK(load(b) == Status::WrongEndianness);
+    }
+    {
+        auto b = good;
+        b.push_back(0);
+        CHECK(load(b) == Status::SizeMismatch);
+    }
+    {
+        // A buffer one byte off 16-byte alignment is refused, not read unaligned.
+        aamtest::AlignedBytes aligned(std::vector<std::uint8_t>(good.size() + 1));
+        std::memcpy(aligned.data.get() + 1, good.data(), good.size());
+        Model model;
+        CHECK(model.load(aligned.data.get() + 1, good.size()) == Status::BufferMisaligned);
+    }
+    CHECK(Model().load(nullptr, 100) == Status::TooSmall);
+}
+
+TEST_CASE("every header dimension out of range is refused with BadDimension", "[runtime][loader]")
+{
+    namespace h = fmt::header;
+    const auto good = validFile();
+    struct Field {
+        std::size_t offset;
+        std::vector<std::uint32_t> bad;
+    };
+    const Field fields[] = {
+        {h::kChannels, {0, 2, 4, 0xFFFFFFFFu}},
+        {h::kPointCount, {0, 2, 4097, 0xFFFFFFFFu}},
+        {h::kTriangleCount, {0, 16385, 0xFFFFFFFFu}},
+        {h::kModeCount, {0, 1025, 0xFFFFFFFFu}},
+        {h::kSampleCount, {0, (1u << 24) + 1, 0xFFFFFFFFu}},
+        {h::kRefWidth, {0, 4097, 0xFFFFFFFFu}},
+        {h::kRefHeight, {0, 4097, 0xFFFFFFFFu}},
+        {h::kCopyPixelCount, {16 * 16 + 1, 0xFFFFFFFFu}},
+        {h::kBlendPixelCount, {16 * 16, 0xFFFFFFFFu}},
+        {h::kShapeBasisBits, {0, 7, 9, 24, 64}},
+        {h::kTextureBasisBits, {0, 4, 12, 0xFFFFFFFFu}},
+        {h::kTextureMeanBits, {1, 32}},
+        {h::kExpressionCount, {4097, 0xFFFFFFFFu}},
+        {h::kSampling, {2, 0xFFFFFFFFu}},
+        {h::kTextureBlockOffset, {0, 128, 512}},
+    };
+    for (const Field& f : fields)
+        for (std::uint32_t value : f.bad) {
+            auto b = good;
+            setU32(b, f.offset, value);
+            fixHeaderCrc(b);
+            INFO("header offset " << f.offset << " = " << value);
+            CHECK(load(b) == Status::BadDimension);
+        }
+    // In-range dimensions that disagree with the sections fail on the section sizes instead.
+    for (std::size_t offset : {h::kPointCount, h::kModeCount, h::kSampleCount, h::kExpressionCount}) {
+        auto b = good;
+        setU32(b, offset, getU32(b, offset) + 1);
+        fixHeaderCrc(b);
+        INFO("header offset " << offset);
+        CHECK(load(b) == Status::SectionSize);
+    }
+    {
+        auto b = good;
+        setU32(b, h::kSectionCountOffset, 11);
+        fixHeaderCrc(b);
+        CHECK(load(b) == Status::BadSectionTable);
+    }
+    {
+        auto b = good;
+        b[h::kReservedBegin + 3] = 1;
+        fixHeaderCrc(b);
+        CHECK(load(b) == Status::BadHeader);
+    }
+    {
+        auto b = good;
+        setU32(b, h::kHeaderBytesOffset, 512);
+        fixHeaderCrc(b);
+        CHECK(load(b) == Status::BadHeader);
+    }
+}
+
+TEST_CASE("truncation at every byte, including every section boundary, is refused", "[runtime][loader]")
+{
+    for (bool blend : {false, true}) {
+        const auto good = validFile(3, blend);
+        std::vector<std::size_t> boundaries;
+        for (std::size_t i = 0; i < fmt::kSectionKinds; ++i) {
+            const std::size_t e = fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
+            boundaries.push_back(getU32(good, e + 4));
+            boundaries.push_back(getU32(good, e + 4) + getU32(good, e + 8));
+        }
+        for (std::size_t cut : boundaries) {
+            if (cut >= good.size())
+                continue;
+            std::vector<std::uint8_t> b(good.begin(), good.begin() + long(cut));
+            INFO("cut at section boundary " << cut);
+            CHECK(load(b) != Status::Ok);
+        }
+        for (std::size_t cut = 0; cut < good.size(); ++cut) {
+            std::vector<std::uint8_t> b(good.begin(), good.begin() + long(cut));
+            INFO("cut at " << cut);
+            CHECK(load(b) != Status::Ok);
+        }
+        // Truncated files whose header was rewritten to the shorter length fail on the sections.
+        for (std::size_t cut : boundaries) {
+            if (cut >= good.size() || cut < fmt::kHeaderBytes + fmt::kSectionKinds * fmt::kSectionEntryBytes)
+                continue;
+            std::vector<std::uint8_t> b(good.begin(), good.begin() + long(cut));
+            setU32(b, fmt::header::kFileBytesOffset, std::uint32_t(cut));
+            fixHeaderCrc(b);
+            INFO("cut at " << cut << " with a consistent header");
+            CHECK(load(b) == Status::SectionOutOfBounds);
+        }
+    }
+}
+
+TEST_CASE("a flipped bit anywhere in the header, table or a section is caught", "[runtime][loader]")
+{
+    const auto good = validFile(3, true);
+    // Bytes covered by a CRC: header, table, and every section's extent.
+    std::vector<bool> covered(good.size(), false);
+    for (std::size_t i = 0; i < fmt::kHeaderBytes + fmt::kSectionKinds * fmt::kSectionEntryBytes; ++i)
+        covered[i] = true;
+    for (std::size_t i = 0; i < fmt::kSectionKinds; ++i) {
+        const std::size_t e = fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
+        for (std::size_t k = getU32(good, e + 4); k < getU32(good, e + 4) + getU32(good, e + 8); ++k)
+            covered[k] = true;
+    }
+    int caught = 0, padding = 0;
+    for (std::size_t byte = 0; byte < good.size(); ++byte)
+        for (int bit = 0; bit < 8; ++bit) {
+            auto b = good;
+            b[byte] ^= std::uint8_t(1u << bit);
+            const Status st = load(b);
+            if (covered[byte]) {
+                INFO("byte " << byte << " bit " << bit);
+                CHECK(st != Status::Ok);
+                ++caught;
+            } else {
+                CHECK(st == Status::Ok);  // alignment padding between sections carries nothing
+                ++padding;
+            }
+        }
+    CHECK(caught > 8 * 2000);
+    CHECK(padding < caught / 10);
+}
+
+TEST_CASE("hostile section tables: out of bounds, misaligned, overlapping, duplicate, unknown", "[runtime][loader]")
+{
+    const auto good = validFile();
+    const std::size_t e = entryOf(good, fmt::SectionId::TextureBasis);
+    {
+        auto b = good;
+        setU32(b, e + 4, 0xFFFFFFF0u);
+        fixTableCrc(b);
+        CHECK(load(b) == Status::SectionOutOfBounds);
+    }
+    {
+        auto b = good;
+        setU32(b, e + 8, 0xFFFFFFFFu);
+        fixTableCrc(b);
+        CHECK(load(b) == Status::SectionOutOfBounds);
+    }
+    {
+        auto b = good;
+        setU32(b, e + 4, getU32(b, e + 4) + 4);
+        fixTableCrc(b);
+        CHECK(load(b) == Status::SectionMisaligned);
+    }
+    {
+        auto b = good;
+        setU32(b, e + 4, 16);  // inside the header
+        fixTableCrc(b);
+        CHECK(load(b) == Status::SectionOutOfBounds);
+    }
+    {
+        // Two sections of the same size pointing at the same bytes.
+        auto b = good;
+        const std::size_t sd = entryOf(b, fmt::SectionId::ModeSd), sc = entryOf(b, fmt::SectionId::ShapeScale);
+        setU32(b, sc + 4, getU32(b, sd + 4));
+        setU32(b, sc + 12, getU32(b, sd + 12));
+        fixTableCrc(b);
+        CHECK(load(b) == Status::SectionOutOfBounds);
+    }
+    {
+        auto b = good;
+        setU32(b, e, std::uint32_t(fmt::SectionId::ModeSd));
+        fixTableCrc(b);
+        CHECK(load(b) == Status::BadSectionTable);
+    }
+    {
+        auto b = good;
+        setU32(b, e, 99);
+        fixTableCrc(b);
+        std::string message;
+        CHECK(load(b, &message) == Status::BadSectionTable);
+        CHECK(message.find("99") != std::string::npos);
+    }
+    {
+        auto b = good;
+        setU32(b, e + 12, getU32(b, e + 12) ^ 1);
+        fixTableCrc(b);
+        std::string message;
+        CHECK(load(b, &message) == Status::SectionCrc);
+        CHECK(message.find("TEXTURE_BASIS") != std::string::npos);
+    }
+}
+
+TEST_CASE("hostile values inside sections are refused with BadContent", "[runtime][loader]")
+{
+    struct Case {
+        const char* what;
+        fmt::SectionId id;
+        std::size_t offset;  // inside the section
+        std::uint32_t value;
+        int width;           // bytes written
+    };
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    std::uint32_t nan_bits, inf_bits, neg_bits;
+    std::memcpy(&nan_bits, &nan, 4);
+    std::memcpy(&inf_bits, &inf, 4);
+    const float neg = -1.0f, huge = 1e20f;
+    std::memcpy(&neg_bits, &neg, 4);
+    std::uint32_t huge_bits;
+    std::memcpy(&huge_bits, &huge, 4);
+    const Case cases[] = {
+        {"NaN sd", fmt::SectionId::ModeSd, 0, nan_bits, 4},
+        {"negative sd", fmt::SectionId::ModeSd, 4, neg_bits, 4},
+        {"infinite shape scale", fmt::SectionId::ShapeScale, 0, inf_bits, 4},
+        {"huge texture scale", fmt::SectionId::TextureScale, 4, huge_bits, 4},
+        {"NaN reference point", fmt::SectionId::RefShape, 8, nan_bits, 4},
+        {"triangle index beyond the points", fmt::SectionId::Triangles, 2, 5, 2},
+        {"copy run starting beyond the frame", fmt::SectionId::CopyPixels, 0, 16, 2},
+        {"copy run longer than the row", fmt::SectionId::CopyPixels, 4, 17, 2},
+        {"empty copy run", fmt::SectionId::CopyPixels, 4, 0, 2},
+        {"copy run padding not zero", fmt::SectionId::CopyPixels, 6, 1, 2},
+        {"copy run reading beyond the samples", fmt::SectionId::CopyPixels, 8, 250, 4},
+        {"expression name without NUL", fmt::SectionId::Expressions, 31, 'x', 1},
+        {"NaN expression value", fmt::SectionId::Expressions, 32, nan_bits, 4},
+        {"shape mean far outside", fmt::SectionId::ShapeMean, 0, 0x7FFFFFFFu, 4},
+    };
+    const auto good = validFile();
+    for (const Case& c : cases) {
+        auto b = good;
+        const std::size_t e = entryOf(b, c.id);
+        std::memcpy(b.data() + getU32(b, e + 4) + c.offset, &c.value, std::size_t(c.width));
+        fixSectionCrc(b, c.id);
+        std::string message;
+        INFO(c.what);
+        CHECK(load(b, &message) == Status::BadContent);
+        CHECK_FALSE(message.empty());
+    }
+    // Blend weights must sum to one (Q15).
+    auto b = validFile(1, true);
+    const std::size_t e = entryOf(b, fmt::SectionId::BlendPixels);
+    b[getU32(b, e + 4) + 16] ^= 1;
+    fixSectionCrc(b, fmt::SectionId::BlendPixels);
+    CHECK(load(b) == Status::BadContent);
+}

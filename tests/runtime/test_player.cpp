@@ -1,0 +1,143 @@
+// aam-play end to end on the committed Cootes fixture: every output kind, expressions by name,
+// and bad input (a bad line, a truncated model, a missing file) failing clearly without leaving
+// a half-written file. Runs the built program, so it is not part of the cross-built tests.
+#include "synthetic_model.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int exit_code;
+    std::string err;
+};
+
+struct TempDir {
+    TempDir() : path(fs::temp_directory_path() / ("aam-play-test-" + std::to_string(::getpid())))
+    {
+        fs::create_directories(path);
+    }
+    ~TempDir() { fs::remove_all(path); }
+    fs::path path;
+};
+
+Run play(const std::string& args, const fs::path& dir)
+{
+    const std::string err = (dir / "stderr.txt").string();
+    const std::string command = std::string(AAM_BINARY_DIR) + "/tools/aam-play " + args + " 2> " + err;
+    const int status = std::system(command.c_str());
+    std::ifstream in(err);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, std::string(std::istreambuf_iterator<char>(in), {})};
+}
+
+void writeText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+const std::string kModel = std::string(AAM_RUNTIME_FIXTURES) + "/cootes-colour.aamq";
+
+}  // namespace
+
+TEST_CASE("aam-play writes Y4M, raw frames and image folders", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path params = t.path / "c.txt";
+    writeText(params, "0\n# a comment\n\n30, -20 10\nheld-out-0782\n");
+    const std::string base = "--model " + kModel + " --params-file " + params.string() + " --size 64x48 ";
+
+    Run r = play(base + "-o " + (t.path / "a.y4m").string(), t.path);
+    REQUIRE(r.exit_code == 0);
+    const std::string header = "YUV4MPEG2 W64 H48 F25:1 Ip A1:1 C444\n";
+    CHECK(fs::file_size(t.path / "a.y4m") == header.size() + 3 * (6 + 64 * 48 * 3));
+    {
+        std::ifstream in(t.path / "a.y4m", std::ios::binary);
+        std::string first(header.size(), 0);
+        in.read(first.data(), long(first.size()));
+        CHECK(first == header);
+    }
+    r = play(base + "--format gray8 -o " + (t.path / "g.y4m").string(), t.path);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(t.path / "g.y4m") == std::string("YUV4MPEG2 W64 H48 F25:1 Ip A1:1 Cmono\n").size() + 3 * (6 + 64 * 48));
+
+    r = play(base + "--raw --format rgb565be -o " + (t.path / "f.raw").string(), t.path);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(t.path / "f.raw") == 3u * 64 * 48 * 2);
+    r = play(base + "--raw --format xrgb8888 -o " + (t.path / "x.raw").string(), t.path);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(t.path / "x.raw") == 3u * 64 * 48 * 4);
+
+    for (const char* type : {"png", "ppm", "pgm"}) {
+        const fs::path folder = t.path / type;
+        r = play(base + "--image " + type + " -o " + folder.string() + "/", t.path);
+        INFO(type << ": " << r.err);
+        REQUIRE(r.exit_code == 0);
+        for (const char* name : {"000001", "000002", "000003"})
+            CHECK(fs::exists(folder / (std::string(name) + "." + type)));
+        CHECK_FALSE(fs::exists(folder / (std::string("000004.") + type)));
+    }
+    const auto ppm = aamtest::readFile((t.path / "ppm" / "000001.ppm").c_str());
+    CHECK(ppm.size() == std::string("P6\n64 48\n255\n").size() + 64 * 48 * 3);
+    // The expression line renders the same as its c written out is not checked here: that it
+    // renders at all (frame 3) shows the name was found.
+}
+
+TEST_CASE("aam-play refuses bad input clearly and leaves no half-written output", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path good = t.path / "good.txt", bad = t.path / "bad.txt";
+    writeText(good, "0\n");
+    writeText(bad, "1 2 3\n4 five 6\n");
+    const fs::path out = t.path / "out.y4m";
+    writeText(out, "previous contents");
+
+    Run r = play("--model " + kModel + " --params-file " + bad.string() + " -o " + out.string(), t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.txt:2") != std::string::npos);
+    CHECK(aamtest::readFile(out.c_str()).size() == std::string("previous contents").size());  // untouched
+    for (const auto& entry : fs::directory_iterator(t.path))
+        CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
+
+    writeText(bad, "1 2 3 4 5 6 7 8 9 10 11 12\n");  // the model has 11 modes
+    r = play("--model " + kModel + " --params-file " + bad.string() + " -o " + out.string(), t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("more than the model's 11") != std::string::npos);
+
+    writeText(bad, "frown\n");
+    r = play("--model " + kModel + " --params-file " + bad.string() + " -o " + out.string(), t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("frown") != std::string::npos);
+
+    // A truncated model: the loader's message names the file and the problem.
+    const auto model = aamtest::readFile(kModel.c_str());
+    {
+        std::ofstream(t.path / "cut.aamq", std::ios::binary).write(reinterpret_cast<const char*>(model.data()), 5000);
+    }
+    r = play("--model " + (t.path / "cut.aamq").string() + " --params-file " + good.string() + " -o " + out.string(),
+             t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("cut.aamq") != std::string::npos);
+    CHECK(r.err.find("truncated") != std::string::npos);
+
+    r = play("--model " + (t.path / "missing.aamq").string() + " --params-file " + good.string() + " -o " + out.string(),
+             t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("missing.aamq") != std::string::npos);
+
+    r = play("--model " + kModel + " --params-file " + good.string() + " -o " + out.string() + " --size 0x5", t.path);
+    CHECK(r.exit_code == 2);
+    r = play("--model " + kModel + " --params-file " + good.string() + " -o " + out.string() + " --format rgb", t.path);
+    CHECK(r.exit_code == 2);
+    // A full disk: /dev/full refuses every write.
+    if (fs::exists("/dev/full")) {
+        r = play("--model " + kModel + " --params-file " + good.string() + " -o - > /dev/full", t.path);
+        CHECK(r.exit_code == 1);
+        CHECK(r.err.find("write error") != std::string::npos);
+    }
+}

@@ -1,0 +1,254 @@
+// The renderer on hand-built models whose every pixel can be predicted: exact texture at the
+// identity pose, modes, clamping, NaN handling, rotation, every pixel format, and bad arguments.
+#include "aamrt/renderer.h"
+#include "synthetic_model.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+using namespace aamrt;
+
+namespace {
+
+struct Loaded {
+    explicit Loaded(const aam::aamq::Content& content) : bytes(aam::aamq::write(content))
+    {
+        REQUIRE(model.load(bytes.data.get(), bytes.size) == Status::Ok);
+        arena.resize(arenaBytes(model) + 16);
+        void* aligned = reinterpret_cast<void*>((reinterpret_cast<std::uintptr_t>(arena.data()) + 15) / 16 * 16);
+        REQUIRE(renderer.init(model, aligned, arenaBytes(model)) == Status::Ok);
+    }
+    aamtest::AlignedBytes bytes;
+    Model model;
+    std::vector<std::uint8_t> arena;
+    Renderer renderer;
+};
+
+struct Image {
+    Image(int w, int h, PixelFormat f, int extra_stride = 0)
+        : pixels(std::size_t(w * bytesPerPixel(f) + extra_stride) * h, 0xAB)
+    {
+        frame = {pixels.data(), w, h, w * bytesPerPixel(f) + extra_stride, f};
+    }
+    const std::uint8_t* at(int x, int y) const
+    {
+        return pixels.data() + std::size_t(y) * frame.stride + std::size_t(x) * bytesPerPixel(frame.format);
+    }
+    std::vector<std::uint8_t> pixels;
+    Frame frame;
+};
+
+// Reference point p lands on output pixel p.
+Pose identity(const Model& m)
+{
+    return {1.0f, 0.0f, m.sections().anchor_x, m.sections().anchor_y};
+}
+
+int expected(int channel, int x, int y)
+{
+    const int v[3] = {40 + 8 * x, 200 - 8 * y, 100};
+    return v[channel];
+}
+
+}  // namespace
+
+TEST_CASE("identity pose at c = 0 reproduces the mean texture exactly", "[runtime][render]")
+{
+    for (int channels : {1, 3})
+        for (bool blend : {false, true}) {
+            Loaded l(aamtest::syntheticContent(channels, blend));
+            Image img(16, 16, channels == 1 ? PixelFormat::Gray8 : PixelFormat::Rgb888);
+            REQUIRE(l.renderer.render(nullptr, 0, identity(l.model), img.frame, {1, 2, 3}) == Status::Ok);
+            // The mesh spans pixel centres 0..15; centres on its left and top edges are not drawn.
+            CHECK(l.renderer.lastCoveredPixels() == 15 * 15);
+            for (int y = 0; y < 16; ++y)
+                for (int x = 0; x < 16; ++x)
+                    for (int k = 0; k < channels; ++k) {
+                        const int got = img.at(x, y)[k];
+                        INFO("channels " << channels << " blend " << blend << " pixel " << x << "," << y << " channel " << k);
+                        if (x == 0 || y == 0)
+                            CHECK(got == (channels == 1 ? (77 * 1 + 150 * 2 + 29 * 3 + 128) >> 8 : k + 1));
+                        else if (!blend)
+                            CHECK(got == expected(k, x, y));
+                        else if (x < 15)  // 1/4 of this sample, 3/4 of the one to its right
+                            CHECK(std::abs(got - (expected(k, x, y) + 3 * expected(k, x + 1, y) + 2) / 4) <= 1);
+                    }
+        }
+}
+
+TEST_CASE("texture mode, clamping at 3 sd and non-finite parameters", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(3));
+    auto render = [&](float c0, float c1) {
+        Image img(16, 16, PixelFormat::Rgb888);
+        const float c[2] = {c0, c1};
+        REQUIRE(l.renderer.render(c, 2, identity(l.model), img.frame, {}) == Status::Ok);
+        return img;
+    };
+    const Image base = render(0, 0);
+    const Image one_sd = render(0, 1.5f);
+    for (int y = 1; y < 16; ++y)
+        for (int x = 1; x < 16; ++x)
+            for (int k = 0; k < 3; ++k)
+                CHECK(std::abs(one_sd.at(x, y)[k] - (base.at(x, y)[k] + 10)) <= 1);
+    CHECK(render(0, 100.0f).pixels == render(0, 4.5f).pixels);  // clamped to +3 sd
+    CHECK(render(0, -100.0f).pixels == render(0, -4.5f).pixels);
+    CHECK(render(0, 100.0f).pixels != render(0, 3.0f).pixels);
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    CHECK(render(nan, -inf).pixels == base.pixels);
+    CHECK(l.renderer.lastNonFiniteParams() == 2);
+    // A wider clamp lets 4 sd through; above 6 sd is refused.
+    REQUIRE(l.renderer.setClampSd(4.0f) == Status::Ok);
+    CHECK(render(0, 100.0f).pixels == render(0, 6.0f).pixels);
+    CHECK(l.renderer.setClampSd(6.5f) == Status::BadOption);
+    CHECK(l.renderer.setClampSd(0.0f) == Status::BadOption);
+    CHECK(l.renderer.setClampSd(nan) == Status::BadOption);
+}
+
+TEST_CASE("the shape mode moves the centre point and keeps the outline", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(1, false, 33));
+    Image a(33, 33, PixelFormat::Gray8), b(33, 33, PixelFormat::Gray8);
+    const float c[1] = {1.5f * 3};  // centre moves by (+6, +3)
+    REQUIRE(l.renderer.render(nullptr, 0, identity(l.model), a.frame, {}) == Status::Ok);
+    const auto covered = l.renderer.lastCoveredPixels();
+    REQUIRE(l.renderer.render(c, 1, identity(l.model), b.frame, {}) == Status::Ok);
+    CHECK(l.renderer.lastCoveredPixels() == covered);
+    // The texture at the reference centre (16, 16) is drawn at (22, 19) now.
+    CHECK(std::abs(int(b.at(22, 19)[0]) - int(a.at(16, 16)[0])) <= 1);
+    // Texture grows left to right by 8 per pixel: right of the moved centre it is compressed.
+    CHECK(int(b.at(24, 19)[0]) - int(b.at(22, 19)[0]) > 16);
+    CHECK(b.pixels != a.pixels);
+}
+
+TEST_CASE("rotation by 90 degrees turns the face counter-clockwise on screen", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(1, false, 17));  // anchor (8, 8)
+    Image img(33, 33, PixelFormat::Gray8);
+    const Pose pose{1.0f, float(M_PI / 2), 16.0f, 16.0f};
+    REQUIRE(l.renderer.render(nullptr, 0, pose, img.frame, {}) == Status::Ok);
+    // Reference (rx, ry) lands at (8 + ry, 24 - rx).
+    for (int ry = 1; ry < 16; ++ry)
+        for (int rx = 1; rx < 16; ++rx) {
+            INFO(rx << "," << ry);
+            CHECK(std::abs(int(img.at(8 + ry, 24 - rx)[0]) - expected(0, rx, ry)) <= 1);
+        }
+}
+
+TEST_CASE("every pixel format encodes the same picture", "[runtime][render]")
+{
+    for (int channels : {1, 3}) {
+        Loaded l(aamtest::syntheticContent(channels, false, 24));
+        const float c[2] = {2.0f, -1.0f};
+        const Pose pose = defaultPose(l.model, 40, 30);
+        const Color bg{10, 120, 250};
+        Image rgb(40, 30, PixelFormat::Rgb888);
+        REQUIRE(l.renderer.render(c, 2, pose, rgb.frame, bg) == Status::Ok);
+        for (PixelFormat f : {PixelFormat::Gray8, PixelFormat::Rgb565, PixelFormat::Rgb565Be, PixelFormat::Xrgb8888}) {
+            Image img(40, 30, f, 5);  // a stride with 5 spare bytes a row
+            REQUIRE(l.renderer.render(c, 2, pose, img.frame, bg) == Status::Ok);
+            for (int y = 0; y < 30; ++y) {
+                for (int k = 0; k < 5; ++k)  // the spare bytes are not touched
+                    CHECK(img.at(0, y)[img.frame.width * bytesPerPixel(f) + k] == 0xAB);
+                for (int x = 0; x < 40; ++x) {
+                    const std::uint8_t* p = rgb.at(x, y);
+                    const std::uint8_t* q = img.at(x, y);
+                    const int v565 = ((p[0] >> 3) << 11) | ((p[1] >> 2) << 5) | (p[2] >> 3);
+                    INFO(formatName(f) << " channels " << channels << " pixel " << x << "," << y);
+                    switch (f) {
+                    case PixelFormat::Gray8:
+                        // Luma; for a grey model's pixels (v, v, v) that is v itself.
+                        CHECK(q[0] == ((77 * p[0] + 150 * p[1] + 29 * p[2] + 128) >> 8));
+                        break;
+                    case PixelFormat::Rgb565: CHECK((q[0] | (q[1] << 8)) == v565); break;
+                    case PixelFormat::Rgb565Be: CHECK(((q[0] << 8) | q[1]) == v565); break;
+                    case PixelFormat::Xrgb8888:
+                        CHECK((q[0] == p[2] && q[1] == p[1] && q[2] == p[0] && q[3] == 0xFF));
+                        break;
+                    default: break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+TEST_CASE("default pose fills the frame less the margin, centred", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(1, false, 16));
+    for (auto [w, h] : {std::pair{100, 100}, std::pair{120, 80}}) {
+        Image img(w, h, PixelFormat::Gray8);
+        REQUIRE(l.renderer.render(nullptr, 0, defaultPose(l.model, w, h), img.frame, {}) == Status::Ok);
+        int x0 = w, x1 = -1, y0 = h, y1 = -1;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (img.at(x, y)[0] != 0)
+                    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        const int margin = int(0.05 * std::min(w, h));
+        INFO(w << "x" << h << ": drawn " << x0 << ".." << x1 << " x " << y0 << ".." << y1);
+        // The square face: the smaller side decides, the other is centred.
+        CHECK(std::abs(y0 - margin) <= 1);
+        CHECK(std::abs((h - 1 - y1) - margin) <= 1);
+        CHECK(std::abs(x0 - (w - 1 - x1)) <= 1);
+    }
+}
+
+TEST_CASE("far-away and huge poses are clipped, never crash", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(3));
+    Image img(64, 48, PixelFormat::Rgb565);
+    REQUIRE(l.renderer.render(nullptr, 0, {1.0f, 0.0f, 9e5f, -9e5f}, img.frame, {}) == Status::Ok);
+    CHECK(l.renderer.lastCoveredPixels() == 0);
+    REQUIRE(l.renderer.render(nullptr, 0, {9000.0f, 0.3f, 32.0f, 24.0f}, img.frame, {}) == Status::Ok);
+    CHECK(l.renderer.lastCoveredPixels() == 64 * 48);  // the face fills the frame
+    REQUIRE(l.renderer.render(nullptr, 0, {1e-4f, 0.0f, 32.0f, 24.0f}, img.frame, {}) == Status::Ok);
+    CHECK(l.renderer.lastCoveredPixels() <= 1);
+    REQUIRE(l.renderer.render(nullptr, 0, {-2.0f, 1.0f, 32.0f, 24.0f}, img.frame, {}) == Status::Ok);  // mirrored
+    CHECK(l.renderer.lastCoveredPixels() > 500);
+}
+
+TEST_CASE("bad arguments get their status", "[runtime][render]")
+{
+    Loaded l(aamtest::syntheticContent(3));
+    Image img(16, 16, PixelFormat::Rgb888);
+    const float c[3] = {0, 0, 0};
+    const Pose pose = identity(l.model);
+    CHECK(l.renderer.render(c, 3, pose, img.frame, {}) == Status::BadParams);
+    CHECK(l.renderer.render(nullptr, 2, pose, img.frame, {}) == Status::BadParams);
+    CHECK(l.renderer.render(c, -1, pose, img.frame, {}) == Status::BadParams);
+    Frame bad = img.frame;
+    bad.pixels = nullptr;
+    CHECK(l.renderer.render(c, 2, pose, bad, {}) == Status::BadFrame);
+    bad = img.frame;
+    bad.stride = 47;
+    CHECK(l.renderer.render(c, 2, pose, bad, {}) == Status::BadFrame);
+    bad = img.frame;
+    bad.width = 0;
+    CHECK(l.renderer.render(c, 2, pose, bad, {}) == Status::BadFrame);
+    bad = img.frame;
+    bad.format = PixelFormat(77);
+    CHECK(l.renderer.render(c, 2, pose, bad, {}) == Status::BadFrame);
+    Pose p = pose;
+    p.rotation = std::numeric_limits<float>::infinity();
+    CHECK(l.renderer.render(c, 2, p, img.frame, {}) == Status::BadPose);
+    p = pose;
+    p.scale = 1e6f;
+    CHECK(l.renderer.render(c, 2, p, img.frame, {}) == Status::BadPose);
+
+    Renderer fresh;
+    CHECK(fresh.render(c, 2, pose, img.frame, {}) == Status::NotLoaded);
+    alignas(16) static std::uint8_t small[64];
+    CHECK(fresh.init(l.model, small, sizeof small) == Status::ArenaTooSmall);
+    CHECK(fresh.init(l.model, small + 1, sizeof small - 1) == Status::BufferMisaligned);
+    Model unloaded;
+    CHECK(fresh.init(unloaded, small, sizeof small) == Status::NotLoaded);
+    CHECK(arenaBytes(unloaded) == 0);
+
+    PixelFormat f;
+    CHECK(parseFormat("rgb565be", &f));
+    CHECK(f == PixelFormat::Rgb565Be);
+    CHECK_FALSE(parseFormat("rgb", &f));
+}

@@ -1,0 +1,293 @@
+// aam-bench: per-frame time of the fixed-point runtime (median, p99, frames per second) at
+// 128x128, 240x240 and 480x480 in RGB565 and RGB888, for grey and colour models, with arena and
+// model sizes; on the desktop also the float reference renderer in the same process, for a ratio.
+//
+//   aam-bench                          train grey and colour models from the bundled photos (desktop)
+//   aam-bench --model a.aam ...        float models (exported in-process; desktop)
+//   aam-bench --aamq a.aamq ...        quantized models only, no float ratio (also on the board)
+//   --frames N (runtime frames per case, default 400), --float-frames N (default 15)
+#include "aamrt/model.h"
+#include "aamrt/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#ifdef AAM_BENCH_FLOAT
+#include "aam_model.h"
+#include "dataset.h"
+#include "exporter.h"
+#include "renderer.h"
+#include "trainer.h"
+
+#include <filesystem>
+#include <unistd.h>
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Stats {
+    double median_us = 0, p99_us = 0, fps = 0;
+};
+
+Stats summarise(std::vector<double>& us)
+{
+    std::sort(us.begin(), us.end());
+    Stats s;
+    s.median_us = us[us.size() / 2];
+    s.p99_us = us[std::min(us.size() - 1, std::size_t(double(us.size()) * 0.99))];
+    // Frames per second of a steady loop at the median time: on a shared machine the mean is
+    // dominated by preemptions (see p99), which the device does not have.
+    s.fps = 1e6 / s.median_us;
+    return s;
+}
+
+struct Free {
+    void operator()(void* p) const { std::free(p); }
+};
+using Buffer = std::unique_ptr<std::uint8_t, Free>;
+Buffer aligned(std::size_t bytes) { return Buffer(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes + 15) / 16 * 16 + 16))); }
+
+// Parameter vectors the frames cycle through: every mode from -3 to +3 sd.
+std::vector<std::vector<float>> sweep(int modes, const float* sd)
+{
+    std::vector<std::vector<float>> out;
+    for (int j = 0; j < modes; ++j)
+        for (int k = -3; k <= 3; ++k) {
+            std::vector<float> c(std::size_t(modes), 0.0f);
+            c[std::size_t(j)] = float(k) * sd[j];
+            for (int i = 0; i < modes; ++i)  // and a little of every other mode, like real input
+                if (i != j)
+                    c[std::size_t(i)] = 0.3f * sd[i] * float(((i + k) % 3) - 1);
+            out.push_back(c);
+        }
+    return out;
+}
+
+struct Runtime {
+    Buffer file, arena;
+    std::size_t file_bytes = 0, arena_bytes = 0;
+    aamrt::Model model;
+    aamrt::Renderer renderer;
+};
+
+bool openRuntime(const std::vector<std::uint8_t>& bytes, Runtime& rt, const std::string& name)
+{
+    rt.file = aligned(bytes.size());
+    std::memcpy(rt.file.get(), bytes.data(), bytes.size());
+    rt.file_bytes = bytes.size();
+    aamrt::Diagnostic d;
+    if (rt.model.load(rt.file.get(), bytes.size(), &d) != aamrt::Status::Ok) {
+        std::fprintf(stderr, "aam-bench: %s: %s\n", name.c_str(), d.message);
+        return false;
+    }
+    rt.arena_bytes = aamrt::arenaBytes(rt.model);
+    rt.arena = aligned(rt.arena_bytes);
+    return rt.renderer.init(rt.model, rt.arena.get(), rt.arena_bytes) == aamrt::Status::Ok;
+}
+
+Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
+{
+    std::vector<float> sd(std::size_t(rt.model.modeCount()));
+    for (int j = 0; j < rt.model.modeCount(); ++j)
+        sd[std::size_t(j)] = rt.model.modeSd(j);
+    const auto params = sweep(rt.model.modeCount(), sd.data());
+    const int stride = size * aamrt::bytesPerPixel(format);
+    Buffer pixels = aligned(std::size_t(stride) * size);
+    const aamrt::Frame frame{pixels.get(), size, size, stride, format};
+    const aamrt::Pose pose = aamrt::defaultPose(rt.model, size, size);
+    std::vector<double> us;
+    us.reserve(std::size_t(frames));
+    for (int i = -frames / 10; i < frames; ++i) {  // the first tenth warms caches, not counted
+        const auto& c = params[std::size_t(i + frames) % params.size()];
+        const auto t0 = Clock::now();
+        rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0});
+        const auto t1 = Clock::now();
+        if (i >= 0)
+            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    return summarise(us);
+}
+
+struct Options {
+    std::vector<std::string> float_models, aamq_models;
+    int frames = 400, float_frames = 15;
+};
+
+void printHeader()
+{
+    std::printf("%-26s %7s %-7s %10s %10s %9s %12s %8s\n", "model", "size", "format", "median us", "p99 us", "fps(med)",
+                "float med us", "ratio");
+}
+
+void printRow(const std::string& name, int size, aamrt::PixelFormat format, const Stats& s, double float_us)
+{
+    char dims[16];
+    std::snprintf(dims, sizeof dims, "%dx%d", size, size);
+    if (float_us > 0)
+        std::printf("%-26s %7s %-7s %10.1f %10.1f %9.0f %12.0f %7.1fx\n", name.c_str(), dims, aamrt::formatName(format),
+                    s.median_us, s.p99_us, s.fps, float_us, float_us / s.median_us);
+    else
+        std::printf("%-26s %7s %-7s %10.1f %10.1f %9.0f %12s %8s\n", name.c_str(), dims, aamrt::formatName(format),
+                    s.median_us, s.p99_us, s.fps, "-", "-");
+}
+
+void describe(const std::string& name, const Runtime& rt, std::size_t float_bytes)
+{
+    std::printf("%s: %s, %d modes, %d samples, %s; .aamq %zu bytes", name.c_str(),
+                rt.model.channels() == 1 ? "grey" : "colour", rt.model.modeCount(), rt.model.sampleCount(),
+                rt.model.subdivided() ? "subdivided" : "dense", rt.file_bytes);
+    if (float_bytes)
+        std::printf(" (float model %zu bytes, %.1f%%)", float_bytes, 100.0 * double(rt.file_bytes) / double(float_bytes));
+    std::printf("; arena %zu bytes\n", rt.arena_bytes);
+}
+
+const int kSizes[] = {128, 240, 480};
+const aamrt::PixelFormat kFormats[] = {aamrt::PixelFormat::Rgb565, aamrt::PixelFormat::Rgb888};
+
+int benchAamq(const Options& o)
+{
+    for (const std::string& path : o.aamq_models) {
+        std::ifstream in(path, std::ios::binary);
+        const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        Runtime rt;
+        if (bytes.empty() || !openRuntime(bytes, rt, path)) {
+            std::fprintf(stderr, "aam-bench: %s: cannot load\n", path.c_str());
+            return 1;
+        }
+        describe(path, rt, 0);
+        printHeader();
+        for (int size : kSizes)
+            for (aamrt::PixelFormat f : kFormats)
+                printRow(path, size, f, timeRuntime(rt, size, f, o.frames), 0);
+    }
+    return 0;
+}
+
+#ifdef AAM_BENCH_FLOAT
+double timeFloat(const aam::AamModel& model, int size, int frames)
+{
+    const aam::Vec sd = model.appearanceSd();
+    std::vector<float> sdf(sd.data(), sd.data() + sd.size());
+    const auto params = sweep(model.appearanceModes(), sdf.data());
+    const aam::Pose pose = aam::defaultPose(model, size, size);
+    std::vector<double> us;
+    for (int i = -1; i < frames; ++i) {
+        const auto& c = params[std::size_t(i + frames) % params.size()];
+        aam::Vec cv(model.appearanceModes());
+        for (int j = 0; j < cv.size(); ++j)
+            cv[j] = c[std::size_t(j)];
+        const auto t0 = Clock::now();
+        const cv::Mat img = aam::renderFloat(model, cv, pose, size, size);
+        const auto t1 = Clock::now();
+        if (i >= 0)
+            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    return summarise(us).median_us;
+}
+
+std::size_t floatFileBytes(const aam::AamModel& model)
+{
+    const auto path = std::filesystem::temp_directory_path() / ("aam-bench-" + std::to_string(::getpid()) + ".aam");
+    aam::saveModel(path.string(), model);
+    const auto bytes = std::filesystem::file_size(path);
+    std::filesystem::remove(path);
+    return std::size_t(bytes);
+}
+
+int benchFloat(const Options& o)
+{
+    std::vector<std::pair<std::string, aam::AamModel>> models;
+    if (o.float_models.empty()) {
+        std::fprintf(stderr, "aam-bench: training grey and colour models from %s/cootes/train\n", AAM_DATA_DIR);
+        const auto images = aam::readDataset({std::string(AAM_DATA_DIR) + "/cootes/train"}, true);
+        for (bool color : {false, true}) {
+            aam::TrainOptions options;
+            options.color = color;
+            options.mesh_path = std::string(AAM_DATA_DIR) + "/cootes/triangles.txt";
+            aam::TrainReport report;
+            models.push_back({color ? "cootes colour dense" : "cootes grey dense", aam::train(images, options, report)});
+        }
+    } else {
+        for (const std::string& path : o.float_models)
+            models.push_back({std::filesystem::path(path).filename().string(), aam::loadModel(path)});
+    }
+    for (const auto& [name, model] : models) {
+        Runtime rt;
+        if (!openRuntime(aam::exportAamq(model), rt, name))
+            return 1;
+        describe(name, rt, floatFileBytes(model));
+        printHeader();
+        for (int size : kSizes) {
+            const double float_us = timeFloat(model, size, o.float_frames);
+            for (aamrt::PixelFormat f : kFormats)
+                printRow(name, size, f, timeRuntime(rt, size, f, o.frames), float_us);
+        }
+    }
+    return 0;
+}
+#endif
+
+bool parseCount(const char* s, int& out)
+{
+    char* end = nullptr;
+    const long v = std::strtol(s, &end, 10);
+    if (*end || v < 1 || v > 1000000)
+        return false;
+    out = int(v);
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        if ((a == "--model" || a == "--aamq" || a == "--frames" || a == "--float-frames") && !v) {
+            std::fprintf(stderr, "aam-bench: %s needs a value\n", a.c_str());
+            return 2;
+        }
+        if (a == "--model")
+            o.float_models.push_back(argv[++i]);
+        else if (a == "--aamq")
+            o.aamq_models.push_back(argv[++i]);
+        else if (a == "--frames" && parseCount(argv[++i], o.frames)) {
+        } else if (a == "--float-frames" && parseCount(argv[++i], o.float_frames)) {
+        } else {
+            std::fprintf(stderr,
+                         "usage: aam-bench [--model FLOAT.aam]... [--aamq MODEL.aamq]... [--frames N] [--float-frames N]\n");
+            return a == "-h" || a == "--help" ? 0 : 2;
+        }
+    }
+    std::printf("aam-bench: one thread; times per frame include the whole render (c -> pixels)\n");
+    if (!o.aamq_models.empty())
+        if (int rc = benchAamq(o); rc != 0)
+            return rc;
+#ifdef AAM_BENCH_FLOAT
+    try {
+        if (!o.float_models.empty() || o.aamq_models.empty())
+            return benchFloat(o);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "aam-bench: error: %s\n", e.what());
+        return 1;
+    }
+#else
+    if (o.aamq_models.empty()) {
+        std::fprintf(stderr, "aam-bench: this build has no float renderer: give --aamq MODEL.aamq\n");
+        return 2;
+    }
+#endif
+    return 0;
+}

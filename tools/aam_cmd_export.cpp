@@ -1,0 +1,71 @@
+// aam export MODEL -o MODEL.aamq [--texture-bits 8|16] [--shape-bits 8|16] [--mean-bits 8|16]
+// Quantizes a float model for the device runtime and reports what it costs: file size against
+// the float model, and PSNR of runtime renders against the float renderer over the +-3 sd sweep
+// and the training set's c.
+#include "commands.h"
+
+#include "aam_model.h"
+#include "error.h"
+#include "exporter.h"
+#include "file_io.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace {
+
+aam::cli::CommandSetup setup = [](CLI::App& app) {
+    struct Args {
+        std::string model, output, size = "240x240";
+        aam::ExportOptions options;
+        bool no_report = false, verbose = false;
+    };
+    auto args = std::make_shared<Args>();
+    app.add_option("model", args->model, "float model file (aam train)")->required();
+    app.add_option("-o,--output", args->output, ".aamq file to write (atomically)")->required();
+    app.add_option("--texture-bits", args->options.texture_bits, "texture basis codes: 8 or 16")
+        ->check(CLI::IsMember({8, 16}))
+        ->capture_default_str();
+    app.add_option("--shape-bits", args->options.shape_bits, "shape basis codes: 8, 16 or 32")
+        ->check(CLI::IsMember({8, 16, 32}))
+        ->capture_default_str();
+    app.add_option("--mean-bits", args->options.mean_bits, "texture mean: 8 or 16 bits")
+        ->check(CLI::IsMember({8, 16}))
+        ->capture_default_str();
+    app.add_option("--size", args->size, "frame size WxH for the quantization report")->capture_default_str();
+    app.add_flag("--no-report", args->no_report, "skip the quantization-error report");
+    app.add_flag("-v,--verbose", args->verbose, "print the PSNR of every rendered case");
+    return [args] {
+        int width = 0, height = 0, used = 0;
+        if (std::sscanf(args->size.c_str(), "%dx%d%n", &width, &height, &used) != 2 || used != int(args->size.size()) ||
+            width < 1 || height < 1 || width > 4096 || height > 4096)
+            aam::fail("--size must be WxH (e.g. 240x240), got '" + args->size + "'");
+        const aam::AamModel model = aam::loadModel(args->model);
+        const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options);
+        aam::writeFileAtomic(args->output, bytes);
+        const auto float_bytes = std::filesystem::file_size(args->model);
+        std::printf("wrote %s: %zu bytes (float model %ju bytes, %.1f%%; %s, %d modes, %d samples, %d channel%s)\n",
+                    args->output.c_str(), bytes.size(), std::uintmax_t(float_bytes),
+                    100.0 * double(bytes.size()) / double(float_bytes),
+                    model.frame.sampling == aam::Sampling::Dense ? "dense" : "subdivided", model.appearanceModes(),
+                    model.sampleCount(), model.channels, model.channels == 1 ? "" : "s");
+        std::printf("quantization: shape basis %d bits, texture basis %d bits, texture mean %d bits\n",
+                    args->options.shape_bits, args->options.texture_bits, args->options.mean_bits);
+        if (args->no_report)
+            return 0;
+        const aam::QuantizationReport r = aam::measureQuantization(model, bytes, width, height);
+        if (args->verbose)
+            for (const auto& c : r.cases)
+                std::printf("  %-28s %6.2f dB  max error %3.0f\n", c.name.c_str(), c.psnr_db, c.max_abs_error);
+        std::printf("PSNR of quantized vs float renders at %dx%d over the face, %zu cases (+-3 sd sweep and "
+                    "%zu training c): min %.2f dB (%s), mean %.2f dB\n",
+                    width, height, r.cases.size(), model.training_params.size(), r.min_psnr_db, r.worst.c_str(),
+                    r.mean_psnr_db);
+        return 0;
+    };
+};
+
+AAM_COMMAND(60, "export", "quantize a model for the device runtime (.aamq) and report the error", setup);
+
+}  // namespace

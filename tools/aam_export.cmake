@@ -1,0 +1,4 @@
+# `aam export` (tools/aam_cmd_export.cpp) needs the exporter library (model/export/).
+if(TARGET aam)
+  target_link_libraries(aam PRIVATE aam_export)
+endif()
