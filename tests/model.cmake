@@ -14,3 +14,10 @@ if(AAM_BUILD_DESKTOP)
   add_test(NAME "aam command line: train, inspect, project, evaluate, render, expression and bad input"
            COMMAND bash ${_cli} $<TARGET_FILE:aam> ${AAM_DATA_DIR})
 endif()
+
+# aam-play end to end against the float renderer (needs the trainer, the exporter and the player).
+if(AAM_BUILD_DESKTOP AND TARGET aam-play)
+  aam_add_test(aam_play_e2e_tests SOURCES model/play_e2e_test.cpp LIBS aam_model_test_support LABELS desktop)
+  target_compile_definitions(aam_play_e2e_tests PRIVATE AAM_TOOL="$<TARGET_FILE:aam>" AAM_PLAY_TOOL="$<TARGET_FILE:aam-play>")
+  add_dependencies(aam_play_e2e_tests aam aam-play)
+endif()

@@ -39,3 +39,8 @@ if(AAM_BUILD_DESKTOP AND TARGET aam_export)
     LABELS runtime desktop)
   target_compile_definitions(runtime_conformance_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
 endif()
+
+# Compares raw frame streams (the cross stage checks the board players against the native one).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(aam-frame-psnr ${_rt}/frame_psnr.cpp)
+endif()

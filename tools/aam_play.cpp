@@ -1,11 +1,16 @@
-// aam-play --model M.aamq --params-file F -o OUT [--size WxH] [--format F] [--raw] ...
-// The device player, first part: renders one frame per line of appearance parameters with the
-// fixed-point runtime into a Y4M stream, raw framebuffer frames, or a folder of images.
-// Links only the runtime and stb_image_write, so it cross-builds for the board. The frame loop
-// allocates nothing: fixed line buffer, buffers sized before the first frame.
+// aam-play: the device program. Two ways to run:
+//   batch:  --model M.aamq --params-file F -o OUT   one frame per line of F, as fast as it goes,
+//           into a Y4M stream, raw framebuffer frames, or a folder of images;
+//   live:   --model M.aamq with --script, --stdin or --osc, and/or --display fbdev|drm:
+//           the player library (tools/player/) paces frames, takes c from the keyframe script
+//           or live input, shows them on the display and, with -o, also writes them out.
+// Links only the runtime, the player library and stb_image_write, so it cross-builds for the
+// board. The frame loops allocate nothing: fixed line buffer, buffers sized before the first frame.
 #include "aam_play_output.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
+#include "player.h"
+#include "test_pattern.h"
 
 #include <cerrno>
 #include <cmath>
@@ -18,10 +23,14 @@
 namespace {
 
 const char* const kUsage =
-    "usage: aam-play --model M.aamq --params-file F -o OUT [options]\n"
-    "Renders one frame per line of F (appearance parameters c separated by spaces or commas;\n"
-    "a line holding a name renders that expression of the model; empty lines and # comments\n"
-    "are skipped; F may be - for stdin).\n"
+    "usage: aam-play --model M.aamq --params-file F -o OUT [options]      (batch)\n"
+    "       aam-play --model M.aamq [--script S | --stdin | --osc] [--display fbdev|drm] [-o OUT]\n"
+    "                [--fps N] [--timeout S | --frames N] [player options]   (live)\n"
+    "Batch: renders one frame per line of F (appearance parameters c separated by spaces or\n"
+    "commas; a line holding a name renders that expression of the model; empty lines and #\n"
+    "comments are skipped; F may be - for stdin).\n"
+    "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
+    "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
     "                       with --raw: raw frames in --format, back to back, as a framebuffer takes them\n"
     "                       an existing folder or a path ending in /: one image a frame, 000001.png, ...\n"
@@ -29,14 +38,14 @@ const char* const kUsage =
     "  --format F           gray8|rgb888|rgb565|rgb565be|xrgb8888 (default rgb888)\n"
     "  --raw                raw frames instead of Y4M\n"
     "  --image png|ppm|pgm  image type in folder output (default png)\n"
-    "  --fps N              frame rate written in the Y4M header (default 25)\n"
-    "  --background RRGGBB  background colour (default 000000)\n"
     "  --clamp-sd X         clamp c to +-X standard deviations, 0 < X <= 6 (default 3)\n"
-    "  -q, --quiet          no summary on stderr\n";
+    "  -q, --quiet          no summary on stderr\n"
+    "Player options (also read from --config FILE as key = value lines; the command line wins):\n";
 
 struct Options {
     const char *model = nullptr, *params = nullptr, *output = nullptr;
-    int width = 240, height = 240, fps = 25;
+    int width = 240, height = 240;
+    bool size_given = false, format_given = false;
     aamrt::PixelFormat format = aamrt::PixelFormat::Rgb888;
     bool raw = false, quiet = false;
     aamplay::ImageType image = aamplay::ImageType::Png;
@@ -46,29 +55,27 @@ struct Options {
 
 int usageError(const char* what, const char* value)
 {
-    std::fprintf(stderr, "aam-play: %s%s%s\n%s", what, value ? ": " : "", value ? value : "", kUsage);
+    std::fprintf(stderr, "aam-play: %s%s%s\n(aam-play --help lists the options)\n", what, value ? ": " : "",
+                 value ? value : "");
     return 2;
 }
 
-bool parseInt(const char* s, int low, int high, int* out)
+bool liveMode(const aam::player::PlayerOptions& play)
 {
-    char* end = nullptr;
-    errno = 0;
-    const long v = std::strtol(s, &end, 10);
-    if (errno || end == s || *end || v < low || v > high)
-        return false;
-    *out = int(v);
-    return true;
+    return !play.script.empty() || play.stdinInput || play.oscInput || play.display != aam::player::DisplayKind::None ||
+           play.testPattern;
 }
 
-// Returns 0 on success, else the exit code.
-int parseArgs(int argc, char** argv, Options& o)
+// aam-play's own options (the player library has taken its own out). Returns 0 on success,
+// -1 after --help, else the exit code.
+int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOptions& play)
 {
     for (int i = 1; i < argc; ++i) {
         const char* a = argv[i];
         auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
         if (!std::strcmp(a, "-h") || !std::strcmp(a, "--help")) {
             std::fputs(kUsage, stdout);
+            std::fputs(aam::player::playerOptionsHelp(), stdout);
             return -1;
         } else if (!std::strcmp(a, "--raw")) {
             o.raw = true;
@@ -76,8 +83,7 @@ int parseArgs(int argc, char** argv, Options& o)
             o.quiet = true;
         } else if (!std::strcmp(a, "--model") || !std::strcmp(a, "--params-file") || !std::strcmp(a, "-o") ||
                    !std::strcmp(a, "--output") || !std::strcmp(a, "--size") || !std::strcmp(a, "--format") ||
-                   !std::strcmp(a, "--image") || !std::strcmp(a, "--fps") || !std::strcmp(a, "--background") ||
-                   !std::strcmp(a, "--clamp-sd")) {
+                   !std::strcmp(a, "--image") || !std::strcmp(a, "--clamp-sd")) {
             const char* v = value();
             if (!v)
                 return usageError("missing value for", a);
@@ -92,9 +98,11 @@ int parseArgs(int argc, char** argv, Options& o)
                 if (std::sscanf(v, "%dx%d%n", &o.width, &o.height, &used) != 2 || v[used] || o.width < 1 ||
                     o.height < 1 || o.width > 8192 || o.height > 8192)
                     return usageError("--size must be WxH with sides 1..8192, got", v);
+                o.size_given = true;
             } else if (!std::strcmp(a, "--format")) {
                 if (!aamrt::parseFormat(v, &o.format))
                     return usageError("unknown --format", v);
+                o.format_given = true;
             } else if (!std::strcmp(a, "--image")) {
                 if (!std::strcmp(v, "png"))
                     o.image = aamplay::ImageType::Png;
@@ -104,15 +112,6 @@ int parseArgs(int argc, char** argv, Options& o)
                     o.image = aamplay::ImageType::Pgm;
                 else
                     return usageError("--image must be png, ppm or pgm, got", v);
-            } else if (!std::strcmp(a, "--fps")) {
-                if (!parseInt(v, 1, 1000, &o.fps))
-                    return usageError("--fps must be 1..1000, got", v);
-            } else if (!std::strcmp(a, "--background")) {
-                char* end = nullptr;
-                const unsigned long rgb = std::strtoul(v, &end, 16);
-                if (std::strlen(v) != 6 || *end)
-                    return usageError("--background must be RRGGBB (hex), got", v);
-                o.background = {std::uint8_t(rgb >> 16), std::uint8_t(rgb >> 8), std::uint8_t(rgb)};
             } else {
                 char* end = nullptr;
                 o.clamp_sd = std::strtof(v, &end);
@@ -123,8 +122,19 @@ int parseArgs(int argc, char** argv, Options& o)
             return usageError("unknown argument", a);
         }
     }
+    o.background = {play.background.r, play.background.g, play.background.b};
+    if (liveMode(play)) {
+        if (!o.model && !play.testPattern)
+            return usageError("--model is required", nullptr);
+        if (o.params)
+            return usageError("--params-file is for batch mode; a live run takes --script, --stdin or --osc", nullptr);
+        if (!o.output && play.display == aam::player::DisplayKind::None)
+            return usageError("a live run without --display needs -o OUT", nullptr);
+        return 0;
+    }
     if (!o.model || !o.params || !o.output)
-        return usageError("--model, --params-file and -o are required", nullptr);
+        return usageError("--model, --params-file and -o are required (or a live input: --script, --stdin, --osc)",
+                          nullptr);
     return 0;
 }
 
@@ -215,55 +225,71 @@ bool isFolderTarget(const char* path)
     return (n > 0 && path[n - 1] == '/') || (stat(path, &st) == 0 && S_ISDIR(st.st_mode));
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
-{
-    Options o;
-    if (int rc = parseArgs(argc, argv, o); rc != 0)
-        return rc < 0 ? 0 : rc;
-
-    Buffer model_data;
-    std::size_t model_size = 0;
-    if (!readModel(o.model, model_data, model_size))
-        return 1;
+// The loaded model and its renderer, set up once before the first frame.
+struct Runtime {
+    Buffer model_data, arena;
     aamrt::Model model;
-    aamrt::Diagnostic diagnostic;
-    if (aamrt::Status st = model.load(model_data.get(), model_size, &diagnostic); st != aamrt::Status::Ok) {
-        std::fprintf(stderr, "aam-play: %s: %s (%s)\n", o.model, diagnostic.message, aamrt::statusText(st));
-        return 1;
-    }
-    const std::size_t arena_bytes = aamrt::arenaBytes(model);
-    Buffer arena = allocateAligned(arena_bytes);
     aamrt::Renderer renderer;
-    if (!arena || renderer.init(model, arena.get(), arena_bytes) != aamrt::Status::Ok ||
-        renderer.setClampSd(o.clamp_sd) != aamrt::Status::Ok) {
-        std::fprintf(stderr, "aam-play: cannot set up the renderer (%zu bytes of working memory)\n", arena_bytes);
-        return 1;
+};
+
+bool loadRuntime(const Options& o, Runtime& rt)
+{
+    std::size_t model_size = 0;
+    if (!readModel(o.model, rt.model_data, model_size))
+        return false;
+    aamrt::Diagnostic diagnostic;
+    if (aamrt::Status st = rt.model.load(rt.model_data.get(), model_size, &diagnostic); st != aamrt::Status::Ok) {
+        std::fprintf(stderr, "aam-play: %s: %s (%s)\n", o.model, diagnostic.message, aamrt::statusText(st));
+        return false;
     }
+    const std::size_t arena_bytes = aamrt::arenaBytes(rt.model);
+    rt.arena = allocateAligned(arena_bytes);
+    if (!rt.arena || rt.renderer.init(rt.model, rt.arena.get(), arena_bytes) != aamrt::Status::Ok ||
+        rt.renderer.setClampSd(o.clamp_sd) != aamrt::Status::Ok) {
+        std::fprintf(stderr, "aam-play: cannot set up the renderer (%zu bytes of working memory)\n", arena_bytes);
+        return false;
+    }
+    return true;
+}
+
+// Opens the file output for `o.output` (if any) for frames of the given size and format.
+bool openWriter(const Options& o, int width, int height, aamrt::PixelFormat format, int fps,
+                aamplay::FrameWriter& writer)
+{
+    const bool folder = isFolderTarget(o.output);
+    const aamplay::Sink sink = folder ? aamplay::Sink::Folder : (o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m);
+    if (folder && o.raw) {
+        std::fprintf(stderr, "aam-play: --raw writes a stream; %s is a folder\n", o.output);
+        return false;
+    }
+    const bool monochrome = format == aamrt::PixelFormat::Gray8;
+    if (folder && o.image == aamplay::ImageType::Ppm && monochrome)
+        std::fprintf(stderr, "aam-play: note: gray8 frames written as PPM (grey in RGB)\n");
+    if (!writer.open(sink, o.output, o.image, width, height, format, fps, monochrome)) {
+        std::fprintf(stderr, "aam-play: %s\n", writer.error());
+        return false;
+    }
+    return true;
+}
+
+// Batch mode: one frame per line of the parameter file.
+int runBatch(const Options& o, int fps, Runtime& rt)
+{
     const int stride = o.width * aamrt::bytesPerPixel(o.format);
     Buffer pixels = allocateAligned(std::size_t(stride) * o.height);
-    std::unique_ptr<float[]> c(new float[std::size_t(model.modeCount())]);
+    std::unique_ptr<float[]> c(new float[std::size_t(rt.model.modeCount())]);
     const aamrt::Frame frame{pixels.get(), o.width, o.height, stride, o.format};
-    const aamrt::Pose pose = aamrt::defaultPose(model, o.width, o.height);
+    const aamrt::Pose pose = aamrt::defaultPose(rt.model, o.width, o.height);
 
     std::FILE* params = std::strcmp(o.params, "-") == 0 ? stdin : std::fopen(o.params, "r");
     if (!params) {
         std::fprintf(stderr, "aam-play: %s: cannot open: %s\n", o.params, std::strerror(errno));
         return 1;
     }
-    const bool folder = isFolderTarget(o.output);
-    const aamplay::Sink sink = folder ? aamplay::Sink::Folder : (o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m);
-    if (folder && o.raw) {
-        std::fprintf(stderr, "aam-play: --raw writes a stream; %s is a folder\n", o.output);
-        return 2;
-    }
-    const bool monochrome = o.format == aamrt::PixelFormat::Gray8;
-    if (folder && o.image == aamplay::ImageType::Ppm && monochrome)
-        std::fprintf(stderr, "aam-play: note: gray8 frames written as PPM (grey in RGB)\n");
     aamplay::FrameWriter writer;
-    if (!writer.open(sink, o.output, o.image, o.width, o.height, o.format, o.fps, monochrome)) {
-        std::fprintf(stderr, "aam-play: %s\n", writer.error());
+    if (!openWriter(o, o.width, o.height, o.format, fps, writer)) {
+        if (params != stdin)
+            std::fclose(params);
         return 1;
     }
 
@@ -279,7 +305,7 @@ int main(int argc, char** argv)
             break;
         }
         int count = 0;
-        const LineKind kind = parseLine(line, model, c.get(), count, message, sizeof message);
+        const LineKind kind = parseLine(line, rt.model, c.get(), count, message, sizeof message);
         if (kind == LineKind::Skip)
             continue;
         if (kind == LineKind::Error) {
@@ -287,7 +313,7 @@ int main(int argc, char** argv)
             status = 1;
             break;
         }
-        if (aamrt::Status st = renderer.render(c.get(), count, pose, frame, o.background); st != aamrt::Status::Ok) {
+        if (aamrt::Status st = rt.renderer.render(c.get(), count, pose, frame, o.background); st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s:%ld: render failed: %s\n", o.params, line_number, aamrt::statusText(st));
             status = 1;
             break;
@@ -321,4 +347,159 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "aam-play: %ld frame%s %dx%d %s to %s\n", frames, frames == 1 ? "" : "s", o.width, o.height,
                      aamrt::formatName(o.format), o.output);
     return 0;
+}
+
+// What the player library needs of the model: the dimension of c, its clamp limits and the
+// named expressions the trainer stored.
+class ModelParameters final : public aam::player::ParameterSpace {
+public:
+    ModelParameters(const aamrt::Model& model, float clamp_sd) : model_(model), clamp_sd_(clamp_sd) {}
+    int dimension() const override { return model_.modeCount(); }
+    float limit(int i) const override { return clamp_sd_ * model_.modeSd(i); }
+    bool expression(const char* name, float* c) const override
+    {
+        const int e = model_.findExpression(name);
+        if (e < 0)
+            return false;
+        model_.expressionParams(e, c);
+        return true;
+    }
+
+private:
+    const aamrt::Model& model_;
+    float clamp_sd_;
+};
+
+aamrt::PixelFormat runtimeFormat(aam::player::PixelFormat f)
+{
+    switch (f) {
+    case aam::player::PixelFormat::Gray8: return aamrt::PixelFormat::Gray8;
+    case aam::player::PixelFormat::Rgb888: return aamrt::PixelFormat::Rgb888;
+    case aam::player::PixelFormat::Rgb565: return aamrt::PixelFormat::Rgb565;
+    case aam::player::PixelFormat::Rgb565Be: return aamrt::PixelFormat::Rgb565Be;
+    case aam::player::PixelFormat::Xrgb8888: return aamrt::PixelFormat::Xrgb8888;
+    }
+    return aamrt::PixelFormat::Rgb888;
+}
+
+aam::player::PixelFormat playerFormat(aamrt::PixelFormat f)
+{
+    switch (f) {
+    case aamrt::PixelFormat::Gray8: return aam::player::PixelFormat::Gray8;
+    case aamrt::PixelFormat::Rgb888: return aam::player::PixelFormat::Rgb888;
+    case aamrt::PixelFormat::Rgb565: return aam::player::PixelFormat::Rgb565;
+    case aamrt::PixelFormat::Rgb565Be: return aam::player::PixelFormat::Rgb565Be;
+    case aamrt::PixelFormat::Xrgb8888: return aam::player::PixelFormat::Xrgb8888;
+    }
+    return aam::player::PixelFormat::Rgb888;
+}
+
+// Live mode: the player library drives c, paces frames and shows them on the display.
+int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
+{
+    aam::player::Diagnostic pd;
+    std::unique_ptr<aam::player::ParameterSpace> space;
+    if (rt)
+        space = std::make_unique<ModelParameters>(rt->model, o.clamp_sd);
+    else
+        space = std::make_unique<aam::player::ExpressionTable>(std::vector<float>(8, 3.0f));
+    // Writing only files needs no pacing unless asked: frame times come from the frame index.
+    if (!play.paceGiven)
+        play.pace = play.display != aam::player::DisplayKind::None || play.stdinInput || play.oscInput;
+    aam::player::Player player;
+    if (player.open(play, *space, pd) < 0) {
+        std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        return 1;
+    }
+    int width = o.width, height = o.height;
+    aamrt::PixelFormat format = o.format;
+    if (aam::player::Display* display = player.display()) {
+        width = display->frameWidth();
+        height = display->frameHeight();
+        if (!o.format_given)
+            format = runtimeFormat(display->preferredFormat());
+        if (o.size_given && (o.width != width || o.height != height))
+            std::fprintf(stderr, "aam-play: note: --size %dx%d ignored; the display takes %dx%d\n", o.width, o.height,
+                         width, height);
+    }
+    const int stride = width * aamrt::bytesPerPixel(format);
+    Buffer pixels = allocateAligned(std::size_t(stride) * height);
+    const aamrt::Frame frame{pixels.get(), width, height, stride, format};
+    const aam::player::Frame shown{pixels.get(), width, height, stride, playerFormat(format)};
+    aamplay::FrameWriter writer;
+    if (o.output && !openWriter(o, width, height, format, int(std::lround(play.fps)), writer))
+        return 1;
+    const aamrt::Pose pose = rt ? aamrt::defaultPose(rt->model, width, height, float(play.margin)) : aamrt::Pose{};
+
+    const float* c = nullptr;
+    int r = 0, status = 0;
+    while ((r = player.beginFrame(&c, pd)) == 1) {
+        if (rt) {
+            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), pose, frame, o.background);
+                st != aamrt::Status::Ok) {
+                std::fprintf(stderr, "aam-play: frame %lld: render failed: %s\n", (long long)player.frameIndex(),
+                             aamrt::statusText(st));
+                status = 1;
+                break;
+            }
+        } else {
+            aam::player::renderTestPattern(*space, c, shown);
+        }
+        if (player.endFrame(shown, pd) < 0) {
+            std::fprintf(stderr, "aam-play: %s\n", pd.text);
+            status = 1;
+            break;
+        }
+        if (o.output && !writer.write(frame)) {
+            std::fprintf(stderr, "aam-play: %s\n", writer.error());
+            status = 1;
+            break;
+        }
+    }
+    if (r < 0) {
+        std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        status = 1;
+    }
+    if (player.finish(pd) < 0 && status == 0) {
+        std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        status = 1;
+    }
+    if (o.output) {
+        if (status != 0) {
+            writer.abandon();
+        } else if (!writer.finish()) {
+            std::fprintf(stderr, "aam-play: %s\n", writer.error());
+            status = 1;
+        }
+    }
+    if (status == 0 && !o.quiet)
+        std::fprintf(stderr, "aam-play: %llu frames %dx%d %s%s%s\n", (unsigned long long)player.framesShown(), width,
+                     height, aamrt::formatName(format), o.output ? " to " : "", o.output ? o.output : "");
+    return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    aam::player::PlayerOptions play;
+    std::vector<std::string> rest;
+    aam::player::Diagnostic pd;
+    if (aam::player::parsePlayerOptions(argc, argv, play, rest, pd) < 0) {
+        std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        return 2;
+    }
+    std::vector<char*> own{argv[0]};
+    for (auto& arg : rest)
+        own.push_back(arg.data());
+    Options o;
+    if (int rc = parseArgs(int(own.size()), own.data(), o, play); rc != 0)
+        return rc < 0 ? 0 : rc;
+    const int fps = std::max(1, int(std::lround(play.fps)));
+    Runtime rt;
+    if (o.model && !loadRuntime(o, rt))
+        return 1;
+    if (liveMode(play))
+        return runLive(o, play, o.model ? &rt : nullptr);
+    return runBatch(o, fps, rt);
 }

@@ -14,4 +14,17 @@ for arch in aarch64 armhf; do
   cmake --build "$build" -j "$(nproc)" --target runtime_tests runtime_allocation_tests aam-play
   file "$build/tools/aam-play" 2>/dev/null || true
   ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -L runtime
+  # The board's player renders the same frames as the native one (fixed point: expect identical).
+  frames=$(mktemp -d)
+  params="$frames/c.txt"
+  printf '0\n20 -10 5\n-30 15\n' >"$params"
+  for model in cootes-grey cootes-colour; do
+    args=(--model "$root/tests/runtime/fixtures/$model.aamq" --params-file "$params" --raw --format rgb888 -q)
+    "$root/build/tools/aam-play" "${args[@]}" -o "$frames/native.raw"
+    emulator=(qemu-aarch64 -L /usr/aarch64-linux-gnu)
+    [ "$arch" = armhf ] && emulator=(qemu-arm -L /usr/arm-linux-gnueabihf)
+    "${emulator[@]}" "$build/tools/aam-play" "${args[@]}" -o "$frames/$arch.raw"
+    "$root/build/tests/aam-frame-psnr" "$frames/native.raw" "$frames/$arch.raw" 50
+  done
+  rm -rf "$frames"
 done

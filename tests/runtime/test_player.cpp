@@ -50,7 +50,7 @@ TEST_CASE("aam-play writes Y4M, raw frames and image folders", "[runtime][player
     TempDir t;
     const fs::path params = t.path / "c.txt";
     writeText(params, "0\n# a comment\n\n30, -20 10\nheld-out-0782\n");
-    const std::string base = "--model " + kModel + " --params-file " + params.string() + " --size 64x48 ";
+    const std::string base = "--model " + kModel + " --params-file " + params.string() + " --size 64x48 --fps 25 ";
 
     Run r = play(base + "-o " + (t.path / "a.y4m").string(), t.path);
     REQUIRE(r.exit_code == 0);
