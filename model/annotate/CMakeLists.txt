@@ -1,0 +1,22 @@
+# aam_annotate: the landmark annotator behind `aam annotate` (a local web page served with
+# cpp-httplib). The page itself (web/) is plain HTML, CSS and JavaScript, installed with the
+# program to share/aam/annotate; a build-tree program finds it in the source tree.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_package(Threads REQUIRED)
+
+add_library(aam_annotate STATIC
+  annotate_server.cpp
+  builtin_templates.cpp
+  image_folder.cpp
+  landmark_template.cpp
+  points_json.cpp)
+target_include_directories(aam_annotate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aam_annotate PUBLIC aam_model nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+target_compile_definitions(aam_annotate PRIVATE
+  AAM_ANNOTATE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+
+
+# Tests reach the server through cpp-httplib's client: PkgConfig::CPP_HTTPLIB (GLOBAL).
+install(FILES web/index.html web/annotate.css web/annotate.js DESTINATION share/aam/annotate)

@@ -1,0 +1,285 @@
+#include "image_folder.h"
+
+#include "error.h"
+#include "file_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace aam::annotate {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kDraftFolder = ".aam-annotate";
+
+std::string lower(std::string s)
+{
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+[[noreturn]] void refuse(int status, const std::string& message) { throw RequestError{status, message}; }
+
+// A plain file name: no separators, no "." or "..", not hidden, no control characters.
+bool isPlainName(const std::string& name)
+{
+    if (name.empty() || name.size() > 255 || name[0] == '.')
+        return false;
+    return std::none_of(name.begin(), name.end(), [](unsigned char c) { return c == '/' || c == '\\' || c < 0x20; });
+}
+
+bool isInside(const fs::path& real, const fs::path& root)
+{
+    auto r = real.begin();
+    for (auto it = root.begin(); it != root.end(); ++it, ++r)
+        if (r == real.end() || *r != *it)
+            return false;
+    return true;
+}
+
+int countOf(const EditPoints& points)
+{
+    return int(std::count_if(points.begin(), points.end(), [](const auto& p) { return p.has_value(); }));
+}
+
+EditPoints fromShape(const Shape& s)
+{
+    EditPoints out;
+    for (int i = 0; i < pointCount(s); ++i)
+        out.push_back(PointXY{s[2 * i], s[2 * i + 1]});
+    return out;
+}
+
+json draftJson(const EditPoints& points)
+{
+    json list = json::array();
+    for (const auto& p : points)
+        list.push_back(p ? json::array({p->x, p->y}) : json(nullptr));
+    return {{"points", list}};
+}
+
+EditPoints parseDraft(const std::string& text, int count)
+{
+    json doc = json::parse(text);  // parse errors are caught by the caller
+    const json& list = doc.at("points");
+    if (!list.is_array() || int(list.size()) != count)
+        throw std::runtime_error("wrong point count");
+    EditPoints out;
+    for (const auto& p : list) {
+        if (p.is_null())
+            out.emplace_back();
+        else
+            out.push_back(PointXY{p.at(0).get<double>(), p.at(1).get<double>()});
+    }
+    return out;
+}
+
+}  // namespace
+
+const char* markStateName(MarkState s)
+{
+    switch (s) {
+    case MarkState::None: return "none";
+    case MarkState::Partial: return "partial";
+    case MarkState::Done: return "done";
+    }
+    return "none";
+}
+
+bool isImageName(const std::string& name)
+{
+    static const char* const kExtensions[] = {".png", ".jpg", ".jpeg", ".bmp", ".ppm", ".pgm", ".tif", ".tiff", ".webp"};
+    const std::string ext = lower(fs::path(name).extension().string());
+    return std::any_of(std::begin(kExtensions), std::end(kExtensions), [&](const char* e) { return ext == e; });
+}
+
+ImageFolder::ImageFolder(const fs::path& dir, int template_points) : template_points_(template_points)
+{
+    std::error_code ec;
+    root_ = fs::canonical(dir, ec);
+    if (ec || !fs::is_directory(root_))
+        failAt(dir.string(), 0, "not a folder of photos" + (ec ? ": " + ec.message() : std::string()));
+}
+
+std::optional<fs::path> ImageFolder::existingInside(const fs::path& p) const
+{
+    std::error_code ec;
+    fs::path real = fs::canonical(p, ec);
+    if (ec)
+        return std::nullopt;
+    if (!isInside(real, root_))
+        refuse(403, p.filename().string() + " leads out of the folder");
+    return real;
+}
+
+fs::path ImageFolder::imagePath(const std::string& name) const
+{
+    if (!isPlainName(name) || !isImageName(name))
+        refuse(400, "not an image name inside the folder: '" + name + "'");
+    auto real = existingInside(root_ / name);
+    if (!real || !fs::is_regular_file(*real))
+        refuse(404, "no image '" + name + "' in the folder");
+    return *real;
+}
+
+fs::path ImageFolder::siblingPath(const std::string& name, const char* extension) const
+{
+    return root_ / fs::path(name).replace_extension(extension);
+}
+
+fs::path ImageFolder::draftPath(const std::string& name) const { return root_ / kDraftFolder / (name + ".json"); }
+
+std::vector<ImageInfo> ImageFolder::list() const
+{
+    std::vector<ImageInfo> out;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(root_, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (!isPlainName(name) || !isImageName(name))
+            continue;
+        try {
+            imagePath(name);  // regular file, inside the folder
+        } catch (const RequestError&) {
+            continue;
+        }
+        ImageInfo info{name, MarkState::None, ""};
+        info.state = stateOf(name, info.source);
+        out.push_back(std::move(info));
+    }
+    if (ec)
+        failAt(root_.string(), 0, "cannot list the folder: " + ec.message());
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+    return out;
+}
+
+MarkState ImageFolder::stateOf(const std::string& name, std::string& source) const
+{
+    std::error_code ec;
+    if (fs::exists(draftPath(name), ec)) {
+        source = "draft";
+        return MarkState::Partial;
+    }
+    for (const char* ext : {".pts", ".asf"}) {
+        fs::path p = siblingPath(name, ext);
+        if (!fs::exists(p, ec))
+            continue;
+        source = ext + 1;
+        try {
+            auto real = existingInside(p);
+            // .asf coordinates are relative; the count does not depend on the size given here.
+            Shape s = readLandmarks(real->string(), 1, 1);
+            return pointCount(s) == template_points_ ? MarkState::Done : MarkState::Partial;
+        } catch (...) {
+            return MarkState::Partial;  // unreadable or leading out: needs the user's attention
+        }
+    }
+    return MarkState::None;
+}
+
+ImageSize ImageFolder::imageSize(const std::string& name)
+{
+    const fs::path path = imagePath(name);
+    std::error_code ec;
+    const auto mtime = fs::last_write_time(path, ec);
+    {
+        std::lock_guard lock(mutex_);
+        auto it = sizes_.find(name);
+        if (it != sizes_.end() && it->second.mtime == mtime)
+            return it->second.size;
+    }
+    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    if (image.empty())
+        refuse(422, "cannot decode the image '" + name + "'");
+    ImageSize size{image.cols, image.rows};
+    std::lock_guard lock(mutex_);
+    sizes_[name] = {mtime, size};
+    return size;
+}
+
+LoadedPoints ImageFolder::load(const std::string& name)
+{
+    const ImageSize size = imageSize(name);
+    LoadedPoints out{EditPoints(std::size_t(template_points_)), "", ""};
+    if (auto draft = existingInside(draftPath(name))) {
+        try {
+            out.points = parseDraft(readFileText(draft->string()), template_points_);
+            out.source = "draft";
+            return out;
+        } catch (const std::exception& e) {
+            out.note = "the unsaved draft could not be read (" + std::string(e.what()) + "); ";
+        }
+    }
+    for (const char* ext : {".pts", ".asf"}) {
+        auto file = existingInside(siblingPath(name, ext));
+        if (!file)
+            continue;
+        try {
+            EditPoints points = fromShape(readLandmarks(file->string(), size.width, size.height));
+            out.source = ext + 1;
+            if (int(points.size()) != template_points_)
+                out.note += file->filename().string() + " has " + std::to_string(points.size()) +
+                            " points, the template " + std::to_string(template_points_) + "; ";
+            points.resize(std::size_t(template_points_));
+            out.points = std::move(points);
+        } catch (const aam::Error& e) {
+            out.note += std::string(e.what()) + "; ";
+        }
+        return out;
+    }
+    return out;
+}
+
+void ImageFolder::check(const std::string& name, const EditPoints& points, bool need_all)
+{
+    if (int(points.size()) != template_points_)
+        refuse(400, "expected " + std::to_string(template_points_) + " points, got " + std::to_string(points.size()));
+    if (need_all && countOf(points) != template_points_)
+        refuse(400, "only " + std::to_string(countOf(points)) + " of " + std::to_string(template_points_) +
+                        " points are placed");
+    const ImageSize size = imageSize(name);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!points[i])
+            continue;
+        const auto [x, y] = *points[i];
+        if (!std::isfinite(x) || !std::isfinite(y))
+            refuse(400, "point " + std::to_string(i) + " is not a finite number");
+        if (x < 0 || y < 0 || x > size.width || y > size.height)
+            refuse(400, "point " + std::to_string(i) + " (" + std::to_string(x) + ", " + std::to_string(y) +
+                            ") lies outside the " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                            " image");
+    }
+}
+
+void ImageFolder::save(const std::string& name, const EditPoints& points)
+{
+    check(name, points, true);
+    Shape shape(2 * template_points_);
+    for (int i = 0; i < template_points_; ++i) {
+        shape[2 * i] = points[std::size_t(i)]->x;
+        shape[2 * i + 1] = points[std::size_t(i)]->y;
+    }
+    const fs::path pts = siblingPath(name, ".pts");
+    existingInside(pts);  // an existing .pts that is a symlink leading out is refused
+    writePts(pts.string(), shape);
+    std::error_code ec;
+    fs::remove(draftPath(name), ec);
+}
+
+void ImageFolder::saveDraft(const std::string& name, const EditPoints& points)
+{
+    check(name, points, false);
+    const fs::path folder = root_ / kDraftFolder;
+    std::error_code ec;
+    fs::create_directory(folder, ec);
+    if (!existingInside(folder))
+        refuse(500, "cannot create the draft folder " + folder.string() + ": " + ec.message());
+    writeFileAtomic(draftPath(name).string(), draftJson(points).dump() + "\n");
+}
+
+}  // namespace aam::annotate
