@@ -154,7 +154,7 @@ LandmarkTemplate parseTemplate(const std::string& text, const std::string& origi
     json doc;
     try {
         doc = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // syntax errors, numbers out of range
         bad(origin, std::string("not valid JSON: ") + e.what());
     }
     if (!doc.is_object())

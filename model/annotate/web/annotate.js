@@ -1,0 +1,508 @@
+// aam annotate: mark and correct the landmarks of the photos the server lists.
+// Points are kept in image pixels (origin top-left); a point not placed yet is null.
+// Edits are kept as a draft on the server a moment after each change; Save writes the .pts.
+'use strict';
+
+const SVG = 'http://www.w3.org/2000/svg';
+const DRAFT_DELAY_MS = 800;
+const CLICK_SLOP_PX = 4;  // a press that moves less than this is a click, not a pan
+
+const $ = (id) => document.getElementById(id);
+
+const app = {
+  template: null,
+  images: [],      // [{name, state, source}]
+  index: -1,       // open photo in `images`
+  width: 0, height: 0,
+  points: [],      // [[x, y] | null], one per template point
+  current: 0,      // the point the next click places (or moves)
+  undo: [], redo: [],
+  dirty: false,    // changed since the last draft or save
+  boxMode: false,
+  view: { s: 1, tx: 0, ty: 0 },
+  draftTimer: null,
+  gesture: null,   // the pointer gesture in progress
+};
+
+// ---- server ------------------------------------------------------------------------------
+
+// Writes go one after another so that a draft can never land after the save it preceded.
+let writeQueue = Promise.resolve();
+
+async function request(method, url, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = JSON.stringify(body);
+  }
+  const res = await fetch(url, init);
+  const data = await res.json().catch(() => ({}));
+  if (!res.ok) throw new Error(data.error || `${method} ${url}: HTTP ${res.status}`);
+  return data;
+}
+
+function queueWrite(method, url, body) {
+  const result = writeQueue.then(() => request(method, url, body));
+  writeQueue = result.catch(() => {});
+  return result;
+}
+
+const enc = encodeURIComponent;
+
+// ---- state changes -----------------------------------------------------------------------
+
+const clone = (pts) => pts.map((p) => (p ? [p[0], p[1]] : null));
+const placedCount = () => app.points.filter((p) => p).length;
+const clampX = (x) => Math.min(Math.max(x, 0), app.width);
+const clampY = (y) => Math.min(Math.max(y, 0), app.height);
+
+function remember() {
+  app.undo.push(clone(app.points));
+  if (app.undo.length > 500) app.undo.shift();
+  app.redo = [];
+}
+
+function changed() {
+  app.dirty = true;
+  clearTimeout(app.draftTimer);
+  app.draftTimer = setTimeout(saveDraft, DRAFT_DELAY_MS);
+  render();
+}
+
+function nextUnplaced(from) {
+  const n = app.points.length;
+  for (let k = 1; k <= n; ++k) {
+    const i = (from + k) % n;
+    if (!app.points[i]) return i;
+  }
+  return from;
+}
+
+function placeCurrent(x, y) {
+  remember();
+  app.points[app.current] = [clampX(x), clampY(y)];
+  app.current = nextUnplaced(app.current);
+  changed();
+}
+
+function movePoint(i, x, y) {
+  app.points[i] = [clampX(x), clampY(y)];
+  render();
+}
+
+function deleteCurrent() {
+  if (!app.points[app.current]) return;
+  remember();
+  app.points[app.current] = null;
+  changed();
+}
+
+function step(stack, other) {
+  if (!stack.length) return;
+  other.push(clone(app.points));
+  app.points = stack.pop();
+  changed();
+}
+
+function selectPoint(i) {
+  const n = app.points.length;
+  app.current = ((i % n) + n) % n;
+  render();
+}
+
+function nudge(dx, dy) {
+  const p = app.points[app.current];
+  if (!p) return;
+  remember();
+  app.points[app.current] = [clampX(p[0] + dx), clampY(p[1] + dy)];
+  changed();
+}
+
+// The template's mean shape (unit box) stretched over a box in image pixels.
+function fitToBox(x0, y0, x1, y1) {
+  const mean = app.template.mean_shape;
+  if (!mean) return;
+  const [left, right] = [Math.min(x0, x1), Math.max(x0, x1)];
+  const [top, bottom] = [Math.min(y0, y1), Math.max(y0, y1)];
+  if (right - left < 5 || bottom - top < 5) return status('The box is too small: drag around the whole face.', true);
+  remember();
+  app.points = mean.map(([u, v]) => [clampX(left + u * (right - left)), clampY(top + v * (bottom - top))]);
+  app.current = 0;
+  changed();
+  status(`Started from the ${app.template.start_shape_source} mean shape: drag the points into place.`);
+}
+
+async function copyPrevious() {
+  if (app.index <= 0) return status('There is no previous photo.', true);
+  const prev = app.images[app.index - 1].name;
+  const data = await request('GET', `/api/points/${enc(prev)}`);
+  if (!data.points.some((p) => p)) return status(`${prev} has no points to copy.`, true);
+  remember();
+  app.points = data.points.map((p) => (p ? [clampX(p[0]), clampY(p[1])] : null));
+  app.current = nextUnplaced(app.points.length - 1);
+  changed();
+  status(`Copied the points of ${prev}.`);
+}
+
+// ---- saving ------------------------------------------------------------------------------
+
+function saveDraft() {
+  clearTimeout(app.draftTimer);
+  if (!app.dirty || app.index < 0) return Promise.resolve();
+  const name = app.images[app.index].name;
+  app.dirty = false;
+  return queueWrite('PUT', `/api/draft/${enc(name)}`, { points: app.points })
+    .then(() => setState(name, 'partial', 'draft'))
+    .catch((e) => { app.dirty = true; status(`Draft not kept: ${e.message}`, true); });
+}
+
+async function save() {
+  if (app.index < 0) return;
+  const name = app.images[app.index].name;
+  if (placedCount() !== app.points.length) {
+    return status(`Place all ${app.points.length} points before saving (${placedCount()} so far).`, true);
+  }
+  clearTimeout(app.draftTimer);
+  app.dirty = false;
+  try {
+    await queueWrite('PUT', `/api/points/${enc(name)}`, { points: app.points });
+    setState(name, 'done', 'pts');
+    status(`Saved ${name.replace(/\.[^.]+$/, '')}.pts`);
+    document.body.dataset.saved = name;
+  } catch (e) {
+    app.dirty = true;
+    status(`Not saved: ${e.message}`, true);
+  }
+}
+
+function setState(name, state, source) {
+  const info = app.images.find((i) => i.name === name);
+  if (info) Object.assign(info, { state, source });
+  renderList();
+}
+
+// ---- photos ------------------------------------------------------------------------------
+
+async function openImage(index) {
+  if (index < 0 || index >= app.images.length) return;
+  await saveDraft();
+  const name = app.images[index].name;
+  delete document.body.dataset.ready;
+  const data = await request('GET', `/api/points/${enc(name)}`);
+  const photo = $('photo');
+  await new Promise((resolve, reject) => {
+    photo.onload = resolve;
+    photo.onerror = () => reject(new Error(`cannot show ${name}`));
+    photo.src = `/api/images/${enc(name)}`;
+  });
+  Object.assign(app, { index, width: data.width, height: data.height, undo: [], redo: [], dirty: false });
+  app.points = data.points;
+  app.current = app.points[0] ? nextUnplaced(app.points.length - 1) : 0;
+  if (!app.points.some((p) => !p)) app.current = 0;
+  photo.width = app.width;
+  photo.height = app.height;
+  const overlay = $('overlay');
+  overlay.setAttribute('width', app.width);
+  overlay.setAttribute('height', app.height);
+  overlay.setAttribute('viewBox', `0 0 ${app.width} ${app.height}`);
+  fitView();
+  renderList();
+  const from = { draft: 'the unsaved draft', pts: 'its .pts file', asf: 'its .asf file' }[data.source];
+  status((from ? `${name}: points from ${from}.` : `${name}: no points yet.`) + (data.note ? ` ${data.note}` : ''),
+    Boolean(data.note));
+  document.body.dataset.ready = name;
+}
+
+async function loadImages() {
+  app.images = await request('GET', '/api/images');
+  renderList();
+  if (!app.images.length) return status('No photos in this folder.', true);
+  const firstOpen = app.images.findIndex((i) => i.state !== 'done');
+  await openImage(firstOpen >= 0 ? firstOpen : 0);
+}
+
+// ---- view: zoom and pan ------------------------------------------------------------------
+
+function applyView() {
+  const { s, tx, ty } = app.view;
+  $('canvas').style.transform = `translate(${tx}px, ${ty}px) scale(${s})`;
+  render();
+}
+
+function fitView() {
+  const stage = $('stage').getBoundingClientRect();
+  const s = Math.min(stage.width / app.width, (stage.height - 30) / app.height) * 0.96;
+  app.view = { s, tx: (stage.width - app.width * s) / 2, ty: (stage.height - 30 - app.height * s) / 2 };
+  applyView();
+}
+
+function zoomAt(factor, clientX, clientY) {
+  const stage = $('stage').getBoundingClientRect();
+  const cx = clientX === undefined ? stage.width / 2 : clientX - stage.left;
+  const cy = clientY === undefined ? stage.height / 2 : clientY - stage.top;
+  const v = app.view;
+  const s = Math.min(Math.max(v.s * factor, 0.05), 40);
+  app.view = { s, tx: cx - ((cx - v.tx) * s) / v.s, ty: cy - ((cy - v.ty) * s) / v.s };
+  applyView();
+}
+
+// Client (page) coordinates to image pixels, through the photo's on-screen box.
+function toImage(clientX, clientY) {
+  const r = $('photo').getBoundingClientRect();
+  return [((clientX - r.left) * app.width) / r.width, ((clientY - r.top) * app.height) / r.height];
+}
+
+// ---- pointer gestures --------------------------------------------------------------------
+
+function onPointerDown(e) {
+  if (app.index < 0 || e.button > 1) return;
+  const stage = $('stage');
+  stage.setPointerCapture(e.pointerId);
+  const index = e.target.dataset && e.target.dataset.index;
+  if (index !== undefined && e.button === 0 && !app.boxMode) {
+    const i = Number(index);
+    app.gesture = { kind: 'drag', i, x: e.clientX, y: e.clientY, start: app.points[i].slice(), before: clone(app.points) };
+    app.current = i;
+    render();
+  } else if (app.boxMode && e.button === 0) {
+    const [x, y] = toImage(e.clientX, e.clientY);
+    app.gesture = { kind: 'box', x0: x, y0: y, x1: x, y1: y };
+  } else {
+    app.gesture = { kind: 'press', x: e.clientX, y: e.clientY, tx: app.view.tx, ty: app.view.ty, moved: false };
+  }
+}
+
+function onPointerMove(e) {
+  const g = app.gesture;
+  if (!g) return;
+  if (g.kind === 'drag') {
+    const r = $('photo').getBoundingClientRect();
+    movePoint(g.i, g.start[0] + ((e.clientX - g.x) * app.width) / r.width,
+      g.start[1] + ((e.clientY - g.y) * app.height) / r.height);
+  } else if (g.kind === 'box') {
+    [g.x1, g.y1] = toImage(e.clientX, e.clientY);
+    render();
+  } else if (g.moved || Math.hypot(e.clientX - g.x, e.clientY - g.y) > CLICK_SLOP_PX) {
+    g.moved = true;
+    $('stage').classList.add('panning');
+    app.view.tx = g.tx + e.clientX - g.x;
+    app.view.ty = g.ty + e.clientY - g.y;
+    applyView();
+  }
+}
+
+function onPointerUp(e) {
+  const g = app.gesture;
+  app.gesture = null;
+  $('stage').classList.remove('panning');
+  if (!g) return;
+  if (g.kind === 'drag') {
+    const p = app.points[g.i];
+    if (p[0] !== g.start[0] || p[1] !== g.start[1]) {
+      app.undo.push(g.before);
+      app.redo = [];
+      changed();
+    }
+  } else if (g.kind === 'box') {
+    setBoxMode(false);
+    fitToBox(g.x0, g.y0, g.x1, g.y1);
+    render();
+  } else if (!g.moved && e.button === 0) {
+    const [x, y] = toImage(e.clientX, e.clientY);
+    if (x < 0 || y < 0 || x > app.width || y > app.height) return status('Click inside the photo to place a point.', true);
+    placeCurrent(x, y);
+  }
+}
+
+function setBoxMode(on) {
+  app.boxMode = on && Boolean(app.template.mean_shape);
+  $('btn-box').classList.toggle('active', app.boxMode);
+  if (app.boxMode) status('Drag a box from the top of the eyebrows to the chin, ear to ear.');
+}
+
+// ---- keys --------------------------------------------------------------------------------
+
+function onKey(e) {
+  if (app.index < 0) return;
+  const ctrl = e.ctrlKey || e.metaKey;
+  const k = e.key;
+  const big = e.shiftKey ? 10 : 1;
+  const actions = {
+    Tab: () => selectPoint(app.current + (e.shiftKey ? -1 : 1)),
+    '.': () => selectPoint(app.current + 1),
+    ',': () => selectPoint(app.current - 1),
+    Delete: deleteCurrent,
+    Backspace: deleteCurrent,
+    ']': () => openImage(app.index + 1),
+    '[': () => openImage(app.index - 1),
+    PageDown: () => openImage(app.index + 1),
+    PageUp: () => openImage(app.index - 1),
+    ArrowLeft: () => nudge(-big, 0),
+    ArrowRight: () => nudge(big, 0),
+    ArrowUp: () => nudge(0, -big),
+    ArrowDown: () => nudge(0, big),
+    '+': () => zoomAt(1.25),
+    '=': () => zoomAt(1.25),
+    '-': () => zoomAt(0.8),
+    '0': fitView,
+    b: () => setBoxMode(!app.boxMode),
+    c: copyPrevious,
+    Escape: () => setBoxMode(false),
+  };
+  let action = actions[k];
+  if (ctrl) {
+    const key = k.toLowerCase();
+    action = { z: () => (e.shiftKey ? step(app.redo, app.undo) : step(app.undo, app.redo)),
+      y: () => step(app.redo, app.undo), s: save }[key];
+  }
+  if (!action) return;
+  e.preventDefault();
+  Promise.resolve(action()).catch((err) => status(err.message, true));
+}
+
+// ---- drawing -----------------------------------------------------------------------------
+
+function el(name, attrs, parent) {
+  const node = document.createElementNS(SVG, name);
+  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
+  if (parent) parent.appendChild(node);
+  return node;
+}
+
+// Mesh triangles, group outlines and extra lines over `pts`, skipping what is not placed.
+function drawStructure(svg, pts, width) {
+  const t = app.template;
+  const path = (ids, closed) => {
+    const seg = [];
+    for (let k = 0; k + 1 < ids.length + (closed ? 1 : 0); ++k) {
+      const a = pts[ids[k]], b = pts[ids[(k + 1) % ids.length]];
+      if (a && b) seg.push(`M${a[0]} ${a[1]}L${b[0]} ${b[1]}`);
+    }
+    return seg.join('');
+  };
+  const mesh = t.triangles.map((tri) => path(tri, true)).join('');
+  if (mesh) el('path', { d: mesh, class: 'mesh', 'stroke-width': width * 0.6 }, svg);
+  const outline = t.groups.map((g) => path(g.points, g.closed)).join('') +
+    t.lines.map((l) => path(l, false)).join('');
+  if (outline) el('path', { d: outline, class: 'outline', 'stroke-width': width }, svg);
+}
+
+function renderOverlay() {
+  const svg = $('overlay');
+  svg.replaceChildren();
+  const unit = 1 / app.view.s;  // one screen pixel in image pixels
+  drawStructure(svg, app.points, 1.2 * unit);
+  app.points.forEach((p, i) => {
+    if (!p) return;
+    el('circle', { cx: p[0], cy: p[1], r: (i === app.current ? 5 : 4) * unit, 'stroke-width': unit,
+      class: i === app.current ? 'current' : '', 'data-index': i }, svg);
+  });
+  const g = app.gesture;
+  if (g && g.kind === 'box') {
+    el('rect', { x: Math.min(g.x0, g.x1), y: Math.min(g.y0, g.y1), width: Math.abs(g.x1 - g.x0),
+      height: Math.abs(g.y1 - g.y0), class: 'box', 'stroke-width': 1.5 * unit }, svg);
+  }
+}
+
+// The template's mean shape in a 200x200 box (or points on a circle when it has none).
+function diagramShape() {
+  const t = app.template;
+  const n = t.points.length;
+  if (!t.mean_shape) return t.points.map((_, i) => [100 + 95 * Math.sin((2 * Math.PI * i) / n), 100 - 95 * Math.cos((2 * Math.PI * i) / n)]);
+  return t.mean_shape.map(([u, v]) => [u * 200, v * 200]);
+}
+
+function renderDiagram() {
+  const svg = $('diagram');
+  svg.replaceChildren();
+  const shape = diagramShape();
+  drawStructure(svg, shape, 1);
+  shape.forEach((p, i) => {
+    const c = el('circle', { cx: p[0], cy: p[1], r: i === app.current ? 4.5 : 2.6, 'data-point': i,
+      class: [app.points[i] ? 'placed' : '', i === app.current ? 'current' : ''].join(' ') }, svg);
+    el('title', {}, c).textContent = `${i}: ${app.template.points[i]}`;
+  });
+  const done = placedCount();
+  const n = app.points.length;
+  const verb = app.points[app.current] ? 'Current' : 'Next';
+  $('next-point').innerHTML = '';
+  const b = document.createElement('b');
+  b.textContent = `${verb}: ${app.current + 1}/${n} ${app.template.points[app.current]}`;
+  $('next-point').append(b, document.createElement('br'), `${done} of ${n} placed`);
+}
+
+function renderList() {
+  const ol = $('images');
+  ol.replaceChildren();
+  app.images.forEach((info, i) => {
+    const li = document.createElement('li');
+    li.className = i === app.index ? 'open' : '';
+    li.dataset.name = info.name;
+    const name = document.createElement('span');
+    name.textContent = info.name;
+    const state = document.createElement('span');
+    state.className = `state ${info.state}`;
+    state.textContent = { none: 'no points', partial: 'partly marked', done: 'done' }[info.state];
+    li.append(name, state);
+    li.addEventListener('click', () => openImage(i).catch((e) => status(e.message, true)));
+    ol.appendChild(li);
+  });
+  const done = app.images.filter((i) => i.state === 'done').length;
+  $('images-summary').textContent = `${done} of ${app.images.length} done`;
+}
+
+function render() {
+  if (app.index < 0) return;
+  renderOverlay();
+  renderDiagram();
+  $('btn-save').disabled = placedCount() !== app.points.length;
+  $('btn-undo').disabled = !app.undo.length;
+  $('btn-redo').disabled = !app.redo.length;
+  $('btn-delete').disabled = !app.points[app.current];
+  $('btn-copy').disabled = app.index <= 0;
+  $('btn-box').disabled = !app.template.mean_shape;
+}
+
+function status(text, isError = false) {
+  const s = $('status');
+  s.textContent = text;
+  s.classList.toggle('error', isError);
+}
+
+// ---- start -------------------------------------------------------------------------------
+
+function wire() {
+  const stage = $('stage');
+  stage.addEventListener('pointerdown', onPointerDown);
+  stage.addEventListener('pointermove', onPointerMove);
+  stage.addEventListener('pointerup', onPointerUp);
+  stage.addEventListener('pointercancel', () => { app.gesture = null; });
+  stage.addEventListener('wheel', (e) => { e.preventDefault(); zoomAt(e.deltaY < 0 ? 1.15 : 1 / 1.15, e.clientX, e.clientY); },
+    { passive: false });
+  document.addEventListener('keydown', onKey);
+  $('diagram').addEventListener('click', (e) => {
+    if (e.target.dataset.point !== undefined) selectPoint(Number(e.target.dataset.point));
+  });
+  const on = (id, f) => $(id).addEventListener('click', () => Promise.resolve(f()).catch((e) => status(e.message, true)));
+  on('btn-box', () => setBoxMode(!app.boxMode));
+  on('btn-copy', copyPrevious);
+  on('btn-undo', () => step(app.undo, app.redo));
+  on('btn-redo', () => step(app.redo, app.undo));
+  on('btn-delete', deleteCurrent);
+  on('btn-zoom-in', () => zoomAt(1.25));
+  on('btn-zoom-out', () => zoomAt(0.8));
+  on('btn-zoom-fit', fitView);
+  on('btn-save', save);
+  window.addEventListener('resize', () => app.index >= 0 && fitView());
+  window.addEventListener('beforeunload', () => { saveDraft(); });
+}
+
+async function start() {
+  wire();
+  app.template = await request('GET', '/api/template');
+  $('template-name').textContent = `template ${app.template.name}: ${app.template.points.length} points` +
+    (app.template.mean_shape ? `, start shape from the ${app.template.start_shape_source}` : '');
+  await loadImages();
+}
+
+start().catch((e) => status(e.message, true));

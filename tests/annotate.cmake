@@ -1,0 +1,20 @@
+# The annotator (model/annotate/): server tests through cpp-httplib's client, template tests,
+# and a real browser test (Playwright driving Debian's Chromium; tests/browser/).
+if(TARGET aam_annotate)
+  aam_add_test(annotate_tests
+    SOURCES annotate/annotate_server_test.cpp annotate/landmark_template_test.cpp
+    LIBS aam_annotate PkgConfig::CPP_HTTPLIB)
+  target_include_directories(annotate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/annotate)
+
+  # Chromium does not run under the sanitizers' runtime; node drives it from outside anyway.
+  find_program(AAM_NODE node)
+  if(AAM_NODE AND TARGET aam)
+    add_test(NAME annotate_browser
+      COMMAND ${AAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/annotate_page.test.mjs
+              $<TARGET_FILE:aam> ${AAM_DATA_DIR} ${CMAKE_BINARY_DIR}/annotate-browser)
+    set_tests_properties(annotate_browser PROPERTIES
+      LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 120)
+  elseif(NOT AAM_NODE)
+    message(WARNING "node not found: the annotator's browser test is not run")
+  endif()
+endif()
