@@ -78,6 +78,12 @@ function nextUnplaced(from) {
   return from;
 }
 
+// Where to start on a shape: its first unplaced point, or the first point when all are placed.
+function firstCurrent() {
+  const i = app.points.findIndex((p) => !p);
+  return i >= 0 ? i : 0;
+}
+
 function placeCurrent(x, y) {
   remember();
   app.points[app.current] = [clampX(x), clampY(y)];
@@ -139,7 +145,7 @@ async function copyPrevious() {
   if (!data.points.some((p) => p)) return status(`${prev} has no points to copy.`, true);
   remember();
   app.points = data.points.map((p) => (p ? [clampX(p[0]), clampY(p[1])] : null));
-  app.current = nextUnplaced(app.points.length - 1);
+  app.current = firstCurrent();
   changed();
   status(`Copied the points of ${prev}.`);
 }
@@ -197,8 +203,7 @@ async function openImage(index) {
   });
   Object.assign(app, { index, width: data.width, height: data.height, undo: [], redo: [], dirty: false });
   app.points = data.points;
-  app.current = app.points[0] ? nextUnplaced(app.points.length - 1) : 0;
-  if (!app.points.some((p) => !p)) app.current = 0;
+  app.current = firstCurrent();
   photo.width = app.width;
   photo.height = app.height;
   const overlay = $('overlay');
@@ -256,6 +261,8 @@ function toImage(clientX, clientY) {
 
 function onPointerDown(e) {
   if (app.index < 0 || e.button > 1) return;
+  // No text selection or native drag may start: the browser would cancel the pointer stream.
+  e.preventDefault();
   const stage = $('stage');
   stage.setPointerCapture(e.pointerId);
   const index = e.target.dataset && e.target.dataset.index;
@@ -477,8 +484,12 @@ function wire() {
   stage.addEventListener('pointermove', onPointerMove);
   stage.addEventListener('pointerup', onPointerUp);
   stage.addEventListener('pointercancel', () => { app.gesture = null; });
-  stage.addEventListener('wheel', (e) => { e.preventDefault(); zoomAt(e.deltaY < 0 ? 1.15 : 1 / 1.15, e.clientX, e.clientY); },
-    { passive: false });
+  // Zoom by how far the wheel turned: browsers split one notch into several smooth events.
+  stage.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    const pixels = e.deltaY * (e.deltaMode === 1 ? 16 : e.deltaMode === 2 ? 400 : 1);
+    zoomAt(Math.exp(-pixels * 0.0014), e.clientX, e.clientY);
+  }, { passive: false });
   document.addEventListener('keydown', onKey);
   $('diagram').addEventListener('click', (e) => {
     if (e.target.dataset.point !== undefined) selectPoint(Number(e.target.dataset.point));
@@ -504,5 +515,9 @@ async function start() {
     (app.template.mean_shape ? `, start shape from the ${app.template.start_shape_source}` : '');
   await loadImages();
 }
+
+// For tests and the console: a copy of the points and the current point.
+window.annotateState = () => ({ name: app.images[app.index]?.name, points: clone(app.points), current: app.current,
+  scale: app.view.s });
 
 start().catch((e) => status(e.message, true));
