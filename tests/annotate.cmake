@@ -3,6 +3,7 @@
 if(TARGET aam_annotate)
   aam_add_test(annotate_tests
     SOURCES annotate/annotate_server_test.cpp annotate/landmark_template_test.cpp
+            annotate/model_start_shape_test.cpp
     LIBS aam_annotate PkgConfig::CPP_HTTPLIB)
   target_include_directories(annotate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/annotate)
 
@@ -16,5 +17,22 @@ if(TARGET aam_annotate)
       LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 120)
   elseif(NOT AAM_NODE)
     message(WARNING "node not found: the annotator's browser test is not run")
+  endif()
+endif()
+
+# Fuzzing what the annotator reads from outside (points bodies, template files):
+# annotate/fuzz_annotate.cpp. In every build its checks run over the seed inputs; with clang,
+# target annotate_fuzz is the libFuzzer binary (configure the build with
+# CXXFLAGS=-fsanitize=fuzzer-no-link,address,undefined so the library is instrumented too).
+if(TARGET aam_annotate)
+  add_executable(annotate_fuzz_replay annotate/fuzz_annotate.cpp annotate/fuzz_replay_main.cpp)
+  target_link_libraries(annotate_fuzz_replay PRIVATE aam_annotate)
+  file(GLOB _annotate_seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/annotate/fuzz_seeds/*/*)
+  add_test(NAME annotate_fuzz_seeds COMMAND annotate_fuzz_replay ${_annotate_seeds})
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_executable(annotate_fuzz annotate/fuzz_annotate.cpp)
+    target_compile_options(annotate_fuzz PRIVATE -fsanitize=fuzzer)
+    target_link_options(annotate_fuzz PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(annotate_fuzz PRIVATE aam_annotate)
   endif()
 endif()

@@ -2,7 +2,6 @@
 // in DIR (docs/annotate.md). Stops on Ctrl+C or SIGTERM.
 #include "commands.h"
 
-#include "aam_model.h"
 #include "annotate_server.h"
 #include "error.h"
 #include "landmark_template.h"
@@ -35,24 +34,11 @@ ServerOptions serverOptions(const AnnotateArgs& args)
     o.web_dir = findWebDir(std::filesystem::read_symlink("/proc/self/exe"));
     if (args.model.empty()) {
         o.landmark_template = resolveTemplate(args.template_name.empty() ? "cootes58" : args.template_name);
-        return o;
+    } else {
+        o.landmark_template = templateForModel(args.model, args.template_name);
+        o.start_shape_source = "model " + std::filesystem::path(args.model).filename().string();
     }
-#ifdef AAM_ANNOTATE_WITH_MODEL
-    const aam::AamModel model = aam::loadModel(args.model);
-    if (args.template_name.empty())
-        o.landmark_template = builtinTemplate(model.pointCount() == 68 ? "ibug68" : "cootes58");
-    else
-        o.landmark_template = resolveTemplate(args.template_name);
-    if (model.pointCount() != o.landmark_template.pointCount())
-        aam::failAt(args.model, 0, "the model has " + std::to_string(model.pointCount()) + " points, the template '" +
-                                       o.landmark_template.name + "' " +
-                                       std::to_string(o.landmark_template.pointCount()));
-    o.landmark_template.mean_shape = toUnitBox(model.frame.mean_shape, args.model);
-    o.start_shape_source = "model " + std::filesystem::path(args.model).filename().string();
     return o;
-#else
-    aam::fail("--model needs the trainer's model loader, which this build does not have yet");
-#endif
 }
 
 int runAnnotate(const AnnotateArgs& args)

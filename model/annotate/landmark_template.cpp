@@ -1,5 +1,7 @@
 #include "landmark_template.h"
 
+#include "aam_model.h"
+
 #include "error.h"
 #include "file_io.h"
 
@@ -31,9 +33,10 @@ int pointIndex(const json& value, int count, const std::string& origin, const st
 {
     if (!value.is_number_integer())
         bad(origin, where + ": a point index must be a whole number, found " + value.dump());
-    auto i = value.get<std::int64_t>();
+    // Read as unsigned when it is one, so that 2^64 - 1 cannot wrap round to -1.
+    const double i = value.is_number_unsigned() ? double(value.get<std::uint64_t>()) : double(value.get<std::int64_t>());
     if (i < 0 || i >= count)
-        bad(origin, where + ": point index " + std::to_string(i) + " outside 0.." + std::to_string(count - 1));
+        bad(origin, where + ": point index " + value.dump() + " outside 0.." + std::to_string(count - 1));
     return int(i);
 }
 
@@ -190,6 +193,18 @@ LandmarkTemplate resolveTemplate(const std::string& name_or_file)
     if (!std::filesystem::exists(name_or_file))
         fail("--template: '" + name_or_file + "' is neither a built-in template (cootes58, ibug68) nor a file");
     return loadTemplateFile(name_or_file);
+}
+
+LandmarkTemplate templateForModel(const std::string& model_path, const std::string& name_or_file)
+{
+    const AamModel model = loadModel(model_path);
+    LandmarkTemplate t = name_or_file.empty() ? builtinTemplate(model.pointCount() == 68 ? "ibug68" : "cootes58")
+                                              : resolveTemplate(name_or_file);
+    if (model.pointCount() != t.pointCount())
+        failAt(model_path, 0, "the model has " + std::to_string(model.pointCount()) + " points, the template '" +
+                                  t.name + "' " + std::to_string(t.pointCount()));
+    t.mean_shape = toUnitBox(model.frame.mean_shape, model_path + " (mean shape)");
+    return t;
 }
 
 json templateToJson(const LandmarkTemplate& t)

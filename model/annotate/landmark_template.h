@@ -46,6 +46,12 @@ LandmarkTemplate resolveTemplate(const std::string& name_or_file);
 LandmarkTemplate parseTemplate(const std::string& text, const std::string& origin);
 LandmarkTemplate loadTemplateFile(const std::string& path);
 
+// The template for marking with a trained model (model/aam_model.h, a file of `aam train`):
+// `name_or_file` (empty: the built-in template with the model's point count, ibug68 for 68,
+// else cootes58) with its mean shape replaced by the model's. Throws aam::Error naming the model
+// file when it cannot be read or its point count differs from the template's.
+LandmarkTemplate templateForModel(const std::string& model_path, const std::string& name_or_file);
+
 // A shape scaled into the unit box by its bounding box (what `mean_shape` holds); throws when
 // the shape has no extent or a non-finite value.
 Shape toUnitBox(const Shape& shape, const std::string& origin);
