@@ -133,6 +133,12 @@ struct AnnotateServer::Impl {
 
     void routes()
     {
+        // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, which would let a
+        // second annotator share the port and answer half the requests from another folder.
+        http.set_socket_options([](socket_t sock) {
+            int yes = 1;
+            setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+        });
         http.set_payload_max_length(options.max_body_bytes);
         http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
             return acceptable(req, res) ? httplib::Server::HandlerResponse::Unhandled

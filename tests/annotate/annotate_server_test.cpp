@@ -351,3 +351,15 @@ TEST_CASE("annotate: two saves racing leave one whole .pts file", "[annotate]")
         CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
     INFO("whole-file reads during the race: " << reads);
 }
+
+TEST_CASE("annotate refuses a port another annotator already listens on", "[annotate]")
+{
+    AnnotateFixture f;
+    aam::annotate::ServerOptions o;
+    o.dir = f.photos;
+    o.landmark_template = aam::annotate::builtinTemplate("cootes58");
+    o.web_dir = aam::annotate::findWebDir({});
+    o.port = f.port;
+    aam::annotate::AnnotateServer second(std::move(o));
+    CHECK_THROWS_WITH(second.bind(), Catch::Contains("cannot listen on 127.0.0.1:" + std::to_string(f.port)));
+}
