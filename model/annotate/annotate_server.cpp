@@ -35,18 +35,6 @@ const std::pair<const char*, const char*> kPageFiles[] = {
     {"annotate.js", "text/javascript; charset=utf-8"},
 };
 
-std::string imageType(const std::string& name)
-{
-    std::string ext = fs::path(name).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (ext == ".png") return "image/png";
-    if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
-    if (ext == ".bmp") return "image/bmp";
-    if (ext == ".webp") return "image/webp";
-    if (ext == ".tif" || ext == ".tiff") return "image/tiff";
-    return "image/x-portable-anymap";
-}
-
 json pointsJson(const EditPoints& points)
 {
     json list = json::array();
@@ -162,9 +150,9 @@ struct AnnotateServer::Impl {
         http.Get(R"(/api/images/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
             guarded(res, [&] {
                 const std::string name = req.matches[1];
-                auto bytes = readFileBytes(folder.imagePath(name).string());
+                auto image = folder.browserImage(name);
                 res.set_header("Cache-Control", "no-store");
-                res.set_content(std::string(bytes.begin(), bytes.end()), imageType(name));
+                res.set_content(std::move(image.bytes), image.content_type);
             });
         });
         http.Get(R"(/api/points/(.*))", [this](const httplib::Request& req, httplib::Response& res) {

@@ -182,6 +182,24 @@ MarkState ImageFolder::stateOf(const std::string& name, std::string& source) con
     return MarkState::None;
 }
 
+ImageFolder::BrowserImage ImageFolder::browserImage(const std::string& name) const
+{
+    const fs::path path = imagePath(name);
+    const std::string ext = lower(path.extension().string());
+    static const std::map<std::string, std::string> kShown = {
+        {".png", "image/png"}, {".jpg", "image/jpeg"}, {".jpeg", "image/jpeg"}, {".bmp", "image/bmp"},
+        {".webp", "image/webp"}};
+    if (auto it = kShown.find(ext); it != kShown.end()) {
+        const auto bytes = readFileBytes(path.string());
+        return {std::string(bytes.begin(), bytes.end()), it->second};
+    }
+    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    std::vector<std::uint8_t> png;
+    if (image.empty() || !cv::imencode(".png", image, png))
+        refuse(422, "cannot decode the image '" + name + "'");
+    return {std::string(png.begin(), png.end()), "image/png"};
+}
+
 ImageSize ImageFolder::imageSize(const std::string& name)
 {
     const fs::path path = imagePath(name);

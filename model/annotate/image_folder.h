@@ -61,6 +61,13 @@ public:
     // name, 404 when there is no such image).
     std::filesystem::path imagePath(const std::string& name) const;
 
+    // The image as a browser can show it: the file's bytes for PNG, JPEG, BMP and WebP, a PNG
+    // made from it for the rest (PPM, PGM, TIFF). Throws RequestError.
+    struct BrowserImage {
+        std::string bytes, content_type;
+    };
+    BrowserImage browserImage(const std::string& name) const;
+
     // The image's pixel size (decoded once, cached by modification time). Throws RequestError.
     ImageSize imageSize(const std::string& name);
 

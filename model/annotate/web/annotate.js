@@ -30,7 +30,8 @@ const app = {
 let writeQueue = Promise.resolve();
 
 async function request(method, url, body) {
-  const init = { method, headers: {} };
+  // keepalive: a draft sent as the page closes still arrives.
+  const init = { method, headers: {}, keepalive: method !== 'GET' };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
