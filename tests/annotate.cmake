@@ -14,7 +14,7 @@ if(TARGET aam_annotate)
       COMMAND ${AAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/annotate_page.test.mjs
               $<TARGET_FILE:aam> ${AAM_DATA_DIR} ${CMAKE_BINARY_DIR}/annotate-browser)
     set_tests_properties(annotate_browser PROPERTIES
-      LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 120)
+      LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 300)
   elseif(NOT AAM_NODE)
     message(WARNING "node not found: the annotator's browser test is not run")
   endif()

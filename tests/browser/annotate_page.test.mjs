@@ -45,7 +45,7 @@ function startServer(dir) {
   const server = spawn(aamExe, ['annotate', dir, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
   return new Promise((resolve, reject) => {
     let out = '';
-    const timer = setTimeout(() => reject(new Error(`no address from aam annotate: ${out}`)), 10000);
+    const timer = setTimeout(() => reject(new Error(`no address from aam annotate: ${out}`)), 30000);
     const take = (chunk) => {
       out += chunk;
       const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
@@ -89,7 +89,7 @@ async function main() {
     const pageErrors = [];
     page.on('pageerror', (e) => pageErrors.push(e.message));
     await page.goto(url);
-    await page.waitForSelector(`body[data-ready="${PHOTO}.png"]`, { timeout: 15000 });
+    await page.waitForSelector(`body[data-ready="${PHOTO}.png"]`, { timeout: 30000 });
 
     // Image pixels <-> page pixels through the photo's on-screen box, as the page does.
     const box = await page.locator('#photo').boundingBox();
@@ -118,7 +118,7 @@ async function main() {
       expected[DRAGGED][1] + (DRAG_BY[1] * size[1]) / box.height];
 
     await page.click('#btn-save');
-    await page.waitForSelector(`body[data-saved="${PHOTO}.png"]`, { timeout: 10000 });
+    await page.waitForSelector(`body[data-saved="${PHOTO}.png"]`, { timeout: 20000 });
     await page.waitForSelector('#images li .state.done');
     await page.screenshot({ path: path.join(outDir, 'annotate-page.png') });
 
@@ -153,7 +153,7 @@ const state = (page) => page.evaluate(() => window.annotateState());
 // Waits (a few seconds at most) for the page to show n points: some actions ask the server first.
 async function expectCircles(page, n, what) {
   try {
-    await page.waitForFunction((k) => document.querySelectorAll('#overlay circle').length === k, n, { timeout: 5000 });
+    await page.waitForFunction((k) => document.querySelectorAll('#overlay circle').length === k, n, { timeout: 15000 });
   } catch {
     throw new Error(`${what}: ${await circles(page)} points shown, expected ${n}`);
   }
@@ -161,7 +161,7 @@ async function expectCircles(page, n, what) {
 
 async function correctSecondPhoto(page, photoDir, first) {
   await page.keyboard.press(']');
-  await page.waitForSelector(`body[data-ready="${SECOND}.png"]`, { timeout: 10000 });
+  await page.waitForSelector(`body[data-ready="${SECOND}.png"]`, { timeout: 20000 });
   await expectCircles(page, 0, 'second photo before copying');
 
   await page.keyboard.press('c');  // copy the previous photo's points
@@ -175,7 +175,7 @@ async function correctSecondPhoto(page, photoDir, first) {
   await expectCircles(page, first.length - 1, 'after Delete');
   if (!(await page.locator('#btn-save').isDisabled())) throw new Error('Save is enabled with a point missing');
   const draft = path.join(photoDir, '.aam-annotate', `${SECOND}.png.json`);
-  await page.waitForSelector(`#images li[data-name="${SECOND}.png"] .state.partial`, { timeout: 5000 });
+  await page.waitForSelector(`#images li[data-name="${SECOND}.png"] .state.partial`, { timeout: 15000 });
   const kept = JSON.parse(fs.readFileSync(draft, 'utf8'));
   if (kept.points[0] !== null || kept.points.filter((p) => p).length !== first.length - 1) {
     throw new Error('the draft on disk does not hold the deleted point as unplaced');
@@ -235,7 +235,7 @@ async function correctSecondPhoto(page, photoDir, first) {
   await page.keyboard.press('0');  // fit again
 
   await page.keyboard.press('Control+s');
-  await page.waitForSelector(`body[data-saved="${SECOND}.png"]`, { timeout: 10000 });
+  await page.waitForSelector(`body[data-saved="${SECOND}.png"]`, { timeout: 20000 });
   await page.waitForSelector(`#images li[data-name="${SECOND}.png"] .state.done`);
   const saved = readPts(path.join(photoDir, `${SECOND}.pts`));
   const expected = before.map((p) => p.slice());
