@@ -6,6 +6,7 @@
 #include "error.h"
 #include "landmark_template.h"
 
+#include <atomic>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -56,15 +57,22 @@ int runAnnotate(const AnnotateArgs& args)
     std::cout << "aam annotate: serving " << args.dir << " at http://" << host << ":" << port
               << "/  (Ctrl+C to stop)" << std::endl;
 
+    std::atomic<bool> signalled{false};
     std::thread waiter([&] {
         int signal = 0;
         sigwait(&stop_signals, &signal);
+        signalled = true;
         server.stop();
     });
-    server.run();
-    // run() also returns when listening fails; wake the waiter so it can be joined.
-    pthread_kill(waiter.native_handle(), SIGTERM);
+    const bool served = server.run();
+    if (!signalled)
+        pthread_kill(waiter.native_handle(), SIGTERM);  // run() ended by itself: wake the waiter
     waiter.join();
+    if (!served && !signalled) {
+        std::cerr << "aam annotate: the server stopped: cannot accept connections\n";
+        return 1;
+    }
+    std::cout << "aam annotate: stopped" << std::endl;
     return 0;
 }
 

@@ -214,7 +214,7 @@ int AnnotateServer::bind()
     return impl_->port;
 }
 
-void AnnotateServer::run() { impl_->http.listen_after_bind(); }
+bool AnnotateServer::run() { return impl_->http.listen_after_bind(); }
 
 void AnnotateServer::stop() { impl_->http.stop(); }
 

@@ -31,8 +31,8 @@ public:
 
     // Binds the socket and returns the port; throws aam::Error when it cannot.
     int bind();
-    // Serves until stop() (from another thread). Call bind() first.
-    void run();
+    // Serves until stop() (from another thread); false when it could not serve. bind() first.
+    bool run();
     void stop();
     // True once run() accepts connections.
     bool running() const;
