@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,8 @@ struct SamplePoint {
 
 struct ReferenceFrame {
     int width = 0, height = 0;        // pixels
-    Shape mean_shape;                 // 2n, reference-frame pixels
+    Shape mean_shape;                 // 2n, reference-frame pixels: the Procrustes mean, which
+                                      // photos are aligned to and textures are sampled on
     std::vector<Triangle> triangles;  // the mesh over the landmarks
     Sampling sampling = Sampling::Dense;
     int subdivisions = 0;             // rounds of midpoint subdivision (Subdivide only)
@@ -90,5 +92,6 @@ struct AamModel {
 // Full-precision model files (binary, versioned, CRC-checked; docs/model.md).
 void saveModel(const std::string& path, const AamModel& model);  // atomic
 AamModel loadModel(const std::string& path);                      // throws aam::Error naming the file
+AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& path);
 
 }  // namespace aam
