@@ -235,8 +235,11 @@ fs::path findWebDir(const fs::path& exe)
             return dir;
     }
     std::string tried;
-    for (const auto& dir : candidates)
-        tried += " " + dir.string();
+    for (const auto& dir : candidates) {
+        // (appended in two steps: GCC 12 warns falsely on " " + std::string here, PR 105329)
+        tried += ' ';
+        tried += dir.string();
+    }
     fail("cannot find the annotator's page files (index.html); looked in:" + tried +
          " (set AAM_ANNOTATE_WEB to the folder)");
 }

@@ -6,13 +6,18 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root/tests/browser"
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  echo "annotate.sh: node and npm are needed for the browser test (Node.js >= 20)" >&2
-  exit 1
+  # A fresh Debian 12 has no Node.js: take Debian's (18). The machine may have a newer one.
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "annotate.sh: installing Debian's nodejs and npm for the browser test"
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi
 major=$(node -p 'process.versions.node.split(".")[0]')
 if [ "$major" -lt 20 ]; then
-  echo "annotate.sh: playwright-core needs Node.js >= 20, found $(node --version)" >&2
-  exit 1
+  # The browser test then reports itself skipped (outside CI); every other test still runs.
+  echo "annotate.sh: note: playwright-core needs Node.js >= 20, found $(node --version);" \
+       "the annotator's browser test will be skipped" >&2
+  exit 0
 fi
 wanted=$(node -p 'require("./package-lock.json").packages["node_modules/playwright-core"].version')
 have=$(node -p 'try { require("./node_modules/playwright-core/package.json").version } catch { "" }')
