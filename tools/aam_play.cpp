@@ -1,7 +1,7 @@
 // aam-play: the device program. Two ways to run:
 //   batch:  --model M.aamq --params-file F -o OUT   one frame per line of F, as fast as it goes,
 //           into a Y4M stream, raw framebuffer frames, or a folder of images;
-//   live:   --model M.aamq with --script, --stdin or --osc, and/or --display fbdev|drm:
+//   live:   --model M.aamq with --script or --input stdin,osc, and/or --display fbdev:/dev/fbN|drm:...:
 //           the player library (tools/player/) paces frames, takes c from the keyframe script
 //           or live input, shows them on the display and, with -o, also writes them out.
 // Links only the runtime, the player library and stb_image_write, so it cross-builds for the
@@ -24,8 +24,8 @@ namespace {
 
 const char* const kUsage =
     "usage: aam-play --model M.aamq --params-file F -o OUT [options]      (batch)\n"
-    "       aam-play --model M.aamq [--script S | --stdin | --osc] [--display fbdev|drm] [-o OUT]\n"
-    "                [--fps N] [--timeout S | --frames N] [player options]   (live)\n"
+    "       aam-play --model M.aamq [--script S] [--input stdin,osc] [--display fbdev:/dev/fb0|drm:/dev/dri/card0]\n"
+    "                [-o OUT] [--fps N] [--timeout S | --frames N] [player options]   (live)\n"
     "Batch: renders one frame per line of F (appearance parameters c separated by spaces or\n"
     "commas; a line holding a name renders that expression of the model; empty lines and #\n"
     "comments are skipped; F may be - for stdin).\n"
@@ -127,13 +127,13 @@ int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOption
         if (!o.model && !play.testPattern)
             return usageError("--model is required", nullptr);
         if (o.params)
-            return usageError("--params-file is for batch mode; a live run takes --script, --stdin or --osc", nullptr);
+            return usageError("--params-file is for batch mode; a live run takes --script or --input", nullptr);
         if (!o.output && play.display == aam::player::DisplayKind::None)
             return usageError("a live run without --display needs -o OUT", nullptr);
         return 0;
     }
     if (!o.model || !o.params || !o.output)
-        return usageError("--model, --params-file and -o are required (or a live input: --script, --stdin, --osc)",
+        return usageError("--model, --params-file and -o are required (or a live input: --script, --input)",
                           nullptr);
     return 0;
 }
