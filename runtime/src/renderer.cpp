@@ -76,6 +76,81 @@ void shapeKernel(const std::int32_t* mean, const Code* basis, const std::int32_t
 inline std::int16_t codeAs16(std::int8_t code) { return std::int16_t(code * 256); }
 inline std::int16_t codeAs16(std::int16_t code) { return code; }
 
+#if defined(__SSE2__)
+// The strip's 32 accumulators stay in four registers over all modes: per 16 codes one load, two
+// unpacks (an 8-bit code into the high byte is code * 256, codeAs16), two pmulhw, two adds; the
+// same wrapping int16 arithmetic as the portable loop.
+inline void accumulateStrip(std::int16_t* acc, const std::int8_t* strip, const std::int16_t* w, int modes)
+{
+    const __m128i zero = _mm_setzero_si128();
+    __m128i a[4];
+    for (int k = 0; k < 4; ++k)
+        a[k] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + 8 * k));
+    for (int j = 0; j < modes; ++j) {
+        const std::int8_t* col = strip + std::size_t(j) * format::kTextureBlock;
+        const __m128i wj = _mm_set1_epi16(w[j]);
+        const __m128i c0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(col));
+        const __m128i c1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(col + 16));
+        a[0] = _mm_add_epi16(a[0], _mm_mulhi_epi16(_mm_unpacklo_epi8(zero, c0), wj));
+        a[1] = _mm_add_epi16(a[1], _mm_mulhi_epi16(_mm_unpackhi_epi8(zero, c0), wj));
+        a[2] = _mm_add_epi16(a[2], _mm_mulhi_epi16(_mm_unpacklo_epi8(zero, c1), wj));
+        a[3] = _mm_add_epi16(a[3], _mm_mulhi_epi16(_mm_unpackhi_epi8(zero, c1), wj));
+    }
+    for (int k = 0; k < 4; ++k)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 8 * k), a[k]);
+}
+
+inline void accumulateStrip(std::int16_t* acc, const std::int16_t* strip, const std::int16_t* w, int modes)
+{
+    __m128i a[4];
+    for (int k = 0; k < 4; ++k)
+        a[k] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + 8 * k));
+    for (int j = 0; j < modes; ++j) {
+        const std::int16_t* col = strip + std::size_t(j) * format::kTextureBlock;
+        const __m128i wj = _mm_set1_epi16(w[j]);
+        for (int k = 0; k < 4; ++k)
+            a[k] = _mm_add_epi16(a[k], _mm_mulhi_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(col + 8 * k)), wj));
+    }
+    for (int k = 0; k < 4; ++k)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 8 * k), a[k]);
+}
+
+// The start of 8 accumulators: the mean in G fraction bits plus the bias, as the portable loop.
+inline __m128i meanLanes(const std::uint8_t* mean, int /*drop*/, int /*round*/, int lift, int bias)
+{
+    const __m128i m = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(mean)), _mm_setzero_si128());
+    return _mm_add_epi16(_mm_sll_epi16(m, _mm_cvtsi32_si128(lift)), _mm_set1_epi16(std::int16_t(bias)));
+}
+
+inline __m128i meanLanes(const std::uint16_t* mean, int drop, int round, int /*lift*/, int bias)
+{
+    // Q8 means up to 65535: rounded down to G bits in 32-bit lanes, then at most 2^14 + a little.
+    const __m128i zero = _mm_setzero_si128(), m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(mean));
+    const __m128i r = _mm_set1_epi32(round), d = _mm_cvtsi32_si128(drop);
+    const __m128i lo = _mm_srl_epi32(_mm_add_epi32(_mm_unpacklo_epi16(m, zero), r), d);
+    const __m128i hi = _mm_srl_epi32(_mm_add_epi32(_mm_unpackhi_epi16(m, zero), r), d);
+    return _mm_add_epi16(_mm_packs_epi32(lo, hi), _mm_set1_epi16(std::int16_t(bias)));
+}
+
+// One strip of 32 values in SSE2, start to finish: the same integers as textureKernel's loops.
+template <class Code, class Mean>
+void stripSse2(const Mean* mean, const Code* strip, const std::int16_t* w, int modes, int bias, int drop, int round,
+               int lift, int pre, int post, std::int16_t* out)
+{
+    alignas(16) std::int16_t acc[32];
+    for (int k = 0; k < 4; ++k)
+        _mm_store_si128(reinterpret_cast<__m128i*>(acc + 8 * k), meanLanes(mean + 8 * k, drop, round, lift, bias));
+    accumulateStrip(acc, strip, w, modes);
+    const __m128i p = _mm_cvtsi32_si128(pre), q = _mm_cvtsi32_si128(post), one = _mm_set1_epi16(std::int16_t(post));
+    const __m128i lo = _mm_set1_epi16(-kTextureLimit), hi = _mm_set1_epi16(kTextureLimit);
+    for (int k = 0; k < 4; ++k) {
+        const __m128i a = _mm_load_si128(reinterpret_cast<const __m128i*>(acc + 8 * k));
+        const __m128i v = _mm_sra_epi16(_mm_add_epi16(_mm_sra_epi16(a, p), one), q);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 8 * k), _mm_min_epi16(_mm_max_epi16(v, lo), hi));
+    }
+}
+#endif
+
 template <class Code, class Mean>
 void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, int modes, int blocks, int fraction,
                    int mean_fraction, std::int16_t* out)
@@ -92,6 +167,10 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
         const Code* block = basis + std::size_t(b) * modes * B;
         std::int16_t* ob = out + std::size_t(b) * B;
         for (int s0 = 0; s0 < B; s0 += S) {
+#if defined(__SSE2__)
+            stripSse2(mb + s0, block + s0, w, modes, bias, drop, round, lift, pre, post, ob + s0);
+            continue;
+#endif
             std::int16_t acc[S];
             for (int k = 0; k < S; ++k)  // mean in G fraction bits (a Q8 mean rounded down to G)
                 acc[k] = std::int16_t((((int(mb[s0 + k]) + round) >> drop) << lift) + bias);
@@ -327,12 +406,152 @@ inline void samplePut(const std::uint8_t* reference, int padded_width, std::int3
     sampleAt<C, F>(reference, padded_width, referenceOffset(u, v, padded_width), bilinearWeights(u, v), out);
 }
 
+#if defined(__SSE2__)
+// Colour spans in SSE2, four pixels a step, the same integers as lerpRgb (bilinearWeights and
+// the (p * w) >> 8 terms): the weights of four pixels come from 16-bit lanes at once (8-bit
+// fractions, products of at most 256 * 256 with w00 capped at 65535), two pixels share each
+// multiply-high, and the result stays in 16-bit lanes (R, G, B, 0 per pixel) for packing.
+struct Quad {
+    __m128i first, second;  // pixels 0, 1 and 2, 3: R, G, B, 0 each in 16-bit lanes
+};
+
+// Bilinear weights of four pixels at 16.16 positions (u_k, v_k): top = w00 x4 | w01 x4 per
+// 16-bit lane is built per pixel pair below; here the four of each kind in 16-bit lanes.
+inline void quadWeights(__m128i u, __m128i v, __m128i& top, __m128i& bottom)
+{
+    const __m128i byte = _mm_set1_epi32(0xFF);
+    const __m128i fx = _mm_and_si128(_mm_srli_epi32(u, 8), byte), fy = _mm_and_si128(_mm_srli_epi32(v, 8), byte);
+    const __m128i f = _mm_packs_epi32(fx, fy);                 // fx0..3, fy0..3
+    const __m128i g = _mm_sub_epi16(_mm_set1_epi16(256), f);   // gx0..3, gy0..3
+    const __m128i x = _mm_unpacklo_epi64(g, f);                // gx0..3, fx0..3
+    top = _mm_mullo_epi16(x, _mm_unpackhi_epi64(g, g));        // w00 (mod 2^16), w01
+    bottom = _mm_mullo_epi16(x, _mm_unpackhi_epi64(f, f));     // w10, w11
+    // w00 = 65536 (fx = fy = 0) wrapped to 0: make it 65535 as bilinearWeights does. No other
+    // w00 is 0 (both factors are at least 1); w01 may be, so only the low half is corrected.
+    const __m128i low = _mm_setr_epi32(-1, -1, 0, 0);
+    top = _mm_add_epi16(top, _mm_and_si128(_mm_cmpeq_epi16(top, _mm_setzero_si128()), low));
+}
+
+// Pixels p and q (pointers to their top-left neighbours) with their weights, lanes 0-3 for p
+// and 4-7 for q: returns R, G, B, 0 of both in 16-bit lanes.
+inline __m128i lerpPair(const std::uint8_t* p, const std::uint8_t* q, std::size_t row_bytes, __m128i w00, __m128i w01,
+                        __m128i w10, __m128i w11)
+{
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i top = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)),
+                                           _mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
+    const __m128i bottom = _mm_unpacklo_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + row_bytes)),
+                                              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(q + row_bytes)));
+    // Bytes into the high halves of 16-bit lanes (p << 8): the multiply-high gives (p * w) >> 8.
+    __m128i sum = _mm_mulhi_epu16(_mm_unpacklo_epi8(zero, top), w00);
+    sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_unpackhi_epi8(zero, top), w01));
+    sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_unpacklo_epi8(zero, bottom), w10));
+    sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_unpackhi_epi8(zero, bottom), w11));
+    return _mm_srli_epi16(_mm_add_epi16(sum, _mm_set1_epi16(128)), 8);
+}
+
+// Four RGB565 values from R, G, B, 0 lanes: (R & 0xF8) << 8 | (G & 0xFC) << 3 | B >> 3.
+inline __m128i pack565(const Quad& q)
+{
+    const __m128i mask = _mm_setr_epi16(0xF8, 0xFC, 0xF8, 0, 0xF8, 0xFC, 0xF8, 0);
+    const __m128i mul = _mm_setr_epi16(256, 8, 1, 0, 256, 8, 1, 0);
+    __m128i a = _mm_madd_epi16(_mm_and_si128(q.first, mask), mul);  // per pixel: R'<<8 + G'<<3, B'
+    __m128i b = _mm_madd_epi16(_mm_and_si128(q.second, mask), mul);
+    a = _mm_or_si128(a, _mm_srli_epi64(a, 35));  // low 32 bits of each pixel: the 565 value
+    b = _mm_or_si128(b, _mm_srli_epi64(b, 35));
+    __m128i v = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(a), _mm_castsi128_ps(b), _MM_SHUFFLE(2, 0, 2, 0)));
+    v = _mm_srai_epi32(_mm_slli_epi32(v, 16), 16);  // sign-extend so the signed pack keeps every bit
+    return _mm_packs_epi32(v, v);
+}
+
+template <PixelFormat F>
+inline void storeQuad(const Quad& q, std::uint8_t* out)
+{
+    if constexpr (F == PixelFormat::Rgb565) {
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(out), pack565(q));
+    } else if constexpr (F == PixelFormat::Rgb565Be) {
+        const __m128i v = pack565(q);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(out), _mm_or_si128(_mm_slli_epi16(v, 8), _mm_srli_epi16(v, 8)));
+    } else if constexpr (F == PixelFormat::Xrgb8888) {
+        const __m128i alpha = _mm_setr_epi16(0, 0, 0, 255, 0, 0, 0, 255);
+        auto bgr = [&](__m128i v) {
+            return _mm_or_si128(_mm_shufflehi_epi16(_mm_shufflelo_epi16(v, _MM_SHUFFLE(3, 0, 1, 2)), _MM_SHUFFLE(3, 0, 1, 2)),
+                                alpha);
+        };
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_packus_epi16(bgr(q.first), bgr(q.second)));
+    } else {
+        std::uint32_t rgb[4];
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(rgb), _mm_packus_epi16(q.first, q.second));
+        for (int k = 0; k < 4; ++k)
+            putRgb<F>(out + k * bpp<F>(), rgb[k]);
+    }
+}
+
+// The whole run, four pixels a step; in the last step the lanes past the end repeat the first
+// pixel's neighbours (always inside the image) and only the run's pixels are stored.
+template <PixelFormat F>
+void sampleRunColourSse2(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v,
+                         std::int32_t du, std::int32_t dv, int count, std::uint8_t* out)
+{
+    const std::size_t row_bytes = std::size_t(padded_width) * 4;
+    // Lane k holds u + k * du; unsigned arithmetic because lanes past the run's end may wrap (the
+    // run's own positions are in range: the caller checked both ends).
+    auto lanes = [](std::int32_t a, std::int32_t d) {
+        const std::uint32_t ua = std::uint32_t(a), ud = std::uint32_t(d);
+        return _mm_setr_epi32(int(ua), int(ua + ud), int(ua + 2 * ud), int(ua + 3 * ud));
+    };
+    __m128i uq = lanes(u, du), vq = lanes(v, dv);
+    const __m128i du4 = _mm_set1_epi32(int(std::uint32_t(du) * 4u)), dv4 = _mm_set1_epi32(int(std::uint32_t(dv) * 4u));
+    // Offset ((v >> 16) + 1) * padded_width + (u >> 16) + 1 by one multiply-add of 16-bit halves:
+    // both coordinates are in 0..4097 and padded_width <= 4098 for the run's pixels.
+    const __m128i one = _mm_set1_epi32(1), row_col = _mm_set1_epi32(padded_width | (1 << 16));
+    const __m128i lane_index = _mm_setr_epi32(0, 1, 2, 3);
+    for (int start = 0; start < count; start += 4, out += 4 * bpp<F>()) {
+        const int left = count - start;
+        const __m128i vy = _mm_add_epi32(_mm_srai_epi32(vq, 16), one), ux = _mm_add_epi32(_mm_srai_epi32(uq, 16), one);
+        __m128i offset = _mm_madd_epi16(_mm_or_si128(vy, _mm_slli_epi32(ux, 16)), row_col);
+        if (left < 4) {  // lanes past the end: the first pixel's offset
+            const __m128i keep = _mm_cmplt_epi32(lane_index, _mm_set1_epi32(left));
+            offset = _mm_or_si128(_mm_and_si128(keep, offset), _mm_andnot_si128(keep, _mm_shuffle_epi32(offset, 0)));
+        }
+        alignas(16) std::uint32_t at[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(at), offset);
+        __m128i top, bottom;
+        quadWeights(uq, vq, top, bottom);
+        uq = _mm_add_epi32(uq, du4);
+        vq = _mm_add_epi32(vq, dv4);
+        const __m128i t0 = _mm_unpacklo_epi16(top, top), t1 = _mm_unpackhi_epi16(top, top);
+        const __m128i b0 = _mm_unpacklo_epi16(bottom, bottom), b1 = _mm_unpackhi_epi16(bottom, bottom);
+        Quad q;
+        q.first = lerpPair(reference + std::size_t(at[0]) * 4, reference + std::size_t(at[1]) * 4, row_bytes,
+                           _mm_unpacklo_epi32(t0, t0), _mm_unpacklo_epi32(t1, t1), _mm_unpacklo_epi32(b0, b0),
+                           _mm_unpacklo_epi32(b1, b1));
+        q.second = lerpPair(reference + std::size_t(at[2]) * 4, reference + std::size_t(at[3]) * 4, row_bytes,
+                            _mm_unpackhi_epi32(t0, t0), _mm_unpackhi_epi32(t1, t1), _mm_unpackhi_epi32(b0, b0),
+                            _mm_unpackhi_epi32(b1, b1));
+        if (left >= 4) {
+            storeQuad<F>(q, out);
+        } else {
+            std::uint8_t pixels[4 * 4];
+            storeQuad<F>(q, pixels);
+            for (int k = 0; k < left; ++k)  // fixed-size copies: no library call
+                std::memcpy(out + k * bpp<F>(), pixels + k * bpp<F>(), bpp<F>());
+        }
+    }
+}
+#endif
+
 // A run of pixels inside the reference image, in batches: first the offsets and weights of a
 // batch (a plain loop the compiler vectorises), then the gathers and interpolations.
 template <int C, PixelFormat F>
 void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v, std::int32_t du,
                std::int32_t dv, int count, std::uint8_t* out)
 {
+#if defined(__SSE2__)
+    if constexpr (C == 3) {
+        return sampleRunColourSse2<F>(reference, padded_width, u, v, du, dv, count, out);
+    }
+#endif
     constexpr int kBatch = 64;
     std::uint32_t offset[kBatch], top[kBatch], bottom[kBatch];
     for (int start = 0; start < count; start += kBatch) {
@@ -376,26 +595,19 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, const std::ui
         std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
         const double us = map.ux * span.x0 + map.uy * y + map.u0, vs = map.vx * span.x0 + map.vy * y + map.v0;
         const int last = span.x1 - 1 - span.x0;
-        const double ue = us + double(du) / one * last, ve = vs + double(dv) / one * last;
-        const bool inside = us >= u_lo && us <= u_hi && ue >= u_lo && ue <= u_hi && vs >= v_lo && vs <= v_hi &&
-                            ve >= v_lo && ve <= v_hi;
-        if (inside) {  // the common case: the whole span samples inside the reference image
-            std::int32_t u = std::int32_t(std::lrint(us * one)), v = std::int32_t(std::lrint(vs * one));
-            // Rounding of the start may step a hair outside; keep the fixed-point walk in range.
-            const std::int32_t lo = -65536, uh = ref_w * 65536 - 1, vh = ref_h * 65536 - 1;
-            if (u + std::int64_t(du) * last < lo || u + std::int64_t(du) * last > uh || u < lo || u > uh ||
-                v + std::int64_t(dv) * last < lo || v + std::int64_t(dv) * last > vh || v < lo || v > vh) {
-                u = u < lo ? lo : (u > uh ? uh : u);
-                v = v < lo ? lo : (v > vh ? vh : v);
-                for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
-                    const std::int32_t cu = u < lo ? lo : (u > uh ? uh : u), cv = v < lo ? lo : (v > vh ? vh : v);
-                    samplePut<C, F>(reference, padded_width, cu, cv, out);
-                    u = cu + du, v = cv + dv;
-                }
+        // The common case: both ends of the span sample inside the reference image, so every
+        // position between does and the 16.16 walk needs no clamp. The start is bounded first so
+        // the conversion cannot overflow.
+        if (us > -2.0 && us < double(ref_w) + 1.0 && vs > -2.0 && vs < double(ref_h) + 1.0) {
+            const std::int64_t u = std::lrint(us * one), v = std::lrint(vs * one);
+            const std::int64_t ue = u + std::int64_t(du) * last, ve = v + std::int64_t(dv) * last;
+            const std::int64_t lo = -65536, uh = std::int64_t(ref_w) * 65536 - 1, vh = std::int64_t(ref_h) * 65536 - 1;
+            if (u >= lo && u <= uh && ue >= lo && ue <= uh && v >= lo && v <= vh && ve >= lo && ve <= vh) {
+                sampleRun<C, F>(reference, padded_width, std::int32_t(u), std::int32_t(v), du, dv, span.x1 - span.x0, out);
                 continue;
             }
-            sampleRun<C, F>(reference, padded_width, u, v, du, dv, span.x1 - span.x0, out);
-        } else {  // a sliver reaching outside the reference image: clamp every position
+        }
+        {  // a sliver reaching outside the reference image: clamp every position
             for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
                 double u = map.ux * x + map.uy * y + map.u0, v = map.vx * x + map.vy * y + map.v0;
                 u = u < u_lo ? u_lo : (u > u_hi ? u_hi : u);
