@@ -217,8 +217,8 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // Runs of consecutive samples onto consecutive pixels of a row: a clamping copy that
 // vectorises (dense sampling is nearly all runs; border pixels are runs of one).
 template <int C>
-void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::uint8_t* reference,
-                int padded_width)
+void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::size_t texture_length,
+                std::uint8_t* reference, int padded_width)
 {
     for (std::uint32_t i = 0; i < count; ++i) {
         const std::uint8_t* e = table + i * format::kCopyRunBytes;
@@ -230,6 +230,19 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
         std::memcpy(&sample, e + 8, 4);
         std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
         const std::int16_t* src = texture + std::size_t(sample) * C;
+#if defined(__SSE2__)
+        // Colour: one 4-value load per pixel (R, G, B and the next value, dropped), a saturating
+        // pack (the clamp to 0..255) and a 4-byte store with X = 0. The load's fourth value must
+        // lie inside the texture, so a run ending at the texture's last value goes the portable way.
+        if (C == 3 && (std::size_t(sample) + length) * 3 < texture_length) {
+            for (int i = 0; i < int(length); ++i) {
+                const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(src + 3 * i));
+                const std::uint32_t rgb = std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(v, v))) & 0x00FFFFFFu;
+                std::memcpy(dst + 4 * i, &rgb, 4);
+            }
+            continue;
+        }
+#endif
         for (int i = 0; i < int(length); ++i)
             for (int c = 0; c < C; ++c)
                 dst[i * kRefBytes<C> + c] = toGrey(src[i * C + c]);
@@ -869,10 +882,10 @@ void Renderer::fillReference()
     const auto& s = model_->sections();
     const int pw = model_->referenceWidth() + 2;
     if (model_->channels() == 1) {
-        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, reference_, pw);
+        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
         blendPixels<1>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
     } else {
-        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, reference_, pw);
+        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
         blendPixels<3>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
     }
 }
