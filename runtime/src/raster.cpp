@@ -77,4 +77,56 @@ Span TriangleRaster::span(int row) const
     return lo < hi ? Span{int(lo), int(hi)} : Span{0, 0};
 }
 
+TriangleRaster::RowWalker TriangleRaster::walk(int row) const
+{
+    RowWalker w;
+    w.width_ = width_;
+    for (int i = 0; i < 3; ++i) {
+        const Edge& e = edges_[i];
+        RowWalker::EdgeStep& s = w.edges_[i];
+        const std::int64_t k = e.a << kSubpixelBits;
+        s.r = (e.b << kSubpixelBits) * row + e.c;
+        s.d = e.b << kSubpixelBits;
+        s.sign = k > 0 ? 1 : (k < 0 ? -1 : 0);
+        s.den = k > 0 ? k : -k;
+        if (s.den != 0) {
+            s.q = floorDiv(s.r, s.den);
+            s.rem = s.r - s.q * s.den;
+            s.dq = floorDiv(s.d, s.den);
+            s.dr = s.d - s.dq * s.den;
+        }
+    }
+    return w;
+}
+
+// As span(row): k > 0 gives lo = ceil(-r / k) = -floor(r / k); k < 0 gives hi = floor(r / -k) + 1.
+Span TriangleRaster::RowWalker::span() const
+{
+    std::int64_t lo = 0, hi = width_;
+    for (const EdgeStep& s : edges_) {
+        if (s.sign > 0)
+            lo = -s.q > lo ? -s.q : lo;
+        else if (s.sign < 0)
+            hi = s.q + 1 < hi ? s.q + 1 : hi;
+        else if (s.r < 0)
+            return {0, 0};
+    }
+    return lo < hi ? Span{int(lo), int(hi)} : Span{0, 0};
+}
+
+void TriangleRaster::RowWalker::next()
+{
+    for (EdgeStep& s : edges_) {
+        s.r += s.d;
+        if (s.sign != 0) {
+            s.q += s.dq;
+            s.rem += s.dr;
+            if (s.rem >= s.den) {
+                s.rem -= s.den;
+                ++s.q;
+            }
+        }
+    }
+}
+
 }  // namespace aamrt

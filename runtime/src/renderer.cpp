@@ -600,8 +600,9 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, const std::ui
     const std::int32_t du = std::int32_t(std::lrint(map.ux * one)), dv = std::int32_t(std::lrint(map.vx * one));
     const double u_lo = -1.0, u_hi = double(ref_w) - 1.0 / one, v_lo = -1.0, v_hi = double(ref_h) - 1.0 / one;
     const TriangleRows rows = raster.rows();
-    for (int y = rows.y0; y < rows.y1; ++y) {
-        const Span span = raster.span(y);
+    TriangleRaster::RowWalker walker = raster.walk(rows.y0);
+    for (int y = rows.y0; y < rows.y1; ++y, walker.next()) {
+        const Span span = walker.span();
         if (span.x0 >= span.x1)
             continue;
         covered += std::uint32_t(span.x1 - span.x0);

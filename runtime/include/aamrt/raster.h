@@ -27,6 +27,25 @@ public:
     TriangleRows rows() const { return rows_; }
     Span span(int row) const;
 
+    // The same spans row after row without a division per row: each edge's floor quotient and
+    // remainder are stepped by the per-row increment (start(y0), then span() and next() per row).
+    class RowWalker {
+    public:
+        Span span() const;
+        void next();
+
+    private:
+        friend class TriangleRaster;
+        struct EdgeStep {
+            std::int64_t q, rem, dq, dr, den;  // q = floor(r / den), 0 <= rem < den; r grows by dq*den + dr a row
+            std::int64_t r, d;                 // den == 0 (a horizontal edge): r itself, and its step
+            int sign;                          // +1: lower bound on x, -1: upper bound, 0: horizontal
+        };
+        EdgeStep edges_[3]{};
+        int width_ = 0;
+    };
+    RowWalker walk(int row) const;
+
 private:
     struct Edge {
         std::int64_t a, b, c;  // E(X, Y) = a*X + b*Y + c over subpixel coordinates, > 0 inside
