@@ -217,7 +217,7 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // Runs of consecutive samples onto consecutive pixels of a row: a clamping copy that
 // vectorises (dense sampling is nearly all runs; border pixels are runs of one).
 template <int C>
-void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::size_t texture_length,
+void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, [[maybe_unused]] std::size_t texture_length,
                 std::uint8_t* reference, int padded_width)
 {
     for (std::uint32_t i = 0; i < count; ++i) {
