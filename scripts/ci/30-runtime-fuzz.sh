@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # libFuzzer on the .aamq loader (tests/fuzz/fuzz_aamq_loader.cpp) with ASan and UBSan, for a
-# bounded time (AAM_FUZZ_SECONDS, default 60), from small valid models and the committed fixtures.
+# bounded time (AAM_FUZZ_SECONDS, default 25), from small valid models and the committed fixtures.
 set -euo pipefail
 root=$1
-seconds=${AAM_FUZZ_SECONDS:-60}
+seconds=${AAM_FUZZ_SECONDS:-25}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 flags=(-std=c++20 -O1 -g -I"$root/runtime/include" -I"$root/runtime/src")

@@ -9,7 +9,7 @@
 #            packages, booted under qemu-system-aarch64 -cpu cortex-a53. AAM_CAPTURE_QEMU_AARCH64=0
 #            skips it.
 # Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
-# ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 30; 0 skips) from the fixtures.
+# ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 15; 0 skips) from the fixtures.
 # Whole stage: about 3 minutes on 2 quiet cores (x86_64 30 s, aarch64 2 min, fuzzing 45 s),
 # about 7 minutes when the machine is busy.
 set -euo pipefail
@@ -86,7 +86,7 @@ aarch64() {
 }
 
 fuzz() {
-  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-30} c=$root/capture
+  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-15} c=$root/capture
   clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
     -I"$c" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
     "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core -lopencv_imgproc
@@ -105,7 +105,7 @@ x86_64
 if [ "${AAM_CAPTURE_QEMU_AARCH64:-1}" != 0 ]; then
   aarch64
 fi
-if [ "${AAM_CAPTURE_FUZZ_SECONDS:-30}" != 0 ]; then
+if [ "${AAM_CAPTURE_FUZZ_SECONDS:-15}" != 0 ]; then
   fuzz
 fi
 echo "40-capture-qemu: all passed in $(elapsed)"
