@@ -320,14 +320,20 @@ AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& p
     in.parse();
     AamModel m;
     Mat meta = in.matrix("meta", 1, 5);
-    m.channels = int(meta(0, 0));
+    // Checked as doubles first: converting an out-of-range double to int is undefined.
+    auto whole = [&](int k, double low, double high) {
+        double v = meta(0, k);
+        if (!(v >= low && v <= high && v == std::floor(v)))
+            in.invalid("implausible model dimensions in 'meta'");
+        return int(v);
+    };
+    m.channels = whole(0, 1, 3);
     ReferenceFrame& f = m.frame;
-    f.width = int(meta(0, 1));
-    f.height = int(meta(0, 2));
-    f.sampling = meta(0, 3) == 0 ? Sampling::Dense : Sampling::Subdivide;
-    f.subdivisions = int(meta(0, 4));
-    if ((m.channels != 1 && m.channels != 3) || f.width < 1 || f.height < 1 || f.width > 16384 ||
-        f.height > 16384 || f.subdivisions < 0 || f.subdivisions > 12)
+    f.width = whole(1, 1, 16384);
+    f.height = whole(2, 1, 16384);
+    f.sampling = whole(3, 0, 1) == 0 ? Sampling::Dense : Sampling::Subdivide;
+    f.subdivisions = whole(4, 0, 12);
+    if (m.channels == 2)
         in.invalid("implausible model dimensions in 'meta'");
     f.mean_shape = in.vector("frame.mean_shape");
     const int n = int(f.mean_shape.size() / 2);

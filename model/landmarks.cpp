@@ -139,7 +139,8 @@ Shape parseAsf(const std::string& text, const std::string& path, int image_width
         if (t.size() < 7 || !parseNumber(t[2], x) || !parseNumber(t[3], y) || !parseNumber(t[4], index))
             failAt(path, int(i + 1), "expected a point line '<path> <type> <x> <y> <point#> <from> <to>', found '" +
                                          line + "'");
-        if (int(index) != int(xy.size() / 2))
+        // Compared as doubles: a huge point number must not be converted to int (undefined).
+        if (index != double(xy.size() / 2))
             failAt(path, int(i + 1), "point number " + t[4] + " out of order (expected " +
                                          std::to_string(xy.size() / 2) + ")");
         if (x < 0 || x > 1 || y < 0 || y > 1)

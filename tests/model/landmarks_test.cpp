@@ -122,3 +122,12 @@ TEST_CASE("broken landmark files give errors naming the file and line", "[landma
         CHECK_THAT(e, Catch::Contains("point 1"));
     }
 }
+
+TEST_CASE("an .asf point number far out of range is an error, not a conversion overflow", "[landmarks][errors]")
+{
+    // Found by the fuzzer: a point number of 1e300 was converted to int before being compared.
+    TempDir dir;
+    auto path = dir.write("big.asf", "1\n0 0 0.5 0.5 1e300 0 0 0 0 0\n");
+    std::string e = errorOf([&] { readAsf(path, 100, 100); });
+    CHECK_THAT(e, Catch::Contains(path + ":2:") && Catch::Contains("out of order"));
+}
