@@ -10,12 +10,16 @@ trap 'rm -rf "$work"' EXIT
 # The mode count is the header's u32 at byte 44 (docs/aamq-format.md).
 modes=$(od -An -t u4 -j 44 -N 4 "$model" | tr -d ' ')
 # Frame i sweeps mode (i mod modes) through -3..3 in units of 1 (the runtime clamps to 3 sd).
+# Each run gets its own folder, named with four digits, and the same file names: the paths'
+# lengths, and so the bytes the player allocates for them, must not differ between the runs.
 for frames in 10 1000; do
+  run=$work/$(printf %04d "$frames")
+  mkdir -p "$run"
   awk -v n="$frames" -v m="$modes" 'BEGIN { for (i = 0; i < n; i++) { line = "";
       for (j = 0; j < m; j++) line = line (j ? " " : "") ((j == i % m) ? ((i % 7) - 3) * 20 : 0);
-      print line } }' > "$work/params-$frames.txt"
-  valgrind --tool=memcheck --error-exitcode=3 "$player" --model "$model" --params-file "$work/params-$frames.txt" \
-    -o "$work/out-$frames.y4m" --size 240x240 --format rgb565 -q 2> "$work/valgrind-$frames.log"
+      print line } }' > "$run/params.txt"
+  valgrind --tool=memcheck --error-exitcode=3 "$player" --model "$model" --params-file "$run/params.txt" \
+    -o "$run/out.y4m" --size 240x240 --format rgb565 -q 2> "$work/valgrind-$frames.log"
   grep -E "total heap usage" "$work/valgrind-$frames.log" | sed "s/^==[0-9]*==/  $frames frames:/"
 done
 allocs() { grep -Eo "total heap usage: [0-9,]+ allocs, [0-9,]+ frees, [0-9,]+ bytes" "$work/valgrind-$1.log"; }
