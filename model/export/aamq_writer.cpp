@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <stdexcept>
 
 namespace aam::aamq {
@@ -85,6 +86,69 @@ std::vector<CopyRun> copyRuns(std::vector<CopyPixel> pixels)
         runs.push_back({p.x, p.y, 1, p.sample});
     }
     return runs;
+}
+
+struct BlendTables {
+    struct Run {
+        std::uint16_t x, y, length;
+        std::uint32_t first;
+    };
+    struct Entry {
+        std::uint32_t triangle;
+        std::uint16_t w0, w1;
+    };
+    std::vector<Run> runs;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<Entry> entries;
+    int index_bits = 16;
+};
+
+// Pixels in raster order; one entry per pixel, entry k for the k-th pixel, so runs (pixels right
+// of each other in a row) have contiguous entries. A subdivided model's blend pixels share the
+// few thousand triangles of the subdivided mesh: a triangle table and 6-byte entries take about a
+// third of version 1's 24 bytes per pixel.
+BlendTables blendTables(std::vector<BlendPixel> pixels, std::uint32_t samples, int index_bits)
+{
+    std::sort(pixels.begin(), pixels.end(), [](const BlendPixel& a, const BlendPixel& b) {
+        return a.y != b.y ? a.y < b.y : a.x < b.x;
+    });
+    BlendTables t;
+    std::map<std::array<std::uint32_t, 3>, std::uint32_t> triangle_of;
+    for (const BlendPixel& p : pixels) {
+        require(p.weight[0] + p.weight[1] + p.weight[2] == fmt::kWeightOne, "blend weights must sum to 32768");
+        for (std::uint32_t s : p.sample)
+            require(s < samples, "blend sample index beyond the samples");
+        const auto [it, added] = triangle_of.emplace(p.sample, std::uint32_t(t.triangles.size()));
+        if (added)
+            t.triangles.push_back(p.sample);
+        const std::uint32_t entry = std::uint32_t(t.entries.size());
+        t.entries.push_back({it->second, p.weight[0], p.weight[1]});
+        if (!t.runs.empty()) {
+            BlendTables::Run& r = t.runs.back();
+            require(r.y != p.y || r.x + r.length <= p.x, "two blend pixels at the same place");
+            if (r.y == p.y && r.x + r.length == p.x && r.length < 65535) {
+                ++r.length;
+                continue;
+            }
+        }
+        t.runs.push_back({p.x, p.y, 1, entry});
+    }
+    const bool fits16 = samples <= 65536 && t.triangles.size() <= 65536;  // every index < 65536
+    t.index_bits = index_bits ? index_bits : (fits16 ? 16 : 32);
+    require(t.index_bits == 32 || (t.index_bits == 16 && fits16), "blend index bits must be 16 (when indices fit) or 32");
+    return t;
+}
+
+template <class I>
+void putBlend(Bytes& out, const BlendTables& t, bool triangles)
+{
+    if (triangles)
+        for (const auto& tri : t.triangles)
+            for (std::uint32_t s : tri)
+                out.put(I(s));
+    else
+        for (const auto& e : t.entries)
+            out.put(I(e.triangle)), out.put(e.w0), out.put(e.w1);
 }
 
 }  // namespace
@@ -170,10 +234,10 @@ std::vector<std::uint8_t> write(const Content& c)
             out.put(r.x), out.put(r.y), out.put(r.length), out.put(std::uint16_t(0)), out.put(r.sample);
         }
     });
-    section(fmt::SectionId::BlendPixels, [&] {
-        for (const auto& p : c.blend_pixels) {
-            out.put(p.x), out.put(p.y), out.put(p.sample), out.put(p.weight), out.put(std::uint16_t(0));
-        }
+    const BlendTables blend = blendTables(c.blend_pixels, std::uint32_t(c.samples), c.blend_index_bits);
+    section(fmt::SectionId::BlendRuns, [&] {
+        for (const auto& r : blend.runs)
+            out.put(r.x), out.put(r.y), out.put(r.length), out.put(std::uint16_t(0)), out.put(r.first);
     });
     section(fmt::SectionId::Expressions, [&] {
         for (const auto& e : c.expressions) {
@@ -183,6 +247,13 @@ std::vector<std::uint8_t> write(const Content& c)
             out.putAll(e.c);
         }
     });
+    for (bool triangles : {true, false})
+        section(triangles ? fmt::SectionId::BlendTriangles : fmt::SectionId::BlendEntries, [&] {
+            if (blend.index_bits == 16)
+                putBlend<std::uint16_t>(out, blend, triangles);
+            else
+                putBlend<std::uint32_t>(out, blend, triangles);
+        });
     out.pad(fmt::kSectionAlign);
 
     std::vector<std::uint8_t>& b = out.data();
@@ -201,7 +272,10 @@ std::vector<std::uint8_t> write(const Content& c)
     putU32(b, h::kRefWidth, std::uint32_t(c.ref_width));
     putU32(b, h::kRefHeight, std::uint32_t(c.ref_height));
     putU32(b, h::kCopyPixelCount, std::uint32_t(runs.size()));
-    putU32(b, h::kBlendPixelCount, std::uint32_t(c.blend_pixels.size()));
+    putU32(b, h::kBlendEntryCount, std::uint32_t(blend.entries.size()));
+    putU32(b, h::kBlendRunCount, std::uint32_t(blend.runs.size()));
+    putU32(b, h::kBlendTriangleCount, std::uint32_t(blend.triangles.size()));
+    putU32(b, h::kBlendIndexBits, std::uint32_t(blend.index_bits));
     putU32(b, h::kShapeBasisBits, std::uint32_t(c.shape_bits));
     putU32(b, h::kTextureBasisBits, std::uint32_t(c.texture_bits));
     putU32(b, h::kTextureMeanBits, std::uint32_t(c.mean_bits));

@@ -15,6 +15,9 @@ struct CopyPixel {  // the writer merges neighbours with consecutive samples int
     std::uint32_t sample = 0;
 };
 
+// The writer turns these into BLEND_RUNS (row-consecutive pixels), BLEND_TRIANGLES (the distinct
+// sample triples, first seen in raster order) and BLEND_ENTRIES (triangle, w0, w1): w2 is not
+// stored, the weights must sum to 32768.
 struct BlendPixel {
     std::uint16_t x = 0, y = 0;
     std::array<std::uint32_t, 3> sample{};
@@ -31,6 +34,7 @@ struct Content {
     int ref_width = 0, ref_height = 0;
     bool subdivided = false;
     int shape_bits = 32, texture_bits = 8, mean_bits = 8;
+    int blend_index_bits = 0;  // 16 or 32; 0: 16 when the samples and blend triangles fit u16, else 32
     float anchor_x = 0, anchor_y = 0, box_width = 0, box_height = 0;
     std::vector<float> mode_sd;                          // [m]
     std::vector<std::int32_t> shape_mean;                // [2n], 1/65536 pixel

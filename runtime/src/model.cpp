@@ -55,7 +55,8 @@ Status report(Diagnostic* diagnostic, Status status, const char* fmt, ...)
 
 struct Dimensions {
     std::uint32_t channels, points, triangles, modes, samples, width, height;
-    std::uint32_t copy_count, blend_count, shape_bits, texture_bits, mean_bits, expressions;
+    std::uint32_t copy_count, shape_bits, texture_bits, mean_bits, expressions;
+    std::uint32_t blend_runs, blend_triangles, blend_entries, blend_index_bits;
     std::uint32_t sampling;
     std::uint64_t texture_length;
 };
@@ -75,7 +76,10 @@ Status readDimensions(const std::uint8_t* h, Dimensions& d, Diagnostic* diagnost
     d.width = readU32(h + header::kRefWidth);
     d.height = readU32(h + header::kRefHeight);
     d.copy_count = readU32(h + header::kCopyPixelCount);
-    d.blend_count = readU32(h + header::kBlendPixelCount);
+    d.blend_entries = readU32(h + header::kBlendEntryCount);
+    d.blend_runs = readU32(h + header::kBlendRunCount);
+    d.blend_triangles = readU32(h + header::kBlendTriangleCount);
+    d.blend_index_bits = readU32(h + header::kBlendIndexBits);
     d.shape_bits = readU32(h + header::kShapeBasisBits);
     d.texture_bits = readU32(h + header::kTextureBasisBits);
     d.mean_bits = readU32(h + header::kTextureMeanBits);
@@ -106,11 +110,20 @@ Status readDimensions(const std::uint8_t* h, Dimensions& d, Diagnostic* diagnost
     for (const Check& c : bits)
         if (c.value != 8 && c.value != 16)
             return report(diagnostic, Status::BadDimension, "header: %s %u must be 8 or 16", c.name, unsigned(c.value));
+    if (d.blend_index_bits != 16 && d.blend_index_bits != 32)
+        return report(diagnostic, Status::BadDimension, "header: blend index bits %u must be 16 or 32",
+                      unsigned(d.blend_index_bits));
     const std::uint64_t pixels = std::uint64_t(d.width) * d.height;
-    if (std::uint64_t(d.copy_count) + d.blend_count > pixels)
+    if (std::uint64_t(d.copy_count) + d.blend_entries > pixels)
         return report(diagnostic, Status::BadDimension,
-                      "header: %u copy runs + %u blend pixels exceed the %ux%u reference frame", unsigned(d.copy_count),
-                      unsigned(d.blend_count), unsigned(d.width), unsigned(d.height));
+                      "header: %u copy runs + %u blend entries exceed the %ux%u reference frame", unsigned(d.copy_count),
+                      unsigned(d.blend_entries), unsigned(d.width), unsigned(d.height));
+    // Every run holds at least one entry and every entry one triangle, so neither count can
+    // exceed the entry count (this also bounds the sections' sizes).
+    if (d.blend_runs > d.blend_entries || d.blend_triangles > d.blend_entries)
+        return report(diagnostic, Status::BadDimension,
+                      "header: %u blend runs or %u blend triangles exceed the %u blend entries", unsigned(d.blend_runs),
+                      unsigned(d.blend_triangles), unsigned(d.blend_entries));
     d.texture_length = paddedTextureLength(d.channels, d.samples);
     return Status::Ok;
 }
@@ -129,8 +142,10 @@ std::uint64_t expectedSectionBytes(std::uint32_t id, const Dimensions& d)
     case SectionId::Triangles: return 6ull * d.triangles;
     case SectionId::RefShape: return 4 * n2;
     case SectionId::CopyPixels: return kCopyRunBytes * d.copy_count;
-    case SectionId::BlendPixels: return kBlendPixelBytes * d.blend_count;
+    case SectionId::BlendRuns: return kBlendRunBytes * d.blend_runs;
     case SectionId::Expressions: return (kExpressionNameBytes + 4 * m) * d.expressions;
+    case SectionId::BlendTriangles: return blendTriangleBytes(d.blend_index_bits) * d.blend_triangles;
+    case SectionId::BlendEntries: return blendEntryBytes(d.blend_index_bits) * d.blend_entries;
     }
     return 0;
 }
@@ -200,6 +215,61 @@ T at(const std::uint8_t* p)
     return v;
 }
 
+// An index of the blend tables, 16 or 32 bits as the header says.
+std::uint32_t blendIndex(const std::uint8_t* p, std::uint32_t bits)
+{
+    return bits == 16 ? at<std::uint16_t>(p) : at<std::uint32_t>(p);
+}
+
+// BLEND_RUNS in raster order with contiguous entries (so every entry is used by exactly one
+// pixel and no two runs cover the same pixel), BLEND_TRIANGLES' samples < S, BLEND_ENTRIES'
+// triangles < the triangle count and w0 + w1 <= 32768 (w2, the rest, is then >= 0).
+Status checkBlendTables(const Model::Sections& s, const Dimensions& d, Diagnostic* diagnostic)
+{
+    std::uint64_t next_entry = 0, end_position = 0;  // raster position just after the previous run
+    for (std::uint32_t i = 0; i < d.blend_runs; ++i) {
+        const std::uint8_t* e = s.blend_runs + std::size_t(i) * kBlendRunBytes;
+        const std::uint32_t x = at<std::uint16_t>(e), y = at<std::uint16_t>(e + 2), length = at<std::uint16_t>(e + 4);
+        const std::uint32_t first = at<std::uint32_t>(e + 8);
+        if (length == 0 || x + length > d.width || y >= d.height || at<std::uint16_t>(e + 6))
+            return report(diagnostic, Status::BadContent, "BLEND_RUNS: run %u outside the frame, empty or not zero-padded",
+                          unsigned(i));
+        const std::uint64_t position = std::uint64_t(y) * d.width + x;
+        if (position < end_position)
+            return report(diagnostic, Status::BadContent,
+                          "BLEND_RUNS: run %u at (%u, %u) overlaps or precedes the previous run (runs go in raster order)",
+                          unsigned(i), unsigned(x), unsigned(y));
+        if (first != next_entry)
+            return report(diagnostic, Status::BadContent,
+                          "BLEND_RUNS: run %u starts at entry %u, the runs before it end at entry %llu (entries must be contiguous)",
+                          unsigned(i), unsigned(first), (unsigned long long)next_entry);
+        next_entry += length;
+        end_position = position + length;
+    }
+    if (next_entry != d.blend_entries)
+        return report(diagnostic, Status::BadContent, "BLEND_RUNS: the runs cover %llu entries, the header says %u",
+                      (unsigned long long)next_entry, unsigned(d.blend_entries));
+    const std::uint32_t bits = d.blend_index_bits, index_bytes = bits / 8;
+    for (std::uint32_t i = 0; i < 3 * d.blend_triangles; ++i) {
+        const std::uint32_t sample = blendIndex(s.blend_triangles + std::size_t(i) * index_bytes, bits);
+        if (sample >= d.samples)
+            return report(diagnostic, Status::BadContent, "BLEND_TRIANGLES: triangle %u uses sample %u of %u",
+                          unsigned(i / 3), unsigned(sample), unsigned(d.samples));
+    }
+    for (std::uint32_t i = 0; i < d.blend_entries; ++i) {
+        const std::uint8_t* e = s.blend_entries + std::size_t(i) * blendEntryBytes(bits);
+        const std::uint32_t triangle = blendIndex(e, bits);
+        const std::uint32_t w0 = at<std::uint16_t>(e + index_bytes), w1 = at<std::uint16_t>(e + index_bytes + 2);
+        if (triangle >= d.blend_triangles)
+            return report(diagnostic, Status::BadContent, "BLEND_ENTRIES: entry %u uses triangle %u of %u", unsigned(i),
+                          unsigned(triangle), unsigned(d.blend_triangles));
+        if (w0 + w1 > kWeightOne)
+            return report(diagnostic, Status::BadContent, "BLEND_ENTRIES: entry %u has weights %u + %u above %u",
+                          unsigned(i), unsigned(w0), unsigned(w1), unsigned(kWeightOne));
+    }
+    return Status::Ok;
+}
+
 }  // namespace
 
 float Model::modeSd(int mode) const
@@ -250,6 +320,10 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
         return report(diagnostic, Status::WrongEndianness, "endianness tag %08x, expected %08x", unsigned(endian),
                       unsigned(kEndianTag));
     const std::uint32_t version = readU32(file + header::kVersionOffset);
+    if (version == 1)
+        return report(diagnostic, Status::UnsupportedVersion,
+                      "format version 1, this runtime reads version %u: re-export the model with `aam export`",
+                      unsigned(kVersion));
     if (version != kVersion)
         return report(diagnostic, Status::UnsupportedVersion, "format version %u, this runtime reads version %u",
                       unsigned(version), unsigned(kVersion));
@@ -272,7 +346,7 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
         return st;
     const std::uint32_t count = readU32(file + header::kSectionCountOffset);
     if (count != kSectionKinds)
-        return report(diagnostic, Status::BadSectionTable, "%u sections, version 1 has %u", unsigned(count),
+        return report(diagnostic, Status::BadSectionTable, "%u sections, version 2 has %u", unsigned(count),
                       unsigned(kSectionKinds));
     if (kHeaderBytes + std::uint64_t(count) * kSectionEntryBytes > size)
         return report(diagnostic, Status::SizeMismatch, "file ends inside the section table");
@@ -296,10 +370,15 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
     s.triangles = reinterpret_cast<const std::uint16_t*>(section(SectionId::Triangles));
     s.ref_shape = reinterpret_cast<const float*>(section(SectionId::RefShape));
     s.copy_pixels = section(SectionId::CopyPixels);
-    s.blend_pixels = section(SectionId::BlendPixels);
+    s.blend_runs = section(SectionId::BlendRuns);
+    s.blend_triangles = section(SectionId::BlendTriangles);
+    s.blend_entries = section(SectionId::BlendEntries);
     s.expressions = section(SectionId::Expressions);
     s.copy_count = d.copy_count;
-    s.blend_count = d.blend_count;
+    s.blend_run_count = d.blend_runs;
+    s.blend_triangle_count = d.blend_triangles;
+    s.blend_entry_count = d.blend_entries;
+    s.blend_index_bits = int(d.blend_index_bits);
     s.texture_length = std::uint32_t(d.texture_length);
     s.anchor_x = readF32(file + header::kAnchorX);
     s.anchor_y = readF32(file + header::kAnchorY);
@@ -321,19 +400,8 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
         if (s.triangles[i] >= d.points)
             return report(diagnostic, Status::BadContent, "TRIANGLES: triangle %u uses point %u of %u", unsigned(i / 3),
                           unsigned(s.triangles[i]), unsigned(d.points));
-    for (std::uint32_t i = 0; i < d.blend_count; ++i) {
-        const std::uint8_t* e = s.blend_pixels + i * kBlendPixelBytes;
-        std::uint32_t sum = 0;
-        bool ok = at<std::uint16_t>(e) < d.width && at<std::uint16_t>(e + 2) < d.height && at<std::uint16_t>(e + 22) == 0;
-        for (int k = 0; k < 3; ++k) {
-            ok = ok && at<std::uint32_t>(e + 4 + 4 * k) < d.samples;
-            sum += at<std::uint16_t>(e + 16 + 2 * k);
-        }
-        if (!ok || sum != kWeightOne)
-            return report(diagnostic, Status::BadContent,
-                          "BLEND_PIXELS: entry %u outside the frame or the samples, or weights not summing to %u",
-                          unsigned(i), unsigned(kWeightOne));
-    }
+    if (Status st = checkBlendTables(s, d, diagnostic); st != Status::Ok)
+        return st;
     for (std::uint32_t i = 0; i < d.expressions; ++i) {
         const std::uint8_t* e = s.expressions + std::size_t(i) * (kExpressionNameBytes + 4u * d.modes);
         if (e[kExpressionNameBytes - 1] != 0 || e[0] == 0)

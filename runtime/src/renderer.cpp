@@ -249,26 +249,49 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
     }
 }
 
-template <int C>
-void blendPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, std::uint8_t* reference,
-                 int padded_width)
+// Blend runs: pixel (x + i, y) of a run takes entry first + i, {triangle, w0, w1} with
+// w2 = 32768 - w0 - w1, the triangle three sample indices (I = the file's index type). The same
+// integers as version 1's per-pixel table, so the pixels are bit-identical.
+template <int C, class I>
+void blendRuns(const Model::Sections& m, const std::int16_t* texture, std::uint8_t* reference, int padded_width)
 {
-    for (std::uint32_t i = 0; i < count; ++i) {
-        const std::uint8_t* e = table + i * format::kBlendPixelBytes;
-        std::uint16_t x, y, w[3];
-        std::uint32_t s[3];
-        std::memcpy(&x, e, 2);
-        std::memcpy(&y, e + 2, 2);
-        std::memcpy(s, e + 4, 12);
-        std::memcpy(w, e + 16, 6);
+    constexpr std::size_t kEntryBytes = sizeof(I) + 4;
+    for (std::uint32_t r = 0; r < m.blend_run_count; ++r) {
+        const std::uint8_t* run = m.blend_runs + std::size_t(r) * format::kBlendRunBytes;
+        std::uint16_t x, y, length;
+        std::uint32_t first;
+        std::memcpy(&x, run, 2);
+        std::memcpy(&y, run + 2, 2);
+        std::memcpy(&length, run + 4, 2);
+        std::memcpy(&first, run + 8, 4);
         std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
-        for (int c = 0; c < C; ++c) {
-            // |texture| <= 4096 and the weights sum to 2^15: no overflow.
-            const std::int32_t v = w[0] * texture[std::size_t(s[0]) * C + c] + w[1] * texture[std::size_t(s[1]) * C + c] +
-                                   w[2] * texture[std::size_t(s[2]) * C + c];
-            dst[c] = toGrey((v + std::int32_t(format::kWeightOne / 2)) >> 15);
+        const std::uint8_t* e = m.blend_entries + std::size_t(first) * kEntryBytes;
+        for (int i = 0; i < int(length); ++i, e += kEntryBytes, dst += kRefBytes<C>) {
+            I triangle;
+            std::uint16_t w0, w1;
+            std::memcpy(&triangle, e, sizeof(I));
+            std::memcpy(&w0, e + sizeof(I), 2);
+            std::memcpy(&w1, e + sizeof(I) + 2, 2);
+            const std::int32_t w2 = std::int32_t(format::kWeightOne) - w0 - w1;  // >= 0: checked at load
+            I s[3];
+            std::memcpy(s, m.blend_triangles + std::size_t(triangle) * 3 * sizeof(I), sizeof s);
+            for (int c = 0; c < C; ++c) {
+                // |texture| <= 4096 and the weights sum to 2^15: no overflow.
+                const std::int32_t v = w0 * texture[std::size_t(s[0]) * C + c] + w1 * texture[std::size_t(s[1]) * C + c] +
+                                       w2 * texture[std::size_t(s[2]) * C + c];
+                dst[c] = toGrey((v + std::int32_t(format::kWeightOne / 2)) >> 15);
+            }
         }
     }
+}
+
+template <int C>
+void blendPixels(const Model::Sections& m, const std::int16_t* texture, std::uint8_t* reference, int padded_width)
+{
+    if (m.blend_index_bits == 16)
+        blendRuns<C, std::uint16_t>(m, texture, reference, padded_width);
+    else
+        blendRuns<C, std::uint32_t>(m, texture, reference, padded_width);
 }
 
 // ---- pixels ------------------------------------------------------------------------------------
@@ -884,10 +907,10 @@ void Renderer::fillReference()
     const int pw = model_->referenceWidth() + 2;
     if (model_->channels() == 1) {
         copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
-        blendPixels<1>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
+        blendPixels<1>(s, texture_, reference_, pw);
     } else {
         copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
-        blendPixels<3>(s.blend_pixels, s.blend_count, texture_, reference_, pw);
+        blendPixels<3>(s, texture_, reference_, pw);
     }
 }
 

@@ -46,8 +46,10 @@ const char* sectionName(std::uint32_t id)
     case SectionId::Triangles: return "TRIANGLES";
     case SectionId::RefShape: return "REF_SHAPE";
     case SectionId::CopyPixels: return "COPY_RUNS";
-    case SectionId::BlendPixels: return "BLEND_PIXELS";
+    case SectionId::BlendRuns: return "BLEND_RUNS";
     case SectionId::Expressions: return "EXPRESSIONS";
+    case SectionId::BlendTriangles: return "BLEND_TRIANGLES";
+    case SectionId::BlendEntries: return "BLEND_ENTRIES";
     }
     return "unknown";
 }

@@ -18,6 +18,8 @@ int main(int argc, char** argv)
                 auto content = aamtest::syntheticContent(channels, blend, side);
                 content.texture_bits = side == 9 ? 16 : 8;
                 content.mean_bits = blend ? 16 : 8;
+                // Both blend index sizes (the 9x9 blend models with 32-bit indices).
+                content.blend_index_bits = blend && side == 9 ? 32 : 0;
                 const auto bytes = aam::aamq::write(content);
                 const std::string path = std::string(argv[1]) + "/seed-" + std::to_string(written++) + ".aamq";
                 std::FILE* f = std::fopen(path.c_str(), "wb");

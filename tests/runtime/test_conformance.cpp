@@ -79,25 +79,28 @@ TEST_CASE("the exported model is at most a third of the float model file", "[run
 {
     const auto dir = std::filesystem::temp_directory_path() / ("aam-conformance-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
-    for (bool color : {false, true}) {
-        const aam::AamModel& model = trained(color, aam::Sampling::Dense);
-        const auto path = (dir / "model.aam").string();
-        aam::saveModel(path, model);
-        const auto float_bytes = std::filesystem::file_size(path);
-        const auto bytes = aam::exportAamq(model);
-        INFO(describe(color, aam::Sampling::Dense) << ": " << bytes.size() << " vs " << float_bytes << " bytes");
-        CHECK(bytes.size() * 3 <= float_bytes);
-        // And the loaded model carries the float model's dimensions and expressions.
-        aamtest::AlignedBytes aligned(bytes);
-        aamrt::Model q;
-        REQUIRE(q.load(aligned.data.get(), aligned.size) == aamrt::Status::Ok);
-        CHECK(q.modeCount() == model.appearanceModes());
-        CHECK(q.sampleCount() == model.sampleCount());
-        CHECK(q.channels() == model.channels);
-        CHECK(q.expressionCount() == int(model.expressions.size()));
-        for (int j = 0; j < q.modeCount(); ++j)
-            CHECK(q.modeSd(j) == Approx(model.appearanceSd()[j]).epsilon(1e-6));
-    }
+    // Subdivided models too: their blend tables (runs, a triangle table, 6-byte entries since
+    // format version 2) are what decides their share.
+    for (bool color : {false, true})
+        for (aam::Sampling sampling : {aam::Sampling::Dense, aam::Sampling::Subdivide}) {
+            const aam::AamModel& model = trained(color, sampling);
+            const auto path = (dir / "model.aam").string();
+            aam::saveModel(path, model);
+            const auto float_bytes = std::filesystem::file_size(path);
+            const auto bytes = aam::exportAamq(model);
+            INFO(describe(color, sampling) << ": " << bytes.size() << " vs " << float_bytes << " bytes");
+            CHECK(bytes.size() * 3 <= float_bytes);
+            // And the loaded model carries the float model's dimensions and expressions.
+            aamtest::AlignedBytes aligned(bytes);
+            aamrt::Model q;
+            REQUIRE(q.load(aligned.data.get(), aligned.size) == aamrt::Status::Ok);
+            CHECK(q.modeCount() == model.appearanceModes());
+            CHECK(q.sampleCount() == model.sampleCount());
+            CHECK(q.channels() == model.channels);
+            CHECK(q.expressionCount() == int(model.expressions.size()));
+            for (int j = 0; j < q.modeCount(); ++j)
+                CHECK(q.modeSd(j) == Approx(model.appearanceSd()[j]).epsilon(1e-6));
+        }
     std::filesystem::remove_all(dir);
 }
 

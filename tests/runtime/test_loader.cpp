@@ -110,10 +110,19 @@ TEST_CASE("basic identity checks: magic, version, endianness, alignment, size", 
     }
     {
         auto b = good;
-        setU32(b, fmt::header::kVersionOffset, 2);
+        setU32(b, fmt::header::kVersionOffset, 3);
         fixHeaderCrc(b);
         CHECK(load(b, &message) == Status::UnsupportedVersion);
-        CHECK(message.find("version 2") != std::string::npos);
+        CHECK(message.find("version 3") != std::string::npos);
+    }
+    {
+        // Version 1 (24-byte BLEND_PIXELS) is refused with the way out: export again.
+        auto b = good;
+        setU32(b, fmt::header::kVersionOffset, 1);
+        fixHeaderCrc(b);
+        CHECK(load(b, &message) == Status::UnsupportedVersion);
+        CHECK(message.find("version 1") != std::string::npos);
+        CHECK(message.find("aam export") != std::string::npos);
     }
     {
         auto b = good;
@@ -153,7 +162,10 @@ TEST_CASE("every header dimension out of range is refused with BadDimension", "[
         {h::kRefWidth, {0, 4097, 0xFFFFFFFFu}},
         {h::kRefHeight, {0, 4097, 0xFFFFFFFFu}},
         {h::kCopyPixelCount, {16 * 16 + 1, 0xFFFFFFFFu}},
-        {h::kBlendPixelCount, {16 * 16, 0xFFFFFFFFu}},
+        {h::kBlendEntryCount, {16 * 16, 0xFFFFFFFFu}},
+        {h::kBlendRunCount, {1, 0xFFFFFFFFu}},       // more runs than entries (0 here)
+        {h::kBlendTriangleCount, {1, 0xFFFFFFFFu}},  // more triangles than entries
+        {h::kBlendIndexBits, {0, 8, 24, 64, 0xFFFFFFFFu}},
         {h::kShapeBasisBits, {0, 7, 9, 24, 64}},
         {h::kTextureBasisBits, {0, 4, 12, 0xFFFFFFFFu}},
         {h::kTextureMeanBits, {1, 32}},
@@ -368,10 +380,111 @@ TEST_CASE("hostile values inside sections are refused with BadContent", "[runtim
         CHECK(load(b, &message) == Status::BadContent);
         CHECK_FALSE(message.empty());
     }
-    // Blend weights must sum to one (Q15).
-    auto b = validFile(1, true);
-    const std::size_t e = entryOf(b, fmt::SectionId::BlendPixels);
-    b[getU32(b, e + 4) + 16] ^= 1;
-    fixSectionCrc(b, fmt::SectionId::BlendPixels);
-    CHECK(load(b) == Status::BadContent);
+}
+
+TEST_CASE("hostile blend tables are refused with BadContent and a message naming the section", "[runtime][loader]")
+{
+    // The synthetic subdivided model: 16 runs (one a row, 16 pixels each, entries 16y..16y+15),
+    // 256 triangles (one a pixel) over 256 samples, weights 8192, 24576, 0.
+    struct Case {
+        const char* what;
+        fmt::SectionId id;
+        std::size_t offset;  // inside the section; for the index fields, in units of the index size
+        bool index;          // an index field (2 or 4 bytes as the file's index bits) or a u16
+        std::uint32_t value;
+        const char* section;
+    };
+    const Case cases[] = {
+        {"entry's triangle beyond the triangle table", fmt::SectionId::BlendEntries, 0, true, 256, "BLEND_ENTRIES"},
+        {"last entry's triangle far beyond", fmt::SectionId::BlendEntries, 255, true, 0xFFFF, "BLEND_ENTRIES"},
+        {"triangle's sample index = S", fmt::SectionId::BlendTriangles, 0, true, 256, "BLEND_TRIANGLES"},
+        {"last triangle's last sample far beyond", fmt::SectionId::BlendTriangles, 3 * 255 + 2, true, 0xFFFF,
+         "BLEND_TRIANGLES"},
+        {"w0 + w1 = 32768 + 1", fmt::SectionId::BlendEntries, 0, false, 32768 - 24576 + 1, "BLEND_ENTRIES"},
+        {"w0 = w1 = 65535", fmt::SectionId::BlendEntries, 0, false, 65535, "BLEND_ENTRIES"},
+        {"run starting beyond the row", fmt::SectionId::BlendRuns, 0, false, 16, "BLEND_RUNS"},
+        {"run ending beyond the row", fmt::SectionId::BlendRuns, 0, false, 1, "BLEND_RUNS"},
+        {"run below the frame", fmt::SectionId::BlendRuns, 12 * 15 + 2, false, 16, "BLEND_RUNS"},
+        {"run longer than the row", fmt::SectionId::BlendRuns, 4, false, 17, "BLEND_RUNS"},
+        {"empty run", fmt::SectionId::BlendRuns, 4, false, 0, "BLEND_RUNS"},
+        {"run padding not zero", fmt::SectionId::BlendRuns, 6, false, 1, "BLEND_RUNS"},
+        {"run overlapping the previous one (same row)", fmt::SectionId::BlendRuns, 12 + 2, false, 0, "BLEND_RUNS"},
+        {"run before the previous one (raster order)", fmt::SectionId::BlendRuns, 12 * 2 + 2, false, 0, "BLEND_RUNS"},
+        {"run whose entries do not follow the previous run's", fmt::SectionId::BlendRuns, 12 + 8, false, 17, "BLEND_RUNS"},
+        {"run reusing the previous run's entries", fmt::SectionId::BlendRuns, 12 + 8, false, 0, "BLEND_RUNS"},
+        {"runs covering fewer entries than there are", fmt::SectionId::BlendRuns, 12 * 15 + 4, false, 15, "BLEND_RUNS"},
+    };
+    for (int bits : {16, 32}) {
+        auto content = aamtest::syntheticContent(1, true);
+        content.blend_index_bits = bits;
+        const auto good = aam::aamq::write(content);
+        REQUIRE(getU32(good, fmt::header::kBlendIndexBits) == std::uint32_t(bits));
+        REQUIRE(load(good) == Status::Ok);
+        for (const Case& c : cases) {
+            auto b = good;
+            const std::size_t e = entryOf(b, c.id), base = getU32(b, e + 4);
+            const std::size_t index_bytes = std::size_t(bits / 8);
+            std::size_t at = base + c.offset, width = 2;
+            if (c.id == fmt::SectionId::BlendEntries)  // entry k: {index, w0, w1}; c.offset = k (index) or 0 (w0)
+                at = base + (c.index ? c.offset * (index_bytes + 4) : index_bytes);
+            else if (c.index)
+                at = base + c.offset * index_bytes;
+            if (c.index)
+                width = index_bytes;
+            if (c.value == 65535 && !c.index)  // both weights
+                std::memcpy(b.data() + at + 2, &c.value, 2);
+            std::memcpy(b.data() + at, &c.value, width);
+            fixSectionCrc(b, c.id);
+            std::string message;
+            INFO(c.what << ", " << bits << "-bit indices");
+            CHECK(load(b, &message) == Status::BadContent);
+            CHECK(message.find(c.section) != std::string::npos);
+        }
+        {
+            // Index bits that disagree with the sections' sizes.
+            auto b = good;
+            setU32(b, fmt::header::kBlendIndexBits, bits == 16 ? 32 : 16);
+            fixHeaderCrc(b);
+            INFO(bits << "-bit file claiming the other index size");
+            CHECK(load(b) == Status::SectionSize);
+        }
+    }
+}
+
+TEST_CASE("the writer picks 16-bit blend indices when they fit, 32-bit ones otherwise", "[runtime][loader]")
+{
+    CHECK(getU32(validFile(1, true), fmt::header::kBlendIndexBits) == 16);
+    // 257 x 257 = 66049 samples: sample indices no longer fit u16.
+    const auto big = aam::aamq::write(aamtest::syntheticContent(1, true, 257));
+    CHECK(getU32(big, fmt::header::kBlendIndexBits) == 32);
+    CHECK(getU32(big, fmt::header::kBlendTriangleCount) == 257u * 257u);
+    CHECK(load(big) == Status::Ok);
+    auto content = aamtest::syntheticContent(1, true, 257);
+    content.blend_index_bits = 16;
+    CHECK_THROWS_WITH(aam::aamq::write(content), Catch::Contains("blend index bits"));
+}
+
+TEST_CASE("blend tables: runs per row, one triangle per distinct sample triple", "[runtime][loader]")
+{
+    // Every pixel of the synthetic subdivided model blends its own sample and its right neighbour:
+    // 256 distinct triples; a model whose pixels share triples stores each triple once.
+    const auto b = validFile(1, true);
+    CHECK(getU32(b, fmt::header::kBlendEntryCount) == 256);
+    CHECK(getU32(b, fmt::header::kBlendRunCount) == 16);
+    CHECK(getU32(b, fmt::header::kBlendTriangleCount) == 256);
+    auto content = aamtest::syntheticContent(1, true);
+    for (auto& p : content.blend_pixels)
+        p.sample = {std::uint32_t(p.y) * 16, std::uint32_t(p.y) * 16 + 1, 0};  // one triple a row
+    content.blend_pixels.erase(content.blend_pixels.begin() + 5);  // row 0 becomes two runs
+    const auto shared = aam::aamq::write(content);
+    CHECK(getU32(shared, fmt::header::kBlendEntryCount) == 255);
+    CHECK(getU32(shared, fmt::header::kBlendRunCount) == 17);
+    CHECK(getU32(shared, fmt::header::kBlendTriangleCount) == 16);
+    CHECK(load(shared) == Status::Ok);
+    // The same pixel twice, or weights not summing to one, cannot be written.
+    content.blend_pixels.push_back(content.blend_pixels.back());
+    CHECK_THROWS_WITH(aam::aamq::write(content), Catch::Contains("same place"));
+    content.blend_pixels.pop_back();
+    content.blend_pixels.back().weight[2] = 1;
+    CHECK_THROWS_WITH(aam::aamq::write(content), Catch::Contains("sum to 32768"));
 }

@@ -11,7 +11,9 @@ namespace aamrt::format {
 
 // "\x89AAMQ\r\n\x1a": a non-ASCII first byte and the CR LF / EOF bytes catch text-mode mangling.
 inline constexpr std::uint8_t kMagic[8] = {0x89, 'A', 'A', 'M', 'Q', '\r', '\n', 0x1a};
-inline constexpr std::uint32_t kVersion = 1;
+// Version 2 (the blend tables as runs, a triangle table and 6- or 8-byte entries, instead of
+// version 1's 24-byte BLEND_PIXELS) is the only one read: a version 1 file must be re-exported.
+inline constexpr std::uint32_t kVersion = 2;
 inline constexpr std::uint32_t kEndianTag = 0x01020304u;  // stored as bytes 04 03 02 01
 inline constexpr std::uint32_t kHeaderBytes = 256;
 inline constexpr std::uint32_t kSectionEntryBytes = 16;
@@ -40,7 +42,7 @@ inline constexpr std::size_t kSampleCount = 48;
 inline constexpr std::size_t kRefWidth = 52;
 inline constexpr std::size_t kRefHeight = 56;
 inline constexpr std::size_t kCopyPixelCount = 60;  // number of copy runs
-inline constexpr std::size_t kBlendPixelCount = 64;
+inline constexpr std::size_t kBlendEntryCount = 64;  // reference pixels with three sources
 inline constexpr std::size_t kShapeBasisBits = 68;
 inline constexpr std::size_t kTextureBasisBits = 72;
 inline constexpr std::size_t kTextureMeanBits = 76;
@@ -51,7 +53,10 @@ inline constexpr std::size_t kAnchorX = 92;       // f32: centre of the mean sha
 inline constexpr std::size_t kAnchorY = 96;       // f32
 inline constexpr std::size_t kBoxWidth = 100;     // f32: size of the mean shape's bounding box
 inline constexpr std::size_t kBoxHeight = 104;    // f32
-inline constexpr std::size_t kReservedBegin = 108;  // zero up to the CRC
+inline constexpr std::size_t kBlendRunCount = 108;
+inline constexpr std::size_t kBlendTriangleCount = 112;
+inline constexpr std::size_t kBlendIndexBits = 116;  // 16 or 32: BLEND_TRIANGLES and BLEND_ENTRIES indices
+inline constexpr std::size_t kReservedBegin = 120;  // zero up to the CRC
 inline constexpr std::size_t kHeaderCrcOffset = 252;  // CRC32 of bytes [0, 252)
 }  // namespace header
 
@@ -66,13 +71,18 @@ enum class SectionId : std::uint32_t {
     Triangles = 8,      // u16[T][3]         mesh over the landmarks
     RefShape = 9,       // f32[2n]           mean shape in the reference frame (warp source)
     CopyPixels = 10,    // COPY_RUNS {u16 x, u16 y, u16 length, u16 0, u32 first sample}[copy run count]
-    BlendPixels = 11,   // {u16 x, u16 y, u32 s[3], u16 w[3], u16 0}[blend count]
+    BlendRuns = 11,     // {u16 x, u16 y, u16 length, u16 0, u32 first entry}[blend run count]
     Expressions = 12,   // {char name[32], f32 c[m]}[expression count]
+    BlendTriangles = 13,  // uN[blend triangle count][3]   sample indices of the source triangles
+    BlendEntries = 14,    // {uN triangle, u16 w0, u16 w1}[blend entry count], w2 = 32768 - w0 - w1
 };
-inline constexpr std::uint32_t kSectionKinds = 12;
+inline constexpr std::uint32_t kSectionKinds = 14;
 
 inline constexpr std::size_t kCopyRunBytes = 12;
-inline constexpr std::size_t kBlendPixelBytes = 24;
+inline constexpr std::size_t kBlendRunBytes = 12;
+// N = blend index bits (16 or 32).
+constexpr std::size_t blendTriangleBytes(std::uint32_t index_bits) { return 3 * (index_bits / 8); }
+constexpr std::size_t blendEntryBytes(std::uint32_t index_bits) { return index_bits / 8 + 4; }
 
 const char* sectionName(std::uint32_t id);
 

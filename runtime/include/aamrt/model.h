@@ -49,9 +49,13 @@ public:
         const std::uint16_t* triangles;
         const float* ref_shape;
         const std::uint8_t* copy_pixels;
-        const std::uint8_t* blend_pixels;
+        const std::uint8_t* blend_runs;
+        const std::uint8_t* blend_triangles;
+        const std::uint8_t* blend_entries;
         const std::uint8_t* expressions;
-        std::uint32_t copy_count, blend_count;  // copy runs, blend pixels
+        std::uint32_t copy_count;  // copy runs
+        std::uint32_t blend_run_count, blend_triangle_count, blend_entry_count;
+        int blend_index_bits;  // 16 or 32
         std::uint32_t texture_length;  // padded to whole blocks
         float anchor_x, anchor_y, box_width, box_height;
         // Fixed-point fraction bits of the shape's per-frame mode weights, derived at load from
