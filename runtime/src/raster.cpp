@@ -79,54 +79,35 @@ Span TriangleRaster::span(int row) const
 
 TriangleRaster::RowWalker TriangleRaster::walk(int row) const
 {
+    constexpr std::int64_t kNever = std::int64_t(1) << 62;
     RowWalker w;
     w.width_ = width_;
-    for (int i = 0; i < 3; ++i) {
-        const Edge& e = edges_[i];
-        RowWalker::EdgeStep& s = w.edges_[i];
+    w.row_ = row;
+    w.first_row_ = std::int64_t(-1) << 40;
+    w.end_row_ = std::int64_t(1) << 40;
+    w.left_[0].q = w.left_[1].q = kNever;  // -q never exceeds 0
+    w.right_[0].q = w.right_[1].q = kNever;
+    int lefts = 0, rights = 0;
+    for (const Edge& e : edges_) {
         const std::int64_t k = e.a << kSubpixelBits;
-        s.r = (e.b << kSubpixelBits) * row + e.c;
-        s.d = e.b << kSubpixelBits;
-        s.sign = k > 0 ? 1 : (k < 0 ? -1 : 0);
-        s.den = k > 0 ? k : -k;
-        if (s.den != 0) {
-            s.q = floorDiv(s.r, s.den);
-            s.rem = s.r - s.q * s.den;
-            s.dq = floorDiv(s.d, s.den);
-            s.dr = s.d - s.dq * s.den;
+        const std::int64_t r = (e.b << kSubpixelBits) * row + e.c, d = e.b << kSubpixelBits;
+        if (k == 0) {
+            // Horizontal: E = r + d * t >= 0 for row + t; d != 0 because the triangle has area.
+            if (d > 0)
+                w.first_row_ = row - floorDiv(r, d);  // t >= ceil(-r / d)
+            else
+                w.end_row_ = row + floorDiv(r, -d) + 1;  // t <= floor(r / -d)
+            continue;
         }
+        // The edges' a sum to zero, so at most two have either sign.
+        RowWalker::EdgeStep& s = k > 0 ? w.left_[lefts++ & 1] : w.right_[rights++ & 1];
+        s.den = k > 0 ? k : -k;
+        s.q = floorDiv(r, s.den);
+        s.rem = r - s.q * s.den;
+        s.dq = floorDiv(d, s.den);
+        s.dr = d - s.dq * s.den;
     }
     return w;
-}
-
-// As span(row): k > 0 gives lo = ceil(-r / k) = -floor(r / k); k < 0 gives hi = floor(r / -k) + 1.
-Span TriangleRaster::RowWalker::span() const
-{
-    std::int64_t lo = 0, hi = width_;
-    for (const EdgeStep& s : edges_) {
-        if (s.sign > 0)
-            lo = -s.q > lo ? -s.q : lo;
-        else if (s.sign < 0)
-            hi = s.q + 1 < hi ? s.q + 1 : hi;
-        else if (s.r < 0)
-            return {0, 0};
-    }
-    return lo < hi ? Span{int(lo), int(hi)} : Span{0, 0};
-}
-
-void TriangleRaster::RowWalker::next()
-{
-    for (EdgeStep& s : edges_) {
-        s.r += s.d;
-        if (s.sign != 0) {
-            s.q += s.dq;
-            s.rem += s.dr;
-            if (s.rem >= s.den) {
-                s.rem -= s.den;
-                ++s.q;
-            }
-        }
-    }
 }
 
 }  // namespace aamrt

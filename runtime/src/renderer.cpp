@@ -523,58 +523,91 @@ inline void storeQuad(const Quad& q, std::uint8_t* out)
     }
 }
 
-// The whole run, four pixels a step; in the last step the lanes past the end repeat the first
-// pixel's neighbours (always inside the image) and only the run's pixels are stored.
+// Stores the first `count` (1..3) pixels of a step: the lanes past a span's end must not touch
+// the frame (another triangle, or the background, owns those pixels).
 template <PixelFormat F>
-void sampleRunColourSse2(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v,
-                         std::int32_t du, std::int32_t dv, int count, std::uint8_t* out)
+inline void storePartialQuad(const Quad& q, int count, std::uint8_t* out)
 {
-    const std::size_t row_bytes = std::size_t(padded_width) * 4;
-    // Lane k holds u + k * du; unsigned arithmetic because lanes past the run's end may wrap (the
-    // run's own positions are in range: the caller checked both ends).
-    auto lanes = [](std::int32_t a, std::int32_t d) {
-        const std::uint32_t ua = std::uint32_t(a), ud = std::uint32_t(d);
-        return _mm_setr_epi32(int(ua), int(ua + ud), int(ua + 2 * ud), int(ua + 3 * ud));
-    };
-    __m128i uq = lanes(u, du), vq = lanes(v, dv);
-    const __m128i du4 = _mm_set1_epi32(int(std::uint32_t(du) * 4u)), dv4 = _mm_set1_epi32(int(std::uint32_t(dv) * 4u));
-    // Offset ((v >> 16) + 1) * padded_width + (u >> 16) + 1 by one multiply-add of 16-bit halves:
-    // both coordinates are in 0..4097 and padded_width <= 4098 for the run's pixels.
-    const __m128i one = _mm_set1_epi32(1), row_col = _mm_set1_epi32(padded_width | (1 << 16));
-    const __m128i lane_index = _mm_setr_epi32(0, 1, 2, 3);
-    for (int start = 0; start < count; start += 4, out += 4 * bpp<F>()) {
-        const int left = count - start;
-        const __m128i vy = _mm_add_epi32(_mm_srai_epi32(vq, 16), one), ux = _mm_add_epi32(_mm_srai_epi32(uq, 16), one);
-        __m128i offset = _mm_madd_epi16(_mm_or_si128(vy, _mm_slli_epi32(ux, 16)), row_col);
-        if (left < 4) {  // lanes past the end: the first pixel's offset
-            const __m128i keep = _mm_cmplt_epi32(lane_index, _mm_set1_epi32(left));
-            offset = _mm_or_si128(_mm_and_si128(keep, offset), _mm_andnot_si128(keep, _mm_shuffle_epi32(offset, 0)));
-        }
-        alignas(16) std::uint32_t at[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(at), offset);
-        __m128i top, bottom;
-        quadWeights(uq, vq, top, bottom);
-        uq = _mm_add_epi32(uq, du4);
-        vq = _mm_add_epi32(vq, dv4);
-        const __m128i t0 = _mm_unpacklo_epi16(top, top), t1 = _mm_unpackhi_epi16(top, top);
-        const __m128i b0 = _mm_unpacklo_epi16(bottom, bottom), b1 = _mm_unpackhi_epi16(bottom, bottom);
-        Quad q;
-        q.first = lerpPair(reference + std::size_t(at[0]) * 4, reference + std::size_t(at[1]) * 4, row_bytes,
-                           _mm_unpacklo_epi32(t0, t0), _mm_unpacklo_epi32(t1, t1), _mm_unpacklo_epi32(b0, b0),
-                           _mm_unpacklo_epi32(b1, b1));
-        q.second = lerpPair(reference + std::size_t(at[2]) * 4, reference + std::size_t(at[3]) * 4, row_bytes,
-                            _mm_unpackhi_epi32(t0, t0), _mm_unpackhi_epi32(t1, t1), _mm_unpackhi_epi32(b0, b0),
-                            _mm_unpackhi_epi32(b1, b1));
-        if (left >= 4) {
-            storeQuad<F>(q, out);
-        } else {
-            std::uint8_t pixels[4 * 4];
-            storeQuad<F>(q, pixels);
-            for (int k = 0; k < left; ++k)  // fixed-size copies: no library call
-                std::memcpy(out + k * bpp<F>(), pixels + k * bpp<F>(), bpp<F>());
-        }
+    if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+        std::uint8_t pixels[8];
+        storeQuad<F>(q, pixels);
+        if (count >= 2)
+            std::memcpy(out, pixels, 4);
+        if (count != 2)  // the first pixel (count 1) or the third (count 3)
+            std::memcpy(out + 2 * (count - 1), pixels + 2 * (count - 1), 2);
+    } else {
+        std::uint8_t pixels[4 * 4];
+        storeQuad<F>(q, pixels);
+        for (int k = 0; k < count; ++k)  // fixed-size copies: no library call
+            std::memcpy(out + k * bpp<F>(), pixels + k * bpp<F>(), bpp<F>());
     }
 }
+
+// The colour spans of one triangle, four pixels a step. What is fixed for the triangle (the
+// steps of four lanes, the reference image's origin) is set up once, so a span costs little more
+// than its steps (spans average about ten pixels). In a span's last step the lanes past the end
+// repeat the first pixel's neighbours (always inside the image) and only the span's pixels are
+// stored.
+template <PixelFormat F>
+class ColourSpansSse2 {
+public:
+    ColourSpansSse2(const std::uint8_t* reference, int padded_width, std::int32_t du, std::int32_t dv)
+        // Offsets are taken from the pixel at reference (0, 0), inside the one-pixel border, so
+        // the border's +1 in both coordinates is already in the base.
+        : origin_(reference + (std::size_t(padded_width) + 1) * 4), row_bytes_(std::size_t(padded_width) * 4),
+          du_lanes_(lanes(0, du)), dv_lanes_(lanes(0, dv)), du4_(_mm_set1_epi32(int(std::uint32_t(du) * 4u))),
+          dv4_(_mm_set1_epi32(int(std::uint32_t(dv) * 4u))), row_col_(_mm_set1_epi32(padded_width | (1 << 16)))
+    {
+    }
+
+    // `count` pixels from 16.16 position (u, v), stepping (du, dv) a pixel; the caller checked that
+    // every position of the span lies in [-1, W) x [-1, H).
+    void run(std::int32_t u, std::int32_t v, int count, std::uint8_t* out) const
+    {
+        // Lane k holds u + k * du; unsigned arithmetic because lanes past the span's end may wrap.
+        __m128i uq = _mm_add_epi32(_mm_set1_epi32(u), du_lanes_), vq = _mm_add_epi32(_mm_set1_epi32(v), dv_lanes_);
+        for (; count > 0; count -= 4, out += 4 * bpp<F>()) {
+            // Offset (v >> 16) * padded_width + (u >> 16) by one multiply-add of 16-bit halves:
+            // both coordinates are in -1..4095 and padded_width <= 4098 for the span's pixels.
+            __m128i offset = _mm_madd_epi16(_mm_or_si128(_mm_and_si128(_mm_srai_epi32(vq, 16), _mm_set1_epi32(0xFFFF)),
+                                                         _mm_slli_epi32(_mm_srai_epi32(uq, 16), 16)),
+                                            row_col_);
+            if (count < 4) {  // lanes past the end: the first pixel's offset
+                const __m128i keep = _mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(count));
+                offset = _mm_or_si128(_mm_and_si128(keep, offset), _mm_andnot_si128(keep, _mm_shuffle_epi32(offset, 0)));
+            }
+            alignas(16) std::int32_t at[4];
+            _mm_store_si128(reinterpret_cast<__m128i*>(at), offset);
+            __m128i top, bottom;
+            quadWeights(uq, vq, top, bottom);
+            uq = _mm_add_epi32(uq, du4_);
+            vq = _mm_add_epi32(vq, dv4_);
+            const __m128i t0 = _mm_unpacklo_epi16(top, top), t1 = _mm_unpackhi_epi16(top, top);
+            const __m128i b0 = _mm_unpacklo_epi16(bottom, bottom), b1 = _mm_unpackhi_epi16(bottom, bottom);
+            Quad q;
+            q.first = lerpPair(origin_ + std::ptrdiff_t(at[0]) * 4, origin_ + std::ptrdiff_t(at[1]) * 4, row_bytes_,
+                               _mm_unpacklo_epi32(t0, t0), _mm_unpacklo_epi32(t1, t1), _mm_unpacklo_epi32(b0, b0),
+                               _mm_unpacklo_epi32(b1, b1));
+            q.second = lerpPair(origin_ + std::ptrdiff_t(at[2]) * 4, origin_ + std::ptrdiff_t(at[3]) * 4, row_bytes_,
+                                _mm_unpackhi_epi32(t0, t0), _mm_unpackhi_epi32(t1, t1), _mm_unpackhi_epi32(b0, b0),
+                                _mm_unpackhi_epi32(b1, b1));
+            if (count >= 4)
+                storeQuad<F>(q, out);
+            else
+                storePartialQuad<F>(q, count, out);
+        }
+    }
+
+private:
+    static __m128i lanes(std::int32_t a, std::int32_t d)
+    {
+        const std::uint32_t ua = std::uint32_t(a), ud = std::uint32_t(d);
+        return _mm_setr_epi32(int(ua), int(ua + ud), int(ua + 2 * ud), int(ua + 3 * ud));
+    }
+    const std::uint8_t* origin_;
+    std::size_t row_bytes_;
+    __m128i du_lanes_, dv_lanes_, du4_, dv4_, row_col_;
+};
 #endif
 
 // A run of pixels inside the reference image, in batches: first the offsets and weights of a
@@ -583,11 +616,6 @@ template <int C, PixelFormat F>
 void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, std::int32_t v, std::int32_t du,
                std::int32_t dv, int count, std::uint8_t* out)
 {
-#if defined(__SSE2__)
-    if constexpr (C == 3) {
-        return sampleRunColourSse2<F>(reference, padded_width, u, v, du, dv, count, out);
-    }
-#endif
     constexpr int kBatch = 64;
     std::uint32_t offset[kBatch], top[kBatch], bottom[kBatch];
     for (int start = 0; start < count; start += kBatch) {
@@ -614,48 +642,83 @@ struct Affine {
     double ux, uy, u0, vx, vy, v0;  // u = ux * X + uy * Y + u0 (reference pixels from output pixels)
 };
 
+// The map in fixed point for the common triangle, anchored at the triangle's first row so the
+// numbers stay small: u(X, Y) = (u_row0 + ux * X + uy * (Y - y0)) / 2^32 reference pixels.
+struct FixedMap {
+    std::int64_t ux, uy, u_row0, vx, vy, v_row0;  // 1/2^32 reference pixel
+    std::int32_t du, dv;                          // per output column, 16.16
+};
+
+// True when every covered pixel of the triangle samples well inside the reference image, so its
+// spans need no clamp: the covered centres lie in the snapped output triangle, which the map
+// takes exactly onto the reference triangle; the fixed-point walk strays from the exact position
+// by under 0.07 pixel over a span of 8192 columns. So the reference triangle must lie in
+// [-0.5, W - 0.5] x [-0.5, H - 0.5], inside the sampler's [-1, W) x [-1, H). The slopes are bounded
+// so the 16.16 steps and 32.32 products cannot overflow (an output triangle squeezed to a sliver
+// takes the clamped path instead).
+bool fixedMap(const Affine& map, const float* r0, const float* r1, const float* r2, int ref_w, int ref_h, int y0,
+              FixedMap& f)
+{
+    auto inside = [](float p, int side) { return p >= -0.5f && p <= float(side) - 0.5f; };
+    if (!(inside(r0[0], ref_w) && inside(r1[0], ref_w) && inside(r2[0], ref_w) && inside(r0[1], ref_h) &&
+          inside(r1[1], ref_h) && inside(r2[1], ref_h)))
+        return false;
+    constexpr double kMaxSlope = 4096.0, kMaxStart = double(1 << 30), one = 4294967296.0;
+    const double u_row0 = map.uy * y0 + map.u0, v_row0 = map.vy * y0 + map.v0;
+    if (!(std::fabs(map.ux) < kMaxSlope && std::fabs(map.uy) < kMaxSlope && std::fabs(map.vx) < kMaxSlope &&
+          std::fabs(map.vy) < kMaxSlope && std::fabs(u_row0) < kMaxStart && std::fabs(v_row0) < kMaxStart))
+        return false;
+    f.ux = std::llrint(map.ux * one), f.uy = std::llrint(map.uy * one), f.u_row0 = std::llrint(u_row0 * one);
+    f.vx = std::llrint(map.vx * one), f.vy = std::llrint(map.vy * one), f.v_row0 = std::llrint(v_row0 * one);
+    // Rounded to 16.16 (|slope| < 2^12, so |du| < 2^28).
+    f.du = std::int32_t((f.ux + (1 << 15)) >> 16), f.dv = std::int32_t((f.vx + (1 << 15)) >> 16);
+    return true;
+}
+
 template <int C, PixelFormat F>
-void drawTriangle(const TriangleRaster& raster, const Affine& map, const std::uint8_t* reference, int ref_w, int ref_h,
-                  const Frame& frame, std::uint32_t& covered)
+void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
+                  const std::uint8_t* reference, int ref_w, int ref_h, const Frame& frame, std::uint32_t& covered)
 {
     const int padded_width = ref_w + 2;
     const double one = 65536.0;
-    const std::int32_t du = std::int32_t(std::lrint(map.ux * one)), dv = std::int32_t(std::lrint(map.vx * one));
     const double u_lo = -1.0, u_hi = double(ref_w) - 1.0 / one, v_lo = -1.0, v_hi = double(ref_h) - 1.0 / one;
     const TriangleRows rows = raster.rows();
     TriangleRaster::RowWalker walker = raster.walk(rows.y0);
-    for (int y = rows.y0; y < rows.y1; ++y, walker.next()) {
+    std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // at column 0 of row y (fixed path)
+#if defined(__SSE2__)
+    const ColourSpansSse2<F> colour_spans(reference, padded_width, fm.du, fm.dv);
+#endif
+    for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
         const Span span = walker.span();
         if (span.x0 >= span.x1)
             continue;
         covered += std::uint32_t(span.x1 - span.x0);
         std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
-        const double us = map.ux * span.x0 + map.uy * y + map.u0, vs = map.vx * span.x0 + map.vy * y + map.v0;
-        const int last = span.x1 - 1 - span.x0;
-        // The common case: both ends of the span sample inside the reference image, so every
-        // position between does and the 16.16 walk needs no clamp. The start is bounded first so
-        // the conversion cannot overflow.
-        if (us > -2.0 && us < double(ref_w) + 1.0 && vs > -2.0 && vs < double(ref_h) + 1.0) {
-            const std::int64_t u = std::lrint(us * one), v = std::lrint(vs * one);
-            const std::int64_t ue = u + std::int64_t(du) * last, ve = v + std::int64_t(dv) * last;
-            const std::int64_t lo = -65536, uh = std::int64_t(ref_w) * 65536 - 1, vh = std::int64_t(ref_h) * 65536 - 1;
-            if (u >= lo && u <= uh && ue >= lo && ue <= uh && v >= lo && v <= vh && ve >= lo && ve <= vh) {
-                sampleRun<C, F>(reference, padded_width, std::int32_t(u), std::int32_t(v), du, dv, span.x1 - span.x0, out);
+        if (fixed) {
+            // 32.32 to 16.16 by an arithmetic shift (floor): within 2^-16 of the exact start.
+            const std::int32_t u = std::int32_t((u_row + fm.ux * span.x0) >> 16);
+            const std::int32_t v = std::int32_t((v_row + fm.vx * span.x0) >> 16);
+#if defined(__SSE2__)
+            if constexpr (C == 3) {
+                colour_spans.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
+#endif
+            sampleRun<C, F>(reference, padded_width, u, v, fm.du, fm.dv, span.x1 - span.x0, out);
+            continue;
         }
-        {  // a sliver reaching outside the reference image: clamp every position
-            for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
-                double u = map.ux * x + map.uy * y + map.u0, v = map.vx * x + map.vy * y + map.v0;
-                u = u < u_lo ? u_lo : (u > u_hi ? u_hi : u);
-                v = v < v_lo ? v_lo : (v > v_hi ? v_hi : v);
-                if (!(u == u))  // NaN cannot come from finite inputs, but never index with it
-                    u = u_lo;
-                if (!(v == v))
-                    v = v_lo;
-                samplePut<C, F>(reference, padded_width, std::int32_t(std::lrint(u * one)), std::int32_t(std::lrint(v * one)),
-                                out);
-            }
+        // A triangle whose reference triangle touches the border, or an extreme map: clamp every
+        // position (in double, as the float renderer).
+        for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
+            double u = map.ux * x + map.uy * y + map.u0, v = map.vx * x + map.vy * y + map.v0;
+            u = u < u_lo ? u_lo : (u > u_hi ? u_hi : u);
+            v = v < v_lo ? v_lo : (v > v_hi ? v_hi : v);
+            if (!(u == u))  // NaN cannot come from finite inputs, but never index with it
+                u = u_lo;
+            if (!(v == v))
+                v = v_lo;
+            samplePut<C, F>(reference, padded_width, std::int32_t(std::lrint(u * one)), std::int32_t(std::lrint(v * one)),
+                            out);
         }
     }
 }
@@ -707,7 +770,10 @@ void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t*
         a.vy = (-e2x * dv1 + e1x * dv2) / det;
         a.u0 = r0[0] - a.ux * x0 - a.uy * y0;
         a.v0 = r0[1] - a.vx * x0 - a.vy * y0;
-        drawTriangle<C, F>(raster, a, reference, model.referenceWidth(), model.referenceHeight(), frame, covered);
+        FixedMap fm{};
+        const bool fixed = fixedMap(a, r0, r1, r2, model.referenceWidth(), model.referenceHeight(), raster.rows().y0, fm);
+        drawTriangle<C, F>(raster, a, fixed, fm, reference, model.referenceWidth(), model.referenceHeight(), frame,
+                           covered);
     }
 }
 

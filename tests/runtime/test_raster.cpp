@@ -144,3 +144,47 @@ TEST_CASE("degenerate and clipped triangles", "[runtime][raster]")
         }
     }
 }
+
+// The renderer walks rows with RowWalker (stepped quotients, horizontal edges as row ranges);
+// it must give exactly span(row), the direct definition, on every row.
+TEST_CASE("the row walker gives exactly the spans of the direct edge test", "[runtime][raster]")
+{
+    std::mt19937 rng(7);
+    std::vector<std::array<std::int64_t, 6>> triangles;  // x0 y0 x1 y1 x2 y2 in 1/256 pixel
+    for (int jitter : {0, 40, 200}) {
+        const Mesh m = grid(9, 7, 13, jitter, std::uint32_t(jitter + 1));
+        for (const auto& t : m.triangles)
+            triangles.push_back({m.x[t[0]], m.y[t[0]], m.x[t[1]], m.y[t[1]], m.x[t[2]], m.y[t[2]]});
+    }
+    // Random triangles of every size, partly off the frame, some with a horizontal edge exactly
+    // on a row of pixel centres, and far-away vertices as big as the renderer lets through.
+    for (int range : {256 * 40, 256 * 400, 1 << 28}) {
+        std::uniform_int_distribution<std::int64_t> d(-range / 4, range);
+        for (int i = 0; i < 400; ++i) {
+            std::array<std::int64_t, 6> t{d(rng), d(rng), d(rng), d(rng), d(rng), d(rng)};
+            if (i % 4 == 0)
+                t[3] = t[1] = t[1] / 256 * 256;
+            triangles.push_back(t);
+        }
+    }
+    int rows = 0, covered_rows = 0;
+    for (const auto& t : triangles) {
+        const std::int64_t xs[3] = {t[0], t[2], t[4]}, ys[3] = {t[1], t[3], t[5]};
+        TriangleRaster r;
+        if (!r.setup(xs, ys, 90, 70))
+            continue;
+        TriangleRaster::RowWalker w = r.walk(r.rows().y0);
+        for (int y = r.rows().y0; y < r.rows().y1; ++y, w.next()) {
+            const Span direct = r.span(y), walked = w.span();
+            const bool empty = direct.x0 >= direct.x1;
+            ++rows;
+            covered_rows += empty ? 0 : 1;
+            if (empty)
+                CHECK(walked.x0 >= walked.x1);
+            else
+                CHECK((walked.x0 == direct.x0 && walked.x1 == direct.x1));
+        }
+    }
+    CHECK(covered_rows > 2000);  // the cases really cover rows
+    CHECK(rows > covered_rows);  // and include rows a horizontal edge or the clip empties
+}

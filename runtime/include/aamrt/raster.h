@@ -27,22 +27,48 @@ public:
     TriangleRows rows() const { return rows_; }
     Span span(int row) const;
 
-    // The same spans row after row without a division per row: each edge's floor quotient and
-    // remainder are stepped by the per-row increment (start(y0), then span() and next() per row).
+    // The same spans row after row without a division per row: each sloped edge's floor
+    // quotient and remainder are stepped by the per-row increment (walk(y0), then span() and
+    // next() per row). Inline and branch-free because the renderer calls them for every row of
+    // every triangle: the left bound is the larger of at most two edges' quotients, the right
+    // bound the smaller of at most two (a missing edge is a dummy that never binds), and a
+    // horizontal edge becomes a range of rows.
     class RowWalker {
     public:
-        Span span() const;
-        void next();
+        Span span() const
+        {
+            if (row_ < first_row_ || row_ >= end_row_)
+                return {0, 0};
+            std::int64_t lo = -left_[0].q > -left_[1].q ? -left_[0].q : -left_[1].q;  // ceil(-r / k), k > 0
+            lo = lo > 0 ? lo : 0;
+            std::int64_t hi = (right_[0].q < right_[1].q ? right_[0].q : right_[1].q) + 1;  // floor(r / -k) + 1
+            hi = hi < width_ ? hi : width_;
+            return lo < hi ? Span{int(lo), int(hi)} : Span{0, 0};
+        }
+        void next()
+        {
+            ++row_;
+            step(left_[0]), step(left_[1]), step(right_[0]), step(right_[1]);
+        }
 
     private:
         friend class TriangleRaster;
         struct EdgeStep {
-            std::int64_t q, rem, dq, dr, den;  // q = floor(r / den), 0 <= rem < den; r grows by dq*den + dr a row
-            std::int64_t r, d;                 // den == 0 (a horizontal edge): r itself, and its step
-            int sign;                          // +1: lower bound on x, -1: upper bound, 0: horizontal
+            // q = floor(r / den) with 0 <= rem < den, r the edge function at this row's X = 0;
+            // r grows by dq * den + dr a row. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
+            std::int64_t q = 0, rem = 0, dq = 0, dr = 0, den = 1;
         };
-        EdgeStep edges_[3]{};
-        int width_ = 0;
+        static void step(EdgeStep& s)
+        {
+            s.q += s.dq;
+            s.rem += s.dr;
+            const bool carry = s.rem >= s.den;
+            s.rem -= carry ? s.den : 0;
+            s.q += carry ? 1 : 0;
+        }
+        EdgeStep left_[2], right_[2];
+        std::int64_t row_ = 0, first_row_ = 0, end_row_ = 0;  // rows a horizontal edge allows
+        std::int64_t width_ = 0;
     };
     RowWalker walk(int row) const;
 
