@@ -9,7 +9,10 @@
 #include <cmath>
 #include <cstring>
 
-#if defined(__SSE2__)
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>  // SSE2 always; the AVX2 kernels (avx2_spans.h) only when the CPU has it
+#define AAMRT_HAVE_AVX2 1
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #elif defined(__ARM_NEON)
 #include <arm_neon.h>
@@ -151,9 +154,11 @@ void stripSse2(const Mean* mean, const Code* strip, const std::int16_t* w, int m
 }
 #endif
 
+#include "avx2_texture.h"
+
 template <class Code, class Mean>
 void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, int modes, int blocks, int fraction,
-                   int mean_fraction, std::int16_t* out)
+                   int mean_fraction, bool avx2, std::int16_t* out)
 {
     constexpr int B = int(format::kTextureBlock);
     constexpr int S = 32;  // a strip of accumulators small enough to stay in SIMD registers over all modes
@@ -166,6 +171,15 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
         const Mean* mb = mean + std::size_t(b) * B;
         const Code* block = basis + std::size_t(b) * modes * B;
         std::int16_t* ob = out + std::size_t(b) * B;
+#if AAMRT_HAVE_AVX2
+        if constexpr (sizeof(Code) == 1) {
+            if (avx2) {
+                textureBlockAvx2(mb, block, w, modes, bias, drop, round, lift, pre, post, ob);
+                continue;
+            }
+        }
+#endif
+        (void)avx2;
         for (int s0 = 0; s0 < B; s0 += S) {
 #if defined(__SSE2__)
             stripSse2(mb + s0, block + s0, w, modes, bias, drop, round, lift, pre, post, ob + s0);
@@ -190,16 +204,17 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
 }
 
 template <class Code>
-void textureDispatchMean(const Model& model, const Code* basis, const std::int16_t* w, int fraction, std::int16_t* out)
+void textureDispatchMean(const Model& model, const Code* basis, const std::int16_t* w, int fraction, bool avx2,
+                         std::int16_t* out)
 {
     const auto& s = model.sections();
     const int blocks = int(s.texture_length / format::kTextureBlock);
     if (model.textureMeanBits() == 8)
         textureKernel(static_cast<const std::uint8_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction, 0,
-                      out);
+                      avx2, out);
     else
         textureKernel(static_cast<const std::uint16_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction,
-                      8, out);
+                      8, avx2, out);
 }
 
 // ---- reference image ---------------------------------------------------------------------------
@@ -638,6 +653,8 @@ void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, 
     }
 }
 
+#include "avx2_spans.h"
+
 struct Affine {
     double ux, uy, u0, vx, vy, v0;  // u = ux * X + uy * Y + u0 (reference pixels from output pixels)
 };
@@ -677,7 +694,8 @@ bool fixedMap(const Affine& map, const float* r0, const float* r1, const float* 
 
 template <int C, PixelFormat F>
 void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
-                  const std::uint8_t* reference, int ref_w, int ref_h, const Frame& frame, std::uint32_t& covered)
+                  const std::uint8_t* reference, int ref_w, int ref_h, bool avx2, const Frame& frame,
+                  std::uint32_t& covered)
 {
     const int padded_width = ref_w + 2;
     const double one = 65536.0;
@@ -688,6 +706,10 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #if defined(__SSE2__)
     const ColourSpansSse2<F> colour_spans(reference, padded_width, fm.du, fm.dv);
 #endif
+#if AAMRT_HAVE_AVX2
+    const ColourSpansAvx2<F> colour_spans_avx2(reference, padded_width, fm.du, fm.dv);
+#endif
+    (void)avx2;
     for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
         const Span span = walker.span();
         if (span.x0 >= span.x1)
@@ -698,6 +720,14 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
             // 32.32 to 16.16 by an arithmetic shift (floor): within 2^-16 of the exact start.
             const std::int32_t u = std::int32_t((u_row + fm.ux * span.x0) >> 16);
             const std::int32_t v = std::int32_t((v_row + fm.vx * span.x0) >> 16);
+#if AAMRT_HAVE_AVX2
+            if constexpr (C == 3) {
+                if (avx2) {
+                    colour_spans_avx2.run(u, v, span.x1 - span.x0, out);
+                    continue;
+                }
+            }
+#endif
 #if defined(__SSE2__)
             if constexpr (C == 3) {
                 colour_spans.run(u, v, span.x1 - span.x0, out);
@@ -739,7 +769,7 @@ void fillBackground(const Frame& frame, Color bg)
 
 template <int C, PixelFormat F>
 void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-             const Frame& frame, std::uint32_t& covered)
+             bool avx2, const Frame& frame, std::uint32_t& covered)
 {
     const auto& s = model.sections();
     for (int t = 0; t < model.triangleCount(); ++t) {
@@ -772,31 +802,31 @@ void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t*
         a.v0 = r0[1] - a.vx * x0 - a.vy * y0;
         FixedMap fm{};
         const bool fixed = fixedMap(a, r0, r1, r2, model.referenceWidth(), model.referenceHeight(), raster.rows().y0, fm);
-        drawTriangle<C, F>(raster, a, fixed, fm, reference, model.referenceWidth(), model.referenceHeight(), frame,
-                           covered);
+        drawTriangle<C, F>(raster, a, fixed, fm, reference, model.referenceWidth(), model.referenceHeight(), avx2,
+                           frame, covered);
     }
 }
 
 template <int C>
 void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-                const Frame& frame, Color bg, std::uint32_t& covered)
+                bool avx2, const Frame& frame, Color bg, std::uint32_t& covered)
 {
     switch (frame.format) {
     case PixelFormat::Gray8:
         fillBackground<PixelFormat::Gray8>(frame, bg);
-        return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, frame, covered);
+        return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, avx2, frame, covered);
     case PixelFormat::Rgb888:
         fillBackground<PixelFormat::Rgb888>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, frame, covered);
+        return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, avx2, frame, covered);
     case PixelFormat::Rgb565:
         fillBackground<PixelFormat::Rgb565>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, frame, covered);
+        return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, avx2, frame, covered);
     case PixelFormat::Rgb565Be:
         fillBackground<PixelFormat::Rgb565Be>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, frame, covered);
+        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, avx2, frame, covered);
     case PixelFormat::Xrgb8888:
         fillBackground<PixelFormat::Xrgb8888>(frame, bg);
-        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, frame, covered);
+        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, avx2, frame, covered);
     }
 }
 
@@ -882,9 +912,16 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     reference_ = base + l.reference;
     used_ = l.total;
     model_ = &model;
+    avx2_ = prefer_avx2_ && cpuHasAvx2();
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
                                         clamp_sd_);
     return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
+}
+
+void Renderer::preferAvx2(bool on)
+{
+    prefer_avx2_ = on;
+    avx2_ = on && cpuHasAvx2();
 }
 
 Status Renderer::setClampSd(float limit)
@@ -961,10 +998,10 @@ void Renderer::computeTexture()
     const auto& s = model_->sections();
     if (model_->textureBasisBits() == 8)
         textureDispatchMean(*model_, static_cast<const std::int8_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, texture_);
+                            texture_fraction_, avx2_, texture_);
     else
         textureDispatchMean(*model_, static_cast<const std::int16_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, texture_);
+                            texture_fraction_, avx2_, texture_);
 }
 
 void Renderer::fillReference()
@@ -1000,9 +1037,9 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
     fillReference();
     covered_ = 0;
     if (model_->channels() == 1)
-        warpFormat<1>(*model_, placed_, far_, reference_, frame, background, covered_);
+        warpFormat<1>(*model_, placed_, far_, reference_, avx2_, frame, background, covered_);
     else
-        warpFormat<3>(*model_, placed_, far_, reference_, frame, background, covered_);
+        warpFormat<3>(*model_, placed_, far_, reference_, avx2_, frame, background, covered_);
     return Status::Ok;
 }
 

@@ -1,6 +1,9 @@
 #include "synthetic_model.h"
 
+#include "aamrt/renderer.h"
+
 #include <cstdio>
+#include <random>
 
 namespace aamtest {
 
@@ -58,6 +61,57 @@ std::vector<std::uint8_t> readFile(const char* path)
         std::fclose(f);
     }
     return bytes;
+}
+
+int simdPathMismatches(const aamrt::Model& model, int* frames)
+{
+    using namespace aamrt;
+    AlignedBytes arena_wide(std::vector<std::uint8_t>(arenaBytes(model))), arena_narrow(std::vector<std::uint8_t>(arenaBytes(model)));
+    Renderer wide, narrow;
+    if (wide.init(model, arena_wide.data.get(), arena_wide.size) != Status::Ok ||
+        narrow.init(model, arena_narrow.data.get(), arena_narrow.size) != Status::Ok)
+        return -1;
+    narrow.preferAvx2(false);
+    const int m = model.modeCount();
+    std::vector<std::vector<float>> cs(1, std::vector<float>(std::size_t(m), 0.0f));
+    for (int j = 0; j < m; ++j)
+        for (float sd : {-3.0f, 3.0f}) {
+            std::vector<float> c(std::size_t(m), 0.0f);
+            c[std::size_t(j)] = sd * model.modeSd(j);
+            cs.push_back(c);
+        }
+    std::mt19937 rng(11);
+    std::normal_distribution<float> normal(0.0f, 2.0f);
+    for (int k = 0; k < 4; ++k) {
+        std::vector<float> c(static_cast<std::size_t>(m));
+        for (int j = 0; j < m; ++j)
+            c[std::size_t(j)] = normal(rng) * model.modeSd(j);
+        cs.push_back(c);
+    }
+    int mismatches = 0, count = 0;
+    for (auto [w, h] : {std::pair{240, 240}, std::pair{97, 61}}) {
+        const Pose base = defaultPose(model, w, h);
+        const Pose poses[] = {base,
+                              {base.scale * 0.8f, 0.3f, base.tx + 3.3f, base.ty - 1.7f},
+                              {base.scale * 1.3f, -2.0f, base.tx + 0.6f * float(w), base.ty},
+                              {-base.scale, 0.0f, base.tx, base.ty}};
+        for (PixelFormat f : {PixelFormat::Gray8, PixelFormat::Rgb888, PixelFormat::Rgb565, PixelFormat::Rgb565Be,
+                              PixelFormat::Xrgb8888}) {
+            const int stride = w * bytesPerPixel(f) + 5;  // padded rows: nothing may be written there
+            std::vector<std::uint8_t> a(std::size_t(stride) * h, 0xA5), b(a);
+            const Frame fa{a.data(), w, h, stride, f}, fb{b.data(), w, h, stride, f};
+            for (const Pose& pose : poses)
+                for (const auto& c : cs) {
+                    wide.render(c.data(), m, pose, fa, {10, 200, 30});
+                    narrow.render(c.data(), m, pose, fb, {10, 200, 30});
+                    ++count;
+                    mismatches += a != b ? 1 : 0;
+                }
+        }
+    }
+    if (frames)
+        *frames = count;
+    return mismatches;
 }
 
 }  // namespace aamtest

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "aamq_writer.h"
+#include "aamrt/model.h"
 
 #include <cstdint>
 #include <cstdlib>
@@ -34,6 +35,13 @@ struct AlignedBytes {
     std::unique_ptr<std::uint8_t, Free> data;
     std::size_t size;
 };
+
+// Renders `model` with the AVX2 kernels and with them off (SSE2 / portable) for every pixel
+// format, a set of poses (default, rotated and scaled, partly off the frame, mirrored) and c
+// vectors (mean, +-3 sd per mode, random values past the clamp), at two frame sizes; returns how
+// many of those frames differ in any byte (0 when the paths agree) and counts the frames in
+// `frames`. When the CPU has no AVX2 both renders take the same path.
+int simdPathMismatches(const aamrt::Model& model, int* frames);
 
 // Reads a whole file; empty when missing.
 std::vector<std::uint8_t> readFile(const char* path);

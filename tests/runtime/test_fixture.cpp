@@ -52,3 +52,24 @@ TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fix
         }
     }
 }
+
+// The AVX2 texture and colour-span kernels compute the SSE2 / portable integers exactly: both
+// fixtures (grey dense, colour subdivided), every format, pose and the mode sweep give the same
+// bytes with the wide kernels on and off.
+TEST_CASE("the AVX2 kernels render exactly the SSE2 frames of the Cootes fixtures", "[runtime][fixture]")
+{
+    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq"}) {
+        INFO(name);
+        const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
+        REQUIRE_FALSE(file.empty());
+        aamtest::AlignedBytes bytes(file);
+        Model model;
+        REQUIRE(model.load(bytes.data.get(), bytes.size, nullptr) == Status::Ok);
+        int frames = 0;
+        CHECK(aamtest::simdPathMismatches(model, &frames) == 0);
+        CHECK(frames > 300);
+    }
+    Renderer probe;
+    if (!(probe.preferAvx2(true), probe.usesAvx2()))
+        WARN("this CPU has no AVX2 (or it is not an x86-64 build): both renders took the same path");
+}

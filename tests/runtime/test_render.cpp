@@ -79,6 +79,37 @@ TEST_CASE("identity pose at c = 0 reproduces the mean texture exactly", "[runtim
         }
 }
 
+// The AVX2 kernels against SSE2 on the encodings the fixtures do not use: 16-bit means (their
+// own AVX2 lane order), 16-bit texture codes (SSE2 either way), grey and colour, dense and blended.
+TEST_CASE("the AVX2 kernels match SSE2 for every basis and mean encoding", "[runtime][render]")
+{
+    for (int channels : {1, 3})
+        for (bool blend : {false, true})
+            for (int mean_bits : {8, 16})
+                for (int texture_bits : {8, 16}) {
+                    INFO("channels " << channels << ", blend " << blend << ", mean " << mean_bits << " bits, texture "
+                                     << texture_bits << " bits");
+                    aam::aamq::Content content = aamtest::syntheticContent(channels, blend, 29);
+                    content.mean_bits = mean_bits;
+                    if (mean_bits == 16)  // Q8, every fraction, so some sit right at a rounding edge
+                        for (std::size_t i = 0; i < content.texture_mean.size(); ++i)
+                            content.texture_mean[i] = std::uint16_t(content.texture_mean[i] * 256 + (i * 37) % 256);
+                    content.texture_bits = texture_bits;
+                    if (texture_bits == 16) {  // the same texture in finer codes
+                        for (auto& v : content.texture_basis)
+                            v *= 200;
+                        for (auto& scale : content.texture_scale)
+                            scale /= 200.0f;
+                    }
+                    Loaded l(content);
+                    REQUIRE(l.model.textureMeanBits() == mean_bits);
+                    REQUIRE(l.model.textureBasisBits() == texture_bits);
+                    int frames = 0;
+                    CHECK(aamtest::simdPathMismatches(l.model, &frames) == 0);
+                    CHECK(frames > 100);
+                }
+}
+
 TEST_CASE("texture mode, clamping at 3 sd and non-finite parameters", "[runtime][render]")
 {
     Loaded l(aamtest::syntheticContent(3));
