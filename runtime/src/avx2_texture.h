@@ -57,20 +57,22 @@ AAMRT_AVX2 void textureBlockAvx2(const Mean* mean, const std::int8_t* block, con
     const __m256i one = _mm256_set1_epi16(std::int16_t(post));
     const __m256i limit_lo = _mm256_set1_epi16(-kTextureLimit), limit_hi = _mm256_set1_epi16(kTextureLimit);
     for (int s0 = 0; s0 < B; s0 += 64) {
-        __m256i a[4];  // group 0 lo, hi; group 1 lo, hi
-        meanLanesAvx2(mean + s0, drop, round, lift, bias, a[0], a[1]);
-        meanLanesAvx2(mean + s0 + 32, drop, round, lift, bias, a[2], a[3]);
+        // Group 0 lo, hi; group 1 lo, hi: named, not an array, so they stay in registers.
+        __m256i a0, a1, a2, a3;
+        meanLanesAvx2(mean + s0, drop, round, lift, bias, a0, a1);
+        meanLanesAvx2(mean + s0 + 32, drop, round, lift, bias, a2, a3);
         const std::int8_t* col = block + s0;
         for (int j = 0; j < modes; ++j, col += B) {
             const __m256i wj = _mm256_set1_epi16(w[j]);
             const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col));
             const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + 32));
             // An 8-bit code into the high byte of a 16-bit lane is code * 256 (codeAs16).
-            a[0] = _mm256_add_epi16(a[0], _mm256_mulhi_epi16(_mm256_unpacklo_epi8(zero, c0), wj));
-            a[1] = _mm256_add_epi16(a[1], _mm256_mulhi_epi16(_mm256_unpackhi_epi8(zero, c0), wj));
-            a[2] = _mm256_add_epi16(a[2], _mm256_mulhi_epi16(_mm256_unpacklo_epi8(zero, c1), wj));
-            a[3] = _mm256_add_epi16(a[3], _mm256_mulhi_epi16(_mm256_unpackhi_epi8(zero, c1), wj));
+            a0 = _mm256_add_epi16(a0, _mm256_mulhi_epi16(_mm256_unpacklo_epi8(zero, c0), wj));
+            a1 = _mm256_add_epi16(a1, _mm256_mulhi_epi16(_mm256_unpackhi_epi8(zero, c0), wj));
+            a2 = _mm256_add_epi16(a2, _mm256_mulhi_epi16(_mm256_unpacklo_epi8(zero, c1), wj));
+            a3 = _mm256_add_epi16(a3, _mm256_mulhi_epi16(_mm256_unpackhi_epi8(zero, c1), wj));
         }
+        const __m256i a[4] = {a0, a1, a2, a3};
         for (int g = 0; g < 2; ++g) {
             __m256i v[2];
             for (int k = 0; k < 2; ++k) {
@@ -82,6 +84,25 @@ AAMRT_AVX2 void textureBlockAvx2(const Mean* mean, const std::int8_t* block, con
             _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + 16), _mm256_permute2x128_si256(v[0], v[1], 0x31));
         }
     }
+}
+
+// ---- reference image: copy runs of colour samples ---------------------------------------------
+
+// Pixels x .. x + length - 1 of a copy run from samples first .. (copyPixels<3>'s integers):
+// four pixels a step, 12 values loaded as 8 + 4, packed with saturation (the clamp to 0..255)
+// and spread to R, G, B, 0 by one byte shuffle; the last pixels one at a time.
+AAMRT_AVX2 inline void copyRunColourAvx2(const std::int16_t* src, int length, std::uint8_t* dst)
+{
+    const __m128i spread = _mm_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
+    int i = 0;
+    for (; i + 4 <= length; i += 4, src += 12, dst += 16) {
+        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src));
+        const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(src + 8));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm_shuffle_epi8(_mm_packus_epi16(a, b), spread));
+    }
+    for (; i < length; ++i, src += 3, dst += 4)
+        for (int c = 0; c < 3; ++c)
+            dst[c] = std::uint8_t(src[c] < 0 ? 0 : (src[c] > 255 ? 255 : src[c]));
 }
 
 // Whether this CPU runs the AVX2 kernels (the OS must also save the AVX state, which

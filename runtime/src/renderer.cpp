@@ -233,7 +233,7 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // vectorises (dense sampling is nearly all runs; border pixels are runs of one).
 template <int C>
 void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, [[maybe_unused]] std::size_t texture_length,
-                std::uint8_t* reference, int padded_width)
+                std::uint8_t* reference, int padded_width, [[maybe_unused]] bool avx2)
 {
     for (std::uint32_t i = 0; i < count; ++i) {
         const std::uint8_t* e = table + i * format::kCopyRunBytes;
@@ -245,6 +245,12 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
         std::memcpy(&sample, e + 8, 4);
         std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
         const std::int16_t* src = texture + std::size_t(sample) * C;
+#if AAMRT_HAVE_AVX2
+        if (C == 3 && avx2) {
+            copyRunColourAvx2(src, length, dst);
+            continue;
+        }
+#endif
 #if defined(__SSE2__)
         // Colour: one 4-value load per pixel (R, G, B and the next value, dropped), a saturating
         // pack (the clamp to 0..255) and a 4-byte store with X = 0. The load's fourth value must
@@ -1009,10 +1015,10 @@ void Renderer::fillReference()
     const auto& s = model_->sections();
     const int pw = model_->referenceWidth() + 2;
     if (model_->channels() == 1) {
-        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
+        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, avx2_);
         blendPixels<1>(s, texture_, reference_, pw);
     } else {
-        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw);
+        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, avx2_);
         blendPixels<3>(s, texture_, reference_, pw);
     }
 }
