@@ -13,9 +13,10 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi
 major=$(node -p 'process.versions.node.split(".")[0]')
-if [ "$major" -lt 20 ]; then
+# playwright-core is pinned to 1.61.0, the last release that runs on Debian 12's Node.js 18.
+if [ "$major" -lt 18 ]; then
   # The browser test then reports itself skipped (outside CI); every other test still runs.
-  echo "annotate.sh: note: playwright-core needs Node.js >= 20, found $(node --version);" \
+  echo "annotate.sh: note: playwright-core needs Node.js >= 18, found $(node --version);" \
        "the annotator's browser test will be skipped" >&2
   exit 0
 fi
