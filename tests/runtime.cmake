@@ -18,7 +18,7 @@ target_compile_definitions(runtime_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fi
 # Replaces malloc and operator new: cannot run under ASan.
 aam_add_test(runtime_allocation_tests
   SOURCES ${_rt}/test_allocations.cpp
-  LIBS aam_runtime_testlib
+  LIBS aam_runtime_testlib aam_alloc_counter
   LABELS runtime no-sanitizer)
 target_compile_definitions(runtime_allocation_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
 
@@ -43,4 +43,13 @@ endif()
 # Compares raw frame streams (the cross stage checks the board players against the native one).
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(aam-frame-psnr ${_rt}/frame_psnr.cpp)
+endif()
+
+# aam-bench runs on a real model and its runtime rows show 0.0 heap allocations per frame (the
+# counter is left out of sanitizer builds, hence the label).
+if(NOT CMAKE_CROSSCOMPILING AND TARGET aam-bench)
+  add_test(NAME runtime_bench_runs
+    COMMAND aam-bench --aamq ${_rt}/fixtures/cootes-colour.aamq --frames 5)
+  set_tests_properties(runtime_bench_runs PROPERTIES LABELS "runtime;no-sanitizer"
+    PASS_REGULAR_EXPRESSION "240x240 rgb565 +[0-9.]+ +[0-9.]+ +[0-9]+ +0\\.0 ")
 endif()

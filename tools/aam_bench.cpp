@@ -1,6 +1,8 @@
-// aam-bench: per-frame time of the fixed-point runtime (median, p99, frames per second) at
-// 128x128, 240x240 and 480x480 in RGB565 and RGB888, for grey and colour models, with arena and
-// model sizes; on the desktop also the float reference renderer in the same process, for a ratio.
+// aam-bench: per-frame time of the fixed-point runtime (median, p99, frames per second) and its
+// heap allocations per frame at 128x128, 240x240 and 480x480 in RGB565 and RGB888, for grey and
+// colour models, with arena and model sizes; on the desktop also, in the same process and on the
+// same c, the float reference renderer (renderFloat) and the plain OpenCV way (cv::PCA and one
+// cv::warpAffine per triangle, tools/bench/opencv_baseline.h), each with its ratio.
 //
 //   aam-bench                          train grey and colour models from the bundled photos (desktop)
 //   aam-bench --model a.aam ...        float models (exported in-process; desktop)
@@ -21,11 +23,18 @@
 #include <string>
 #include <vector>
 
+#ifdef AAM_BENCH_COUNT_ALLOCATIONS
+#include "alloc_counter.h"
+#endif
+
 #ifdef AAM_BENCH_FLOAT
 #include "aam_model.h"
 #include "dataset.h"
 #include "exporter.h"
+#include "opencv_baseline.h"
 #include "renderer.h"
+
+#include <opencv2/imgproc.hpp>
 #include "trainer.h"
 
 #include <filesystem>
@@ -38,7 +47,18 @@ using Clock = std::chrono::steady_clock;
 
 struct Stats {
     double median_us = 0, p99_us = 0, fps = 0;
+    double allocations = -1;  // heap allocations per frame; -1: not counted (sanitizer build)
 };
+
+// Heap allocations so far (-1 when this build does not count them).
+long allocationsSoFar()
+{
+#ifdef AAM_BENCH_COUNT_ALLOCATIONS
+    return aam::alloc::count();
+#else
+    return -1;
+#endif
+}
 
 Stats summarise(std::vector<double>& us)
 {
@@ -111,15 +131,20 @@ Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
     const aamrt::Pose pose = aamrt::defaultPose(rt.model, size, size);
     std::vector<double> us;
     us.reserve(std::size_t(frames));
+    long allocations = 0;
     for (int i = -frames / 10; i < frames; ++i) {  // the first tenth warms caches, not counted
         const auto& c = params[std::size_t(i + frames) % params.size()];
+        const long before = allocationsSoFar();
         const auto t0 = Clock::now();
         rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0});
         const auto t1 = Clock::now();
+        allocations += allocationsSoFar() - before;
         if (i >= 0)
             us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
-    return summarise(us);
+    Stats s = summarise(us);
+    s.allocations = allocationsSoFar() < 0 ? -1.0 : double(allocations) / double(frames + frames / 10);
+    return s;
 }
 
 struct Options {
@@ -129,20 +154,31 @@ struct Options {
 
 void printHeader()
 {
-    std::printf("%-26s %7s %-7s %10s %10s %9s %12s %8s\n", "model", "size", "format", "median us", "p99 us", "fps(med)",
-                "float med us", "ratio");
+    std::printf("%-22s %7s %-7s %9s %9s %7s %7s | %9s %7s | %9s %7s %7s\n", "model", "size", "format", "median us",
+                "p99 us", "fps", "allocs", "float us", "ratio", "opencv us", "ratio", "allocs");
 }
 
-void printRow(const std::string& name, int size, aamrt::PixelFormat format, const Stats& s, double float_us)
+// One row: the runtime's figures, then (when measured, > 0) the float renderer's and the OpenCV
+// way's median time with the runtime's speed-up over each, and the OpenCV way's allocations.
+void printRow(const std::string& name, int size, aamrt::PixelFormat format, const Stats& s, double float_us,
+              const Stats* opencv = nullptr)
 {
-    char dims[16];
+    char dims[16], allocs[16], fl[16], fl_ratio[16], cv_us[16], cv_ratio[16], cv_allocs[16];
     std::snprintf(dims, sizeof dims, "%dx%d", size, size);
-    if (float_us > 0)
-        std::printf("%-26s %7s %-7s %10.1f %10.1f %9.0f %12.0f %7.1fx\n", name.c_str(), dims, aamrt::formatName(format),
-                    s.median_us, s.p99_us, s.fps, float_us, float_us / s.median_us);
-    else
-        std::printf("%-26s %7s %-7s %10.1f %10.1f %9.0f %12s %8s\n", name.c_str(), dims, aamrt::formatName(format),
-                    s.median_us, s.p99_us, s.fps, "-", "-");
+    auto count = [](char* out, double v) {
+        if (v < 0)
+            std::snprintf(out, 16, "-");
+        else
+            std::snprintf(out, 16, v < 10 ? "%.1f" : "%.0f", v);
+    };
+    count(allocs, s.allocations);
+    std::snprintf(fl, sizeof fl, float_us > 0 ? "%.0f" : "-", float_us);
+    std::snprintf(fl_ratio, sizeof fl_ratio, float_us > 0 ? "%.1fx" : "-", float_us / s.median_us);
+    std::snprintf(cv_us, sizeof cv_us, opencv ? "%.0f" : "-", opencv ? opencv->median_us : 0.0);
+    std::snprintf(cv_ratio, sizeof cv_ratio, opencv ? "%.1fx" : "-", opencv ? opencv->median_us / s.median_us : 0.0);
+    count(cv_allocs, opencv ? opencv->allocations : -1.0);
+    std::printf("%-22s %7s %-7s %9.1f %9.1f %7.0f %7s | %9s %7s | %9s %7s %7s\n", name.c_str(), dims,
+                aamrt::formatName(format), s.median_us, s.p99_us, s.fps, allocs, fl, fl_ratio, cv_us, cv_ratio, cv_allocs);
 }
 
 void describe(const std::string& name, const Runtime& rt, std::size_t float_bytes)
@@ -199,6 +235,41 @@ double timeFloat(const aam::AamModel& model, int size, int frames)
     return summarise(us).median_us;
 }
 
+// The plain OpenCV way on the same c: back-projection, reference image, per-triangle warps,
+// then (RGB565 rows) OpenCV's own conversion to 16 bits, as a program of that kind would do.
+Stats timeOpenCv(const aam::bench::OpenCvBaseline& baseline, const aam::AamModel& model, int size,
+                 aamrt::PixelFormat format, int frames)
+{
+    const aam::Vec sd = model.appearanceSd();
+    std::vector<float> sdf(sd.data(), sd.data() + sd.size());
+    const auto params = sweep(model.appearanceModes(), sdf.data());
+    const aam::Pose pose = aam::defaultPose(model, size, size);
+    std::vector<double> us;
+    long allocations = 0;
+    for (int i = -1; i < frames; ++i) {
+        const auto& c = params[std::size_t(i + frames) % params.size()];
+        aam::Vec cv(model.appearanceModes());
+        for (int j = 0; j < cv.size(); ++j)
+            cv[j] = c[std::size_t(j)];
+        const long before = allocationsSoFar();
+        const auto t0 = Clock::now();
+        cv::Mat img = baseline.render(cv, pose, size, size);
+        if (format == aamrt::PixelFormat::Rgb565) {
+            cv::Mat packed;
+            cv::cvtColor(img, packed, model.channels == 1 ? cv::COLOR_GRAY2BGR565 : cv::COLOR_RGB2BGR565);
+            img = packed;
+        }
+        const auto t1 = Clock::now();
+        if (i >= 0) {
+            allocations += allocationsSoFar() - before;
+            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+        }
+    }
+    Stats s = summarise(us);
+    s.allocations = allocationsSoFar() < 0 ? -1.0 : double(allocations) / double(frames);
+    return s;
+}
+
 std::size_t floatFileBytes(const aam::AamModel& model)
 {
     const auto path = std::filesystem::temp_directory_path() / ("aam-bench-" + std::to_string(::getpid()) + ".aam");
@@ -231,10 +302,20 @@ int benchFloat(const Options& o)
             return 1;
         describe(name, rt, floatFileBytes(model));
         printHeader();
+        std::unique_ptr<aam::bench::OpenCvBaseline> baseline;
+        if (model.frame.sampling == aam::Sampling::Dense)
+            baseline = std::make_unique<aam::bench::OpenCvBaseline>(model);
         for (int size : kSizes) {
             const double float_us = timeFloat(model, size, o.float_frames);
-            for (aamrt::PixelFormat f : kFormats)
-                printRow(name, size, f, timeRuntime(rt, size, f, o.frames), float_us);
+            for (aamrt::PixelFormat f : kFormats) {
+                const Stats runtime = timeRuntime(rt, size, f, o.frames);
+                if (baseline) {
+                    const Stats opencv = timeOpenCv(*baseline, model, size, f, o.float_frames);
+                    printRow(name, size, f, runtime, float_us, &opencv);
+                } else {
+                    printRow(name, size, f, runtime, float_us);
+                }
+            }
         }
     }
     return 0;
