@@ -156,6 +156,27 @@ void stripSse2(const Mean* mean, const Code* strip, const std::int16_t* w, int m
 
 #include "avx2_texture.h"
 
+#if defined(__ARM_NEON) && !defined(__SSE2__)
+// The board's form of the strip's accumulation over all modes (8-bit codes), 32 accumulators in
+// four registers. SQDMULH returns (2 * a * b) >> 16; with a = code << 7 that is exactly
+// (code * 256 * w) >> 16, codeAs16's multiply-high, and never saturates (|code << 7| <= 16256).
+// Per 16 codes: one load, two widening shifts, two multiplies, two adds.
+inline void accumulateStripNeon(std::int16_t* acc, const std::int8_t* strip, const std::int16_t* w, int modes)
+{
+    int16x8_t a0 = vld1q_s16(acc), a1 = vld1q_s16(acc + 8), a2 = vld1q_s16(acc + 16), a3 = vld1q_s16(acc + 24);
+    for (int j = 0; j < modes; ++j) {
+        const std::int8_t* col = strip + std::size_t(j) * format::kTextureBlock;
+        const int16x8_t wj = vdupq_n_s16(w[j]);
+        const int8x16_t c0 = vld1q_s8(col), c1 = vld1q_s8(col + 16);
+        a0 = vaddq_s16(a0, vqdmulhq_s16(vshll_n_s8(vget_low_s8(c0), 7), wj));
+        a1 = vaddq_s16(a1, vqdmulhq_s16(vshll_n_s8(vget_high_s8(c0), 7), wj));
+        a2 = vaddq_s16(a2, vqdmulhq_s16(vshll_n_s8(vget_low_s8(c1), 7), wj));
+        a3 = vaddq_s16(a3, vqdmulhq_s16(vshll_n_s8(vget_high_s8(c1), 7), wj));
+    }
+    vst1q_s16(acc, a0), vst1q_s16(acc + 8, a1), vst1q_s16(acc + 16, a2), vst1q_s16(acc + 24, a3);
+}
+#endif
+
 template <class Code, class Mean>
 void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, int modes, int blocks, int fraction,
                    int mean_fraction, bool avx2, std::int16_t* out)
@@ -188,6 +209,11 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
             std::int16_t acc[S];
             for (int k = 0; k < S; ++k)  // mean in G fraction bits (a Q8 mean rounded down to G)
                 acc[k] = std::int16_t((((int(mb[s0 + k]) + round) >> drop) << lift) + bias);
+#if defined(__ARM_NEON) && !defined(__SSE2__)
+            if constexpr (sizeof(Code) == 1)
+                accumulateStripNeon(acc, block + s0, w, modes);
+            else
+#endif
             for (int j = 0; j < modes; ++j) {
                 const Code* col = block + std::size_t(j) * B + s0;
                 const std::int16_t wj = w[j];  // int16 x int16: the compiler's multiply-high pattern
@@ -261,6 +287,23 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
                 const std::uint32_t rgb = std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(v, v))) & 0x00FFFFFFu;
                 std::memcpy(dst + 4 * i, &rgb, 4);
             }
+            continue;
+        }
+#elif defined(__ARM_NEON)
+        // Colour: eight pixels a step, de-interleaved by the load (R, G, B), clamped by the
+        // saturating narrow and interleaved with X = 0 by the store; the rest one by one below.
+        if (C == 3) {
+            int i = 0;
+            for (; i + 8 <= int(length); i += 8) {
+                const int16x8x3_t v = vld3q_s16(src + 3 * i);
+                uint8x8x4_t o;
+                o.val[0] = vqmovun_s16(v.val[0]), o.val[1] = vqmovun_s16(v.val[1]), o.val[2] = vqmovun_s16(v.val[2]);
+                o.val[3] = vdup_n_u8(0);
+                vst4_u8(dst + 4 * i, o);
+            }
+            for (; i < int(length); ++i)
+                for (int c = 0; c < C; ++c)
+                    dst[i * 4 + c] = toGrey(src[i * C + c]);
             continue;
         }
 #endif
@@ -660,6 +703,7 @@ void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, 
 }
 
 #include "avx2_spans.h"
+#include "neon_spans.h"
 
 struct Affine {
     double ux, uy, u0, vx, vy, v0;  // u = ux * X + uy * Y + u0 (reference pixels from output pixels)
@@ -715,6 +759,9 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #if AAMRT_HAVE_AVX2
     const ColourSpansAvx2<F> colour_spans_avx2(reference, padded_width, fm.du, fm.dv);
 #endif
+#if defined(__ARM_NEON) && !defined(__SSE2__)
+    const ColourSpansNeon<F> colour_spans_neon(reference, padded_width, fm.du, fm.dv);
+#endif
     (void)avx2;
     for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
         const Span span = walker.span();
@@ -737,6 +784,11 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #if defined(__SSE2__)
             if constexpr (C == 3) {
                 colour_spans.run(u, v, span.x1 - span.x0, out);
+                continue;
+            }
+#elif defined(__ARM_NEON)
+            if constexpr (C == 3) {
+                colour_spans_neon.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
 #endif

@@ -14,17 +14,29 @@ for arch in aarch64 armhf; do
   cmake --build "$build" -j "$(nproc)" --target runtime_tests runtime_allocation_tests aam-play
   file "$build/tools/aam-play" 2>/dev/null || true
   ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -L runtime
-  # The board's player renders the same frames as the native one (fixed point: expect identical).
+  # The board's player renders the same frames as the native one (fixed point: expect identical),
+  # in every frame format (the NEON span kernel packs RGB565 itself) and two sizes, over a
+  # sweep of c (the mean, single modes both ways, mixtures beyond the clamp).
   frames=$(mktemp -d)
   params="$frames/c.txt"
-  printf '0\n20 -10 5\n-30 15\n' >"$params"
-  for model in cootes-grey cootes-colour; do
-    args=(--model "$root/tests/runtime/fixtures/$model.aamq" --params-file "$params" --raw --format rgb888 -q)
-    "$root/build/tools/aam-play" "${args[@]}" -o "$frames/native.raw"
-    emulator=(qemu-aarch64 -L /usr/aarch64-linux-gnu)
-    [ "$arch" = armhf ] && emulator=(qemu-arm -L /usr/arm-linux-gnueabihf)
-    "${emulator[@]}" "$build/tools/aam-play" "${args[@]}" -o "$frames/$arch.raw"
-    "$root/build/tests/aam-frame-psnr" "$frames/native.raw" "$frames/$arch.raw" 50
+  printf '0\n20 -10 5\n-30 15\n0 0 40 -25 10\n-60 30 -20 50 -40 20 10\n5 5 5 5 5 5 5 5 5 5 5\n' >"$params"
+  emulator=(qemu-aarch64 -L /usr/aarch64-linux-gnu)
+  [ "$arch" = armhf ] && emulator=(qemu-arm -L /usr/arm-linux-gnueabihf)
+  for model in cootes-grey cootes-colour cootes-colour-dense; do
+    for format in rgb888 rgb565 rgb565be xrgb8888 gray8; do
+      for size in 240x240 97x61; do
+        args=(--model "$root/tests/runtime/fixtures/$model.aamq" --params-file "$params" --raw --format "$format"
+              --size "$size" -q)
+        "$root/build/tools/aam-play" "${args[@]}" -o "$frames/native.raw"
+        "${emulator[@]}" "$build/tools/aam-play" "${args[@]}" -o "$frames/$arch.raw"
+        if ! cmp -s "$frames/native.raw" "$frames/$arch.raw"; then
+          echo "20-runtime-cross: $arch renders $model $format $size differently from the native build:" >&2
+          "$root/build/tests/aam-frame-psnr" "$frames/native.raw" "$frames/$arch.raw" 0 >&2 || true
+          exit 1
+        fi
+      done
+    done
+    echo "-- $arch: $model identical to the native build in 5 formats x 2 sizes x 6 c"
   done
   rm -rf "$frames"
 done

@@ -66,7 +66,7 @@ TEST_CASE("1,000 renders after load allocate nothing", "[runtime][allocations]")
     }
     SECTION("the committed Cootes fixtures")
     {
-        for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq"}) {
+        for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
             const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
             INFO(name);
             REQUIRE_FALSE(file.empty());

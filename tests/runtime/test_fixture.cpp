@@ -12,7 +12,7 @@ using namespace aamrt;
 
 TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fixture]")
 {
-    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq"}) {
+    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
         INFO(name);
         const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
         REQUIRE_FALSE(file.empty());
@@ -53,12 +53,12 @@ TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fix
     }
 }
 
-// The AVX2 texture and colour-span kernels compute the SSE2 / portable integers exactly: both
-// fixtures (grey dense, colour subdivided), every format, pose and the mode sweep give the same
+// The AVX2 texture and colour-span kernels compute the SSE2 / portable integers exactly: the
+// fixtures (grey dense, colour subdivided and dense), every format, pose and the mode sweep give the same
 // bytes with the wide kernels on and off.
 TEST_CASE("the AVX2 kernels render exactly the SSE2 frames of the Cootes fixtures", "[runtime][fixture]")
 {
-    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq"}) {
+    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
         INFO(name);
         const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
         REQUIRE_FALSE(file.empty());
