@@ -271,6 +271,22 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
         std::memcpy(&sample, e + 8, 4);
         std::uint8_t* dst = reference + (std::size_t(y + 1) * padded_width + x + 1) * kRefBytes<C>;
         const std::int16_t* src = texture + std::size_t(sample) * C;
+        if constexpr (C == 1) {
+            // Grey: eight values a step, clamped by a saturating pack; the rest one by one.
+            int i = 0;
+#if defined(__SSE2__)
+            for (; i + 8 <= int(length); i += 8) {
+                const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+                _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + i), _mm_packus_epi16(v, v));
+            }
+#elif defined(__ARM_NEON)
+            for (; i + 8 <= int(length); i += 8)
+                vst1_u8(dst + i, vqmovun_s16(vld1q_s16(src + i)));
+#endif
+            for (; i < int(length); ++i)
+                dst[i] = toGrey(src[i]);
+            continue;
+        }
 #if AAMRT_HAVE_AVX2
         if (C == 3 && avx2) {
             copyRunColourAvx2(src, length, dst);
@@ -672,6 +688,122 @@ private:
     std::size_t row_bytes_;
     __m128i du_lanes_, dv_lanes_, du4_, dv4_, row_col_;
 };
+
+// Grey spans in SSE2, eight pixels a step in 16-bit lanes: each pixel's two neighbours of a
+// reference row are one 16-bit load (left | right << 8), so a step is 16 loads straight into
+// lanes; then lerpGrey's four terms (p * w) >> 8 as multiply-highs of p << 8 (the colour path's
+// trick) and the rounding, all eight at once. Lanes past a span's end read the first pixel's
+// neighbours; only the span's pixels are stored.
+template <PixelFormat F>
+class GreySpansSse2 {
+public:
+    GreySpansSse2(const std::uint8_t* reference, int padded_width, std::int32_t du, std::int32_t dv)
+        : origin_(reference + std::size_t(padded_width) + 1), padded_width_(padded_width), du_(du), dv_(dv)
+    {
+    }
+
+    void run(std::int32_t u, std::int32_t v, int count, std::uint8_t* out) const
+    {
+        const std::uint8_t* const top_row = origin_;  // locals: frame stores may alias members
+        const std::uint8_t* const bottom_row = origin_ + padded_width_;
+        const std::uint32_t du = std::uint32_t(du_), dv = std::uint32_t(dv_);
+        // Lanes 0-3 and 4-7 of the positions, wrapping as unsigned past the span's end.
+        __m128i u0 = _mm_setr_epi32(int(std::uint32_t(u)), int(std::uint32_t(u) + du), int(std::uint32_t(u) + 2 * du),
+                                    int(std::uint32_t(u) + 3 * du));
+        __m128i v0 = _mm_setr_epi32(int(std::uint32_t(v)), int(std::uint32_t(v) + dv), int(std::uint32_t(v) + 2 * dv),
+                                    int(std::uint32_t(v) + 3 * dv));
+        const __m128i du4 = _mm_set1_epi32(int(4 * du)), dv4 = _mm_set1_epi32(int(4 * dv));
+        const __m128i du8 = _mm_set1_epi32(int(8 * du)), dv8 = _mm_set1_epi32(int(8 * dv));
+        const __m128i row_col = _mm_set1_epi32(padded_width_ | (1 << 16)), low16 = _mm_set1_epi32(0xFFFF);
+        for (; count > 0; count -= 8, out += 8 * bpp<F>()) {
+            const __m128i u1 = _mm_add_epi32(u0, du4), v1 = _mm_add_epi32(v0, dv4);
+            alignas(16) std::int32_t at[8];
+            _mm_store_si128(reinterpret_cast<__m128i*>(at), offsets(u0, v0, row_col, low16));
+            _mm_store_si128(reinterpret_cast<__m128i*>(at + 4), offsets(u1, v1, row_col, low16));
+            for (int k = count; k < 8; ++k)  // lanes past the end: the first pixel's neighbours
+                at[k] = at[0];
+            __m128i top = _mm_setzero_si128(), bottom = _mm_setzero_si128();
+            top = load<0>(top, top_row, at), bottom = load<0>(bottom, bottom_row, at);
+            top = load<1>(top, top_row, at), bottom = load<1>(bottom, bottom_row, at);
+            top = load<2>(top, top_row, at), bottom = load<2>(bottom, bottom_row, at);
+            top = load<3>(top, top_row, at), bottom = load<3>(bottom, bottom_row, at);
+            top = load<4>(top, top_row, at), bottom = load<4>(bottom, bottom_row, at);
+            top = load<5>(top, top_row, at), bottom = load<5>(bottom, bottom_row, at);
+            top = load<6>(top, top_row, at), bottom = load<6>(bottom, bottom_row, at);
+            top = load<7>(top, top_row, at), bottom = load<7>(bottom, bottom_row, at);
+            // bilinearWeights of the eight pixels in 16-bit lanes (8-bit fractions).
+            const __m128i byte = _mm_set1_epi32(0xFF);
+            const __m128i fx = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(u0, 8), byte), _mm_and_si128(_mm_srli_epi32(u1, 8), byte));
+            const __m128i fy = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(v0, 8), byte), _mm_and_si128(_mm_srli_epi32(v1, 8), byte));
+            const __m128i full = _mm_set1_epi16(256);
+            const __m128i gx = _mm_sub_epi16(full, fx), gy = _mm_sub_epi16(full, fy);
+            __m128i w00 = _mm_mullo_epi16(gx, gy);
+            w00 = _mm_add_epi16(w00, _mm_cmpeq_epi16(w00, _mm_setzero_si128()));  // 65536 wrapped to 0 -> 65535
+            const __m128i high = _mm_set1_epi16(std::int16_t(0xFF00));
+            // p << 8 in each lane: the left neighbour is the low byte, the right one the high byte.
+            __m128i sum = _mm_mulhi_epu16(_mm_slli_epi16(top, 8), w00);
+            sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_and_si128(top, high), _mm_mullo_epi16(fx, gy)));
+            sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_slli_epi16(bottom, 8), _mm_mullo_epi16(gx, fy)));
+            sum = _mm_add_epi16(sum, _mm_mulhi_epu16(_mm_and_si128(bottom, high), _mm_mullo_epi16(fx, fy)));
+            const __m128i grey = _mm_srli_epi16(_mm_add_epi16(sum, _mm_set1_epi16(128)), 8);
+            store(grey, count < 8 ? count : 8, out);
+            u0 = _mm_add_epi32(u0, du8), v0 = _mm_add_epi32(v0, dv8);
+        }
+    }
+
+private:
+    // (v >> 16) * padded_width + (u >> 16) by one multiply-add of 16-bit halves (ColourSpansSse2).
+    static __m128i offsets(__m128i u, __m128i v, __m128i row_col, __m128i low16)
+    {
+        return _mm_madd_epi16(_mm_or_si128(_mm_and_si128(_mm_srai_epi32(v, 16), low16), _mm_slli_epi32(_mm_srai_epi32(u, 16), 16)),
+                              row_col);
+    }
+    template <int lane>
+    static __m128i load(__m128i into, const std::uint8_t* row, const std::int32_t* at)
+    {
+        std::uint16_t pair;
+        std::memcpy(&pair, row + std::ptrdiff_t(at[lane]), 2);
+        return _mm_insert_epi16(into, pair, lane);
+    }
+    // Eight grey levels (16-bit lanes, 0..255) -> the first `count` pixels in the frame's format.
+    static void store(__m128i grey, int count, std::uint8_t* out)
+    {
+        alignas(16) std::uint8_t pixels[32];
+        if constexpr (F == PixelFormat::Gray8) {
+            _mm_storel_epi64(reinterpret_cast<__m128i*>(pixels), _mm_packus_epi16(grey, grey));
+        } else if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+            // putPixel's ((v >> 3) << 11) | ((v >> 2) << 5) | (v >> 3) for R = G = B = v.
+            const __m128i r = _mm_slli_epi16(_mm_and_si128(grey, _mm_set1_epi16(0xF8)), 8);
+            const __m128i g = _mm_slli_epi16(_mm_and_si128(grey, _mm_set1_epi16(0xFC)), 3);
+            __m128i v = _mm_or_si128(_mm_or_si128(r, g), _mm_srli_epi16(grey, 3));
+            if constexpr (F == PixelFormat::Rgb565Be)
+                v = _mm_or_si128(_mm_slli_epi16(v, 8), _mm_srli_epi16(v, 8));
+            _mm_store_si128(reinterpret_cast<__m128i*>(pixels), v);
+        } else if constexpr (F == PixelFormat::Xrgb8888) {
+            const __m128i bytes = _mm_packus_epi16(grey, grey);                                   // v0..v7
+            const __m128i vv = _mm_unpacklo_epi8(bytes, bytes);                                   // v v
+            const __m128i va = _mm_unpacklo_epi8(bytes, _mm_set1_epi8(static_cast<char>(0xFF)));  // v 0xFF
+            _mm_store_si128(reinterpret_cast<__m128i*>(pixels), _mm_unpacklo_epi16(vv, va));       // v v v FF
+            _mm_store_si128(reinterpret_cast<__m128i*>(pixels + 16), _mm_unpackhi_epi16(vv, va));
+        } else {
+            alignas(16) std::uint16_t levels[8];
+            _mm_store_si128(reinterpret_cast<__m128i*>(levels), grey);
+            for (int k = 0; k < count; ++k)
+                putGrey<F>(out + k * bpp<F>(), levels[k]);
+            return;
+        }
+        if (count == 8) {
+            std::memcpy(out, pixels, 8 * bpp<F>());
+            return;
+        }
+        for (int k = 0; k < count; ++k)  // fixed-size copies: no library call
+            std::memcpy(out + k * bpp<F>(), pixels + k * bpp<F>(), bpp<F>());
+    }
+
+    const std::uint8_t* origin_;
+    int padded_width_;
+    std::int32_t du_, dv_;
+};
 #endif
 
 // A run of pixels inside the reference image, in batches: first the offsets and weights of a
@@ -755,6 +887,7 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
     std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // at column 0 of row y (fixed path)
 #if defined(__SSE2__)
     const ColourSpansSse2<F> colour_spans(reference, padded_width, fm.du, fm.dv);
+    const GreySpansSse2<F> grey_spans(reference, padded_width, fm.du, fm.dv);
 #endif
 #if AAMRT_HAVE_AVX2
     const ColourSpansAvx2<F> colour_spans_avx2(reference, padded_width, fm.du, fm.dv);
@@ -784,6 +917,9 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #if defined(__SSE2__)
             if constexpr (C == 3) {
                 colour_spans.run(u, v, span.x1 - span.x0, out);
+                continue;
+            } else {
+                grey_spans.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
 #elif defined(__ARM_NEON)
