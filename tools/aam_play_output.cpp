@@ -42,7 +42,8 @@ FrameWriter::~FrameWriter()
 
 bool FrameWriter::fail(const char* what, const char* path)
 {
-    std::snprintf(error_, sizeof error_, "%s: %s%s%s", path, what, errno ? ": " : "", errno ? std::strerror(errno) : "");
+    // Bounded precisions: a path of any length still leaves room for the reason.
+    std::snprintf(error_, sizeof error_, "%.3800s: %.300s%s%.200s", path, what, errno ? ": " : "", errno ? std::strerror(errno) : "");
     return false;
 }
 

@@ -1,4 +1,4 @@
-// NEON form of the colour span sampler for the board (aarch64 and armhf): four pixels a step,
+// NEON forms of the span samplers for the board (aarch64 and armhf). Colour: four pixels a step,
 // exactly the integers of bilinearWeights and lerpRgb's NEON step (so frames are bit-identical
 // to the x86-64 and portable builds; scripts/ci/20-runtime-cross.sh compares them). What it
 // saves over the per-pixel path: the four pixels' offsets and weights in one go in 32-bit lanes,
@@ -101,6 +101,114 @@ private:
 
     const std::uint8_t* origin_;
     std::size_t row_bytes_;
+    int padded_width_;
+    std::int32_t du_, dv_;
+};
+
+// Grey spans, eight pixels a step (GreySpansSse2's layout): each pixel's two neighbours of a
+// reference row are one 16-bit lane load (left | right << 8), lerpGrey's four (p * w) >> 8
+// terms are widening multiplies narrowed by 8, and the rounding is done in 16-bit lanes.
+template <PixelFormat F>
+class GreySpansNeon {
+public:
+    GreySpansNeon(const std::uint8_t* reference, int padded_width, std::int32_t du, std::int32_t dv)
+        : origin_(reference + std::size_t(padded_width) + 1), padded_width_(padded_width), du_(du), dv_(dv)
+    {
+    }
+
+    void run(std::int32_t u, std::int32_t v, int count, std::uint8_t* out) const
+    {
+        const std::uint8_t* const top_row = origin_;  // locals: frame stores may alias members
+        const std::uint8_t* const bottom_row = origin_ + padded_width_;
+        const int32x4_t index = {0, 1, 2, 3};
+        uint32x4_t u0 = vreinterpretq_u32_s32(vmlaq_n_s32(vdupq_n_s32(u), index, du_));
+        uint32x4_t v0 = vreinterpretq_u32_s32(vmlaq_n_s32(vdupq_n_s32(v), index, dv_));
+        const uint32x4_t du4 = vdupq_n_u32(std::uint32_t(du_) * 4u), dv4 = vdupq_n_u32(std::uint32_t(dv_) * 4u);
+        const uint32x4_t byte = vdupq_n_u32(0xFF);
+        for (; count > 0; count -= 8, out += 8 * bpp<F>()) {
+            const uint32x4_t u1 = vaddq_u32(u0, du4), v1 = vaddq_u32(v0, dv4);
+            std::int32_t at[8];
+            vst1q_s32(at, offsets(u0, v0));
+            vst1q_s32(at + 4, offsets(u1, v1));
+            for (int k = count; k < 8; ++k)  // lanes past the end: the first pixel's neighbours
+                at[k] = at[0];
+            uint16x8_t top = vdupq_n_u16(0), bottom = vdupq_n_u16(0);
+            top = load<0>(top, top_row, at), bottom = load<0>(bottom, bottom_row, at);
+            top = load<1>(top, top_row, at), bottom = load<1>(bottom, bottom_row, at);
+            top = load<2>(top, top_row, at), bottom = load<2>(bottom, bottom_row, at);
+            top = load<3>(top, top_row, at), bottom = load<3>(bottom, bottom_row, at);
+            top = load<4>(top, top_row, at), bottom = load<4>(bottom, bottom_row, at);
+            top = load<5>(top, top_row, at), bottom = load<5>(bottom, bottom_row, at);
+            top = load<6>(top, top_row, at), bottom = load<6>(bottom, bottom_row, at);
+            top = load<7>(top, top_row, at), bottom = load<7>(bottom, bottom_row, at);
+            // bilinearWeights of the eight pixels in 16-bit lanes (8-bit fractions).
+            const uint16x8_t fx = vcombine_u16(vmovn_u32(vandq_u32(vshrq_n_u32(u0, 8), byte)),
+                                               vmovn_u32(vandq_u32(vshrq_n_u32(u1, 8), byte)));
+            const uint16x8_t fy = vcombine_u16(vmovn_u32(vandq_u32(vshrq_n_u32(v0, 8), byte)),
+                                               vmovn_u32(vandq_u32(vshrq_n_u32(v1, 8), byte)));
+            const uint16x8_t full = vdupq_n_u16(256);
+            const uint16x8_t gx = vsubq_u16(full, fx), gy = vsubq_u16(full, fy);
+            uint16x8_t w00 = vmulq_u16(gx, gy);                           // wraps 65536 to 0
+            w00 = vsubq_u16(w00, vshrq_n_u16(vceqq_u16(w00, vdupq_n_u16(0)), 15));  // ... then 65535
+            const uint16x8_t mask = vdupq_n_u16(0xFF);
+            uint16x8_t sum = term(vandq_u16(top, mask), w00);
+            sum = vaddq_u16(sum, term(vshrq_n_u16(top, 8), vmulq_u16(fx, gy)));
+            sum = vaddq_u16(sum, term(vandq_u16(bottom, mask), vmulq_u16(gx, fy)));
+            sum = vaddq_u16(sum, term(vshrq_n_u16(bottom, 8), vmulq_u16(fx, fy)));
+            const uint16x8_t grey = vshrq_n_u16(vaddq_u16(sum, vdupq_n_u16(128)), 8);
+            store(grey, count < 8 ? count : 8, out);
+            u0 = vaddq_u32(u1, du4), v0 = vaddq_u32(v1, dv4);
+        }
+    }
+
+private:
+    // (v >> 16) * padded_width + (u >> 16), from the pixel at reference (0, 0).
+    int32x4_t offsets(uint32x4_t u, uint32x4_t v) const
+    {
+        return vmlaq_n_s32(vshrq_n_s32(vreinterpretq_s32_u32(u), 16), vshrq_n_s32(vreinterpretq_s32_u32(v), 16), padded_width_);
+    }
+    template <int lane>
+    static uint16x8_t load(uint16x8_t into, const std::uint8_t* row, const std::int32_t* at)
+    {
+        std::uint16_t pair;  // memcpy: the pair may sit at any byte
+        std::memcpy(&pair, row + std::ptrdiff_t(at[lane]), 2);
+        return vsetq_lane_u16(pair, into, lane);
+    }
+    // (p * w) >> 8 in eight 16-bit lanes (p <= 255, w <= 65535: the product needs 24 bits).
+    static uint16x8_t term(uint16x8_t p, uint16x8_t w)
+    {
+        return vcombine_u16(vshrn_n_u32(vmull_u16(vget_low_u16(p), vget_low_u16(w)), 8),
+                            vshrn_n_u32(vmull_u16(vget_high_u16(p), vget_high_u16(w)), 8));
+    }
+    static void store(uint16x8_t grey, int count, std::uint8_t* out)
+    {
+        if constexpr (F == PixelFormat::Gray8 || F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+            std::uint8_t pixels[16];
+            if constexpr (F == PixelFormat::Gray8) {
+                vst1_u8(pixels, vmovn_u16(grey));
+            } else {
+                // putPixel's ((v >> 3) << 11) | ((v >> 2) << 5) | (v >> 3) for R = G = B = v.
+                uint16x8_t p = vorrq_u16(vshlq_n_u16(vshrq_n_u16(grey, 3), 11), vshlq_n_u16(vshrq_n_u16(grey, 2), 5));
+                p = vorrq_u16(p, vshrq_n_u16(grey, 3));
+                if constexpr (F == PixelFormat::Rgb565Be)
+                    p = vreinterpretq_u16_u8(vrev16q_u8(vreinterpretq_u8_u16(p)));
+                vst1q_u8(pixels, vreinterpretq_u8_u16(p));
+            }
+            if (count == 8) {
+                std::memcpy(out, pixels, 8 * bpp<F>());
+                return;
+            }
+            for (int k = 0; k < count; ++k)  // fixed-size copies: no library call
+                std::memcpy(out + k * bpp<F>(), pixels + k * bpp<F>(), bpp<F>());
+        } else {
+            std::uint16_t levels[8];
+            vst1q_u16(levels, grey);
+            for (int k = 0; k < count; ++k)
+                putGrey<F>(out + k * bpp<F>(), levels[k]);
+        }
+    }
+
+    const std::uint8_t* origin_;
     int padded_width_;
     std::int32_t du_, dv_;
 };

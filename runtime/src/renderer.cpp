@@ -58,6 +58,14 @@ ArenaLayout layout(const Model& model)
     return l;
 }
 
+// Which hand-written kernels a render uses (Renderer::setSimd): the AVX2 forms (x86-64 CPUs
+// with AVX2), the SSE2 / NEON forms, or none (the portable code, which defines the integers).
+struct Kernels {
+    bool avx2 = false, simd = true;
+};
+
+Kernels kernelsFor(bool avx2, Renderer::Simd simd) { return {avx2, simd != Renderer::Simd::None}; }
+
 // ---- linear parts: value_i = mean_i + sum_j code_ij * w_j / 2^F --------------------------------
 
 template <class Code>
@@ -179,7 +187,7 @@ inline void accumulateStripNeon(std::int16_t* acc, const std::int8_t* strip, con
 
 template <class Code, class Mean>
 void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, int modes, int blocks, int fraction,
-                   int mean_fraction, bool avx2, std::int16_t* out)
+                   int mean_fraction, Kernels kernels, std::int16_t* out)
 {
     constexpr int B = int(format::kTextureBlock);
     constexpr int S = 32;  // a strip of accumulators small enough to stay in SIMD registers over all modes
@@ -194,24 +202,25 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
         std::int16_t* ob = out + std::size_t(b) * B;
 #if AAMRT_HAVE_AVX2
         if constexpr (sizeof(Code) == 1) {
-            if (avx2) {
+            if (kernels.avx2) {
                 textureBlockAvx2(mb, block, w, modes, bias, drop, round, lift, pre, post, ob);
                 continue;
             }
         }
 #endif
-        (void)avx2;
         for (int s0 = 0; s0 < B; s0 += S) {
 #if defined(__SSE2__)
-            stripSse2(mb + s0, block + s0, w, modes, bias, drop, round, lift, pre, post, ob + s0);
-            continue;
+            if (kernels.simd) {
+                stripSse2(mb + s0, block + s0, w, modes, bias, drop, round, lift, pre, post, ob + s0);
+                continue;
+            }
 #endif
             std::int16_t acc[S];
             for (int k = 0; k < S; ++k)  // mean in G fraction bits (a Q8 mean rounded down to G)
                 acc[k] = std::int16_t((((int(mb[s0 + k]) + round) >> drop) << lift) + bias);
 #if defined(__ARM_NEON) && !defined(__SSE2__)
-            if constexpr (sizeof(Code) == 1)
-                accumulateStripNeon(acc, block + s0, w, modes);
+            if (sizeof(Code) == 1 && kernels.simd)
+                accumulateStripNeon(acc, reinterpret_cast<const std::int8_t*>(block + s0), w, modes);
             else
 #endif
             for (int j = 0; j < modes; ++j) {
@@ -230,17 +239,17 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
 }
 
 template <class Code>
-void textureDispatchMean(const Model& model, const Code* basis, const std::int16_t* w, int fraction, bool avx2,
+void textureDispatchMean(const Model& model, const Code* basis, const std::int16_t* w, int fraction, Kernels kernels,
                          std::int16_t* out)
 {
     const auto& s = model.sections();
     const int blocks = int(s.texture_length / format::kTextureBlock);
     if (model.textureMeanBits() == 8)
         textureKernel(static_cast<const std::uint8_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction, 0,
-                      avx2, out);
+                      kernels, out);
     else
         textureKernel(static_cast<const std::uint16_t*>(s.texture_mean), basis, w, model.modeCount(), blocks, fraction,
-                      8, avx2, out);
+                      8, kernels, out);
 }
 
 // ---- reference image ---------------------------------------------------------------------------
@@ -259,7 +268,7 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // vectorises (dense sampling is nearly all runs; border pixels are runs of one).
 template <int C>
 void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16_t* texture, [[maybe_unused]] std::size_t texture_length,
-                std::uint8_t* reference, int padded_width, [[maybe_unused]] bool avx2)
+                std::uint8_t* reference, int padded_width, Kernels kernels)
 {
     for (std::uint32_t i = 0; i < count; ++i) {
         const std::uint8_t* e = table + i * format::kCopyRunBytes;
@@ -275,12 +284,12 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
             // Grey: eight values a step, clamped by a saturating pack; the rest one by one.
             int i = 0;
 #if defined(__SSE2__)
-            for (; i + 8 <= int(length); i += 8) {
+            for (; kernels.simd && i + 8 <= int(length); i += 8) {
                 const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
                 _mm_storel_epi64(reinterpret_cast<__m128i*>(dst + i), _mm_packus_epi16(v, v));
             }
 #elif defined(__ARM_NEON)
-            for (; i + 8 <= int(length); i += 8)
+            for (; kernels.simd && i + 8 <= int(length); i += 8)
                 vst1_u8(dst + i, vqmovun_s16(vld1q_s16(src + i)));
 #endif
             for (; i < int(length); ++i)
@@ -288,7 +297,7 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
             continue;
         }
 #if AAMRT_HAVE_AVX2
-        if (C == 3 && avx2) {
+        if (C == 3 && kernels.avx2) {
             copyRunColourAvx2(src, length, dst);
             continue;
         }
@@ -297,7 +306,7 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
         // Colour: one 4-value load per pixel (R, G, B and the next value, dropped), a saturating
         // pack (the clamp to 0..255) and a 4-byte store with X = 0. The load's fourth value must
         // lie inside the texture, so a run ending at the texture's last value goes the portable way.
-        if (C == 3 && (std::size_t(sample) + length) * 3 < texture_length) {
+        if (C == 3 && kernels.simd && (std::size_t(sample) + length) * 3 < texture_length) {
             for (int i = 0; i < int(length); ++i) {
                 const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(src + 3 * i));
                 const std::uint32_t rgb = std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(v, v))) & 0x00FFFFFFu;
@@ -308,7 +317,7 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
 #elif defined(__ARM_NEON)
         // Colour: eight pixels a step, de-interleaved by the load (R, G, B), clamped by the
         // saturating narrow and interleaved with X = 0 by the store; the rest one by one below.
-        if (C == 3) {
+        if (C == 3 && kernels.simd) {
             int i = 0;
             for (; i + 8 <= int(length); i += 8) {
                 const int16x8x3_t v = vld3q_s16(src + 3 * i);
@@ -876,7 +885,7 @@ bool fixedMap(const Affine& map, const float* r0, const float* r1, const float* 
 
 template <int C, PixelFormat F>
 void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
-                  const std::uint8_t* reference, int ref_w, int ref_h, bool avx2, const Frame& frame,
+                  const std::uint8_t* reference, int ref_w, int ref_h, Kernels kernels, const Frame& frame,
                   std::uint32_t& covered)
 {
     const int padded_width = ref_w + 2;
@@ -894,8 +903,8 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #endif
 #if defined(__ARM_NEON) && !defined(__SSE2__)
     const ColourSpansNeon<F> colour_spans_neon(reference, padded_width, fm.du, fm.dv);
+    const GreySpansNeon<F> grey_spans_neon(reference, padded_width, fm.du, fm.dv);
 #endif
-    (void)avx2;
     for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
         const Span span = walker.span();
         if (span.x0 >= span.x1)
@@ -908,23 +917,26 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
             const std::int32_t v = std::int32_t((v_row + fm.vx * span.x0) >> 16);
 #if AAMRT_HAVE_AVX2
             if constexpr (C == 3) {
-                if (avx2) {
+                if (kernels.avx2) {
                     colour_spans_avx2.run(u, v, span.x1 - span.x0, out);
                     continue;
                 }
             }
 #endif
 #if defined(__SSE2__)
-            if constexpr (C == 3) {
-                colour_spans.run(u, v, span.x1 - span.x0, out);
-                continue;
-            } else {
-                grey_spans.run(u, v, span.x1 - span.x0, out);
+            if (kernels.simd) {
+                if constexpr (C == 3)
+                    colour_spans.run(u, v, span.x1 - span.x0, out);
+                else
+                    grey_spans.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
 #elif defined(__ARM_NEON)
-            if constexpr (C == 3) {
-                colour_spans_neon.run(u, v, span.x1 - span.x0, out);
+            if (kernels.simd) {
+                if constexpr (C == 3)
+                    colour_spans_neon.run(u, v, span.x1 - span.x0, out);
+                else
+                    grey_spans_neon.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
 #endif
@@ -963,7 +975,7 @@ void fillBackground(const Frame& frame, Color bg)
 
 template <int C, PixelFormat F>
 void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-             bool avx2, const Frame& frame, std::uint32_t& covered)
+             Kernels kernels, const Frame& frame, std::uint32_t& covered)
 {
     const auto& s = model.sections();
     for (int t = 0; t < model.triangleCount(); ++t) {
@@ -996,31 +1008,31 @@ void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t*
         a.v0 = r0[1] - a.vx * x0 - a.vy * y0;
         FixedMap fm{};
         const bool fixed = fixedMap(a, r0, r1, r2, model.referenceWidth(), model.referenceHeight(), raster.rows().y0, fm);
-        drawTriangle<C, F>(raster, a, fixed, fm, reference, model.referenceWidth(), model.referenceHeight(), avx2,
+        drawTriangle<C, F>(raster, a, fixed, fm, reference, model.referenceWidth(), model.referenceHeight(), kernels,
                            frame, covered);
     }
 }
 
 template <int C>
 void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-                bool avx2, const Frame& frame, Color bg, std::uint32_t& covered)
+                Kernels kernels, const Frame& frame, Color bg, std::uint32_t& covered)
 {
     switch (frame.format) {
     case PixelFormat::Gray8:
         fillBackground<PixelFormat::Gray8>(frame, bg);
-        return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, avx2, frame, covered);
+        return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, kernels, frame, covered);
     case PixelFormat::Rgb888:
         fillBackground<PixelFormat::Rgb888>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, avx2, frame, covered);
+        return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, kernels, frame, covered);
     case PixelFormat::Rgb565:
         fillBackground<PixelFormat::Rgb565>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, avx2, frame, covered);
+        return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, kernels, frame, covered);
     case PixelFormat::Rgb565Be:
         fillBackground<PixelFormat::Rgb565Be>(frame, bg);
-        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, avx2, frame, covered);
+        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, kernels, frame, covered);
     case PixelFormat::Xrgb8888:
         fillBackground<PixelFormat::Xrgb8888>(frame, bg);
-        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, avx2, frame, covered);
+        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, kernels, frame, covered);
     }
 }
 
@@ -1106,16 +1118,21 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     reference_ = base + l.reference;
     used_ = l.total;
     model_ = &model;
-    avx2_ = prefer_avx2_ && cpuHasAvx2();
+    avx2_ = simd_ == Simd::Widest && cpuHasAvx2();
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
                                         clamp_sd_);
     return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
 }
 
-void Renderer::preferAvx2(bool on)
+bool Renderer::usesAvx2() const
 {
-    prefer_avx2_ = on;
-    avx2_ = on && cpuHasAvx2();
+    return simd_ == Simd::Widest && cpuHasAvx2();
+}
+
+void Renderer::setSimd(Simd simd)
+{
+    simd_ = simd;
+    avx2_ = simd == Simd::Widest && cpuHasAvx2();
 }
 
 Status Renderer::setClampSd(float limit)
@@ -1192,10 +1209,10 @@ void Renderer::computeTexture()
     const auto& s = model_->sections();
     if (model_->textureBasisBits() == 8)
         textureDispatchMean(*model_, static_cast<const std::int8_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, avx2_, texture_);
+                            texture_fraction_, kernelsFor(avx2_, simd_), texture_);
     else
         textureDispatchMean(*model_, static_cast<const std::int16_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, avx2_, texture_);
+                            texture_fraction_, kernelsFor(avx2_, simd_), texture_);
 }
 
 void Renderer::fillReference()
@@ -1203,10 +1220,10 @@ void Renderer::fillReference()
     const auto& s = model_->sections();
     const int pw = model_->referenceWidth() + 2;
     if (model_->channels() == 1) {
-        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, avx2_);
+        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsFor(avx2_, simd_));
         blendPixels<1>(s, texture_, reference_, pw);
     } else {
-        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, avx2_);
+        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsFor(avx2_, simd_));
         blendPixels<3>(s, texture_, reference_, pw);
     }
 }
@@ -1231,9 +1248,9 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
     fillReference();
     covered_ = 0;
     if (model_->channels() == 1)
-        warpFormat<1>(*model_, placed_, far_, reference_, avx2_, frame, background, covered_);
+        warpFormat<1>(*model_, placed_, far_, reference_, kernelsFor(avx2_, simd_), frame, background, covered_);
     else
-        warpFormat<3>(*model_, placed_, far_, reference_, avx2_, frame, background, covered_);
+        warpFormat<3>(*model_, placed_, far_, reference_, kernelsFor(avx2_, simd_), frame, background, covered_);
     return Status::Ok;
 }
 

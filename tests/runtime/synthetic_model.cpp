@@ -63,7 +63,7 @@ std::vector<std::uint8_t> readFile(const char* path)
     return bytes;
 }
 
-int simdPathMismatches(const aamrt::Model& model, int* frames)
+int simdPathMismatches(const aamrt::Model& model, aamrt::Renderer::Simd widest, aamrt::Renderer::Simd other, int* frames)
 {
     using namespace aamrt;
     AlignedBytes arena_wide(std::vector<std::uint8_t>(arenaBytes(model))), arena_narrow(std::vector<std::uint8_t>(arenaBytes(model)));
@@ -71,7 +71,8 @@ int simdPathMismatches(const aamrt::Model& model, int* frames)
     if (wide.init(model, arena_wide.data.get(), arena_wide.size) != Status::Ok ||
         narrow.init(model, arena_narrow.data.get(), arena_narrow.size) != Status::Ok)
         return -1;
-    narrow.preferAvx2(false);
+    wide.setSimd(widest);
+    narrow.setSimd(other);
     const int m = model.modeCount();
     std::vector<std::vector<float>> cs(1, std::vector<float>(std::size_t(m), 0.0f));
     for (int j = 0; j < m; ++j)

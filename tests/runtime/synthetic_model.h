@@ -5,6 +5,7 @@
 
 #include "aamq_writer.h"
 #include "aamrt/model.h"
+#include "aamrt/renderer.h"
 
 #include <cstdint>
 #include <cstdlib>
@@ -36,12 +37,12 @@ struct AlignedBytes {
     std::size_t size;
 };
 
-// Renders `model` with the AVX2 kernels and with them off (SSE2 / portable) for every pixel
-// format, a set of poses (default, rotated and scaled, partly off the frame, mirrored) and c
-// vectors (mean, +-3 sd per mode, random values past the clamp), at two frame sizes; returns how
-// many of those frames differ in any byte (0 when the paths agree) and counts the frames in
-// `frames`. When the CPU has no AVX2 both renders take the same path.
-int simdPathMismatches(const aamrt::Model& model, int* frames);
+// Renders `model` with two kernel choices (Renderer::setSimd) for every pixel format, a set of
+// poses (default, rotated and scaled, partly off the frame, mirrored) and c vectors (mean,
+// +-3 sd per mode, random values past the clamp), at two frame sizes with padded strides;
+// returns how many of those frames differ in any byte (0 when the paths agree) and counts the
+// frames in `frames`. (Without AVX2, Widest and NoAvx2 are the same path.)
+int simdPathMismatches(const aamrt::Model& model, aamrt::Renderer::Simd a, aamrt::Renderer::Simd b, int* frames);
 
 // Reads a whole file; empty when missing.
 std::vector<std::uint8_t> readFile(const char* path);

@@ -53,10 +53,10 @@ TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fix
     }
 }
 
-// The AVX2 texture and colour-span kernels compute the SSE2 / portable integers exactly: the
-// fixtures (grey dense, colour subdivided and dense), every format, pose and the mode sweep give the same
-// bytes with the wide kernels on and off.
-TEST_CASE("the AVX2 kernels render exactly the SSE2 frames of the Cootes fixtures", "[runtime][fixture]")
+// The SIMD kernels (AVX2, SSE2, NEON) compute the portable code's integers exactly: the
+// fixtures (grey dense, colour subdivided and dense), every format, pose and the mode sweep give
+// the same bytes with the widest kernels, without AVX2, and with no SIMD at all.
+TEST_CASE("the SIMD kernels render exactly the portable frames of the Cootes fixtures", "[runtime][fixture]")
 {
     for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
         INFO(name);
@@ -66,10 +66,11 @@ TEST_CASE("the AVX2 kernels render exactly the SSE2 frames of the Cootes fixture
         Model model;
         REQUIRE(model.load(bytes.data.get(), bytes.size, nullptr) == Status::Ok);
         int frames = 0;
-        CHECK(aamtest::simdPathMismatches(model, &frames) == 0);
+        CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::Widest, Renderer::Simd::None, &frames) == 0);
         CHECK(frames > 300);
+        CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::Widest, Renderer::Simd::NoAvx2, &frames) == 0);
     }
     Renderer probe;
-    if (!(probe.preferAvx2(true), probe.usesAvx2()))
-        WARN("this CPU has no AVX2 (or it is not an x86-64 build): both renders took the same path");
+    if (!probe.usesAvx2())
+        WARN("this CPU has no AVX2 (or it is not an x86-64 build): Widest and NoAvx2 took the same path");
 }

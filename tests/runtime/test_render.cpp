@@ -79,9 +79,9 @@ TEST_CASE("identity pose at c = 0 reproduces the mean texture exactly", "[runtim
         }
 }
 
-// The AVX2 kernels against SSE2 on the encodings the fixtures do not use: 16-bit means (their
-// own AVX2 lane order), 16-bit texture codes (SSE2 either way), grey and colour, dense and blended.
-TEST_CASE("the AVX2 kernels match SSE2 for every basis and mean encoding", "[runtime][render]")
+// The SIMD kernels against the portable code on the encodings the fixtures do not use: 16-bit
+// means (their own AVX2 lane order), 16-bit texture codes, grey and colour, dense and blended.
+TEST_CASE("the SIMD kernels match the portable code for every basis and mean encoding", "[runtime][render]")
 {
     for (int channels : {1, 3})
         for (bool blend : {false, true})
@@ -105,7 +105,8 @@ TEST_CASE("the AVX2 kernels match SSE2 for every basis and mean encoding", "[run
                     REQUIRE(l.model.textureMeanBits() == mean_bits);
                     REQUIRE(l.model.textureBasisBits() == texture_bits);
                     int frames = 0;
-                    CHECK(aamtest::simdPathMismatches(l.model, &frames) == 0);
+                    CHECK(aamtest::simdPathMismatches(l.model, Renderer::Simd::Widest, Renderer::Simd::None, &frames) == 0);
+                    CHECK(aamtest::simdPathMismatches(l.model, Renderer::Simd::NoAvx2, Renderer::Simd::None, &frames) == 0);
                     CHECK(frames > 100);
                 }
 }

@@ -61,11 +61,14 @@ public:
     Status setClampSd(float limit);
     float clampSd() const { return clamp_sd_; }
 
-    // On x86-64 CPUs with AVX2 the texture and colour-span loops run eight (texture: 64) lanes a
-    // step instead of four (32); the frames are bit-identical. On by default; off forces the
-    // SSE2 path (for tests and benchmarks). usesAvx2() says which path renders.
-    void preferAvx2(bool on);
-    bool usesAvx2() const { return avx2_; }
+    // The hand-written SIMD kernels: Widest (default) takes AVX2 on x86-64 CPUs that have it,
+    // else SSE2 (x86-64) or NEON (ARM); NoAvx2 stops at SSE2; None runs the portable code that
+    // defines the integers. Every choice renders the same bytes (the tests compare them); the
+    // others exist for those tests and for benchmarks. usesAvx2() says whether AVX2 renders.
+    enum class Simd { Widest, NoAvx2, None };
+    void setSimd(Simd simd);
+    Simd simd() const { return simd_; }
+    bool usesAvx2() const;
 
     // Renders c (count <= modeCount() values; missing modes are 0; NaN and infinities are taken
     // as 0) placed by `pose` on `background`. Fills the whole frame.
@@ -87,7 +90,8 @@ private:
 
     const Model* model_ = nullptr;
     float clamp_sd_ = 3.0f;
-    bool prefer_avx2_ = true, avx2_ = false;
+    Simd simd_ = Simd::Widest;
+    bool avx2_ = false;
     int texture_fraction_ = 0;  // fraction bits of the int16 texture accumulators
     std::uint32_t covered_ = 0, non_finite_ = 0;
     std::size_t used_ = 0;
