@@ -107,13 +107,25 @@ public:
         if (Status s = validate(format_, name_); !s.isOk())
             return s;
         stream_ = stream.stream();
+        fps_ = request.fps;
         return allocate();
     }
 
     Status start() override
     {
         camera_->requestCompleted.connect(this, &LibcameraSource::onRequestCompleted);
-        if (int e = camera_->start(); e < 0)
+        // A frame rate is a fixed frame duration: FrameDurationLimits {d, d} in microseconds, as
+        // rpicam-apps asks for --framerate. Cameras without the control keep their own rate.
+        libcamera::ControlList controls(libcamera::controls::controls);
+        if (fps_ > 0) {
+            if (camera_->controls().count(&libcamera::controls::FrameDurationLimits)) {
+                const std::int64_t us = std::int64_t(1e6 / fps_ + 0.5);
+                controls.set(libcamera::controls::FrameDurationLimits, {us, us});
+            } else {
+                log::warning(name_ + ": the camera has no frame duration control; --fps is ignored");
+            }
+        }
+        if (int e = camera_->start(&controls); e < 0)
             return Status::error(withErrno(name_ + ": start failed", -e), -e);
         started_ = true;
         for (auto& request : requests_)
@@ -263,6 +275,7 @@ private:
     std::condition_variable cond_;
     std::deque<libcamera::Request*> completed_;
     bool acquired_ = false, started_ = false;
+    double fps_ = 0;
 };
 
 }  // namespace

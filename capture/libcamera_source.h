@@ -14,6 +14,7 @@ struct LibcameraRequest {
     std::string camera;  // an index ("0") or a libcamera id
     std::uint32_t fourcc = 0;  // 0: the viewfinder stream's default
     std::uint32_t width = 0, height = 0;
+    double fps = 0;            // 0: the camera's default rate; else asked as FrameDurationLimits
     bool still = false;  // StillCapture role instead of Viewfinder
     int timeoutMs = 5000;
 };

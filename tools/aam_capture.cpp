@@ -144,8 +144,7 @@ Status openSource(const Options& options, std::unique_ptr<FrameSource>& source)
         request.height = options.height;
         request.still = options.still;
         request.timeoutMs = options.timeoutMs;
-        if (options.fps > 0)
-            log::warning("--fps is not applied to libcamera cameras yet; the camera's default rate is used");
+        request.fps = options.fps;
         return openLibcamera(request, source);
 #else
         return Status::error("--camera needs libcamera, which this build does not have (use --device)");

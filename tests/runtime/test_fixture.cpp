@@ -10,13 +10,25 @@
 
 using namespace aamrt;
 
+namespace {
+
+const char* const kFixtures[] = {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"};
+
+// A committed fixture in an aligned buffer (which the loaded model points into).
+aamtest::AlignedBytes fixtureBytes(const char* name)
+{
+    const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
+    REQUIRE_FALSE(file.empty());
+    return aamtest::AlignedBytes(file);
+}
+
+}  // namespace
+
 TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fixture]")
 {
-    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
+    for (const char* name : kFixtures) {
         INFO(name);
-        const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
-        REQUIRE_FALSE(file.empty());
-        aamtest::AlignedBytes bytes(file);
+        const aamtest::AlignedBytes bytes = fixtureBytes(name);
         Model model;
         Diagnostic d;
         REQUIRE(model.load(bytes.data.get(), bytes.size, &d) == Status::Ok);
@@ -58,11 +70,9 @@ TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fix
 // the same bytes with the widest kernels, without AVX2, and with no SIMD at all.
 TEST_CASE("the SIMD kernels render exactly the portable frames of the Cootes fixtures", "[runtime][fixture]")
 {
-    for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
+    for (const char* name : kFixtures) {
         INFO(name);
-        const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
-        REQUIRE_FALSE(file.empty());
-        aamtest::AlignedBytes bytes(file);
+        const aamtest::AlignedBytes bytes = fixtureBytes(name);
         Model model;
         REQUIRE(model.load(bytes.data.get(), bytes.size, nullptr) == Status::Ok);
         int frames = 0;
