@@ -370,30 +370,6 @@ private:
     float clamp_sd_;
 };
 
-aamrt::PixelFormat runtimeFormat(aam::player::PixelFormat f)
-{
-    switch (f) {
-    case aam::player::PixelFormat::Gray8: return aamrt::PixelFormat::Gray8;
-    case aam::player::PixelFormat::Rgb888: return aamrt::PixelFormat::Rgb888;
-    case aam::player::PixelFormat::Rgb565: return aamrt::PixelFormat::Rgb565;
-    case aam::player::PixelFormat::Rgb565Be: return aamrt::PixelFormat::Rgb565Be;
-    case aam::player::PixelFormat::Xrgb8888: return aamrt::PixelFormat::Xrgb8888;
-    }
-    return aamrt::PixelFormat::Rgb888;
-}
-
-aam::player::PixelFormat playerFormat(aamrt::PixelFormat f)
-{
-    switch (f) {
-    case aamrt::PixelFormat::Gray8: return aam::player::PixelFormat::Gray8;
-    case aamrt::PixelFormat::Rgb888: return aam::player::PixelFormat::Rgb888;
-    case aamrt::PixelFormat::Rgb565: return aam::player::PixelFormat::Rgb565;
-    case aamrt::PixelFormat::Rgb565Be: return aam::player::PixelFormat::Rgb565Be;
-    case aamrt::PixelFormat::Xrgb8888: return aam::player::PixelFormat::Xrgb8888;
-    }
-    return aam::player::PixelFormat::Rgb888;
-}
-
 // Live mode: the player library drives c, paces frames and shows them on the display.
 int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
 {
@@ -417,15 +393,14 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
         width = display->frameWidth();
         height = display->frameHeight();
         if (!o.format_given)
-            format = runtimeFormat(display->preferredFormat());
+            format = display->preferredFormat();
         if (o.size_given && (o.width != width || o.height != height))
             std::fprintf(stderr, "aam-play: note: --size %dx%d ignored; the display takes %dx%d\n", o.width, o.height,
                          width, height);
     }
     const int stride = width * aamrt::bytesPerPixel(format);
     Buffer pixels = allocateAligned(std::size_t(stride) * height);
-    const aamrt::Frame frame{pixels.get(), width, height, stride, format};
-    const aam::player::Frame shown{pixels.get(), width, height, stride, playerFormat(format)};
+    const aamrt::Frame frame{pixels.get(), width, height, stride, format};  // the displays' Frame too
     aamplay::FrameWriter writer;
     if (o.output && !openWriter(o, width, height, format, int(std::lround(play.fps)), writer))
         return 1;
@@ -443,9 +418,9 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
                 break;
             }
         } else {
-            aam::player::renderTestPattern(*space, c, shown);
+            aam::player::renderTestPattern(*space, c, frame);
         }
-        if (player.endFrame(shown, pd) < 0) {
+        if (player.endFrame(frame, pd) < 0) {
             std::fprintf(stderr, "aam-play: %s\n", pd.text);
             status = 1;
             break;

@@ -23,6 +23,8 @@ add_library(aam_player STATIC
   test_pattern.cpp
 )
 target_include_directories(aam_player PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Frames and pixel formats are the runtime's (frame.h); the runtime is dependency-free.
+target_link_libraries(aam_player PUBLIC aam_runtime)
 target_compile_options(aam_player PRIVATE -fno-exceptions)
 
 option(AAM_PLAYER_DRM "DRM/KMS output in the player (needs libdrm)" ON)

@@ -4,49 +4,6 @@
 
 namespace aam::player {
 
-int bytesPerPixel(PixelFormat format)
-{
-    switch (format) {
-    case PixelFormat::Gray8: return 1;
-    case PixelFormat::Rgb888: return 3;
-    case PixelFormat::Rgb565:
-    case PixelFormat::Rgb565Be: return 2;
-    case PixelFormat::Xrgb8888: return 4;
-    }
-    return 0;
-}
-
-namespace {
-struct FormatName {
-    const char* name;
-    PixelFormat format;
-};
-constexpr FormatName kFormatNames[] = {
-    {"gray8", PixelFormat::Gray8},       {"rgb888", PixelFormat::Rgb888},
-    {"rgb565", PixelFormat::Rgb565},     {"rgb565be", PixelFormat::Rgb565Be},
-    {"xrgb8888", PixelFormat::Xrgb8888},
-};
-}  // namespace
-
-bool parsePixelFormat(const char* name, PixelFormat* format)
-{
-    for (const FormatName& entry : kFormatNames) {
-        if (std::strcmp(entry.name, name) == 0) {
-            *format = entry.format;
-            return true;
-        }
-    }
-    return false;
-}
-
-const char* pixelFormatName(PixelFormat format)
-{
-    for (const FormatName& entry : kFormatNames)
-        if (entry.format == format)
-            return entry.name;
-    return "?";
-}
-
 bool frameIsValid(const Frame& frame)
 {
     return frame.pixels != nullptr && frame.width > 0 && frame.height > 0 &&
