@@ -843,7 +843,6 @@ void sampleRun(const std::uint8_t* reference, int padded_width, std::int32_t u, 
     }
 }
 
-#include "avx2_spans.h"
 #include "neon_spans.h"
 
 struct Affine {
@@ -883,6 +882,8 @@ bool fixedMap(const Affine& map, const float* r0, const float* r1, const float* 
     return true;
 }
 
+#include "avx2_spans.h"
+
 template <int C, PixelFormat F>
 void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
                   const std::uint8_t* reference, int ref_w, int ref_h, Kernels kernels, const Frame& frame,
@@ -893,6 +894,12 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
     const double u_lo = -1.0, u_hi = double(ref_w) - 1.0 / one, v_lo = -1.0, v_hi = double(ref_h) - 1.0 / one;
     const TriangleRows rows = raster.rows();
     TriangleRaster::RowWalker walker = raster.walk(rows.y0);
+#if AAMRT_HAVE_AVX2
+    if constexpr (C == 3) {
+        if (kernels.avx2 && fixed)
+            return fixedRowsColourAvx2<F>(walker, rows, fm, reference, padded_width, frame, covered);
+    }
+#endif
     std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // at column 0 of row y (fixed path)
 #if defined(__SSE2__)
     const ColourSpansSse2<F> colour_spans(reference, padded_width, fm.du, fm.dv);
