@@ -6,8 +6,8 @@
 # format, replay the recording. The host then re-reads the guest's manifests from the log.
 #   x86_64:  the Release build's aam-capture with its shared libraries (ldd).
 #   aarch64: aam-capture cross-built with g++-aarch64-linux-gnu against a sysroot of Debian arm64
-#            packages, booted under qemu-system-aarch64 -cpu cortex-a53. Off by default so the whole
-#            CI stays within 30 minutes on 2 cores; AAM_CAPTURE_QEMU_AARCH64=1 runs it (2 minutes).
+#            packages, booted under qemu-system-aarch64 -cpu cortex-a53 (about 2 minutes; the whole
+#            CI then takes about 20 of its 30 minutes on 2 cores). AAM_CAPTURE_QEMU_AARCH64=0 skips it.
 # Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
 # ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 15; 0 skips) from the fixtures.
 # Whole stage: about 3 minutes on 2 quiet cores (x86_64 30 s, aarch64 2 min, fuzzing 45 s),
@@ -102,7 +102,7 @@ fuzz() {
 }
 
 x86_64
-if [ "${AAM_CAPTURE_QEMU_AARCH64:-0}" != 0 ]; then
+if [ "${AAM_CAPTURE_QEMU_AARCH64:-1}" != 0 ]; then
   aarch64
 fi
 if [ "${AAM_CAPTURE_FUZZ_SECONDS:-15}" != 0 ]; then
