@@ -1,7 +1,7 @@
 // AVX2 form of the colour span sampler (eight pixels a step instead of SSE2's four), for x86-64
 // CPUs that have it: exactly ColourSpansSse2's integers, so frames are bit-identical. Included by
 // renderer.cpp inside its anonymous namespace, after the pixel helpers (bpp, putRgb), the fixed
-// map (FixedMap) and avx2_texture.h (AAMRT_AVX2) it uses.
+// map (FixedMap, spanStart) and avx2_texture.h (AAMRT_AVX2) it uses.
 #pragma once
 
 #if AAMRT_HAVE_AVX2
@@ -196,9 +196,7 @@ AAMRT_AVX2 void fixedRowsColourAvx2(TriangleRaster::RowWalker walker, TriangleRo
             continue;
         count += std::uint32_t(span.x1 - span.x0);
         std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
-        // 32.32 to 16.16 by an arithmetic shift (floor), as drawTriangle.
-        const std::int32_t u = std::int32_t((u_row + fm.ux * span.x0) >> 16);
-        const std::int32_t v = std::int32_t((v_row + fm.vx * span.x0) >> 16);
+        const std::int32_t u = spanStart(u_row, fm.ux, span.x0), v = spanStart(v_row, fm.vx, span.x0);
         spans.run(u, v, span.x1 - span.x0, out);
     }
     covered += count;

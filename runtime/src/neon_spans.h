@@ -133,14 +133,7 @@ public:
             for (int k = count; k < 8; ++k)  // lanes past the end: the first pixel's neighbours
                 at[k] = at[0];
             uint16x8_t top = vdupq_n_u16(0), bottom = vdupq_n_u16(0);
-            top = load<0>(top, top_row, at), bottom = load<0>(bottom, bottom_row, at);
-            top = load<1>(top, top_row, at), bottom = load<1>(bottom, bottom_row, at);
-            top = load<2>(top, top_row, at), bottom = load<2>(bottom, bottom_row, at);
-            top = load<3>(top, top_row, at), bottom = load<3>(bottom, bottom_row, at);
-            top = load<4>(top, top_row, at), bottom = load<4>(bottom, bottom_row, at);
-            top = load<5>(top, top_row, at), bottom = load<5>(bottom, bottom_row, at);
-            top = load<6>(top, top_row, at), bottom = load<6>(bottom, bottom_row, at);
-            top = load<7>(top, top_row, at), bottom = load<7>(bottom, bottom_row, at);
+            loadPairs(top_row, bottom_row, at, top, bottom, std::make_index_sequence<8>());
             // bilinearWeights of the eight pixels in 16-bit lanes (8-bit fractions).
             const uint16x8_t fx = vcombine_u16(vmovn_u32(vandq_u32(vshrq_n_u32(u0, 8), byte)),
                                                vmovn_u32(vandq_u32(vshrq_n_u32(u1, 8), byte)));
@@ -173,6 +166,13 @@ private:
         std::uint16_t pair;  // memcpy: the pair may sit at any byte
         std::memcpy(&pair, row + std::ptrdiff_t(at[lane]), 2);
         return vsetq_lane_u16(pair, into, lane);
+    }
+    // Lane k of top and bottom: pixel k's neighbour pairs (GreySpansSse2::loadPairs).
+    template <std::size_t... k>
+    static void loadPairs(const std::uint8_t* top_row, const std::uint8_t* bottom_row, const std::int32_t* at,
+                          uint16x8_t& top, uint16x8_t& bottom, std::index_sequence<k...>)
+    {
+        ((top = load<int(k)>(top, top_row, at), bottom = load<int(k)>(bottom, bottom_row, at)), ...);
     }
     // (p * w) >> 8 in eight 16-bit lanes (p <= 255, w <= 65535: the product needs 24 bits).
     static uint16x8_t term(uint16x8_t p, uint16x8_t w)

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
+#include <utility>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>  // SSE2 always; the AVX2 kernels (avx2_spans.h) only when the CPU has it
@@ -732,14 +734,7 @@ public:
             for (int k = count; k < 8; ++k)  // lanes past the end: the first pixel's neighbours
                 at[k] = at[0];
             __m128i top = _mm_setzero_si128(), bottom = _mm_setzero_si128();
-            top = load<0>(top, top_row, at), bottom = load<0>(bottom, bottom_row, at);
-            top = load<1>(top, top_row, at), bottom = load<1>(bottom, bottom_row, at);
-            top = load<2>(top, top_row, at), bottom = load<2>(bottom, bottom_row, at);
-            top = load<3>(top, top_row, at), bottom = load<3>(bottom, bottom_row, at);
-            top = load<4>(top, top_row, at), bottom = load<4>(bottom, bottom_row, at);
-            top = load<5>(top, top_row, at), bottom = load<5>(bottom, bottom_row, at);
-            top = load<6>(top, top_row, at), bottom = load<6>(bottom, bottom_row, at);
-            top = load<7>(top, top_row, at), bottom = load<7>(bottom, bottom_row, at);
+            loadPairs(top_row, bottom_row, at, top, bottom, std::make_index_sequence<8>());
             // bilinearWeights of the eight pixels in 16-bit lanes (8-bit fractions).
             const __m128i byte = _mm_set1_epi32(0xFF);
             const __m128i fx = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(u0, 8), byte), _mm_and_si128(_mm_srli_epi32(u1, 8), byte));
@@ -773,6 +768,14 @@ private:
         std::uint16_t pair;
         std::memcpy(&pair, row + std::ptrdiff_t(at[lane]), 2);
         return _mm_insert_epi16(into, pair, lane);
+    }
+    // Lane k of top and bottom: the neighbour pairs of pixel k in the two reference rows (the
+    // lane of an insert must be a constant, hence the index sequence).
+    template <std::size_t... k>
+    static void loadPairs(const std::uint8_t* top_row, const std::uint8_t* bottom_row, const std::int32_t* at,
+                          __m128i& top, __m128i& bottom, std::index_sequence<k...>)
+    {
+        ((top = load<int(k)>(top, top_row, at), bottom = load<int(k)>(bottom, bottom_row, at)), ...);
     }
     // Eight grey levels (16-bit lanes, 0..255) -> the first `count` pixels in the frame's format.
     static void store(__m128i grey, int count, std::uint8_t* out)
@@ -882,6 +885,13 @@ bool fixedMap(const Affine& map, const float* r0, const float* r1, const float* 
     return true;
 }
 
+// A span's first reference position from its row's 32.32 value at column 0 and the per-column
+// slope: 32.32 to 16.16 by an arithmetic shift (floor), within 2^-16 of the exact start.
+inline std::int32_t spanStart(std::int64_t row, std::int64_t slope, int x0)
+{
+    return std::int32_t((row + slope * x0) >> 16);
+}
+
 #include "avx2_spans.h"
 
 template <int C, PixelFormat F>
@@ -902,15 +912,12 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #endif
     std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // at column 0 of row y (fixed path)
 #if defined(__SSE2__)
-    const ColourSpansSse2<F> colour_spans(reference, padded_width, fm.du, fm.dv);
-    const GreySpansSse2<F> grey_spans(reference, padded_width, fm.du, fm.dv);
+    using SimdSpans = std::conditional_t<C == 3, ColourSpansSse2<F>, GreySpansSse2<F>>;
+#elif defined(__ARM_NEON)
+    using SimdSpans = std::conditional_t<C == 3, ColourSpansNeon<F>, GreySpansNeon<F>>;
 #endif
-#if AAMRT_HAVE_AVX2
-    const ColourSpansAvx2<F> colour_spans_avx2(reference, padded_width, fm.du, fm.dv);
-#endif
-#if defined(__ARM_NEON) && !defined(__SSE2__)
-    const ColourSpansNeon<F> colour_spans_neon(reference, padded_width, fm.du, fm.dv);
-    const GreySpansNeon<F> grey_spans_neon(reference, padded_width, fm.du, fm.dv);
+#if defined(__SSE2__) || defined(__ARM_NEON)
+    const SimdSpans simd_spans(reference, padded_width, fm.du, fm.dv);
 #endif
     for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
         const Span span = walker.span();
@@ -919,31 +926,10 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
         covered += std::uint32_t(span.x1 - span.x0);
         std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
         if (fixed) {
-            // 32.32 to 16.16 by an arithmetic shift (floor): within 2^-16 of the exact start.
-            const std::int32_t u = std::int32_t((u_row + fm.ux * span.x0) >> 16);
-            const std::int32_t v = std::int32_t((v_row + fm.vx * span.x0) >> 16);
-#if AAMRT_HAVE_AVX2
-            if constexpr (C == 3) {
-                if (kernels.avx2) {
-                    colour_spans_avx2.run(u, v, span.x1 - span.x0, out);
-                    continue;
-                }
-            }
-#endif
-#if defined(__SSE2__)
+            const std::int32_t u = spanStart(u_row, fm.ux, span.x0), v = spanStart(v_row, fm.vx, span.x0);
+#if defined(__SSE2__) || defined(__ARM_NEON)
             if (kernels.simd) {
-                if constexpr (C == 3)
-                    colour_spans.run(u, v, span.x1 - span.x0, out);
-                else
-                    grey_spans.run(u, v, span.x1 - span.x0, out);
-                continue;
-            }
-#elif defined(__ARM_NEON)
-            if (kernels.simd) {
-                if constexpr (C == 3)
-                    colour_spans_neon.run(u, v, span.x1 - span.x0, out);
-                else
-                    grey_spans_neon.run(u, v, span.x1 - span.x0, out);
+                simd_spans.run(u, v, span.x1 - span.x0, out);
                 continue;
             }
 #endif
@@ -1125,7 +1111,7 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     reference_ = base + l.reference;
     used_ = l.total;
     model_ = &model;
-    avx2_ = simd_ == Simd::Widest && cpuHasAvx2();
+    setSimd(simd_);  // avx2_ from the chosen kernels and this CPU
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
                                         clamp_sd_);
     return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
