@@ -214,31 +214,10 @@ int benchAamq(const Options& o)
 }
 
 #ifdef AAM_BENCH_FLOAT
-double timeFloat(const aam::AamModel& model, int size, int frames)
-{
-    const aam::Vec sd = model.appearanceSd();
-    std::vector<float> sdf(sd.data(), sd.data() + sd.size());
-    const auto params = sweep(model.appearanceModes(), sdf.data());
-    const aam::Pose pose = aam::defaultPose(model, size, size);
-    std::vector<double> us;
-    for (int i = -1; i < frames; ++i) {
-        const auto& c = params[std::size_t(i + frames) % params.size()];
-        aam::Vec cv(model.appearanceModes());
-        for (int j = 0; j < cv.size(); ++j)
-            cv[j] = c[std::size_t(j)];
-        const auto t0 = Clock::now();
-        const cv::Mat img = aam::renderFloat(model, cv, pose, size, size);
-        const auto t1 = Clock::now();
-        if (i >= 0)
-            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    }
-    return summarise(us).median_us;
-}
-
-// The plain OpenCV way on the same c: back-projection, reference image, per-triangle warps,
-// then (RGB565 rows) OpenCV's own conversion to 16 bits, as a program of that kind would do.
-Stats timeOpenCv(const aam::bench::OpenCvBaseline& baseline, const aam::AamModel& model, int size,
-                 aamrt::PixelFormat format, int frames)
+// Times a desktop renderer, render(c, pose), on the runtime's sweep of c at size x size: the
+// median and heap allocations a frame (one untimed warm-up frame first).
+template <class Render>
+Stats timeDesktop(const aam::AamModel& model, int size, int frames, Render render)
 {
     const aam::Vec sd = model.appearanceSd();
     std::vector<float> sdf(sd.data(), sd.data() + sd.size());
@@ -253,12 +232,7 @@ Stats timeOpenCv(const aam::bench::OpenCvBaseline& baseline, const aam::AamModel
             cv[j] = c[std::size_t(j)];
         const long before = allocationsSoFar();
         const auto t0 = Clock::now();
-        cv::Mat img = baseline.render(cv, pose, size, size);
-        if (format == aamrt::PixelFormat::Rgb565) {
-            cv::Mat packed;
-            cv::cvtColor(img, packed, model.channels == 1 ? cv::COLOR_GRAY2BGR565 : cv::COLOR_RGB2BGR565);
-            img = packed;
-        }
+        render(cv, pose);
         const auto t1 = Clock::now();
         if (i >= 0) {
             allocations += allocationsSoFar() - before;
@@ -268,6 +242,27 @@ Stats timeOpenCv(const aam::bench::OpenCvBaseline& baseline, const aam::AamModel
     Stats s = summarise(us);
     s.allocations = allocationsSoFar() < 0 ? -1.0 : double(allocations) / double(frames);
     return s;
+}
+
+double timeFloat(const aam::AamModel& model, int size, int frames)
+{
+    return timeDesktop(model, size, frames, [&](const aam::Vec& c, const aam::Pose& pose) {
+               const cv::Mat img = aam::renderFloat(model, c, pose, size, size);
+           }).median_us;
+}
+
+// The plain OpenCV way on the same c: back-projection, reference image, per-triangle warps,
+// then (RGB565 rows) OpenCV's own conversion to 16 bits, as a program of that kind would do.
+Stats timeOpenCv(const aam::bench::OpenCvBaseline& baseline, const aam::AamModel& model, int size,
+                 aamrt::PixelFormat format, int frames)
+{
+    return timeDesktop(model, size, frames, [&](const aam::Vec& c, const aam::Pose& pose) {
+        const cv::Mat img = baseline.render(c, pose, size, size);
+        if (format == aamrt::PixelFormat::Rgb565) {
+            cv::Mat packed;
+            cv::cvtColor(img, packed, model.channels == 1 ? cv::COLOR_GRAY2BGR565 : cv::COLOR_RGB2BGR565);
+        }
+    });
 }
 
 std::size_t floatFileBytes(const aam::AamModel& model)
