@@ -1,7 +1,7 @@
 // AVX2 form of the colour span sampler (eight pixels a step instead of SSE2's four), for x86-64
 // CPUs that have it: exactly ColourSpansSse2's integers, so frames are bit-identical. Included by
 // renderer.cpp inside its anonymous namespace, after the pixel helpers (bpp, putRgb), the fixed
-// map (FixedMap, spanStart) and avx2_texture.h (AAMRT_AVX2) it uses.
+// map (FixedMap, fixedRows) and avx2_texture.h (AAMRT_AVX2) it uses.
 #pragma once
 
 #if AAMRT_HAVE_AVX2
@@ -179,27 +179,15 @@ private:
     std::int32_t du_, dv_;
 };
 
-// A whole triangle of fixed-point spans in one AVX2 function (drawTriangle's fixed path), so the
-// sampler is inlined into the row loop and its constants are set up once a triangle, not once a
-// span: spans average about ten pixels, so per-span set-up is a large part of a frame.
+// A whole triangle of fixed-point spans in one AVX2 function (renderer.cpp's fixedRows compiled
+// for AVX2), so the sampler is inlined into the row loop and its constants are set up once a
+// triangle, not once a span: spans average about ten pixels.
 template <PixelFormat F>
-AAMRT_AVX2 void fixedRowsColourAvx2(TriangleRaster::RowWalker walker, TriangleRows rows, const FixedMap& fm,
+AAMRT_AVX2 void fixedRowsColourAvx2(const TriangleRaster::RowWalker& walker, TriangleRows rows, const FixedMap& fm,
                                     const std::uint8_t* reference, int padded_width, const Frame& frame,
                                     std::uint32_t& covered)
 {
-    const ColourSpansAvx2<F> spans(reference, padded_width, fm.du, fm.dv);
-    std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // 32.32 at column 0 of row y
-    std::uint32_t count = 0;
-    for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
-        const Span span = walker.span();
-        if (span.x0 >= span.x1)
-            continue;
-        count += std::uint32_t(span.x1 - span.x0);
-        std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
-        const std::int32_t u = spanStart(u_row, fm.ux, span.x0), v = spanStart(v_row, fm.vx, span.x0);
-        spans.run(u, v, span.x1 - span.x0, out);
-    }
-    covered += count;
+    fixedRows<F>(walker, rows, fm, ColourSpansAvx2<F>(reference, padded_width, fm.du, fm.dv), frame, covered);
 }
 
 #endif

@@ -892,52 +892,55 @@ inline std::int32_t spanStart(std::int64_t row, std::int64_t slope, int x0)
     return std::int32_t((row + slope * x0) >> 16);
 }
 
-#include "avx2_spans.h"
-
+// The portable sampler (sampleRun) in the interface of the SIMD ones.
 template <int C, PixelFormat F>
-void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
-                  const std::uint8_t* reference, int ref_w, int ref_h, Kernels kernels, const Frame& frame,
-                  std::uint32_t& covered)
+struct PortableSpans {
+    const std::uint8_t* reference;
+    int padded_width;
+    std::int32_t du, dv;
+    void run(std::int32_t u, std::int32_t v, int count, std::uint8_t* out) const
+    {
+        sampleRun<C, F>(reference, padded_width, u, v, du, dv, count, out);
+    }
+};
+
+// A triangle on the fixed-point path: row by row, each span's start from the row's 32.32
+// position, then `spans` samples it. One loop for every sampler, chosen once a triangle (not
+// tested again per span); always inlined, so an AVX2 caller compiles it, and the AVX2 sampler
+// inside it, as AVX2 code.
+template <PixelFormat F, class Spans>
+inline __attribute__((always_inline)) void fixedRows(TriangleRaster::RowWalker walker, TriangleRows rows,
+                                                     const FixedMap& fm, const Spans& spans, const Frame& frame,
+                                                     std::uint32_t& covered)
+{
+    std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // 32.32 at column 0 of row y
+    std::uint32_t count = 0;
+    for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
+        const Span span = walker.span();
+        if (span.x0 >= span.x1)
+            continue;
+        count += std::uint32_t(span.x1 - span.x0);
+        std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
+        spans.run(spanStart(u_row, fm.ux, span.x0), spanStart(v_row, fm.vx, span.x0), span.x1 - span.x0, out);
+    }
+    covered += count;
+}
+
+// A triangle whose reference triangle touches the border, or an extreme map: every position in
+// double (as the float renderer), clamped to [-1, W) x [-1, H).
+template <int C, PixelFormat F>
+void clampedRows(TriangleRaster::RowWalker walker, TriangleRows rows, const Affine& map, const std::uint8_t* reference,
+                 int ref_w, int ref_h, const Frame& frame, std::uint32_t& covered)
 {
     const int padded_width = ref_w + 2;
     const double one = 65536.0;
     const double u_lo = -1.0, u_hi = double(ref_w) - 1.0 / one, v_lo = -1.0, v_hi = double(ref_h) - 1.0 / one;
-    const TriangleRows rows = raster.rows();
-    TriangleRaster::RowWalker walker = raster.walk(rows.y0);
-#if AAMRT_HAVE_AVX2
-    if constexpr (C == 3) {
-        if (kernels.avx2 && fixed)
-            return fixedRowsColourAvx2<F>(walker, rows, fm, reference, padded_width, frame, covered);
-    }
-#endif
-    std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // at column 0 of row y (fixed path)
-#if defined(__SSE2__)
-    using SimdSpans = std::conditional_t<C == 3, ColourSpansSse2<F>, GreySpansSse2<F>>;
-#elif defined(__ARM_NEON)
-    using SimdSpans = std::conditional_t<C == 3, ColourSpansNeon<F>, GreySpansNeon<F>>;
-#endif
-#if defined(__SSE2__) || defined(__ARM_NEON)
-    const SimdSpans simd_spans(reference, padded_width, fm.du, fm.dv);
-#endif
-    for (int y = rows.y0; y < rows.y1; ++y, walker.next(), u_row += fm.uy, v_row += fm.vy) {
+    for (int y = rows.y0; y < rows.y1; ++y, walker.next()) {
         const Span span = walker.span();
         if (span.x0 >= span.x1)
             continue;
         covered += std::uint32_t(span.x1 - span.x0);
         std::uint8_t* out = frame.pixels + std::size_t(y) * frame.stride + std::size_t(span.x0) * bpp<F>();
-        if (fixed) {
-            const std::int32_t u = spanStart(u_row, fm.ux, span.x0), v = spanStart(v_row, fm.vx, span.x0);
-#if defined(__SSE2__) || defined(__ARM_NEON)
-            if (kernels.simd) {
-                simd_spans.run(u, v, span.x1 - span.x0, out);
-                continue;
-            }
-#endif
-            sampleRun<C, F>(reference, padded_width, u, v, fm.du, fm.dv, span.x1 - span.x0, out);
-            continue;
-        }
-        // A triangle whose reference triangle touches the border, or an extreme map: clamp every
-        // position (in double, as the float renderer).
         for (int x = span.x0; x < span.x1; ++x, out += bpp<F>()) {
             double u = map.ux * x + map.uy * y + map.u0, v = map.vx * x + map.vy * y + map.v0;
             u = u < u_lo ? u_lo : (u > u_hi ? u_hi : u);
@@ -950,6 +953,36 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
                             out);
         }
     }
+}
+
+#include "avx2_spans.h"
+
+template <int C, PixelFormat F>
+void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
+                  const std::uint8_t* reference, int ref_w, int ref_h, Kernels kernels, const Frame& frame,
+                  std::uint32_t& covered)
+{
+    const int padded_width = ref_w + 2;
+    const TriangleRows rows = raster.rows();
+    const TriangleRaster::RowWalker walker = raster.walk(rows.y0);
+    if (!fixed)
+        return clampedRows<C, F>(walker, rows, map, reference, ref_w, ref_h, frame, covered);
+#if AAMRT_HAVE_AVX2
+    if constexpr (C == 3) {
+        if (kernels.avx2)
+            return fixedRowsColourAvx2<F>(walker, rows, fm, reference, padded_width, frame, covered);
+    }
+#endif
+#if defined(__SSE2__)
+    using SimdSpans = std::conditional_t<C == 3, ColourSpansSse2<F>, GreySpansSse2<F>>;
+#elif defined(__ARM_NEON)
+    using SimdSpans = std::conditional_t<C == 3, ColourSpansNeon<F>, GreySpansNeon<F>>;
+#endif
+#if defined(__SSE2__) || defined(__ARM_NEON)
+    if (kernels.simd)
+        return fixedRows<F>(walker, rows, fm, SimdSpans(reference, padded_width, fm.du, fm.dv), frame, covered);
+#endif
+    fixedRows<F>(walker, rows, fm, PortableSpans<C, F>{reference, padded_width, fm.du, fm.dv}, frame, covered);
 }
 
 template <PixelFormat F>
