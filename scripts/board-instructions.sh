@@ -14,10 +14,8 @@ format=${3:-rgb565}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 gcc -shared -fPIC -O2 -o "$work/insn_count.so" "$root/tests/qemu/insn_count.c"
-modes=$(od -An -t u4 -j 44 -N 4 "$model" | tr -d ' ')  # the header's mode count (docs/aamq-format.md)
 for n in 1 101; do
-  awk -v n="$n" -v m="$modes" 'BEGIN { for (i = 0; i < n; i++) { l = "";
-    for (j = 0; j < m; j++) l = l (j ? " " : "") ((j == i % m) ? ((i % 7) - 3) * 20 : 0); print l } }' > "$work/c$n.txt"
+  bash "$root/scripts/sweep-params.sh" "$model" "$n" > "$work/c$n.txt"
 done
 count() {  # EMULATOR SYSROOT PLAYER FRAMES
   "$1" -L "$2" -plugin "$work/insn_count.so" "$3" --model "$model" --params-file "$work/c$4.txt" --raw \

@@ -7,17 +7,13 @@ player="${AAM_BUILD_DIR:-$root/build}/tools/aam-play"
 model="$root/tests/runtime/fixtures/cootes-colour.aamq"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# The mode count is the header's u32 at byte 44 (docs/aamq-format.md).
-modes=$(od -An -t u4 -j 44 -N 4 "$model" | tr -d ' ')
-# Frame i sweeps mode (i mod modes) through -3..3 in units of 1 (the runtime clamps to 3 sd).
+# Frame i sweeps mode (i mod modes) through -3..3 sd (scripts/sweep-params.sh).
 # Each run gets its own folder, named with four digits, and the same file names: the paths'
 # lengths, and so the bytes the player allocates for them, must not differ between the runs.
 for frames in 10 1000; do
   run=$work/$(printf %04d "$frames")
   mkdir -p "$run"
-  awk -v n="$frames" -v m="$modes" 'BEGIN { for (i = 0; i < n; i++) { line = "";
-      for (j = 0; j < m; j++) line = line (j ? " " : "") ((j == i % m) ? ((i % 7) - 3) * 20 : 0);
-      print line } }' > "$run/params.txt"
+  bash "$root/scripts/sweep-params.sh" "$model" "$frames" > "$run/params.txt"
   valgrind --tool=memcheck --error-exitcode=3 "$player" --model "$model" --params-file "$run/params.txt" \
     -o "$run/out.y4m" --size 240x240 --format rgb565 -q 2> "$work/valgrind-$frames.log"
   grep -E "total heap usage" "$work/valgrind-$frames.log" | sed "s/^==[0-9]*==/  $frames frames:/"
