@@ -58,13 +58,14 @@ public:
             // r grows by dq * den + dr a row. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
             std::int64_t q = 0, rem = 0, dq = 0, dr = 0, den = 1;
         };
+        // Branch-free: the carry follows the edge's slope, a pattern branch prediction misses
+        // often enough to cost more than the arithmetic.
         static void step(EdgeStep& s)
         {
-            s.q += s.dq;
-            s.rem += s.dr;
-            const bool carry = s.rem >= s.den;
-            s.rem -= carry ? s.den : 0;
-            s.q += carry ? 1 : 0;
+            const std::int64_t over = s.rem + s.dr - s.den;  // >= 0: carry
+            const std::int64_t no_carry = over >> 63;        // all ones when over < 0
+            s.rem = over + (s.den & no_carry);
+            s.q += s.dq + 1 + no_carry;
         }
         EdgeStep left_[2], right_[2];
         std::int64_t row_ = 0, first_row_ = 0, end_row_ = 0;  // rows a horizontal edge allows
