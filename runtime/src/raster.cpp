@@ -107,6 +107,7 @@ TriangleRaster::RowWalker TriangleRaster::walk(int row) const
         s.dq = floorDiv(d, s.den);
         s.dr = d - s.dq * s.den;
     }
+    w.lefts_ = lefts, w.rights_ = rights;
     return w;
 }
 

@@ -50,9 +50,47 @@ public:
             ++row_;
             step(left_[0]), step(left_[1]), step(right_[0]), step(right_[1]);
         }
+        // The spans of the next `count` rows into `out`, as span() and next() row by row: a loop
+        // of its own, so the edges stay in registers (beside a span sampler they are spilled).
+        void fill(Span* out, int count)
+        {
+            if (lefts_ == 2)
+                fillWith<2, 1>(out, count);
+            else if (rights_ == 2)
+                fillWith<1, 2>(out, count);
+            else
+                fillWith<1, 1>(out, count);
+        }
 
     private:
         friend class TriangleRaster;
+        // fill() with only the real edges: L lower and R upper bounds (a triangle has three
+        // edges, or two beside a horizontal one), the dummies neither stepped nor compared.
+        template <int L, int R>
+        void fillWith(Span* out, int count)
+        {
+            EdgeStep l0 = left_[0], l1 = left_[1], r0 = right_[0], r1 = right_[1];
+            for (int i = 0; i < count; ++i) {
+                const std::int64_t row = row_ + i;
+                std::int64_t lo = -l0.q;
+                if constexpr (L == 2)
+                    lo = -l1.q > lo ? -l1.q : lo;
+                lo = lo > 0 ? lo : 0;
+                std::int64_t hi = r0.q;
+                if constexpr (R == 2)
+                    hi = r1.q < hi ? r1.q : hi;
+                hi = hi + 1 < width_ ? hi + 1 : width_;
+                const bool inside = row >= first_row_ && row < end_row_ && lo < hi;
+                out[i] = inside ? Span{int(lo), int(hi)} : Span{0, 0};
+                step(l0), step(r0);
+                if constexpr (L == 2)
+                    step(l1);
+                if constexpr (R == 2)
+                    step(r1);
+            }
+            left_[0] = l0, left_[1] = l1, right_[0] = r0, right_[1] = r1;
+            row_ += count;
+        }
         struct EdgeStep {
             // q = floor(r / den) with 0 <= rem < den, r the edge function at this row's X = 0;
             // r grows by dq * den + dr a row. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
@@ -70,6 +108,7 @@ public:
         EdgeStep left_[2], right_[2];
         std::int64_t row_ = 0, first_row_ = 0, end_row_ = 0;  // rows a horizontal edge allows
         std::int64_t width_ = 0;
+        int lefts_ = 0, rights_ = 0;  // real edges on each side (1 or 2)
     };
     RowWalker walk(int row) const;
 
