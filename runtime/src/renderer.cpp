@@ -914,19 +914,24 @@ inline __attribute__((always_inline)) void fixedRows(TriangleRaster::RowWalker w
                                                      std::uint32_t& covered)
 {
     constexpr int kRowsAtOnce = 64;
+    // Locals: the frame's bytes may alias anything, so members read through references would be
+    // reloaded after every span.
+    const std::int64_t ux = fm.ux, vx = fm.vx, uy = fm.uy, vy = fm.vy;
+    const std::size_t stride = std::size_t(frame.stride);
     std::int64_t u_row = fm.u_row0, v_row = fm.v_row0;  // 32.32 at column 0 of row y
+    std::uint8_t* row = frame.pixels + std::size_t(rows.y0) * stride;
     std::uint32_t count = 0;
     for (int y0 = rows.y0; y0 < rows.y1; y0 += kRowsAtOnce) {
         const int n = rows.y1 - y0 < kRowsAtOnce ? rows.y1 - y0 : kRowsAtOnce;
         Span row_spans[kRowsAtOnce];
         walker.fill(row_spans, n);
-        for (int i = 0; i < n; ++i, u_row += fm.uy, v_row += fm.vy) {
+        for (int i = 0; i < n; ++i, u_row += uy, v_row += vy, row += stride) {
             const Span span = row_spans[i];
             if (span.x0 >= span.x1)
                 continue;
             count += std::uint32_t(span.x1 - span.x0);
-            std::uint8_t* out = frame.pixels + std::size_t(y0 + i) * frame.stride + std::size_t(span.x0) * bpp<F>();
-            spans.run(spanStart(u_row, fm.ux, span.x0), spanStart(v_row, fm.vx, span.x0), span.x1 - span.x0, out);
+            spans.run(spanStart(u_row, ux, span.x0), spanStart(v_row, vx, span.x0), span.x1 - span.x0,
+                      row + std::size_t(span.x0) * bpp<F>());
         }
     }
     covered += count;
