@@ -145,8 +145,9 @@ TEST_CASE("degenerate and clipped triangles", "[runtime][raster]")
     }
 }
 
-// The renderer walks rows with RowWalker (stepped quotients, horizontal edges as row ranges);
-// it must give exactly span(row), the direct definition, on every row.
+// The renderer walks rows with RowWalker (stepped quotients, horizontal edges as row ranges),
+// a batch of rows at a time with fill(); both must give exactly span(row), the direct
+// definition, on every row.
 TEST_CASE("the row walker gives exactly the spans of the direct edge test", "[runtime][raster]")
 {
     std::mt19937 rng(7);
@@ -174,15 +175,24 @@ TEST_CASE("the row walker gives exactly the spans of the direct edge test", "[ru
         if (!r.setup(xs, ys, 90, 70))
             continue;
         TriangleRaster::RowWalker w = r.walk(r.rows().y0);
+        // fill(), as the renderer calls it, in batches of 5 rows so batch boundaries are crossed.
+        TriangleRaster::RowWalker batched = r.walk(r.rows().y0);
+        Span batch[5];
         for (int y = r.rows().y0; y < r.rows().y1; ++y, w.next()) {
-            const Span direct = r.span(y), walked = w.span();
+            const int in_batch = (y - r.rows().y0) % 5;
+            if (in_batch == 0)
+                batched.fill(batch, r.rows().y1 - y < 5 ? r.rows().y1 - y : 5);
+            const Span direct = r.span(y), walked = w.span(), filled = batch[in_batch];
             const bool empty = direct.x0 >= direct.x1;
             ++rows;
             covered_rows += empty ? 0 : 1;
-            if (empty)
+            if (empty) {
                 CHECK(walked.x0 >= walked.x1);
-            else
+                CHECK(filled.x0 >= filled.x1);
+            } else {
                 CHECK((walked.x0 == direct.x0 && walked.x1 == direct.x1));
+                CHECK((filled.x0 == direct.x0 && filled.x1 == direct.x1));
+            }
         }
     }
     CHECK(covered_rows > 2000);  // the cases really cover rows
