@@ -7,6 +7,7 @@
 #include "fixed_point.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -165,6 +166,7 @@ void stripSse2(const Mean* mean, const Code* strip, const std::int16_t* w, int m
 #endif
 
 #include "avx2_texture.h"
+#include "avx512_texture.h"
 
 #if defined(__ARM_NEON) && !defined(__SSE2__)
 // The board's form of the strip's accumulation over all modes (8-bit codes), 32 accumulators in
@@ -204,6 +206,11 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
         std::int16_t* ob = out + std::size_t(b) * B;
 #if AAMRT_HAVE_AVX2
         if constexpr (sizeof(Code) == 1) {
+            static const bool avx512 = cpuHasAvx512() && !std::getenv("NO512");
+            if (kernels.avx2 && avx512) {
+                textureBlockAvx512(mb, block, w, modes, bias, drop, round, lift, pre, post, ob);
+                continue;
+            }
             if (kernels.avx2) {
                 textureBlockAvx2(mb, block, w, modes, bias, drop, round, lift, pre, post, ob);
                 continue;
@@ -967,6 +974,7 @@ void clampedRows(TriangleRaster::RowWalker walker, TriangleRows rows, const Affi
 }
 
 #include "avx2_spans.h"
+#include "avx512_spans.h"
 
 template <int C, PixelFormat F>
 void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, const FixedMap& fm,
@@ -980,6 +988,11 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
         return clampedRows<C, F>(walker, rows, map, reference, ref_w, ref_h, frame, covered);
 #if AAMRT_HAVE_AVX2
     if constexpr (C == 3) {
+        if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
+            static const bool avx512 = cpuHasAvx512() && !std::getenv("NO512");
+            if (kernels.avx2 && avx512)
+                return fixedRowsColourAvx512<F>(walker, rows, fm, reference, padded_width, frame, covered);
+        }
         if (kernels.avx2)
             return fixedRowsColourAvx2<F>(walker, rows, fm, reference, padded_width, frame, covered);
     }
