@@ -6,6 +6,14 @@
 
 #if AAMRT_HAVE_AVX2
 
+// GCC 12's AVX-512 headers build their "undefined" registers by self-initialisation, which
+// -Wuninitialized reports at every inlined use (GCC bug 105593): silenced for these kernels only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #define AAMRT_AVX512 __attribute__((target("avx2,avx512f,avx512bw,avx512vl")))
 
 // Whether this CPU (and the OS) runs the AVX-512 kernels.
@@ -70,6 +78,8 @@ AAMRT_AVX512 void textureBlockAvx512(const Mean* mean, const std::int8_t* block,
         }
     }
 }
+
+#pragma GCC diagnostic pop
 
 #endif
 

@@ -69,32 +69,49 @@ public:
         template <int L, int R>
         void fillWith(Span* out, int count)
         {
-            EdgeStep l0 = left_[0], l1 = left_[1], r0 = right_[0], r1 = right_[1];
+            // Locals, not members: the stores to `out` could alias them and force reloads.
+            Edge l0(left_[0]), l1(left_[1]), r0(right_[0]), r1(right_[1]);
+            // Rows allowed by a horizontal edge, as indices into this batch: [begin, end).
+            const std::int64_t begin = first_row_ - row_, end = end_row_ - row_;
+            const std::int64_t width = width_;
             for (int i = 0; i < count; ++i) {
-                const std::int64_t row = row_ + i;
-                std::int64_t lo = -l0.q;
+                std::int64_t q_left = l0.q, q_right = r0.q;  // lo = -min of left q, hi = min of right q + 1
                 if constexpr (L == 2)
-                    lo = -l1.q > lo ? -l1.q : lo;
+                    q_left = l1.q < q_left ? l1.q : q_left;
+                if constexpr (R == 2)
+                    q_right = r1.q < q_right ? r1.q : q_right;
+                std::int64_t lo = -q_left, hi = q_right + 1;
                 lo = lo > 0 ? lo : 0;
-                std::int64_t hi = r0.q;
-                if constexpr (R == 2)
-                    hi = r1.q < hi ? r1.q : hi;
-                hi = hi + 1 < width_ ? hi + 1 : width_;
-                const bool inside = row >= first_row_ && row < end_row_ && lo < hi;
-                out[i] = inside ? Span{int(lo), int(hi)} : Span{0, 0};
-                step(l0), step(r0);
+                hi = hi < width ? hi : width;
+                const bool inside = i >= begin && i < end && lo < hi;
+                out[i] = Span{inside ? int(lo) : 0, inside ? int(hi) : 0};
+                l0.step(), r0.step();
                 if constexpr (L == 2)
-                    step(l1);
+                    l1.step();
                 if constexpr (R == 2)
-                    step(r1);
+                    r1.step();
             }
-            left_[0] = l0, left_[1] = l1, right_[0] = r0, right_[1] = r1;
+            l0.store(left_[0]), l1.store(left_[1]), r0.store(right_[0]), r1.store(right_[1]);
             row_ += count;
         }
         struct EdgeStep {
             // q = floor(r / den) with 0 <= rem < den, r the edge function at this row's X = 0;
             // r grows by dq * den + dr a row. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
             std::int64_t q = 0, rem = 0, dq = 0, dr = 0, den = 1;
+        };
+        // An edge's walking state with the constants of step() folded: rem + dr - den, and
+        // dq + 1, are what each row adds.
+        struct Edge {
+            std::int64_t q, rem, dr_minus_den, den, dq_plus_one;
+            explicit Edge(const EdgeStep& s) : q(s.q), rem(s.rem), dr_minus_den(s.dr - s.den), den(s.den), dq_plus_one(s.dq + 1) {}
+            void step()
+            {
+                const std::int64_t over = rem + dr_minus_den;  // >= 0: carry
+                const std::int64_t no_carry = over >> 63;
+                rem = over + (den & no_carry);
+                q += dq_plus_one + no_carry;
+            }
+            void store(EdgeStep& s) const { s.q = q, s.rem = rem; }
         };
         // Branch-free: the carry follows the edge's slope, a pattern branch prediction misses
         // often enough to cost more than the arithmetic.
