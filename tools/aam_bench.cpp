@@ -8,7 +8,8 @@
 //   aam-bench --model a.aam ...        float models (exported in-process; desktop)
 //   aam-bench --aamq a.aamq ...        quantized models only, no float ratio (also on the board)
 //   --frames N (runtime frames per case, default 400), --float-frames N (default 15)
-//   --no-avx2 (x86-64: time the SSE2 kernels even on a CPU with AVX2), --no-simd (the portable code)
+//   --no-avx512 (x86-64: stop at AVX2), --no-avx2 (the SSE2 kernels even on a CPU with AVX2),
+//   --no-simd (the portable code)
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
 
@@ -101,7 +102,7 @@ struct Runtime {
     aamrt::Renderer renderer;
 };
 
-aamrt::Renderer::Simd g_simd = aamrt::Renderer::Simd::Widest;  // --no-avx2, --no-simd
+aamrt::Renderer::Simd g_simd = aamrt::Renderer::Simd::Widest;  // --no-avx512, --no-avx2, --no-simd
 
 bool openRuntime(const std::vector<std::uint8_t>& bytes, Runtime& rt, const std::string& name)
 {
@@ -345,20 +346,25 @@ int main(int argc, char** argv)
             o.aamq_models.push_back(argv[++i]);
         else if (a == "--frames" && parseCount(argv[++i], o.frames)) {
         } else if (a == "--float-frames" && parseCount(argv[++i], o.float_frames)) {
+        } else if (a == "--no-avx512") {
+            g_simd = aamrt::Renderer::Simd::NoAvx512;
         } else if (a == "--no-avx2") {
             g_simd = aamrt::Renderer::Simd::NoAvx2;
         } else if (a == "--no-simd") {
             g_simd = aamrt::Renderer::Simd::None;
         } else {
             std::fprintf(stderr,
-                         "usage: aam-bench [--model FLOAT.aam]... [--aamq MODEL.aamq]... [--frames N] [--float-frames N] [--no-avx2 | --no-simd]\n");
+                         "usage: aam-bench [--model FLOAT.aam]... [--aamq MODEL.aamq]... [--frames N] [--float-frames N] [--no-avx512 | --no-avx2 | --no-simd]\n");
             return a == "-h" || a == "--help" ? 0 : 2;
         }
     }
     aamrt::Renderer probe;
     probe.setSimd(g_simd);
     std::printf("aam-bench: one thread; times per frame include the whole render (c -> pixels); kernels: %s\n",
-                probe.usesAvx2() ? "AVX2" : g_simd == aamrt::Renderer::Simd::None ? "portable" : "SSE2 or NEON");
+                probe.usesAvx512() ? "AVX-512 (colour RGB565 spans, texture) and AVX2"
+                : probe.usesAvx2() ? "AVX2"
+                : g_simd == aamrt::Renderer::Simd::None ? "portable"
+                                                         : "SSE2 or NEON");
     if (!o.aamq_models.empty())
         if (int rc = benchAamq(o); rc != 0)
             return rc;

@@ -81,5 +81,9 @@ AAMRT_AVX512 void textureBlockAvx512(const Mean* mean, const std::int8_t* block,
 
 #pragma GCC diagnostic pop
 
+#else
+
+inline bool cpuHasAvx512() { return false; }
+
 #endif
 

@@ -7,7 +7,6 @@
 #include "fixed_point.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -61,13 +60,14 @@ ArenaLayout layout(const Model& model)
     return l;
 }
 
-// Which hand-written kernels a render uses (Renderer::setSimd): the AVX2 forms (x86-64 CPUs
-// with AVX2), the SSE2 / NEON forms, or none (the portable code, which defines the integers).
+// Which hand-written kernels a render uses (Renderer::setSimd): the AVX-512 and AVX2 forms
+// (x86-64 CPUs that have them), the SSE2 / NEON forms, or none (the portable code, which
+// defines the integers). AVX-512 implies AVX2.
 struct Kernels {
-    bool avx2 = false, simd = true;
+    bool avx512 = false, avx2 = false, simd = true;
 };
 
-Kernels kernelsFor(bool avx2, Renderer::Simd simd) { return {avx2, simd != Renderer::Simd::None}; }
+Kernels kernelsOf(bool avx512, bool avx2, Renderer::Simd simd) { return {avx512, avx2, simd != Renderer::Simd::None}; }
 
 // ---- linear parts: value_i = mean_i + sum_j code_ij * w_j / 2^F --------------------------------
 
@@ -206,8 +206,7 @@ void textureKernel(const Mean* mean, const Code* basis, const std::int16_t* w, i
         std::int16_t* ob = out + std::size_t(b) * B;
 #if AAMRT_HAVE_AVX2
         if constexpr (sizeof(Code) == 1) {
-            static const bool avx512 = cpuHasAvx512() && !std::getenv("NO512");
-            if (kernels.avx2 && avx512) {
+            if (kernels.avx512) {
                 textureBlockAvx512(mb, block, w, modes, bias, drop, round, lift, pre, post, ob);
                 continue;
             }
@@ -989,8 +988,7 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 #if AAMRT_HAVE_AVX2
     if constexpr (C == 3) {
         if constexpr (F == PixelFormat::Rgb565 || F == PixelFormat::Rgb565Be) {
-            static const bool avx512 = cpuHasAvx512() && !std::getenv("NO512");
-            if (kernels.avx2 && avx512)
+            if (kernels.avx512)
                 return fixedRowsColourAvx512<F>(walker, rows, fm, reference, padded_width, frame, covered);
         }
         if (kernels.avx2)
@@ -1168,21 +1166,17 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     reference_ = base + l.reference;
     used_ = l.total;
     model_ = &model;
-    setSimd(simd_);  // avx2_ from the chosen kernels and this CPU
+    setSimd(simd_);  // avx512_ and avx2_ from the chosen kernels and this CPU
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
                                         clamp_sd_);
     return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
 }
 
-bool Renderer::usesAvx2() const
-{
-    return simd_ == Simd::Widest && cpuHasAvx2();
-}
-
 void Renderer::setSimd(Simd simd)
 {
     simd_ = simd;
-    avx2_ = simd == Simd::Widest && cpuHasAvx2();
+    avx2_ = (simd == Simd::Widest || simd == Simd::NoAvx512) && cpuHasAvx2();
+    avx512_ = simd == Simd::Widest && avx2_ && cpuHasAvx512();
 }
 
 Status Renderer::setClampSd(float limit)
@@ -1259,10 +1253,10 @@ void Renderer::computeTexture()
     const auto& s = model_->sections();
     if (model_->textureBasisBits() == 8)
         textureDispatchMean(*model_, static_cast<const std::int8_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, kernelsFor(avx2_, simd_), texture_);
+                            texture_fraction_, kernelsOf(avx512_, avx2_, simd_), texture_);
     else
         textureDispatchMean(*model_, static_cast<const std::int16_t*>(s.texture_basis), texture_weights_,
-                            texture_fraction_, kernelsFor(avx2_, simd_), texture_);
+                            texture_fraction_, kernelsOf(avx512_, avx2_, simd_), texture_);
 }
 
 void Renderer::fillReference()
@@ -1270,10 +1264,10 @@ void Renderer::fillReference()
     const auto& s = model_->sections();
     const int pw = model_->referenceWidth() + 2;
     if (model_->channels() == 1) {
-        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsFor(avx2_, simd_));
+        copyPixels<1>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsOf(avx512_, avx2_, simd_));
         blendPixels<1>(s, texture_, reference_, pw);
     } else {
-        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsFor(avx2_, simd_));
+        copyPixels<3>(s.copy_pixels, s.copy_count, texture_, s.texture_length, reference_, pw, kernelsOf(avx512_, avx2_, simd_));
         blendPixels<3>(s, texture_, reference_, pw);
     }
 }
@@ -1298,9 +1292,9 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
     fillReference();
     covered_ = 0;
     if (model_->channels() == 1)
-        warpFormat<1>(*model_, placed_, far_, reference_, kernelsFor(avx2_, simd_), frame, background, covered_);
+        warpFormat<1>(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background, covered_);
     else
-        warpFormat<3>(*model_, placed_, far_, reference_, kernelsFor(avx2_, simd_), frame, background, covered_);
+        warpFormat<3>(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background, covered_);
     return Status::Ok;
 }
 

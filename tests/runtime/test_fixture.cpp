@@ -65,9 +65,9 @@ TEST_CASE("the committed Cootes fixtures load and render a face", "[runtime][fix
     }
 }
 
-// The SIMD kernels (AVX2, SSE2, NEON) compute the portable code's integers exactly: the
-// fixtures (grey dense, colour subdivided and dense), every format, pose and the mode sweep give
-// the same bytes with the widest kernels, without AVX2, and with no SIMD at all.
+// The SIMD kernels (AVX-512, AVX2, SSE2, NEON) compute the portable code's integers exactly:
+// the fixtures (grey dense, colour subdivided and dense), every format, pose and the mode sweep
+// give the same bytes with the widest kernels, without AVX-512, without AVX2, and with no SIMD.
 TEST_CASE("the SIMD kernels render exactly the portable frames of the Cootes fixtures", "[runtime][fixture]")
 {
     for (const char* name : kFixtures) {
@@ -78,9 +78,12 @@ TEST_CASE("the SIMD kernels render exactly the portable frames of the Cootes fix
         int frames = 0;
         CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::Widest, Renderer::Simd::None, &frames) == 0);
         CHECK(frames > 300);
-        CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::Widest, Renderer::Simd::NoAvx2, &frames) == 0);
+        CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::Widest, Renderer::Simd::NoAvx512, &frames) == 0);
+        CHECK(aamtest::simdPathMismatches(model, Renderer::Simd::NoAvx512, Renderer::Simd::NoAvx2, &frames) == 0);
     }
     Renderer probe;
+    if (!probe.usesAvx512())
+        WARN("this CPU has no AVX-512 (or it is not an x86-64 build): Widest and NoAvx512 took the same path");
     if (!probe.usesAvx2())
         WARN("this CPU has no AVX2 (or it is not an x86-64 build): Widest and NoAvx2 took the same path");
 }

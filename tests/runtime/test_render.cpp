@@ -106,6 +106,7 @@ TEST_CASE("the SIMD kernels match the portable code for every basis and mean enc
                     REQUIRE(l.model.textureBasisBits() == texture_bits);
                     int frames = 0;
                     CHECK(aamtest::simdPathMismatches(l.model, Renderer::Simd::Widest, Renderer::Simd::None, &frames) == 0);
+                    CHECK(aamtest::simdPathMismatches(l.model, Renderer::Simd::NoAvx512, Renderer::Simd::None, &frames) == 0);
                     CHECK(aamtest::simdPathMismatches(l.model, Renderer::Simd::NoAvx2, Renderer::Simd::None, &frames) == 0);
                     CHECK(frames > 100);
                 }

@@ -61,14 +61,17 @@ public:
     Status setClampSd(float limit);
     float clampSd() const { return clamp_sd_; }
 
-    // The hand-written SIMD kernels: Widest (default) takes AVX2 on x86-64 CPUs that have it,
-    // else SSE2 (x86-64) or NEON (ARM); NoAvx2 stops at SSE2; None runs the portable code that
-    // defines the integers. Every choice renders the same bytes (the tests compare them); the
-    // others exist for those tests and for benchmarks. usesAvx2() says whether AVX2 renders.
-    enum class Simd { Widest, NoAvx2, None };
+    // The hand-written SIMD kernels: Widest (default) takes AVX-512 (F, BW, VL) and AVX2 on
+    // x86-64 CPUs that have them, else SSE2 (x86-64) or NEON (ARM); NoAvx512 stops at AVX2,
+    // NoAvx2 at SSE2; None runs the portable code that defines the integers. Every choice
+    // renders the same bytes (the tests compare them); the others exist for those tests and
+    // for benchmarks. usesAvx512() and usesAvx2() say which of those render.
+    enum class Simd { Widest, NoAvx512, NoAvx2, None };
+    Renderer() { setSimd(Simd::Widest); }
     void setSimd(Simd simd);
     Simd simd() const { return simd_; }
-    bool usesAvx2() const;
+    bool usesAvx512() const { return avx512_; }
+    bool usesAvx2() const { return avx2_; }
 
     // Renders c (count <= modeCount() values; missing modes are 0; NaN and infinities are taken
     // as 0) placed by `pose` on `background`. Fills the whole frame.
@@ -91,7 +94,7 @@ private:
     const Model* model_ = nullptr;
     float clamp_sd_ = 3.0f;
     Simd simd_ = Simd::Widest;
-    bool avx2_ = false;
+    bool avx512_ = false, avx2_ = false;  // set by setSimd from the choice and this CPU
     int texture_fraction_ = 0;  // fraction bits of the int16 texture accumulators
     std::uint32_t covered_ = 0, non_finite_ = 0;
     std::size_t used_ = 0;
