@@ -90,9 +90,10 @@ AAMRT_AVX2 void textureBlockAvx2(const Mean* mean, const std::int8_t* block, con
 
 // Pixels x .. x + length - 1 of a copy run from samples first .. (copyPixels<3>'s integers):
 // four pixels a step, 12 values loaded as 8 + 4, packed with saturation (the clamp to 0..255)
-// and spread to R, G, B, 0 by one byte shuffle. A run of four or more ends with a step on its
-// last four pixels (rewriting up to three with the same bytes: cheaper than a scalar tail, which
-// took half the time, runs averaging 15 pixels); shorter runs go one pixel at a time.
+// and spread to R, G, B, 0 by one byte shuffle. A run (of at least four: the caller copies
+// shorter ones a pixel at a time) ends with a step on its last four pixels, rewriting up to three
+// with the same bytes: cheaper than a scalar tail, which took half the time (runs average 15
+// pixels).
 AAMRT_AVX2 inline void copyFourColourAvx2(const std::int16_t* src, std::uint8_t* dst)
 {
     const __m128i spread = _mm_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1);
@@ -103,12 +104,6 @@ AAMRT_AVX2 inline void copyFourColourAvx2(const std::int16_t* src, std::uint8_t*
 
 AAMRT_AVX2 inline void copyRunColourAvx2(const std::int16_t* src, int length, std::uint8_t* dst)
 {
-    if (length < 4) {
-        for (int i = 0; i < length; ++i, src += 3, dst += 4)
-            for (int c = 0; c < 3; ++c)
-                dst[c] = std::uint8_t(src[c] < 0 ? 0 : (src[c] > 255 ? 255 : src[c]));
-        return;
-    }
     int i = 0;
     for (; i + 4 <= length; i += 4)
         copyFourColourAvx2(src + 3 * i, dst + 4 * i);

@@ -305,7 +305,7 @@ void copyPixels(const std::uint8_t* table, std::uint32_t count, const std::int16
             continue;
         }
 #if AAMRT_HAVE_AVX2
-        if (C == 3 && kernels.avx2) {
+        if (C == 3 && kernels.avx2 && length >= 4) {  // shorter runs (the border's): below, a pixel a step
             copyRunColourAvx2(src, length, dst);
             continue;
         }
