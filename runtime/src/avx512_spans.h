@@ -1,7 +1,8 @@
-// AVX-512 (F, BW, VL) form of the colour span sampler: sixteen pixels a step, with the lanes
-// past a span's end masked off (no partial-store branches). Exactly ColourSpansAvx2's integers
-// (bilinearWeights and the (p * w) >> 8 terms), so frames are bit-identical. Included by
-// renderer.cpp inside its anonymous namespace after avx2_spans.h and avx512_texture.h.
+// AVX-512 (F, BW, VL) form of the colour span sampler for RGB565 frames (either byte order):
+// sixteen lanes a step, eight for each of two rows' spans, lanes past a span's end masked off
+// (no partial-store branches). Exactly ColourSpansAvx2's integers (bilinearWeights and the
+// (p * w) >> 8 terms), so frames are bit-identical. Included by renderer.cpp inside its
+// anonymous namespace after avx2_spans.h and avx512_texture.h (AAMRT_AVX512, cpuHasAvx512).
 #pragma once
 
 #if AAMRT_HAVE_AVX2
