@@ -43,17 +43,20 @@ cv::Mat loadImage(const std::string& path, int channels)
     return img;
 }
 
-AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::string& landmark_path)
+AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::string& landmark_path, cv::Mat* photo,
+                                  int channels)
 {
     AnnotatedImage a;
     a.name = fs::path(image_path).stem().string();
     a.image_path = image_path;
     a.landmark_path = landmark_path;
-    cv::Mat img = loadImage(image_path, 1);
+    cv::Mat img = loadImage(image_path, photo ? channels : 1);
     a.width = img.cols;
     a.height = img.rows;
     a.points = readLandmarks(landmark_path, a.width, a.height);
     checkInsideImage(landmark_path, a.points, a.width, a.height);
+    if (photo)
+        *photo = img;
     return a;
 }
 

@@ -23,8 +23,11 @@ bool isImageFile(const std::string& path);
 // Reads a photo as 8-bit grey (channels 1) or RGB (channels 3; OpenCV's BGR is swapped).
 cv::Mat loadImage(const std::string& path, int channels);
 
-// Reads one annotated photo and checks its points lie inside the image.
-AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::string& landmark_path);
+// Reads one annotated photo and checks its points lie inside the image. The photo is decoded
+// for its size; a caller that needs its pixels passes `photo` (filled as `channels`: 1 grey,
+// 3 RGB) instead of decoding the file a second time.
+AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::string& landmark_path,
+                                  cv::Mat* photo = nullptr, int channels = 1);
 
 // Finds every image in the folders that has a .pts or .asf beside it, sorted by name. Images
 // without landmarks are skipped with a note on stderr (not yet annotated); a landmark file

@@ -42,8 +42,9 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
         auto found = std::find_if(list.begin(), list.end(), [&](const auto& e) { return e.name == args->name; });
         if (add->parsed()) {
             checkName(args->name);
-            aam::AnnotatedImage a = aam::readAnnotatedImage(args->image, args->points);
-            aam::Projection p = aam::project(model, aam::loadImage(args->image, model.channels), a.points);
+            cv::Mat photo;  // decoded once for the landmark check and the projection
+            const aam::AnnotatedImage a = aam::readAnnotatedImage(args->image, args->points, &photo, model.channels);
+            aam::Projection p = aam::project(model, photo, a.points);
             if (found != list.end())
                 found->c = p.c;
             else

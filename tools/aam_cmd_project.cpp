@@ -35,12 +35,6 @@ nlohmann::json projectionJson(const std::string& name, const aam::Projection& p)
             {"beta", p.beta}};
 }
 
-aam::Projection projectFile(const aam::AamModel& model, const std::string& image_path, const std::string& points_path)
-{
-    aam::AnnotatedImage a = aam::readAnnotatedImage(image_path, points_path);
-    cv::Mat photo = aam::loadImage(image_path, model.channels);
-    return aam::project(model, photo, a.points);
-}
 
 aam::cli::CommandSetup projectSetup = [](CLI::App& app) {
     struct Args {
@@ -55,9 +49,11 @@ aam::cli::CommandSetup projectSetup = [](CLI::App& app) {
     app.add_flag("--json", args->json, "print one JSON object");
     return [args] {
         aam::AamModel model = aam::loadModel(args->model);
-        aam::Projection p = projectFile(model, args->image, args->points);
+        cv::Mat photo;  // decoded once: landmark check, projection and the side-by-side
+        const aam::AnnotatedImage a = aam::readAnnotatedImage(args->image, args->points, &photo, model.channels);
+        aam::Projection p = aam::project(model, photo, a.points);
         if (!args->output.empty())
-            aam::writePng(args->output, aam::sideBySide(aam::loadImage(args->image, model.channels), p.rebuilt));
+            aam::writePng(args->output, aam::sideBySide(photo, p.rebuilt));
         if (args->json) {
             std::cout << projectionJson(args->image, p).dump(2) << "\n";
         } else {

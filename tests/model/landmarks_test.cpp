@@ -49,6 +49,12 @@ TEST_CASE("IMM .asf relative coordinates are scaled by the image size", "[landma
     // The same file through the extension dispatcher, with the size read from the image.
     AnnotatedImage a = readAnnotatedImage(dataPath("imm-frontal/01_01.jpg"), dataPath("imm-frontal/01_01.asf"));
     CHECK((a.points - s).norm() == Approx(0).margin(1e-9));
+    // Asked for the pixels too: the same photo loadImage gives, decoded once.
+    cv::Mat photo;
+    AnnotatedImage b = readAnnotatedImage(dataPath("imm-frontal/01_01.jpg"), dataPath("imm-frontal/01_01.asf"), &photo, 3);
+    CHECK((b.points - s).norm() == Approx(0).margin(1e-9));
+    REQUIRE(photo.type() == CV_8UC3);
+    CHECK(cv::norm(photo, loadImage(dataPath("imm-frontal/01_01.jpg"), 3), cv::NORM_INF) == 0);
 }
 
 TEST_CASE("writePts writes what readPts reads back", "[landmarks]")
