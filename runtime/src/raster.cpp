@@ -83,7 +83,7 @@ TriangleRaster::RowWalker TriangleRaster::walk(int row) const
     RowWalker w;
     w.width_ = width_;
     w.row_ = row;
-    w.first_row_ = std::int64_t(-1) << 40;
+    w.first_row_ = -(std::int64_t(1) << 40);
     w.end_row_ = std::int64_t(1) << 40;
     w.left_[0].q = w.left_[1].q = kNever;  // -q never exceeds 0
     w.right_[0].q = w.right_[1].q = kNever;
@@ -104,8 +104,9 @@ TriangleRaster::RowWalker TriangleRaster::walk(int row) const
         s.den = k > 0 ? k : -k;
         s.q = floorDiv(r, s.den);
         s.rem = r - s.q * s.den;
-        s.dq = floorDiv(d, s.den);
-        s.dr = d - s.dq * s.den;
+        const std::int64_t dq = floorDiv(d, s.den);
+        s.dq_plus_one = dq + 1;
+        s.dr_minus_den = d - dq * s.den - s.den;
     }
     w.lefts_ = lefts, w.rights_ = rights;
     return w;

@@ -37,18 +37,14 @@ public:
     public:
         Span span() const
         {
-            if (row_ < first_row_ || row_ >= end_row_)
-                return {0, 0};
-            std::int64_t lo = -left_[0].q > -left_[1].q ? -left_[0].q : -left_[1].q;  // ceil(-r / k), k > 0
-            lo = lo > 0 ? lo : 0;
-            std::int64_t hi = (right_[0].q < right_[1].q ? right_[0].q : right_[1].q) + 1;  // floor(r / -k) + 1
-            hi = hi < width_ ? hi : width_;
-            return lo < hi ? Span{int(lo), int(hi)} : Span{0, 0};
+            const std::int64_t q_left = left_[0].q < left_[1].q ? left_[0].q : left_[1].q;
+            const std::int64_t q_right = right_[0].q < right_[1].q ? right_[0].q : right_[1].q;
+            return bounds(q_left, q_right, width_, row_ >= first_row_ && row_ < end_row_);
         }
         void next()
         {
             ++row_;
-            step(left_[0]), step(left_[1]), step(right_[0]), step(right_[1]);
+            left_[0].step(), left_[1].step(), right_[0].step(), right_[1].step();
         }
         // The spans of the next `count` rows into `out`, as span() and next() row by row: a loop
         // of its own, so the edges stay in registers (beside a span sampler they are spilled).
@@ -64,63 +60,57 @@ public:
 
     private:
         friend class TriangleRaster;
+        struct EdgeStep {
+            // q = floor(r / den) with 0 <= rem < den, r the edge function at this row's X = 0;
+            // r grows by dq * den + dr a row, kept folded as what a row adds: dq + 1 (less one
+            // without a carry) and dr - den. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
+            std::int64_t q = 0, rem = 0, dq_plus_one = 1, dr_minus_den = -1, den = 1;
+            // Branch-free: the carry follows the edge's slope, a pattern branch prediction
+            // misses often enough to cost more than the arithmetic.
+            void step()
+            {
+                const std::int64_t over = rem + dr_minus_den;  // >= 0: carry
+                const std::int64_t no_carry = over >> 63;        // all ones when over < 0
+                rem = over + (den & no_carry);
+                q += dq_plus_one + no_carry;
+            }
+        };
+        // A row's span from the smallest left and right quotients: left bound ceil(-r / k) =
+        // -q (k > 0), right bound floor(r / -k) + 1, clipped to [0, width); empty outside the
+        // rows a horizontal edge allows.
+        static Span bounds(std::int64_t q_left, std::int64_t q_right, std::int64_t width, bool row_allowed)
+        {
+            std::int64_t lo = -q_left, hi = q_right + 1;
+            lo = lo > 0 ? lo : 0;
+            hi = hi < width ? hi : width;
+            const bool inside = row_allowed && lo < hi;
+            return Span{inside ? int(lo) : 0, inside ? int(hi) : 0};
+        }
         // fill() with only the real edges: L lower and R upper bounds (a triangle has three
         // edges, or two beside a horizontal one), the dummies neither stepped nor compared.
         template <int L, int R>
         void fillWith(Span* out, int count)
         {
             // Locals, not members: the stores to `out` could alias them and force reloads.
-            Edge l0(left_[0]), l1(left_[1]), r0(right_[0]), r1(right_[1]);
+            EdgeStep l0 = left_[0], l1 = left_[1], r0 = right_[0], r1 = right_[1];
             // Rows allowed by a horizontal edge, as indices into this batch: [begin, end).
             const std::int64_t begin = first_row_ - row_, end = end_row_ - row_;
             const std::int64_t width = width_;
             for (int i = 0; i < count; ++i) {
-                std::int64_t q_left = l0.q, q_right = r0.q;  // lo = -min of left q, hi = min of right q + 1
+                std::int64_t q_left = l0.q, q_right = r0.q;
                 if constexpr (L == 2)
                     q_left = l1.q < q_left ? l1.q : q_left;
                 if constexpr (R == 2)
                     q_right = r1.q < q_right ? r1.q : q_right;
-                std::int64_t lo = -q_left, hi = q_right + 1;
-                lo = lo > 0 ? lo : 0;
-                hi = hi < width ? hi : width;
-                const bool inside = i >= begin && i < end && lo < hi;
-                out[i] = Span{inside ? int(lo) : 0, inside ? int(hi) : 0};
+                out[i] = bounds(q_left, q_right, width, i >= begin && i < end);
                 l0.step(), r0.step();
                 if constexpr (L == 2)
                     l1.step();
                 if constexpr (R == 2)
                     r1.step();
             }
-            l0.store(left_[0]), l1.store(left_[1]), r0.store(right_[0]), r1.store(right_[1]);
+            left_[0] = l0, left_[1] = l1, right_[0] = r0, right_[1] = r1;
             row_ += count;
-        }
-        struct EdgeStep {
-            // q = floor(r / den) with 0 <= rem < den, r the edge function at this row's X = 0;
-            // r grows by dq * den + dr a row. A dummy edge: q = +-2^62, dq = dr = 0, den = 1.
-            std::int64_t q = 0, rem = 0, dq = 0, dr = 0, den = 1;
-        };
-        // An edge's walking state with the constants of step() folded: rem + dr - den, and
-        // dq + 1, are what each row adds.
-        struct Edge {
-            std::int64_t q, rem, dr_minus_den, den, dq_plus_one;
-            explicit Edge(const EdgeStep& s) : q(s.q), rem(s.rem), dr_minus_den(s.dr - s.den), den(s.den), dq_plus_one(s.dq + 1) {}
-            void step()
-            {
-                const std::int64_t over = rem + dr_minus_den;  // >= 0: carry
-                const std::int64_t no_carry = over >> 63;
-                rem = over + (den & no_carry);
-                q += dq_plus_one + no_carry;
-            }
-            void store(EdgeStep& s) const { s.q = q, s.rem = rem; }
-        };
-        // Branch-free: the carry follows the edge's slope, a pattern branch prediction misses
-        // often enough to cost more than the arithmetic.
-        static void step(EdgeStep& s)
-        {
-            const std::int64_t over = s.rem + s.dr - s.den;  // >= 0: carry
-            const std::int64_t no_carry = over >> 63;        // all ones when over < 0
-            s.rem = over + (s.den & no_carry);
-            s.q += s.dq + 1 + no_carry;
         }
         EdgeStep left_[2], right_[2];
         std::int64_t row_ = 0, first_row_ = 0, end_row_ = 0;  // rows a horizontal edge allows
