@@ -2,18 +2,12 @@
 // sixteen lanes a step, eight for each of two rows' spans, lanes past a span's end masked off
 // (no partial-store branches). Exactly ColourSpansAvx2's integers (bilinearWeights and the
 // (p * w) >> 8 terms), so frames are bit-identical. Included by renderer.cpp inside its
-// anonymous namespace after avx2_spans.h and avx512_texture.h (AAMRT_AVX512, cpuHasAvx512).
+// anonymous namespace after avx2_spans.h and avx512_texture.h (AAMRT_AVX512 and its BEGIN / END, cpuHasAvx512).
 #pragma once
 
 #if AAMRT_HAVE_AVX2
 
-// GCC 12's AVX-512 headers build their "undefined" registers by self-initialisation, which
-// -Wuninitialized reports at every inlined use (GCC bug 105593): silenced for these kernels only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#if !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+AAMRT_AVX512_BEGIN
 
 // Eight pixels' bilinear weights in the lane layout of one lerp: 128-bit lane L holds pixels
 // 2L and 2L + 1, four 16-bit lanes each (their R, G, B, X). `fx`, `fy`: the 8-bit fractions of
@@ -173,6 +167,6 @@ AAMRT_AVX512 void fixedRowsColourAvx512(TriangleRaster::RowWalker walker, Triang
     covered += count;
 }
 
-#pragma GCC diagnostic pop
+AAMRT_AVX512_END
 
 #endif

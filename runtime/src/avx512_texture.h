@@ -7,12 +7,18 @@
 #if AAMRT_HAVE_AVX2
 
 // GCC 12's AVX-512 headers build their "undefined" registers by self-initialisation, which
-// -Wuninitialized reports at every inlined use (GCC bug 105593): silenced for these kernels only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#if !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// -Wuninitialized reports at every inlined use (GCC bug 105593): silenced for the AVX-512
+// kernels only, between AAMRT_AVX512_BEGIN and AAMRT_AVX512_END (here and in avx512_spans.h).
+#if defined(__clang__)
+#define AAMRT_AVX512_BEGIN _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#else
+#define AAMRT_AVX512_BEGIN                                                                                          \
+    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")                          \
+        _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")
 #endif
+#define AAMRT_AVX512_END _Pragma("GCC diagnostic pop")
+
+AAMRT_AVX512_BEGIN
 
 #define AAMRT_AVX512 __attribute__((target("avx2,avx512f,avx512bw,avx512vl")))
 
@@ -79,7 +85,7 @@ AAMRT_AVX512 void textureBlockAvx512(const Mean* mean, const std::int8_t* block,
     }
 }
 
-#pragma GCC diagnostic pop
+AAMRT_AVX512_END
 
 #else
 

@@ -1166,7 +1166,6 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     reference_ = base + l.reference;
     used_ = l.total;
     model_ = &model;
-    setSimd(simd_);  // avx512_ and avx2_ from the chosen kernels and this CPU
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
                                         clamp_sd_);
     return texture_fraction_ >= 0 ? Status::Ok : Status::BadContent;
