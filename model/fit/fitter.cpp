@@ -1,0 +1,393 @@
+#include "fitter.h"
+
+#include "error.h"
+#include "texture.h"
+
+#include <Eigen/Cholesky>
+#include <opencv2/imgproc.hpp>
+#include <chrono>
+#include <cmath>
+
+namespace aam::fit {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start)
+{
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Bilinear read of a float image, coordinates clamped to the image (pixel centres at integers).
+inline void sampleClamped(const cv::Mat& image, int channels, float x, float y, float* out)
+{
+    x = std::clamp(x, 0.0f, float(image.cols - 1));
+    y = std::clamp(y, 0.0f, float(image.rows - 1));
+    const int x0 = std::min(int(x), image.cols - 2 < 0 ? 0 : image.cols - 2);
+    const int y0 = std::min(int(y), image.rows - 2 < 0 ? 0 : image.rows - 2);
+    const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
+    const float fx = x - float(x0), fy = y - float(y0);
+    const float* r0 = image.ptr<float>(y0);
+    const float* r1 = image.ptr<float>(y1);
+    for (int c = 0; c < channels; ++c) {
+        const float top = r0[x0 * channels + c] + fx * (r0[x1 * channels + c] - r0[x0 * channels + c]);
+        const float bottom = r1[x0 * channels + c] + fx * (r1[x1 * channels + c] - r1[x0 * channels + c]);
+        out[c] = top + fy * (bottom - top);
+    }
+}
+
+// The affine map of one triangle from a level's reference frame to the photo: p' = o + M (p - v0).
+struct Affine {
+    double m00, m01, m10, m11, ox, oy, vx, vy;
+    void apply(double x, double y, double& outx, double& outy) const
+    {
+        outx = ox + m00 * (x - vx) + m01 * (y - vy);
+        outy = oy + m10 * (x - vx) + m11 * (y - vy);
+    }
+};
+
+// The state of one level's iterations.
+class LevelFit {
+public:
+    LevelFit(const FitModel& fm, const FitLevel& level, const cv::Mat& image, double image_scale)
+        : fm_(fm), level_(level), image_(image), image_scale_(image_scale),
+          affine_(level.triangle_pixels.size()), warped_(level.values()), error_(level.values())
+    {
+    }
+
+    // Samples the photo at every reference pixel through the warp onto `points` (photo pixels).
+    // Returns the share of pixels that fell outside the photo.
+    double warp(const Shape& points)
+    {
+        const auto& tris = fm_.model->frame.triangles;
+        const int k = level_.channels;
+        long outside = 0;
+        for (std::size_t t = 0; t < tris.size(); ++t) {
+            const Triangle& tri = tris[t];
+            const double* inv = level_.edge_inverse[t].data();
+            const double px0 = points[2 * tri[0]] * image_scale_, py0 = points[2 * tri[0] + 1] * image_scale_;
+            const double d1x = points[2 * tri[1]] * image_scale_ - px0, d1y = points[2 * tri[1] + 1] * image_scale_ - py0;
+            const double d2x = points[2 * tri[2]] * image_scale_ - px0, d2y = points[2 * tri[2] + 1] * image_scale_ - py0;
+            Affine& a = affine_[t];
+            a.m00 = d1x * inv[0] + d2x * inv[2];
+            a.m01 = d1x * inv[1] + d2x * inv[3];
+            a.m10 = d1y * inv[0] + d2y * inv[2];
+            a.m11 = d1y * inv[1] + d2y * inv[3];
+            a.ox = px0;
+            a.oy = py0;
+            a.vx = level_.mesh[2 * tri[0]];
+            a.vy = level_.mesh[2 * tri[0] + 1];
+            const TriangleSpan span = level_.triangle_pixels[t];
+            const float w = float(image_.cols - 1), h = float(image_.rows - 1);
+            for (int i = span.first; i < span.first + span.count; ++i) {
+                const LevelPixel& p = level_.pixels[std::size_t(i)];
+                double x, y;
+                a.apply(p.x, p.y, x, y);
+                const float fx = float(x), fy = float(y);
+                outside += (fx < 0 || fy < 0 || fx > w || fy > h);
+                sampleClamped(image_, k, fx, fy, warped_.data() + Eigen::Index(i) * k);
+            }
+        }
+        return double(outside) / double(level_.pixels.size());
+    }
+
+    // Normalises the warped texture as training did (g = (g' - beta) / alpha) and forms the
+    // error image against the template. False when the texture does not correlate with it.
+    bool error()
+    {
+        const float beta = warped_.mean();
+        const float alpha = (warped_.array() - beta).matrix().dot(level_.mean) / float(level_.values());
+        if (!(alpha > 1e-6f))
+            return false;
+        error_ = ((warped_.array() - beta) / alpha).matrix() - level_.mean;
+        return true;
+    }
+
+    // RMS of the error with the normalisation and the appearance taken out.
+    double residual() const
+    {
+        const VecF inside = error_ - level_.projected * (level_.projected.transpose() * error_);
+        return std::sqrt(double(inside.squaredNorm()) / double(level_.values()));
+    }
+
+    // The shape prior turns Gauss-Newton into (H + s2 D) dp = SD^T E + s2 D p: D the modes'
+    // precisions, p the current shape's mode coordinates, s2 the error's variance (the residual
+    // squared), so weakly seen modes stay near the training shapes instead of running away.
+    Eigen::VectorXd solveProjectOut(const Eigen::VectorXd& current, double error_variance) const
+    {
+        return withPrior(level_.project_out_hessian, (level_.project_out_sd_t * error_).cast<double>(), current,
+                         error_variance);
+    }
+
+    // The simultaneous solve: the appearance of this iteration (lambda = A^T E) shapes the
+    // template whose gradient gives the steepest-descent images; the appearance is then taken out
+    // of them exactly (the Schur complement of the joint shape-and-appearance Gauss-Newton step).
+    Eigen::VectorXd solveSimultaneous(const Eigen::VectorXd& current, double error_variance) const
+    {
+        const VecF lambda = level_.modes.transpose() * error_;
+        const VecF gx = level_.mean_gradient_x + level_.modes_gradient_x * lambda;
+        const VecF gy = level_.mean_gradient_y + level_.modes_gradient_y * lambda;
+        const int k = level_.channels;
+        const Eigen::Index values = level_.values(), params = level_.parameters();
+        MatF sd(values, params);
+        for (Eigen::Index r = 0; r < values; ++r) {
+            const Eigen::Index n = r / k;
+            sd.row(r) = gx[r] * level_.jacobian_x.row(n) + gy[r] * level_.jacobian_y.row(n);
+        }
+        sd -= level_.projected * (level_.projected.transpose() * sd);
+        return withPrior((sd.transpose() * sd).cast<double>(), (sd.transpose() * error_).cast<double>(), current,
+                         error_variance);
+    }
+
+    // The current shape's coordinates in this level's basis (the similarity's are unused).
+    Eigen::VectorXd coordinates(const Shape& points) const
+    {
+        const AamModel& m = *fm_.model;
+        const Similarity to_frame = alignSimilarity(points, m.frame.mean_shape, m.point_weights);
+        return level_.shape_basis.transpose() * ((applySimilarity(to_frame, points) - m.shape.mean) * level_.scale);
+    }
+
+    // The inverse-compositional update: the reference mesh moved by -dp, mapped through the
+    // current warp; each vertex takes the mean of its triangles' maps (Matthews and Baker).
+    Shape compose(const Eigen::VectorXd& dp) const { return composeMoved(level_.mesh - level_.shape_basis * dp); }
+
+    Shape composeMoved(const Eigen::VectorXd& moved) const
+    {
+        const int points = fm_.pointCount();
+        Shape out(2 * points);
+        for (int v = 0; v < points; ++v) {
+            double sx = 0, sy = 0;
+            const auto& around = fm_.vertex_triangles[std::size_t(v)];
+            for (int t : around) {
+                double x, y;
+                affine_[std::size_t(t)].apply(moved[2 * v], moved[2 * v + 1], x, y);
+                sx += x;
+                sy += y;
+            }
+            out[2 * v] = sx / double(around.size()) / image_scale_;
+            out[2 * v + 1] = sy / double(around.size()) / image_scale_;
+        }
+        return out;
+    }
+
+private:
+    Eigen::VectorXd withPrior(Eigen::MatrixXd hessian, Eigen::VectorXd rhs, const Eigen::VectorXd& current,
+                              double error_variance) const
+    {
+        const Eigen::VectorXd d = level_.parameter_precision * error_variance;
+        hessian.diagonal() += d;
+        rhs += d.cwiseProduct(current);
+        return hessian.ldlt().solve(rhs);
+    }
+
+    const FitModel& fm_;
+    const FitLevel& level_;
+    const cv::Mat& image_;
+    double image_scale_;  // photo pixels -> this pyramid level's pixels
+    std::vector<Affine> affine_;
+    VecF warped_, error_;
+};
+
+}  // namespace
+
+Shape nearestModelShape(const FitModel& fm, const Shape& points)
+{
+    const AamModel& m = *fm.model;
+    const Similarity to_frame = alignSimilarity(points, m.frame.mean_shape, m.point_weights);
+    Vec b = m.shape.basis.transpose() * (applySimilarity(to_frame, points) - m.shape.mean);
+    b = b.cwiseMax(-3 * fm.shape_sd).cwiseMin(3 * fm.shape_sd);
+    return applySimilarity(inverseSimilarity(to_frame), m.shape.mean + m.shape.basis * b);
+}
+
+namespace {
+
+// Photo pixels per reference pixel for a shape (RMS spread about the centroid, against the mean).
+double shapeScale(const Shape& mean, const Shape& points)
+{
+    auto spread = [](const Shape& s) {
+        const int n = pointCount(s);
+        double cx = 0, cy = 0;
+        for (int k = 0; k < n; ++k) {
+            cx += s[2 * k];
+            cy += s[2 * k + 1];
+        }
+        cx /= n;
+        cy /= n;
+        double sum = 0;
+        for (int k = 0; k < n; ++k)
+            sum += std::pow(s[2 * k] - cx, 2) + std::pow(s[2 * k + 1] - cy, 2);
+        return std::sqrt(sum / n);
+    };
+    return spread(points) / spread(mean);
+}
+
+double maxMove(const Shape& a, const Shape& b)
+{
+    double worst = 0;
+    for (int k = 0; k < pointCount(a); ++k)
+        worst = std::max(worst, std::hypot(a[2 * k] - b[2 * k], a[2 * k + 1] - b[2 * k + 1]));
+    return worst;
+}
+
+}  // namespace
+
+Solver parseSolver(const std::string& name)
+{
+    if (name == "project-out")
+        return Solver::ProjectOut;
+    if (name == "simultaneous")
+        return Solver::Simultaneous;
+    fail("unknown solver '" + name + "' (project-out or simultaneous)");
+}
+
+const char* solverName(Solver solver)
+{
+    return solver == Solver::ProjectOut ? "project-out" : "simultaneous";
+}
+
+ImagePyramid buildPyramid(const FitModel& fm, const cv::Mat& photo, const std::string& what)
+{
+    if (photo.empty())
+        fail(what + ": the image is empty");
+    if (photo.depth() != CV_8U)
+        fail(what + ": the image is not 8-bit");
+    if (photo.channels() != fm.model->channels)
+        fail(what + ": the image has " + std::to_string(photo.channels()) + " channels, the model " +
+             std::to_string(fm.model->channels) + (fm.model->channels == 3 ? " (a colour model)" : " (a grey model)"));
+    ImagePyramid pyramid;
+    cv::Mat fit_values;
+    if (photo.channels() == 3 && fm.fit_channels == FitChannels::Luminance)
+        cv::cvtColor(photo, fit_values, cv::COLOR_RGB2GRAY);
+    else
+        fit_values = photo;
+    cv::Mat level;
+    fit_values.convertTo(level, CV_32F);
+    pyramid.levels.push_back(level);
+    while (pyramid.levels.size() < 5 && std::min(level.cols, level.rows) >= 32) {
+        cv::Mat next;
+        cv::pyrDown(level, next);
+        pyramid.levels.push_back(next);
+        level = next;
+    }
+    return pyramid;
+}
+
+FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& start, const FitOptions& options)
+{
+    const auto begin = Clock::now();
+    if (start.size() != 2 * fm.pointCount())
+        fail("the start has " + std::to_string(start.size() / 2) + " points, the model " +
+             std::to_string(fm.pointCount()));
+    if (!start.allFinite())
+        fail("the start shape has a coordinate that is not a number");
+    if (pyramid.levels.empty())
+        fail("fit: no image");
+    FitResult result;
+    Shape points = nearestModelShape(fm, start);
+    double residual = 0;
+    const std::size_t end = options.last_level < 0 ? fm.levels.size()
+                                                   : std::min(fm.levels.size(), std::size_t(options.last_level) + 1);
+    for (std::size_t l = std::size_t(std::max(0, options.first_level)); l < end; ++l) {
+        const FitLevel& level = fm.levels[l];
+        // The pyramid level whose face is at least as fine as this reference frame.
+        const double ratio = shapeScale(fm.model->frame.mean_shape, points) / level.scale;
+        const int halvings =
+            std::clamp(int(std::floor(std::log2(std::max(ratio, 1e-6)))), 0, int(pyramid.levels.size()) - 1);
+        LevelFit fit(fm, level, pyramid.levels[std::size_t(halvings)], std::ldexp(1.0, -halvings));
+        const int cap = options.max_iterations.empty()
+                            ? 20
+                            : options.max_iterations[std::min(l, options.max_iterations.size() - 1)];
+        result.settled = false;
+        for (int it = 0; it < cap; ++it) {
+            auto t0 = Clock::now();
+            const double outside = fit.warp(points);
+            result.times.warp += msSince(t0);
+            t0 = Clock::now();
+            const bool correlated = fit.error();
+            result.times.error += msSince(t0);
+            if (outside > 0.5 || !correlated) {
+                result.reason = outside > 0.5 ? "the face left the photo" : "the photo does not correlate with the face";
+                result.points = points;
+                result.residual = std::numeric_limits<double>::infinity();
+                result.times.total = msSince(begin);
+                return result;
+            }
+            t0 = Clock::now();
+            residual = fit.residual();
+            const double error_variance = options.prior_weight * residual * residual;
+            const Eigen::VectorXd current = fit.coordinates(points);
+            const Eigen::VectorXd dp = options.solver == Solver::ProjectOut
+                                           ? fit.solveProjectOut(current, error_variance)
+                                           : fit.solveSimultaneous(current, error_variance);
+            result.times.solve += msSince(t0);
+            t0 = Clock::now();
+            const Shape next = nearestModelShape(fm, fit.compose(dp));
+            result.times.update += msSince(t0);
+            ++result.iterations;
+            const double moved = maxMove(points, next);
+            points = next;
+            if (!std::isfinite(moved)) {
+                result.reason = "the fit diverged";
+                result.points = points;
+                result.residual = std::numeric_limits<double>::infinity();
+                result.times.total = msSince(begin);
+                return result;
+            }
+            if (moved < options.tolerance_px) {
+                result.settled = true;
+                break;
+            }
+        }
+    }
+    result.points = points;
+    result.residual = residual;
+    const double limit = options.lost_factor * fm.training_residual;
+    result.converged = residual <= limit;
+    if (!result.converged)
+        result.reason = "residual " + std::to_string(residual) + " is beyond " + std::to_string(limit) +
+                        " (the training photos leave " + std::to_string(fm.training_residual) + ")";
+    result.times.total = msSince(begin);
+    return result;
+}
+
+Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box)
+{
+    const Shape& mean = model.frame.mean_shape;
+    const int n = pointCount(mean);
+    double minx = mean[0], maxx = mean[0], miny = mean[1], maxy = mean[1];
+    for (int k = 1; k < n; ++k) {
+        minx = std::min(minx, mean[2 * k]);
+        maxx = std::max(maxx, mean[2 * k]);
+        miny = std::min(miny, mean[2 * k + 1]);
+        maxy = std::max(maxy, mean[2 * k + 1]);
+    }
+    const double scale = 0.5 * (box.width / (maxx - minx) + box.height / (maxy - miny));
+    const double cx = 0.5 * (minx + maxx), cy = 0.5 * (miny + maxy);
+    const double bx = box.x + 0.5 * box.width, by = box.y + 0.5 * box.height;
+    Shape out(2 * n);
+    for (int k = 0; k < n; ++k) {
+        out[2 * k] = bx + scale * (mean[2 * k] - cx);
+        out[2 * k + 1] = by + scale * (mean[2 * k + 1] - cy);
+    }
+    return out;
+}
+
+FittedParams paramsFor(const AamModel& model, const cv::Mat& photo, const Shape& points)
+{
+    FittedParams p;
+    p.to_frame = alignSimilarity(points, model.frame.mean_shape, model.point_weights);
+    p.b_shape = model.shape.basis.transpose() * (applySimilarity(p.to_frame, points) - model.shape.mean);
+    const Vec raw = sampleTexture(photo, points, model.frame);
+    p.beta = raw.mean();
+    p.alpha = (raw.array() - p.beta).matrix().dot(model.texture.mean) / double(raw.size());
+    // A photo that does not correlate with the face (a lost fit) gets the mean texture.
+    const Vec g = std::fabs(p.alpha) > 1e-9 ? Vec((raw.array() - p.beta) / p.alpha) : model.texture.mean;
+    p.b_texture = model.texture.basis.transpose() * (g - model.texture.mean);
+    Vec b(p.b_shape.size() + p.b_texture.size());
+    b << model.shape_weight * p.b_shape, p.b_texture;
+    p.c = model.appearance.basis.transpose() * b;
+    return p;
+}
+
+}  // namespace aam::fit

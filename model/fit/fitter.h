@@ -1,0 +1,78 @@
+// Fitting a model to a photo: inverse-compositional alignment of the piecewise-affine warp,
+// coarse to fine, with the project-out or the simultaneous solver (docs/fitting.md).
+#pragma once
+
+#include "fit_model.h"
+#include "procrustes.h"
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace aam::fit {
+
+enum class Solver {
+    ProjectOut,    // appearance projected out of the steepest-descent images: fast
+    Simultaneous,  // appearance solved with the shape every iteration: for photos far from the mean
+};
+Solver parseSolver(const std::string& name);  // "project-out" | "simultaneous"
+const char* solverName(Solver solver);
+
+// The photo as fitting reads it: its fit channels in float, halved level by level (cv::pyrDown:
+// pixel i of a level is pixel 2i of the one below).
+struct ImagePyramid {
+    std::vector<cv::Mat> levels;  // CV_32FC1 or CV_32FC3, full size first
+    int width() const { return levels.empty() ? 0 : levels[0].cols; }
+    int height() const { return levels.empty() ? 0 : levels[0].rows; }
+};
+// `photo` is 8-bit with the model's channel count (grey, or RGB for a colour model). Throws
+// aam::Error (naming `what`) for an empty photo or one of another channel count.
+ImagePyramid buildPyramid(const FitModel& fm, const cv::Mat& photo, const std::string& what = "the photo");
+
+struct FitOptions {
+    Solver solver = Solver::ProjectOut;
+    int first_level = 0;                       // index into FitModel::levels to start at (0 coarsest)
+    int last_level = -1;                       // and to end at (-1: the finest)
+    std::vector<int> max_iterations{30, 20, 10};  // per level, coarsest first (the last repeats)
+    double tolerance_px = 0.02;                // a level ends when no point moves further (photo px)
+    // Weight of the shape prior against the image (0: plain Gauss-Newton, modes held to 3 sd only).
+    double prior_weight = 1.0;
+    // Lost when the final residual is beyond this many times the training residual.
+    double lost_factor = 4.0;
+};
+
+// Where the time of a fit went (milliseconds).
+struct FitTimes {
+    double pyramid = 0, warp = 0, error = 0, solve = 0, update = 0, total = 0;
+};
+
+struct FitResult {
+    Shape points;            // photo pixels, the model's points
+    double residual = 0;     // RMS of the final error image with the appearance taken out
+    int iterations = 0;      // over every level
+    bool settled = false;    // the last level's update fell below the tolerance
+    bool converged = false;  // the verdict: a face of the model was found (residual not lost)
+    std::string reason;      // why it was judged lost (empty when converged)
+    FitTimes times;
+};
+
+// Fits from a starting shape (photo pixels).
+FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& start, const FitOptions& options = {});
+
+// The nearest shape the model can make: aligned to the reference frame, projected onto the
+// shape modes (each held within 3 sd), placed back. Every fit ends on such a shape.
+Shape nearestModelShape(const FitModel& fm, const Shape& points);
+
+// The mean shape with its bounding box placed on a box (no rotation): the usual start.
+Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box);
+
+// The model's parameters for a fitted shape in a photo (as `aam project` computes them from
+// marks): the pose (photo -> reference frame), shape, texture and appearance parameters.
+struct FittedParams {
+    Similarity to_frame;
+    Vec b_shape, b_texture, c;
+    double alpha = 1, beta = 0;
+};
+FittedParams paramsFor(const AamModel& model, const cv::Mat& photo, const Shape& points);
+
+}  // namespace aam::fit

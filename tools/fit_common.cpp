@@ -1,0 +1,88 @@
+#include "fit_common.h"
+
+#include "error.h"
+#include "landmarks.h"
+#include "projection.h"
+
+#include <Eigen/Core>
+#include <opencv2/imgproc.hpp>
+#include <filesystem>
+
+namespace aam::cli {
+
+Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels)
+{
+    // A fit's products are small (parameters x pixels); Eigen's OpenMP threads only wait for
+    // each other on them, and far worse when the other core is busy. Fitting is one thread.
+    Eigen::setNbThreads(1);
+    fit::FitModelOptions build;
+    build.channels = channels == "all" ? fit::FitChannels::All : fit::FitChannels::Luminance;
+    Fitting f{fit::buildFitModel(model, build), {}};
+    f.options.solver = fit::parseSolver(solver);
+    return f;
+}
+
+Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo)
+{
+    const Shape s = readLandmarks(path, photo.cols, photo.rows);
+    if (pointCount(s) != model.pointCount())
+        failAt(path, 0, "has " + std::to_string(pointCount(s)) + " points, the model " +
+                            std::to_string(model.pointCount()));
+    for (int k = 0; k < pointCount(s); ++k)
+        if (!std::isfinite(s[2 * k]) || !std::isfinite(s[2 * k + 1]))
+            failAt(path, 0, "point " + std::to_string(k + 1) + " is not a number");
+    return s;
+}
+
+cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points)
+{
+    const Projection p = project(model, photo, points);
+    cv::Mat left, right;
+    if (photo.channels() == 1) {
+        cv::cvtColor(photo, left, cv::COLOR_GRAY2RGB);
+        cv::cvtColor(p.rebuilt, right, cv::COLOR_GRAY2RGB);
+    } else {
+        left = photo.clone();
+        right = p.rebuilt;
+    }
+    auto at = [&](int k) { return cv::Point2d(points[2 * k], points[2 * k + 1]); };
+    const int shift = 4;  // sub-pixel line ends
+    auto fixed = [&](cv::Point2d q) { return cv::Point(int(std::lround(q.x * 16)), int(std::lround(q.y * 16))); };
+    for (const Triangle& t : model.frame.triangles)
+        for (int e = 0; e < 3; ++e)
+            cv::line(left, fixed(at(t[std::size_t(e)])), fixed(at(t[std::size_t((e + 1) % 3)])),
+                     cv::Scalar(40, 220, 60), 1, cv::LINE_AA, shift);
+    for (int k = 0; k < model.pointCount(); ++k)
+        cv::circle(left, fixed(at(k)), 2 * 16, cv::Scalar(250, 60, 40), cv::FILLED, cv::LINE_AA, shift);
+    return sideBySide(left, right);
+}
+
+nlohmann::json fitJson(const fit::FitResult& r, const fit::FittedParams& params, double milliseconds)
+{
+    const Similarity placed = inverseSimilarity(params.to_frame);  // reference frame -> photo
+    std::vector<double> points(r.points.data(), r.points.data() + r.points.size());
+    return {{"converged", r.converged},
+            {"reason", r.reason},
+            {"residual", r.residual},
+            {"iterations", r.iterations},
+            {"settled", r.settled},
+            {"milliseconds", milliseconds},
+            {"times_ms",
+             {{"warp", r.times.warp}, {"error", r.times.error}, {"solve", r.times.solve}, {"update", r.times.update}}},
+            {"pose",
+             {{"scale", placed.scale()}, {"rotation_rad", placed.rotation()}, {"tx", placed.tx}, {"ty", placed.ty}}},
+            {"c", std::vector<double>(params.c.data(), params.c.data() + params.c.size())},
+            {"alpha", params.alpha},
+            {"beta", params.beta},
+            {"landmarks", points}};
+}
+
+void makeOutputFolder(const std::string& path)
+{
+    std::error_code ec;
+    std::filesystem::create_directories(path, ec);
+    if (ec || !std::filesystem::is_directory(path))
+        failAt(path, 0, "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
+}
+
+}  // namespace aam::cli

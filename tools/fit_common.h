@@ -1,0 +1,31 @@
+// What `aam fit` and `aam evaluate --fit` share: the fit model and options from the command
+// line, start points from a file, the overlay picture and the JSON of a fit.
+#pragma once
+
+#include "fitter.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace aam::cli {
+
+struct Fitting {
+    fit::FitModel fm;
+    fit::FitOptions options;
+};
+// solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models).
+Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels);
+
+// A photo's start points (.pts or .asf), checked: the model's point count, finite values.
+Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);
+
+// The photo with the fitted mesh drawn over it, beside the model's rebuild of the fit (RGB).
+cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points);
+
+nlohmann::json fitJson(const fit::FitResult& r, const fit::FittedParams& params, double milliseconds);
+
+// Creates a folder (and its parents) or fails naming it.
+void makeOutputFolder(const std::string& path);
+
+}  // namespace aam::cli
