@@ -34,17 +34,18 @@ cv::Mat searchImage(const ImagePyramid& pyramid, double& scale)
     return out;
 }
 
-// Up to `count` local maxima of a correlation map, each suppressing a disc around it.
-std::vector<cv::Point> peaks(cv::Mat map, int count, int radius)
+// Up to `count` local maxima of a correlation map (place, correlation), each suppressing a
+// disc around it.
+std::vector<std::pair<cv::Point, double>> peaks(cv::Mat map, int count, int radius)
 {
-    std::vector<cv::Point> out;
+    std::vector<std::pair<cv::Point, double>> out;
     for (int i = 0; i < count; ++i) {
         double best;
         cv::Point at;
         cv::minMaxLoc(map, nullptr, &best, nullptr, &at);
         if (!(best > -1))
             break;
-        out.push_back(at);
+        out.emplace_back(at, best);
         cv::circle(map, at, radius, cv::Scalar(-2), cv::FILLED);
     }
     return out;
@@ -76,10 +77,10 @@ std::vector<FaceCandidate> findFaceCandidates(const FitModel& fm, const ImagePyr
         cv::Mat templ, map;
         cv::resize(fm.mean_face, templ, size, 0, 0, cv::INTER_AREA);
         cv::matchTemplate(search, templ, map, cv::TM_CCOEFF_NORMED);
-        for (const cv::Point& p : peaks(map, 3, std::max(2, size.width / 2))) {
+        for (const auto& [p, score] : peaks(map, 3, std::max(2, size.width / 2))) {
             FaceCandidate c;
             c.box = cv::Rect2d(p.x / scale, p.y / scale, size.width / scale, size.height / scale);
-            c.score = map.at<float>(p);
+            c.score = score;
             all.push_back(c);
         }
     }

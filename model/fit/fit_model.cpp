@@ -166,18 +166,21 @@ Eigen::MatrixXd shapeBasis(const Shape& mesh, const Mat& modes, double scale, st
     return basis.leftCols(kept);
 }
 
+// dW/dp at every value (a pixel's channels share it): a pixel moves with the vertices of its
+// triangle by its barycentric weights.
 void buildJacobian(FitLevel& level, const std::vector<Triangle>& triangles)
 {
-    const Eigen::Index n = Eigen::Index(level.pixels.size()), p = level.shape_basis.cols();
-    level.jacobian_x.resize(n, p);
-    level.jacobian_y.resize(n, p);
-    for (Eigen::Index i = 0; i < n; ++i) {
-        const LevelPixel& px = level.pixels[std::size_t(i)];
+    const int k = level.channels;
+    const Eigen::Index values = Eigen::Index(level.pixels.size()) * k, p = level.shape_basis.cols();
+    level.jacobian_x.resize(values, p);
+    level.jacobian_y.resize(values, p);
+    for (Eigen::Index r = 0; r < values; ++r) {
+        const LevelPixel& px = level.pixels[std::size_t(r / k)];
         const Triangle& t = triangles[std::size_t(px.triangle)];
         const auto& b = level.shape_basis;
-        level.jacobian_x.row(i) =
+        level.jacobian_x.row(r) =
             (px.w0 * b.row(2 * t[0]) + px.w1 * b.row(2 * t[1]) + px.w2 * b.row(2 * t[2])).cast<float>();
-        level.jacobian_y.row(i) =
+        level.jacobian_y.row(r) =
             (px.w0 * b.row(2 * t[0] + 1) + px.w1 * b.row(2 * t[1] + 1) + px.w2 * b.row(2 * t[2] + 1)).cast<float>();
     }
 }
@@ -185,14 +188,7 @@ void buildJacobian(FitLevel& level, const std::vector<Triangle>& triangles)
 // Steepest-descent images of a template with gradient (gx, gy): one row per value.
 Eigen::MatrixXd steepestDescent(const FitLevel& level, const Vec& gx, const Vec& gy)
 {
-    const int k = level.channels;
-    const Eigen::Index values = gx.size();
-    Eigen::MatrixXd sd(values, level.parameters());
-    for (Eigen::Index r = 0; r < values; ++r) {
-        const Eigen::Index n = r / k;
-        sd.row(r) = gx[r] * level.jacobian_x.row(n).cast<double>() + gy[r] * level.jacobian_y.row(n).cast<double>();
-    }
-    return sd;
+    return gx.asDiagonal() * level.jacobian_x.cast<double>() + gy.asDiagonal() * level.jacobian_y.cast<double>();
 }
 
 FitLevel buildLevel(const AamModel& model, int fit_channels, int halvings, const std::vector<ReferencePixel>& raster,

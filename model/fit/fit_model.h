@@ -55,7 +55,7 @@ struct FitLevel {
                              // and the appearance take out of the error image
     MatF mean_gradient_x, mean_gradient_y;    // (pixels x channels) x 1
     MatF modes_gradient_x, modes_gradient_y;  // (pixels x channels) x modes
-    MatF jacobian_x, jacobian_y;              // pixels x parameters: dW/dp at each pixel
+    MatF jacobian_x, jacobian_y;              // (pixels x channels) x parameters: dW/dp at each value
     // Project-out: the steepest-descent images with the appearance and the photometric
     // normalisation taken out (transposed, parameters x values) and their Gauss-Newton Hessian.
     MatRowF project_out_sd_t;

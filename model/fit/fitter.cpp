@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace aam::fit {
 
@@ -92,15 +93,17 @@ public:
         return double(outside) / double(level_.pixels.size());
     }
 
-    // Normalises the warped texture as training did (g = (g' - beta) / alpha) and forms the
-    // error image against the template. False when the texture does not correlate with it.
+    // Normalises the warped texture to zero mean and unit variance, as the template is, and
+    // forms the error image against it. (Training divides by the correlation with the mean
+    // instead; near a fit the two agree, and far from one the correlation can vanish or turn
+    // negative, which would blow the step up or flip it.) False for a flat texture.
     bool error()
     {
         const float beta = warped_.mean();
-        const float alpha = (warped_.array() - beta).matrix().dot(level_.mean) / float(level_.values());
-        if (!(alpha > 1e-6f))
+        const float sd = std::sqrt((warped_.array() - beta).square().mean());
+        if (!(sd > 1e-3f))
             return false;
-        error_ = ((warped_.array() - beta) / alpha).matrix() - level_.mean;
+        error_ = ((warped_.array() - beta) / sd).matrix() - level_.mean;
         return true;
     }
 
@@ -128,14 +131,10 @@ public:
         const VecF lambda = level_.modes.transpose() * error_;
         const VecF gx = level_.mean_gradient_x + level_.modes_gradient_x * lambda;
         const VecF gy = level_.mean_gradient_y + level_.modes_gradient_y * lambda;
-        const int k = level_.channels;
-        const Eigen::Index values = level_.values(), params = level_.parameters();
-        MatF sd(values, params);
-        for (Eigen::Index r = 0; r < values; ++r) {
-            const Eigen::Index n = r / k;
-            sd.row(r) = gx[r] * level_.jacobian_x.row(n) + gy[r] * level_.jacobian_y.row(n);
-        }
-        sd -= level_.projected * (level_.projected.transpose() * sd);
+        MatF sd = gx.asDiagonal() * level_.jacobian_x;
+        sd.noalias() += gy.asDiagonal() * level_.jacobian_y;
+        const MatF along = level_.projected.transpose() * sd;
+        sd.noalias() -= level_.projected * along;
         return withPrior((sd.transpose() * sd).cast<double>(), (sd.transpose() * error_).cast<double>(), current,
                          error_variance);
     }
@@ -307,7 +306,7 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
             const bool correlated = fit.error();
             result.times.error += msSince(t0);
             if (outside > 0.5 || !correlated) {
-                result.reason = outside > 0.5 ? "the face left the photo" : "the photo does not correlate with the face";
+                result.reason = outside > 0.5 ? "the face left the photo" : "the photo is flat where the face should be";
                 result.points = points;
                 result.residual = std::numeric_limits<double>::infinity();
                 result.times.total = msSince(begin);
@@ -342,11 +341,13 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
     }
     result.points = points;
     result.residual = residual;
-    const double limit = options.lost_factor * fm.training_residual;
-    result.converged = residual <= limit;
-    if (!result.converged)
-        result.reason = "residual " + std::to_string(residual) + " is beyond " + std::to_string(limit) +
-                        " (the training photos leave " + std::to_string(fm.training_residual) + ")";
+    result.converged = residual <= options.lost_residual;
+    if (!result.converged) {
+        char why[160];
+        std::snprintf(why, sizeof why, "residual %.3f is beyond %.3f (the training photos leave %.3f)", residual,
+                      options.lost_residual, fm.training_residual);
+        result.reason = why;
+    }
     result.times.total = msSince(begin);
     return result;
 }

@@ -37,8 +37,10 @@ struct FitOptions {
     double tolerance_px = 0.02;                // a level ends when no point moves further (photo px)
     // Weight of the shape prior against the image (0: plain Gauss-Newton, modes held to 3 sd only).
     double prior_weight = 1.0;
-    // Lost when the final residual is beyond this many times the training residual.
-    double lost_factor = 4.0;
+    // Lost when the final residual is beyond this: the model then explains less than 88% of the
+    // texture's variance where the face should be. Measured on the bundled man (docs/fitting.md):
+    // held-out photos of him end at 0.13-0.17, other people and backgrounds at 0.67 and beyond.
+    double lost_residual = 0.35;
 };
 
 // Where the time of a fit went (milliseconds).
@@ -48,7 +50,9 @@ struct FitTimes {
 
 struct FitResult {
     Shape points;            // photo pixels, the model's points
-    double residual = 0;     // RMS of the final error image with the appearance taken out
+    // RMS of the final error image (the texture at zero mean and unit variance) with the
+    // appearance taken out: the square root of the share of its variance the model leaves.
+    double residual = 0;
     int iterations = 0;      // over every level
     bool settled = false;    // the last level's update fell below the tolerance
     bool converged = false;  // the verdict: a face of the model was found (residual not lost)
