@@ -38,6 +38,20 @@ inline void sampleClamped(const cv::Mat& image, int channels, float x, float y, 
     }
 }
 
+// Bilinear read where the four neighbours are known to be inside the image.
+inline void sampleInside(const cv::Mat& image, int channels, float x, float y, float* out)
+{
+    const int x0 = int(x), y0 = int(y);
+    const float fx = x - float(x0), fy = y - float(y0);
+    const float* r0 = image.ptr<float>(y0) + x0 * channels;
+    const float* r1 = r0 + image.step1();
+    for (int c = 0; c < channels; ++c) {
+        const float top = r0[c] + fx * (r0[channels + c] - r0[c]);
+        const float bottom = r1[c] + fx * (r1[channels + c] - r1[c]);
+        out[c] = top + fy * (bottom - top);
+    }
+}
+
 // The affine map of one triangle from a level's reference frame to the photo: p' = o + M (p - v0).
 struct Affine {
     double m00, m01, m10, m11, ox, oy, vx, vy;
@@ -63,6 +77,7 @@ public:
     {
         const auto& tris = fm_.model->frame.triangles;
         const int k = level_.channels;
+        const float w = float(image_.cols - 1), h = float(image_.rows - 1);
         long outside = 0;
         for (std::size_t t = 0; t < tris.size(); ++t) {
             const Triangle& tri = tris[t];
@@ -80,17 +95,38 @@ public:
             a.vx = level_.mesh[2 * tri[0]];
             a.vy = level_.mesh[2 * tri[0] + 1];
             const TriangleSpan span = level_.triangle_pixels[t];
-            const float w = float(image_.cols - 1), h = float(image_.rows - 1);
-            for (int i = span.first; i < span.first + span.count; ++i) {
+            if (span.count == 0)
+                continue;
+            // The map as p' = A p + b in float: the photo's pixel grid needs no more.
+            const float ax = float(a.m00), bx = float(a.m01), cx = float(a.ox - a.m00 * a.vx - a.m01 * a.vy);
+            const float ay = float(a.m10), by = float(a.m11), cy = float(a.oy - a.m10 * a.vx - a.m11 * a.vy);
+            const bool inside = triangleInside(points, tri);
+            float* out = warped_.data() + Eigen::Index(span.first) * k;
+            for (int i = span.first; i < span.first + span.count; ++i, out += k) {
                 const LevelPixel& p = level_.pixels[std::size_t(i)];
-                double x, y;
-                a.apply(p.x, p.y, x, y);
-                const float fx = float(x), fy = float(y);
-                outside += (fx < 0 || fy < 0 || fx > w || fy > h);
-                sampleClamped(image_, k, fx, fy, warped_.data() + Eigen::Index(i) * k);
+                const float x = ax * float(p.x) + bx * float(p.y) + cx;
+                const float y = ay * float(p.x) + by * float(p.y) + cy;
+                if (inside) {
+                    sampleInside(image_, k, x, y, out);
+                } else {
+                    outside += (x < 0 || y < 0 || x > w || y > h);
+                    sampleClamped(image_, k, x, y, out);
+                }
             }
         }
         return double(outside) / double(level_.pixels.size());
+    }
+
+    // Whether a triangle's corners (and so all its pixels) lie where bilinear reads need no clamp.
+    bool triangleInside(const Shape& points, const Triangle& tri) const
+    {
+        const double limit_x = image_.cols - 1.001, limit_y = image_.rows - 1.001;
+        for (int v : tri) {
+            const double x = points[2 * v] * image_scale_, y = points[2 * v + 1] * image_scale_;
+            if (!(x >= 0 && y >= 0 && x < limit_x && y < limit_y))
+                return false;
+        }
+        return true;
     }
 
     // Normalises the warped texture to zero mean and unit variance, as the template is, and
@@ -107,11 +143,13 @@ public:
         return true;
     }
 
-    // RMS of the error with the normalisation and the appearance taken out.
+    // RMS of the error with the normalisation and the appearance taken out (the projection's
+    // basis is orthonormal, so what is left is |E|^2 - |U^T E|^2).
     double residual() const
     {
-        const VecF inside = error_ - level_.projected * (level_.projected.transpose() * error_);
-        return std::sqrt(double(inside.squaredNorm()) / double(level_.values()));
+        const VecF along = level_.projected.transpose() * error_;
+        const double left = double(error_.squaredNorm()) - double(along.squaredNorm());
+        return std::sqrt(std::max(left, 0.0) / double(level_.values()));
     }
 
     // The shape prior turns Gauss-Newton into (H + s2 D) dp = SD^T E + s2 D p: D the modes'
@@ -186,6 +224,9 @@ private:
     double image_scale_;  // photo pixels -> this pyramid level's pixels
     std::vector<Affine> affine_;
     VecF warped_, error_;
+
+public:
+    const VecF& warped() const { return warped_; }
 };
 
 }  // namespace
@@ -219,6 +260,13 @@ double shapeScale(const Shape& mean, const Shape& points)
         return std::sqrt(sum / n);
     };
     return spread(points) / spread(mean);
+}
+
+// The pyramid level whose face is at least as fine as the reference frame's at this level.
+int pyramidLevelFor(const FitModel& fm, const FitLevel& level, const ImagePyramid& pyramid, const Shape& points)
+{
+    const double ratio = shapeScale(fm.model->frame.mean_shape, points) / level.scale;
+    return std::clamp(int(std::floor(std::log2(std::max(ratio, 1e-6)))), 0, int(pyramid.levels.size()) - 1);
 }
 
 double maxMove(const Shape& a, const Shape& b)
@@ -289,10 +337,7 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
                                                    : std::min(fm.levels.size(), std::size_t(options.last_level) + 1);
     for (std::size_t l = std::size_t(std::max(0, options.first_level)); l < end; ++l) {
         const FitLevel& level = fm.levels[l];
-        // The pyramid level whose face is at least as fine as this reference frame.
-        const double ratio = shapeScale(fm.model->frame.mean_shape, points) / level.scale;
-        const int halvings =
-            std::clamp(int(std::floor(std::log2(std::max(ratio, 1e-6)))), 0, int(pyramid.levels.size()) - 1);
+        const int halvings = pyramidLevelFor(fm, level, pyramid, points);
         LevelFit fit(fm, level, pyramid.levels[std::size_t(halvings)], std::ldexp(1.0, -halvings));
         const int cap = options.max_iterations.empty()
                             ? 20
@@ -350,6 +395,15 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
     }
     result.times.total = msSince(begin);
     return result;
+}
+
+VecF warpToReference(const FitModel& fm, std::size_t level_index, const ImagePyramid& pyramid, const Shape& points)
+{
+    const FitLevel& level = fm.levels.at(level_index);
+    const int halvings = pyramidLevelFor(fm, level, pyramid, points);
+    LevelFit fit(fm, level, pyramid.levels[std::size_t(halvings)], std::ldexp(1.0, -halvings));
+    fit.warp(points);
+    return fit.warped();
 }
 
 Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box)

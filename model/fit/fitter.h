@@ -63,6 +63,10 @@ struct FitResult {
 // Fits from a starting shape (photo pixels).
 FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& start, const FitOptions& options = {});
 
+// The photo read at a level's reference pixels through the warp onto `points` (photo pixels),
+// as the error image is made of it: raw values, before normalisation.
+VecF warpToReference(const FitModel& fm, std::size_t level, const ImagePyramid& pyramid, const Shape& points);
+
 // The nearest shape the model can make: aligned to the reference frame, projected onto the
 // shape modes (each held within 3 sd), placed back. Every fit ends on such a shape.
 Shape nearestModelShape(const FitModel& fm, const Shape& points);
