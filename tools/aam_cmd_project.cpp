@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <numeric>
 #include <random>
+#include <unistd.h>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -82,114 +83,92 @@ struct FitEvaluation {
     unsigned seed = 42;
 };
 
-double median(std::vector<double> v)
+nlohmann::json trialJson(const aam::fit::FitTrial& f)
 {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+    return {{"image", f.image},         {"trial", f.trial},
+            {"error_px", f.error_px},   {"error_normalised", f.error_normalised},
+            {"milliseconds", f.milliseconds}, {"model_limit_px", f.model_limit_px},
+            {"iterations", f.iterations}, {"residual", f.residual},
+            {"converged", f.converged}};
 }
 
-// Fits every annotated photo (starts from its marks' box, perturbed, or found automatically)
-// and compares the fit with the marks.
+// Fits every annotated photo (from its marks' box, perturbed; found automatically; or from a
+// previous frame's result) and compares the fit with the marks.
 int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedImage>& set, const FitEvaluation& e,
                  const std::string& out_dir, bool json)
 {
     namespace fit = aam::fit;
-    if (e.init != "box" && e.init != "auto")
-        aam::fail("--init for evaluate is box or auto, not '" + e.init + "'");
-    const fit::EyeGroups eyes =
+    using Start = fit::EvaluationProtocol::Start;
+    fit::EvaluationProtocol protocol;
+    protocol.start = e.init == "auto" ? Start::Automatic : e.init == "track" ? Start::Tracking : Start::Box;
+    protocol.eyes =
         e.eyes.empty() ? fit::defaultEyeGroups(model.pointCount()) : fit::parseEyeGroups(e.eyes, model.pointCount());
-    const fit::Perturbation perturb =
-        e.perturb.empty() ? fit::Perturbation{0, 0, 0} : fit::parsePerturbation(e.perturb);
-    const int trials = e.init == "auto" ? 1 : (e.trials > 0 ? e.trials : (e.perturb.empty() ? 1 : 10));
+    if (!e.perturb.empty())
+        protocol.perturb = fit::parsePerturbation(e.perturb);
+    protocol.trials = e.trials > 0 ? e.trials : (e.perturb.empty() ? 1 : 10);
+    protocol.seed = e.seed;
     if (!out_dir.empty())
         aam::cli::makeOutputFolder(out_dir);
     const auto built = std::chrono::steady_clock::now();
     const aam::cli::Fitting fitting = aam::cli::makeFitting(model, e.solver, e.channels);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();
-    std::mt19937 rng(e.seed);
-    std::vector<double> errors_px, errors_norm, times, limits;
-    int close = 0, verdict_converged = 0;
-    nlohmann::json rows = nlohmann::json::array();
-    fit::FitTimes steps;
-    if (!json)
-        std::printf("%-20s %5s %10s %10s %10s %10s %6s %s\n", "photo", "trial", "error px", "normalised",
-                    "limit px", "ms", "iters", "verdict");
-    for (const auto& a : set) {
-        const cv::Mat photo = aam::loadImage(a.image_path, model.channels);
-        const double eye = fit::eyeDistance(a.points, eyes);
-        // The best any fit can do: the marks themselves as the nearest shape of the model.
-        const double limit = fit::meanPointError(fit::nearestModelShape(fitting.fm, a.points), a.points);
-        limits.push_back(limit);
-        for (int t = 0; t < trials; ++t) {
-            const aam::Shape start =
-                e.init == "box" ? fit::perturbedStart(model.frame.mean_shape, a.points, perturb, rng) : aam::Shape();
-            const auto begin = std::chrono::steady_clock::now();
-            const fit::ImagePyramid pyramid = fit::buildPyramid(fitting.fm, photo, a.image_path);
-            const fit::FitResult r = e.init == "box" ? fit::fitFrom(fitting.fm, pyramid, start, fitting.options)
-                                                     : fit::fitAutomatic(fitting.fm, pyramid, fitting.options);
-            const double ms =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
-            const double err = fit::meanPointError(r.points, a.points);
-            errors_px.push_back(err);
-            errors_norm.push_back(err / eye);
-            times.push_back(ms);
-            close += err / eye < 0.05;
-            verdict_converged += r.converged;
-            steps.warp += r.times.warp;
-            steps.error += r.times.error;
-            steps.solve += r.times.solve;
-            steps.update += r.times.update;
-            steps.total += r.times.total;
-            rows.push_back({{"image", a.name}, {"trial", t}, {"error_px", err}, {"error_normalised", err / eye},
-                            {"milliseconds", ms}, {"model_limit_px", limit}, {"iterations", r.iterations}, {"residual", r.residual},
-                            {"converged", r.converged}});
-            if (!json)
-                std::printf("%-20s %5d %10.3f %10.4f %10.3f %10.2f %6d %s\n", a.name.c_str(), t, err, err / eye,
-                            limit, ms, r.iterations, r.converged ? "converged" : "lost");
-        }
-    }
-    const double n = double(errors_px.size());
-    double sum_px = 0, sum_norm = 0;
-    for (std::size_t i = 0; i < errors_px.size(); ++i) {
-        sum_px += errors_px[i];
-        sum_norm += errors_norm[i];
-    }
-    const double worst = times.empty() ? 0 : *std::max_element(times.begin(), times.end());
+    protocol.options = fitting.options;
+    const bool show_progress = !json && ::isatty(STDERR_FILENO);
+    const fit::Evaluation ev = fit::evaluateFits(fitting.fm, set, protocol, [&](int done, int total) {
+        if (show_progress)
+            std::fprintf(stderr, "\rfitted %d of %d photos", done, total);
+    });
+    if (show_progress)
+        std::fprintf(stderr, "\n");
+    const double n = double(ev.fits.size());
     if (!out_dir.empty()) {
-        const std::string title = std::string("fits from ") + (e.init == "auto" ? "automatic initialisation" :
-                                                                                  "perturbed boxes " + e.perturb);
-        aam::writePng((std::filesystem::path(out_dir) / "ced.png").string(), fit::cedPlot(errors_norm, 0.05, title));
-        aam::writeFileAtomic((std::filesystem::path(out_dir) / "ced.csv").string(), fit::cedCsv(errors_norm));
+        const std::string title = "fits from " + (e.init == "auto" ? std::string("automatic initialisation")
+                                                                   : e.init + (e.perturb.empty() ? "" : " " + e.perturb));
+        aam::writePng((std::filesystem::path(out_dir) / "ced.png").string(),
+                      fit::cedPlot(ev.normalisedErrors(), 0.05, title));
+        aam::writeFileAtomic((std::filesystem::path(out_dir) / "ced.csv").string(), fit::cedCsv(ev.normalisedErrors()));
     }
     const nlohmann::json summary = {
-        {"fits", errors_px.size()},
-        {"mean_error_px", sum_px / n},
-        {"model_limit_px", std::accumulate(limits.begin(), limits.end(), 0.0) / double(limits.size())},
-        {"mean_error_normalised", sum_norm / n},
-        {"converged_share", close / n},
-        {"verdict_converged_share", verdict_converged / n},
-        {"median_ms", median(times)},
-        {"worst_ms", worst},
+        {"fits", ev.fits.size()},
+        {"mean_error_px", ev.meanErrorPx()},
+        {"model_limit_px", ev.meanModelLimitPx()},
+        {"mean_error_normalised", ev.meanErrorNormalised()},
+        {"converged_share", ev.shareWithin(0.05)},
+        {"verdict_converged_share", ev.shareJudgedConverged()},
+        {"median_ms", ev.medianMs()},
+        {"worst_ms", ev.worstMs()},
         {"fit_model_build_ms", build_ms},
         {"step_ms_per_fit",
-         {{"warp", steps.warp / n}, {"error", steps.error / n}, {"solve", steps.solve / n}, {"update", steps.update / n},
-          {"pyramid_and_rest", median(times) - steps.total / n}}},
+         {{"warp", ev.steps.warp / n}, {"error", ev.steps.error / n}, {"solve", ev.steps.solve / n},
+          {"update", ev.steps.update / n}}},
         {"solver", e.solver},
         {"channels", e.channels},
         {"init", e.init},
         {"perturb", e.perturb},
-        {"trials", trials},
+        {"trials", protocol.trials},
         {"seed", e.seed}};
     if (json) {
+        nlohmann::json rows = nlohmann::json::array();
+        for (const auto& f : ev.fits)
+            rows.push_back(trialJson(f));
         std::cout << nlohmann::json{{"summary", summary}, {"fits", rows}}.dump(2) << "\n";
-    } else {
-        std::printf("\n%zu fits (%s, %s): mean error %.3f px, %.4f of the eye distance; %.1f%% within 0.05, "
-                    "%.1f%% judged converged; %.2f ms median, %.2f ms worst a fit\n",
-                    errors_px.size(), e.solver.c_str(), e.channels.c_str(), sum_px / n, sum_norm / n, 100 * close / n,
-                    100 * verdict_converged / n, median(times), worst);
-        std::printf("time a fit: warp %.2f, error %.2f, solve %.2f, update %.2f ms (the rest: pyramid, search)\n",
-                    steps.warp / n, steps.error / n, steps.solve / n, steps.update / n);
+        return 0;
     }
+    std::printf("%-20s %5s %10s %10s %10s %10s %6s %s\n", "photo", "trial", "error px", "normalised", "limit px", "ms",
+                "iters", "verdict");
+    for (const auto& f : ev.fits)
+        std::printf("%-20s %5d %10.3f %10.4f %10.3f %10.2f %6d %s\n", f.image.c_str(), f.trial, f.error_px,
+                    f.error_normalised, f.model_limit_px, f.milliseconds, f.iterations,
+                    f.converged ? "converged" : "lost");
+    std::printf("\n%zu fits (%s, %s): mean error %.3f px (the model's shapes reach the marks within %.3f px), "
+                "%.4f of the eye distance; %.1f%% within 0.05, %.1f%% judged converged; %.2f ms median, %.2f ms "
+                "worst a fit\n",
+                ev.fits.size(), e.solver.c_str(), e.channels.c_str(), ev.meanErrorPx(), ev.meanModelLimitPx(),
+                ev.meanErrorNormalised(), 100 * ev.shareWithin(0.05), 100 * ev.shareJudgedConverged(), ev.medianMs(),
+                ev.worstMs());
+    std::printf("time a fit: warp %.2f, error image %.2f, solve %.2f, update %.2f ms; the rest is the pyramid%s\n",
+                ev.steps.warp / n, ev.steps.error / n, ev.steps.solve / n, ev.steps.update / n,
+                e.init == "auto" ? " and the search" : "");
     return 0;
 }
 
@@ -203,8 +182,10 @@ aam::cli::CommandSetup evaluateSetup = [](CLI::App& app) {
     auto args = std::make_shared<Args>();
     app.add_option("model", args->model, "model file")->required();
     app.add_flag("--fit", args->fit, "fit each photo instead of projecting its marks, and compare with them");
-    app.add_option("--init", args->fitting.init, "with --fit: start from the marks' box (box) or find the face (auto)")
-        ->check(CLI::IsMember({"box", "auto"}));
+    app.add_option("--init", args->fitting.init,
+                   "with --fit: start from the marks' box (box), find the face (auto), or from a converged fit "
+                   "moved by --perturb, at the finest level (track: the next frame of a video)")
+        ->check(CLI::IsMember({"box", "auto", "track"}));
     app.add_option("--perturb", args->fitting.perturb,
                    "with --fit: move the box by up to SHIFT of its size, scale it by up to SCALE, rotate it by up "
                    "to DEGREES (e.g. 0.05,0.05,5)");

@@ -1,9 +1,12 @@
 #include "evaluation.h"
 
+#include "detect.h"
 #include "error.h"
 
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <chrono>
+#include <numeric>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -192,6 +195,124 @@ cv::Mat cedPlot(std::vector<double> errors, double threshold, const std::string&
     label(title, {left, 25}, 0.55);
     label("point-to-point error / eye distance", {left + pw / 2 - 130, height - 12});
     return plot;
+}
+
+namespace {
+
+double mean(const std::vector<FitTrial>& fits, double FitTrial::*field)
+{
+    double sum = 0;
+    for (const FitTrial& f : fits)
+        sum += f.*field;
+    return fits.empty() ? 0 : sum / double(fits.size());
+}
+
+void addTimes(FitTimes& sum, const FitTimes& t)
+{
+    sum.warp += t.warp;
+    sum.error += t.error;
+    sum.solve += t.solve;
+    sum.update += t.update;
+    sum.total += t.total;
+}
+
+}  // namespace
+
+double Evaluation::meanErrorPx() const { return mean(fits, &FitTrial::error_px); }
+double Evaluation::meanErrorNormalised() const { return mean(fits, &FitTrial::error_normalised); }
+double Evaluation::meanModelLimitPx() const { return mean(fits, &FitTrial::model_limit_px); }
+
+double Evaluation::shareWithin(double normalised_error) const
+{
+    const auto n = std::count_if(fits.begin(), fits.end(),
+                                 [&](const FitTrial& f) { return f.error_normalised < normalised_error; });
+    return fits.empty() ? 0 : double(n) / double(fits.size());
+}
+
+double Evaluation::shareJudgedConverged() const
+{
+    const auto n = std::count_if(fits.begin(), fits.end(), [](const FitTrial& f) { return f.converged; });
+    return fits.empty() ? 0 : double(n) / double(fits.size());
+}
+
+double Evaluation::medianMs() const
+{
+    std::vector<double> t;
+    for (const FitTrial& f : fits)
+        t.push_back(f.milliseconds);
+    std::sort(t.begin(), t.end());
+    if (t.empty())
+        return 0;
+    return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+}
+
+double Evaluation::worstMs() const
+{
+    double worst = 0;
+    for (const FitTrial& f : fits)
+        worst = std::max(worst, f.milliseconds);
+    return worst;
+}
+
+std::vector<double> Evaluation::normalisedErrors() const
+{
+    std::vector<double> e;
+    for (const FitTrial& f : fits)
+        e.push_back(f.error_normalised);
+    return e;
+}
+
+Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& set, const EvaluationProtocol& protocol,
+                        const std::function<void(int, int)>& progress)
+{
+    using Clock = std::chrono::steady_clock;
+    const AamModel& model = *fm.model;
+    const bool automatic = protocol.start == EvaluationProtocol::Start::Automatic;
+    const int trials = automatic ? 1 : std::max(1, protocol.trials);
+    std::mt19937 rng(protocol.seed);
+    Evaluation ev;
+    int done = 0;
+    for (const AnnotatedImage& a : set) {
+        const cv::Mat photo = loadImage(a.image_path, model.channels);
+        const double eye = eyeDistance(a.points, protocol.eyes);
+        if (!(eye > 0))
+            fail(a.landmark_path + ": the eyes' centres coincide; cannot normalise the error");
+        const double limit = meanPointError(nearestModelShape(fm, a.points), a.points);
+        // The tracking case starts from where a fit of this photo ended (the previous frame).
+        Shape previous;
+        if (protocol.start == EvaluationProtocol::Start::Tracking)
+            previous = fitFrom(fm, buildPyramid(fm, photo, a.image_path),
+                               perturbedStart(model.frame.mean_shape, a.points, {0, 0, 0}, rng), protocol.options)
+                           .points;
+        for (int t = 0; t < trials; ++t) {
+            Shape start;
+            FitOptions options = protocol.options;
+            if (protocol.start == EvaluationProtocol::Start::Box) {
+                start = perturbedStart(model.frame.mean_shape, a.points, protocol.perturb, rng);
+            } else if (protocol.start == EvaluationProtocol::Start::Tracking) {
+                start = perturbedStart(previous, previous, protocol.perturb, rng);
+                options.first_level = int(fm.levels.size()) - 1;
+            }
+            const auto begin = Clock::now();
+            const ImagePyramid pyramid = buildPyramid(fm, photo, a.image_path);
+            const FitResult r = automatic ? fitAutomatic(fm, pyramid, options) : fitFrom(fm, pyramid, start, options);
+            FitTrial f;
+            f.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+            f.image = a.name;
+            f.trial = t;
+            f.error_px = meanPointError(r.points, a.points);
+            f.error_normalised = f.error_px / eye;
+            f.model_limit_px = limit;
+            f.residual = r.residual;
+            f.iterations = r.iterations;
+            f.converged = r.converged;
+            ev.fits.push_back(f);
+            addTimes(ev.steps, r.times);
+        }
+        if (progress)
+            progress(++done, int(set.size()));
+    }
+    return ev;
 }
 
 }  // namespace aam::fit

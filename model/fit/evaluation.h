@@ -2,9 +2,12 @@
 // normalised by the eye distance, and the cumulative error distribution (plot and CSV).
 #pragma once
 
+#include "dataset.h"
+#include "fitter.h"
 #include "landmarks.h"
 
 #include <opencv2/core.hpp>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -44,5 +47,49 @@ double eyeDistance(const Shape& truth, const EyeGroups& eyes);
 std::string cedCsv(std::vector<double> errors);
 cv::Mat cedPlot(std::vector<double> errors, double threshold, const std::string& title, int width = 640,
                 int height = 420);
+
+// Fitting every annotated photo of a set and comparing with its marks.
+struct EvaluationProtocol {
+    enum class Start {
+        Box,       // the marks' box, perturbed (the usual protocol)
+        Automatic, // found by the mean face
+        Tracking,  // the previous frame's result: a converged fit from the marks' box, moved by the
+                   // perturbation, fitted at the finest level only
+    };
+    Start start = Start::Box;
+    Perturbation perturb{0, 0, 0};
+    int trials = 1;          // per photo (Automatic: always 1, it draws nothing)
+    unsigned seed = 42;
+    EyeGroups eyes;
+    FitOptions options;
+};
+
+struct FitTrial {
+    std::string image;
+    int trial = 0;
+    double error_px = 0, error_normalised = 0;
+    double model_limit_px = 0;  // the marks' own distance to the nearest shape the model makes
+    double milliseconds = 0;    // pyramid and fit (and, automatic, the search)
+    double residual = 0;
+    int iterations = 0;
+    bool converged = false;     // the fitter's verdict
+};
+
+struct Evaluation {
+    std::vector<FitTrial> fits;
+    FitTimes steps;  // summed over fits
+    double meanErrorPx() const;
+    double meanErrorNormalised() const;
+    double meanModelLimitPx() const;
+    double shareWithin(double normalised_error) const;  // "converged" in the protocol's sense
+    double shareJudgedConverged() const;
+    double medianMs() const;
+    double worstMs() const;
+    std::vector<double> normalisedErrors() const;
+};
+
+// `progress` (optional) is called after each photo with (done, total).
+Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& set, const EvaluationProtocol& protocol,
+                        const std::function<void(int, int)>& progress = {});
 
 }  // namespace aam::fit
