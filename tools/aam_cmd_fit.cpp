@@ -44,6 +44,7 @@ struct Args {
     std::string model, init_points, box, out_pts, out_dir, overlay, solver = "project-out", channels = "luminance";
     std::vector<std::string> images;
     bool automatic = false, json = false;
+    double lost_residual = 0;  // 0: the fitter's default
 };
 
 std::string ptsPathFor(const Args& a, const std::string& image)
@@ -73,7 +74,9 @@ int runFit(const Args& a)
     if (!a.overlay.empty() && a.images.size() > 1)
         aam::cli::makeOutputFolder(a.overlay);
     const aam::AamModel model = aam::loadModel(a.model);
-    const aam::cli::Fitting fitting = aam::cli::makeFitting(model, a.solver, a.channels);
+    aam::cli::Fitting fitting = aam::cli::makeFitting(model, a.solver, a.channels);
+    if (a.lost_residual > 0)
+        fitting.options.lost_residual = a.lost_residual;
     nlohmann::json all = nlohmann::json::array();
     int lost = 0;
     for (const std::string& path : a.images) {
@@ -131,6 +134,8 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
                    "draw the fitted mesh over the photo beside the model's rebuild (PNG; a folder for several photos)");
     app.add_option("--solver", args->solver, "project-out (fast) or simultaneous (appearance far from the mean)")
         ->check(CLI::IsMember({"project-out", "simultaneous"}));
+    app.add_option("--lost-residual", args->lost_residual, "judge a fit lost beyond this residual (default 0.35)")
+        ->check(CLI::Range(0.0, 10.0));
     app.add_option("--channels", args->channels, "a colour model fits on its luminance or on all three channels")
         ->check(CLI::IsMember({"luminance", "all"}));
     return [args] { return runFit(*args); };

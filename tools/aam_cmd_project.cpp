@@ -81,6 +81,7 @@ struct FitEvaluation {
     std::string init = "box", perturb, solver = "project-out", channels = "luminance", eyes;
     int trials = 0;  // 0: 10 with --perturb, else 1
     unsigned seed = 42;
+    double lost_residual = 0;  // 0: the fitter's default
 };
 
 nlohmann::json trialJson(const aam::fit::FitTrial& f)
@@ -113,6 +114,8 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
     const aam::cli::Fitting fitting = aam::cli::makeFitting(model, e.solver, e.channels);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();
     protocol.options = fitting.options;
+    if (e.lost_residual > 0)
+        protocol.options.lost_residual = e.lost_residual;
     const bool show_progress = !json && ::isatty(STDERR_FILENO);
     const fit::Evaluation ev = fit::evaluateFits(fitting.fm, set, protocol, [&](int done, int total) {
         if (show_progress)
@@ -137,6 +140,9 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         {"verdict_converged_share", ev.shareJudgedConverged()},
         {"median_ms", ev.medianMs()},
         {"worst_ms", ev.worstMs()},
+        {"median_residual", ev.medianResidual()},
+        {"worst_residual", ev.worstResidual()},
+        {"lost_residual", protocol.options.lost_residual},
         {"fit_model_build_ms", build_ms},
         {"step_ms_per_fit",
          {{"warp", ev.steps.warp / n}, {"error", ev.steps.error / n}, {"solve", ev.steps.solve / n},
@@ -166,6 +172,8 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
                 ev.fits.size(), e.solver.c_str(), e.channels.c_str(), ev.meanErrorPx(), ev.meanModelLimitPx(),
                 ev.meanErrorNormalised(), 100 * ev.shareWithin(0.05), 100 * ev.shareJudgedConverged(), ev.medianMs(),
                 ev.worstMs());
+    std::printf("residual: median %.3f, worst %.3f (lost beyond %.3f)\n", ev.medianResidual(), ev.worstResidual(),
+                protocol.options.lost_residual);
     std::printf("time a fit: warp %.2f, error image %.2f, solve %.2f, update %.2f ms; the rest is the pyramid%s\n",
                 ev.steps.warp / n, ev.steps.error / n, ev.steps.solve / n, ev.steps.update / n,
                 e.init == "auto" ? " and the search" : "");
@@ -196,6 +204,9 @@ aam::cli::CommandSetup evaluateSetup = [](CLI::App& app) {
         ->check(CLI::IsMember({"project-out", "simultaneous"}));
     app.add_option("--channels", args->fitting.channels, "with --fit: luminance or all (colour models)")
         ->check(CLI::IsMember({"luminance", "all"}));
+    app.add_option("--lost-residual", args->fitting.lost_residual,
+                   "with --fit: judge a fit lost beyond this residual (default 0.35)")
+        ->check(CLI::Range(0.0, 10.0));
     app.add_option("--eyes", args->fitting.eyes,
                    "with --fit: the eyes' points A-B,C-D (0-based) for the normalised error (default by scheme)");
     app.add_option("folders", args->folders, "folders of annotated photos (e.g. held out of training)")

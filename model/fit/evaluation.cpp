@@ -235,24 +235,33 @@ double Evaluation::shareJudgedConverged() const
     return fits.empty() ? 0 : double(n) / double(fits.size());
 }
 
-double Evaluation::medianMs() const
+namespace {
+
+double median(const std::vector<FitTrial>& fits, double FitTrial::*field)
 {
     std::vector<double> t;
     for (const FitTrial& f : fits)
-        t.push_back(f.milliseconds);
+        t.push_back(f.*field);
     std::sort(t.begin(), t.end());
     if (t.empty())
         return 0;
     return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
 }
 
-double Evaluation::worstMs() const
+double worst(const std::vector<FitTrial>& fits, double FitTrial::*field)
 {
-    double worst = 0;
+    double w = 0;
     for (const FitTrial& f : fits)
-        worst = std::max(worst, f.milliseconds);
-    return worst;
+        w = std::max(w, f.*field);
+    return w;
 }
+
+}  // namespace
+
+double Evaluation::medianMs() const { return median(fits, &FitTrial::milliseconds); }
+double Evaluation::worstMs() const { return worst(fits, &FitTrial::milliseconds); }
+double Evaluation::medianResidual() const { return median(fits, &FitTrial::residual); }
+double Evaluation::worstResidual() const { return worst(fits, &FitTrial::residual); }
 
 std::vector<double> Evaluation::normalisedErrors() const
 {

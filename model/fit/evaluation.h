@@ -85,6 +85,8 @@ struct Evaluation {
     double shareJudgedConverged() const;
     double medianMs() const;
     double worstMs() const;
+    double medianResidual() const;
+    double worstResidual() const;
     std::vector<double> normalisedErrors() const;
 };
 

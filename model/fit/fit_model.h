@@ -76,8 +76,8 @@ struct FitModel {
     // Vertex -> the triangles around it, for composing the piecewise-affine warp.
     std::vector<std::vector<int>> vertex_triangles;
     Vec shape_sd;                     // sd of each shape mode (full-size reference pixels)
-    // The residual (RMS of the error image after the appearance is taken out, normalised
-    // units) that the model's own training textures leave: the texture variance PCA discarded.
+    // The residual the model's training textures leave in its own sampling (the texture variance
+    // its PCA discarded): in-sample, so a lower bound; 0 when every mode is kept.
     double training_residual = 0;
     // The mean face in grey levels (luminance), cropped to the mean shape's bounding box: the
     // template automatic initialisation searches the photo for.

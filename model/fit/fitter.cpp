@@ -388,9 +388,10 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
     result.residual = residual;
     result.converged = residual <= options.lost_residual;
     if (!result.converged) {
-        char why[160];
-        std::snprintf(why, sizeof why, "residual %.3f is beyond %.3f (the training photos leave %.3f)", residual,
-                      options.lost_residual, fm.training_residual);
+        char why[200];
+        std::snprintf(why, sizeof why,
+                      "residual %.3f is beyond %.3f: the model explains %.0f%% of the texture where the face should be",
+                      residual, options.lost_residual, 100 * (1 - std::min(1.0, residual * residual)));
         result.reason = why;
     }
     result.times.total = msSince(begin);
