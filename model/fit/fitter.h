@@ -34,7 +34,7 @@ struct FitOptions {
     int first_level = 0;                       // index into FitModel::levels to start at (0 coarsest)
     int last_level = -1;                       // and to end at (-1: the finest)
     std::vector<int> max_iterations{30, 20, 10};  // per level, coarsest first (the last repeats)
-    double tolerance_px = 0.02;                // a level ends when no point moves further (photo px)
+    double tolerance_px = 0.05;                // a level ends when no point moves further (photo px)
     // Weight of the shape prior against the image (0: plain Gauss-Newton, modes held to 3 sd only).
     double prior_weight = 1.0;
     // Lost when the final residual is beyond this: the model then explains less than 88% of the
