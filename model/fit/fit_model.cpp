@@ -334,10 +334,6 @@ FitModel buildFitModel(const AamModel& model, const FitModelOptions& options)
 
     fm.mean_face = meanFace(model, raster, ext);
 
-    const Vec& all = model.texture.all_variances;
-    const Eigen::Index kept = std::min<Eigen::Index>(model.texture.modes(), all.size());
-    const double discarded = all.size() > kept ? all.tail(all.size() - kept).sum() : 0.0;
-    fm.training_residual = std::sqrt(discarded / double(model.texture.mean.size()));
     return fm;
 }
 

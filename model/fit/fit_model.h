@@ -76,9 +76,6 @@ struct FitModel {
     // Vertex -> the triangles around it, for composing the piecewise-affine warp.
     std::vector<std::vector<int>> vertex_triangles;
     Vec shape_sd;                     // sd of each shape mode (full-size reference pixels)
-    // The residual the model's training textures leave in its own sampling (the texture variance
-    // its PCA discarded): in-sample, so a lower bound; 0 when every mode is kept.
-    double training_residual = 0;
     // The mean face in grey levels (luminance), cropped to the mean shape's bounding box: the
     // template automatic initialisation searches the photo for.
     cv::Mat mean_face;  // CV_32FC1
