@@ -39,12 +39,13 @@ inline void sampleClamped(const cv::Mat& image, int channels, float x, float y, 
 }
 
 // Bilinear read where the four neighbours are known to be inside the image.
-inline void sampleInside(const cv::Mat& image, int channels, float x, float y, float* out)
+// `stride` is the image's row length in floats.
+inline void sampleInside(const float* image, std::size_t stride, int channels, float x, float y, float* out)
 {
     const int x0 = int(x), y0 = int(y);
     const float fx = x - float(x0), fy = y - float(y0);
-    const float* r0 = image.ptr<float>(y0) + x0 * channels;
-    const float* r1 = r0 + image.step1();
+    const float* r0 = image + std::size_t(y0) * stride + std::size_t(x0 * channels);
+    const float* r1 = r0 + stride;
     for (int c = 0; c < channels; ++c) {
         const float top = r0[c] + fx * (r0[channels + c] - r0[c]);
         const float bottom = r1[c] + fx * (r1[channels + c] - r1[c]);
@@ -78,6 +79,8 @@ public:
         const auto& tris = fm_.model->frame.triangles;
         const int k = level_.channels;
         const float w = float(image_.cols - 1), h = float(image_.rows - 1);
+        const float* pixels = image_.ptr<float>();
+        const std::size_t stride = image_.step1();
         long outside = 0;
         for (std::size_t t = 0; t < tris.size(); ++t) {
             const Triangle& tri = tris[t];
@@ -107,7 +110,7 @@ public:
                 const float x = ax * float(p.x) + bx * float(p.y) + cx;
                 const float y = ay * float(p.x) + by * float(p.y) + cy;
                 if (inside) {
-                    sampleInside(image_, k, x, y, out);
+                    sampleInside(pixels, stride, k, x, y, out);
                 } else {
                     outside += (x < 0 || y < 0 || x > w || y > h);
                     sampleClamped(image_, k, x, y, out);
