@@ -66,32 +66,21 @@ Perturbation parsePerturbation(const std::string& text)
     return p;
 }
 
-cv::Rect2d boundingBox(const Shape& s)
-{
-    double minx = s[0], maxx = s[0], miny = s[1], maxy = s[1];
-    for (int k = 1; k < pointCount(s); ++k) {
-        minx = std::min(minx, s[2 * k]);
-        maxx = std::max(maxx, s[2 * k]);
-        miny = std::min(miny, s[2 * k + 1]);
-        maxy = std::max(maxy, s[2 * k + 1]);
-    }
-    return {minx, miny, maxx - minx, maxy - miny};
-}
-
 Shape perturbedStart(const Shape& mean, const Shape& truth, const Perturbation& p, std::mt19937& rng)
 {
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    const cv::Rect2d box = boundingBox(truth), from = boundingBox(mean);
+    const cv::Rect2d box = boundingBox(truth);
+    // Drawn in this order (dx, dy, size, angle): tools/bench/facemark_baseline.cpp replays it.
     const double dx = unit(rng) * p.shift * box.width, dy = unit(rng) * p.shift * box.height;
     const double size = 1 + unit(rng) * p.scale;
     const double angle = unit(rng) * p.degrees * M_PI / 180;
-    const double scale = size * 0.5 * (box.width / from.width + box.height / from.height);
-    const double fx = from.x + from.width / 2, fy = from.y + from.height / 2;
     const double cx = box.x + box.width / 2 + dx, cy = box.y + box.height / 2 + dy;
-    const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
-    Shape out(mean.size());
-    for (int k = 0; k < pointCount(mean); ++k) {
-        const double x = mean[2 * k] - fx, y = mean[2 * k + 1] - fy;
+    const cv::Rect2d moved(cx - size * box.width / 2, cy - size * box.height / 2, size * box.width, size * box.height);
+    const Shape placed = placeInBox(mean, moved);
+    const double c = std::cos(angle), s = std::sin(angle);
+    Shape out(placed.size());
+    for (int k = 0; k < pointCount(placed); ++k) {
+        const double x = placed[2 * k] - cx, y = placed[2 * k + 1] - cy;
         out[2 * k] = cx + c * x - s * y;
         out[2 * k + 1] = cy + s * x + c * y;
     }

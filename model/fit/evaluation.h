@@ -21,9 +21,6 @@ struct Perturbation {
 };
 Perturbation parsePerturbation(const std::string& text);  // "SHIFT,SCALE,DEGREES"
 
-// The bounding box of a shape's points.
-cv::Rect2d boundingBox(const Shape& shape);
-
 // A start for fitting: the model's mean shape (`mean`, any frame) placed in the ground truth's
 // box, then moved, scaled and rotated by one draw of the perturbation.
 Shape perturbedStart(const Shape& mean, const Shape& truth, const Perturbation& p, std::mt19937& rng);

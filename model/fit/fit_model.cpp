@@ -292,20 +292,25 @@ cv::Mat meanFace(const AamModel& model, const std::vector<ReferencePixel>& raste
 {
     const Vec grey = toFitChannels(model, 1, model.texture.mean) * model.alpha;
     const cv::Mat image = textureImage(raster, ext, 1, grey.array() + model.beta);
-    const Shape& m = model.frame.mean_shape;
-    double minx = m[0], maxx = m[0], miny = m[1], maxy = m[1];
-    for (int k = 1; k < pointCount(m); ++k) {
-        minx = std::min(minx, m[2 * k]);
-        maxx = std::max(maxx, m[2 * k]);
-        miny = std::min(miny, m[2 * k + 1]);
-        maxy = std::max(maxy, m[2 * k + 1]);
-    }
-    const cv::Rect box(int(std::lround(minx)) + kPad, int(std::lround(miny)) + kPad, int(std::lround(maxx - minx)) + 1,
-                       int(std::lround(maxy - miny)) + 1);
+    const cv::Rect2d m = boundingBox(model.frame.mean_shape);
+    const cv::Rect box(int(std::lround(m.x)) + kPad, int(std::lround(m.y)) + kPad, int(std::lround(m.width)) + 1,
+                       int(std::lround(m.height)) + 1);
     return image(box & cv::Rect(0, 0, image.cols, image.rows)).clone();
 }
 
 }  // namespace
+
+cv::Rect2d boundingBox(const Shape& s)
+{
+    double minx = s[0], maxx = s[0], miny = s[1], maxy = s[1];
+    for (int k = 1; k < pointCount(s); ++k) {
+        minx = std::min(minx, s[2 * k]);
+        maxx = std::max(maxx, s[2 * k]);
+        miny = std::min(miny, s[2 * k + 1]);
+        maxy = std::max(maxy, s[2 * k + 1]);
+    }
+    return {minx, miny, maxx - minx, maxy - miny};
+}
 
 FitModel buildFitModel(const AamModel& model, const FitModelOptions& options)
 {

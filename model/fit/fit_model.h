@@ -88,6 +88,9 @@ struct FitModelOptions {
     int levels = 3;                                 // 1/4, 1/2, full size
 };
 
+// The bounding box of a shape's points.
+cv::Rect2d boundingBox(const Shape& shape);
+
 // Throws aam::Error when the model cannot be fitted (no shape or texture modes).
 FitModel buildFitModel(const AamModel& model, const FitModelOptions& options = {});
 

@@ -410,26 +410,23 @@ VecF warpToReference(const FitModel& fm, std::size_t level_index, const ImagePyr
     return fit.warped();
 }
 
-Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box)
+Shape placeInBox(const Shape& shape, const cv::Rect2d& box)
 {
-    const Shape& mean = model.frame.mean_shape;
-    const int n = pointCount(mean);
-    double minx = mean[0], maxx = mean[0], miny = mean[1], maxy = mean[1];
-    for (int k = 1; k < n; ++k) {
-        minx = std::min(minx, mean[2 * k]);
-        maxx = std::max(maxx, mean[2 * k]);
-        miny = std::min(miny, mean[2 * k + 1]);
-        maxy = std::max(maxy, mean[2 * k + 1]);
-    }
-    const double scale = 0.5 * (box.width / (maxx - minx) + box.height / (maxy - miny));
-    const double cx = 0.5 * (minx + maxx), cy = 0.5 * (miny + maxy);
-    const double bx = box.x + 0.5 * box.width, by = box.y + 0.5 * box.height;
-    Shape out(2 * n);
-    for (int k = 0; k < n; ++k) {
-        out[2 * k] = bx + scale * (mean[2 * k] - cx);
-        out[2 * k + 1] = by + scale * (mean[2 * k + 1] - cy);
+    const cv::Rect2d from = boundingBox(shape);
+    const double scale = 0.5 * (box.width / from.width + box.height / from.height);
+    const double fx = from.x + from.width / 2, fy = from.y + from.height / 2;
+    const double bx = box.x + box.width / 2, by = box.y + box.height / 2;
+    Shape out(shape.size());
+    for (int k = 0; k < pointCount(shape); ++k) {
+        out[2 * k] = bx + scale * (shape[2 * k] - fx);
+        out[2 * k + 1] = by + scale * (shape[2 * k + 1] - fy);
     }
     return out;
+}
+
+Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box)
+{
+    return placeInBox(model.frame.mean_shape, box);
 }
 
 FittedParams paramsFor(const AamModel& model, const cv::Mat& photo, const Shape& points)

@@ -71,7 +71,9 @@ VecF warpToReference(const FitModel& fm, std::size_t level, const ImagePyramid& 
 // shape modes (each held within 3 sd), placed back. Every fit ends on such a shape.
 Shape nearestModelShape(const FitModel& fm, const Shape& points);
 
-// The mean shape with its bounding box placed on a box (no rotation): the usual start.
+// A shape with its bounding box placed on a box (no rotation; the scale the mean of the width
+// and height ratios); meanShapeInBox does it with the model's mean shape, the usual start.
+Shape placeInBox(const Shape& shape, const cv::Rect2d& box);
 Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box);
 
 // The model's parameters for a fitted shape in a photo (as `aam project` computes them from
