@@ -4,6 +4,7 @@
 #include "error.h"
 #include "file_io.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -135,13 +136,8 @@ public:
             r.kind = Kind(take<std::uint32_t>("record kind"));
             r.rows = take<std::uint64_t>("record rows");
             r.cols = take<std::uint64_t>("record cols");
-            std::uint64_t element = r.kind == kF64 ? 8 : r.kind == kI32 ? 4 : r.kind == kText ? 1 : 0;
-            if (element == 0)
-                failAt(path_, 0, "record '" + name + "' has an unknown kind");
-            if (r.cols != 0 && r.rows > (end - pos_) / r.cols / element)
-                failAt(path_, 0, "record '" + name + "' is larger than the file");
             r.data = bytes_.data() + pos_;
-            pos_ += std::size_t(r.rows * r.cols * element);
+            pos_ += recordBytes(name, r, end - pos_);
             records_[name] = r;
         }
         if (pos_ != end)
@@ -201,6 +197,23 @@ public:
     [[noreturn]] void invalid(const std::string& what) const { failAt(path_, 0, what); }
 
 private:
+    // The bytes a record's values take, checked against the `left` bytes before the checksum.
+    // An empty record (a zero side) holds no bytes, so its other side is bounded on its own: it
+    // must not carry an absurd size into the readers (a text record is one column of bytes;
+    // the text reader reads `rows` of them, so it may have no other shape).
+    std::size_t recordBytes(const std::string& name, const Record& r, std::size_t left) const
+    {
+        const std::uint64_t element = r.kind == kF64 ? 8 : r.kind == kI32 ? 4 : r.kind == kText ? 1 : 0;
+        if (element == 0)
+            failAt(path_, 0, "record '" + name + "' has an unknown kind");
+        if (r.kind == kText && r.cols != 1)
+            failAt(path_, 0, "text record '" + name + "' has " + std::to_string(r.cols) + " columns (must be 1)");
+        constexpr std::uint64_t kMaxEmptySide = std::uint64_t(1) << 31;
+        const bool empty = r.rows == 0 || r.cols == 0;
+        if (empty ? std::max(r.rows, r.cols) > kMaxEmptySide : r.rows > left / r.cols / element)
+            failAt(path_, 0, "record '" + name + "' is larger than the file");
+        return std::size_t(r.rows * r.cols * element);
+    }
     void need(std::size_t n, const char* what)
     {
         if (n > bytes_.size() - 4 - pos_)

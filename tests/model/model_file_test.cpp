@@ -1,0 +1,145 @@
+// The .aam loader on real model files edited record by record, with the checksum repaired, so
+// that each edit reaches the checks behind the CRC (a file with a bad CRC is refused at the door).
+#include "aam_model.h"
+#include "crc32.h"
+#include "error.h"
+#include "file_io.h"
+#include "renderer.h"
+#include "test_support.h"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+using namespace aam;
+using aam::test::TempDir;
+
+namespace {
+
+// A saved model's bytes with the position of every record's header, for editing in place.
+class ModelBytes {
+public:
+    explicit ModelBytes(std::vector<std::uint8_t> bytes) : bytes_(std::move(bytes))
+    {
+        std::size_t at = 16;
+        std::uint32_t count = get<std::uint32_t>(12);
+        for (std::uint32_t i = 0; i < count; ++i) {
+            const auto name_len = get<std::uint32_t>(at);
+            const std::string name(reinterpret_cast<const char*>(&bytes_[at + 4]), name_len);
+            Header h{at + 4 + name_len};
+            records_[name] = h;
+            const std::uint32_t kind = get<std::uint32_t>(h.kind_at);
+            const std::uint64_t element = kind == 1 ? 8 : kind == 2 ? 4 : 1;
+            at = h.kind_at + 20 + std::size_t(rows(name) * cols(name) * element);
+        }
+    }
+    std::uint64_t rows(const std::string& name) const { return get<std::uint64_t>(header(name).kind_at + 4); }
+    std::uint64_t cols(const std::string& name) const { return get<std::uint64_t>(header(name).kind_at + 12); }
+    void setRows(const std::string& name, std::uint64_t v) { set(header(name).kind_at + 4, v); }
+    void setCols(const std::string& name, std::uint64_t v) { set(header(name).kind_at + 12, v); }
+    // The k-th double of an f64 record.
+    void setValue(const std::string& name, std::size_t k, double v) { set(header(name).kind_at + 20 + 8 * k, v); }
+    double value(const std::string& name, std::size_t k) const { return get<double>(header(name).kind_at + 20 + 8 * k); }
+
+    // The bytes with the trailing CRC-32 recomputed.
+    std::vector<std::uint8_t> withCrc() const
+    {
+        std::vector<std::uint8_t> out = bytes_;
+        const std::uint32_t crc = aam::crc32(out.data(), out.size() - 4);
+        std::memcpy(out.data() + out.size() - 4, &crc, 4);
+        return out;
+    }
+
+private:
+    struct Header {
+        std::size_t kind_at;
+    };
+    const Header& header(const std::string& name) const { return records_.at(name); }
+    void inside(std::size_t at, std::size_t n) const
+    {
+        if (at + n > bytes_.size())
+            throw std::out_of_range("edit past the end of the model file");
+    }
+    template <class T>
+    T get(std::size_t at) const
+    {
+        inside(at, sizeof(T));
+        T v;
+        std::memcpy(&v, bytes_.data() + at, sizeof v);
+        return v;
+    }
+    template <class T>
+    void set(std::size_t at, T v)
+    {
+        inside(at, sizeof(T));
+        std::memcpy(bytes_.data() + at, &v, sizeof v);
+    }
+
+    std::vector<std::uint8_t> bytes_;
+    std::map<std::string, Header> records_;
+};
+
+// A small real model of the bundled training photos (58 samples, quick to train), saved.
+const std::vector<std::uint8_t>& smallModelFile()
+{
+    static const std::vector<std::uint8_t> bytes = [] {
+        TrainOptions options;
+        options.sampling = Sampling::Subdivide;
+        options.subdivisions = 0;
+        options.face_width = 40;
+        options.shape_modes.count = options.texture_modes.count = options.appearance_modes.count = 3;
+        TrainReport report;
+        const AamModel model = train(aam::test::cootesTrain(), options, report);
+        TempDir dir;
+        saveModel(dir.path("small.aam"), model);
+        return readFileBytes(dir.path("small.aam"));
+    }();
+    return bytes;
+}
+
+// The loader's message for `bytes`, which must be refused with an aam::Error naming the file.
+std::string refusal(const std::vector<std::uint8_t>& bytes)
+{
+    try {
+        parseModel(bytes, "edited.aam");
+    } catch (const aam::Error& e) {
+        const std::string what = e.what();
+        CHECK(what.rfind("edited.aam: ", 0) == 0);
+        return what;
+    }
+    FAIL("the edited model loaded");
+    return "";
+}
+
+}  // namespace
+
+TEST_CASE("the record editor round-trips an unedited model", "[model-file]")
+{
+    ModelBytes file(smallModelFile());
+    CHECK(file.withCrc() == smallModelFile());
+    CHECK(file.cols("training.names") == 1);
+    const AamModel model = parseModel(file.withCrc(), "small.aam");
+    CHECK(model.sampleCount() == 58);
+}
+
+TEST_CASE("a text record with no columns is refused, not read past the file", "[model-file]")
+{
+    // A zero side used to skip the size check; the text reader then read `rows` bytes.
+    for (const std::string name : {"training.names", "expressions.names"}) {
+        ModelBytes file(smallModelFile());
+        file.setCols(name, 0);
+        file.setRows(name, std::uint64_t(1) << 26);  // 64 MiB: read past the buffer, not refused by the allocator
+        CHECK_THAT(refusal(file.withCrc()), Catch::Contains("text record '" + name + "' has 0 columns"));
+    }
+}
+
+TEST_CASE("a matrix record with one zero side cannot claim an absurd other side", "[model-file]")
+{
+    ModelBytes file(smallModelFile());
+    file.setCols("expressions.c", 0);
+    file.setRows("expressions.c", ~std::uint64_t(0));
+    CHECK_THAT(refusal(file.withCrc()), Catch::Contains("record 'expressions.c' is larger than the file"));
+}
