@@ -35,8 +35,11 @@ LinearModel pcaOfColumns(const Mat& data)
         values = eig.eigenvalues().reverse();
         vectors = eig.eigenvectors().rowwise().reverse();
     }
-    // Keep modes with real variance; at most m - 1 modes carry any.
-    const double floor = std::max(values.size() ? values[0] : 0.0, 0.0) * 1e-12;
+    // Keep modes with real variance; at most m - 1 modes carry any. The floor is relative to
+    // the largest mode and also to the size of the values themselves: copies of one example
+    // differ only by rounding, and those modes must go too, not be kept as noise.
+    const double rounding = 1e-20 * (data.squaredNorm() / double(m));
+    const double floor = std::max({values.size() ? values[0] * 1e-12 : 0.0, rounding, 0.0});
     Eigen::Index keep = 0;
     while (keep < values.size() && keep < m - 1 && values[keep] > floor)
         ++keep;

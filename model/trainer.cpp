@@ -39,6 +39,25 @@ int chooseModes(const LinearModel& pca, const ModeChoice& choice)
     return modesForShare(pca.variances, choice.share);
 }
 
+// The photos named in a message about the whole set: the first few of them.
+std::string photoList(const std::vector<AnnotatedImage>& images)
+{
+    std::string list;
+    for (std::size_t i = 0; i < images.size() && i < 3; ++i)
+        list += (i ? ", " : "") + images[i].image_path;
+    return list + (images.size() > 3 ? ", ..." : "");
+}
+
+// A set whose shapes or textures do not vary has no modes to learn (copies of one photo); that
+// is refused here, before anything is written, instead of dividing by a zero variance later.
+void requireVariation(const LinearModel& pca, const char* what, const std::vector<AnnotatedImage>& images)
+{
+    if (pca.modes() > 0)
+        return;
+    fail("the " + std::to_string(images.size()) + " training photos (" + photoList(images) + ") have " + what +
+         " that do not vary: are they copies of one photo? A model needs photos of different poses or expressions");
+}
+
 Shape toFrame(const Shape& aligned, const FrameMapping& m)
 {
     Shape out = aligned * m.scale;
@@ -129,6 +148,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     for (Eigen::Index i = 0; i < m; ++i)
         shape_data.col(i) = toFrame(gpa.aligned[std::size_t(i)], mapping);
     LinearModel shape_pca = pcaOfColumns(shape_data);
+    requireVariation(shape_pca, "aligned shapes", images);
     model.shape = keepModes(shape_pca, chooseModes(shape_pca, options.shape_modes));
     clock.lap("shape PCA");
 
@@ -160,6 +180,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     // 7. Texture model.
     tell("texture PCA", 0, 0);
     LinearModel texture_pca = pcaOfColumns(norm.textures);
+    requireVariation(texture_pca, "normalised textures", images);
     model.texture = keepModes(texture_pca, chooseModes(texture_pca, options.texture_modes));
     clock.lap("texture PCA");
 
@@ -171,6 +192,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     b.topRows(ts) = model.shape_weight * (model.shape.basis.transpose() * (shape_data.colwise() - model.shape.mean));
     b.bottomRows(tg) = model.texture.basis.transpose() * (norm.textures.colwise() - model.texture.mean);
     LinearModel appearance_pca = pcaOfColumns(b);
+    requireVariation(appearance_pca, "appearances", images);
     model.appearance = keepModes(appearance_pca, chooseModes(appearance_pca, options.appearance_modes));
     // b has zero mean by construction (projections of centred data); keep it exactly zero.
     model.appearance.mean = Vec::Zero(ts + tg);

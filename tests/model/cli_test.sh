@@ -52,5 +52,11 @@ cp "$tmp/m.aam" "$tmp/keep.aam"
 expect_error "broken.pts:1:" "$aam" train "$data/cootes/train" -o "$tmp/keep.aam" --mesh "$tmp/broken.pts" -q
 cmp -s "$tmp/m.aam" "$tmp/keep.aam" || fail "a failed training run changed the existing model"
 [ ! -e "$tmp/x.aam" ] || fail "a failed run left a model behind"
+
+# Copies of one photo: refused before anything is written (two used to crash in the PCA).
+mkdir "$tmp/copies"
+for i in 0 1; do cp "$data/cootes/train/107_0764.png" "$tmp/copies/c$i.png"; cp "$data/cootes/train/107_0764.pts" "$tmp/copies/c$i.pts"; done
+expect_error "copies of one photo" "$aam" train "$tmp/copies" -o "$tmp/copies.aam" -q
+[ ! -e "$tmp/copies.aam" ] || fail "a degenerate set left a model behind"
 ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
 echo "cli ok"
