@@ -3,6 +3,7 @@
 #include "crc32.h"
 #include "error.h"
 #include "file_io.h"
+#include "frame_limits.h"
 
 #include <algorithm>
 #include <bit>
@@ -362,6 +363,8 @@ AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& p
         f.samples[i] = SamplePoint{int(r(0)), r(1), r(2), r(3), r(4), r(5)};
     }
     f.sample_triangles = in.triangles("frame.sample_triangles", int(f.samples.size()));
+    if (const std::string problem = frameSizeProblem(f); !problem.empty())
+        in.invalid(problem);
     m.point_weights = in.vector("point_weights", n);
     m.shape = readLinear(in, "shape", 2 * n);
     m.texture = readLinear(in, "texture", Eigen::Index(f.samples.size()) * m.channels);

@@ -1,6 +1,7 @@
 #include "trainer.h"
 
 #include "error.h"
+#include "frame_limits.h"
 #include "mesh.h"
 #include "pca.h"
 #include "procrustes.h"
@@ -138,6 +139,8 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
         frame.samples = std::move(sub.points);
         frame.sample_triangles = std::move(sub.triangles);
     }
+    if (const std::string problem = frameSizeProblem(frame); !problem.empty())
+        fail("cannot use this reference frame: " + problem);
     report.samples = model.sampleCount();
     report.triangles = int(frame.triangles.size());
     clock.lap("alignment and reference frame");

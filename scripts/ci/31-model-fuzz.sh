@@ -12,7 +12,7 @@ flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
 clang++ "${flags[@]}" -o "$work/fuzz_landmarks" "$root/tests/model/fuzz/fuzz_landmarks.cpp" \
   "$root"/model/{landmarks,mesh,file_io,error}.cpp -lopencv_core -lopencv_imgproc
 clang++ "${flags[@]}" -o "$work/fuzz_model" "$root/tests/model/fuzz/fuzz_model.cpp" \
-  "$root"/model/{aam_model,crc32,file_io,error}.cpp
+  "$root"/model/{aam_model,frame_limits,crc32,file_io,error}.cpp
 
 mkdir -p "$work/seeds-text" "$work/seeds-model"
 cp "$root"/data/cootes/train/107_0764.pts "$root"/data/imm-frontal/01_01.asf "$root"/data/cootes/triangles.txt \

@@ -10,7 +10,7 @@ clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-reco
   -I"$root/model" -I"$root/model/annotate" -I/usr/include/eigen3 -I/usr/include/opencv4 \
   -o "$work/fuzz_annotate" "$root/tests/annotate/fuzz_annotate.cpp" \
   "$root"/model/annotate/{points_json,landmark_template,builtin_templates}.cpp \
-  "$root"/model/{error,file_io,landmarks,aam_model,crc32}.cpp -lopencv_core
+  "$root"/model/{error,file_io,landmarks,aam_model,frame_limits,crc32}.cpp -lopencv_core
 cp -r "$root/tests/annotate/fuzz_seeds" "$work/corpus"
 cd "$work"
 echo "fuzzing fuzz_annotate for $seconds s"
