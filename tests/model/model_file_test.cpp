@@ -173,7 +173,7 @@ TEST_CASE("a reference frame larger than the file's mean shape and samples can u
                 file.setValue("frame.samples", 6 * i + k, file.value("frame.samples", 6 * i + k) * scale);
         file.setValue("meta", 1, std::ceil(max[0]) + 4);
         file.setValue("meta", 2, std::ceil(max[1]) + 4);
-        CHECK_THAT(refusal(file.withCrc()), Catch::Contains("pixels for each subdivided triangle"));
+        CHECK_THAT(refusal(file.withCrc()), Catch::Contains("more than 256 pixels for each of its 93 subdivided triangles"));
     }
     SECTION("a sample outside the frame")
     {
@@ -198,5 +198,5 @@ TEST_CASE("the trainer refuses a subdivided frame its few triangles cannot textu
     options.face_width = 1000;
     TrainReport report;
     CHECK_THROWS_WITH(train(aam::test::cootesTrain(), options, report),
-                      Catch::Contains("pixels for each subdivided triangle"));
+                      Catch::Contains("more than 256 pixels for each of its 93 subdivided triangles"));
 }
