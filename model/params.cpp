@@ -3,26 +3,48 @@
 #include "error.h"
 #include "file_io.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace aam {
 
+namespace {
+
+double parseValue(const std::string& token, std::size_t position, const std::string& where)
+{
+    char* end = nullptr;
+    const double v = std::strtod(token.c_str(), &end);
+    if (token.empty() || end != token.c_str() + token.size())
+        fail(where + ": value " + std::to_string(position) + " '" + token + "' is not a number");
+    return v;
+}
+
+}  // namespace
+
 Vec parseParams(const std::string& text, const std::string& where)
 {
-    std::string s = text;
-    std::replace(s.begin(), s.end(), ',', ' ');
-    std::istringstream in(s);
+    // Values are separated by a comma or by spaces. Two commas with only spaces between leave a
+    // value out: that is an error, not a skipped position, since every later value would move
+    // to the mode before its own.
     std::vector<double> values;
-    for (std::string token; in >> token;) {
-        char* end = nullptr;
-        double v = std::strtod(token.c_str(), &end);
-        if (end != token.c_str() + token.size())
-            fail(where + ": '" + token + "' is not a number");
-        values.push_back(v);
+    std::istringstream fields(text);
+    bool first_field = true;
+    for (std::string field; std::getline(fields, field, ',');) {
+        std::istringstream tokens(field);
+        std::string token;
+        bool empty = true;
+        while (tokens >> token) {
+            values.push_back(parseValue(token, values.size() + 1, where));
+            empty = false;
+        }
+        if (empty && (!first_field || !fields.eof()))
+            fail(where + ": value " + std::to_string(values.size() + 1) +
+                 " is missing (nothing between two commas, or a comma at either end)");
+        first_field = false;
     }
+    if (!text.empty() && text.back() == ',')
+        fail(where + ": value " + std::to_string(values.size() + 1) + " is missing (a comma at the end)");
     Vec c(Eigen::Index(values.size()));
     for (std::size_t i = 0; i < values.size(); ++i)
         c[Eigen::Index(i)] = values[i];

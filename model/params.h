@@ -8,7 +8,8 @@
 
 namespace aam {
 
-// Parses one line of numbers. Throws aam::Error naming `where` on anything that is not a number.
+// Parses one line of numbers. Throws aam::Error naming `where` and the value's position on
+// anything that is not a number, and on a value left out (`1,,2`, a comma at either end).
 Vec parseParams(const std::string& text, const std::string& where);
 
 // Every non-empty, non-comment ('#') line of a file as a vector.

@@ -3,7 +3,7 @@ if(AAM_BUILD_DESKTOP)
   add_library(aam_model_test_support STATIC model/test_support.cpp)
   target_link_libraries(aam_model_test_support PUBLIC aam_model)
   aam_add_test(aam_model_tests
-    SOURCES model/landmarks_test.cpp model/geometry_test.cpp model/model_test.cpp model/model_file_test.cpp model/degenerate_set_test.cpp
+    SOURCES model/landmarks_test.cpp model/geometry_test.cpp model/model_test.cpp model/model_file_test.cpp model/degenerate_set_test.cpp model/params_test.cpp
     LIBS aam_model_test_support)
   target_compile_definitions(aam_model_test_support PRIVATE AAM_DATA_DIR="${AAM_DATA_DIR}")
 endif()

@@ -52,6 +52,7 @@ cp "$tmp/m.aam" "$tmp/keep.aam"
 expect_error "broken.pts:1:" "$aam" train "$data/cootes/train" -o "$tmp/keep.aam" --mesh "$tmp/broken.pts" -q
 cmp -s "$tmp/m.aam" "$tmp/keep.aam" || fail "a failed training run changed the existing model"
 [ ! -e "$tmp/x.aam" ] || fail "a failed run left a model behind"
+expect_error "value 2 is missing" "$aam" render "$tmp/m.aam" --params 1,,2 -o "$tmp/y.png"
 
 # Copies of one photo: refused before anything is written (two used to crash in the PCA).
 mkdir "$tmp/copies"
