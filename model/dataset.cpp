@@ -22,6 +22,28 @@ std::string lowerExtension(const fs::path& p)
     return ext;
 }
 
+// A shape whose points all sit on one spot cannot be aligned (it has no size); said here, where
+// the file is known, rather than by the alignment.
+void checkPointsSpread(const std::string& path, const Shape& points)
+{
+    for (int k = 1; k < pointCount(points); ++k)
+        if (points[2 * k] != points[0] || points[2 * k + 1] != points[1])
+            return;
+    failAt(path, 0, "all " + std::to_string(pointCount(points)) + " points are at (" + std::to_string(points[0]) +
+                        ", " + std::to_string(points[1]) + "); a shape needs points in different places");
+}
+
+// A regular file (symlinks followed); false with a note for an entry that cannot be examined,
+// such as a symlink loop or a dangling link, so that one bad entry does not stop training.
+bool isReadableFile(const fs::directory_entry& entry, bool quiet)
+{
+    std::error_code error;
+    const bool regular = entry.is_regular_file(error);
+    if (error && !quiet)
+        std::cerr << "note: " << entry.path().string() << ": " << error.message() << "; skipped\n";
+    return regular && !error;
+}
+
 }  // namespace
 
 bool isImageFile(const std::string& path)
@@ -55,6 +77,7 @@ AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::stri
     a.height = img.rows;
     a.points = readLandmarks(landmark_path, a.width, a.height);
     checkInsideImage(landmark_path, a.points, a.width, a.height);
+    checkPointsSpread(landmark_path, a.points);
     if (photo)
         *photo = img;
     return a;
@@ -69,7 +92,7 @@ std::vector<AnnotatedImage> readDataset(const std::vector<std::string>& folders,
         // stem -> (image, landmarks)
         std::map<std::string, std::pair<std::string, std::string>> found;
         for (const auto& entry : fs::directory_iterator(folder)) {
-            if (!entry.is_regular_file())
+            if (!isReadableFile(entry, quiet))
                 continue;
             const fs::path& p = entry.path();
             std::string ext = lowerExtension(p);

@@ -29,6 +29,16 @@ std::string readFileText(const std::string& path)
     return std::string(bytes.begin(), bytes.end());
 }
 
+void checkWritable(const std::string& path)
+{
+    std::string tmp = path + ".tmp-XXXXXX";
+    int fd = ::mkstemp(tmp.data());
+    if (fd < 0)
+        failAt(path, 0, std::string("cannot write here: ") + std::strerror(errno));
+    ::close(fd);
+    ::unlink(tmp.c_str());
+}
+
 void writeFileAtomic(const std::string& path, const void* data, std::size_t size)
 {
     std::string tmp = path + ".tmp-XXXXXX";

@@ -22,4 +22,9 @@ inline void writeFileAtomic(const std::string& path, const std::vector<std::uint
     writeFileAtomic(path, bytes.data(), bytes.size());
 }
 
+// Throws aam::Error naming `path` when writeFileAtomic(path, ...) could not create its
+// temporary file there (no such folder, not a folder, read-only), by creating and removing
+// one: a long job checks its outputs first instead of failing after writing some of them.
+void checkWritable(const std::string& path);
+
 }  // namespace aam

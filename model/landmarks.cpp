@@ -21,10 +21,13 @@ std::string trim(const std::string& s)
     return s.substr(b, e - b + 1);
 }
 
+// The lines of a text file, without a UTF-8 byte order mark some editors put before the first
+// (it would otherwise be part of the first key, e.g. of `n_points`).
 std::vector<std::string> lines(const std::string& text)
 {
     std::vector<std::string> out;
-    std::istringstream in(text);
+    const std::string bom = "\xEF\xBB\xBF";
+    std::istringstream in(text.rfind(bom, 0) == 0 ? text.substr(bom.size()) : text);
     std::string line;
     while (std::getline(in, line))
         out.push_back(line);

@@ -28,7 +28,7 @@ Vec standardise(const Vec& g)
     Vec centred = g.array() - g.mean();
     double sd = std::sqrt(centred.squaredNorm() / double(g.size()));
     if (!(sd > 0))
-        fail("a texture is flat (every sample the same grey level); cannot normalise it");
+        fail("the face's texture is flat (every sample the same level: a blank or tiny photo?); cannot normalise it");
     return centred / sd;
 }
 
@@ -38,22 +38,40 @@ Photometric normaliseTexture(const Vec& raw, const Vec& mean, Vec& normalised)
     p.beta = raw.mean();
     p.alpha = (raw.array() - p.beta).matrix().dot(mean) / double(raw.size());
     if (!(std::fabs(p.alpha) > 1e-12))
-        fail("a texture is uncorrelated with the mean texture; cannot normalise it");
+        fail("the face's texture is uncorrelated with the mean texture (a blank or tiny photo?); cannot normalise it");
     normalised = (raw.array() - p.beta) / p.alpha;
     return p;
 }
 
-NormalisationResult normaliseTextures(const Mat& raw, double tolerance, int max_iterations)
+namespace {
+
+// Runs `step` on the texture of photo `column`; its aam::Error then names the photo.
+template <class Step>
+auto forPhoto(Eigen::Index column, const std::vector<std::string>& names, Step&& step)
+{
+    try {
+        return step();
+    } catch (const Error& e) {
+        if (std::size_t(column) < names.size())
+            failAt(names[std::size_t(column)], 0, e.what());
+        throw;
+    }
+}
+
+}  // namespace
+
+NormalisationResult normaliseTextures(const Mat& raw, double tolerance, int max_iterations,
+                                      const std::vector<std::string>& names)
 {
     NormalisationResult r;
     const Eigen::Index n = raw.rows(), m = raw.cols();
     r.textures.resize(n, m);
     r.photometric.resize(std::size_t(m));
-    r.mean = standardise(raw.col(0));
+    r.mean = forPhoto(0, names, [&] { return standardise(raw.col(0)); });
     for (r.iterations = 1; r.iterations <= max_iterations; ++r.iterations) {
         for (Eigen::Index i = 0; i < m; ++i) {
             Vec g;
-            r.photometric[std::size_t(i)] = normaliseTexture(raw.col(i), r.mean, g);
+            r.photometric[std::size_t(i)] = forPhoto(i, names, [&] { return normaliseTexture(raw.col(i), r.mean, g); });
             r.textures.col(i) = g;
         }
         Vec next = standardise(r.textures.rowwise().mean());
@@ -68,7 +86,7 @@ NormalisationResult normaliseTextures(const Mat& raw, double tolerance, int max_
     // Normalise once more against the final mean so textures and mean agree exactly.
     for (Eigen::Index i = 0; i < m; ++i) {
         Vec g;
-        r.photometric[std::size_t(i)] = normaliseTexture(raw.col(i), r.mean, g);
+        r.photometric[std::size_t(i)] = forPhoto(i, names, [&] { return normaliseTexture(raw.col(i), r.mean, g); });
         r.textures.col(i) = g;
     }
     return r;

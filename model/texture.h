@@ -4,6 +4,7 @@
 #include "aam_model.h"
 
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 namespace aam {
@@ -32,7 +33,10 @@ struct NormalisationResult {
     bool converged = false;
 };
 // Iterates: normalise every texture against the mean, recompute and re-standardise the mean,
-// until the mean changes by less than `tolerance` (RMS per element).
-NormalisationResult normaliseTextures(const Mat& raw, double tolerance = 1e-9, int max_iterations = 100);
+// until the mean changes by less than `tolerance` (RMS per element). A texture that cannot be
+// normalised (flat, or uncorrelated with the mean) is an aam::Error naming names[column] when
+// `names` has one for it.
+NormalisationResult normaliseTextures(const Mat& raw, double tolerance = 1e-9, int max_iterations = 100,
+                                      const std::vector<std::string>& names = {});
 
 }  // namespace aam

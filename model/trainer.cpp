@@ -168,7 +168,10 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
 
     // 5. Photometric normalisation, iterated until the mean is stable.
     tell("normalising textures", 0, 0);
-    NormalisationResult norm = normaliseTextures(raw, options.photometric_tolerance);
+    std::vector<std::string> photo_paths;
+    for (const auto& a : images)
+        photo_paths.push_back(a.image_path);
+    NormalisationResult norm = normaliseTextures(raw, options.photometric_tolerance, 100, photo_paths);
     report.photometric_iterations = norm.iterations;
     report.photometric_change = norm.change;
     report.photometric_converged = norm.converged;

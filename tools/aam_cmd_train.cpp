@@ -8,6 +8,7 @@
 #include "sheets.h"
 #include "trainer.h"
 
+#include <filesystem>
 #include <iostream>
 
 namespace {
@@ -46,8 +47,25 @@ void addModeOptions(CLI::App& app, const std::string& kind, aam::ModeChoice& cho
         ->check(CLI::PositiveNumber);
 }
 
+// Every output must be writable before training starts: a report or sheets folder that cannot
+// be written would otherwise fail only after the model was written.
+void checkOutputs(const TrainArgs& args)
+{
+    aam::checkWritable(args.output);
+    if (!args.report_path.empty())
+        aam::checkWritable(args.report_path);
+    if (!args.sheets_dir.empty()) {
+        std::error_code error;
+        std::filesystem::create_directories(args.sheets_dir, error);
+        if (error)
+            aam::failAt(args.sheets_dir, 0, "cannot create the folder: " + error.message());
+        aam::checkWritable((std::filesystem::path(args.sheets_dir) / "mean.png").string());
+    }
+}
+
 int runTrain(const TrainArgs& args)
 {
+    checkOutputs(args);
     aam::TrainOptions options = args.options;
     options.sampling = parseSampling(args.sampling, options.subdivisions);
     auto images = aam::readDataset(args.folders, args.quiet);

@@ -4,6 +4,7 @@
 #include "error.h"
 
 #include <algorithm>
+#include <csignal>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -34,6 +35,19 @@ CommandRegistration::CommandRegistration(int order, const char* name, const char
 
 }  // namespace aam::cli
 
+namespace {
+
+// The command as typed, for a message that has no file of its own to name.
+std::string commandLine(int argc, char** argv)
+{
+    std::string line = "aam";
+    for (int i = 1; i < argc; ++i)
+        line += std::string(" ") + argv[i];
+    return line;
+}
+
+}  // namespace
+
 int main(int argc, char** argv)
 {
     using namespace aam::cli;
@@ -53,8 +67,16 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     }
+    // Past a file size limit (ulimit -f) a write then fails with EFBIG, which the atomic writer
+    // reports and cleans up after, instead of the signal killing the program mid-write and
+    // leaving its temporary file behind.
+    std::signal(SIGXFSZ, SIG_IGN);
     try {
         return chosen ? chosen() : 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "aam: error: out of memory in '" << commandLine(argc, argv)
+                  << "' (an input larger than this machine can hold?)\n";
+        return 1;
     } catch (const aam::Error& e) {
         std::cerr << "aam: error: " << e.what() << "\n";
         return 1;

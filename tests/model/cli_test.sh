@@ -59,5 +59,19 @@ mkdir "$tmp/copies"
 for i in 0 1; do cp "$data/cootes/train/107_0764.png" "$tmp/copies/c$i.png"; cp "$data/cootes/train/107_0764.pts" "$tmp/copies/c$i.pts"; done
 expect_error "copies of one photo" "$aam" train "$tmp/copies" -o "$tmp/copies.aam" -q
 [ ! -e "$tmp/copies.aam" ] || fail "a degenerate set left a model behind"
+
+# An output that cannot be written is found before training, so nothing else is written.
+small=(--sampling subdivide:0 --face-width 40 --shape-modes 2 --texture-modes 2 --appearance-modes 2 -q)
+expect_error "m.aam/r.json: cannot write here" "$aam" train "$data/cootes/train" -o "$tmp/r.aam" --report "$tmp/m.aam/r.json" "${small[@]}"
+[ ! -e "$tmp/r.aam" ] || fail "the model was written although the report could not be"
+expect_error "no-such-folder/x.aam: cannot write here" "$aam" train "$data/cootes/train" -o "$tmp/no-such-folder/x.aam" "${small[@]}"
+
+# Past the file size limit: a clear error and no temporary file left (SIGXFSZ used to kill it).
+cp "$tmp/m.aam" "$tmp/limit.aam"
+if (ulimit -f 8; "$aam" train "$data/cootes/train" -o "$tmp/limit.aam" "${small[@]}") >"$tmp/out" 2>"$tmp/err"; then
+  fail "a write past the file size limit succeeded"
+fi
+grep -qF "limit.aam: write failed: File too large" "$tmp/err" || { cat "$tmp/err" >&2; fail "no file size message"; }
+cmp -s "$tmp/m.aam" "$tmp/limit.aam" || fail "a write past the file size limit changed the existing model"
 ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
 echo "cli ok"

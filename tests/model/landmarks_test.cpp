@@ -137,3 +137,12 @@ TEST_CASE("an .asf point number far out of range is an error, not a conversion o
     std::string e = errorOf([&] { readAsf(path, 100, 100); });
     CHECK_THAT(e, Catch::Contains(path + ":2:") && Catch::Contains("out of order"));
 }
+
+TEST_CASE("a UTF-8 byte order mark before the first key is accepted", "[landmarks]")
+{
+    // The mark used to become part of the key, so `n_points` went unseen ("no n_points line").
+    const Shape s = parsePts("\xEF\xBB\xBFn_points: 3\n{\n1 2\n3 4\n5 6\n}\n", "bom.pts");
+    REQUIRE(pointCount(s) == 3);
+    CHECK(s[4] == 5);
+    CHECK(pointCount(parseAsf("\xEF\xBB\xBF" "1\n0 0 0.5 0.25 0 0 0\n", "bom.asf", 100, 100)) == 1);
+}
