@@ -7,6 +7,7 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,14 @@ std::string commandLine(int argc, char** argv)
     return line;
 }
 
+// Neither std::bad_alloc nor OpenCV's allocation error names what was being read or made.
+int outOfMemory(int argc, char** argv)
+{
+    std::cerr << "aam: error: out of memory in '" << commandLine(argc, argv)
+              << "' (an input or output larger than this machine can hold?)\n";
+    return 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -74,8 +83,11 @@ int main(int argc, char** argv)
     try {
         return chosen ? chosen() : 2;
     } catch (const std::bad_alloc&) {
-        std::cerr << "aam: error: out of memory in '" << commandLine(argc, argv)
-                  << "' (an input larger than this machine can hold?)\n";
+        return outOfMemory(argc, argv);
+    } catch (const cv::Exception& e) {
+        if (e.code == cv::Error::StsNoMem)
+            return outOfMemory(argc, argv);
+        std::cerr << "aam: error: " << e.what() << "\n";
         return 1;
     } catch (const aam::Error& e) {
         std::cerr << "aam: error: " << e.what() << "\n";

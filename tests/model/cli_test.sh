@@ -73,5 +73,11 @@ if (ulimit -f 8; "$aam" train "$data/cootes/train" -o "$tmp/limit.aam" "${small[
 fi
 grep -qF "limit.aam: write failed: File too large" "$tmp/err" || { cat "$tmp/err" >&2; fail "no file size message"; }
 cmp -s "$tmp/m.aam" "$tmp/limit.aam" || fail "a write past the file size limit changed the existing model"
+# Out of memory names the command (it was a bare std::bad_alloc). Not under ASan, which needs
+# far more address space than the limit leaves.
+if ! ldd "$aam" | grep -q libasan; then
+  expect_error "out of memory in 'aam render" bash -c "ulimit -v 400000; exec \"\$0\" \"\$@\"" \
+    "$aam" render "$tmp/m.aam" --params 0 --size 16000x16000 -o "$tmp/big.png"
+fi
 ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
 echo "cli ok"
