@@ -2,10 +2,13 @@
 # and a real browser test (Playwright driving Debian's Chromium; tests/browser/).
 if(TARGET aam_annotate)
   aam_add_test(annotate_tests
-    SOURCES annotate/annotate_server_test.cpp annotate/landmark_template_test.cpp
-            annotate/model_start_shape_test.cpp
+    SOURCES annotate/annotate_server_test.cpp annotate/annotate_hostile_test.cpp
+            annotate/landmark_template_test.cpp annotate/model_start_shape_test.cpp
     LIBS aam_annotate PkgConfig::CPP_HTTPLIB)
   target_include_directories(annotate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/annotate)
+  # The SIGTERM test runs the real program.
+  target_compile_definitions(annotate_tests PRIVATE AAM_TOOL="$<TARGET_FILE:aam>")
+  add_dependencies(annotate_tests aam)
 
   # Chromium does not run under the sanitizers' runtime; node drives it from outside anyway.
   find_program(AAM_NODE node)

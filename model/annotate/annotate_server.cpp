@@ -8,6 +8,8 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <arpa/inet.h>
+#include <atomic>
 #include <cctype>
 #include <cstdlib>
 #include <map>
@@ -47,22 +49,68 @@ void sendJson(httplib::Response& res, const json& body, int status = 200)
 {
     res.status = status;
     res.set_header("Cache-Control", "no-store");
-    res.set_content(body.dump(), "application/json");
+    // Replacing bytes that are not UTF-8 (e.g. a refused file name quoted in an error) instead
+    // of throwing: the answer must still be the JSON it is meant to be.
+    res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
+// A loopback address written as one (127.0.0.0/8 in dotted-quad form, ::1), or exactly
+// "localhost" (any case). A name that merely starts like one ("127.0.0.1.evil.example") is a
+// DNS name anyone can point at 127.0.0.1.
 bool isLoopback(const std::string& host)
 {
-    return host == "127.0.0.1" || host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+    in_addr v4{};
+    in6_addr v6{};
+    if (inet_pton(AF_INET, host.c_str(), &v4) == 1)
+        return (ntohl(v4.s_addr) >> 24) == 127;
+    if (inet_pton(AF_INET6, host.c_str(), &v6) == 1)
+        return IN6_IS_ADDR_LOOPBACK(&v6);
+    std::string lower = host;
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return lower == "localhost";
 }
 
-// The host name of a Host header ("127.0.0.1:8321" -> "127.0.0.1", "[::1]:80" -> "::1").
+// The host of a Host header ("127.0.0.1:8321" -> "127.0.0.1", "[::1]:80" -> "::1"); "" when
+// what follows the host is not ":" and a port number.
 std::string hostName(const std::string& header)
 {
+    std::string host = header, rest;
     if (!header.empty() && header[0] == '[') {
-        auto close = header.find(']');
-        return close == std::string::npos ? header : header.substr(1, close - 1);
+        const auto close = header.find(']');
+        if (close == std::string::npos)
+            return "";
+        host = header.substr(1, close - 1);
+        rest = header.substr(close + 1);
+    } else if (const auto colon = header.find(':'); colon != std::string::npos) {
+        host = header.substr(0, colon);
+        rest = header.substr(colon);
     }
-    return header.substr(0, header.find(':'));
+    const bool port_ok = rest.empty() || (rest.size() > 1 && rest[0] == ':' &&
+                                          std::all_of(rest.begin() + 1, rest.end(), [](unsigned char c) {
+                                              return std::isdigit(c);
+                                          }));
+    return port_ok ? host : "";
+}
+
+bool isWrite(const httplib::Request& req) { return req.method != "GET" && req.method != "HEAD"; }
+
+// Whether a request carries a body (declared by length or sent in chunks).
+bool hasBody(const httplib::Request& req)
+{
+    return req.has_header("Transfer-Encoding") || req.get_header_value<std::uint64_t>("Content-Length") > 0;
+}
+
+// The routes that take a body; every other request with one is refused before it is read.
+bool takesBody(const httplib::Request& req)
+{
+    return req.method == "PUT" && (req.path.rfind("/api/points/", 0) == 0 || req.path.rfind("/api/draft/", 0) == 0);
+}
+
+// Answers and closes the connection, so that a body left unread is never taken for a request.
+void refuseAndClose(httplib::Response& res, const std::string& message, int status)
+{
+    res.set_header("Connection", "close");
+    sendJson(res, {{"error", message}}, status);
 }
 
 }  // namespace
@@ -74,6 +122,7 @@ struct AnnotateServer::Impl {
     std::map<std::string, PageFile> page;
     httplib::Server http;
     int port = 0;
+    std::atomic<bool> stopping{false};
 
     explicit Impl(ServerOptions o)
         : options(std::move(o)), folder(options.dir, options.landmark_template.pointCount())
@@ -98,25 +147,57 @@ struct AnnotateServer::Impl {
         }
     }
 
+    // Checks made on the request line and headers, before any body is read.
     bool acceptable(const httplib::Request& req, httplib::Response& res)
     {
+        if (stopping) {
+            refuseAndClose(res, "the annotator is stopping", 503);
+            return false;
+        }
         // A page on another site must not reach the photos through a name that resolves to
-        // 127.0.0.1 (DNS rebinding): on loopback, only loopback host names are answered.
-        if (isLoopback(options.host) && !isLoopback(hostName(req.get_header_value("Host")))) {
-            sendJson(res, {{"error", "unexpected Host header"}}, 403);
+        // 127.0.0.1 (DNS rebinding): on loopback, only loopback addresses and "localhost".
+        const std::string host_header = req.get_header_value("Host");
+        if (isLoopback(options.host) && !isLoopback(hostName(host_header))) {
+            refuseAndClose(res, "unexpected Host header", 403);
+            return false;
+        }
+        // A browser names the page that sends a write; only the annotator's own page may.
+        if (isWrite(req) && req.has_header("Origin") && req.get_header_value("Origin") != "http://" + host_header) {
+            refuseAndClose(res, "writes are only accepted from the annotator's own page", 403);
+            return false;
+        }
+        if (hasBody(req) && !takesBody(req)) {
+            refuseAndClose(res, "this request takes no body", 405);
             return false;
         }
         // Writes need a JSON content type, which a cross-site form cannot send without CORS.
-        if ((req.method == "PUT" || req.method == "POST") &&
-            req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
-            sendJson(res, {{"error", "the body must be sent as application/json"}}, 415);
+        if (isWrite(req) && req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+            refuseAndClose(res, "the body must be sent as application/json", 415);
             return false;
         }
-        if (req.body.size() > options.max_body_bytes) {
-            sendJson(res, {{"error", "request body too large"}}, 413);
+        if (req.get_header_value<std::uint64_t>("Content-Length") > options.max_body_bytes) {
+            refuseAndClose(res, "request body too large", 413);
             return false;
         }
         return true;
+    }
+
+    // Reads the body, at most max_body_bytes of it whatever was declared (a chunked body
+    // declares no length): false, having answered, when it is larger or breaks off.
+    bool readBody(const httplib::ContentReader& reader, std::string& body, httplib::Response& res)
+    {
+        bool too_large = false;
+        const bool complete = reader([&](const char* data, std::size_t size) {
+            too_large = size > options.max_body_bytes - body.size();
+            if (!too_large)
+                body.append(data, size);
+            return !too_large;
+        });
+        if (too_large)
+            refuseAndClose(res, "request body too large", 413);
+        else if (!complete)
+            refuseAndClose(res, "the request body is incomplete", 400);
+        return complete && !too_large;
     }
 
     void routes()
@@ -128,6 +209,11 @@ struct AnnotateServer::Impl {
             setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
         });
         http.set_payload_max_length(options.max_body_bytes);
+        // One request a connection, and a short wait for a connection's first request: an idle
+        // kept-alive connection would otherwise hold stop() for the 5 s keep-alive timeout and
+        // still be answered after it (the browser opens a new loopback connection at no cost).
+        http.set_keep_alive_max_count(1);
+        http.set_keep_alive_timeout(1);
         http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
             return acceptable(req, res) ? httplib::Server::HandlerResponse::Unhandled
                                         : httplib::Server::HandlerResponse::Handled;
@@ -165,19 +251,28 @@ struct AnnotateServer::Impl {
                                {"note", loaded.note}});
             });
         });
-        http.Put(R"(/api/points/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
+        // Bodies are read by the handlers themselves, through readBody's limit.
+        http.Put(R"(/api/points/(.*))", [this](const httplib::Request& req, httplib::Response& res,
+                                              const httplib::ContentReader& reader) {
             guarded(res, [&] {
                 const std::string name = req.matches[1];
                 folder.imagePath(name);  // refuse a bad name before looking at the body
-                folder.save(name, parsePointsBody(req.body, false));
+                std::string body;
+                if (!readBody(reader, body, res))
+                    return;
+                folder.save(name, parsePointsBody(body, false));
                 sendJson(res, {{"name", name}, {"state", "done"}});
             });
         });
-        http.Put(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
+        http.Put(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res,
+                                             const httplib::ContentReader& reader) {
             guarded(res, [&] {
                 const std::string name = req.matches[1];
                 folder.imagePath(name);
-                folder.saveDraft(name, parsePointsBody(req.body, true));
+                std::string body;
+                if (!readBody(reader, body, res))
+                    return;
+                folder.saveDraft(name, parsePointsBody(body, true));
                 sendJson(res, {{"name", name}, {"state", "partial"}});
             });
         });
@@ -216,7 +311,11 @@ int AnnotateServer::bind()
 
 bool AnnotateServer::run() { return impl_->http.listen_after_bind(); }
 
-void AnnotateServer::stop() { impl_->http.stop(); }
+void AnnotateServer::stop()
+{
+    impl_->stopping = true;
+    impl_->http.stop();
+}
 
 bool AnnotateServer::running() const { return impl_->http.is_running(); }
 

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -26,10 +28,50 @@ std::string lower(std::string s)
 
 [[noreturn]] void refuse(int status, const std::string& message) { throw RequestError{status, message}; }
 
-// A plain file name: no separators, no "." or "..", not hidden, no control characters.
+// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or values past U+10FFFF): the
+// only names the page can receive in JSON and send back in a URL.
+bool isUtf8(const std::string& s)
+{
+    for (std::size_t i = 0; i < s.size();) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        const int extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+        if (extra < 0 || s.size() - i <= std::size_t(extra))
+            return false;
+        std::uint32_t code = extra == 0 ? c : c & (0x3F >> extra);
+        for (int k = 1; k <= extra; ++k) {
+            const unsigned char next = static_cast<unsigned char>(s[i + std::size_t(k)]);
+            if ((next >> 6) != 0x2)
+                return false;
+            code = code << 6 | (next & 0x3F);
+        }
+        static const std::uint32_t kSmallest[4] = {0, 0x80, 0x800, 0x10000};
+        if (code < kSmallest[extra] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))
+            return false;
+        i += std::size_t(extra) + 1;
+    }
+    return true;
+}
+
+// A name as it can be printed: bytes that are not UTF-8 shown as \xNN.
+std::string printable(const std::string& name)
+{
+    std::string out;
+    char hex[8];
+    for (unsigned char c : name) {
+        if (c < 0x80 && c >= 0x20) {
+            out += char(c);
+        } else {
+            std::snprintf(hex, sizeof hex, "\\x%02X", c);
+            out += hex;
+        }
+    }
+    return out;
+}
+
+// A plain file name: no separators, no "." or "..", not hidden, no control characters, UTF-8.
 bool isPlainName(const std::string& name)
 {
-    if (name.empty() || name.size() > 255 || name[0] == '.')
+    if (name.empty() || name.size() > 255 || name[0] == '.' || !isUtf8(name))
         return false;
     return std::none_of(name.begin(), name.end(), [](unsigned char c) { return c == '/' || c == '\\' || c < 0x20; });
 }
@@ -135,12 +177,29 @@ fs::path ImageFolder::siblingPath(const std::string& name, const char* extension
 
 fs::path ImageFolder::draftPath(const std::string& name) const { return root_ / kDraftFolder / (name + ".json"); }
 
+bool ImageFolder::draftFolderIsLink() const
+{
+    std::error_code ec;
+    return fs::is_symlink(fs::symlink_status(root_ / kDraftFolder, ec));
+}
+
+void ImageFolder::requireOwnDraftFolder() const
+{
+    // A link could lead anywhere: saving removes NAME.json from the draft folder, which through
+    // a link would delete a file outside DIR.
+    if (draftFolderIsLink())
+        refuse(403, std::string(kDraftFolder) + " in the folder is a symbolic link; drafts are only kept in a real "
+                    "folder there (remove the link)");
+}
+
 std::vector<ImageInfo> ImageFolder::list() const
 {
     std::vector<ImageInfo> out;
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(root_, ec)) {
         const std::string name = entry.path().filename().string();
+        if (!isUtf8(name) && isImageName(name))
+            noteSkipped(name, "its name is not valid UTF-8 (rename it to list it)");
         if (!isPlainName(name) || !isImageName(name))
             continue;
         try {
@@ -158,10 +217,17 @@ std::vector<ImageInfo> ImageFolder::list() const
     return out;
 }
 
+void ImageFolder::noteSkipped(const std::string& name, const std::string& why) const
+{
+    std::lock_guard lock(mutex_);
+    if (noted_.insert(name).second)
+        std::cerr << "aam annotate: note: skipping " << printable(name) << ": " << why << "\n";
+}
+
 MarkState ImageFolder::stateOf(const std::string& name, std::string& source) const
 {
     std::error_code ec;
-    if (fs::exists(draftPath(name), ec)) {
+    if (!draftFolderIsLink() && fs::exists(draftPath(name), ec)) {
         source = "draft";
         return MarkState::Partial;
     }
@@ -224,7 +290,9 @@ LoadedPoints ImageFolder::load(const std::string& name)
 {
     const ImageSize size = imageSize(name);
     LoadedPoints out{EditPoints(std::size_t(template_points_)), "", ""};
-    if (auto draft = existingInside(draftPath(name))) {
+    if (draftFolderIsLink())
+        out.note = std::string(kDraftFolder) + " is a symbolic link; its drafts are not read; ";
+    else if (auto draft = existingInside(draftPath(name))) {
         try {
             out.points = parseDraft(readFileText(draft->string()), template_points_);
             out.source = "draft";
@@ -277,6 +345,7 @@ void ImageFolder::check(const std::string& name, const EditPoints& points, bool 
 void ImageFolder::save(const std::string& name, const EditPoints& points)
 {
     check(name, points, true);
+    requireOwnDraftFolder();
     Shape shape(2 * template_points_);
     for (int i = 0; i < template_points_; ++i) {
         shape[2 * i] = points[std::size_t(i)]->x;
@@ -292,6 +361,7 @@ void ImageFolder::save(const std::string& name, const EditPoints& points)
 void ImageFolder::saveDraft(const std::string& name, const EditPoints& points)
 {
     check(name, points, false);
+    requireOwnDraftFolder();
     const fs::path folder = root_ / kDraftFolder;
     std::error_code ec;
     fs::create_directory(folder, ec);

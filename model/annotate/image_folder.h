@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,11 @@ private:
     std::filesystem::path siblingPath(const std::string& name, const char* extension) const;
     std::filesystem::path draftPath(const std::string& name) const;
     std::optional<std::filesystem::path> existingInside(const std::filesystem::path& p) const;
+    bool draftFolderIsLink() const;
+    // Throws RequestError 403 when the draft folder is a symbolic link.
+    void requireOwnDraftFolder() const;
+    // Says once on stderr that a photo is left out of the list, and why.
+    void noteSkipped(const std::string& name, const std::string& why) const;
     void check(const std::string& name, const EditPoints& points, bool need_all);
     MarkState stateOf(const std::string& name, std::string& source) const;
 
@@ -94,8 +100,9 @@ private:
         std::filesystem::file_time_type mtime;
         ImageSize size;
     };
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     std::map<std::string, CachedSize> sizes_;
+    mutable std::set<std::string> noted_;  // names noteSkipped has told about
 };
 
 // Whether a file name has one of the image extensions the folder lists (.png .jpg .jpeg .bmp
