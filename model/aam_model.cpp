@@ -1,6 +1,6 @@
 #include "aam_model.h"
 
-#include "crc32.h"
+#include "aamrt/crc32.h"
 #include "error.h"
 #include "file_io.h"
 #include "frame_limits.h"
@@ -119,7 +119,7 @@ public:
             failAt(path_, 0, "not an aam model file (no AAMMODEL header)");
         std::uint32_t stored_crc;
         std::memcpy(&stored_crc, bytes_.data() + bytes_.size() - 4, 4);
-        if (crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
+        if (aamrt::crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
             failAt(path_, 0, "checksum mismatch: the file is damaged or truncated");
         pos_ = sizeof kMagic;
         std::uint32_t version = take<std::uint32_t>("format version");
@@ -318,7 +318,7 @@ void saveModel(const std::string& path, const AamModel& model)
     w.text("expressions.names", joinNames(model.expressions));
     w.matrix("expressions.c", stackParams(model.expressions, model.appearanceModes()));
     std::memcpy(w.bytes.data() + count_at, &w.records, 4);
-    std::uint32_t crc = crc32(w.bytes.data(), w.bytes.size());
+    std::uint32_t crc = aamrt::crc32(w.bytes.data(), w.bytes.size());
     w.value(crc);
     writeFileAtomic(path, w.bytes);
 }

@@ -1,7 +1,7 @@
 // The .aam loader on real model files edited record by record, with the checksum repaired, so
 // that each edit reaches the checks behind the CRC (a file with a bad CRC is refused at the door).
 #include "aam_model.h"
-#include "crc32.h"
+#include "aamrt/crc32.h"
 #include "error.h"
 #include "file_io.h"
 #include "renderer.h"
@@ -48,7 +48,7 @@ public:
     std::vector<std::uint8_t> withCrc() const
     {
         std::vector<std::uint8_t> out = bytes_;
-        const std::uint32_t crc = aam::crc32(out.data(), out.size() - 4);
+        const std::uint32_t crc = aamrt::crc32(out.data(), out.size() - 4);
         std::memcpy(out.data() + out.size() - 4, &crc, 4);
         return out;
     }
