@@ -4,9 +4,13 @@
 add_library(aam_runtime STATIC
   src/crc32.cpp
   src/model.cpp
+  src/pixel_formats.cpp
   src/raster.cpp
   src/renderer.cpp
-  src/status.cpp)
+  src/shape_from_c.cpp
+  src/status.cpp
+  src/texture_from_c.cpp
+  src/triangle_walk.cpp)
 target_include_directories(aam_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(aam_runtime PRIVATE -fno-exceptions -fno-rtti)

@@ -1,12 +1,10 @@
 // AVX2 form of the texture's multiply-high accumulation, for x86-64 CPUs that have it (checked
 // at run time, Renderer::init): exactly the integers of the SSE2 and portable loops, 64 lanes a
 // strip instead of 32, so frames are bit-identical whichever path runs (tests/runtime/
-// test_render.cpp compares them). Included by renderer.cpp inside its anonymous namespace.
+// test_render.cpp compares them). Included by texture_from_c.cpp inside its anonymous namespace.
 #pragma once
 
 #if AAMRT_HAVE_AVX2
-
-#define AAMRT_AVX2 __attribute__((target("avx2")))
 
 // ---- texture: 64 values of a block a strip, four accumulators over all modes -------------------
 
@@ -110,17 +108,5 @@ AAMRT_AVX2 inline void copyRunColourAvx2(const std::int16_t* src, int length, st
     if (i < length)
         copyFourColourAvx2(src + 3 * (length - 4), dst + 4 * (length - 4));
 }
-
-// Whether this CPU runs the AVX2 kernels (the OS must also save the AVX state, which
-// __builtin_cpu_supports checks through the same cpuid bits the kernel exposes).
-inline bool cpuHasAvx2()
-{
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2");
-}
-
-#else
-
-inline bool cpuHasAvx2() { return false; }
 
 #endif

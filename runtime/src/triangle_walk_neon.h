@@ -2,8 +2,8 @@
 // exactly the integers of bilinearWeights and lerpRgb's NEON step (so frames are bit-identical
 // to the x86-64 and portable builds; scripts/ci/20-runtime-cross.sh compares them). What it
 // saves over the per-pixel path: the four pixels' offsets and weights in one go in 32-bit lanes,
-// and for RGB565 one pack and one 8-byte store per step. Included by renderer.cpp inside its
-// anonymous namespace, after the pixel helpers (bpp, putRgb) it uses.
+// and for RGB565 one pack and one 8-byte store per step. Included by triangle_walk.cpp inside its
+// anonymous namespace, after the pixel helpers (bpp, putRgb of pixel_formats.h) it uses.
 #pragma once
 
 #if defined(__ARM_NEON) && !defined(__SSE2__)

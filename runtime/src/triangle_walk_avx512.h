@@ -1,8 +1,8 @@
 // AVX-512 (F, BW, VL) form of the colour span sampler for RGB565 frames (either byte order):
 // sixteen lanes a step, eight for each of two rows' spans, lanes past a span's end masked off
 // (no partial-store branches). Exactly ColourSpansAvx2's integers (bilinearWeights and the
-// (p * w) >> 8 terms), so frames are bit-identical. Included by renderer.cpp inside its
-// anonymous namespace after avx2_spans.h and avx512_texture.h (AAMRT_AVX512 and its BEGIN / END, cpuHasAvx512).
+// (p * w) >> 8 terms), so frames are bit-identical. Included by triangle_walk.cpp inside its
+// anonymous namespace after triangle_walk_avx2.h (AAMRT_AVX512 and its BEGIN / END are in simd.h).
 #pragma once
 
 #if AAMRT_HAVE_AVX2

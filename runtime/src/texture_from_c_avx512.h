@@ -1,33 +1,12 @@
 // AVX-512 (F, BW, VL) form of the texture's multiply-high accumulation for x86-64 CPUs that
 // have it (checked at run time): exactly the integers of the AVX2, SSE2 and portable loops, 128
 // lanes a strip, in order (sign-extending loads instead of unpacks), so frames are bit-identical.
-// Included by renderer.cpp inside its anonymous namespace, after avx2_texture.h.
+// Included by texture_from_c.cpp inside its anonymous namespace, after texture_from_c_avx2.h.
 #pragma once
 
 #if AAMRT_HAVE_AVX2
 
-// GCC 12's AVX-512 headers build their "undefined" registers by self-initialisation, which
-// -Wuninitialized reports at every inlined use (GCC bug 105593): silenced for the AVX-512
-// kernels only, between AAMRT_AVX512_BEGIN and AAMRT_AVX512_END (here and in avx512_spans.h).
-#if defined(__clang__)
-#define AAMRT_AVX512_BEGIN _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
-#else
-#define AAMRT_AVX512_BEGIN                                                                                          \
-    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")                          \
-        _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")
-#endif
-#define AAMRT_AVX512_END _Pragma("GCC diagnostic pop")
-
 AAMRT_AVX512_BEGIN
-
-#define AAMRT_AVX512 __attribute__((target("avx2,avx512f,avx512bw,avx512vl")))
-
-// Whether this CPU (and the OS) runs the AVX-512 kernels.
-inline bool cpuHasAvx512()
-{
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-}
 
 // 32 means in G fraction bits plus the bias, in order (the portable loop's integers).
 AAMRT_AVX512 inline __m512i meanLanesAvx512(const std::uint8_t* mean, int, int, int lift, int bias)
@@ -86,10 +65,6 @@ AAMRT_AVX512 void textureBlockAvx512(const Mean* mean, const std::int8_t* block,
 }
 
 AAMRT_AVX512_END
-
-#else
-
-inline bool cpuHasAvx512() { return false; }
 
 #endif
 

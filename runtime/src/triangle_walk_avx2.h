@@ -1,7 +1,7 @@
 // AVX2 form of the colour span sampler (eight pixels a step instead of SSE2's four), for x86-64
 // CPUs that have it: exactly ColourSpansSse2's integers, so frames are bit-identical. Included by
-// renderer.cpp inside its anonymous namespace, after the pixel helpers (bpp, putRgb), the fixed
-// map (FixedMap, fixedRows) and avx2_texture.h (AAMRT_AVX2) it uses.
+// triangle_walk.cpp inside its anonymous namespace, after the pixel helpers (bpp, putRgb of
+// pixel_formats.h) and the fixed map (FixedMap, fixedRows) it uses; AAMRT_AVX2 is in simd.h.
 #pragma once
 
 #if AAMRT_HAVE_AVX2
