@@ -1,9 +1,11 @@
 #include "aam_model.h"
 
-#include "crc32.h"
+#include "aamrt/crc32.h"
 #include "error.h"
 #include "file_io.h"
+#include "frame_limits.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -117,7 +119,7 @@ public:
             failAt(path_, 0, "not an aam model file (no AAMMODEL header)");
         std::uint32_t stored_crc;
         std::memcpy(&stored_crc, bytes_.data() + bytes_.size() - 4, 4);
-        if (crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
+        if (aamrt::crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
             failAt(path_, 0, "checksum mismatch: the file is damaged or truncated");
         pos_ = sizeof kMagic;
         std::uint32_t version = take<std::uint32_t>("format version");
@@ -135,13 +137,8 @@ public:
             r.kind = Kind(take<std::uint32_t>("record kind"));
             r.rows = take<std::uint64_t>("record rows");
             r.cols = take<std::uint64_t>("record cols");
-            std::uint64_t element = r.kind == kF64 ? 8 : r.kind == kI32 ? 4 : r.kind == kText ? 1 : 0;
-            if (element == 0)
-                failAt(path_, 0, "record '" + name + "' has an unknown kind");
-            if (r.cols != 0 && r.rows > (end - pos_) / r.cols / element)
-                failAt(path_, 0, "record '" + name + "' is larger than the file");
             r.data = bytes_.data() + pos_;
-            pos_ += std::size_t(r.rows * r.cols * element);
+            pos_ += recordBytes(name, r, end - pos_);
             records_[name] = r;
         }
         if (pos_ != end)
@@ -201,6 +198,23 @@ public:
     [[noreturn]] void invalid(const std::string& what) const { failAt(path_, 0, what); }
 
 private:
+    // The bytes a record's values take, checked against the `left` bytes before the checksum.
+    // An empty record (a zero side) holds no bytes, so its other side is bounded on its own: it
+    // must not carry an absurd size into the readers (a text record is one column of bytes;
+    // the text reader reads `rows` of them, so it may have no other shape).
+    std::size_t recordBytes(const std::string& name, const Record& r, std::size_t left) const
+    {
+        const std::uint64_t element = r.kind == kF64 ? 8 : r.kind == kI32 ? 4 : r.kind == kText ? 1 : 0;
+        if (element == 0)
+            failAt(path_, 0, "record '" + name + "' has an unknown kind");
+        if (r.kind == kText && r.cols != 1)
+            failAt(path_, 0, "text record '" + name + "' has " + std::to_string(r.cols) + " columns (must be 1)");
+        constexpr std::uint64_t kMaxEmptySide = std::uint64_t(1) << 31;
+        const bool empty = r.rows == 0 || r.cols == 0;
+        if (empty ? std::max(r.rows, r.cols) > kMaxEmptySide : r.rows > left / r.cols / element)
+            failAt(path_, 0, "record '" + name + "' is larger than the file");
+        return std::size_t(r.rows * r.cols * element);
+    }
     void need(std::size_t n, const char* what)
     {
         if (n > bytes_.size() - 4 - pos_)
@@ -304,7 +318,7 @@ void saveModel(const std::string& path, const AamModel& model)
     w.text("expressions.names", joinNames(model.expressions));
     w.matrix("expressions.c", stackParams(model.expressions, model.appearanceModes()));
     std::memcpy(w.bytes.data() + count_at, &w.records, 4);
-    std::uint32_t crc = crc32(w.bytes.data(), w.bytes.size());
+    std::uint32_t crc = aamrt::crc32(w.bytes.data(), w.bytes.size());
     w.value(crc);
     writeFileAtomic(path, w.bytes);
 }
@@ -349,6 +363,8 @@ AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& p
         f.samples[i] = SamplePoint{int(r(0)), r(1), r(2), r(3), r(4), r(5)};
     }
     f.sample_triangles = in.triangles("frame.sample_triangles", int(f.samples.size()));
+    if (const std::string problem = frameSizeProblem(f); !problem.empty())
+        in.invalid(problem);
     m.point_weights = in.vector("point_weights", n);
     m.shape = readLinear(in, "shape", 2 * n);
     m.texture = readLinear(in, "texture", Eigen::Index(f.samples.size()) * m.channels);

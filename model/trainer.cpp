@@ -1,6 +1,7 @@
 #include "trainer.h"
 
 #include "error.h"
+#include "frame_limits.h"
 #include "mesh.h"
 #include "pca.h"
 #include "procrustes.h"
@@ -37,6 +38,25 @@ int chooseModes(const LinearModel& pca, const ModeChoice& choice)
     if (!(choice.share > 0 && choice.share <= 1))
         fail("a variance share must be in (0, 1], got " + std::to_string(choice.share));
     return modesForShare(pca.variances, choice.share);
+}
+
+// The photos named in a message about the whole set: the first few of them.
+std::string photoList(const std::vector<AnnotatedImage>& images)
+{
+    std::string list;
+    for (std::size_t i = 0; i < images.size() && i < 3; ++i)
+        list += (i ? ", " : "") + images[i].image_path;
+    return list + (images.size() > 3 ? ", ..." : "");
+}
+
+// A set whose shapes or textures do not vary has no modes to learn (copies of one photo); that
+// is refused here, before anything is written, instead of dividing by a zero variance later.
+void requireVariation(const LinearModel& pca, const char* what, const std::vector<AnnotatedImage>& images)
+{
+    if (pca.modes() > 0)
+        return;
+    fail("the " + std::to_string(images.size()) + " training photos (" + photoList(images) + ") have " + what +
+         " that do not vary: are they copies of one photo? A model needs photos of different poses or expressions");
 }
 
 Shape toFrame(const Shape& aligned, const FrameMapping& m)
@@ -119,6 +139,8 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
         frame.samples = std::move(sub.points);
         frame.sample_triangles = std::move(sub.triangles);
     }
+    if (const std::string problem = frameSizeProblem(frame); !problem.empty())
+        fail("cannot use this reference frame: " + problem);
     report.samples = model.sampleCount();
     report.triangles = int(frame.triangles.size());
     clock.lap("alignment and reference frame");
@@ -129,6 +151,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     for (Eigen::Index i = 0; i < m; ++i)
         shape_data.col(i) = toFrame(gpa.aligned[std::size_t(i)], mapping);
     LinearModel shape_pca = pcaOfColumns(shape_data);
+    requireVariation(shape_pca, "aligned shapes", images);
     model.shape = keepModes(shape_pca, chooseModes(shape_pca, options.shape_modes));
     clock.lap("shape PCA");
 
@@ -145,7 +168,10 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
 
     // 5. Photometric normalisation, iterated until the mean is stable.
     tell("normalising textures", 0, 0);
-    NormalisationResult norm = normaliseTextures(raw, options.photometric_tolerance);
+    std::vector<std::string> photo_paths;
+    for (const auto& a : images)
+        photo_paths.push_back(a.image_path);
+    NormalisationResult norm = normaliseTextures(raw, options.photometric_tolerance, 100, photo_paths);
     report.photometric_iterations = norm.iterations;
     report.photometric_change = norm.change;
     report.photometric_converged = norm.converged;
@@ -160,6 +186,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     // 7. Texture model.
     tell("texture PCA", 0, 0);
     LinearModel texture_pca = pcaOfColumns(norm.textures);
+    requireVariation(texture_pca, "normalised textures", images);
     model.texture = keepModes(texture_pca, chooseModes(texture_pca, options.texture_modes));
     clock.lap("texture PCA");
 
@@ -171,6 +198,7 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     b.topRows(ts) = model.shape_weight * (model.shape.basis.transpose() * (shape_data.colwise() - model.shape.mean));
     b.bottomRows(tg) = model.texture.basis.transpose() * (norm.textures.colwise() - model.texture.mean);
     LinearModel appearance_pca = pcaOfColumns(b);
+    requireVariation(appearance_pca, "appearances", images);
     model.appearance = keepModes(appearance_pca, chooseModes(appearance_pca, options.appearance_modes));
     // b has zero mean by construction (projections of centred data); keep it exactly zero.
     model.appearance.mean = Vec::Zero(ts + tg);
