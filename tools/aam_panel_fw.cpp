@@ -17,7 +17,7 @@
 namespace {
 
 const char* kUsage =
-    "usage: aam-panel-fw INPUT.txt -o OUTPUT.bin   compile an init sequence\n"
+    "usage: aam-panel-fw INPUT.txt -o OUTPUT.bin   compile an init sequence (-o, --output, --output=FILE)\n"
     "       aam-panel-fw --decode FIRMWARE.bin     print a firmware file as text\n"
     "Input lines: 'command CMD [PARAM...]' or 'delay MS', numbers decimal or 0x hex, '#' comments.\n";
 
@@ -67,8 +67,10 @@ int main(int argc, char** argv)
             return 0;
         } else if (arg == "--decode") {
             decode = true;
-        } else if (arg == "-o" && i + 1 < argc) {
+        } else if ((arg == "-o" || arg == "--output") && i + 1 < argc) {
             output = argv[++i];
+        } else if (arg.rfind("--output=", 0) == 0) {  // CLI11 style, as the other programs take it
+            output = arg.substr(9);
         } else if (arg.rfind("-", 0) == 0 && arg != "-") {
             std::fprintf(stderr, "aam-panel-fw: unknown option '%s'\n%s", arg.c_str(), kUsage);
             return 2;

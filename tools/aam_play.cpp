@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <sys/stat.h>
 
 namespace {
@@ -45,7 +46,7 @@ const char* const kUsage =
 struct Options {
     const char *model = nullptr, *params = nullptr, *output = nullptr;
     int width = 240, height = 240;
-    bool size_given = false, format_given = false;
+    bool size_given = false, format_given = false, image_given = false;
     aamrt::PixelFormat format = aamrt::PixelFormat::Rgb888;
     bool raw = false, quiet = false;
     aamplay::ImageType image = aamplay::ImageType::Png;
@@ -66,63 +67,88 @@ bool liveMode(const aam::player::PlayerOptions& play)
            play.testPattern;
 }
 
-// aam-play's own options (the player library has taken its own out). Returns 0 on success,
-// -1 after --help, else the exit code.
-int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOptions& play)
+// One aam-play option's value: "--size 64x48" or, CLI11 style (and as --config hands them on),
+// "--size=64x48".
+int parseSize(const char* v, Options& o)
 {
-    for (int i = 1; i < argc; ++i) {
-        const char* a = argv[i];
-        auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        if (!std::strcmp(a, "-h") || !std::strcmp(a, "--help")) {
-            std::fputs(kUsage, stdout);
-            std::fputs(aam::player::playerOptionsHelp(), stdout);
-            return -1;
-        } else if (!std::strcmp(a, "--raw")) {
-            o.raw = true;
-        } else if (!std::strcmp(a, "-q") || !std::strcmp(a, "--quiet")) {
-            o.quiet = true;
-        } else if (!std::strcmp(a, "--model") || !std::strcmp(a, "--params-file") || !std::strcmp(a, "-o") ||
-                   !std::strcmp(a, "--output") || !std::strcmp(a, "--size") || !std::strcmp(a, "--format") ||
-                   !std::strcmp(a, "--image") || !std::strcmp(a, "--clamp-sd")) {
-            const char* v = value();
-            if (!v)
-                return usageError("missing value for", a);
-            if (!std::strcmp(a, "--model")) {
-                o.model = v;
-            } else if (!std::strcmp(a, "--params-file")) {
-                o.params = v;
-            } else if (!std::strcmp(a, "-o") || !std::strcmp(a, "--output")) {
-                o.output = v;
-            } else if (!std::strcmp(a, "--size")) {
-                int used = 0;
-                if (std::sscanf(v, "%dx%d%n", &o.width, &o.height, &used) != 2 || v[used] || o.width < 1 ||
-                    o.height < 1 || o.width > 8192 || o.height > 8192)
-                    return usageError("--size must be WxH with sides 1..8192, got", v);
-                o.size_given = true;
-            } else if (!std::strcmp(a, "--format")) {
-                if (!aamrt::parseFormat(v, &o.format))
-                    return usageError("unknown --format", v);
-                o.format_given = true;
-            } else if (!std::strcmp(a, "--image")) {
-                if (!std::strcmp(v, "png"))
-                    o.image = aamplay::ImageType::Png;
-                else if (!std::strcmp(v, "ppm"))
-                    o.image = aamplay::ImageType::Ppm;
-                else if (!std::strcmp(v, "pgm"))
-                    o.image = aamplay::ImageType::Pgm;
-                else
-                    return usageError("--image must be png, ppm or pgm, got", v);
-            } else {
-                char* end = nullptr;
-                o.clamp_sd = std::strtof(v, &end);
-                if (*end || !(o.clamp_sd > 0 && o.clamp_sd <= 6))
-                    return usageError("--clamp-sd must be in (0, 6], got", v);
-            }
-        } else {
-            return usageError("unknown argument", a);
-        }
-    }
-    o.background = {play.background.r, play.background.g, play.background.b};
+    // Wider than int so that 4294967297x1 is refused instead of wrapping to 1x1.
+    long long w = 0, h = 0;
+    int used = 0;
+    if (std::sscanf(v, "%lldx%lld%n", &w, &h, &used) != 2 || v[used] || w < 1 || h < 1 || w > 8192 || h > 8192)
+        return usageError("--size must be WxH with sides 1..8192, got", v);
+    o.width = int(w), o.height = int(h);
+    o.size_given = true;
+    return 0;
+}
+
+int parseImageType(const char* v, Options& o)
+{
+    if (!std::strcmp(v, "png"))
+        o.image = aamplay::ImageType::Png;
+    else if (!std::strcmp(v, "ppm"))
+        o.image = aamplay::ImageType::Ppm;
+    else if (!std::strcmp(v, "pgm"))
+        o.image = aamplay::ImageType::Pgm;
+    else
+        return usageError("--image must be png, ppm or pgm, got", v);
+    o.image_given = true;
+    return 0;
+}
+
+int parseClampSd(const char* v, Options& o)
+{
+    char* end = nullptr;
+    o.clamp_sd = std::strtof(v, &end);
+    if (end == v || *end || !(o.clamp_sd > 0 && o.clamp_sd <= 6))
+        return usageError("--clamp-sd must be in (0, 6], got", v);
+    return 0;
+}
+
+// Applies an option that takes a value; 0 or the exit code.
+int applyValue(const std::string& key, const char* v, Options& o)
+{
+    if (key == "--model")
+        o.model = v;
+    else if (key == "--params-file")
+        o.params = v;
+    else if (key == "-o" || key == "--output")
+        o.output = v;
+    else if (key == "--size")
+        return parseSize(v, o);
+    else if (key == "--format") {
+        if (!aamrt::parseFormat(v, &o.format))
+            return usageError("unknown --format", v);
+        o.format_given = true;
+    } else if (key == "--image")
+        return parseImageType(v, o);
+    else
+        return parseClampSd(v, o);
+    return 0;
+}
+
+bool takesValue(const std::string& key)
+{
+    for (const char* k : {"--model", "--params-file", "-o", "--output", "--size", "--format", "--image", "--clamp-sd"})
+        if (key == k)
+            return true;
+    return false;
+}
+
+// A flag given as "--raw=true" (CLI11 accepts that too); sets `on`, false if the value is not boolean.
+bool flagValue(const char* v, bool& on)
+{
+    for (const char* t : {"true", "yes", "on", "1"})
+        if (!std::strcmp(v, t))
+            return on = true;
+    for (const char* f : {"false", "no", "off", "0"})
+        if (!std::strcmp(v, f))
+            return !(on = false);
+    return false;
+}
+
+// Checks that the options fit together for the mode they ask for; 0 or the exit code.
+int checkMode(const Options& o, const aam::player::PlayerOptions& play)
+{
     if (liveMode(play)) {
         if (!o.model && !play.testPattern)
             return usageError("--model is required", nullptr);
@@ -136,6 +162,45 @@ int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOption
         return usageError("--model, --params-file and -o are required (or a live input: --script, --input)",
                           nullptr);
     return 0;
+}
+
+// aam-play's own options (the player library has taken its own out). Every long option takes
+// its value as the next argument or after '='. Returns 0 on success, -1 after --help, else the
+// exit code.
+int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOptions& play)
+{
+    for (int i = 1; i < argc; ++i) {
+        std::string key = argv[i];
+        const char* inline_value = nullptr;
+        if (const std::size_t eq = key.find('='); key.rfind("--", 0) == 0 && eq != std::string::npos) {
+            inline_value = argv[i] + eq + 1;
+            key.resize(eq);
+        }
+        if (takesValue(key)) {
+            const char* v = inline_value ? inline_value : (i + 1 < argc ? argv[++i] : nullptr);
+            if (!v)
+                return usageError("missing value for", argv[i]);
+            if (int rc = applyValue(key, v, o); rc != 0)
+                return rc;
+            continue;
+        }
+        bool on = true;
+        if (inline_value && !flagValue(inline_value, on))
+            return usageError("a flag takes true or false, got", argv[i]);
+        if (key == "-h" || key == "--help") {
+            std::fputs(kUsage, stdout);
+            std::fputs(aam::player::playerOptionsHelp(), stdout);
+            return -1;
+        } else if (key == "--raw") {
+            o.raw = on;
+        } else if (key == "-q" || key == "--quiet") {
+            o.quiet = on;
+        } else {
+            return usageError("unknown argument", argv[i]);
+        }
+    }
+    o.background = {play.background.r, play.background.g, play.background.b};
+    return checkMode(o, play);
 }
 
 struct Free {
@@ -471,10 +536,13 @@ int main(int argc, char** argv)
     if (int rc = parseArgs(int(own.size()), own.data(), o, play); rc != 0)
         return rc < 0 ? 0 : rc;
     const int fps = std::max(1, int(std::lround(play.fps)));
+    // The test pattern is for bringing up a panel before there is a model: a model named by
+    // --config (which may not be installed yet) is not loaded.
+    const bool use_model = o.model && !play.testPattern;
     Runtime rt;
-    if (o.model && !loadRuntime(o, rt))
+    if (use_model && !loadRuntime(o, rt))
         return 1;
     if (liveMode(play))
-        return runLive(o, play, o.model ? &rt : nullptr);
+        return runLive(o, play, use_model ? &rt : nullptr);
     return runBatch(o, fps, rt);
 }

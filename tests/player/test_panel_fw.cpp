@@ -118,6 +118,10 @@ TEST_CASE("aam-panel-fw: writes the file, fails cleanly on bad input and leaves 
     aam::player::test::writeText(input, kSequence);
     REQUIRE(run(tool() + " " + input + " -o " + output) == 0);
     CHECK(aam::player::test::readBytes(output) == kExpected);
+    const std::string other = dir.file("other.bin");
+    REQUIRE(run(tool() + " " + input + " --output=" + other) == 0);  // CLI11 style
+    CHECK(aam::player::test::readBytes(other) == kExpected);
+    std::filesystem::remove(other);
 
     // A bad input keeps the earlier good output and leaves no temporary.
     aam::player::test::writeText(input, "command 0x11\nbogus\n");

@@ -141,3 +141,64 @@ TEST_CASE("aam-play refuses bad input clearly and leaves no half-written output"
         CHECK(r.err.find("write error") != std::string::npos);
     }
 }
+
+namespace {
+
+const fs::path kSourceRoot = fs::path(AAM_RUNTIME_FIXTURES).parent_path().parent_path().parent_path();
+
+// The shipped firmware-config/aam-play.conf as it is, only its two board paths (the model and
+// the idle script) pointed at files of this tree.
+fs::path shippedConfigFor(const fs::path& dir, const std::string& model)
+{
+    const auto bytes = aamtest::readFile((kSourceRoot / "firmware-config" / "aam-play.conf").c_str());
+    std::string text(bytes.begin(), bytes.end());
+    auto replace = [&](const std::string& from, const std::string& to) {
+        const std::size_t at = text.find(from);
+        REQUIRE(at != std::string::npos);
+        text.replace(at, from.size(), to);
+    };
+    replace("/var/lib/aam-play/face.aamq", model);
+    replace("/etc/aam-avatar/idle.script", (kSourceRoot / "firmware-config" / "examples" / "idle.script").string());
+    const fs::path conf = dir / "aam-play.conf";
+    writeText(conf, text);
+    return conf;
+}
+
+}  // namespace
+
+TEST_CASE("aam-play starts from the shipped config (its model handed on as --model=PATH)", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path conf = shippedConfigFor(t.path, kModel);
+    const fs::path fb = t.path / "fb.raw";
+    // The board's display and OSC port replaced on the command line, as a test on this machine must.
+    const std::string display = " --display fbdev:" + fb.string() + " --fb-mode 240x240-16 --osc-port 0 ";
+    Run r = play("--config " + conf.string() + display + "--frames 2", t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(fb) == 240u * 240 * 2);
+    CHECK(r.err.find("2 frames 240x240") != std::string::npos);
+
+    // The README's panel check comes before the model is installed: the test pattern does not
+    // need the model the config names.
+    const fs::path no_model = shippedConfigFor(t.path, (t.path / "not-installed.aamq").string());
+    r = play("--config " + no_model.string() + display + "--test-pattern --frames 2", t.path);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+}
+
+TEST_CASE("aam-play takes --key=value for its own options", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path params = t.path / "c.txt";
+    writeText(params, "0\n");
+    const fs::path out = t.path / "a.raw";
+    Run r = play("--model=" + kModel + " --params-file=" + params.string() + " --size=32x16 --format=gray8 --raw=true"
+                 " --output=" + out.string(), t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(out) == 32u * 16);
+    r = play("--model=" + kModel + " --params-file=" + params.string() + " --raw=maybe -o " + out.string(), t.path);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--raw=maybe") != std::string::npos);
+}
