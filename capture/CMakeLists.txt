@@ -37,7 +37,7 @@ endif()
 add_library(aam_capture_format STATIC
   status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp log.cpp)
 target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB)
+target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB aam_output_file)  # recording.h holds an OutputFile
 
 add_library(aam_capture STATIC
   v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp)

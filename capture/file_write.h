@@ -1,5 +1,8 @@
 // Writing files so that a full disk, an unwritable folder or a crash never leaves half a file
-// under the final name: write a temporary beside it, fsync, then rename over the final name.
+// under the final name: the shared output writer (output/output_file.h) writes a regular file
+// to a hidden temporary beside it (".NAME.tmp-PID"), fsyncs and renames it over the final
+// name; a symlink's target is replaced the same way, a FIFO or character device is written
+// straight through.
 #pragma once
 
 #include "status.h"
@@ -9,14 +12,7 @@
 
 namespace aam::capture {
 
-// "DIR/.NAME.tmp-PID": hidden, in the same folder (rename is atomic only within one file system).
-std::string temporaryPathFor(const std::string& path);
-// write() until done, retrying on EINTR; ENOSPC and friends come back as errors naming `name`.
-Status writeAll(int fd, const void* data, std::size_t size, const std::string& name);
-// fsync and close `fd` (the open temporary), then rename it to `finalPath`; on any failure the
-// temporary is removed and `finalPath` keeps what it had.
-Status commitTemporary(int fd, const std::string& tempPath, const std::string& finalPath);
-// The whole sequence for one file held in memory.
+// The whole sequence for one file held in memory; on failure `path` keeps what it had.
 Status writeFileAtomically(const std::string& path, const void* data, std::size_t size);
 
 }  // namespace aam::capture

@@ -80,7 +80,7 @@ Status FrameStore::save(const FrameFormat& format, const Frame& frame, ImageKind
     }
     const std::string path = dir_ + "/" + name;
     if (Status s = writeFileAtomically(path, bytes, size); !s.isOk())
-        return Status::error(path + ": " + s.message(), s.errnoValue());
+        return s;  // the message names the file
     rows_.push_back(name + "," + std::to_string(frame.sequence) + "," + std::to_string(frame.timestampNs) + "," +
                     fourccName(format.fourcc) + "," + std::to_string(format.width) + "," +
                     std::to_string(format.height) + "," + std::to_string(channels));
@@ -99,9 +99,7 @@ Status FrameStore::writeManifest()
     for (const std::string& row : rows_)
         text += row + "\n";
     const std::string path = dir_ + "/" + kManifestName;
-    if (Status s = writeFileAtomically(path, text.data(), text.size()); !s.isOk())
-        return Status::error(path + ": " + s.message(), s.errnoValue());
-    return Status::ok();
+    return writeFileAtomically(path, text.data(), text.size());  // the message names the file
 }
 
 }  // namespace aam::capture

@@ -1,13 +1,10 @@
 #include "recording.h"
 
-#include "file_write.h"
 
 #include <zlib.h>
 
 #include <cerrno>
 #include <cstring>
-#include <fcntl.h>
-#include <unistd.h>
 
 namespace aam::capture {
 
@@ -177,18 +174,15 @@ RecordingWriter::~RecordingWriter()
 
 void RecordingWriter::discard()
 {
-    if (fd_ >= 0) {
-        ::close(fd_);
-        fd_ = -1;
-        ::unlink(tempPath_.c_str());
-    }
+    file_.abandon();
 }
 
 Status RecordingWriter::writeBytes(const void* data, std::size_t size)
 {
-    if (Status s = writeAll(fd_, data, size, tempPath_); !s.isOk()) {
+    if (!file_.write(data, size)) {
+        const Status s = Status::error(std::string(file_.error()) + " (recording not written)", file_.errorNumber());
         discard();
-        return Status::error(path_ + ": " + s.message() + " (recording not written)", s.errnoValue());
+        return s;
     }
     return Status::ok();
 }
@@ -199,10 +193,8 @@ Status RecordingWriter::create(const std::string& path, const FrameFormat& forma
         return valid;
     path_ = path;
     format_ = format;
-    tempPath_ = temporaryPathFor(path);
-    fd_ = ::open(tempPath_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-        return Status::error(withErrno(path + ": cannot create recording (" + tempPath_ + ")", errno), errno);
+    if (!file_.open(path.c_str()))
+        return Status::error(path + ": cannot create recording (" + file_.reason() + ")", file_.errorNumber());
     std::uint8_t header[recording::kHeaderBytes] = {};
     std::memcpy(header, recording::kMagic, 8);
     putU16(header + 8, recording::kVersion);
@@ -217,7 +209,7 @@ Status RecordingWriter::create(const std::string& path, const FrameFormat& forma
 
 Status RecordingWriter::append(const Frame& frame)
 {
-    if (fd_ < 0)
+    if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
     if (Status ok = checkPayload(format_, frame, path_ + ": frame " + std::to_string(framesWritten_)); !ok.isOk())
         return ok;
@@ -237,12 +229,10 @@ Status RecordingWriter::append(const Frame& frame)
 
 Status RecordingWriter::finish()
 {
-    if (fd_ < 0)
+    if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
-    const int fd = fd_;
-    fd_ = -1;
-    if (Status s = commitTemporary(fd, tempPath_, path_); !s.isOk())
-        return Status::error(path_ + ": " + s.message() + " (recording not written)", s.errnoValue());
+    if (!file_.commit())
+        return Status::error(std::string(file_.error()) + " (recording not written)", file_.errorNumber());
     return Status::ok();
 }
 

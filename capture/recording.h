@@ -7,6 +7,7 @@
 #pragma once
 
 #include "frame.h"
+#include "output_file.h"
 #include "pixel_format.h"
 #include "status.h"
 
@@ -57,8 +58,9 @@ private:
     Status failure_;
 };
 
-// Writes a recording to `path` through a temporary file beside it: finish() flushes, syncs and
-// renames it into place; a writer destroyed without finish() removes the temporary.
+// Writes a recording to `path` through a temporary file beside it (aam::output::OutputFile; a
+// FIFO is written through): finish() syncs and renames it into place; a writer destroyed
+// without finish() removes the temporary.
 class RecordingWriter {
 public:
     RecordingWriter() = default;
@@ -70,14 +72,14 @@ public:
     Status append(const Frame& frame);
     Status finish();
     std::uint32_t framesWritten() const { return framesWritten_; }
-    bool isOpen() const { return fd_ >= 0; }
+    bool isOpen() const { return file_.isOpen(); }
 
 private:
     Status writeBytes(const void* data, std::size_t size);
     void discard();
 
-    std::string path_, tempPath_;
-    int fd_ = -1;
+    std::string path_;
+    aam::output::OutputFile file_;  // a temporary beside path_, renamed by finish()
     FrameFormat format_;
     std::uint32_t framesWritten_ = 0;
 };

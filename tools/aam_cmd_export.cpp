@@ -7,7 +7,7 @@
 #include "aam_model.h"
 #include "error.h"
 #include "exporter.h"
-#include "file_io.h"
+#include "output_file.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -23,7 +23,7 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     };
     auto args = std::make_shared<Args>();
     app.add_option("model", args->model, "float model file (aam train)")->required();
-    app.add_option("-o,--output", args->output, ".aamq file to write (atomically)")->required();
+    app.add_option("-o,--output", args->output, ".aamq file to write (a file atomically; a device or FIFO straight through)")->required();
     app.add_option("--texture-bits", args->options.texture_bits, "texture basis codes: 8 or 16")
         ->check(CLI::IsMember({8, 16}))
         ->capture_default_str();
@@ -43,7 +43,11 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
             aam::fail("--size must be WxH (e.g. 240x240), got '" + args->size + "'");
         const aam::AamModel model = aam::loadModel(args->model);
         const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options);
-        aam::writeFileAtomic(args->output, bytes);
+        // A regular file or a symlink's target is replaced atomically; -o /dev/stdout or a FIFO
+        // is written through (never replaced by a regular file).
+        char error[8600];
+        if (!aam::output::writeFile(args->output.c_str(), bytes.data(), bytes.size(), error, sizeof error))
+            aam::fail(error);
         const auto float_bytes = std::filesystem::file_size(args->model);
         std::printf("wrote %s: %zu bytes (float model %ju bytes, %.1f%%; %s, %d modes, %d samples, %d channel%s)\n",
                     args->output.c_str(), bytes.size(), std::uintmax_t(float_bytes),

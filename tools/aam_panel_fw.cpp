@@ -2,6 +2,7 @@
 // panel-mipi-dbi driver loads, and back (--decode) for checking a file.
 //   aam-panel-fw firmware-config/panels/st7789-240x240.txt -o st7789-aam.bin
 //   aam-panel-fw --decode /lib/firmware/st7789-aam.bin
+#include "output_file.h"
 #include "panel_firmware.h"
 
 #include <cerrno>
@@ -11,7 +12,6 @@
 #include <iterator>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -30,25 +30,13 @@ bool readFile(const std::string& path, std::string& out)
     return !file.bad();
 }
 
-// Writes a temporary beside the output and renames it, so a failed write leaves no bad file.
-int writeAtomically(const std::string& path, const std::vector<uint8_t>& bytes)
+// A regular file (or a symlink's target) is replaced only when complete; a device or FIFO is
+// written through (aam::output::OutputFile).
+int writeOutput(const std::string& path, const std::vector<uint8_t>& bytes)
 {
-    std::string temporary = path + ".tmp." + std::to_string(getpid());
-    std::FILE* file = std::fopen(temporary.c_str(), "wb");
-    if (!file) {
-        std::fprintf(stderr, "aam-panel-fw: %s: cannot create: %s\n", temporary.c_str(), std::strerror(errno));
-        return 1;
-    }
-    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-    ok = (std::fflush(file) == 0) && ok;
-    ok = (fsync(fileno(file)) == 0) && ok;
-    int error = errno;
-    ok = (std::fclose(file) == 0) && ok;
-    if (!ok || std::rename(temporary.c_str(), path.c_str()) != 0) {
-        if (ok)
-            error = errno;
-        std::remove(temporary.c_str());
-        std::fprintf(stderr, "aam-panel-fw: %s: cannot write: %s\n", path.c_str(), std::strerror(error));
+    char error[8600];
+    if (!aam::output::writeFile(path.c_str(), bytes.data(), bytes.size(), error, sizeof error)) {
+        std::fprintf(stderr, "aam-panel-fw: %s\n", error);
         return 1;
     }
     return 0;
@@ -106,5 +94,5 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "aam-panel-fw: %s\n", diag.text);
         return 1;
     }
-    return writeAtomically(output, bytes);
+    return writeOutput(output, bytes);
 }

@@ -33,6 +33,7 @@ const char* const kUsage =
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
+    "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
     "                       with --raw: raw frames in --format, back to back, as a framebuffer takes them\n"
     "                       an existing folder or a path ending in /: one image a frame, 000001.png, ...\n"
     "  --size WxH           frame size (default 240x240)\n"
@@ -317,20 +318,45 @@ bool loadRuntime(const Options& o, Runtime& rt)
     return true;
 }
 
+// Which kind of output `o.output` names: a folder (existing, or ending in /), one image (an
+// image extension), else a stream. Fills `message` when the options contradict it.
+bool chooseSink(const Options& o, aamplay::Sink& sink, aamplay::ImageType& image, char* message, std::size_t size)
+{
+    image = o.image;
+    if (isFolderTarget(o.output)) {
+        sink = aamplay::Sink::Folder;
+        if (o.raw)
+            std::snprintf(message, size, "--raw writes a stream; %s is a folder", o.output);
+        return !o.raw;
+    }
+    if (aamplay::imageTypeOfPath(o.output, &image)) {
+        sink = aamplay::Sink::Image;
+        if (o.raw)
+            std::snprintf(message, size, "%s: --raw writes a stream, not an image", o.output);
+        else if (o.image_given && image != o.image)
+            std::snprintf(message, size, "%s: the extension and --image name different image types", o.output);
+        return !o.raw && !(o.image_given && image != o.image);
+    }
+    sink = o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m;
+    return true;
+}
+
 // Opens the file output for `o.output` (if any) for frames of the given size and format.
 bool openWriter(const Options& o, int width, int height, aamrt::PixelFormat format, int fps,
                 aamplay::FrameWriter& writer)
 {
-    const bool folder = isFolderTarget(o.output);
-    const aamplay::Sink sink = folder ? aamplay::Sink::Folder : (o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m);
-    if (folder && o.raw) {
-        std::fprintf(stderr, "aam-play: --raw writes a stream; %s is a folder\n", o.output);
+    aamplay::Sink sink;
+    aamplay::ImageType image;
+    char message[4400];
+    if (!chooseSink(o, sink, image, message, sizeof message)) {
+        std::fprintf(stderr, "aam-play: %s\n", message);
         return false;
     }
     const bool monochrome = format == aamrt::PixelFormat::Gray8;
-    if (folder && o.image == aamplay::ImageType::Ppm && monochrome)
+    const bool images = sink == aamplay::Sink::Folder || sink == aamplay::Sink::Image;
+    if (images && image == aamplay::ImageType::Ppm && monochrome)
         std::fprintf(stderr, "aam-play: note: gray8 frames written as PPM (grey in RGB)\n");
-    if (!writer.open(sink, o.output, o.image, width, height, format, fps, monochrome)) {
+    if (!writer.open(sink, o.output, image, width, height, format, fps, monochrome)) {
         std::fprintf(stderr, "aam-play: %s\n", writer.error());
         return false;
     }

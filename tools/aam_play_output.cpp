@@ -2,13 +2,16 @@
 
 #include <cerrno>
 #include <cstring>
+#include <strings.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 #pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wunused-function"
 #define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_STATIC
+#define STBI_WRITE_NO_STDIO  // stb's own file writing does not check fwrite: encode to memory
 #include <stb/stb_image_write.h>
 #pragma GCC diagnostic pop
 
@@ -34,10 +37,18 @@ void pixelRgb(const aamrt::Frame& f, int x, int y, std::uint8_t* rgb)
     }
 }
 
-FrameWriter::~FrameWriter()
+bool imageTypeOfPath(const char* path, ImageType* type)
 {
-    if (file_ && !to_stdout_)
-        abandon();
+    const char* dot = std::strrchr(path, '.');
+    if (!dot || std::strchr(dot, '/'))
+        return false;
+    static const char* const ext[] = {".png", ".ppm", ".pgm"};
+    for (int i = 0; i < 3; ++i)
+        if (!strcasecmp(dot, ext[i])) {
+            *type = ImageType(i);
+            return true;
+        }
+    return false;
 }
 
 bool FrameWriter::fail(const char* what, const char* path)
@@ -47,16 +58,24 @@ bool FrameWriter::fail(const char* what, const char* path)
     return false;
 }
 
+bool FrameWriter::failWith(const aam::output::OutputFile& file)
+{
+    std::snprintf(error_, sizeof error_, "%s", file.error());
+    return false;
+}
+
 bool FrameWriter::open(Sink sink, const char* path, ImageType image, int width, int height, PixelFormat format, int fps,
                        bool monochrome)
 {
     sink_ = sink, image_ = image, width_ = width, height_ = height, format_ = format, fps_ = fps;
     monochrome_ = monochrome;
+    index_ = 0;
     errno = 0;
     if (std::strlen(path) >= sizeof path_ - 16)
         return fail("path too long", path);
     std::snprintf(path_, sizeof path_, "%s", path);
-    plane_.assign(std::size_t(width) * height * 4, 0);
+    // "FRAME\n" and three planes (Y4M), or image rows of up to 3 bytes a pixel.
+    plane_.assign(6 + std::size_t(width) * height * 4, 0);
     if (sink == Sink::Folder) {
         if (mkdir(path, 0777) != 0 && errno != EEXIST)
             return fail("cannot create the output folder", path);
@@ -66,18 +85,15 @@ bool FrameWriter::open(Sink sink, const char* path, ImageType image, int width, 
         errno = 0;
         return true;
     }
-    to_stdout_ = std::strcmp(path, "-") == 0;
-    if (to_stdout_) {
-        file_ = stdout;
-    } else {
-        std::snprintf(temp_, sizeof temp_, "%s.tmp-%ld", path, long(getpid()));
-        file_ = std::fopen(temp_, "wb");
-        if (!file_)
-            return fail("cannot create", temp_);
+    if (!stream_.open(path))
+        return failWith(stream_);
+    if (sink == Sink::Y4m) {
+        char header[128];
+        const int n = std::snprintf(header, sizeof header, "YUV4MPEG2 W%d H%d F%d:1 Ip A1:1 %s\n", width, height, fps,
+                                    monochrome ? "Cmono" : "C444");
+        if (!stream_.write(header, std::size_t(n)))
+            return failWith(stream_);
     }
-    if (sink == Sink::Y4m &&
-        std::fprintf(file_, "YUV4MPEG2 W%d H%d F%d:1 Ip A1:1 %s\n", width, height, fps, monochrome ? "Cmono" : "C444") < 0)
-        return fail("write error", path_);
     errno = 0;
     return true;
 }
@@ -85,23 +101,31 @@ bool FrameWriter::open(Sink sink, const char* path, ImageType image, int width, 
 bool FrameWriter::write(const aamrt::Frame& frame)
 {
     ++index_;
-    return sink_ == Sink::Folder ? writeImage(frame) : writeStream(frame);
+    if (sink_ == Sink::Folder)
+        return writeImage(frame);
+    if (sink_ == Sink::Image) {
+        errno = 0;
+        if (index_ > 1)
+            return fail("names one image, but there is more than one frame (a folder DIR/ or a .y4m stream takes them all)",
+                        path_);
+        return encodeImage(frame, stream_) || failWith(stream_);
+    }
+    return writeStream(frame);
 }
 
-// Y4M: planar Y'CbCr, BT.601 studio range, 4:4:4 (or luma only for grey formats).
+// Y4M: planar Y'CbCr, BT.601 studio range, 4:4:4 (or luma only for grey formats), written with
+// its FRAME line in one piece. Raw: the rows without the stride's padding.
 bool FrameWriter::writeStream(const aamrt::Frame& frame)
 {
     const std::size_t n = std::size_t(width_) * height_;
     if (sink_ == Sink::Raw) {
         const std::size_t row = std::size_t(width_) * aamrt::bytesPerPixel(format_);
         for (int y = 0; y < height_; ++y)
-            if (std::fwrite(frame.pixels + std::size_t(y) * frame.stride, 1, row, file_) != row)
-                return fail("write error", path_);
-        return true;
+            std::memcpy(plane_.data() + std::size_t(y) * row, frame.pixels + std::size_t(y) * frame.stride, row);
+        return stream_.write(plane_.data(), row * height_) || failWith(stream_);
     }
-    if (std::fputs("FRAME\n", file_) < 0)
-        return fail("write error", path_);
-    std::uint8_t* Y = plane_.data();
+    std::memcpy(plane_.data(), "FRAME\n", 6);
+    std::uint8_t* Y = plane_.data() + 6;
     std::uint8_t* U = Y + n;
     std::uint8_t* V = U + n;
     for (int y = 0; y < height_; ++y)
@@ -114,18 +138,28 @@ bool FrameWriter::writeStream(const aamrt::Frame& frame)
             U[i] = std::uint8_t((-38 * r - 74 * g + 112 * b + 128 + (128 << 8)) >> 8);
             V[i] = std::uint8_t((112 * r - 94 * g - 18 * b + 128 + (128 << 8)) >> 8);
         }
-    const std::size_t bytes = monochrome_ ? n : 3 * n;
-    if (std::fwrite(Y, 1, bytes, file_) != bytes)
-        return fail("write error", path_);
-    return true;
+    const std::size_t bytes = 6 + (monochrome_ ? n : 3 * n);
+    return stream_.write(plane_.data(), bytes) || failWith(stream_);
 }
 
-bool FrameWriter::writeImage(const aamrt::Frame& frame)
+namespace {
+
+// stb's PNG encoder hands its bytes here; a failed write is remembered for the caller.
+struct PngSink {
+    aam::output::OutputFile* file;
+    bool ok;
+};
+
+void writePngBytes(void* context, void* data, int size)
 {
-    static const char* const ext[] = {"png", "ppm", "pgm"};
-    char name[4200], temp[4300];
-    std::snprintf(name, sizeof name, "%s/%06d.%s", path_, index_, ext[int(image_)]);
-    std::snprintf(temp, sizeof temp, "%s.tmp-%ld", name, long(getpid()));
+    auto* sink = static_cast<PngSink*>(context);
+    sink->ok = sink->ok && size >= 0 && sink->file->write(data, std::size_t(size));
+}
+
+}  // namespace
+
+bool FrameWriter::encodeImage(const aamrt::Frame& frame, aam::output::OutputFile& file)
+{
     const bool grey = image_ == ImageType::Pgm || (image_ == ImageType::Png && monochrome_);
     const int comp = grey ? 1 : 3;
     for (int y = 0; y < height_; ++y)
@@ -138,59 +172,47 @@ bool FrameWriter::writeImage(const aamrt::Frame& frame)
             else
                 out[0] = rgb[0], out[1] = rgb[1], out[2] = rgb[2];
         }
-    errno = 0;
-    bool ok;
     if (image_ == ImageType::Png) {
-        ok = stbi_write_png(temp, width_, height_, comp, plane_.data(), width_ * comp) != 0;
-    } else {
-        std::FILE* f = std::fopen(temp, "wb");
-        const std::size_t bytes = std::size_t(width_) * height_ * comp;
-        ok = f && std::fprintf(f, "P%d\n%d %d\n255\n", grey ? 5 : 6, width_, height_) > 0 &&
-             std::fwrite(plane_.data(), 1, bytes, f) == bytes;
-        if (f && std::fclose(f) != 0)
-            ok = false;
+        PngSink sink{&file, true};
+        const bool encoded = stbi_write_png_to_func(writePngBytes, &sink, width_, height_, comp, plane_.data(),
+                                                    width_ * comp) != 0;
+        return encoded && sink.ok;
     }
-    if (!ok) {
-        std::remove(temp);
-        return fail("cannot write the image", name);
-    }
-    if (std::rename(temp, name) != 0) {
-        std::remove(temp);
-        return fail("cannot rename into place", name);
+    char header[64];
+    const int n = std::snprintf(header, sizeof header, "P%d\n%d %d\n255\n", grey ? 5 : 6, width_, height_);
+    return file.write(header, std::size_t(n)) && file.write(plane_.data(), std::size_t(width_) * height_ * comp);
+}
+
+bool FrameWriter::writeImage(const aamrt::Frame& frame)
+{
+    static const char* const ext[] = {"png", "ppm", "pgm"};
+    char name[4200];
+    std::snprintf(name, sizeof name, "%s/%06d.%s", path_, index_, ext[int(image_)]);
+    // Each image is replaced only when complete: a failed write leaves the earlier file as it was.
+    if (!frameFile_.open(name) || !encodeImage(frame, frameFile_) || !frameFile_.commit()) {
+        failWith(frameFile_);
+        frameFile_.abandon();
+        return false;
     }
     return true;
 }
 
 bool FrameWriter::finish()
 {
-    if (sink_ == Sink::Folder || !file_)
+    if (sink_ == Sink::Folder)
         return true;
     errno = 0;
-    if (to_stdout_) {
-        file_ = nullptr;
-        return std::fflush(stdout) == 0 || fail("write error", "stdout");
+    if (sink_ == Sink::Image && index_ == 0) {
+        stream_.abandon();
+        return fail("no frame to write", path_);
     }
-    const bool flushed = std::fflush(file_) == 0 && fsync(fileno(file_)) == 0;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!flushed || !closed) {
-        std::remove(temp_);
-        return fail("write error (disk full?)", path_);
-    }
-    if (std::rename(temp_, path_) != 0) {
-        std::remove(temp_);
-        return fail("cannot rename into place", path_);
-    }
-    return true;
+    return stream_.commit() || failWith(stream_);
 }
 
 void FrameWriter::abandon()
 {
-    if (file_ && !to_stdout_) {
-        std::fclose(file_);
-        std::remove(temp_);
-    }
-    file_ = nullptr;
+    stream_.abandon();
+    frameFile_.abandon();
 }
 
 }  // namespace aamplay

@@ -122,6 +122,15 @@ TEST_CASE("aam-panel-fw: writes the file, fails cleanly on bad input and leaves 
     REQUIRE(run(tool() + " " + input + " --output=" + other) == 0);  // CLI11 style
     CHECK(aam::player::test::readBytes(other) == kExpected);
     std::filesystem::remove(other);
+    // -o through a symlink (as /lib/firmware often is): the link stays, its target is written.
+    const std::string real = dir.file("real.bin"), link = dir.file("link.bin");
+    aam::player::test::writeText(real, "old");
+    std::filesystem::create_symlink("real.bin", link);
+    REQUIRE(run(tool() + " " + input + " -o " + link) == 0);
+    CHECK(std::filesystem::is_symlink(link));
+    CHECK(aam::player::test::readBytes(real) == kExpected);
+    std::filesystem::remove(link);
+    std::filesystem::remove(real);
 
     // A bad input keeps the earlier good output and leaves no temporary.
     aam::player::test::writeText(input, "command 0x11\nbogus\n");

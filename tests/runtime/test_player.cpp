@@ -10,6 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <cerrno>
+#include <cstring>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <thread>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -201,4 +207,137 @@ TEST_CASE("aam-play takes --key=value for its own options", "[runtime][player]")
     r = play("--model=" + kModel + " --params-file=" + params.string() + " --raw=maybe -o " + out.string(), t.path);
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("--raw=maybe") != std::string::npos);
+}
+
+TEST_CASE("aam-play -o follows a symlink and writes through a FIFO or device, replacing neither", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path params = t.path / "c.txt";
+    writeText(params, "0\n30 -20 10\n");
+    const std::string base = "--model " + kModel + " --params-file " + params.string() + " --size 16x8 -q ";
+    const std::size_t y4m_bytes = std::string("YUV4MPEG2 W16 H8 F30:1 Ip A1:1 C444\n").size() + 2 * (6 + 16 * 8 * 3);
+
+    const fs::path real = t.path / "real.y4m", link = t.path / "link.y4m";
+    writeText(real, "old");
+    fs::create_symlink("real.y4m", link);
+    Run r = play(base + "-o " + link.string(), t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::is_symlink(link));
+    CHECK(fs::file_size(real) == y4m_bytes);
+
+    const fs::path fifo = t.path / "pipe";
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    std::size_t received = 0;
+    std::thread reader([&] { received = aamtest::readFile(fifo.c_str()).size(); });
+    r = play(base + "-o " + fifo.string(), t.path);
+    reader.join();
+    CHECK(r.exit_code == 0);
+    CHECK(received == y4m_bytes);
+    CHECK(fs::is_fifo(fifo));
+
+    // A private null device node (root only): written through, still a device afterwards.
+    const fs::path null = t.path / "null";
+    if (::mknod(null.c_str(), S_IFCHR | 0600, makedev(1, 3)) == 0) {
+        r = play(base + "-o " + null.string(), t.path);
+        CHECK(r.exit_code == 0);
+        CHECK(fs::is_character_file(null));
+    }
+    for (const auto& entry : fs::directory_iterator(t.path))
+        CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("aam-play -o x.png writes one PNG, and refuses more than one frame", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path one = t.path / "one.txt", two = t.path / "two.txt", png = t.path / "x.png";
+    writeText(one, "0\n");
+    writeText(two, "0\n30 -20 10\n");
+    const std::string base = "--model " + kModel + " --size 16x8 -o " + png.string() + " --params-file ";
+    Run r = play(base + one.string(), t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const auto bytes = aamtest::readFile(png.c_str());
+    REQUIRE(bytes.size() > 8);
+    CHECK(std::string(bytes.begin() + 1, bytes.begin() + 4) == "PNG");
+
+    r = play(base + two.string(), t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("x.png: names one image, but there is more than one frame") != std::string::npos);
+    CHECK(aamtest::readFile(png.c_str()) == bytes);  // the earlier image is kept
+    r = play(base + one.string() + " --raw", t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("--raw writes a stream, not an image") != std::string::npos);
+}
+
+namespace {
+
+// A 1 MiB tmpfs of the test's own (root only), filled up on request: a real full disk.
+struct SmallDisk {
+    explicit SmallDisk(const fs::path& where) : path(where)
+    {
+        fs::create_directories(path);
+        mounted = ::mount("tmpfs", path.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=1m") == 0;
+    }
+    ~SmallDisk()
+    {
+        if (mounted)
+            ::umount2(path.c_str(), MNT_DETACH);
+    }
+    void fill() const
+    {
+        std::FILE* f = std::fopen((path / "filler").c_str(), "wb");
+        REQUIRE(f);
+        static const char block[4096] = {};
+        std::setvbuf(f, nullptr, _IONBF, 0);
+        while (std::fwrite(block, 1, sizeof block, f) == sizeof block) {
+        }
+        std::fclose(f);
+    }
+    fs::path path;
+    bool mounted = false;
+};
+
+}  // namespace
+
+TEST_CASE("aam-play on a full disk: PNG folder output fails, naming the file, and keeps the good frames",
+          "[runtime][player]")
+{
+    TempDir t;
+    SmallDisk disk(t.path / "disk");
+    if (!disk.mounted) {
+        WARN("cannot mount a tmpfs here (not root?): " << std::strerror(errno));
+        return;
+    }
+    const fs::path one = t.path / "one.txt", many = t.path / "many.txt", out = disk.path / "out";
+    writeText(one, "0\n");
+    std::string lines;
+    for (int i = 0; i < 20; ++i)
+        lines += std::to_string(i) + " -10 5\n";
+    writeText(many, lines);
+    const std::string base = "--model " + kModel + " --size 64x48 -o " + out.string() + "/ --params-file ";
+    Run r = play(base + one.string(), t.path);
+    REQUIRE(r.exit_code == 0);
+    const auto good = aamtest::readFile((out / "000001.png").c_str());
+    REQUIRE(good.size() > 100);
+
+    disk.fill();
+    r = play(base + many.string(), t.path);
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("000001.png") != std::string::npos);
+    CHECK(r.err.find("No space left on device") != std::string::npos);
+    CHECK(r.err.find("20 frames") == std::string::npos);
+    CHECK(aamtest::readFile((out / "000001.png").c_str()) == good);
+    for (const auto& entry : fs::directory_iterator(out))
+        CHECK(entry.path().filename() == "000001.png");  // no truncated images, no temporaries
+
+    // The same for one image and for PPM frames.
+    r = play("--model " + kModel + " --size 64x48 -o " + (out / "000001.png").string() + " --params-file " + one.string(),
+             t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(aamtest::readFile((out / "000001.png").c_str()) == good);
+    r = play(base + many.string() + " --image ppm", t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("000001.ppm") != std::string::npos);
 }
