@@ -2,9 +2,14 @@
 
 #include "frame_store.h"
 #include "log.h"
+#include "output_file.h"
 #include "recording.h"
 
+#include <climits>
 #include <optional>
+#include <cerrno>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace aam::capture {
 
@@ -17,7 +22,58 @@ bool reachedCount(const SessionOptions& options, const SessionResult& result)
     return (options.outDir.empty() ? result.recorded : result.saved) >= options.count;
 }
 
+// The folder a path is in ("." for a bare name).
+std::string folderOf(std::string path)
+{
+    while (path.size() > 1 && path.back() == '/')  // "frames/" is the folder frames
+        path.pop_back();
+    const std::size_t slash = path.rfind('/');
+    if (slash == std::string::npos)
+        return ".";
+    return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+// `dir` exists, is a folder and may be written: nothing is created to find out. `problem`
+// starts the message ("frames/: cannot create output folder").
+Status checkWritableFolder(const std::string& dir, const std::string& problem)
+{
+    struct stat st {};
+    if (::stat(dir.c_str(), &st) != 0)
+        return Status::error(withErrno(problem + ": folder " + dir, errno), errno);
+    if (!S_ISDIR(st.st_mode))
+        return Status::error(problem + ": " + dir + " is not a folder", ENOTDIR);
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+        return Status::error(withErrno(problem + ": folder " + dir + " is not writable", errno), errno);
+    return Status::ok();
+}
+
 }  // namespace
+
+Status checkOutputs(const SessionOptions& options)
+{
+    if (!options.outDir.empty()) {
+        struct stat st {};
+        const bool exists = ::stat(options.outDir.c_str(), &st) == 0;
+        const std::string problem = options.outDir + (exists ? ": cannot write to output folder" : ": cannot create output folder");
+        if (Status s = checkWritableFolder(exists ? options.outDir : folderOf(options.outDir), problem);
+            !s.isOk())
+            return s;
+    }
+    if (!options.recordPath.empty()) {
+        char target[PATH_MAX];
+        struct stat st {};
+        if (!aam::output::resolveSymlinks(options.recordPath.c_str(), target, sizeof target))
+            return Status::error(withErrno(options.recordPath + ": cannot follow the link", errno), errno);
+        if (::stat(target, &st) == 0 && S_ISDIR(st.st_mode))
+            return Status::error(options.recordPath + ": is a folder; --record takes a file name", EISDIR);
+        const bool stream = ::stat(target, &st) == 0 && (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode));
+        if (!stream)
+            if (Status s = checkWritableFolder(folderOf(target), options.recordPath + ": cannot create recording");
+                !s.isOk())
+                return s;
+    }
+    return Status::ok();
+}
 
 Status runSession(FrameSource& source, const SessionOptions& options, SessionResult& result)
 {
@@ -30,9 +86,11 @@ Status runSession(FrameSource& source, const SessionOptions& options, SessionRes
         return Status::error(source.name() + ": " + fourccName(source.format().fourcc) +
                              " frames are saved as the camera's JPEG; --grey needs YUYV, NV12 or GREY");
     FrameStore store;
-    if (!options.outDir.empty())
+    if (!options.outDir.empty()) {
         if (Status s = store.open(options.outDir); !s.isOk())
             return s;
+        result.folderOpened = true;
+    }
     RecordingWriter recording;
     if (!options.recordPath.empty())
         if (Status s = recording.create(options.recordPath, source.format()); !s.isOk())
@@ -82,13 +140,16 @@ Status runSession(FrameSource& source, const SessionOptions& options, SessionRes
         }
     }
     source.stop();
-    // Finish the recording even after a failure: the frames before it are good.
-    if (recording.isOpen()) {  // closed already when a write to it failed
+    // Finish the recording even after a failure (of the source, the folder or the recording
+    // itself): the frames before it are complete and the file has been cut back to them.
+    if (recording.isOpen()) {  // closed already only when even its header could not be written
         if (Status f = recording.finish(); !f.isOk() && outcome.isOk())
             outcome = f;
         else if (!f.isOk())
             log::warning(f.message());
     }
+    result.recordingWritten = recording.finished();
+    result.recorded = result.recordingWritten ? recording.framesWritten() : 0;
     return outcome;
 }
 

@@ -20,8 +20,16 @@ struct SessionOptions {
 };
 
 struct SessionResult {
-    unsigned received = 0, saved = 0, recorded = 0, repeated = 0;
+    unsigned received = 0, saved = 0, repeated = 0;
+    unsigned recorded = 0;          // complete frames in the recording that is in place
+    bool recordingWritten = false;  // the recording is in place under its name
+    bool folderOpened = false;      // the output folder was usable (saved counts its images)
 };
+
+// Checks, before a camera is opened (it may take seconds to start; a typo in --out should not
+// wait for it), that the output folder (or, when it is still to be made, its parent) and the
+// recording's folder exist and are writable, and that --record names no folder. Creates nothing.
+Status checkOutputs(const SessionOptions& options);
 
 Status runSession(FrameSource& source, const SessionOptions& options, SessionResult& result);
 

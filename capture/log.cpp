@@ -16,6 +16,7 @@ void print(int minimum, const char* prefix, const std::string& text)
 void setVerbosity(int value) { level = value; }
 int verbosity() { return level; }
 void warning(const std::string& text) { print(1, "warning: ", text); }
+void summary(const std::string& text) { print(1, "", text); }
 void info(const std::string& text) { print(2, "", text); }
 void debug(const std::string& text) { print(3, "debug: ", text); }
 

@@ -9,6 +9,8 @@ namespace aam::capture::log {
 void setVerbosity(int level);
 int verbosity();
 void warning(const std::string& text);
+// What a run produced ("saved 4 frames ..."): shown unless -q, like a warning, without its prefix.
+void summary(const std::string& text);
 void info(const std::string& text);
 void debug(const std::string& text);
 

@@ -1,10 +1,13 @@
 #include "recording.h"
 
+#include "log.h"
+
 
 #include <zlib.h>
 
 #include <cerrno>
 #include <cstring>
+#include <sys/stat.h>
 
 namespace aam::capture {
 
@@ -75,10 +78,14 @@ RecordingReader::~RecordingReader()
 
 Status RecordingReader::open(const std::string& path)
 {
+    path_ = path;
     std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (!file) {
-        path_ = path;
+    if (!file)
         return failure_ = Status::error(withErrno(path + ": cannot open recording", errno), errno);
+    struct stat st {};
+    if (fstat(fileno(file), &st) == 0 && S_ISDIR(st.st_mode)) {
+        std::fclose(file);
+        return failure_ = Status::error(path + ": is a folder, not a recording (--replay takes an .aamrec file)", EISDIR);
     }
     return open(file, path);
 }
@@ -128,6 +135,17 @@ Status RecordingReader::frameError(std::uint64_t offset, const std::string& what
     return failure_;
 }
 
+// A frame cut by the end of the file: the end of an interrupted recording, or an error.
+Status RecordingReader::cutFrame(std::uint64_t offset, const std::string& what)
+{
+    if (!acceptCutLastFrame_ || !std::feof(file_))
+        return frameError(offset, what);
+    log::warning(path_ + ": ends inside frame " + std::to_string(framesRead_) + " at offset " + std::to_string(offset) +
+                 " (" + what + "), as a recording that was stopped without finishing does; the " +
+                 std::to_string(framesRead_) + " complete frames before it are used");
+    return failure_ = Status::endOfStream();
+}
+
 Status RecordingReader::next(Frame& frame)
 {
     if (!failure_.isOk())
@@ -142,8 +160,8 @@ Status RecordingReader::next(Frame& frame)
     if (std::ferror(file_))
         return frameError(start, withErrno("read failed", errno));
     if (got < sizeof header)
-        return frameError(start, "truncated frame header (" + std::to_string(got) + " of " +
-                                     std::to_string(sizeof header) + " bytes)");
+        return cutFrame(start, "truncated frame header (" + std::to_string(got) + " of " +
+                                   std::to_string(sizeof header) + " bytes)");
     if (getU32(header) != recording::kFrameMarker)
         return frameError(start, "bad frame marker " + fourccName(getU32(header)) + " (corrupt recording)");
     const std::uint32_t size = getU32(header + 16);
@@ -154,8 +172,8 @@ Status RecordingReader::next(Frame& frame)
     frame.payload.resize(size);
     const std::size_t payloadGot = std::fread(frame.payload.data(), 1, size, file_);
     if (payloadGot < size)
-        return frameError(start, "truncated payload (" + std::to_string(payloadGot) + " of " + std::to_string(size) +
-                                     " bytes)");
+        return cutFrame(start, "truncated payload (" + std::to_string(payloadGot) + " of " + std::to_string(size) +
+                                   " bytes)");
     if (crcOf(frame.payload) != getU32(header + 20))
         return frameError(start, "CRC-32 mismatch (corrupt payload)");
     if (Status ok = checkPayload(format_, frame, "payload"); !ok.isOk())
@@ -187,12 +205,28 @@ Status RecordingWriter::writeBytes(const void* data, std::size_t size)
     return Status::ok();
 }
 
+// A frame record that could not be written whole: the format can be cut at a record boundary,
+// so the file is cut back to the frames before it and stays open for finish() to keep them.
+Status RecordingWriter::keepCompleteFrames(std::uint64_t completeBytes)
+{
+    failed_ = true;
+    const std::string what = file_.error();
+    const int err = file_.errorNumber();
+    const std::string frames = std::to_string(framesWritten_) + " complete frame" + (framesWritten_ == 1 ? "" : "s");
+    if (file_.truncate(completeBytes))
+        return Status::error(what + " (the recording keeps the " + frames + " before it)", err);
+    // A FIFO or device: what went out stays out; its reader sees a cut last frame.
+    return Status::error(what + " (" + frames + " went out before it, then part of one)", err);
+}
+
 Status RecordingWriter::create(const std::string& path, const FrameFormat& format)
 {
     if (Status valid = validate(format, path); !valid.isOk())
         return valid;
     path_ = path;
     format_ = format;
+    framesWritten_ = 0;
+    failed_ = finished_ = false;
     if (!file_.open(path.c_str()))
         return Status::error(path + ": cannot create recording (" + file_.reason() + ")", file_.errorNumber());
     std::uint8_t header[recording::kHeaderBytes] = {};
@@ -211,6 +245,8 @@ Status RecordingWriter::append(const Frame& frame)
 {
     if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
+    if (failed_)
+        return Status::error(path_ + ": recording stopped at a failed write");
     if (Status ok = checkPayload(format_, frame, path_ + ": frame " + std::to_string(framesWritten_)); !ok.isOk())
         return ok;
     std::uint8_t header[recording::kFrameHeaderBytes];
@@ -219,10 +255,9 @@ Status RecordingWriter::append(const Frame& frame)
     putU64(header + 8, frame.timestampNs);
     putU32(header + 16, std::uint32_t(frame.payload.size()));
     putU32(header + 20, crcOf(frame.payload));
-    if (Status s = writeBytes(header, sizeof header); !s.isOk())
-        return s;
-    if (Status s = writeBytes(frame.payload.data(), frame.payload.size()); !s.isOk())
-        return s;
+    const std::uint64_t complete = file_.bytesWritten();
+    if (!file_.write(header, sizeof header) || !file_.write(frame.payload.data(), frame.payload.size()))
+        return keepCompleteFrames(complete);
     ++framesWritten_;
     return Status::ok();
 }
@@ -231,8 +266,11 @@ Status RecordingWriter::finish()
 {
     if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
-    if (!file_.commit())
+    if (!file_.commit()) {
+        framesWritten_ = 0;  // nothing of it is in place
         return Status::error(std::string(file_.error()) + " (recording not written)", file_.errorNumber());
+    }
+    finished_ = true;
     return Status::ok();
 }
 

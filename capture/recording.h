@@ -42,6 +42,11 @@ public:
     // frame index and its byte offset.
     Status next(Frame& frame);
 
+    // For the leftover of a recording that was killed (SIGKILL, power loss) before finish():
+    // a last frame cut by the end of the file ends the stream, with a warning, instead of
+    // being an error.
+    void acceptCutLastFrame(bool accept) { acceptCutLastFrame_ = accept; }
+
     const FrameFormat& format() const { return format_; }
     const std::string& path() const { return path_; }
     // Frames read successfully so far.
@@ -49,12 +54,14 @@ public:
 
 private:
     Status frameError(std::uint64_t offset, const std::string& what);
+    Status cutFrame(std::uint64_t offset, const std::string& what);
 
     std::string path_;
     std::FILE* file_ = nullptr;
     FrameFormat format_;
     std::uint64_t offset_ = 0;
     std::uint32_t framesRead_ = 0;
+    bool acceptCutLastFrame_ = false;
     Status failure_;
 };
 
@@ -69,19 +76,25 @@ public:
     RecordingWriter& operator=(const RecordingWriter&) = delete;
 
     Status create(const std::string& path, const FrameFormat& format);
+    // A failed write cuts the file back to the complete frames before it (a FIFO cannot be cut)
+    // and refuses later frames; finish() then keeps those frames.
     Status append(const Frame& frame);
     Status finish();
+    // Complete frames in the file (after finish(): in place under its name).
     std::uint32_t framesWritten() const { return framesWritten_; }
     bool isOpen() const { return file_.isOpen(); }
+    bool finished() const { return finished_; }
 
 private:
     Status writeBytes(const void* data, std::size_t size);
+    Status keepCompleteFrames(std::uint64_t completeBytes);
     void discard();
 
     std::string path_;
     aam::output::OutputFile file_;  // a temporary beside path_, renamed by finish()
     FrameFormat format_;
     std::uint32_t framesWritten_ = 0;
+    bool failed_ = false, finished_ = false;
 };
 
 // Checks a payload against its format before it is recorded or converted: the exact size for

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cerrno>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 namespace aam::capture {
@@ -208,13 +209,46 @@ private:
     Status failure_;
 };
 
+// ".NAME.tmp-PID", what a recording killed before finish() leaves (output/output_file.h).
+bool isLeftoverTemporary(const std::string& path)
+{
+    const std::string name = path.substr(path.rfind('/') == std::string::npos ? 0 : path.rfind('/') + 1);
+    const std::size_t tmp = name.rfind(".tmp-");
+    return name.size() > 1 && name[0] == '.' && tmp != std::string::npos && tmp + 5 < name.size() &&
+           name.find_first_not_of("0123456789", tmp + 5) == std::string::npos;
+}
+
+// The first ".NAME.tmp-PID" beside `path` that is one, or "".
+std::string leftoverTemporaryOf(const std::string& path)
+{
+    const std::size_t slash = path.rfind('/');
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + (slash == 0));
+    const std::string prefix = "." + path.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp-";
+    std::error_code error;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind(prefix, 0) == 0 && isLeftoverTemporary(name))
+            return entry.path().string();
+    }
+    return "";
+}
+
 }  // namespace
 
 Status openRecording(const std::string& path, ReplayPace pace, std::unique_ptr<FrameSource>& source)
 {
     auto reader = std::make_unique<RecordingReader>();
-    if (Status s = reader->open(path); !s.isOk())
-        return s;
+    reader->acceptCutLastFrame(isLeftoverTemporary(path));
+    if (Status s = reader->open(path); !s.isOk()) {
+        if (s.errnoValue() != ENOENT)
+            return s;
+        const std::string leftover = leftoverTemporaryOf(path);
+        if (leftover.empty())
+            return s;
+        return Status::error(s.message() + " (a recording stopped before it finished, e.g. by SIGKILL, is left as " +
+                                 leftover + ": --replay takes that file)",
+                             ENOENT);
+    }
     source = std::make_unique<RecordingSource>(std::move(reader), pace);
     return Status::ok();
 }

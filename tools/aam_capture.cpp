@@ -167,25 +167,31 @@ int capture(const Options& options)
         std::cerr << "aam-capture: error: give --width and --height together\n";
         return 2;
     }
-    std::unique_ptr<FrameSource> source;
-    if (Status s = openSource(options, source); !s.isOk()) {
-        std::cerr << "aam-capture: error: " << s.message() << "\n";
-        return 1;
-    }
-    log::info(source->name() + ": " + describe(source->format()));
     SessionOptions session;
     session.count = options.count;
     session.every = options.every;
     session.outDir = options.out;
     session.recordPath = options.record;
     session.kind = options.grey ? ImageKind::Grey : ImageKind::Natural;
+    if (Status s = checkOutputs(session); !s.isOk()) {  // before any camera time is spent
+        std::cerr << "aam-capture: error: " << s.message() << "\n";
+        return 1;
+    }
+    std::unique_ptr<FrameSource> source;
+    if (Status s = openSource(options, source); !s.isOk()) {
+        std::cerr << "aam-capture: error: " << s.message() << "\n";
+        return 1;
+    }
+    log::info(source->name() + ": " + describe(source->format()));
     SessionResult result;
     installSignalHandlers();
     const Status outcome = runSession(*source, session, result);
-    if (!options.out.empty() && !options.quiet)
-        std::printf("saved %u frames (%s) to %s\n", result.saved, describe(source->format()).c_str(), options.out.c_str());
-    if (!options.record.empty() && !options.quiet)
-        std::printf("recorded %u frames to %s\n", result.recorded, options.record.c_str());
+    // Only what is on disk under its name is reported (on stderr, as every message).
+    if (result.folderOpened)
+        log::summary("saved " + std::to_string(result.saved) + " frames (" + describe(source->format()) + ") to " +
+                     options.out);
+    if (result.recordingWritten)
+        log::summary("recorded " + std::to_string(result.recorded) + " frames to " + options.record);
     if (!outcome.isOk()) {
         std::cerr << "aam-capture: error: " << outcome.message() << "\n";
         return 1;

@@ -78,7 +78,7 @@ TEST_CASE("EINTR from poll and EAGAIN from DQBUF are retried, not failures", "[c
                                                {"--device", kDevice, "--count", "5", "--out", dir / "out"});
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
-    CHECK(r.err.empty());
+    CHECK(r.err == "aam-capture: saved 5 frames (160x128 YUYV (320 bytes per line)) to " + (dir / "out") + "\n");  // no warning
     requireFramesMatchSources(dir / "out", 5);
 }
 
@@ -205,4 +205,52 @@ TEST_CASE("a device that is busy or missing", "[capture][v4l2][errors]")
                                                      {"--device", "/dev/video43", "--out", dir / "out"});
     CHECK(missing.exitCode == 1);
     CHECK_THAT(missing.err, Catch::Contains("/dev/video43: no such device"));
+}
+
+TEST_CASE("a full disk while recording keeps the complete frames and reports only them", "[capture][v4l2][errors]")
+{
+    TempDir dir;
+    std::filesystem::create_directory(dir / "rec");
+    // Room for the header and two 160x128 YUYV frame records (24 + 40960 bytes each), not three.
+    const std::string room = std::to_string(32 + 2 * (24 + 40960) + 1000);
+    const std::string recording = dir / "rec/r.aamrec";
+    const RunResult r = runCaptureOnFakeDevice(
+        kDevice, fixture("franck_yuyv.aamrec"), "", {"--device", kDevice, "--count", "10", "--record", recording},
+        {{"AAM_FAKE_FULL_DISK_DIR", dir / "rec"}, {"AAM_FAKE_FULL_DISK_BYTES", room}});
+    INFO(r.err);
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains("No space left on device (the recording keeps the 2 complete frames before it)"));
+    CHECK_THAT(r.err, Catch::Contains("recorded 2 frames to " + recording));
+    CHECK(r.out.empty());
+    RecordingReader reader;
+    REQUIRE(reader.open(recording).isOk());
+    const auto served = fixtureFrames("franck_yuyv.aamrec");
+    Frame frame;
+    for (int i = 0; i < 2; ++i) {
+        REQUIRE(reader.next(frame).isOk());
+        CHECK(frame.payload == served[std::size_t(i)].payload);
+    }
+    CHECK(reader.next(frame).isEnd());
+    CHECK(temporaries(dir / "rec").empty());
+}
+
+TEST_CASE("output paths are checked before the camera is opened", "[capture][v4l2][errors]")
+{
+    TempDir dir;
+    // The camera does not exist either: the output's error must come first.
+    RunResult r = runCaptureOnFakeDevice(kDevice, fixture("franck_yuyv.aamrec"), "",
+                                         {"--device", "/dev/video43", "--out", dir / "no/such/out"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains("no/such/out: cannot create output folder: folder " + (dir / "no/such") +
+                                      ": No such file or directory"));
+    CHECK_THAT(r.err, !Catch::Contains("video43"));
+    r = runCaptureOnFakeDevice(kDevice, fixture("franck_yuyv.aamrec"), "",
+                               {"--device", "/dev/video43", "--record", dir / "no/such/r.aamrec"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains("r.aamrec: cannot create recording"));
+    CHECK_THAT(r.err, !Catch::Contains("video43"));
+    CHECK_THAT(r.err, !Catch::Contains("recorded"));
+    r = runCaptureOnFakeDevice(kDevice, fixture("franck_yuyv.aamrec"), "",
+                               {"--device", "/dev/video43", "--record", dir.path()});
+    CHECK_THAT(r.err, Catch::Contains("is a folder; --record takes a file name"));
 }

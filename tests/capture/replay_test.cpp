@@ -27,7 +27,8 @@ void replayMatchesSources(const std::string& name, const std::string& format, co
     const RunResult r = runCapture(args);
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
-    CHECK_THAT(r.out, Catch::Contains("saved 4 frames"));
+    CHECK_THAT(r.err, Catch::Contains("saved 4 frames"));
+    CHECK(r.out.empty());  // every message goes to stderr (docs/capture.md)
     const auto rows = readManifest(dir / "out");
     REQUIRE(rows.size() == 4);
     const auto sources = franckSources();
@@ -230,4 +231,29 @@ TEST_CASE("bad command lines and inputs fail clearly", "[capture][replay][errors
         CHECK(r.exitCode != 0);
         CHECK_THAT(r.err, Catch::Contains("excludes"));
     }
+}
+
+TEST_CASE("the leftover of a killed recording replays its complete frames", "[capture][replay]")
+{
+    TempDir dir;
+    // What SIGKILL during `--record s.aamrec` leaves: the hidden temporary, its last frame cut.
+    auto bytes = readBytes(fixture("franck_yuyv.aamrec"));
+    bytes.resize(32 + 2 * (24 + 40960) + 24 + 1000);
+    const std::string leftover = dir / ".s.aamrec.tmp-4242";
+    writeBytes(leftover, bytes);
+
+    RunResult r = runCapture({"--replay", dir / "s.aamrec", "--out", dir / "out"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains("s.aamrec: cannot open recording: No such file or directory (a recording "
+                                      "stopped before it finished, e.g. by SIGKILL, is left as " + leftover));
+    r = runCapture({"--replay", leftover, "--out", dir / "out"});
+    INFO(r.err);
+    CHECK(r.exitCode == 0);
+    CHECK_THAT(r.err, Catch::Contains("ends inside frame 2 at offset 82000"));
+    CHECK(readManifest(dir / "out").size() == 2);
+
+    // A folder is not a recording (it used to be read as a header of 0 bytes).
+    r = runCapture({"--replay", dir.path(), "--out", dir / "out2"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains(dir.path() + ": is a folder, not a recording"));
 }
