@@ -511,13 +511,15 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
         } else {
             aam::player::renderTestPattern(*space, c, frame);
         }
-        if (player.endFrame(frame, pd) < 0) {
-            std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        // The file output before endFrame: the frame time -v reports is what the whole frame
+        // costs (a slow disk or pipe drops slots, and the figures must show why).
+        if (o.output && !writer.write(frame)) {
+            std::fprintf(stderr, "aam-play: %s\n", writer.error());
             status = 1;
             break;
         }
-        if (o.output && !writer.write(frame)) {
-            std::fprintf(stderr, "aam-play: %s\n", writer.error());
+        if (player.endFrame(frame, pd) < 0) {
+            std::fprintf(stderr, "aam-play: %s\n", pd.text);
             status = 1;
             break;
         }

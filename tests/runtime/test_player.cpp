@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -340,4 +341,35 @@ TEST_CASE("aam-play on a full disk: PNG folder output fails, naming the file, an
     r = play(base + many.string() + " --image ppm", t.path);
     CHECK(r.exit_code == 1);
     CHECK(r.err.find("000001.ppm") != std::string::npos);
+}
+
+TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]")
+{
+    TempDir t;
+    // A Y4M frame of 240x240 (172 kB) does not fit the pipe's 64 kB buffer: each write waits
+    // for the reader, which takes a pause before every read, so writing a frame takes >= 100 ms.
+    const fs::path fifo = t.path / "slow";
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    std::thread reader([&] {
+        std::FILE* f = std::fopen(fifo.c_str(), "rb");
+        static char chunk[65536];
+        do
+            std::this_thread::sleep_for(std::chrono::milliseconds(40));
+        while (f && std::fread(chunk, 1, sizeof chunk, f) > 0);
+        if (f)
+            std::fclose(f);
+    });
+    const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
+    Run r = play("--model " + kModel + " --script " + script + " --fps 4 --frames 4 --pace true -v -o " + fifo.string(),
+                 t.path);
+    reader.join();
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    int reports = 0;
+    for (std::size_t at = r.err.find("frame time p50 "); at != std::string::npos; at = r.err.find("frame time p50 ", at + 1)) {
+        const double p50 = std::atof(r.err.c_str() + at + 15);
+        CHECK(p50 >= 80.0);  // ms: the writes, not only the render (well under 1 ms)
+        ++reports;
+    }
+    CHECK(reports >= 1);
 }

@@ -52,7 +52,9 @@ public:
     // nothing else to play);
     // negative errno: an input failed (diag says which).
     int beginFrame(const float** c, Diagnostic& diag);
-    // Shows the rendered frame on the display (if any) and records the frame time.
+    // Shows the rendered frame on the display (if any) and records the frame time: from the
+    // end of beginFrame's wait to now, so whatever the caller does in between (render, write
+    // a file) is counted.
     int endFrame(const Frame& frame, Diagnostic& diag);
     // Blanks the display to the background (on-stop blank) or leaves the last frame; prints the
     // final statistics when verbose.
