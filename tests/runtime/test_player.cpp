@@ -373,3 +373,31 @@ TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]"
     }
     CHECK(reports >= 1);
 }
+
+TEST_CASE("aam-play --input stdin: at the end of input the face still moves to the last target", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path lines = t.path / "lines.txt", out = t.path / "frames", target = t.path / "target.ppm";
+    writeText(lines, "60 -30 20\nheld-out-0782\n");  // both arrive in the first read, then EOF
+    Run r = play("--model " + kModel + " --input stdin --pace false --size 32x24 --image ppm -o " + out.string() +
+                     "/ < " + lines.string(),
+                 t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    std::size_t frames = 0;
+    for (const auto& entry : fs::directory_iterator(out))
+        frames += entry.path().extension() == ".ppm";
+    // Smoothing 0.1 s at 30 fps covers 28% of the way a frame: about 25 frames to 0.1%.
+    CHECK(frames > 10);
+    CHECK(frames < 60);
+
+    // The last frame is the expression itself, as batch mode renders it.
+    writeText(t.path / "expr.txt", "held-out-0782\n");
+    r = play("--model " + kModel + " --params-file " + (t.path / "expr.txt").string() + " --size 32x24 -o " +
+                 target.string(),
+             t.path);
+    REQUIRE(r.exit_code == 0);
+    char last[32];
+    std::snprintf(last, sizeof last, "%06zu.ppm", frames);
+    CHECK(aamtest::readFile((out / last).c_str()) == aamtest::readFile(target.c_str()));
+}

@@ -12,6 +12,16 @@
 namespace aam::player {
 
 Player::Player() = default;
+
+// Within a thousandth of each parameter's range of the target: the rest of an exponential
+// approach is invisible.
+bool Player::nearTarget(const float* c, const float* target) const
+{
+    for (int i = 0; i < space_->dimension(); ++i)
+        if (std::fabs(c[i] - target[i]) > 1e-3f * space_->limit(i))
+            return false;
+    return true;
+}
 Player::~Player() = default;
 
 int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diagnostic& diag, std::FILE* log)
@@ -105,9 +115,11 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
         if (int r = osc_->poll(); r < 0)
             return diag.fail(r, "reading OSC: %s", std::strerror(-r));
     }
-    // Nothing more can come: stdin ended and there is neither script, OSC nor a limit.
-    if (stdin_ && stdin_->atEnd() && !osc_ && !script_ && options_.frames == 0 && options_.timeout == 0 &&
-        !display_)
+    // Nothing more can come (stdin ended, no script, OSC, display or limit): the motion toward
+    // the last target is finished, as a script's last segment is, and then the run stops.
+    const bool lastMotion = stdin_ && stdin_->atEnd() && !osc_ && !script_ && options_.frames == 0 &&
+                            options_.timeout == 0 && !display_;
+    if (lastMotion && (!live_->hasTarget() || lastTargetShown_))
         return 0;
 
     if (live_->hasTarget()) {
@@ -122,6 +134,10 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
             smootherStarted_ = true;
         }
         std::memcpy(c_, smoother_->step(live_->values()), size_t(n) * sizeof(float));
+        if (lastMotion && nearTarget(c_, live_->values())) {
+            std::memcpy(c_, live_->values(), size_t(n) * sizeof(float));  // the last frame shows it exactly
+            lastTargetShown_ = true;
+        }
     } else if (script_) {
         script_->evaluate(frameTime(), c_);
     } else {

@@ -48,8 +48,8 @@ public:
     Display* display() { return display_.get(); }
 
     // 1: render the frame for *c (space.dimension() values, valid until the next call);
-    // 0: stop (signal, --frames, --timeout: frame slots of 1/fps, or end of stdin with
-    // nothing else to play);
+    // 0: stop (signal, --frames, --timeout: frame slots of 1/fps, or, when stdin has ended with
+    // nothing else to play, once the face has reached the last target);
     // negative errno: an input failed (diag says which).
     int beginFrame(const float** c, Diagnostic& diag);
     // Shows the rendered frame on the display (if any) and records the frame time: from the
@@ -70,6 +70,8 @@ public:
     const LiveTarget& liveTarget() const { return *live_; }
 
 private:
+    bool nearTarget(const float* c, const float* target) const;
+
     PlayerOptions options_;
     const ParameterSpace* space_ = nullptr;
     std::FILE* log_ = stderr;
@@ -88,6 +90,7 @@ private:
     uint64_t shown_ = 0;
     uint64_t liveUpdatesSeen_ = 0;
     bool smootherStarted_ = false;
+    bool lastTargetShown_ = false;  // stdin ended and the last target has been shown
     float c_[kMaxParams] = {};
 };
 
