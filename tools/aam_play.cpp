@@ -7,6 +7,7 @@
 // Links only the runtime, the player library and stb_image_write, so it cross-builds for the
 // board. The frame loops allocate nothing: fixed line buffer, buffers sized before the first frame.
 #include "aam_play_output.h"
+#include "aamrt/format.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
 #include "player.h"
@@ -214,20 +215,49 @@ Buffer allocateAligned(std::size_t bytes)
     return Buffer(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes + 15) / 16 * 16 + 16)));
 }
 
-// Reads the whole model file into a 16-byte-aligned buffer.
+// What the first bytes of a model file say before the whole file is read (a 3 GB file that is
+// no model is refused at once): its .aamq magic and the length its header records. Empty when
+// they fit, else the problem.
+const char* headerProblem(std::FILE* f, std::uint64_t file_bytes)
+{
+    namespace fmt = aamrt::format;
+    std::uint8_t head[fmt::header::kFileBytesOffset + 4] = {};
+    const std::size_t got = std::fread(head, 1, sizeof head, f);
+    if (got < sizeof fmt::kMagic || std::memcmp(head, fmt::kMagic, sizeof fmt::kMagic) != 0)
+        return "not an .aamq model (no AAMQ magic at the start; aam export writes them)";
+    if (got < sizeof head)
+        return "truncated: shorter than the .aamq header";
+    const std::uint8_t* p = head + fmt::header::kFileBytesOffset;
+    const std::uint64_t recorded = p[0] | p[1] << 8 | p[2] << 16 | std::uint64_t(p[3]) << 24;
+    if (recorded != file_bytes)
+        return recorded > file_bytes ? "truncated: shorter than its header says"
+                                     : "longer than its header says (extended or not one model)";
+    return nullptr;
+}
+
+// Reads the whole model file into a 16-byte-aligned buffer, after checking it is one.
 bool readModel(const char* path, Buffer& data, std::size_t& size)
 {
+    errno = 0;
     std::FILE* f = std::fopen(path, "rb");
     struct stat st {};
-    if (!f || fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        std::fprintf(stderr, "aam-play: %s: cannot read the model: %s\n", path, std::strerror(errno ? errno : EINVAL));
+    if (!f || fstat(fileno(f), &st) != 0) {
+        std::fprintf(stderr, "aam-play: %s: cannot read the model: %s\n", path, std::strerror(errno));
         if (f)
             std::fclose(f);
         return false;
     }
+    const char* problem = S_ISDIR(st.st_mode)   ? "is a folder, not a model file"
+                          : !S_ISREG(st.st_mode) ? "is not a regular file (a model is read whole)"
+                                                 : headerProblem(f, std::uint64_t(st.st_size));
+    if (problem) {
+        std::fprintf(stderr, "aam-play: %s: %s\n", path, problem);
+        std::fclose(f);
+        return false;
+    }
     size = std::size_t(st.st_size);
     data = allocateAligned(size);
-    const bool ok = data && std::fread(data.get(), 1, size, f) == size;
+    const bool ok = data && std::fseek(f, 0, SEEK_SET) == 0 && std::fread(data.get(), 1, size, f) == size;
     std::fclose(f);
     if (!ok)
         std::fprintf(stderr, "aam-play: %s: read error\n", path);
@@ -236,51 +266,70 @@ bool readModel(const char* path, Buffer& data, std::size_t& size)
 
 enum class LineKind { Skip, Params, Error };
 
+bool isSpace(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n'; }
+
+// Skips spaces and commas; false for a second comma before the next value (an empty value,
+// which would move every later value to an earlier parameter).
+bool skipSeparators(char*& p, bool first)
+{
+    int commas = 0;
+    while (isSpace(*p) || *p == ',')
+        commas += *p++ == ',';
+    return commas <= (first ? 0 : 1);  // one trailing comma is harmless
+}
+
+// "c1 c2, c3" into c. `non_finite` is set when a value is NaN or infinite (1e40 overflows).
+LineKind parseNumbers(char* p, int modes, float* c, int& count, bool& non_finite, char* message,
+                      std::size_t message_size)
+{
+    count = 0;
+    for (bool first = true;; first = false) {
+        char* start = p;
+        if (!skipSeparators(p, first)) {
+            std::snprintf(message, message_size, "empty value in '%.20s' (write 0 for a parameter left at the mean)",
+                          start);
+            return LineKind::Error;
+        }
+        if (!*p)
+            return LineKind::Params;
+        char* end = nullptr;
+        const float v = std::strtof(p, &end);
+        if (end == p || (*end && !isSpace(*end) && *end != ',')) {
+            std::snprintf(message, message_size, "'%.20s' is not a number", p);
+            return LineKind::Error;
+        }
+        if (count == modes) {
+            std::snprintf(message, message_size, "more than the model's %d appearance parameters", modes);
+            return LineKind::Error;
+        }
+        non_finite |= !std::isfinite(v);
+        c[count++] = v;
+        p = end;
+    }
+}
+
 // Parses "c1 c2, c3" into c (count values) or an expression name. Fills `message` on error.
-LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, char* message, std::size_t message_size)
+LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, bool& non_finite, char* message,
+                   std::size_t message_size)
 {
     char* p = line;
     while (*p == ' ' || *p == '\t')
         ++p;
     if (*p == 0 || *p == '\n' || *p == '\r' || *p == '#')
         return LineKind::Skip;
-    const bool numeric = (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || *p == '.' ||
+    const bool numeric = (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || *p == '.' || *p == ',' ||
                          !std::strncmp(p, "nan", 3) || !std::strncmp(p, "inf", 3);
-    if (!numeric) {
-        char* end = p + std::strcspn(p, " \t\r\n,");
-        *end = 0;
-        const int e = model.findExpression(p);
-        if (e < 0) {
-            std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model", p);
-            return LineKind::Error;
-        }
-        model.expressionParams(e, c);
-        count = model.modeCount();
-        return LineKind::Params;
+    if (numeric)
+        return parseNumbers(p, model.modeCount(), c, count, non_finite, message, message_size);
+    char* end = p + std::strcspn(p, " \t\r\n,");
+    *end = 0;
+    const int e = model.findExpression(p);
+    if (e < 0) {
+        std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model", p);
+        return LineKind::Error;
     }
-    count = 0;
-    while (*p) {
-        while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r' || *p == '\n')
-            ++p;
-        if (!*p)
-            break;
-        char* end = nullptr;
-        const float v = std::strtof(p, &end);
-        if (end == p) {
-            std::snprintf(message, message_size, "'%.20s' is not a number", p);
-            return LineKind::Error;
-        }
-        if (count == model.modeCount()) {
-            std::snprintf(message, message_size, "more than the model's %d appearance parameters", model.modeCount());
-            return LineKind::Error;
-        }
-        c[count++] = v;
-        p = end;
-        if (*p && *p != ' ' && *p != '\t' && *p != ',' && *p != '\r' && *p != '\n') {
-            std::snprintf(message, message_size, "'%.20s' is not a number", p);
-            return LineKind::Error;
-        }
-    }
+    model.expressionParams(e, c);
+    count = model.modeCount();
     return LineKind::Params;
 }
 
@@ -363,6 +412,19 @@ bool openWriter(const Options& o, int width, int height, aamrt::PixelFormat form
     return true;
 }
 
+// What is wrong with a line fgets read, or null: too long for the buffer, or holding a NUL
+// byte (which ends fgets' string early, so it looks like a line without its newline).
+const char* lineProblem(const char* line, std::size_t buffer_size, std::FILE* stream)
+{
+    if (std::strchr(line, '\n') || std::feof(stream))
+        return nullptr;
+    static char text[64];
+    if (std::strlen(line) < buffer_size - 1)
+        return "a NUL byte in the line (not a text file?)";
+    std::snprintf(text, sizeof text, "line longer than %zu bytes", buffer_size - 1);
+    return text;
+}
+
 // Batch mode: one frame per line of the parameter file.
 int runBatch(const Options& o, int fps, Runtime& rt)
 {
@@ -388,15 +450,22 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     char message[256];
     long line_number = 0, frames = 0;
     int status = 0;
+    bool warned_non_finite = false;
     while (std::fgets(line, sizeof line, params)) {
         ++line_number;
-        if (!std::strchr(line, '\n') && !std::feof(params)) {
-            std::fprintf(stderr, "aam-play: %s:%ld: line longer than %zu bytes\n", o.params, line_number, sizeof line - 1);
+        if (const char* problem = lineProblem(line, sizeof line, params)) {
+            std::fprintf(stderr, "aam-play: %s:%ld: %s\n", o.params, line_number, problem);
             status = 1;
             break;
         }
         int count = 0;
-        const LineKind kind = parseLine(line, rt.model, c.get(), count, message, sizeof message);
+        bool non_finite = false;
+        const LineKind kind = parseLine(line, rt.model, c.get(), count, non_finite, message, sizeof message);
+        if (non_finite && !warned_non_finite) {
+            std::fprintf(stderr, "aam-play: %s:%ld: warning: a NaN or infinite value (or one beyond float range); "
+                         "such a frame is the mean face (said once)\n", o.params, line_number);
+            warned_non_finite = true;
+        }
         if (kind == LineKind::Skip)
             continue;
         if (kind == LineKind::Error) {

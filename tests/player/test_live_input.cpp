@@ -129,7 +129,10 @@ TEST_CASE("stdin: malformed lines are counted, logged once per kind and skipped"
         "smile much\n"      // bad weight
         "smile 1 2\n"       // extra tokens
         "0.1 nan\n"         // non-finite
-        "0.2 inf\n";
+        "0.2 inf\n"
+        "garbage here\n"   // an unknown name, not a bad weight
+        "1,,2\n"           // an empty value: not read as 1,2
+        ",1\n";
     CHECK(input.feed(bad.data(), bad.size()) == 0);
     std::string longLine(3000, '1');
     longLine += "\n";
@@ -139,13 +142,14 @@ TEST_CASE("stdin: malformed lines are counted, logged once per kind and skipped"
     CHECK(target.updates() == 1);
     CHECK(faults.count(Fault::BadNumber) == 2);
     CHECK(faults.count(Fault::TooManyValues) == 1);
-    CHECK(faults.count(Fault::UnknownExpression) == 1);
+    CHECK(faults.count(Fault::UnknownExpression) == 2);
     CHECK(faults.count(Fault::BadWeight) == 1);
     CHECK(faults.count(Fault::ExtraTokens) == 1);
     CHECK(faults.count(Fault::NonFinite) == 2);
+    CHECK(faults.count(Fault::EmptyValue) == 2);
     CHECK(faults.count(Fault::LineTooLong) == 1);
-    CHECK(faults.total() == 9);
-    CHECK(countLines(log) == 7);  // one log line per kind
+    CHECK(faults.total() == 12);
+    CHECK(countLines(log) == 8);  // one log line per kind
     // After an overlong line, the next line is read normally.
     std::string after = "0.3\n";
     CHECK(input.feed(after.data(), after.size()) == 1);

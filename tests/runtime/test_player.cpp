@@ -401,3 +401,83 @@ TEST_CASE("aam-play --input stdin: at the end of input the face still moves to t
     std::snprintf(last, sizeof last, "%06zu.ppm", frames);
     CHECK(aamtest::readFile((out / last).c_str()) == aamtest::readFile(target.c_str()));
 }
+
+TEST_CASE("aam-play's messages say what is wrong", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path params = t.path / "c.txt", out = t.path / "out.y4m";
+    const std::string base = "--model " + kModel + " --size 16x8 -o " + out.string() + " --params-file " + params.string();
+
+    // An empty value would shift the later values to earlier parameters.
+    writeText(params, "1,,2\n");
+    Run r = play(base, t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("c.txt:1: empty value") != std::string::npos);
+    writeText(params, "0\n,1\n");
+    r = play(base, t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("c.txt:2: empty value") != std::string::npos);
+    writeText(params, "1, 2,\n");  // a trailing comma shifts nothing
+    CHECK(play(base, t.path).exit_code == 0);
+
+    // Values beyond float range, infinite or NaN: said once, with the line.
+    writeText(params, "0\n1e40\ninf 1\nnan\n");
+    r = play(base, t.path);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.find("c.txt:2: warning: a NaN or infinite value") != std::string::npos);
+    CHECK(r.err.find("c.txt:3") == std::string::npos);
+
+    // A NUL byte is not a long line.
+    writeText(params, std::string("0 1\0 2\n", 7));
+    r = play(base, t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("c.txt:1: a NUL byte in the line") != std::string::npos);
+
+    writeText(params, "0\n");
+    r = play("--model " + kModel + " --params-file " + params.string() + " -o " + out.string() + " --size 4294967297x1",
+             t.path);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--size must be WxH with sides 1..8192, got: 4294967297x1") != std::string::npos);
+
+    r = play("--model " + t.path.string() + " --params-file " + params.string() + " -o " + out.string(), t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find(t.path.string() + ": is a folder, not a model file") != std::string::npos);
+}
+
+TEST_CASE("aam-play checks a model's header before reading the whole file", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path params = t.path / "c.txt", out = t.path / "out.y4m", big = t.path / "big.aamq";
+    writeText(params, "0\n");
+    // 3 GB of nothing (sparse): refused from its first bytes, at once.
+    std::ofstream(big).put('x');
+    fs::resize_file(big, 3ull << 30);
+    const auto start = std::chrono::steady_clock::now();
+    Run r = play("--model " + big.string() + " --params-file " + params.string() + " -o " + out.string(), t.path);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("big.aamq: not an .aamq model") != std::string::npos);
+    CHECK(seconds < 1.0);
+
+    // A real model with bytes appended: its header says how long it is.
+    auto model = aamtest::readFile(kModel.c_str());
+    model.resize(model.size() + 100);
+    std::ofstream(t.path / "long.aamq", std::ios::binary).write(reinterpret_cast<const char*>(model.data()), long(model.size()));
+    r = play("--model " + (t.path / "long.aamq").string() + " --params-file " + params.string() + " -o " + out.string(),
+             t.path);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("long.aamq: longer than its header says") != std::string::npos);
+}
+
+TEST_CASE("aam-play --display drm: on something that is not a DRM device says so", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path fake = t.path / "fb0";
+    writeText(fake, std::string(4096, '\0'));
+    Run r = play("--test-pattern --frames 1 --display drm:" + fake.string(), t.path);
+    CHECK(r.exit_code == 1);
+    if (r.err.find("built without libdrm") != std::string::npos)
+        return;
+    CHECK(r.err.find("fb0: is not a DRM device") != std::string::npos);
+}

@@ -124,6 +124,13 @@ int DrmDisplay::open(const DrmSettings& s, Diagnostic& diag)
     fd_ = ::open(s.path, O_RDWR | O_CLOEXEC);
     if (fd_ < 0)
         return diag.failAt(-errno, s.path, 0, "cannot open DRM device: %s", std::strerror(errno));
+    // Anything else (a framebuffer, a file) fails every DRM ioctl; say what it is not.
+    if (drmVersionPtr version = drmGetVersion(fd_)) {
+        drmFreeVersion(version);
+    } else {
+        close();
+        return diag.failAt(-ENOTTY, s.path, 0, "is not a DRM device (/dev/dri/cardN; a framebuffer /dev/fbN is fbdev:PATH)");
+    }
     uint64_t dumb = 0;
     if (drmGetCap(fd_, DRM_CAP_DUMB_BUFFER, &dumb) < 0 || !dumb) {
         close();

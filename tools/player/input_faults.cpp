@@ -12,6 +12,7 @@ const char* faultName(Fault fault)
     case Fault::BadWeight: return "expression weight is not a number";
     case Fault::ExtraTokens: return "text after 'name weight'";
     case Fault::LineTooLong: return "line too long";
+    case Fault::EmptyValue: return "empty value between commas (it would shift the values after it)";
     case Fault::OscMalformed: return "malformed OSC packet";
     case Fault::OscUnknownAddress: return "unknown OSC address";
     case Fault::OscBadArguments: return "OSC arguments of the wrong type";

@@ -15,6 +15,7 @@ enum class Fault : uint8_t {
     BadWeight,          // `name weight` whose weight is not a number
     ExtraTokens,        // text after `name weight`
     LineTooLong,        // a stdin line longer than the line buffer
+    EmptyValue,         // ",," or a leading comma: an empty value would shift the later ones
     OscMalformed,       // truncated packet, bad padding, missing type tags, bad bundle
     OscUnknownAddress,  // an address other than /aam/c and /aam/expr
     OscBadArguments,    // argument types that do not fit the address

@@ -42,6 +42,16 @@ TextParse failed(Fault fault, const char* begin, const char* end)
     return parse;
 }
 
+// Commas in [begin, end): more than one between two values (or one before the first) is an
+// empty value, which must not silently move the values after it to earlier parameters.
+int commasIn(const char* begin, const char* end)
+{
+    int n = 0;
+    for (const char* p = begin; p < end; ++p)
+        n += *p == ',';
+    return n;
+}
+
 bool looksNumeric(char ch)
 {
     return (ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == '.';
@@ -73,6 +83,8 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
     ok.result = TextResult::Target;
     if (looksNumeric(*tb) || (te - tb >= 3 && (std::strncmp(tb, "nan", 3) == 0 || std::strncmp(tb, "inf", 3) == 0))) {
         int count = 0;
+        if (commasIn(begin, tb) > 0)
+            return failed(Fault::EmptyValue, begin, te);
         do {
             float v;
             if (!parseNumber(tb, te, &v))
@@ -82,7 +94,12 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
             if (count == n)
                 return failed(Fault::TooManyValues, tb, te);
             c[count++] = v;
-        } while (nextToken(&pos, end, &tb, &te));
+            const char* previousEnd = te;
+            if (!nextToken(&pos, end, &tb, &te))
+                break;
+            if (commasIn(previousEnd, tb) > 1)
+                return failed(Fault::EmptyValue, previousEnd, tb);
+        } while (true);
         for (int i = count; i < n; ++i)
             c[i] = 0.0f;
         return ok;
@@ -93,6 +110,9 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
         return failed(Fault::UnknownExpression, tb, te);
     std::memcpy(name, tb, size_t(te - tb));
     name[te - tb] = '\0';
+    // The name first: "garbage here" is an unknown expression, not a bad weight.
+    if (std::strcmp(name, "neutral") != 0 && !space.expression(name, c))
+        return failed(Fault::UnknownExpression, name, name + std::strlen(name));
     float weight = 1.0f;
     if (nextToken(&pos, end, &tb, &te)) {
         if (!parseNumber(tb, te, &weight))
