@@ -8,10 +8,21 @@ set(CMAKE_C_COMPILER arm-linux-gnueabihf-gcc)
 set(CMAKE_CXX_COMPILER arm-linux-gnueabihf-g++)
 set(CMAKE_C_FLAGS_INIT "-march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard")
 set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard")
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm;-L;/usr/arm-linux-gnueabihf)
 # Target libraries come from the cross toolchain's own sysroot; header-only host packages
 # (Catch2, stb) are found by explicit paths in the build files.
-set(CMAKE_FIND_ROOT_PATH /usr/arm-linux-gnueabihf)
+set(CMAKE_LIBRARY_ARCHITECTURE arm-linux-gnueabihf)
+# Optional: -DAAM_SYSROOT=DIR, the board's own libraries unpacked from Debian packages (for DRM
+# output: libdrm-dev and libdrm2, tests/qemu/fetch-debs.sh; firmware-config/README.md). Searched
+# after the toolchain's own folder; pkg-config is pointed at it by tools/player/CMakeLists.txt.
+set(AAM_SYSROOT "" CACHE PATH "Unpacked target packages (e.g. libdrm-dev), optional")
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES AAM_SYSROOT)
+set(CMAKE_FIND_ROOT_PATH /usr/arm-linux-gnueabihf ${AAM_SYSROOT})
+if(AAM_SYSROOT)
+  # Programs run under qemu-user (the tests) find the sysroot's shared libraries too.
+  set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm;-L;/usr/arm-linux-gnueabihf;-E;LD_LIBRARY_PATH=${AAM_SYSROOT}/usr/lib/arm-linux-gnueabihf)
+else()
+  set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm;-L;/usr/arm-linux-gnueabihf)
+endif()
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)

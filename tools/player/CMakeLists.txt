@@ -29,20 +29,40 @@ target_compile_options(aam_player PRIVATE -fno-exceptions)
 
 option(AAM_PLAYER_DRM "DRM/KMS output in the player (needs libdrm)" ON)
 find_package(PkgConfig QUIET)
-# In a cross build the host's pkg-config would report the host's libdrm: only ask it when it
-# has been pointed at the target's libraries (PKG_CONFIG_LIBDIR or PKG_CONFIG_SYSROOT_DIR).
+# A cross build finds the board's libdrm in AAM_SYSROOT (unpacked arm64/armhf packages, given to
+# the toolchain files) or wherever PKG_CONFIG_LIBDIR/PKG_CONFIG_SYSROOT_DIR point. pkg-config is
+# pointed at AAM_SYSROOT here, right before asking it: a toolchain file's set(ENV ...) is undone
+# by CMake's compiler checks, which run the toolchain file again without AAM_SYSROOT.
+if(CMAKE_CROSSCOMPILING AND AAM_SYSROOT)
+  set(ENV{PKG_CONFIG_LIBDIR} "${AAM_SYSROOT}/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/pkgconfig:${AAM_SYSROOT}/usr/share/pkgconfig")
+  set(ENV{PKG_CONFIG_SYSROOT_DIR} "${AAM_SYSROOT}")
+endif()
+# Otherwise, in a cross build the host's pkg-config would report the host's libdrm: only ask it
+# when it has been pointed at the target's libraries.
 set(_player_pkg_config_usable ON)
 if(CMAKE_CROSSCOMPILING AND NOT DEFINED ENV{PKG_CONFIG_LIBDIR} AND NOT DEFINED ENV{PKG_CONFIG_SYSROOT_DIR})
   set(_player_pkg_config_usable OFF)
 endif()
 if(AAM_PLAYER_DRM AND PKG_CONFIG_FOUND AND _player_pkg_config_usable)
-  pkg_check_modules(AAM_LIBDRM QUIET IMPORTED_TARGET libdrm)
+  pkg_check_modules(AAM_LIBDRM QUIET libdrm)
 endif()
 if(AAM_LIBDRM_FOUND)
-  target_link_libraries(aam_player PUBLIC PkgConfig::AAM_LIBDRM)
+  # The library file itself, from the folders pkg-config names: pkg-config's imported target
+  # would look for it only under CMAKE_FIND_ROOT_PATH, which need not hold the sysroot, and
+  # then link a bare -ldrm that the cross linker cannot find.
+  find_library(AAM_LIBDRM_FILE NAMES drm HINTS ${AAM_LIBDRM_LIBRARY_DIRS} NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH)
+  if(NOT AAM_LIBDRM_FILE AND NOT CMAKE_CROSSCOMPILING)
+    find_library(AAM_LIBDRM_FILE NAMES drm)  # native: the system's library folders
+  endif()
+  if(NOT AAM_LIBDRM_FILE)
+    message(FATAL_ERROR "aam_player: pkg-config reports libdrm ${AAM_LIBDRM_VERSION}, but libdrm.so is not in "
+                        "'${AAM_LIBDRM_LIBRARY_DIRS}' (install libdrm-dev for the target there, or -DAAM_PLAYER_DRM=OFF)")
+  endif()
+  target_include_directories(aam_player SYSTEM PUBLIC ${AAM_LIBDRM_INCLUDE_DIRS})
+  target_link_libraries(aam_player PUBLIC ${AAM_LIBDRM_FILE})
   target_compile_definitions(aam_player PRIVATE AAM_PLAYER_HAVE_DRM=1)
   set_property(GLOBAL PROPERTY AAM_PLAYER_HAVE_DRM ON)
-  message(STATUS "aam_player: DRM/KMS output with libdrm ${AAM_LIBDRM_VERSION}")
+  message(STATUS "aam_player: DRM/KMS output with libdrm ${AAM_LIBDRM_VERSION} (${AAM_LIBDRM_FILE})")
 else()
   message(STATUS "aam_player: libdrm not found, DRM/KMS output left out (framebuffer only)")
 endif()
