@@ -481,3 +481,13 @@ TEST_CASE("aam-play --display drm: on something that is not a DRM device says so
         return;
     CHECK(r.err.find("fb0: is not a DRM device") != std::string::npos);
 }
+
+TEST_CASE("aam-play --on-stop keep with a DRM display says the frame cannot stay", "[runtime][player]")
+{
+    TempDir t;
+    const fs::path fake = t.path / "card0";
+    writeText(fake, "x");
+    Run r = play("--test-pattern --frames 1 --on-stop keep --display drm:" + fake.string(), t.path);
+    CHECK(r.exit_code == 1);  // a file is no DRM device; the note comes first
+    CHECK(r.err.find("on-stop keep cannot keep the last frame on a DRM display") != std::string::npos);
+}

@@ -60,6 +60,12 @@ int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diag
             return r;
         display_ = std::move(fb);
     } else if (options.display == DisplayKind::Drm) {
+        // The kernel removes a program's DRM framebuffers when it exits, and with them the
+        // picture: there is nothing for "keep" to leave on the screen.
+        if (options.onStop == StopAction::Keep && log_)
+            std::fprintf(log_, "aam-play: note: on-stop keep cannot keep the last frame on a DRM display (the kernel "
+                               "removes a program's framebuffers when it exits); the CRTC goes back to what it showed "
+                               "before, if anything; fbdev:/dev/fbN keeps it\n");
         auto drm = std::make_unique<DrmDisplay>();
         DrmSettings s;
         s.path = options.displayPath.c_str();
