@@ -33,6 +33,7 @@ const char* const kUsage =
     "comments are skipped; F may be - for stdin).\n"
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
+    "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
     "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
     "                       with --raw: raw frames in --format, back to back, as a framebuffer takes them\n"

@@ -13,6 +13,7 @@
 #include <string>
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -346,21 +347,21 @@ TEST_CASE("aam-play on a full disk: PNG folder output fails, naming the file, an
 TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]")
 {
     TempDir t;
-    // A Y4M frame of 240x240 (172 kB) does not fit the pipe's 64 kB buffer: each write waits
-    // for the reader, which takes a pause before every read, so writing a frame takes >= 100 ms.
+    // A Y4M frame of 240x240 (172 kB) does not fit the pipe's 64 kB buffer: its write ends only
+    // once 107 kB of it have been read, which takes at least two reads of at most 64 kB, and the
+    // reader pauses 100 ms after each, so writing a frame takes >= 100 ms.
     const fs::path fifo = t.path / "slow";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
     std::thread reader([&] {
-        std::FILE* f = std::fopen(fifo.c_str(), "rb");
+        const int fd = ::open(fifo.c_str(), O_RDONLY);
         static char chunk[65536];
-        do
-            std::this_thread::sleep_for(std::chrono::milliseconds(40));
-        while (f && std::fread(chunk, 1, sizeof chunk, f) > 0);
-        if (f)
-            std::fclose(f);
+        while (fd >= 0 && ::read(fd, chunk, sizeof chunk) > 0)
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        if (fd >= 0)
+            ::close(fd);
     });
     const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
-    Run r = play("--model " + kModel + " --script " + script + " --fps 4 --frames 4 --pace true -v -o " + fifo.string(),
+    Run r = play("--model " + kModel + " --script " + script + " --fps 2 --frames 4 --pace true -v -o " + fifo.string(),
                  t.path);
     reader.join();
     INFO(r.err);
@@ -368,10 +369,11 @@ TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]"
     int reports = 0;
     for (std::size_t at = r.err.find("frame time p50 "); at != std::string::npos; at = r.err.find("frame time p50 ", at + 1)) {
         const double p50 = std::atof(r.err.c_str() + at + 15);
-        CHECK(p50 >= 80.0);  // ms: the writes, not only the render (well under 1 ms)
+        CHECK(p50 >= 50.0);  // ms: the writes, not only the render (well under 1 ms)
         ++reports;
     }
     CHECK(reports >= 1);
+    CHECK(r.err.find(" 0.0 fps") == std::string::npos);  // no report of an empty last second
 }
 
 TEST_CASE("aam-play --input stdin: at the end of input the face still moves to the last target", "[runtime][player]")

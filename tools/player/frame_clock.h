@@ -44,6 +44,8 @@ public:
     // (or force). Returns true when it reported.
     bool report(int64_t now, bool force, char* line, int lineSize);
     uint64_t totalFrames() const { return totalFrames_; }
+    // No frame and no dropped slot since the last report (a final report would say "0.0 fps").
+    bool windowEmpty() const { return windowFrames_ == 0 && windowDropped_ == 0; }
 
     struct Summary {
         double fps = 0, p50Ms = 0, p99Ms = 0;

@@ -178,8 +178,9 @@ int Player::finish(Diagnostic& diag)
         result = display_->clear(options_.background, diag);
     if (options_.verbose > 0 && log_) {
         char line[200];
-        stats_.report(monotonicNanoseconds(), true, line, sizeof line);
-        std::fprintf(log_, "%s\n", line);
+        // The last partial second, unless the last report already covered every frame.
+        if (!stats_.windowEmpty() && stats_.report(monotonicNanoseconds(), true, line, sizeof line))
+            std::fprintf(log_, "%s\n", line);
         std::fprintf(log_, "aam-play: %llu frames shown, %llu dropped, %llu bad input lines/packets skipped\n",
                      (unsigned long long)shown_, (unsigned long long)clock_.dropped(),
                      (unsigned long long)faults_.total());
