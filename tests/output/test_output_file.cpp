@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -50,6 +51,16 @@ bool writeWhole(const fs::path& path, const std::string& text)
 std::size_t entries(const fs::path& dir)
 {
     return std::size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+
+// If the program failed before opening the FIFO, the reader still waits in open(): a writer
+// that opens and closes at once lets it see the end (and the test fail instead of hanging).
+void releaseFifoReader(const fs::path& fifo)
+{
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // fails (ENXIO) once the reader is gone
+    if (fd >= 0)
+        ::close(fd);
 }
 
 }  // namespace
@@ -120,6 +131,7 @@ TEST_CASE("output file: a FIFO is written through and stays a FIFO", "[output]")
     std::string received;
     std::thread reader([&] { received = readText(fifo); });
     const bool written = writeWhole(fifo, "through the pipe");
+    releaseFifoReader(fifo);
     reader.join();
     CHECK(written);
     CHECK(received == "through the pipe");

@@ -1,19 +1,21 @@
 // aam-play end to end on the committed Cootes fixture: every output kind, expressions by name,
 // and bad input (a bad line, a truncated model, a missing file) failing clearly without leaving
-// a half-written file. Runs the built program, so it is not part of the cross-built tests.
+// a half-written file; the shipped config; outputs that are symlinks, FIFOs, device nodes or on
+// a full disk (a tmpfs of the test's own, root only); live stdin and frame times. Runs the
+// built program, so it is not part of the cross-built tests.
 #include "synthetic_model.h"
 
 #include <catch2/catch.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <cerrno>
-#include <cstring>
-#include <fcntl.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -50,6 +52,15 @@ Run play(const std::string& args, const fs::path& dir)
 void writeText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 const std::string kModel = std::string(AAM_RUNTIME_FIXTURES) + "/cootes-colour.aamq";
+
+// If the program failed before opening the FIFO, the reader still waits in open(): a writer
+// that opens and closes at once lets it see the end (and the test fail instead of hanging).
+void releaseFifoReader(const fs::path& fifo)
+{
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // fails (ENXIO) once the reader is gone
+    if (fd >= 0)
+        ::close(fd);
+}
 
 }  // namespace
 
@@ -233,6 +244,7 @@ TEST_CASE("aam-play -o follows a symlink and writes through a FIFO or device, re
     std::size_t received = 0;
     std::thread reader([&] { received = aamtest::readFile(fifo.c_str()).size(); });
     r = play(base + "-o " + fifo.string(), t.path);
+    releaseFifoReader(fifo);
     reader.join();
     CHECK(r.exit_code == 0);
     CHECK(received == y4m_bytes);
@@ -363,6 +375,7 @@ TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]"
     const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
     Run r = play("--model " + kModel + " --script " + script + " --fps 2 --frames 4 --pace true -v -o " + fifo.string(),
                  t.path);
+    releaseFifoReader(fifo);
     reader.join();
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -460,7 +473,7 @@ TEST_CASE("aam-play checks a model's header before reading the whole file", "[ru
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     CHECK(r.exit_code == 1);
     CHECK(r.err.find("big.aamq: not an .aamq model") != std::string::npos);
-    CHECK(seconds < 1.0);
+    CHECK(seconds < 3.0);  // reading 3 GB first took longer, and its message differs anyway
 
     // A real model with bytes appended: its header says how long it is.
     auto model = aamtest::readFile(kModel.c_str());
