@@ -3,6 +3,7 @@
 // couple of dB under the measured values: GREY is lossless; YUYV and NV12 lose only chroma
 // resolution and rounding (>= 37 / 35 dB against the RGB source); MJPEG at quality 90 >= 34 dB;
 // the luma of YUYV (--grey) >= 50 dB against the photo's grey.
+#include "../output/fifo_reader.h"
 #include "recording.h"
 #include "test_util.h"
 
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
+#include <sys/stat.h>
 
 using namespace aam::capture;
 using namespace aam::capture::test;
@@ -256,4 +258,25 @@ TEST_CASE("the leftover of a killed recording replays its complete frames", "[ca
     r = runCapture({"--replay", dir.path(), "--out", dir / "out2"});
     CHECK(r.exitCode == 1);
     CHECK_THAT(r.err, Catch::Contains(dir.path() + ": is a folder, not a recording"));
+}
+
+TEST_CASE("a recording through a symlink keeps the link, into a FIFO keeps the FIFO", "[capture][replay]")
+{
+    TempDir dir;
+    const std::string real = dir / "real.aamrec", link = dir / "link.aamrec", fifo = dir / "pipe.aamrec";
+    std::ofstream(real) << "old";
+    std::filesystem::create_symlink("real.aamrec", link);
+    RunResult r = runCapture({"--replay", fixture("franck_grey.aamrec"), "--record", link});
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    CHECK(std::filesystem::is_symlink(link));
+    CHECK(readBytes(real) == readBytes(fixture("franck_grey.aamrec")));  // the same frames, re-recorded
+
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    aam::test::FifoReader reader(fifo);
+    r = runCapture({"--replay", fixture("franck_grey.aamrec"), "--record", fifo});
+    const auto& received = reader.finish();
+    CHECK(r.exitCode == 0);
+    CHECK(std::filesystem::is_fifo(fifo));
+    CHECK(received == readBytes(fixture("franck_grey.aamrec")));
 }

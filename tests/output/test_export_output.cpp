@@ -1,14 +1,14 @@
 // `aam export -o` writes as every program's -o does (output/output_file.h): through a symlink
 // (the link stays, its target gets the model) and straight into a FIFO (which stays a FIFO).
+#include "fifo_reader.h"
+
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
-#include <thread>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -25,7 +25,7 @@ struct TempDir {
     fs::path path;
 };
 
-int aam(const std::string& args, const fs::path& dir)
+int runAam(const std::string& args, const fs::path& dir)
 {
     const std::string command = std::string(AAM_TOOL) + " " + args + " > " + (dir / "out.txt").string() + " 2>&1";
     const int status = std::system(command.c_str());
@@ -46,26 +46,22 @@ TEST_CASE("aam export -o follows a symlink and writes through a FIFO", "[output]
 {
     TempDir t;
     const fs::path model = t.path / "m.aam";
-    REQUIRE(aam("train " + std::string(AAM_DATA_DIR) + "/cootes/train -o " + model.string(), t.path) == 0);
+    REQUIRE(runAam("train " + std::string(AAM_DATA_DIR) + "/cootes/train -o " + model.string(), t.path) == 0);
 
     const fs::path real = t.path / "real.aamq", link = t.path / "link.aamq";
     std::ofstream(real) << "old";
     fs::create_symlink("real.aamq", link);
-    REQUIRE(aam("export " + model.string() + " -o " + link.string() + " --no-report", t.path) == 0);
+    REQUIRE(runAam("export " + model.string() + " -o " + link.string() + " --no-report", t.path) == 0);
     CHECK(fs::is_symlink(link));
     const std::string exported = readText(real);
     CHECK(exported.compare(0, 8, kAamqMagic) == 0);
 
     const fs::path fifo = t.path / "pipe.aamq";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-    std::string received;
-    std::thread reader([&] { received = readText(fifo); });
-    const int status = aam("export " + model.string() + " -o " + fifo.string() + " --no-report", t.path);
-    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // releases the reader if export never opened it
-    if (fd >= 0)
-        ::close(fd);
-    reader.join();
+    aam::test::FifoReader reader(fifo.string());
+    const int status = runAam("export " + model.string() + " -o " + fifo.string() + " --no-report", t.path);
+    const auto& received = reader.finish();
     CHECK(status == 0);
     CHECK(fs::is_fifo(fifo));
-    CHECK(received == exported);
+    CHECK(std::string(received.begin(), received.end()) == exported);
 }

@@ -2,6 +2,7 @@
 // atomically, permissions kept), a symlink and a chain of them (the target replaced, the link
 // kept), a dangling link, a FIFO and a character device (written through, never replaced),
 // a folder (refused), and write failures (the target keeps what it had).
+#include "fifo_reader.h"
 #include "output_file.h"
 
 #include <catch2/catch.hpp>
@@ -54,14 +55,6 @@ std::size_t entries(const fs::path& dir)
 }
 
 
-// If the program failed before opening the FIFO, the reader still waits in open(): a writer
-// that opens and closes at once lets it see the end (and the test fail instead of hanging).
-void releaseFifoReader(const fs::path& fifo)
-{
-    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // fails (ENXIO) once the reader is gone
-    if (fd >= 0)
-        ::close(fd);
-}
 
 }  // namespace
 
@@ -128,13 +121,11 @@ TEST_CASE("output file: a FIFO is written through and stays a FIFO", "[output]")
     TempDir t;
     const fs::path fifo = t.path / "pipe";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-    std::string received;
-    std::thread reader([&] { received = readText(fifo); });
+    aam::test::FifoReader reader(fifo.string());
     const bool written = writeWhole(fifo, "through the pipe");
-    releaseFifoReader(fifo);
-    reader.join();
+    const auto& received = reader.finish();
     CHECK(written);
-    CHECK(received == "through the pipe");
+    CHECK(std::string(received.begin(), received.end()) == "through the pipe");
     CHECK(fs::is_fifo(fifo));
     CHECK(entries(t.path) == 1);  // no temporary was made beside it
 }

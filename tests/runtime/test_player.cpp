@@ -3,6 +3,7 @@
 // a half-written file; the shipped config; outputs that are symlinks, FIFOs, device nodes or on
 // a full disk (a tmpfs of the test's own, root only); live stdin and frame times. Runs the
 // built program, so it is not part of the cross-built tests.
+#include "../output/fifo_reader.h"
 #include "synthetic_model.h"
 
 #include <catch2/catch.hpp>
@@ -53,14 +54,6 @@ void writeText(const fs::path& path, const std::string& text) { std::ofstream(pa
 
 const std::string kModel = std::string(AAM_RUNTIME_FIXTURES) + "/cootes-colour.aamq";
 
-// If the program failed before opening the FIFO, the reader still waits in open(): a writer
-// that opens and closes at once lets it see the end (and the test fail instead of hanging).
-void releaseFifoReader(const fs::path& fifo)
-{
-    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // fails (ENXIO) once the reader is gone
-    if (fd >= 0)
-        ::close(fd);
-}
 
 }  // namespace
 
@@ -241,13 +234,10 @@ TEST_CASE("aam-play -o follows a symlink and writes through a FIFO or device, re
 
     const fs::path fifo = t.path / "pipe";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-    std::size_t received = 0;
-    std::thread reader([&] { received = aamtest::readFile(fifo.c_str()).size(); });
+    aam::test::FifoReader reader(fifo.string());
     r = play(base + "-o " + fifo.string(), t.path);
-    releaseFifoReader(fifo);
-    reader.join();
     CHECK(r.exit_code == 0);
-    CHECK(received == y4m_bytes);
+    CHECK(reader.finish().size() == y4m_bytes);
     CHECK(fs::is_fifo(fifo));
 
     // A private null device node (root only): written through, still a device afterwards.
@@ -364,19 +354,11 @@ TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]"
     // reader pauses 100 ms after each, so writing a frame takes >= 100 ms.
     const fs::path fifo = t.path / "slow";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-    std::thread reader([&] {
-        const int fd = ::open(fifo.c_str(), O_RDONLY);
-        static char chunk[65536];
-        while (fd >= 0 && ::read(fd, chunk, sizeof chunk) > 0)
-            std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        if (fd >= 0)
-            ::close(fd);
-    });
+    aam::test::FifoReader reader(fifo.string(), std::chrono::milliseconds(100));
     const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
     Run r = play("--model " + kModel + " --script " + script + " --fps 2 --frames 4 --pace true -v -o " + fifo.string(),
                  t.path);
-    releaseFifoReader(fifo);
-    reader.join();
+    reader.finish();
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
     int reports = 0;
