@@ -158,6 +158,27 @@ bool run(const char* card, int rotation, PixelFormat format, const ParameterSpac
     return ok;
 }
 
+// What the first active CRTC scans out once the player has closed the device (docs/player.md:
+// on-stop keep cannot keep a frame on DRM; this shows what is left instead).
+void reportAfterClose(const char* card)
+{
+    int fd = ::open(card, O_RDWR | O_CLOEXEC);
+    drmModeRes* res = fd >= 0 ? drmModeGetResources(fd) : nullptr;
+    unsigned buffer = 0, crtcs = 0;
+    for (int i = 0; res && i < res->count_crtcs; ++i)
+        if (drmModeCrtc* crtc = drmModeGetCrtc(fd, res->crtcs[i])) {
+            buffer = buffer ? buffer : crtc->buffer_id;
+            ++crtcs;
+            drmModeFreeCrtc(crtc);
+        }
+    if (res)
+        drmModeFreeResources(res);
+    if (fd >= 0)
+        ::close(fd);
+    std::printf("PLAYER-QEMU-DRM after close with on-stop keep: %u CRTC(s), scanning out framebuffer %u%s\n", crtcs,
+                buffer, buffer ? "" : " (none: the player's framebuffers went with its descriptor)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -171,5 +192,6 @@ int main(int argc, char** argv)
     space.add("smile", {2.0f, -1.0f, 0.5f});
     bool ok = run(card, 0, PixelFormat::Xrgb8888, space);
     ok = run(card, 90, PixelFormat::Rgb565, space) && ok;
+    reportAfterClose(card);
     return ok ? 0 : 1;
 }
