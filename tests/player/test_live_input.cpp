@@ -130,6 +130,7 @@ TEST_CASE("stdin: malformed lines are counted, logged once per kind and skipped"
         "smile 1 2\n"       // extra tokens
         "0.1 nan\n"         // non-finite
         "0.2 inf\n"
+        "0.3 1e40\n"       // beyond float range: infinite, not "not a number"
         "garbage here\n"   // an unknown name, not a bad weight
         "1,,2\n"           // an empty value: not read as 1,2
         ",1\n";
@@ -145,10 +146,10 @@ TEST_CASE("stdin: malformed lines are counted, logged once per kind and skipped"
     CHECK(faults.count(Fault::UnknownExpression) == 2);
     CHECK(faults.count(Fault::BadWeight) == 1);
     CHECK(faults.count(Fault::ExtraTokens) == 1);
-    CHECK(faults.count(Fault::NonFinite) == 2);
+    CHECK(faults.count(Fault::NonFinite) == 3);
     CHECK(faults.count(Fault::EmptyValue) == 2);
     CHECK(faults.count(Fault::LineTooLong) == 1);
-    CHECK(faults.total() == 12);
+    CHECK(faults.total() == 13);
     CHECK(countLines(log) == 8);  // one log line per kind
     // After an overlong line, the next line is read normally.
     std::string after = "0.3\n";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace aam::player {
 
@@ -65,8 +66,14 @@ bool parseNumber(const char* begin, const char* end, float* value)
         ++begin;
     if (begin == end)
         return false;
-    auto [ptr, ec] = std::from_chars(begin, end, *value);
-    return ec == std::errc() && ptr == end;
+    // Through double, so a value beyond float range (1e40) becomes infinite and is reported as
+    // such, and one below it (1e-50) becomes 0, instead of "not a number".
+    double wide = 0;
+    auto [ptr, ec] = std::from_chars(begin, end, wide);
+    if (ec != std::errc() || ptr != end)
+        return false;
+    *value = std::fabs(wide) > double(std::numeric_limits<float>::max()) ? std::copysign(INFINITY, float(wide)) : float(wide);
+    return true;
 }
 
 TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c)
