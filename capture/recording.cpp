@@ -1,13 +1,13 @@
 #include "recording.h"
 
-#include "file_write.h"
+#include "log.h"
+
 
 #include <zlib.h>
 
 #include <cerrno>
 #include <cstring>
-#include <fcntl.h>
-#include <unistd.h>
+#include <sys/stat.h>
 
 namespace aam::capture {
 
@@ -78,10 +78,14 @@ RecordingReader::~RecordingReader()
 
 Status RecordingReader::open(const std::string& path)
 {
+    path_ = path;
     std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (!file) {
-        path_ = path;
+    if (!file)
         return failure_ = Status::error(withErrno(path + ": cannot open recording", errno), errno);
+    struct stat st {};
+    if (fstat(fileno(file), &st) == 0 && S_ISDIR(st.st_mode)) {
+        std::fclose(file);
+        return failure_ = Status::error(path + ": is a folder, not a recording (--replay takes an .aamrec file)", EISDIR);
     }
     return open(file, path);
 }
@@ -131,6 +135,17 @@ Status RecordingReader::frameError(std::uint64_t offset, const std::string& what
     return failure_;
 }
 
+// A frame cut by the end of the file: the end of an interrupted recording, or an error.
+Status RecordingReader::cutFrame(std::uint64_t offset, const std::string& what)
+{
+    if (!acceptCutLastFrame_ || !std::feof(file_))
+        return frameError(offset, what);
+    log::warning(path_ + ": ends inside frame " + std::to_string(framesRead_) + " at offset " + std::to_string(offset) +
+                 " (" + what + "), as a recording that was stopped without finishing does; the " +
+                 std::to_string(framesRead_) + " complete frames before it are used");
+    return failure_ = Status::endOfStream();
+}
+
 Status RecordingReader::next(Frame& frame)
 {
     if (!failure_.isOk())
@@ -145,8 +160,8 @@ Status RecordingReader::next(Frame& frame)
     if (std::ferror(file_))
         return frameError(start, withErrno("read failed", errno));
     if (got < sizeof header)
-        return frameError(start, "truncated frame header (" + std::to_string(got) + " of " +
-                                     std::to_string(sizeof header) + " bytes)");
+        return cutFrame(start, "truncated frame header (" + std::to_string(got) + " of " +
+                                   std::to_string(sizeof header) + " bytes)");
     if (getU32(header) != recording::kFrameMarker)
         return frameError(start, "bad frame marker " + fourccName(getU32(header)) + " (corrupt recording)");
     const std::uint32_t size = getU32(header + 16);
@@ -157,8 +172,8 @@ Status RecordingReader::next(Frame& frame)
     frame.payload.resize(size);
     const std::size_t payloadGot = std::fread(frame.payload.data(), 1, size, file_);
     if (payloadGot < size)
-        return frameError(start, "truncated payload (" + std::to_string(payloadGot) + " of " + std::to_string(size) +
-                                     " bytes)");
+        return cutFrame(start, "truncated payload (" + std::to_string(payloadGot) + " of " + std::to_string(size) +
+                                   " bytes)");
     if (crcOf(frame.payload) != getU32(header + 20))
         return frameError(start, "CRC-32 mismatch (corrupt payload)");
     if (Status ok = checkPayload(format_, frame, "payload"); !ok.isOk())
@@ -177,20 +192,31 @@ RecordingWriter::~RecordingWriter()
 
 void RecordingWriter::discard()
 {
-    if (fd_ >= 0) {
-        ::close(fd_);
-        fd_ = -1;
-        ::unlink(tempPath_.c_str());
-    }
+    file_.abandon();
 }
 
 Status RecordingWriter::writeBytes(const void* data, std::size_t size)
 {
-    if (Status s = writeAll(fd_, data, size, tempPath_); !s.isOk()) {
+    if (!file_.write(data, size)) {
+        const Status s = Status::error(std::string(file_.error()) + " (recording not written)", file_.errorNumber());
         discard();
-        return Status::error(path_ + ": " + s.message() + " (recording not written)", s.errnoValue());
+        return s;
     }
     return Status::ok();
+}
+
+// A frame record that could not be written whole: the format can be cut at a record boundary,
+// so the file is cut back to the frames before it and stays open for finish() to keep them.
+Status RecordingWriter::keepCompleteFrames(std::uint64_t completeBytes)
+{
+    failed_ = true;
+    const std::string what = file_.error();
+    const int err = file_.errorNumber();
+    const std::string frames = std::to_string(framesWritten_) + " complete frame" + (framesWritten_ == 1 ? "" : "s");
+    if (file_.truncate(completeBytes))
+        return Status::error(what + " (the recording keeps the " + frames + " before it)", err);
+    // A FIFO or device: what went out stays out; its reader sees a cut last frame.
+    return Status::error(what + " (" + frames + " went out before it, then part of one)", err);
 }
 
 Status RecordingWriter::create(const std::string& path, const FrameFormat& format)
@@ -199,10 +225,10 @@ Status RecordingWriter::create(const std::string& path, const FrameFormat& forma
         return valid;
     path_ = path;
     format_ = format;
-    tempPath_ = temporaryPathFor(path);
-    fd_ = ::open(tempPath_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-        return Status::error(withErrno(path + ": cannot create recording (" + tempPath_ + ")", errno), errno);
+    framesWritten_ = 0;
+    failed_ = finished_ = false;
+    if (!file_.open(path.c_str()))
+        return Status::error(path + ": cannot create recording (" + file_.reason() + ")", file_.errorNumber());
     std::uint8_t header[recording::kHeaderBytes] = {};
     std::memcpy(header, recording::kMagic, 8);
     putU16(header + 8, recording::kVersion);
@@ -217,8 +243,10 @@ Status RecordingWriter::create(const std::string& path, const FrameFormat& forma
 
 Status RecordingWriter::append(const Frame& frame)
 {
-    if (fd_ < 0)
+    if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
+    if (failed_)
+        return Status::error(path_ + ": recording stopped at a failed write");
     if (Status ok = checkPayload(format_, frame, path_ + ": frame " + std::to_string(framesWritten_)); !ok.isOk())
         return ok;
     std::uint8_t header[recording::kFrameHeaderBytes];
@@ -227,22 +255,22 @@ Status RecordingWriter::append(const Frame& frame)
     putU64(header + 8, frame.timestampNs);
     putU32(header + 16, std::uint32_t(frame.payload.size()));
     putU32(header + 20, crcOf(frame.payload));
-    if (Status s = writeBytes(header, sizeof header); !s.isOk())
-        return s;
-    if (Status s = writeBytes(frame.payload.data(), frame.payload.size()); !s.isOk())
-        return s;
+    const std::uint64_t complete = file_.bytesWritten();
+    if (!file_.write(header, sizeof header) || !file_.write(frame.payload.data(), frame.payload.size()))
+        return keepCompleteFrames(complete);
     ++framesWritten_;
     return Status::ok();
 }
 
 Status RecordingWriter::finish()
 {
-    if (fd_ < 0)
+    if (!file_.isOpen())
         return Status::error(path_ + ": recording is not open for writing");
-    const int fd = fd_;
-    fd_ = -1;
-    if (Status s = commitTemporary(fd, tempPath_, path_); !s.isOk())
-        return Status::error(path_ + ": " + s.message() + " (recording not written)", s.errnoValue());
+    if (!file_.commit()) {
+        framesWritten_ = 0;  // nothing of it is in place
+        return Status::error(std::string(file_.error()) + " (recording not written)", file_.errorNumber());
+    }
+    finished_ = true;
     return Status::ok();
 }
 

@@ -7,6 +7,7 @@
 // Links only the runtime, the player library and stb_image_write, so it cross-builds for the
 // board. The frame loops allocate nothing: fixed line buffer, buffers sized before the first frame.
 #include "aam_play_output.h"
+#include "aamrt/format.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
 #include "player.h"
@@ -18,6 +19,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <sys/stat.h>
 
 namespace {
@@ -31,7 +33,9 @@ const char* const kUsage =
     "comments are skipped; F may be - for stdin).\n"
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
+    "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
+    "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
     "                       with --raw: raw frames in --format, back to back, as a framebuffer takes them\n"
     "                       an existing folder or a path ending in /: one image a frame, 000001.png, ...\n"
     "  --size WxH           frame size (default 240x240)\n"
@@ -45,7 +49,7 @@ const char* const kUsage =
 struct Options {
     const char *model = nullptr, *params = nullptr, *output = nullptr;
     int width = 240, height = 240;
-    bool size_given = false, format_given = false;
+    bool size_given = false, format_given = false, image_given = false;
     aamrt::PixelFormat format = aamrt::PixelFormat::Rgb888;
     bool raw = false, quiet = false;
     aamplay::ImageType image = aamplay::ImageType::Png;
@@ -66,63 +70,88 @@ bool liveMode(const aam::player::PlayerOptions& play)
            play.testPattern;
 }
 
-// aam-play's own options (the player library has taken its own out). Returns 0 on success,
-// -1 after --help, else the exit code.
-int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOptions& play)
+// One aam-play option's value: "--size 64x48" or, CLI11 style (and as --config hands them on),
+// "--size=64x48".
+int parseSize(const char* v, Options& o)
 {
-    for (int i = 1; i < argc; ++i) {
-        const char* a = argv[i];
-        auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-        if (!std::strcmp(a, "-h") || !std::strcmp(a, "--help")) {
-            std::fputs(kUsage, stdout);
-            std::fputs(aam::player::playerOptionsHelp(), stdout);
-            return -1;
-        } else if (!std::strcmp(a, "--raw")) {
-            o.raw = true;
-        } else if (!std::strcmp(a, "-q") || !std::strcmp(a, "--quiet")) {
-            o.quiet = true;
-        } else if (!std::strcmp(a, "--model") || !std::strcmp(a, "--params-file") || !std::strcmp(a, "-o") ||
-                   !std::strcmp(a, "--output") || !std::strcmp(a, "--size") || !std::strcmp(a, "--format") ||
-                   !std::strcmp(a, "--image") || !std::strcmp(a, "--clamp-sd")) {
-            const char* v = value();
-            if (!v)
-                return usageError("missing value for", a);
-            if (!std::strcmp(a, "--model")) {
-                o.model = v;
-            } else if (!std::strcmp(a, "--params-file")) {
-                o.params = v;
-            } else if (!std::strcmp(a, "-o") || !std::strcmp(a, "--output")) {
-                o.output = v;
-            } else if (!std::strcmp(a, "--size")) {
-                int used = 0;
-                if (std::sscanf(v, "%dx%d%n", &o.width, &o.height, &used) != 2 || v[used] || o.width < 1 ||
-                    o.height < 1 || o.width > 8192 || o.height > 8192)
-                    return usageError("--size must be WxH with sides 1..8192, got", v);
-                o.size_given = true;
-            } else if (!std::strcmp(a, "--format")) {
-                if (!aamrt::parseFormat(v, &o.format))
-                    return usageError("unknown --format", v);
-                o.format_given = true;
-            } else if (!std::strcmp(a, "--image")) {
-                if (!std::strcmp(v, "png"))
-                    o.image = aamplay::ImageType::Png;
-                else if (!std::strcmp(v, "ppm"))
-                    o.image = aamplay::ImageType::Ppm;
-                else if (!std::strcmp(v, "pgm"))
-                    o.image = aamplay::ImageType::Pgm;
-                else
-                    return usageError("--image must be png, ppm or pgm, got", v);
-            } else {
-                char* end = nullptr;
-                o.clamp_sd = std::strtof(v, &end);
-                if (*end || !(o.clamp_sd > 0 && o.clamp_sd <= 6))
-                    return usageError("--clamp-sd must be in (0, 6], got", v);
-            }
-        } else {
-            return usageError("unknown argument", a);
-        }
-    }
-    o.background = {play.background.r, play.background.g, play.background.b};
+    // Wider than int so that 4294967297x1 is refused instead of wrapping to 1x1.
+    long long w = 0, h = 0;
+    int used = 0;
+    if (std::sscanf(v, "%lldx%lld%n", &w, &h, &used) != 2 || v[used] || w < 1 || h < 1 || w > 8192 || h > 8192)
+        return usageError("--size must be WxH with sides 1..8192, got", v);
+    o.width = int(w), o.height = int(h);
+    o.size_given = true;
+    return 0;
+}
+
+int parseImageType(const char* v, Options& o)
+{
+    if (!std::strcmp(v, "png"))
+        o.image = aamplay::ImageType::Png;
+    else if (!std::strcmp(v, "ppm"))
+        o.image = aamplay::ImageType::Ppm;
+    else if (!std::strcmp(v, "pgm"))
+        o.image = aamplay::ImageType::Pgm;
+    else
+        return usageError("--image must be png, ppm or pgm, got", v);
+    o.image_given = true;
+    return 0;
+}
+
+int parseClampSd(const char* v, Options& o)
+{
+    char* end = nullptr;
+    o.clamp_sd = std::strtof(v, &end);
+    if (end == v || *end || !(o.clamp_sd > 0 && o.clamp_sd <= 6))
+        return usageError("--clamp-sd must be in (0, 6], got", v);
+    return 0;
+}
+
+// Applies an option that takes a value; 0 or the exit code.
+int applyValue(const std::string& key, const char* v, Options& o)
+{
+    if (key == "--model")
+        o.model = v;
+    else if (key == "--params-file")
+        o.params = v;
+    else if (key == "-o" || key == "--output")
+        o.output = v;
+    else if (key == "--size")
+        return parseSize(v, o);
+    else if (key == "--format") {
+        if (!aamrt::parseFormat(v, &o.format))
+            return usageError("unknown --format", v);
+        o.format_given = true;
+    } else if (key == "--image")
+        return parseImageType(v, o);
+    else
+        return parseClampSd(v, o);
+    return 0;
+}
+
+bool takesValue(const std::string& key)
+{
+    for (const char* k : {"--model", "--params-file", "-o", "--output", "--size", "--format", "--image", "--clamp-sd"})
+        if (key == k)
+            return true;
+    return false;
+}
+
+// A flag given as "--raw=true" (CLI11 accepts that too); sets `on`, false if the value is not boolean.
+bool flagValue(const char* v, bool& on)
+{
+    for (const char* t : {"true", "yes", "on", "1"})
+        if (!std::strcmp(v, t))
+            return on = true;
+    for (const char* f : {"false", "no", "off", "0"})
+        if (!std::strcmp(v, f))
+            return !(on = false);
+    return false;
+}
+
+// Checks that the options fit together for the mode they ask for; 0 or the exit code.
+int checkMode(const Options& o, const aam::player::PlayerOptions& play)
+{
     if (liveMode(play)) {
         if (!o.model && !play.testPattern)
             return usageError("--model is required", nullptr);
@@ -138,6 +167,45 @@ int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOption
     return 0;
 }
 
+// aam-play's own options (the player library has taken its own out). Every long option takes
+// its value as the next argument or after '='. Returns 0 on success, -1 after --help, else the
+// exit code.
+int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOptions& play)
+{
+    for (int i = 1; i < argc; ++i) {
+        std::string key = argv[i];
+        const char* inline_value = nullptr;
+        if (const std::size_t eq = key.find('='); key.rfind("--", 0) == 0 && eq != std::string::npos) {
+            inline_value = argv[i] + eq + 1;
+            key.resize(eq);
+        }
+        if (takesValue(key)) {
+            const char* v = inline_value ? inline_value : (i + 1 < argc ? argv[++i] : nullptr);
+            if (!v)
+                return usageError("missing value for", argv[i]);
+            if (int rc = applyValue(key, v, o); rc != 0)
+                return rc;
+            continue;
+        }
+        bool on = true;
+        if (inline_value && !flagValue(inline_value, on))
+            return usageError("a flag takes true or false, got", argv[i]);
+        if (key == "-h" || key == "--help") {
+            std::fputs(kUsage, stdout);
+            std::fputs(aam::player::playerOptionsHelp(), stdout);
+            return -1;
+        } else if (key == "--raw") {
+            o.raw = on;
+        } else if (key == "-q" || key == "--quiet") {
+            o.quiet = on;
+        } else {
+            return usageError("unknown argument", argv[i]);
+        }
+    }
+    o.background = {play.background.r, play.background.g, play.background.b};
+    return checkMode(o, play);
+}
+
 struct Free {
     void operator()(void* p) const { std::free(p); }
 };
@@ -148,20 +216,49 @@ Buffer allocateAligned(std::size_t bytes)
     return Buffer(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes + 15) / 16 * 16 + 16)));
 }
 
-// Reads the whole model file into a 16-byte-aligned buffer.
+// What the first bytes of a model file say before the whole file is read (a 3 GB file that is
+// no model is refused at once): its .aamq magic and the length its header records. Empty when
+// they fit, else the problem.
+const char* headerProblem(std::FILE* f, std::uint64_t file_bytes)
+{
+    namespace fmt = aamrt::format;
+    std::uint8_t head[fmt::header::kFileBytesOffset + 4] = {};
+    const std::size_t got = std::fread(head, 1, sizeof head, f);
+    if (got < sizeof fmt::kMagic || std::memcmp(head, fmt::kMagic, sizeof fmt::kMagic) != 0)
+        return "not an .aamq model (no AAMQ magic at the start; aam export writes them)";
+    if (got < sizeof head)
+        return "truncated: shorter than the .aamq header";
+    const std::uint8_t* p = head + fmt::header::kFileBytesOffset;
+    const std::uint64_t recorded = p[0] | p[1] << 8 | p[2] << 16 | std::uint64_t(p[3]) << 24;
+    if (recorded != file_bytes)
+        return recorded > file_bytes ? "truncated: shorter than its header says"
+                                     : "longer than its header says (extended or not one model)";
+    return nullptr;
+}
+
+// Reads the whole model file into a 16-byte-aligned buffer, after checking it is one.
 bool readModel(const char* path, Buffer& data, std::size_t& size)
 {
+    errno = 0;
     std::FILE* f = std::fopen(path, "rb");
     struct stat st {};
-    if (!f || fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        std::fprintf(stderr, "aam-play: %s: cannot read the model: %s\n", path, std::strerror(errno ? errno : EINVAL));
+    if (!f || fstat(fileno(f), &st) != 0) {
+        std::fprintf(stderr, "aam-play: %s: cannot read the model: %s\n", path, std::strerror(errno));
         if (f)
             std::fclose(f);
         return false;
     }
+    const char* problem = S_ISDIR(st.st_mode)   ? "is a folder, not a model file"
+                          : !S_ISREG(st.st_mode) ? "is not a regular file (a model is read whole)"
+                                                 : headerProblem(f, std::uint64_t(st.st_size));
+    if (problem) {
+        std::fprintf(stderr, "aam-play: %s: %s\n", path, problem);
+        std::fclose(f);
+        return false;
+    }
     size = std::size_t(st.st_size);
     data = allocateAligned(size);
-    const bool ok = data && std::fread(data.get(), 1, size, f) == size;
+    const bool ok = data && std::fseek(f, 0, SEEK_SET) == 0 && std::fread(data.get(), 1, size, f) == size;
     std::fclose(f);
     if (!ok)
         std::fprintf(stderr, "aam-play: %s: read error\n", path);
@@ -170,51 +267,70 @@ bool readModel(const char* path, Buffer& data, std::size_t& size)
 
 enum class LineKind { Skip, Params, Error };
 
+bool isSpace(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n'; }
+
+// Skips spaces and commas; false for a second comma before the next value (an empty value,
+// which would move every later value to an earlier parameter).
+bool skipSeparators(char*& p, bool first)
+{
+    int commas = 0;
+    while (isSpace(*p) || *p == ',')
+        commas += *p++ == ',';
+    return commas <= (first ? 0 : 1);  // one trailing comma is harmless
+}
+
+// "c1 c2, c3" into c. `non_finite` is set when a value is NaN or infinite (1e40 overflows).
+LineKind parseNumbers(char* p, int modes, float* c, int& count, bool& non_finite, char* message,
+                      std::size_t message_size)
+{
+    count = 0;
+    for (bool first = true;; first = false) {
+        char* start = p;
+        if (!skipSeparators(p, first)) {
+            std::snprintf(message, message_size, "empty value in '%.20s' (write 0 for a parameter left at the mean)",
+                          start);
+            return LineKind::Error;
+        }
+        if (!*p)
+            return LineKind::Params;
+        char* end = nullptr;
+        const float v = std::strtof(p, &end);
+        if (end == p || (*end && !isSpace(*end) && *end != ',')) {
+            std::snprintf(message, message_size, "'%.20s' is not a number", p);
+            return LineKind::Error;
+        }
+        if (count == modes) {
+            std::snprintf(message, message_size, "more than the model's %d appearance parameters", modes);
+            return LineKind::Error;
+        }
+        non_finite |= !std::isfinite(v);
+        c[count++] = v;
+        p = end;
+    }
+}
+
 // Parses "c1 c2, c3" into c (count values) or an expression name. Fills `message` on error.
-LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, char* message, std::size_t message_size)
+LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, bool& non_finite, char* message,
+                   std::size_t message_size)
 {
     char* p = line;
     while (*p == ' ' || *p == '\t')
         ++p;
     if (*p == 0 || *p == '\n' || *p == '\r' || *p == '#')
         return LineKind::Skip;
-    const bool numeric = (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || *p == '.' ||
+    const bool numeric = (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || *p == '.' || *p == ',' ||
                          !std::strncmp(p, "nan", 3) || !std::strncmp(p, "inf", 3);
-    if (!numeric) {
-        char* end = p + std::strcspn(p, " \t\r\n,");
-        *end = 0;
-        const int e = model.findExpression(p);
-        if (e < 0) {
-            std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model", p);
-            return LineKind::Error;
-        }
-        model.expressionParams(e, c);
-        count = model.modeCount();
-        return LineKind::Params;
+    if (numeric)
+        return parseNumbers(p, model.modeCount(), c, count, non_finite, message, message_size);
+    char* end = p + std::strcspn(p, " \t\r\n,");
+    *end = 0;
+    const int e = model.findExpression(p);
+    if (e < 0) {
+        std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model", p);
+        return LineKind::Error;
     }
-    count = 0;
-    while (*p) {
-        while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r' || *p == '\n')
-            ++p;
-        if (!*p)
-            break;
-        char* end = nullptr;
-        const float v = std::strtof(p, &end);
-        if (end == p) {
-            std::snprintf(message, message_size, "'%.20s' is not a number", p);
-            return LineKind::Error;
-        }
-        if (count == model.modeCount()) {
-            std::snprintf(message, message_size, "more than the model's %d appearance parameters", model.modeCount());
-            return LineKind::Error;
-        }
-        c[count++] = v;
-        p = end;
-        if (*p && *p != ' ' && *p != '\t' && *p != ',' && *p != '\r' && *p != '\n') {
-            std::snprintf(message, message_size, "'%.20s' is not a number", p);
-            return LineKind::Error;
-        }
-    }
+    model.expressionParams(e, c);
+    count = model.modeCount();
     return LineKind::Params;
 }
 
@@ -252,24 +368,62 @@ bool loadRuntime(const Options& o, Runtime& rt)
     return true;
 }
 
+// Which kind of output `o.output` names: a folder (existing, or ending in /), one image (an
+// image extension), else a stream. Fills `message` when the options contradict it.
+bool chooseSink(const Options& o, aamplay::Sink& sink, aamplay::ImageType& image, char* message, std::size_t size)
+{
+    image = o.image;
+    if (isFolderTarget(o.output)) {
+        sink = aamplay::Sink::Folder;
+        if (o.raw)
+            std::snprintf(message, size, "--raw writes a stream; %s is a folder", o.output);
+        return !o.raw;
+    }
+    if (aamplay::imageTypeOfPath(o.output, &image)) {
+        sink = aamplay::Sink::Image;
+        if (o.raw)
+            std::snprintf(message, size, "%s: --raw writes a stream, not an image", o.output);
+        else if (o.image_given && image != o.image)
+            std::snprintf(message, size, "%s: the extension and --image name different image types", o.output);
+        return !o.raw && !(o.image_given && image != o.image);
+    }
+    sink = o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m;
+    return true;
+}
+
 // Opens the file output for `o.output` (if any) for frames of the given size and format.
 bool openWriter(const Options& o, int width, int height, aamrt::PixelFormat format, int fps,
                 aamplay::FrameWriter& writer)
 {
-    const bool folder = isFolderTarget(o.output);
-    const aamplay::Sink sink = folder ? aamplay::Sink::Folder : (o.raw ? aamplay::Sink::Raw : aamplay::Sink::Y4m);
-    if (folder && o.raw) {
-        std::fprintf(stderr, "aam-play: --raw writes a stream; %s is a folder\n", o.output);
+    aamplay::Sink sink;
+    aamplay::ImageType image;
+    char message[4400];
+    if (!chooseSink(o, sink, image, message, sizeof message)) {
+        std::fprintf(stderr, "aam-play: %s\n", message);
         return false;
     }
     const bool monochrome = format == aamrt::PixelFormat::Gray8;
-    if (folder && o.image == aamplay::ImageType::Ppm && monochrome)
+    const bool images = sink == aamplay::Sink::Folder || sink == aamplay::Sink::Image;
+    if (images && image == aamplay::ImageType::Ppm && monochrome)
         std::fprintf(stderr, "aam-play: note: gray8 frames written as PPM (grey in RGB)\n");
-    if (!writer.open(sink, o.output, o.image, width, height, format, fps, monochrome)) {
+    if (!writer.open(sink, o.output, image, width, height, format, fps, monochrome)) {
         std::fprintf(stderr, "aam-play: %s\n", writer.error());
         return false;
     }
     return true;
+}
+
+// What is wrong with a line fgets read, or null: too long for the buffer, or holding a NUL
+// byte (which ends fgets' string early, so it looks like a line without its newline).
+const char* lineProblem(const char* line, std::size_t buffer_size, std::FILE* stream)
+{
+    if (std::strchr(line, '\n') || std::feof(stream))
+        return nullptr;
+    static char text[64];
+    if (std::strlen(line) < buffer_size - 1)
+        return "a NUL byte in the line (not a text file?)";
+    std::snprintf(text, sizeof text, "line longer than %zu bytes", buffer_size - 1);
+    return text;
 }
 
 // Batch mode: one frame per line of the parameter file.
@@ -297,15 +451,22 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     char message[256];
     long line_number = 0, frames = 0;
     int status = 0;
+    bool warned_non_finite = false;
     while (std::fgets(line, sizeof line, params)) {
         ++line_number;
-        if (!std::strchr(line, '\n') && !std::feof(params)) {
-            std::fprintf(stderr, "aam-play: %s:%ld: line longer than %zu bytes\n", o.params, line_number, sizeof line - 1);
+        if (const char* problem = lineProblem(line, sizeof line, params)) {
+            std::fprintf(stderr, "aam-play: %s:%ld: %s\n", o.params, line_number, problem);
             status = 1;
             break;
         }
         int count = 0;
-        const LineKind kind = parseLine(line, rt.model, c.get(), count, message, sizeof message);
+        bool non_finite = false;
+        const LineKind kind = parseLine(line, rt.model, c.get(), count, non_finite, message, sizeof message);
+        if (non_finite && !warned_non_finite) {
+            std::fprintf(stderr, "aam-play: %s:%ld: warning: a NaN or infinite value (or one beyond float range); "
+                         "such a frame is the mean face (said once)\n", o.params, line_number);
+            warned_non_finite = true;
+        }
         if (kind == LineKind::Skip)
             continue;
         if (kind == LineKind::Error) {
@@ -420,13 +581,15 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
         } else {
             aam::player::renderTestPattern(*space, c, frame);
         }
-        if (player.endFrame(frame, pd) < 0) {
-            std::fprintf(stderr, "aam-play: %s\n", pd.text);
+        // The file output before endFrame: the frame time -v reports is what the whole frame
+        // costs (a slow disk or pipe drops slots, and the figures must show why).
+        if (o.output && !writer.write(frame)) {
+            std::fprintf(stderr, "aam-play: %s\n", writer.error());
             status = 1;
             break;
         }
-        if (o.output && !writer.write(frame)) {
-            std::fprintf(stderr, "aam-play: %s\n", writer.error());
+        if (player.endFrame(frame, pd) < 0) {
+            std::fprintf(stderr, "aam-play: %s\n", pd.text);
             status = 1;
             break;
         }
@@ -471,10 +634,13 @@ int main(int argc, char** argv)
     if (int rc = parseArgs(int(own.size()), own.data(), o, play); rc != 0)
         return rc < 0 ? 0 : rc;
     const int fps = std::max(1, int(std::lround(play.fps)));
+    // The test pattern is for bringing up a panel before there is a model: a model named by
+    // --config (which may not be installed yet) is not loaded.
+    const bool use_model = o.model && !play.testPattern;
     Runtime rt;
-    if (o.model && !loadRuntime(o, rt))
+    if (use_model && !loadRuntime(o, rt))
         return 1;
     if (liveMode(play))
-        return runLive(o, play, o.model ? &rt : nullptr);
+        return runLive(o, play, use_model ? &rt : nullptr);
     return runBatch(o, fps, rt);
 }

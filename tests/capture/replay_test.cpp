@@ -3,6 +3,7 @@
 // couple of dB under the measured values: GREY is lossless; YUYV and NV12 lose only chroma
 // resolution and rounding (>= 37 / 35 dB against the RGB source); MJPEG at quality 90 >= 34 dB;
 // the luma of YUYV (--grey) >= 50 dB against the photo's grey.
+#include "../output/fifo_reader.h"
 #include "recording.h"
 #include "test_util.h"
 
@@ -11,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
+#include <sys/stat.h>
 
 using namespace aam::capture;
 using namespace aam::capture::test;
@@ -27,7 +29,8 @@ void replayMatchesSources(const std::string& name, const std::string& format, co
     const RunResult r = runCapture(args);
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
-    CHECK_THAT(r.out, Catch::Contains("saved 4 frames"));
+    CHECK_THAT(r.err, Catch::Contains("saved 4 frames"));
+    CHECK(r.out.empty());  // every message goes to stderr (docs/capture.md)
     const auto rows = readManifest(dir / "out");
     REQUIRE(rows.size() == 4);
     const auto sources = franckSources();
@@ -230,4 +233,50 @@ TEST_CASE("bad command lines and inputs fail clearly", "[capture][replay][errors
         CHECK(r.exitCode != 0);
         CHECK_THAT(r.err, Catch::Contains("excludes"));
     }
+}
+
+TEST_CASE("the leftover of a killed recording replays its complete frames", "[capture][replay]")
+{
+    TempDir dir;
+    // What SIGKILL during `--record s.aamrec` leaves: the hidden temporary, its last frame cut.
+    auto bytes = readBytes(fixture("franck_yuyv.aamrec"));
+    bytes.resize(32 + 2 * (24 + 40960) + 24 + 1000);
+    const std::string leftover = dir / ".s.aamrec.tmp-4242";
+    writeBytes(leftover, bytes);
+
+    RunResult r = runCapture({"--replay", dir / "s.aamrec", "--out", dir / "out"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains("s.aamrec: cannot open recording: No such file or directory (a recording "
+                                      "stopped before it finished, e.g. by SIGKILL, is left as " + leftover));
+    r = runCapture({"--replay", leftover, "--out", dir / "out"});
+    INFO(r.err);
+    CHECK(r.exitCode == 0);
+    CHECK_THAT(r.err, Catch::Contains("ends inside frame 2 at offset 82000"));
+    CHECK(readManifest(dir / "out").size() == 2);
+
+    // A folder is not a recording (it used to be read as a header of 0 bytes).
+    r = runCapture({"--replay", dir.path(), "--out", dir / "out2"});
+    CHECK(r.exitCode == 1);
+    CHECK_THAT(r.err, Catch::Contains(dir.path() + ": is a folder, not a recording"));
+}
+
+TEST_CASE("a recording through a symlink keeps the link, into a FIFO keeps the FIFO", "[capture][replay]")
+{
+    TempDir dir;
+    const std::string real = dir / "real.aamrec", link = dir / "link.aamrec", fifo = dir / "pipe.aamrec";
+    std::ofstream(real) << "old";
+    std::filesystem::create_symlink("real.aamrec", link);
+    RunResult r = runCapture({"--replay", fixture("franck_grey.aamrec"), "--record", link});
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    CHECK(std::filesystem::is_symlink(link));
+    CHECK(readBytes(real) == readBytes(fixture("franck_grey.aamrec")));  // the same frames, re-recorded
+
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    aam::test::FifoReader reader(fifo);
+    r = runCapture({"--replay", fixture("franck_grey.aamrec"), "--record", fifo});
+    const auto& received = reader.finish();
+    CHECK(r.exitCode == 0);
+    CHECK(std::filesystem::is_fifo(fifo));
+    CHECK(received == readBytes(fixture("franck_grey.aamrec")));
 }
