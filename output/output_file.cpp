@@ -91,21 +91,29 @@ bool OutputFile::open(const char* path)
         return true;
     }
     stdout_ = false;
+    // What the path names, links followed by the kernel (also /proc/self/fd/N and /dev/stdout,
+    // whose link text is no path): a device or FIFO is opened by the name given.
+    struct stat st {};
+    const bool exists = stat(path, &st) == 0;
+    if (exists) {
+        if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+            copyString(target_, sizeof target_, path);
+            return openThrough();
+        }
+        if (S_ISDIR(st.st_mode))
+            return fail("is a folder, not a file", 0);
+        if (!S_ISREG(st.st_mode))
+            return fail("is neither a regular file, a character device nor a FIFO (not written)", 0);
+    } else if (errno != ENOENT) {
+        return fail("cannot look at the output", errno);
+    }
+    // A file, or a name still to be made: replaced by renaming onto the link's final target.
     if (!resolveSymlinks(path, target_, sizeof target_))
         return fail("cannot follow the link", errno);
-    struct stat st {};
-    if (stat(target_, &st) != 0) {
-        if (errno != ENOENT)
-            return fail("cannot look at the output", errno);
-        return openReplace(-1);
-    }
-    if (S_ISREG(st.st_mode))
-        return openReplace(int(st.st_mode & 07777));
-    if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode))
-        return openThrough();
-    if (S_ISDIR(st.st_mode))
-        return fail("is a folder, not a file", 0);
-    return fail("is neither a regular file, a character device nor a FIFO (not written)", 0);
+    struct stat resolved {};
+    if (exists && (stat(target_, &resolved) != 0 || resolved.st_ino != st.st_ino || resolved.st_dev != st.st_dev))
+        return fail("links to a file that has no name to replace it by (not written)", 0);
+    return openReplace(exists ? int(st.st_mode & 07777) : -1);
 }
 
 bool OutputFile::openReplace(int existingMode)

@@ -5,7 +5,8 @@
 //     it only when complete; an existing file keeps its permission bits;
 //   - a symlink is followed (through any chain) and its target replaced the same way, so the
 //     link stays a link;
-//   - a character device (/dev/null, a tty) or a FIFO is opened and written straight through
+//   - a character device (/dev/null, a tty) or a FIFO, also behind a link (/dev/stdout, whose
+//     /proc/self/fd target may be "pipe:[N]", no path), is opened and written straight through
 //     (renaming over it as root would replace the device node with a regular file);
 //   - "-" is stdout, written straight through;
 //   - anything else (a folder, a block device, a socket) is refused.

@@ -130,6 +130,31 @@ TEST_CASE("output file: a FIFO is written through and stays a FIFO", "[output]")
     CHECK(entries(t.path) == 1);  // no temporary was made beside it
 }
 
+TEST_CASE("output file: a link to a FIFO, and /proc/self/fd/N of a pipe, are written through", "[output]")
+{
+    TempDir t;
+    const fs::path fifo = t.path / "pipe", link = t.path / "link";
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    fs::create_symlink("pipe", link);
+    aam::test::FifoReader reader(fifo.string());
+    CHECK(writeWhole(link, "via the link"));
+    const auto& received = reader.finish();
+    CHECK(std::string(received.begin(), received.end()) == "via the link");
+    CHECK(fs::is_symlink(link));
+    CHECK(fs::is_fifo(fifo));
+
+    // What /dev/stdout is when stdout is a pipe: a link whose text ("pipe:[N]") is no path.
+    int ends[2];
+    REQUIRE(::pipe(ends) == 0);
+    const std::string self = "/proc/self/fd/" + std::to_string(ends[1]);
+    CHECK(writeWhole(self, "via proc"));
+    ::close(ends[1]);
+    char got[32] = {};
+    CHECK(::read(ends[0], got, sizeof got) == 8);
+    CHECK(std::string(got) == "via proc");
+    ::close(ends[0]);
+}
+
 TEST_CASE("output file: a character device is written through, not replaced", "[output]")
 {
     TempDir t;
