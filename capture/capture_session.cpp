@@ -60,17 +60,19 @@ Status checkOutputs(const SessionOptions& options)
             return s;
     }
     if (!options.recordPath.empty()) {
-        char target[PATH_MAX];
+        // The kernel follows the links (also /dev/stdout's): a FIFO or device is written through.
         struct stat st {};
+        const bool exists = ::stat(options.recordPath.c_str(), &st) == 0;
+        if (exists && S_ISDIR(st.st_mode))
+            return Status::error(options.recordPath + ": is a folder; --record takes a file name", EISDIR);
+        if (exists && (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode)))
+            return Status::ok();
+        char target[PATH_MAX];  // a file is replaced in the folder of the link's final target
         if (!aam::output::resolveSymlinks(options.recordPath.c_str(), target, sizeof target))
             return Status::error(withErrno(options.recordPath + ": cannot follow the link", errno), errno);
-        if (::stat(target, &st) == 0 && S_ISDIR(st.st_mode))
-            return Status::error(options.recordPath + ": is a folder; --record takes a file name", EISDIR);
-        const bool stream = ::stat(target, &st) == 0 && (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode));
-        if (!stream)
-            if (Status s = checkWritableFolder(folderOf(target), options.recordPath + ": cannot create recording");
-                !s.isOk())
-                return s;
+        if (Status s = checkWritableFolder(folderOf(target), options.recordPath + ": cannot create recording");
+            !s.isOk())
+            return s;
     }
     return Status::ok();
 }

@@ -279,4 +279,10 @@ TEST_CASE("a recording through a symlink keeps the link, into a FIFO keeps the F
     CHECK(r.exitCode == 0);
     CHECK(std::filesystem::is_fifo(fifo));
     CHECK(received == readBytes(fixture("franck_grey.aamrec")));
+
+    // /dev/stdout when stdout is a pipe: a link to "pipe:[N]", written through.
+    const RunResult piped = run("/bin/sh", {"-c", std::string(AAM_CAPTURE_PROGRAM) + " --replay " +
+                                                      fixture("franck_grey.aamrec") + " --record /dev/stdout | wc -c"});
+    CHECK(piped.exitCode == 0);
+    CHECK(std::stoul(piped.out) == readBytes(fixture("franck_grey.aamrec")).size());
 }
