@@ -1,6 +1,6 @@
 // Writing files so that a full disk, an unwritable folder or a crash never leaves half a file
 // under the final name: the shared output writer (output/output_file.h) writes a regular file
-// to a hidden temporary beside it (".NAME.tmp-PID"), fsyncs and renames it over the final
+// to a hidden temporary beside it (".NAME.tmp-PID-N"), fsyncs and renames it over the final
 // name; a symlink's target is replaced the same way, a FIFO or character device is written
 // straight through.
 #pragma once

@@ -209,16 +209,17 @@ private:
     Status failure_;
 };
 
-// ".NAME.tmp-PID", what a recording killed before finish() leaves (output/output_file.h).
+// ".NAME.tmp-PID-N" (or ".NAME.tmp-PID" of older builds), what a recording killed before
+// finish() leaves (output/output_file.h).
 bool isLeftoverTemporary(const std::string& path)
 {
     const std::string name = path.substr(path.rfind('/') == std::string::npos ? 0 : path.rfind('/') + 1);
     const std::size_t tmp = name.rfind(".tmp-");
     return name.size() > 1 && name[0] == '.' && tmp != std::string::npos && tmp + 5 < name.size() &&
-           name.find_first_not_of("0123456789", tmp + 5) == std::string::npos;
+           name.find_first_not_of("0123456789-", tmp + 5) == std::string::npos;
 }
 
-// The first ".NAME.tmp-PID" beside `path` that is one, or "".
+// The first ".NAME.tmp-PID-N" beside `path` that is one, or "".
 std::string leftoverTemporaryOf(const std::string& path)
 {
     const std::size_t slash = path.rfind('/');

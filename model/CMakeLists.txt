@@ -3,8 +3,9 @@
 file(GLOB AAM_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(aam_model STATIC ${AAM_MODEL_SOURCES})
 target_include_directories(aam_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# The runtime's CRC-32 is the model files' too (one function for both formats).
-target_link_libraries(aam_model PUBLIC Eigen3::Eigen aam::opencv_codecs nlohmann_json::nlohmann_json aam_runtime)
+# The runtime's CRC-32 is the model files' too (one function for both formats); every file a tool
+# writes goes through the programs' one output writer (output/).
+target_link_libraries(aam_model PUBLIC Eigen3::Eigen aam::opencv_codecs nlohmann_json::nlohmann_json aam_runtime aam_output_file)
 # Eigen runs its matrix products (the PCA's Gram matrix) on every core with OpenMP.
 find_package(OpenMP)
 if(OpenMP_CXX_FOUND)

@@ -1,11 +1,13 @@
 #include "file_io.h"
 
 #include "error.h"
+#include "output_file.h"
 
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -29,9 +31,28 @@ std::string readFileText(const std::string& path)
     return std::string(bytes.begin(), bytes.end());
 }
 
+namespace {
+
+// Whether `path` (links followed) is written straight through rather than replaced: "-", a
+// character device or a FIFO (output/output_file.h).
+bool writtenThrough(const std::string& path)
+{
+    struct stat st {};
+    return path == "-" || (::stat(path.c_str(), &st) == 0 && (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)));
+}
+
+}  // namespace
+
 void checkWritable(const std::string& path)
 {
-    std::string tmp = path + ".tmp-XXXXXX";
+    if (writtenThrough(path))
+        return;
+    // A link is replaced at its target: the temporary goes beside that.
+    std::error_code ec;
+    const std::string target = std::filesystem::is_symlink(path, ec) && std::filesystem::exists(path, ec)
+                                   ? std::filesystem::canonical(path, ec).string()
+                                   : path;
+    std::string tmp = target + ".tmp-XXXXXX";
     int fd = ::mkstemp(tmp.data());
     if (fd < 0)
         failAt(path, 0, std::string("cannot write here: ") + std::strerror(errno));
@@ -41,42 +62,9 @@ void checkWritable(const std::string& path)
 
 void writeFileAtomic(const std::string& path, const void* data, std::size_t size)
 {
-    std::string tmp = path + ".tmp-XXXXXX";
-    int fd = ::mkstemp(tmp.data());
-    if (fd < 0)
-        failAt(path, 0, std::string("cannot create a temporary file beside it: ") + std::strerror(errno));
-    const auto* p = static_cast<const char*>(data);
-    std::size_t left = size;
-    while (left > 0) {
-        ssize_t n = ::write(fd, p, left);
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n <= 0) {
-            int err = errno;
-            ::close(fd);
-            ::unlink(tmp.c_str());
-            failAt(path, 0, std::string("write failed: ") + std::strerror(err));
-        }
-        p += n;
-        left -= static_cast<std::size_t>(n);
-    }
-    // mkstemp makes the file 0600; a saved model or picture should be readable like any file.
-    ::fchmod(fd, 0644);
-    bool flushed = ::fsync(fd) == 0;
-    int err = errno;
-    if (::close(fd) != 0 && flushed) {
-        flushed = false;
-        err = errno;
-    }
-    if (!flushed) {
-        ::unlink(tmp.c_str());
-        failAt(path, 0, std::string("write failed: ") + std::strerror(err));
-    }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-        err = errno;
-        ::unlink(tmp.c_str());
-        failAt(path, 0, std::string("cannot rename the temporary file into place: ") + std::strerror(err));
-    }
+    output::OutputFile out;
+    if (!out.open(path.c_str()) || !out.write(data, size) || !out.commit())
+        failAt(path, 0, out.reason());
 }
 
 }  // namespace aam

@@ -1,5 +1,7 @@
 #include "output_file.h"
 
+#include <atomic>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -120,14 +122,21 @@ bool OutputFile::openReplace(int existingMode)
 {
     mode_ = WriteMode::Replace;
     const std::size_t folder = folderLength(target_);
-    const int n = std::snprintf(temp_, sizeof temp_, "%.*s.%s.tmp-%ld", int(folder), target_, target_ + folder,
-                                long(getpid()));
-    if (n < 0 || std::size_t(n) >= sizeof temp_) {
-        temp_[0] = 0;
-        return fail("path too long for a temporary beside it", ENAMETOOLONG);
+    // The process id and a count of this process's temporaries: two threads writing the same
+    // file (the annotator's saves) each get their own; O_EXCL, so a leftover is never shared.
+    static std::atomic<unsigned> made{0};
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        const int n = std::snprintf(temp_, sizeof temp_, "%.*s.%s.tmp-%ld-%u", int(folder), target_,
+                                    target_ + folder, long(getpid()), made.fetch_add(1));
+        if (n < 0 || std::size_t(n) >= sizeof temp_) {
+            temp_[0] = 0;
+            return fail("path too long for a temporary beside it", ENAMETOOLONG);
+        }
+        // O_NOFOLLOW: never write through a link someone placed under the temporary's name.
+        fd_ = ::open(temp_, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (fd_ >= 0 || errno != EEXIST)
+            break;
     }
-    // O_NOFOLLOW: never write through a link someone placed under the temporary's name.
-    fd_ = ::open(temp_, O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd_ < 0) {
         const int err = errno;
         temp_[0] = 0;

@@ -1,7 +1,7 @@
 // Writing a program's output file without ever leaving half a file, and without replacing
 // what is not a file:
 //   - a regular file, or a name that does not exist yet, is written to a hidden temporary
-//     beside it (".NAME.tmp-PID", same folder, so the rename is atomic), synced and renamed over
+//     beside it (".NAME.tmp-PID-N", same folder, so the rename is atomic), synced and renamed over
 //     it only when complete; an existing file keeps its permission bits;
 //   - a symlink is followed (through any chain) and its target replaced the same way, so the
 //     link stays a link;

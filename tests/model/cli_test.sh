@@ -71,7 +71,7 @@ cp "$tmp/m.aam" "$tmp/limit.aam"
 if (ulimit -f 8; "$aam" train "$data/cootes/train" -o "$tmp/limit.aam" "${small[@]}") >"$tmp/out" 2>"$tmp/err"; then
   fail "a write past the file size limit succeeded"
 fi
-grep -qF "limit.aam: write failed: File too large" "$tmp/err" || { cat "$tmp/err" >&2; fail "no file size message"; }
+grep -qF "limit.aam: write error: File too large" "$tmp/err" || { cat "$tmp/err" >&2; fail "no file size message"; }
 cmp -s "$tmp/m.aam" "$tmp/limit.aam" || fail "a write past the file size limit changed the existing model"
 # Out of memory names the command (it was a bare std::bad_alloc). Not under ASan, which needs
 # far more address space than the limit leaves.

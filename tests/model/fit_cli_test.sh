@@ -38,6 +38,22 @@ cp "$data"/cootes/test/*.png "$tmp/set/"
 [ "$(ls "$tmp"/set/*.pts | wc -l)" -eq 4 ] || fail "not 4 .pts written: $(cat "$tmp/many.txt")"
 "$aam" train "$tmp/set" -o "$tmp/from-fits.aam" -q >/dev/null || fail "the fitted points do not train"
 
+# Output paths: a symlink's target is replaced and the link kept; a FIFO is written through.
+echo "old" >"$tmp/target.pts"
+ln -s target.pts "$tmp/link.pts"
+"$aam" fit "$tmp/m.aam" "$photo" --box 290,115,235,270 -o "$tmp/link.pts" 2>/dev/null
+[ -L "$tmp/link.pts" ] || fail "-o replaced the symlink"
+grep -q "n_points: 58" "$tmp/target.pts" || fail "-o did not write the symlink's target"
+mkfifo "$tmp/points.fifo"
+# (timeout: a writer that replaced the FIFO would leave this reader waiting for ever)
+timeout 30 cat "$tmp/points.fifo" >"$tmp/from-fifo.pts" &
+reader=$!
+"$aam" fit "$tmp/m.aam" "$photo" --box 290,115,235,270 -o "$tmp/points.fifo" 2>/dev/null
+wait $reader || true
+[ -p "$tmp/points.fifo" ] || fail "-o replaced the FIFO"
+grep -q "n_points: 58" "$tmp/from-fifo.pts" || fail "nothing came through the FIFO"
+[ "$(stat -c %a "$tmp/fit.pts")" = 644 ] || fail "a new .pts is not 0644: $(stat -c %a "$tmp/fit.pts")"
+
 # A photo of someone else: written, but reported lost with exit 3.
 set +e
 "$aam" fit "$tmp/m.aam" "$data/imm/09-1m.jpg" -o "$tmp/other.pts" 2>"$tmp/other.txt"
