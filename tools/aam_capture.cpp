@@ -19,7 +19,7 @@ namespace {
 using namespace aam::capture;
 
 struct Options {
-    bool list = false;
+    bool list = false, list_all = false;
     std::string device, camera, replay, replayRaw;
     unsigned width = 0, height = 0;
     double fps = 0;
@@ -56,11 +56,17 @@ std::string fpsList(const std::vector<double>& fps)
     return text.empty() ? "" : " @ " + text + " fps";
 }
 
-void printDevice(const V4l2DeviceInfo& device)
+// `all`: also the formats aam-capture cannot convert (vivid lists about 400 lines of them).
+void printDevice(const V4l2DeviceInfo& device, bool all)
 {
     std::printf("%s: %s (driver %s, %s)%s\n", device.path.c_str(), device.card.c_str(), device.driver.c_str(),
                 device.busInfo.c_str(), device.canCapture ? "" : " - not a capture device");
+    int hidden = 0;
     for (const auto& format : device.formats) {
+        if (!format.supported && !all) {
+            ++hidden;
+            continue;
+        }
         std::printf("  %s '%s'%s\n", fourccName(format.fourcc).c_str(), format.description.c_str(),
                     format.supported ? "" : " (not supported by aam-capture)");
         for (const auto& size : format.sizes) {
@@ -71,6 +77,9 @@ void printDevice(const V4l2DeviceInfo& device)
                 std::printf("    %ux%u%s\n", size.width, size.height, fpsList(size.fps).c_str());
         }
     }
+    if (hidden)
+        std::printf("  (%d more format%s aam-capture cannot use: --list-all shows them)\n", hidden,
+                    hidden == 1 ? "" : "s");
 }
 
 int listSources(const Options& options)
@@ -82,14 +91,14 @@ int listSources(const Options& options)
             std::cerr << "aam-capture: error: " << s.message() << "\n";
             return 1;
         }
-        printDevice(info);
+        printDevice(info, options.list_all);
         return 0;
     }
     const auto devices = listV4l2Devices();
     if (devices.empty())
         std::printf("V4L2: no devices (/dev/video0 to /dev/video63)\n");
     for (const auto& device : devices)
-        printDevice(device);
+        printDevice(device, options.list_all);
 #ifdef AAM_HAVE_LIBCAMERA
     std::vector<LibcameraInfo> cameras;
     if (Status s = listLibcameraCameras(cameras); !s.isOk()) {
@@ -208,7 +217,9 @@ int main(int argc, char** argv)
 {
     Options options;
     CLI::App app{"aam-capture: collect training frames from a camera (V4L2, libcamera) or a recording"};
-    app.add_flag("--list,--list-devices,--list-cameras", options.list, "List devices and cameras with their formats");
+    app.add_flag("--list,--list-devices,--list-cameras", options.list,
+                 "List devices and cameras with the formats aam-capture can use");
+    app.add_flag("--list-all", options.list_all, "List devices with every format they offer");
     auto* device = app.add_option("-d,--device", options.device, "V4L2 device (default /dev/video0)");
     auto* camera = app.add_option("--camera", options.camera, "libcamera camera: index or id (see --list)");
     auto* replay = app.add_option("--replay", options.replay, "Replay a recording made with --record");
@@ -239,7 +250,7 @@ int main(int argc, char** argv)
         return app.exit(e);
     }
     log::setVerbosity(options.quiet ? 0 : 1 + options.verbose);
-    if (options.list)
+    if (options.list || options.list_all)
         return listSources(options);
     return capture(options);
 }

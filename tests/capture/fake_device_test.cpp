@@ -69,6 +69,18 @@ TEST_CASE("aam-capture --list shows the device's formats, sizes and rates", "[ca
     REQUIRE(r.exitCode == 0);
     CHECK_THAT(r.out, Catch::Contains("/dev/video42: aam fake camera (driver aam_fake_v4l2") &&
                           Catch::Contains("YUYV 'recorded YUYV'") && Catch::Contains("160x128 @ 30 fps"));
+    // What aam-capture cannot convert is only counted (vivid offers about 400 lines of it).
+    CHECK_THAT(r.out, !Catch::Contains("BA81") && Catch::Contains("1 more format aam-capture cannot use: --list-all"));
+}
+
+TEST_CASE("aam-capture --list-all shows every format, the unusable ones marked", "[capture][v4l2]")
+{
+    const RunResult r =
+        runCaptureOnFakeDevice(kDevice, fixture("franck_yuyv.aamrec"), "", {"--list-all", "--device", kDevice});
+    INFO(r.err);
+    REQUIRE(r.exitCode == 0);
+    CHECK_THAT(r.out, Catch::Contains("YUYV 'recorded YUYV'") &&
+                          Catch::Contains("BA81 'raw Bayer' (not supported by aam-capture)"));
 }
 
 TEST_CASE("EINTR from poll and EAGAIN from DQBUF are retried, not failures", "[capture][v4l2]")

@@ -291,8 +291,14 @@ int fakeIoctl(FakeDevice& d, unsigned long request, void* arg)
     }
     case VIDIOC_ENUM_FMT: {
         auto& desc = *static_cast<v4l2_fmtdesc*>(arg);
-        if (desc.type != V4L2_BUF_TYPE_VIDEO_CAPTURE || desc.index != 0)
+        if (desc.type != V4L2_BUF_TYPE_VIDEO_CAPTURE || desc.index > 1)
             return fail(EINVAL);
+        if (desc.index == 1) {  // a format aam-capture cannot convert, as real cameras list many
+            desc.pixelformat = V4L2_PIX_FMT_SBGGR8;
+            desc.flags = 0;
+            std::snprintf(reinterpret_cast<char*>(desc.description), sizeof desc.description, "raw Bayer");
+            return 0;
+        }
         desc.pixelformat = d.format.fourcc;
         desc.flags = isCompressed(d.format.fourcc) ? V4L2_FMT_FLAG_COMPRESSED : 0;
         std::snprintf(reinterpret_cast<char*>(desc.description), sizeof desc.description, "recorded %s",
