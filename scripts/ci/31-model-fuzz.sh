@@ -8,11 +8,11 @@ seconds=${AAM_FUZZ_SECONDS:-20}
 work=${AAM_FUZZ_WORK:-$(mktemp -d)}
 [ -n "${AAM_FUZZ_WORK:-}" ] || trap 'rm -rf "$work"' EXIT
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/model" -I"$root/runtime/include" -I/usr/include/eigen3 -I/usr/include/opencv4)
+       -I"$root/model" -I"$root/runtime/include" -I"$root/output" -I/usr/include/eigen3 -I/usr/include/opencv4)
 clang++ "${flags[@]}" -o "$work/fuzz_landmarks" "$root/tests/model/fuzz/fuzz_landmarks.cpp" \
-  "$root"/model/{landmarks,mesh,file_io,error}.cpp -lopencv_core -lopencv_imgproc
+  "$root"/model/{landmarks,mesh,file_io,error}.cpp "$root/output/output_file.cpp" -lopencv_core -lopencv_imgproc
 clang++ "${flags[@]}" -o "$work/fuzz_model" "$root/tests/model/fuzz/fuzz_model.cpp" \
-  "$root"/model/{aam_model,frame_limits,file_io,error}.cpp "$root/runtime/src/crc32.cpp"
+  "$root"/model/{aam_model,frame_limits,file_io,error}.cpp "$root/output/output_file.cpp" "$root/runtime/src/crc32.cpp"
 
 mkdir -p "$work/seeds-text" "$work/seeds-model"
 cp "$root"/data/cootes/train/107_0764.pts "$root"/data/imm-frontal/01_01.asf "$root"/data/cootes/triangles.txt \

@@ -9,7 +9,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 c=$root/capture
 clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -I"$c" -I/usr/include/opencv4 -o "$work/fuzz_recording_repaired" "$root/tests/fuzz/fuzz_recording_repaired.cpp" \
+  -I"$c" -I"$root/output" -I/usr/include/opencv4 -o "$work/fuzz_recording_repaired" \
+  "$root/tests/fuzz/fuzz_recording_repaired.cpp" "$root/output/output_file.cpp" \
   "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core -lopencv_imgproc
 mkdir -p "$work/corpus"
 cp "$root"/tests/capture/fixtures/*.aamrec "$work/corpus/"

@@ -88,8 +88,9 @@ aarch64() {
 fuzz() {
   local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-15} c=$root/capture
   clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-    -I"$c" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
-    "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core -lopencv_imgproc
+    -I"$c" -I"$root/output" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
+    "$root/output/output_file.cpp" "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core \
+    -lopencv_imgproc
   mkdir -p "$work/corpus"
   cp "$root"/tests/capture/fixtures/*.aamrec "$work/corpus/"
   echo "40-capture-qemu: fuzzing recordings for $seconds s"
