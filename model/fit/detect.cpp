@@ -15,16 +15,12 @@ constexpr double kSearchSide = 120.0;
 cv::Mat searchImage(const ImagePyramid& pyramid, double& scale)
 {
     const cv::Mat& full = pyramid.levels[0];
-    cv::Mat grey;
-    if (full.channels() == 3)
-        cv::cvtColor(full, grey, cv::COLOR_RGB2GRAY);
-    else
-        grey = full;
     scale = std::min(1.0, kSearchSide / std::min(full.cols, full.rows));
     // The pyramid's own levels are already blurred and halved: start from the nearest above.
     std::size_t level = 0;
     while (level + 1 < pyramid.levels.size() && std::ldexp(1.0, -int(level + 1)) >= scale)
         ++level;
+    // Only that level is made grey (a colour model fitting all channels), not the full photo.
     cv::Mat base = pyramid.levels[level];
     if (base.channels() == 3)
         cv::cvtColor(base, base, cv::COLOR_RGB2GRAY);
