@@ -1,4 +1,8 @@
-# `aam annotate` (tools/aam_cmd_annotate.cpp) needs the annotator library (model/annotate/).
+# The annotator (tools/annotate/: a program with a web page, not the model's mathematics) and
+# `aam annotate` (tools/aam_cmd_annotate.cpp), which links it.
+if(AAM_BUILD_DESKTOP)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/annotate ${CMAKE_CURRENT_BINARY_DIR}/annotate)
+endif()
 if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam_annotate)
   target_link_libraries(aam PRIVATE aam_annotate)
 endif()

@@ -7,9 +7,9 @@ seconds=${AAM_FUZZ_SECONDS:-20}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -I"$root/model" -I"$root/model/annotate" -I"$root/runtime/include" -I"$root/output" -I/usr/include/eigen3 -I/usr/include/opencv4 \
+  -I"$root/model" -I"$root/tools/annotate" -I"$root/runtime/include" -I"$root/output" -I/usr/include/eigen3 -I/usr/include/opencv4 \
   -o "$work/fuzz_annotate" "$root/tests/annotate/fuzz_annotate.cpp" \
-  "$root"/model/annotate/{points_json,landmark_template,builtin_templates}.cpp \
+  "$root"/tools/annotate/{points_json,landmark_template,builtin_templates}.cpp \
   "$root"/model/{error,file_io,landmarks,aam_model,frame_limits}.cpp "$root/output/output_file.cpp" \
   "$root/runtime/src/crc32.cpp" -lopencv_core
 cp -r "$root/tests/annotate/fuzz_seeds" "$work/corpus"
