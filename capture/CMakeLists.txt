@@ -35,7 +35,7 @@ endif()
 # The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
 # that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
 add_library(aam_capture_format STATIC
-  status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp log.cpp)
+  status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp y4m_source.cpp log.cpp)
 target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB aam_output_file)  # recording.h holds an OutputFile
 

@@ -6,6 +6,55 @@
 
 namespace aam::capture {
 
+namespace {
+
+std::uint8_t clampByte(int v)
+{
+    return std::uint8_t(v < 0 ? 0 : v > 255 ? 255 : v);
+}
+
+// Planar Y, U, V to RGB, BT.601 limited range (the coefficients OpenCV's own YUV conversions use,
+// in 16.16 fixed point), for the layouts cv::cvtColor has no conversion for: 4:4:4, and 4:2:0
+// with odd sides (chroma planes of ceil(w/2) x ceil(h/2)). `shift` is 1 for 4:2:0, 0 for 4:4:4.
+void planarToRgb(const std::uint8_t* y, const std::uint8_t* u, const std::uint8_t* v, int w, int h,
+                 std::size_t y_step, std::size_t c_step, int shift, cv::Mat& out)
+{
+    out.create(h, w, CV_8UC3);
+    for (int r = 0; r < h; ++r) {
+        const std::uint8_t* yr = y + std::size_t(r) * y_step;
+        const std::uint8_t* ur = u + std::size_t(r >> shift) * c_step;
+        const std::uint8_t* vr = v + std::size_t(r >> shift) * c_step;
+        std::uint8_t* o = out.ptr<std::uint8_t>(r);
+        for (int x = 0; x < w; ++x) {
+            const int luma = 76309 * (int(yr[x]) - 16);
+            const int cb = int(ur[x >> shift]) - 128, cr = int(vr[x >> shift]) - 128;
+            o[3 * x + 0] = clampByte((luma + 104597 * cr + 32768) >> 16);
+            o[3 * x + 1] = clampByte((luma - 25675 * cb - 53279 * cr + 32768) >> 16);
+            o[3 * x + 2] = clampByte((luma + 132201 * cb + 32768) >> 16);
+        }
+    }
+}
+
+void convertPlanar(const FrameFormat& format, std::uint8_t* data, bool grey, cv::Mat& out)
+{
+    const int w = int(format.width), h = int(format.height);
+    const std::size_t step = format.bytesPerLine;
+    if (grey) {
+        cv::Mat(h, w, CV_8UC1, data, step).copyTo(out);
+        return;
+    }
+    const bool is420 = format.fourcc == kFourccYuv420;
+    if (is420 && w % 2 == 0 && h % 2 == 0 && step == std::size_t(w)) {
+        cv::cvtColor(cv::Mat(h + h / 2, w, CV_8UC1, data), out, cv::COLOR_YUV2RGB_I420);
+        return;
+    }
+    const std::size_t plane = step * std::size_t(h), chroma = chromaPlaneBytes(format);
+    const std::size_t c_step = is420 ? (step + 1) / 2 : step;
+    planarToRgb(data, data + plane, data + plane + chroma, w, h, step, c_step, is420 ? 1 : 0, out);
+}
+
+}  // namespace
+
 Status convertFrame(const FrameFormat& format, const Frame& frame, ImageKind kind, cv::Mat& out)
 {
     if (isCompressed(format.fourcc))
@@ -30,6 +79,8 @@ Status convertFrame(const FrameFormat& format, const Frame& frame, ImageKind kin
             planes.rowRange(0, h).copyTo(out);
         else
             cv::cvtColor(planes, out, cv::COLOR_YUV2RGB_NV12);
+    } else if (format.fourcc == kFourccYuv420 || format.fourcc == kFourccYuv444) {
+        convertPlanar(format, data, grey, out);
     } else {
         return Status::error("no converter for " + fourccName(format.fourcc));
     }

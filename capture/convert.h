@@ -1,5 +1,5 @@
-// Conversion of raw frames to 8-bit images with OpenCV imgproc: YUYV and NV12 (BT.601 limited
-// range, as webcams send them) to RGB, GREY as is; any of them to grey on request (the luma,
+// Conversion of raw frames to 8-bit images with OpenCV imgproc: YUYV, NV12 and planar YU12/YM24
+// (BT.601 limited range, as webcams send them and ffmpeg writes Y4M) to RGB, GREY as is; any of them to grey on request (the luma,
 // stretched from 16..235 to 0..255).
 // MJPEG payloads are JPEG files already and are not decoded here.
 #pragma once

@@ -34,12 +34,17 @@ std::optional<std::uint32_t> parseFormatName(const std::string& name)
         return kFourccGrey;
     if (lower == "nv12")
         return kFourccNv12;
+    if (lower == "yu12" || lower == "i420" || lower == "yuv420")
+        return kFourccYuv420;
+    if (lower == "yuv444" || lower == "ym24")
+        return kFourccYuv444;
     return std::nullopt;
 }
 
 bool isSupportedFourcc(std::uint32_t fourcc)
 {
-    return fourcc == kFourccYuyv || fourcc == kFourccGrey || fourcc == kFourccNv12 || isCompressed(fourcc);
+    return fourcc == kFourccYuyv || fourcc == kFourccGrey || fourcc == kFourccNv12 || fourcc == kFourccYuv420 ||
+           fourcc == kFourccYuv444 || isCompressed(fourcc);
 }
 
 bool isCompressed(std::uint32_t fourcc)
@@ -51,8 +56,17 @@ std::uint32_t minBytesPerLine(std::uint32_t fourcc, std::uint32_t width)
 {
     if (fourcc == kFourccYuyv)
         return 2 * width;
-    if (fourcc == kFourccGrey || fourcc == kFourccNv12)
+    if (fourcc == kFourccGrey || fourcc == kFourccNv12 || fourcc == kFourccYuv420 || fourcc == kFourccYuv444)
         return width;
+    return 0;
+}
+
+std::size_t chromaPlaneBytes(const FrameFormat& format)
+{
+    if (format.fourcc == kFourccYuv420)
+        return std::size_t((format.bytesPerLine + 1) / 2) * ((format.height + 1) / 2);
+    if (format.fourcc == kFourccYuv444)
+        return std::size_t(format.bytesPerLine) * format.height;
     return 0;
 }
 
@@ -61,6 +75,10 @@ std::size_t uncompressedFrameBytes(const FrameFormat& format)
     const std::size_t plane = std::size_t(format.bytesPerLine) * format.height;
     if (format.fourcc == kFourccNv12)
         return plane + plane / 2;
+    if (format.fourcc == kFourccYuv420)
+        return plane + 2 * chromaPlaneBytes(format);
+    if (format.fourcc == kFourccYuv444)
+        return 3 * plane;
     if (format.fourcc == kFourccYuyv || format.fourcc == kFourccGrey)
         return plane;
     return 0;
@@ -85,7 +103,7 @@ Status validate(const FrameFormat& format, const std::string& where)
 {
     if (!isSupportedFourcc(format.fourcc))
         return Status::error(where + ": unsupported pixel format " + fourccName(format.fourcc) +
-                             " (supported: YUYV, MJPG, JPEG, GREY, NV12)");
+                             " (supported: YUYV, MJPG, JPEG, GREY, NV12, YU12, YM24)");
     if (format.width == 0 || format.height == 0 || format.width > kMaxDimension || format.height > kMaxDimension)
         return Status::error(where + ": frame size " + std::to_string(format.width) + "x" +
                              std::to_string(format.height) + " is out of range (1 to " +

@@ -22,6 +22,10 @@ constexpr std::uint32_t kFourccGrey = makeFourcc('G', 'R', 'E', 'Y');   // 8-bit
 constexpr std::uint32_t kFourccNv12 = makeFourcc('N', 'V', '1', '2');   // Y plane, then interleaved UV at half size
 constexpr std::uint32_t kFourccMjpeg = makeFourcc('M', 'J', 'P', 'G');  // one JPEG image per frame
 constexpr std::uint32_t kFourccJpeg = makeFourcc('J', 'P', 'E', 'G');   // the same, as some drivers name it
+// Planar Y, U, V (V4L2's YUV420 and YUV444M; Y4M's C420* and C444): chroma planes of
+// ceil(width/2) x ceil(height/2), or full size, each with its own tight rows after the luma.
+constexpr std::uint32_t kFourccYuv420 = makeFourcc('Y', 'U', '1', '2');
+constexpr std::uint32_t kFourccYuv444 = makeFourcc('Y', 'M', '2', '4');
 
 // The layout of every frame of a stream.
 struct FrameFormat {
@@ -36,12 +40,16 @@ constexpr std::uint32_t kMaxDimension = 8192;
 
 // "YUYV", or "0x12345678" for codes that are not four printable characters.
 std::string fourccName(std::uint32_t fourcc);
-// Parses a user's name for a format: yuyv, mjpeg (or mjpg, jpeg), grey (or gray), nv12.
+// Parses a user's name for a format: yuyv, mjpeg (or mjpg, jpeg), grey (or gray), nv12, yu12 (or
+// i420, yuv420), yuv444 (or ym24).
 std::optional<std::uint32_t> parseFormatName(const std::string& name);
 bool isSupportedFourcc(std::uint32_t fourcc);
 bool isCompressed(std::uint32_t fourcc);
 // Smallest bytes per line that holds one row of `width` pixels (0 for compressed formats).
 std::uint32_t minBytesPerLine(std::uint32_t fourcc, std::uint32_t width);
+// Bytes of one chroma plane of a planar format (YU12: ceil(bytesPerLine/2) x ceil(height/2)), 0
+// for the others.
+std::size_t chromaPlaneBytes(const FrameFormat& format);
 // Exact payload size of an uncompressed frame (0 for compressed formats, whose size varies).
 std::size_t uncompressedFrameBytes(const FrameFormat& format);
 // Largest payload accepted for one frame of `format`: the exact size when uncompressed, a

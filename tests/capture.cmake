@@ -16,7 +16,8 @@ if(TARGET aam-capture AND TARGET aam::opencv_codecs)
     AAM_CAPTURE_FIXTURES="${_cap}/fixtures")
 
   aam_add_test(capture_unit_test
-    SOURCES ${_cap}/convert_test.cpp ${_cap}/recording_test.cpp ${_cap}/frame_store_test.cpp ${_cap}/test_util.cpp
+    SOURCES ${_cap}/convert_test.cpp ${_cap}/recording_test.cpp ${_cap}/frame_store_test.cpp ${_cap}/y4m_test.cpp
+            ${_cap}/test_util.cpp
     LIBS aam_capture aam::opencv_codecs)
   target_compile_definitions(capture_unit_test PRIVATE ${_cap_defs})
 

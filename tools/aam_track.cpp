@@ -1,0 +1,228 @@
+// aam-track MODEL (--device /dev/videoN | --camera ID | --replay REC | --input FILE.y4m | --input -)
+//           [--osc HOST:PORT] [--params-out F.txt] [--overlay OUT.y4m] [--fps N] [--frames N] [-v]
+// Tracks the model's face through a camera's frames, a recording or a Y4M video (a file or a pipe
+// from ffmpeg) and sends its parameters on. docs/tracking.md.
+#include "face_tracker.h"
+#include "track_outputs.h"
+
+#include "convert.h"
+#include "error.h"
+#include "libcamera_source.h"
+#include "params.h"
+#include "replay_source.h"
+#include "v4l2_source.h"
+#include "y4m_source.h"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <thread>
+
+namespace {
+
+namespace cap = aam::capture;
+using Clock = std::chrono::steady_clock;
+
+struct Args {
+    std::string model, device, camera, replay, input;
+    std::string osc, params_out, overlay;
+    std::string solver = "project-out", channels = "luminance";
+    double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
+    long max_frames = 0;     // 0: every frame
+    double lost_residual = 0;
+    int verbose = 0;
+};
+
+void onSignal(int)
+{
+    cap::stopRequested() = true;
+}
+
+void installSignalHandlers()
+{
+    struct sigaction action {};
+    action.sa_handler = onSignal;  // no SA_RESTART: a blocking read returns EINTR and sees the flag
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+    std::signal(SIGPIPE, SIG_IGN);  // a closed output pipe is a write error with a message
+}
+
+void check(const cap::Status& s)
+{
+    if (!s.isOk())
+        aam::fail(s.message());
+}
+
+std::unique_ptr<cap::FrameSource> openSource(const Args& a, double& source_fps)
+{
+    const int given = int(!a.device.empty()) + int(!a.camera.empty()) + int(!a.replay.empty()) + int(!a.input.empty());
+    if (given != 1)
+        aam::fail("give one input: --device, --camera, --replay or --input");
+    std::unique_ptr<cap::FrameSource> source;
+    source_fps = 0;
+    if (!a.input.empty()) {
+        cap::Y4mInfo info;
+        check(cap::openY4m(a.input, source, &info));
+        source_fps = info.fps;
+    } else if (!a.replay.empty()) {
+        check(cap::openRecording(a.replay, cap::ReplayPace::Fast, source));
+    } else if (!a.camera.empty()) {
+#ifdef AAM_HAVE_LIBCAMERA
+        cap::LibcameraRequest request;
+        request.camera = a.camera;
+        request.fps = a.fps;
+        check(cap::openLibcamera(request, source));
+#else
+        aam::fail("--camera needs libcamera, which this build does not have (use --device)");
+#endif
+    } else {
+        cap::V4l2Request request;
+        request.device = a.device;
+        request.fps = a.fps;
+        check(cap::openV4l2(request, source));
+    }
+    return source;
+}
+
+// The frame as the model wants it: RGB for a colour model, grey for a grey one.
+cv::Mat toModelImage(const cap::FrameSource& source, const cap::Frame& frame, int channels, cv::Mat& scratch)
+{
+    const cap::FrameFormat& format = source.format();
+    if (cap::isCompressed(format.fourcc)) {
+        scratch = cv::imdecode(frame.payload, channels == 1 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
+        if (scratch.empty())
+            aam::fail(source.name() + ": frame " + std::to_string(frame.sequence) + " is not a readable JPEG");
+        if (channels == 3)
+            cv::cvtColor(scratch, scratch, cv::COLOR_BGR2RGB);
+        return scratch;
+    }
+    check(cap::convertFrame(format, frame, channels == 1 ? cap::ImageKind::Grey : cap::ImageKind::Natural, scratch));
+    if (channels == 3 && scratch.channels() == 1)
+        cv::cvtColor(scratch, scratch, cv::COLOR_GRAY2RGB);  // a mono video fits a colour model's luminance
+    return scratch;
+}
+
+struct Totals {
+    long frames = 0, tracked = 0, lost = 0, reinitialisations = 0;
+    double milliseconds = 0, worst_ms = 0, residual_sum = 0;
+};
+
+void printFrame(long index, const aam::track::TrackedFrame& t)
+{
+    std::fprintf(stderr, "frame %ld: %s, residual %.3f, %d iterations, %.2f ms (fit %.2f), start %s%s\n", index,
+                 t.fit.converged ? "tracked" : "lost", t.fit.residual, t.fit.iterations, t.milliseconds, t.fit.times.total,
+                 aam::track::startName(t.start), t.reinitialised ? " (re-initialised)" : "");
+}
+
+int runTrack(const Args& a)
+{
+    const aam::AamModel model = aam::loadModel(a.model);
+    aam::cli::Fitting fitting = aam::cli::makeFitting(model, a.solver, a.channels);
+    if (a.lost_residual > 0)
+        fitting.options.lost_residual = a.lost_residual;
+    double source_fps = 0;
+    std::unique_ptr<cap::FrameSource> source = openSource(a, source_fps);
+    const double fps = a.fps > 0 ? a.fps : source_fps > 0 ? source_fps : 25.0;
+    std::optional<aam::track::OscSender> osc;
+    std::optional<aam::track::ParamsWriter> params;
+    std::optional<aam::track::OverlayWriter> overlay;
+    if (!a.osc.empty())
+        osc.emplace(a.osc);
+    if (!a.params_out.empty())
+        params.emplace(a.params_out);
+    if (!a.overlay.empty())
+        overlay.emplace(a.overlay, fps);
+    aam::track::FaceTracker tracker(model, std::move(fitting));
+    check(source->start());
+    installSignalHandlers();
+
+    Totals totals;
+    cap::Frame frame;
+    cv::Mat image;
+    const bool paced = a.fps > 0 && (!a.input.empty() || !a.replay.empty());
+    const auto begin = Clock::now();
+    while (a.max_frames == 0 || totals.frames < a.max_frames) {
+        const cap::Status s = source->next(frame);
+        if (s.isEnd() || s.isInterrupted())
+            break;
+        check(s);
+        const cv::Mat& rgb = toModelImage(*source, frame, model.channels, image);
+        const aam::track::TrackedFrame t = tracker.track(rgb);
+        ++totals.frames;
+        totals.milliseconds += t.milliseconds;
+        totals.worst_ms = std::max(totals.worst_ms, t.milliseconds);
+        totals.reinitialisations += t.reinitialised ? 1 : 0;
+        if (t.fit.converged) {
+            ++totals.tracked;
+            totals.residual_sum += t.fit.residual;
+        } else {
+            ++totals.lost;
+        }
+        if (osc)
+            osc->send(t, rgb.cols, rgb.rows);
+        if (params)
+            params->write(t);
+        if (overlay)
+            overlay->write(model, rgb, t);
+        if (a.verbose > 0)
+            printFrame(totals.frames - 1, t);
+        if (paced)
+            std::this_thread::sleep_until(begin + std::chrono::duration<double>(double(totals.frames) / a.fps));
+    }
+    source->stop();
+    if (params)
+        params->finish();
+    if (overlay)
+        overlay->finish();
+    const double wall = std::chrono::duration<double>(Clock::now() - begin).count();
+    std::fprintf(stderr,
+                 "aam-track: %ld frames from %s: %ld tracked, %ld lost, %ld re-initialisations; mean residual %.3f; "
+                 "%.2f ms a frame tracking (worst %.2f), %.1f frames a second overall\n",
+                 totals.frames, source->name().c_str(), totals.tracked, totals.lost, totals.reinitialisations,
+                 totals.tracked ? totals.residual_sum / double(totals.tracked) : 0.0,
+                 totals.frames ? totals.milliseconds / double(totals.frames) : 0.0, totals.worst_ms,
+                 wall > 0 ? double(totals.frames) / wall : 0.0);
+    if (osc && osc->failed() > 0)
+        std::fprintf(stderr, "aam-track: %ld OSC frames could not be sent to %s\n", osc->failed(), a.osc.c_str());
+    return cap::stopRequested() ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"aam-track: tracks a model's face through camera frames or a Y4M video and sends its parameters"};
+    Args a;
+    app.add_option("model", a.model, "the float model (aam train)")->required();
+    app.add_option("--device", a.device, "a V4L2 capture device, e.g. /dev/video0");
+    app.add_option("--camera", a.camera, "a libcamera camera: its index or id");
+    app.add_option("--replay", a.replay, "a recording made by aam-capture --record");
+    app.add_option("--input", a.input, "a Y4M video file, or - for a Y4M stream on stdin (ffmpeg -f yuv4mpegpipe)");
+    app.add_option("--osc", a.osc, "send /aam/c and /aam/pose to HOST:PORT over UDP");
+    app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
+    app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
+    app.add_option("--fps", a.fps, "play files at this rate / ask the camera for it (default: as fast as possible)")
+        ->check(CLI::Range(0.0, 1000.0));
+    app.add_option("--frames", a.max_frames, "stop after this many frames")->check(CLI::NonNegativeNumber);
+    app.add_option("--solver", a.solver, "project-out (fast, default) or simultaneous")
+        ->check(CLI::IsMember({"project-out", "simultaneous"}));
+    app.add_option("--channels", a.channels, "what a colour model fits: luminance (default) or all")
+        ->check(CLI::IsMember({"luminance", "all"}));
+    app.add_option("--lost-residual", a.lost_residual, "residual beyond which a fit is lost (default 0.35)")
+        ->check(CLI::PositiveNumber);
+    app.add_flag("-v,--verbose", a.verbose, "print every frame: tracked or lost, residual, time, start");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        return runTrack(a);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "aam-track: %s\n", e.what());
+        return 1;
+    }
+}

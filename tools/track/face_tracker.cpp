@@ -1,0 +1,87 @@
+#include "face_tracker.h"
+
+#include "procrustes.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace aam::track {
+
+const char* startName(StartKind kind)
+{
+    switch (kind) {
+    case StartKind::Previous: return "previous";
+    case StartKind::PreviousFullPyramid: return "previous, whole pyramid";
+    case StartKind::Automatic: return "automatic";
+    }
+    return "?";
+}
+
+FaceTracker::FaceTracker(const AamModel& model, cli::Fitting fitting) : model_(model), fitting_(std::move(fitting))
+{
+    // The runtime's anchor (the exporter's): the centre of the mean shape's bounding box.
+    const Shape& mean = model_.frame.mean_shape;
+    double minx = 1e300, maxx = -1e300, miny = 1e300, maxy = -1e300;
+    for (int k = 0; k < pointCount(mean); ++k) {
+        minx = std::min(minx, mean[2 * k]), maxx = std::max(maxx, mean[2 * k]);
+        miny = std::min(miny, mean[2 * k + 1]), maxy = std::max(maxy, mean[2 * k + 1]);
+    }
+    anchor_x_ = (minx + maxx) / 2, anchor_y_ = (miny + maxy) / 2;
+}
+
+fit::FitResult FaceTracker::fitFromPrevious(const fit::ImagePyramid& pyramid, bool whole_pyramid) const
+{
+    fit::FitOptions options = fitting_.options;
+    options.first_level = whole_pyramid ? 0 : int(fitting_.fm.levels.size()) - 1;
+    return fit::fitFrom(fitting_.fm, pyramid, previous_, options);
+}
+
+FramePose FaceTracker::poseOf(const fit::FittedParams& params) const
+{
+    // to_frame maps the frame onto the reference frame; its inverse places the model's shape:
+    // x = a u - b v + tx, y = b u + a v + ty. The runtime turns (u - anchor) by the rotation r
+    // counter-clockwise on screen: x = s cos r du + s sin r dv + tx', so s cos r = a, s sin r = -b.
+    const Similarity placed = inverseSimilarity(params.to_frame);
+    FramePose pose;
+    pose.scale = std::hypot(placed.a, placed.b);
+    pose.rotation = std::atan2(-placed.b, placed.a);
+    pose.tx = placed.a * anchor_x_ - placed.b * anchor_y_ + placed.tx;
+    pose.ty = placed.b * anchor_x_ + placed.a * anchor_y_ + placed.ty;
+    return pose;
+}
+
+TrackedFrame FaceTracker::track(const cv::Mat& frame)
+{
+    using Clock = std::chrono::steady_clock;
+    const auto begin = Clock::now();
+    TrackedFrame out;
+    const fit::ImagePyramid pyramid = fit::buildPyramid(fitting_.fm, frame, "the frame");
+    bool have = false;
+    if (locked_) {
+        out.fit = fitFromPrevious(pyramid, false);
+        out.start = StartKind::Previous;
+        have = out.fit.converged;
+        if (!have) {
+            // A quick movement: the coarse levels see further.
+            out.fit = fitFromPrevious(pyramid, true);
+            out.start = StartKind::PreviousFullPyramid;
+            have = out.fit.converged;
+        }
+    }
+    if (!have) {
+        out.fit = fit::fitAutomatic(fitting_.fm, pyramid, fitting_.options);
+        out.start = StartKind::Automatic;
+        out.reinitialised = true;
+    }
+    locked_ = out.fit.converged;
+    if (locked_) {
+        previous_ = out.fit.points;
+        out.params = fit::paramsFor(model_, frame, out.fit.points);
+        out.pose = poseOf(out.params);
+    }
+    out.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+    return out;
+}
+
+}  // namespace aam::track

@@ -1,0 +1,57 @@
+// Tracking a face through the frames of a video or a camera: each frame is fitted from the
+// previous frame's result at the finest level (a face moves little in 1/25 s), then from the same
+// start through the whole pyramid if that fit is lost, and from the automatic start (a search
+// for the model's mean face) at the first frame and whenever the face is still lost.
+#pragma once
+
+#include "fit_common.h"
+
+#include "aam_model.h"
+#include "detect.h"
+#include "fitter.h"
+
+#include <opencv2/core.hpp>
+
+namespace aam::track {
+
+// Where the model's rebuild of the face sits in the frame, as the runtime places a shape
+// (aamrt::Pose: scale and counter-clockwise rotation about the mean shape's box centre, then
+// the translation to that centre's place in frame pixels).
+struct FramePose {
+    double scale = 1, rotation = 0, tx = 0, ty = 0;
+};
+
+enum class StartKind { Previous, PreviousFullPyramid, Automatic };
+const char* startName(StartKind kind);
+
+struct TrackedFrame {
+    fit::FitResult fit;
+    fit::FittedParams params;  // c, the shape's pose: valid when fit.converged
+    FramePose pose;
+    StartKind start = StartKind::Previous;  // the start of the fit that was kept
+    bool reinitialised = false;              // the automatic start was needed
+    double milliseconds = 0;                 // the whole step: pyramid, fits, parameters
+};
+
+class FaceTracker {
+public:
+    FaceTracker(const AamModel& model, cli::Fitting fitting);
+    // `frame`: 8-bit with the model's channel count (RGB for a colour model).
+    TrackedFrame track(const cv::Mat& frame);
+    bool locked() const { return locked_; }
+    // Forget the previous frame: the next one starts from the automatic start.
+    void reset() { locked_ = false; }
+    const fit::FitModel& fitModel() const { return fitting_.fm; }
+
+private:
+    fit::FitResult fitFromPrevious(const fit::ImagePyramid& pyramid, bool whole_pyramid) const;
+    FramePose poseOf(const fit::FittedParams& params) const;
+
+    const AamModel& model_;
+    cli::Fitting fitting_;
+    double anchor_x_ = 0, anchor_y_ = 0;  // the mean shape's box centre (reference pixels)
+    bool locked_ = false;
+    Shape previous_;
+};
+
+}  // namespace aam::track
