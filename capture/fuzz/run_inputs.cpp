@@ -13,12 +13,12 @@ int main(int argc, char** argv)
     for (int i = 1; i < argc; ++i) {
         std::ifstream in(argv[i], std::ios::binary);
         if (!in) {
-            std::fprintf(stderr, "fuzz_recording_inputs: cannot read %s\n", argv[i]);
+            std::fprintf(stderr, "%s: cannot read %s\n", argv[0], argv[i]);
             return 1;
         }
         const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
     }
-    std::printf("fuzz_recording_inputs: ran %d inputs\n", argc - 1);
+    std::printf("%s: ran %d inputs\n", argv[0], argc - 1);
     return 0;
 }
