@@ -1,5 +1,6 @@
 // aam-track MODEL (--device /dev/videoN | --camera ID | --replay REC | --input FILE.y4m | --input -)
-//           [--osc HOST:PORT] [--params-out F.txt] [--overlay OUT.y4m] [--fps N] [--frames N] [-v]
+//           [--osc HOST:PORT] [--params-out F.txt] [--landmarks-out F.txt] [--overlay OUT.y4m]
+//           [--plot F.png] [--fps N] [--frames N] [-v]
 // Tracks the model's face through a camera's frames, a recording or a Y4M video (a file or a pipe
 // from ffmpeg) and sends its parameters on. docs/tracking.md.
 #include "face_tracker.h"
@@ -31,7 +32,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Args {
     std::string model, device, camera, replay, input;
-    std::string osc, params_out, overlay;
+    std::string osc, params_out, overlay, landmarks_out, plot;
     std::string solver = "project-out", channels = "luminance";
     double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
     long max_frames = 0;     // 0: every frame
@@ -133,12 +134,18 @@ int runTrack(const Args& a)
     std::optional<aam::track::OscSender> osc;
     std::optional<aam::track::ParamsWriter> params;
     std::optional<aam::track::OverlayWriter> overlay;
+    std::optional<aam::track::LandmarksWriter> landmarks;
+    std::optional<aam::track::ResidualPlot> plot;
     if (!a.osc.empty())
         osc.emplace(a.osc);
     if (!a.params_out.empty())
         params.emplace(a.params_out);
     if (!a.overlay.empty())
         overlay.emplace(a.overlay, fps);
+    if (!a.landmarks_out.empty())
+        landmarks.emplace(a.landmarks_out);
+    if (!a.plot.empty())
+        plot.emplace(a.plot, fitting.options.lost_residual);
     aam::track::FaceTracker tracker(model, std::move(fitting));
     check(source->start());
     installSignalHandlers();
@@ -171,6 +178,10 @@ int runTrack(const Args& a)
             params->write(t);
         if (overlay)
             overlay->write(model, rgb, t);
+        if (landmarks)
+            landmarks->write(totals.frames - 1, t);
+        if (plot)
+            plot->add(t);
         if (a.verbose > 0)
             printFrame(totals.frames - 1, t);
         if (paced)
@@ -181,6 +192,10 @@ int runTrack(const Args& a)
         params->finish();
     if (overlay)
         overlay->finish();
+    if (landmarks)
+        landmarks->finish();
+    if (plot)
+        plot->write(source->name());
     const double wall = std::chrono::duration<double>(Clock::now() - begin).count();
     std::fprintf(stderr,
                  "aam-track: %ld frames from %s: %ld tracked, %ld lost, %ld re-initialisations; mean residual %.3f; "
@@ -208,6 +223,8 @@ int main(int argc, char** argv)
     app.add_option("--osc", a.osc, "send /aam/c and /aam/pose to HOST:PORT over UDP");
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
+    app.add_option("--landmarks-out", a.landmarks_out, "write each frame's fitted points (and residual) as text");
+    app.add_option("--plot", a.plot, "write the residual of every frame over time as a PNG");
     app.add_option("--fps", a.fps, "play files at this rate / ask the camera for it (default: as fast as possible)")
         ->check(CLI::Range(0.0, 1000.0));
     app.add_option("--frames", a.max_frames, "stop after this many frames")->check(CLI::NonNegativeNumber);

@@ -62,12 +62,13 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
         out.fit = fitFromPrevious(pyramid, false);
         out.start = StartKind::Previous;
         have = out.fit.converged;
-        if (!have) {
-            // A quick movement: the coarse levels see further.
-            out.fit = fitFromPrevious(pyramid, true);
-            out.start = StartKind::PreviousFullPyramid;
-            have = out.fit.converged;
-        }
+    }
+    if (!have && previous_.size() > 0) {
+        // A quick movement, or a face lost for a few frames (a hand, an expression the model
+        // lacks): the coarse levels see further from where it was last seen.
+        out.fit = fitFromPrevious(pyramid, true);
+        out.start = StartKind::PreviousFullPyramid;
+        have = out.fit.converged;
     }
     if (!have) {
         out.fit = fit::fitAutomatic(fitting_.fm, pyramid, fitting_.options);

@@ -1,7 +1,8 @@
 // Tracking a face through the frames of a video or a camera: each frame is fitted from the
-// previous frame's result at the finest level (a face moves little in 1/25 s), then from the same
-// start through the whole pyramid if that fit is lost, and from the automatic start (a search
-// for the model's mean face) at the first frame and whenever the face is still lost.
+// previous frame's result at the finest level (a face moves little in 1/25 s); if that fit is
+// lost (or the face was lost before), from the last place the face was tracked through the whole
+// pyramid; and from the automatic start (a search for the model's mean face) at the first frame
+// and whenever the face is still lost.
 #pragma once
 
 #include "fit_common.h"
@@ -39,8 +40,12 @@ public:
     // `frame`: 8-bit with the model's channel count (RGB for a colour model).
     TrackedFrame track(const cv::Mat& frame);
     bool locked() const { return locked_; }
-    // Forget the previous frame: the next one starts from the automatic start.
-    void reset() { locked_ = false; }
+    // Forget the previous frames: the next one starts from the automatic start.
+    void reset()
+    {
+        locked_ = false;
+        previous_.resize(0);
+    }
     const fit::FitModel& fitModel() const { return fitting_.fm; }
 
 private:

@@ -1,8 +1,10 @@
 #include "track_outputs.h"
 
 #include "error.h"
+#include "image_io.h"
 #include "projection.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <lo/lo.h>
@@ -84,6 +86,85 @@ void ParamsWriter::write(const TrackedFrame& frame)
 void ParamsWriter::finish()
 {
     checked(file_.commit(), file_);
+}
+
+// ---- landmarks
+
+LandmarksWriter::LandmarksWriter(const std::string& path)
+{
+    checked(file_.open(path.c_str()), file_);
+}
+
+void LandmarksWriter::write(long frame, const TrackedFrame& tracked)
+{
+    const Shape& p = tracked.fit.points;
+    if (!header_) {
+        header_ = true;
+        const std::string names = "# frame tracked residual x1 y1 ... x" + std::to_string(pointCount(p)) + " y" +
+                                  std::to_string(pointCount(p)) + " (frame pixels)\n";
+        checked(file_.write(names.data(), names.size()), file_);
+    }
+    char value[48];
+    std::snprintf(value, sizeof value, "%ld %d %.4f", frame, tracked.fit.converged ? 1 : 0, tracked.fit.residual);
+    line_ = value;
+    for (Eigen::Index i = 0; i < p.size(); ++i) {
+        std::snprintf(value, sizeof value, " %.2f", p[i]);
+        line_ += value;
+    }
+    line_ += '\n';
+    checked(file_.write(line_.data(), line_.size()), file_);
+}
+
+void LandmarksWriter::finish()
+{
+    checked(file_.commit(), file_);
+}
+
+// ---- residual plot
+
+void ResidualPlot::add(const TrackedFrame& tracked)
+{
+    residual_.push_back(float(tracked.fit.residual));
+    tracked_.push_back(tracked.fit.converged ? 1 : 0);
+    reinitialised_.push_back(tracked.reinitialised ? 1 : 0);
+}
+
+void ResidualPlot::write(const std::string& title) const
+{
+    const int width = 1000, height = 360, left = 60, right = 20, top = 36, bottom = 40;
+    cv::Mat plot(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+    const int w = width - left - right, h = height - top - bottom;
+    const double top_value = std::max(1.0, 1.25 * lost_);
+    const std::size_t n = std::max<std::size_t>(residual_.size(), 2);
+    auto xAt = [&](std::size_t i) { return left + int(double(i) * (w - 1) / double(n - 1)); };
+    auto yAt = [&](double v) { return top + h - int(std::min(v, top_value) / top_value * h); };
+    cv::rectangle(plot, {left, top}, {left + w, top + h}, {0, 0, 0});
+    for (double v = 0; v <= top_value + 1e-9; v += 0.25) {
+        char label[16];
+        std::snprintf(label, sizeof label, "%.2f", v);
+        cv::putText(plot, label, {8, yAt(v) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+        cv::line(plot, {left - 4, yAt(v)}, {left, yAt(v)}, {0, 0, 0});
+    }
+    for (int x = left; x < left + w; x += 12)  // the lost threshold, dashed
+        cv::line(plot, {x, yAt(lost_)}, {std::min(x + 6, left + w), yAt(lost_)}, {220, 60, 40});
+    for (std::size_t i = 0; i < residual_.size(); ++i) {
+        if (reinitialised_[i])
+            cv::line(plot, {xAt(i), top + h}, {xAt(i), top + h - 8}, {140, 140, 140});
+        const cv::Scalar colour = tracked_[i] ? cv::Scalar(30, 160, 60) : cv::Scalar(220, 40, 40);
+        cv::circle(plot, {xAt(i), yAt(residual_[i])}, 1, colour, cv::FILLED);
+    }
+    std::size_t lost = 0, reinit = 0;
+    for (std::size_t i = 0; i < residual_.size(); ++i)
+        lost += tracked_[i] ? 0 : 1, reinit += reinitialised_[i];
+    char caption[256];
+    std::snprintf(caption, sizeof caption, "%s: fit residual of %zu frames (%zu lost, red; %zu re-initialisations, ticks)",
+                  title.c_str(), residual_.size(), lost, reinit);
+    cv::putText(plot, caption, {left, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0});
+    cv::putText(plot, "frame", {left + w / 2 - 20, height - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0});
+    cv::putText(plot, std::to_string(residual_.size() ? residual_.size() - 1 : 0), {left + w - 30, top + h + 16},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+    cv::putText(plot, "0", {left, top + h + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0});
+    writePng(path_, plot);
 }
 
 // ---- overlay

@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace aam::track {
 
@@ -42,6 +43,36 @@ private:
     output::OutputFile file_;
     std::string line_;
     std::string last_ = "0\n";
+};
+
+// One line a frame: "FRAME TRACKED RESIDUAL x1 y1 ... xn yn" (TRACKED 1 or 0; the points are the
+// fit's also when it was judged lost), after a '#' line naming the columns. For measuring the
+// tracking against marked frames and for plots.
+class LandmarksWriter {
+public:
+    explicit LandmarksWriter(const std::string& path);
+    void write(long frame, const TrackedFrame& tracked);
+    void finish();
+
+private:
+    output::OutputFile file_;
+    std::string line_;
+    bool header_ = false;
+};
+
+// The residual of every frame over time as a PNG: tracked frames in green, lost ones in red at
+// their residual, re-initialisations as grey ticks, the lost threshold as a dashed line.
+class ResidualPlot {
+public:
+    ResidualPlot(std::string path, double lost_residual) : path_(std::move(path)), lost_(lost_residual) {}
+    void add(const TrackedFrame& tracked);
+    void write(const std::string& title) const;
+
+private:
+    std::string path_;
+    double lost_;
+    std::vector<float> residual_;
+    std::vector<std::uint8_t> tracked_, reinitialised_;
 };
 
 // Each frame with the fitted mesh drawn on it, beside the model's rebuild of the fit (the mean
