@@ -1,0 +1,107 @@
+// Draws 68 iBUG points on their photo for checking by eye: the face region (the points' bounding
+// box with a margin) enlarged, each point numbered and coloured by its feature group, the
+// contours joined. A tool around the product, not part of the build.
+//
+//   draw IMAGE.png POINTS.pts OUT.png [--width PX]
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Group {
+    int first, last;
+    bool closed;
+    cv::Scalar colour;  // BGR
+};
+
+// The iBUG 68 groups, as tools/annotate/builtin_templates.cpp names them.
+const std::vector<Group> kGroups = {
+    {0, 16, false, {0, 200, 255}},    // jaw: orange-yellow
+    {17, 21, false, {255, 80, 80}},   // eyebrow (image left): blue
+    {22, 26, false, {255, 80, 255}},  // eyebrow (image right): magenta
+    {27, 30, false, {0, 255, 0}},     // nose bridge: green
+    {31, 35, false, {0, 160, 0}},     // nose base: dark green
+    {36, 41, true, {255, 255, 0}},    // eye (image left): cyan
+    {42, 47, true, {0, 255, 255}},    // eye (image right): yellow
+    {48, 59, true, {0, 0, 255}},      // outer lips: red
+    {60, 67, true, {200, 200, 255}},  // inner lips: pink
+};
+
+std::vector<cv::Point2f> readPts(const std::string& path)
+{
+    std::ifstream in(path);
+    std::string line;
+    std::vector<cv::Point2f> points;
+    bool inside = false;
+    while (std::getline(in, line)) {
+        if (line.find('{') != std::string::npos) {
+            inside = true;
+            continue;
+        }
+        if (line.find('}') != std::string::npos)
+            break;
+        float x, y;
+        if (inside && std::sscanf(line.c_str(), "%f %f", &x, &y) == 2)
+            points.emplace_back(x, y);
+    }
+    return points;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 4) {
+        std::cerr << "usage: draw IMAGE.png POINTS.pts OUT.png [--width PX]\n";
+        return 2;
+    }
+    int width = 900;
+    if (argc >= 6 && std::string(argv[4]) == "--width")
+        width = std::stoi(argv[5]);
+    const cv::Mat image = cv::imread(argv[1], cv::IMREAD_COLOR);
+    if (image.empty()) {
+        std::cerr << argv[1] << ": cannot read\n";
+        return 1;
+    }
+    const std::vector<cv::Point2f> points = readPts(argv[2]);
+    if (points.size() != 68) {
+        std::cerr << argv[2] << ": expected 68 points, read " << points.size() << "\n";
+        return 1;
+    }
+    cv::Rect box = cv::boundingRect(points);
+    const int margin = std::max(box.width, box.height) / 5;
+    box = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+          cv::Rect(0, 0, image.cols, image.rows);
+    const double scale = double(width) / box.width;
+    cv::Mat view;
+    cv::resize(image(box), view, cv::Size(), scale, scale, cv::INTER_CUBIC);
+    auto at = [&](int i) {
+        return cv::Point2f(float((points[i].x - box.x + 0.5) * scale - 0.5),
+                           float((points[i].y - box.y + 0.5) * scale - 0.5));
+    };
+    for (const auto& g : kGroups) {
+        for (int i = g.first; i < g.last; ++i)
+            cv::line(view, at(i), at(i + 1), g.colour, 1, cv::LINE_AA);
+        if (g.closed)
+            cv::line(view, at(g.last), at(g.first), g.colour, 1, cv::LINE_AA);
+        for (int i = g.first; i <= g.last; ++i) {
+            cv::circle(view, at(i), 3, g.colour, -1, cv::LINE_AA);
+            cv::putText(view, std::to_string(i), at(i) + cv::Point2f(4, -4), cv::FONT_HERSHEY_PLAIN,
+                        0.9, g.colour, 1, cv::LINE_AA);
+        }
+    }
+    // So that a point seen at (u, v) in the picture can be moved to its photo coordinates:
+    // x = box.x + (u + 0.5) / scale - 0.5.
+    std::cout << argv[3] << ": box " << box.x << " " << box.y << " scale " << scale << "\n";
+    if (!cv::imwrite(argv[3], view)) {
+        std::cerr << argv[3] << ": cannot write\n";
+        return 1;
+    }
+    return 0;
+}
