@@ -19,7 +19,7 @@ struct FaceCandidate {
 };
 
 struct DetectOptions {
-    int candidates = 5;            // best places fitted at the coarse level
+    int candidates = 10;           // best places fitted at the coarse level
     double min_face_share = 0.15;  // smallest face searched: this share of the photo's shorter side
     double max_face_share = 1.0;   // largest
     double scale_step = 1.19;      // between searched face sizes (2^(1/4))
