@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# aam-track as a user runs it: the committed clip of the FGNet talking face, decoded by ffmpeg on a
+# pipe, tracked with the man's own model (trained here from data/video/franck/train). The clip
+# stays locked (every frame tracked, one initialisation), a forward-then-backward run ends where
+# it started, the outputs are complete and readable, and bad input is refused clearly.
+# Usage: track_cli_test.sh AAM AAM_TRACK AAM_PLAY DATA_DIR
+set -euo pipefail
+aam=$1
+track=$2
+play=$3
+data=$4
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+expect_error() {
+  local want=$1; shift
+  if "$@" >"$tmp/out" 2>"$tmp/err"; then fail "succeeded: $*"; fi
+  grep -qF -- "$want" "$tmp/err" || { cat "$tmp/err" >&2; fail "no '$want' in the error of: $*"; }
+}
+export OMP_NUM_THREADS=1
+clip=$data/video/franck/clip.mp4
+[ -f "$clip" ] || fail "no clip at $clip"
+"$aam" train "$data/video/franck/train" --color -o "$tmp/franck.aam" -q >/dev/null
+frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$clip")
+[ "$frames" -gt 20 ] || fail "the clip has only $frames frames"
+
+# The pipe a user writes: ffmpeg -> aam-track --input -.
+ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p - |
+  "$track" "$tmp/franck.aam" --input - --params-out "$tmp/c.txt" --landmarks-out "$tmp/points.txt" \
+    --overlay "$tmp/overlay.y4m" --plot "$tmp/residual.png" -v 2>"$tmp/log.txt" || { cat "$tmp/log.txt" >&2; fail "aam-track failed"; }
+summary=$(tail -1 "$tmp/log.txt")
+echo "$summary"
+echo "$summary" | grep -qE "^aam-track: $frames frames from standard input: $frames tracked, 0 lost, 1 re-initialisations" ||
+  fail "the clip did not stay locked: $summary"
+[ "$(wc -l <"$tmp/c.txt")" -eq "$frames" ] || fail "c.txt has not one line a frame"
+[ "$(grep -vc '^#' "$tmp/points.txt")" -eq "$frames" ] || fail "points.txt has not one line a frame"
+# 68 points: frame, tracked, residual and 136 coordinates a line.
+awk '!/^#/ && NF != 139 { bad = 1 } END { exit bad }' "$tmp/points.txt" || fail "points.txt lines are not 139 columns"
+overlay_frames=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/overlay.y4m")
+[ "$overlay_frames" -eq "$frames" ] || fail "the overlay has $overlay_frames frames, not $frames"
+head -c 8 "$tmp/residual.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "residual.png is not a PNG"
+
+# The parameters play on the device's model: aam-play renders a frame for each line.
+"$aam" export "$tmp/franck.aam" -o "$tmp/franck.aamq" >/dev/null
+"$play" --model "$tmp/franck.aamq" --params-file "$tmp/c.txt" --size 120x120 -o "$tmp/avatar.y4m" 2>"$tmp/play.log" ||
+  { cat "$tmp/play.log" >&2; fail "aam-play did not play the tracked parameters"; }
+grep -q "$frames frames 120x120" "$tmp/play.log" || fail "aam-play: $(cat "$tmp/play.log")"
+
+# Forward then backward through the clip: with no ground truth, the end must come back to the start.
+ffmpeg -nostdin -loglevel error -i "$clip" -filter_complex "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1" \
+  -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$tmp/franck.aam" --input - --landmarks-out "$tmp/fb.txt" 2>"$tmp/fb.log"
+drift=$(awk '!/^#/ { n++; if (n == 1) for (i = 4; i <= NF; i++) first[i] = $i; for (i = 4; i <= NF; i++) last[i] = $i }
+  END { s = 0; for (i = 4; i <= NF; i += 2) { dx = last[i] - first[i]; dy = last[i+1] - first[i+1]; s += sqrt(dx*dx + dy*dy) }
+        printf "%.2f", s / ((NF - 3) / 2) }' "$tmp/fb.txt")
+echo "forward-backward over $((2 * frames)) frames: the last frame's points are $drift px from the first's"
+awk -v d="$drift" 'BEGIN { exit !(d < 2.0) }' || fail "forward-backward drift $drift px"
+
+# Bad input: no input, two inputs, a photo instead of Y4M, a truncated stream, a missing model.
+expect_error "give one input" "$track" "$tmp/franck.aam"
+expect_error "give one input" "$track" "$tmp/franck.aam" --input a.y4m --replay b.aamrec
+expect_error "not a Y4M stream" "$track" "$tmp/franck.aam" --input "$data/video/franck/train/$(ls "$data/video/franck/train" | grep png | head -1)"
+ffmpeg -nostdin -loglevel error -i "$clip" -frames:v 3 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/three.y4m"
+head -c $(($(stat -c %s "$tmp/three.y4m") - 1000)) "$tmp/three.y4m" >"$tmp/cut.y4m"
+expect_error "frame 2 at byte" "$track" "$tmp/franck.aam" --input "$tmp/cut.y4m" --params-out "$tmp/cut.txt"
+[ ! -e "$tmp/cut.txt" ] || fail "a failed run left a partial --params-out"
+expect_error "-pix_fmt yuv420p" sh -c "ffmpeg -nostdin -loglevel error -i '$clip' -frames:v 2 -f yuv4mpegpipe -pix_fmt yuv422p - | '$track' '$tmp/franck.aam' --input -"
+expect_error "cannot open" "$track" "$tmp/missing.aam" --input "$tmp/three.y4m"
+echo "aam-track CLI: all checks passed"
