@@ -1,0 +1,200 @@
+// The avatar stream codec (docs/avatar-stream.md is the specification): a face's appearance
+// parameters c and its pose, a few bytes a frame, in packets that a receiver validates fully.
+//
+//   sender                                            receiver
+//   StreamSettings s; s.model_id = modelFingerprint(sd, m); ...
+//   StreamEncoder enc; enc.open(s, sd, &why);         StreamDecoder dec; dec.open(model, &why);
+//   per frame: enc.addFrame(c, m, pose, &p, &n);      per packet: dec.decodePacket(p, n, &res);
+//              if (n) send(p, n);                     per frame:  dec.frame(i, &c, &pose);
+//
+// Values are quantised with per-mode steps (step_i = q * sd_i), coded as differences from the
+// previous frame with an adaptive binary range coder; every key_interval frames (and on
+// requestKeyFrame()) a key frame codes absolute values and repeats the stream's header, so a
+// receiver that lost a packet (or joined late) heals at the next one. Every packet carries a
+// CRC-16 that also covers the model's fingerprint, so packets of another model's stream are
+// never decoded into this one's state.
+//
+// Runtime rules: C++ standard library only, no exceptions, no heap allocation (the state is
+// fixed-size arrays inside the objects), every function that can fail returns a Status and
+// writes a sentence into a Diagnostic.
+#pragma once
+
+#include "aamrt/model.h"
+#include "aamrt/renderer.h"
+#include "aamrt/status.h"
+
+#include <cstddef>
+#include <cstdint>
+
+namespace aamrt {
+
+namespace stream {
+inline constexpr int kVersion = 1;
+inline constexpr int kMaxModes = 128;
+inline constexpr int kMaxFramesPerPacket = 8;
+// Upper bound of one packet's bytes (a key frame of 8 frames of 128 modes at the finest steps);
+// far below a 1,500-byte Ethernet MTU in practice (tens of bytes).
+inline constexpr std::size_t kMaxPacketBytes = 8192;
+inline constexpr std::size_t kFileHeaderBytes = 40;
+// "\x89AAMS\r\n\x1a", as .aamq files begin (format.h) but with S.
+inline constexpr std::uint8_t kFileMagic[8] = {0x89, 'A', 'A', 'M', 'S', '\r', '\n', 0x1a};
+}  // namespace stream
+
+// The model a stream belongs to: CRC-32 over the mode count (u32, little-endian) and the mode
+// standard deviations as float32 (little-endian). The same for a trained .aam model (its
+// appearance sd converted to float, as `aam export` stores them) and for every .aamq exported
+// from it, whatever the bit depths; different for any other training.
+std::uint32_t modelFingerprint(const float* mode_sd, int mode_count);
+std::uint32_t modelFingerprint(const Model& model);
+
+struct StreamSettings {
+    std::uint32_t model_id = 0;     // modelFingerprint() of the sender's model
+    int mode_count = 0;             // 1..stream::kMaxModes values of c a frame
+    float frame_rate = 25.0f;       // frames a second (0.01..655), informational for receivers
+    int frame_width = 0;            // the sender's frame, in pixels (1..65535): the pose is in
+    int frame_height = 0;           //   these pixels, a receiver scales it to its display
+    float q = 0.1f;                 // step of c_i = q * sd_i (0.001..8, stored in 1/1000)
+    float translation_step = 0.1f;  // pose tx, ty step in sender pixels (0.001..65, 1/1000 px)
+    float rotation_step = 0.001f;   // pose rotation step in radians (1e-5..0.65, 1e-5 rad)
+    float log_scale_step = 0.001f;  // step of ln(pose scale) (1e-5..0.65, 1e-5)
+    int key_interval = 25;          // a key frame every this many frames (1..65535)
+    int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
+                                    //   overhead a frame, (n - 1) frame times more latency
+};
+
+class StreamEncoder {
+public:
+    // Checks the settings (Status::BadOption with a message naming the field) and rounds the
+    // steps to their stored resolution (settings() returns what is used). mode_sd: mode_count
+    // positive finite values, copied.
+    Status open(const StreamSettings& settings, const float* mode_sd, Diagnostic* why = nullptr);
+    bool isOpen() const { return open_; }
+    const StreamSettings& settings() const { return settings_; }
+
+    // Adds one frame: c has `count` values (<= mode_count; missing ones are 0; NaN and
+    // infinities are taken as 0, values beyond +-8 sd clamped), pose in the sender's frame
+    // pixels (non-finite or absurd: Status::BadPose, nothing added; a negative scale is a turn
+    // by pi). When the frame completes a packet, *packet and *size give its bytes (valid until
+    // the next call); otherwise *size is 0.
+    Status addFrame(const float* c, int count, const Pose& pose, const std::uint8_t** packet, std::size_t* size);
+    // Ends a partly filled packet (the end of a stream with frames_per_packet > 1); *size 0
+    // when there was none.
+    Status flush(const std::uint8_t** packet, std::size_t* size);
+    // The next frame is a key frame (a receiver asked, or the sender knows of a loss).
+    void requestKeyFrame() { key_requested_ = true; }
+
+    // The stream file's header (stream::kFileHeaderBytes bytes) for these settings.
+    void fileHeader(std::uint8_t out[stream::kFileHeaderBytes]) const;
+
+    // What the receiver will decode for the last frame added (the quantised values).
+    const float* lastDecodedParams() const { return last_c_; }
+    const Pose& lastDecodedPose() const { return last_pose_; }
+    std::uint64_t framesAdded() const { return frames_; }
+    std::uint64_t packetsMade() const { return packets_; }
+    std::uint64_t payloadBytes() const { return bytes_; }  // all packets' bytes so far
+
+private:
+    Status finishPacket(const std::uint8_t** packet, std::size_t* size);
+
+    bool open_ = false;
+    bool key_requested_ = false;
+    StreamSettings settings_{};
+    float step_[stream::kMaxModes] = {};
+    std::int32_t limit_[stream::kMaxModes + 4] = {};
+    std::int32_t previous_[stream::kMaxModes + 4] = {};
+    std::int32_t pending_[stream::kMaxFramesPerPacket][stream::kMaxModes + 4] = {};
+    bool pending_key_ = false;
+    int pending_frames_ = 0;
+    std::uint32_t frame_in_key_ = 0;  // frames since the last key frame
+    std::uint8_t sequence_ = 0;
+    float last_c_[stream::kMaxModes] = {};
+    Pose last_pose_{};
+    std::uint64_t frames_ = 0, packets_ = 0, bytes_ = 0;
+    std::uint16_t contexts_[4096] = {};
+    alignas(8) std::uint8_t packet_[stream::kMaxPacketBytes] = {};
+};
+
+// Why a packet was refused (StreamDecoder::refusals() counts each).
+enum class StreamRefusal : int {
+    TooShort,        // shorter than the smallest packet
+    NotAStream,      // first byte is no packet kind of this format (an OSC packet, say)
+    BadCrc,          // corrupted, or a delta packet of another model's stream
+    ForeignModel,    // a key frame of a stream for another model
+    BadHeader,       // version, mode count or a step in a key frame's header out of range
+    HeaderChanged,   // a key frame whose settings differ from the stream's so far
+    BadPayload,      // the coded values run past the packet, out of range, or bytes left over
+    Stale,           // a packet older than the last one taken (duplicate or reordered)
+    NoKeyFrame,      // a delta packet while waiting for a key frame (after a loss, or at start)
+    Count,
+};
+const char* refusalText(StreamRefusal refusal);
+
+struct StreamPacketResult {
+    int frames = 0;          // frames decoded from this packet (0: refused or held)
+    int lost_frames = 0;     // frames missing before this packet (from the sequence numbers)
+    bool key = false;        // the packet began with a key frame
+    bool refused = false;
+    StreamRefusal reason = StreamRefusal::Count;
+};
+
+class StreamDecoder {
+public:
+    // The receiver's model: streams for any other fingerprint or mode count are refused.
+    Status open(const Model& model, Diagnostic* why = nullptr);
+    Status open(std::uint32_t model_id, const float* mode_sd, int mode_count, Diagnostic* why = nullptr);
+    bool isOpen() const { return open_; }
+
+    // Validates and decodes one packet. A refused packet changes nothing but the counters (one
+    // whose values fail after its CRC passed also drops the decoder back to waiting for a key
+    // frame); `why`, when given, gets a sentence naming the problem. Returns Status::Ok when
+    // frames were decoded, BadContent when refused.
+    Status decodePacket(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
+                        Diagnostic* why = nullptr);
+    // Frame i (0 <= i < result.frames) of the last packet decoded: modeCount() values of c
+    // (valid until the next decodePacket) and the pose in the sender's frame pixels.
+    bool frame(int i, const float** c, Pose* pose) const;
+
+    // Checks a stream file's header against this decoder's model; Ok or BadHeader /
+    // BadMagic / UnsupportedVersion with a message. The file's packets follow it, each as a
+    // u16 little-endian length and the packet's bytes.
+    Status readFileHeader(const std::uint8_t* data, std::size_t size, Diagnostic* why = nullptr);
+
+    // Forget the stream (e.g. no packet for a long time): the next packet must be a key frame.
+    void resync() { synced_ = false; }
+    bool synced() const { return synced_; }
+    // The stream's settings, from its first key frame or file header (has_settings false before).
+    bool hasSettings() const { return has_settings_; }
+    const StreamSettings& settings() const { return settings_; }
+
+    int modeCount() const { return mode_count_; }
+    std::uint32_t modelId() const { return model_id_; }
+    std::uint64_t framesDecoded() const { return frames_; }
+    std::uint64_t framesLost() const { return lost_; }
+    std::uint64_t packetsTaken() const { return packets_; }
+    std::uint64_t refused() const { return refused_total_; }
+    std::uint64_t refusals(StreamRefusal reason) const;
+
+private:
+    Status refuse(StreamRefusal reason, StreamPacketResult* result, Diagnostic* why, const char* format, ...);
+
+    bool open_ = false;
+    bool synced_ = false;
+    bool has_settings_ = false;
+    std::uint32_t model_id_ = 0;
+    int mode_count_ = 0;
+    float sd_[stream::kMaxModes] = {};
+    float step_[stream::kMaxModes] = {};
+    std::int32_t limit_[stream::kMaxModes + 4] = {};
+    StreamSettings settings_{};
+    std::uint8_t next_sequence_ = 0;
+    std::int32_t previous_[stream::kMaxModes + 4] = {};
+    std::int32_t decoded_[stream::kMaxFramesPerPacket][stream::kMaxModes + 4] = {};
+    float c_[stream::kMaxFramesPerPacket][stream::kMaxModes] = {};
+    Pose pose_[stream::kMaxFramesPerPacket] = {};
+    int frames_in_packet_ = 0;
+    std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0;
+    std::uint64_t refusals_[int(StreamRefusal::Count)] = {};
+    std::uint16_t contexts_[4096] = {};
+};
+
+}  // namespace aamrt

@@ -1,0 +1,139 @@
+// Avatar streams on the wire and on disk, around the runtime's codec (aamrt/avatar_stream.h,
+// docs/avatar-stream.md):
+//
+//   AvatarStreamSink    the sender: UDP datagrams to HOST:PORT, or a stream file (.aams) written
+//                       through the output writer (atomically; "-" is stdout)
+//   AvatarStreamSource  the receiver: a non-blocking UDP socket polled once a frame (aam-play
+//                       --input stream:PORT), no allocation after open
+//   StreamFileReader    a whole stream file, checked packet by packet (aam-play --stream-file)
+//
+// Sender, e.g. in a tracker (mode_sd: the model's appearance sd as float, which is what the
+// .aamq stores, so modelFingerprint() agrees with the receiver's):
+//
+//   aamrt::StreamSettings s;
+//   s.model_id = aamrt::modelFingerprint(sd.data(), m);
+//   s.mode_count = m;  s.frame_rate = 25;  s.frame_width = W;  s.frame_height = H;
+//   aam::stream::AvatarStreamSink sink;
+//   if (!sink.openUdp("127.0.0.1:9100", s, sd.data()))  // or sink.openFile("talk.aams", s, sd)
+//       die(sink.error());
+//   per frame: if (!sink.send(c, m, pose)) die(sink.error());
+//   at the end: if (!sink.close()) die(sink.error());      // a file is renamed into place here
+//
+// Nothing here throws; failures return false (or a negative errno) with a message naming the
+// target and the problem.
+#pragma once
+
+#include "aamrt/avatar_stream.h"
+#include "output_file.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace aam::stream {
+
+class AvatarStreamSink {
+public:
+    AvatarStreamSink() = default;
+    ~AvatarStreamSink();  // an unclosed file is abandoned (an earlier file of its name stays)
+    AvatarStreamSink(const AvatarStreamSink&) = delete;
+    AvatarStreamSink& operator=(const AvatarStreamSink&) = delete;
+
+    // "HOST:PORT" (an IPv4 address or a name resolved once, here), e.g. "127.0.0.1:9100".
+    bool openUdp(const char* hostPort, const aamrt::StreamSettings& settings, const float* mode_sd);
+    // A stream file: the file header, then each packet as u16 little-endian length + bytes.
+    bool openFile(const char* path, const aamrt::StreamSettings& settings, const float* mode_sd);
+
+    // Codes one frame; sends (or writes) a packet when one is complete. A UDP send that the
+    // network refuses (ECONNREFUSED: no receiver yet, ENOBUFS) is counted, not an error: the
+    // receiver heals at the next key frame.
+    bool send(const float* c, int count, const aamrt::Pose& pose);
+    void requestKeyFrame() { encoder_.requestKeyFrame(); }
+    // Sends a partly filled packet, then closes the socket or commits the file.
+    bool close();
+
+    const char* error() const { return error_; }
+    const aamrt::StreamEncoder& encoder() const { return encoder_; }
+    std::uint64_t packetsSent() const { return sent_; }
+    std::uint64_t sendFailures() const { return send_failures_; }
+
+private:
+    bool openEncoder(const char* target, const aamrt::StreamSettings& settings, const float* mode_sd);
+    bool emit(const std::uint8_t* packet, std::size_t size);
+    bool fail(const char* format, ...);
+
+    aamrt::StreamEncoder encoder_;
+    aam::output::OutputFile file_;
+    int fd_ = -1;
+    bool isFile_ = false;
+    std::uint64_t sent_ = 0, send_failures_ = 0;
+    char target_[512] = {};
+    char error_[1024] = {};
+};
+
+// The receiving end of UDP: a non-blocking socket bound to bindAddress:port, polled once a
+// frame; the latest decoded frame (c and the sender's pose) is kept. No allocation after open.
+class AvatarStreamSource {
+public:
+    AvatarStreamSource() = default;
+    ~AvatarStreamSource();
+    AvatarStreamSource(const AvatarStreamSource&) = delete;
+    AvatarStreamSource& operator=(const AvatarStreamSource&) = delete;
+
+    // port 0 picks a free port (port()). The decoder takes streams for `model` only.
+    int open(const aamrt::Model& model, const char* bindAddress, int port, char* error, std::size_t errorSize);
+    void close();
+    int port() const { return port_; }
+
+    // Reads every datagram waiting (at most 256 a call) and decodes it. Returns the number of
+    // frames decoded (the latest is what latest() gives), or a negative errno. Refused packets
+    // are counted by the decoder; the first of each reason is logged to `log` (when given).
+    int poll(std::FILE* log = nullptr);
+    // Handles one datagram as if received (tests, fuzzing).
+    int handlePacket(const std::uint8_t* data, std::size_t size, std::FILE* log = nullptr);
+
+    bool hasFrame() const { return has_frame_; }
+    const float* latestParams() const { return c_; }     // decoder().modeCount() values
+    const aamrt::Pose& latestPose() const { return pose_; }
+    std::uint64_t framesReceived() const { return frames_; }
+    const aamrt::StreamDecoder& decoder() const { return decoder_; }
+    aamrt::StreamDecoder& decoder() { return decoder_; }
+
+private:
+    aamrt::StreamDecoder decoder_;
+    int fd_ = -1;
+    int port_ = 0;
+    bool has_frame_ = false;
+    bool logged_[int(aamrt::StreamRefusal::Count)] = {};
+    float c_[aamrt::stream::kMaxModes] = {};
+    aamrt::Pose pose_{};
+    std::uint64_t frames_ = 0;
+    alignas(8) std::uint8_t buffer_[aamrt::stream::kMaxPacketBytes + 1];
+};
+
+// A stream file read whole and checked before any frame is used: the header against the model,
+// every packet's length and contents. A truncated or corrupted file is refused with a message
+// naming the file and the byte offset.
+class StreamFileReader {
+public:
+    // Reads `path` ("-" is stdin) and decodes every frame into memory.
+    bool open(const char* path, const aamrt::Model& model);
+    int frameCount() const { return int(poses_.size()); }
+    // Frame i: modeCount() values of c and the pose (sender's pixels).
+    const float* params(int i) const { return &c_[std::size_t(i) * std::size_t(modes_)]; }
+    const aamrt::Pose& pose(int i) const { return poses_[std::size_t(i)]; }
+    const aamrt::StreamSettings& settings() const { return decoder_.settings(); }
+    const aamrt::StreamDecoder& decoder() const { return decoder_; }
+    const char* error() const { return error_; }
+
+private:
+    bool fail(const char* format, ...);
+
+    aamrt::StreamDecoder decoder_;
+    int modes_ = 0;
+    std::vector<float> c_;
+    std::vector<aamrt::Pose> poses_;
+    char error_[1024] = {};
+};
+
+}  // namespace aam::stream
