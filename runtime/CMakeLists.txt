@@ -2,6 +2,7 @@
 # (docs/runtime.md). Only the C++ standard library, no exceptions, no RTTI, no allocation after
 # load, so it builds for the board with any cross compiler (firmware-config/toolchains/).
 add_library(aam_runtime STATIC
+  src/avatar_stream.cpp
   src/crc32.cpp
   src/model.cpp
   src/pixel_formats.cpp

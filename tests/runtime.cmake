@@ -15,6 +15,14 @@ aam_add_test(runtime_tests
   LABELS runtime)
 target_compile_definitions(runtime_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures")
 
+# The avatar stream codec on the bundled man's real parameter sequences (also under qemu).
+aam_add_test(runtime_stream_tests
+  SOURCES ${_rt}/avatar_stream_test.cpp
+  LIBS aam_runtime_testlib aam_stream_sequence
+  LABELS runtime stream)
+target_compile_definitions(runtime_stream_tests PRIVATE AAM_RUNTIME_FIXTURES="${_rt}/fixtures"
+  AAM_STREAM_SEQUENCE="${CMAKE_CURRENT_SOURCE_DIR}/player/data/cootes-photos.params")
+
 # Replaces malloc and operator new: cannot run under ASan.
 aam_add_test(runtime_allocation_tests
   SOURCES ${_rt}/test_allocations.cpp

@@ -9,3 +9,21 @@ target_link_libraries(aam-play PRIVATE aam_runtime aam_output_file)
 target_include_directories(aam-play PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/player)
 target_link_libraries(aam-play PRIVATE aam_player)
 install(TARGETS aam-play RUNTIME DESTINATION bin)
+
+# The avatar stream's tool side (tools/stream/: the UDP and stream-file sink, the UDP source and
+# the stream-file reader around the runtime's codec, docs/avatar-stream.md). Standard library,
+# POSIX sockets and the output writer, so the board build links it too.
+add_library(aam_stream STATIC ${CMAKE_CURRENT_SOURCE_DIR}/stream/avatar_stream_io.cpp)
+target_include_directories(aam_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stream)
+target_link_libraries(aam_stream PUBLIC aam_runtime aam_output_file)
+target_compile_options(aam_stream PRIVATE -fno-exceptions)
+target_link_libraries(aam-play PRIVATE aam_stream)
+
+# Parameter sequences (text) for the stream's tests and benchmark.
+add_library(aam_stream_sequence STATIC ${CMAKE_CURRENT_SOURCE_DIR}/stream/param_sequence.cpp)
+target_include_directories(aam_stream_sequence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stream)
+target_link_libraries(aam_stream_sequence PUBLIC aam_runtime)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(aam-stream-bench ${CMAKE_CURRENT_SOURCE_DIR}/stream/stream_bench.cpp)
+  target_link_libraries(aam-stream-bench PRIVATE aam_stream_sequence aam_runtime)
+endif()

@@ -27,6 +27,7 @@
 #include "output_file.h"
 
 #include <cstddef>
+#include <cstdio>
 #include <cstdint>
 #include <vector>
 
@@ -68,7 +69,7 @@ private:
     bool isFile_ = false;
     std::uint64_t sent_ = 0, send_failures_ = 0;
     char target_[512] = {};
-    char error_[1024] = {};
+    char error_[9216] = {};
 };
 
 // The receiving end of UDP: a non-blocking socket bound to bindAddress:port, polled once a
@@ -92,22 +93,39 @@ public:
     // Handles one datagram as if received (tests, fuzzing).
     int handlePacket(const std::uint8_t* data, std::size_t size, std::FILE* log = nullptr);
 
-    bool hasFrame() const { return has_frame_; }
-    const float* latestParams() const { return c_; }     // decoder().modeCount() values
-    const aamrt::Pose& latestPose() const { return pose_; }
-    std::uint64_t framesReceived() const { return frames_; }
+    // The frames decoded wait in a queue and play one a frame (a packet bundling several
+    // frames then plays at the sender's pace): takeFrame() gives the oldest waiting, false when
+    // none waits (hold the last one: heldParams()/heldPose()). At most kQueueFrames wait; when
+    // more arrive (a sender faster than the player) the oldest are dropped and counted.
+    static constexpr int kQueueFrames = 2 * aamrt::stream::kMaxFramesPerPacket;
+    bool takeFrame(const float** c, aamrt::Pose* pose);
+    bool hasFrame() const { return has_frame_; }          // any frame taken yet
+    const float* heldParams() const { return held_c_; }   // the last frame taken
+    const aamrt::Pose& heldPose() const { return held_pose_; }
+    std::uint64_t framesReceived() const { return received_; }
+    std::uint64_t framesDropped() const { return dropped_; }
+    // Seconds without a packet after which the decoder waits for a key frame again (a sender
+    // that restarted, or a loss longer than the 8-bit sequence number can tell).
+    void setSilenceResync(double seconds) { silence_resync_ns_ = std::int64_t(seconds * 1e9); }
     const aamrt::StreamDecoder& decoder() const { return decoder_; }
     aamrt::StreamDecoder& decoder() { return decoder_; }
 
 private:
+    void push(const float* c, const aamrt::Pose& pose);
+
     aamrt::StreamDecoder decoder_;
     int fd_ = -1;
     int port_ = 0;
     bool has_frame_ = false;
     bool logged_[int(aamrt::StreamRefusal::Count)] = {};
-    float c_[aamrt::stream::kMaxModes] = {};
-    aamrt::Pose pose_{};
-    std::uint64_t frames_ = 0;
+    float queue_c_[kQueueFrames][aamrt::stream::kMaxModes] = {};
+    aamrt::Pose queue_pose_[kQueueFrames] = {};
+    int queue_head_ = 0, queue_size_ = 0;
+    float held_c_[aamrt::stream::kMaxModes] = {};
+    aamrt::Pose held_pose_{};
+    std::uint64_t received_ = 0, dropped_ = 0;
+    std::int64_t last_packet_ns_ = 0;
+    std::int64_t silence_resync_ns_ = 2000000000;
     alignas(8) std::uint8_t buffer_[aamrt::stream::kMaxPacketBytes + 1];
 };
 
@@ -133,7 +151,7 @@ private:
     int modes_ = 0;
     std::vector<float> c_;
     std::vector<aamrt::Pose> poses_;
-    char error_[1024] = {};
+    char error_[9216] = {};
 };
 
 }  // namespace aam::stream

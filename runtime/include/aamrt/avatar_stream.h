@@ -121,8 +121,8 @@ enum class StreamRefusal : int {
     BadCrc,          // corrupted, or a delta packet of another model's stream
     ForeignModel,    // a key frame of a stream for another model
     BadHeader,       // version, mode count or a step in a key frame's header out of range
-    HeaderChanged,   // a key frame whose settings differ from the stream's so far
-    BadPayload,      // the coded values run past the packet, out of range, or bytes left over
+    HeaderChanged,   // a key frame whose settings differ from the stream file's header
+    BadPayload,      // a coded value out of its range (only a broken or hostile sender)
     Stale,           // a packet older than the last one taken (duplicate or reordered)
     NoKeyFrame,      // a delta packet while waiting for a key frame (after a loss, or at start)
     Count,
@@ -176,10 +176,13 @@ public:
 
 private:
     Status refuse(StreamRefusal reason, StreamPacketResult* result, Diagnostic* why, const char* format, ...);
+    Status adoptSettings(const std::uint8_t* block, StreamPacketResult* result, Diagnostic* why);
 
     bool open_ = false;
     bool synced_ = false;
     bool has_settings_ = false;
+    bool settings_locked_ = false;  // by a file header: every key frame must repeat it
+    bool seen_sequence_ = false;
     std::uint32_t model_id_ = 0;
     int mode_count_ = 0;
     float sd_[stream::kMaxModes] = {};

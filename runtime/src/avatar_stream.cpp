@@ -1,0 +1,828 @@
+// The avatar stream codec (docs/avatar-stream.md): quantisation, an adaptive binary range coder
+// (the LZMA coder's arithmetic with a shorter flush) over Exp-Golomb bins, packets with a CRC-16,
+// and a decoder that checks everything before it trusts a byte.
+#include "aamrt/avatar_stream.h"
+
+#include "aamrt/crc32.h"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+namespace aamrt {
+
+namespace {
+
+using namespace stream;
+
+// Packet kinds: 0xA0 | key << 3 | (frames - 1). Anything else is not a packet of this format.
+constexpr std::uint8_t kKindMask = 0xF0, kKindTag = 0xA0, kKeyBit = 0x08;
+constexpr std::size_t kSettingsBytes = 22;             // the settings block (docs: "Settings")
+constexpr std::size_t kKeyHeaderBytes = 1 + kSettingsBytes;  // version + settings
+constexpr std::size_t kCrcBytes = 2;
+constexpr std::size_t kMinPacketBytes = 2 + kCrcBytes;  // kind, sequence, (no values), CRC
+
+// Pose slots follow the m values of c: ln(scale), rotation, tx, ty.
+constexpr int kPoseSlots = 4;
+constexpr float kMaxSd = 8.0f;            // c beyond +-8 sd is clamped
+constexpr double kMinScale = 1e-4, kMaxScale = 1e4;  // the renderer refuses |scale| > 1e4
+constexpr double kMaxTranslation = 65536.0;          // pixels; frames are at most 65535 wide
+constexpr double kPi = 3.14159265358979323846;
+
+// Context layout: each coded value has 26 adaptive bits (zero flag, sign, 24 Exp-Golomb prefix
+// bits). Deltas have one set per slot (modes move differently); key frames' absolute values one
+// set for all c and one per pose slot.
+constexpr int kBinsPerValue = 26;
+constexpr int kMaxPrefix = 24;  // magnitudes below 2^24: more than any limit below
+constexpr int kDeltaContexts = (kMaxModes + kPoseSlots) * kBinsPerValue;
+constexpr int kAbsoluteContexts = (1 + kPoseSlots) * kBinsPerValue;
+static_assert(kDeltaContexts + kAbsoluteContexts <= 4096, "contexts_ in the header is too small");
+
+constexpr int kProbabilityBits = 11;
+constexpr std::uint16_t kProbabilityHalf = 1u << (kProbabilityBits - 1);
+constexpr int kAdaptShift = 4;  // fast adaptation: a key interval is only tens of frames
+constexpr std::uint32_t kTopValue = 1u << 24;
+
+void putU16(std::uint8_t* p, std::uint32_t v)
+{
+    p[0] = std::uint8_t(v);
+    p[1] = std::uint8_t(v >> 8);
+}
+
+void putU32(std::uint8_t* p, std::uint32_t v)
+{
+    for (int i = 0; i < 4; ++i)
+        p[i] = std::uint8_t(v >> (8 * i));
+}
+
+std::uint32_t getU16(const std::uint8_t* p) { return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8; }
+
+std::uint32_t getU32(const std::uint8_t* p)
+{
+    return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+}
+
+// CRC-16/CCITT-FALSE (polynomial 0x1021, initial 0xFFFF), bitwise: packets are tens of bytes.
+std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t crc)
+{
+    for (std::size_t i = 0; i < size; ++i) {
+        crc = std::uint16_t(crc ^ (std::uint16_t(data[i]) << 8));
+        for (int bit = 0; bit < 8; ++bit)
+            crc = std::uint16_t(crc & 0x8000 ? (crc << 1) ^ 0x1021 : crc << 1);
+    }
+    return crc;
+}
+
+// A packet's CRC covers the receiver's model fingerprint too: a delta packet of another model's
+// stream never passes, though it names no model.
+std::uint16_t packetCrc(std::uint32_t model_id, const std::uint8_t* data, std::size_t size)
+{
+    std::uint8_t id[4];
+    putU32(id, model_id);
+    return crc16(data, size, crc16(id, 4, 0xFFFF));
+}
+
+Status report(Diagnostic* why, Status status, const char* format, ...)
+{
+    if (why) {
+        std::va_list args;
+        va_start(args, format);
+        std::vsnprintf(why->message, sizeof why->message, format, args);
+        va_end(args);
+    }
+    return status;
+}
+
+// The settings as stored: steps in integer units (docs: "Settings").
+struct StoredSettings {
+    std::uint32_t model_id, modes, centi_fps, width, height;
+    std::uint32_t q_milli, translation_milli, rotation_e5, log_scale_e5, key_interval, frames_per_packet;
+};
+
+StoredSettings toStored(const StreamSettings& s)
+{
+    auto units = [](float value, double unit) { return std::uint32_t(std::lround(double(value) / unit)); };
+    return {s.model_id,
+            std::uint32_t(s.mode_count),
+            units(s.frame_rate, 0.01),
+            std::uint32_t(s.frame_width),
+            std::uint32_t(s.frame_height),
+            units(s.q, 1e-3),
+            units(s.translation_step, 1e-3),
+            units(s.rotation_step, 1e-5),
+            units(s.log_scale_step, 1e-5),
+            std::uint32_t(s.key_interval),
+            std::uint32_t(s.frames_per_packet)};
+}
+
+StreamSettings fromStored(const StoredSettings& t)
+{
+    StreamSettings s;
+    s.model_id = t.model_id;
+    s.mode_count = int(t.modes);
+    s.frame_rate = float(t.centi_fps * 0.01);
+    s.frame_width = int(t.width);
+    s.frame_height = int(t.height);
+    s.q = float(t.q_milli * 1e-3);
+    s.translation_step = float(t.translation_milli * 1e-3);
+    s.rotation_step = float(t.rotation_e5 * 1e-5);
+    s.log_scale_step = float(t.log_scale_e5 * 1e-5);
+    s.key_interval = int(t.key_interval);
+    s.frames_per_packet = int(t.frames_per_packet);
+    return s;
+}
+
+// Null when the stored settings are valid, else the name of the first bad field and its range.
+const char* checkStored(const StoredSettings& t)
+{
+    if (t.modes < 1 || t.modes > std::uint32_t(kMaxModes))
+        return "mode count (1..128)";
+    if (t.centi_fps < 1 || t.centi_fps > 65535)
+        return "frame rate (0.01..655.35)";
+    if (t.width < 1 || t.width > 65535 || t.height < 1 || t.height > 65535)
+        return "frame size (1..65535 pixels a side)";
+    if (t.q_milli < 1 || t.q_milli > 8000)
+        return "q (0.001..8)";
+    if (t.translation_milli < 1 || t.translation_milli > 65535)
+        return "translation step (0.001..65.535 pixels)";
+    if (t.rotation_e5 < 1 || t.rotation_e5 > 65535)
+        return "rotation step (0.00001..0.65535 radians)";
+    if (t.log_scale_e5 < 1 || t.log_scale_e5 > 65535)
+        return "log-scale step (0.00001..0.65535)";
+    if (t.key_interval < 1 || t.key_interval > 65535)
+        return "key interval (1..65535 frames)";
+    if (t.frames_per_packet < 1 || t.frames_per_packet > std::uint32_t(kMaxFramesPerPacket))
+        return "frames per packet (1..8)";
+    return nullptr;
+}
+
+void writeSettings(std::uint8_t* p, const StoredSettings& t)
+{
+    putU32(p, t.model_id);
+    p[4] = std::uint8_t(t.modes);
+    putU16(p + 5, t.centi_fps);
+    putU16(p + 7, t.width);
+    putU16(p + 9, t.height);
+    putU16(p + 11, t.q_milli);
+    putU16(p + 13, t.translation_milli);
+    putU16(p + 15, t.rotation_e5);
+    putU16(p + 17, t.log_scale_e5);
+    putU16(p + 19, t.key_interval);
+    p[21] = std::uint8_t(t.frames_per_packet);
+}
+
+StoredSettings readSettings(const std::uint8_t* p)
+{
+    return {getU32(p),      p[4],           getU16(p + 5),  getU16(p + 7),  getU16(p + 9), getU16(p + 11),
+            getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21]};
+}
+
+bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Steps and level limits of every slot, computed the same way by encoder and decoder so that
+// both dequantise to the same floats.
+void deriveSteps(const StreamSettings& s, const float* sd, float* step, std::int32_t* limit)
+{
+    const int m = s.mode_count;
+    for (int i = 0; i < m; ++i) {
+        step[i] = s.q * sd[i];
+        limit[i] = std::int32_t(std::floor(kMaxSd / s.q));  // so that |c| <= 8 sd
+    }
+    limit[m] = std::int32_t(std::floor(std::log(kMaxScale) / double(s.log_scale_step)));
+    limit[m + 1] = std::int32_t(std::ceil(kPi / double(s.rotation_step)));
+    limit[m + 2] = limit[m + 3] = std::int32_t(std::floor(kMaxTranslation / double(s.translation_step)));
+}
+
+void dequantise(const StreamSettings& s, const float* step, const std::int32_t* level, float* c, Pose* pose)
+{
+    const int m = s.mode_count;
+    for (int i = 0; i < m; ++i)
+        c[i] = float(level[i]) * step[i];
+    pose->scale = float(std::exp(double(level[m]) * double(s.log_scale_step)));
+    pose->rotation = float(double(level[m + 1]) * double(s.rotation_step));
+    pose->tx = float(double(level[m + 2]) * double(s.translation_step));
+    pose->ty = float(double(level[m + 3]) * double(s.translation_step));
+}
+
+std::int32_t clampLevel(double value, std::int32_t limit)
+{
+    if (!(value == value))
+        return 0;
+    const double r = std::nearbyint(value);
+    return std::int32_t(r > limit ? limit : r < -limit ? -limit : r);
+}
+
+void resetContexts(std::uint16_t* contexts, int count)
+{
+    for (int i = 0; i < count; ++i)
+        contexts[i] = kProbabilityHalf;
+}
+
+// The range coder: LZMA's arithmetic (11-bit probabilities, 32-bit range, carry through a cached
+// byte), with a flush that writes only the bytes that decide the final interval; the decoder
+// reads zeros past the end, so trailing zero bytes are dropped too.
+class RangeEncoder {
+public:
+    RangeEncoder(std::uint8_t* out, std::size_t capacity) : out_(out), capacity_(capacity) {}
+
+    void bit(std::uint16_t* probability, int value)
+    {
+        const std::uint32_t bound = (range_ >> kProbabilityBits) * *probability;
+        if (value == 0) {
+            range_ = bound;
+            *probability = std::uint16_t(*probability + (((1u << kProbabilityBits) - *probability) >> kAdaptShift));
+        } else {
+            low_ += bound;
+            range_ -= bound;
+            *probability = std::uint16_t(*probability - (*probability >> kAdaptShift));
+        }
+        normalise();
+    }
+
+    void equiprobable(int value)
+    {
+        range_ >>= 1;
+        if (value)
+            low_ += range_;
+        normalise();
+    }
+
+    // Ends the code; returns the bytes written, or 0 with overflowed() when out of room.
+    std::size_t finish()
+    {
+        // The value in [low, low + range) with the most trailing zero bytes.
+        const std::uint64_t end = low_ + range_;
+        for (int shift = 32; shift >= 0; shift -= 8) {
+            const std::uint64_t mask = (std::uint64_t(1) << shift) - 1;
+            const std::uint64_t value = (low_ + mask) & ~mask;
+            if (value < end) {
+                low_ = value;
+                break;
+            }
+        }
+        for (int i = 0; i < 5; ++i)
+            shiftLow();
+        while (size_ > 0 && out_[size_ - 1] == 0)
+            --size_;
+        return size_;
+    }
+    bool overflowed() const { return overflow_; }
+
+private:
+    void normalise()
+    {
+        while (range_ < kTopValue) {
+            range_ <<= 8;
+            shiftLow();
+        }
+    }
+
+    void shiftLow()
+    {
+        if (std::uint32_t(low_) < 0xFF000000u || (low_ >> 32) != 0) {
+            const std::uint8_t carry = std::uint8_t(low_ >> 32);
+            std::uint8_t byte = cache_;
+            do {
+                put(std::uint8_t(byte + carry));
+                byte = 0xFF;
+            } while (--pending_ != 0);
+            cache_ = std::uint8_t(low_ >> 24);
+        }
+        ++pending_;
+        low_ = (low_ & 0x00FFFFFFu) << 8;
+    }
+
+    void put(std::uint8_t byte)
+    {
+        if (first_) {  // the coder's first byte is always 0 (the code lies in [0, 1)): not stored
+            first_ = false;
+            return;
+        }
+        if (size_ >= capacity_) {
+            overflow_ = true;
+            return;
+        }
+        out_[size_++] = byte;
+    }
+
+    std::uint8_t* out_;
+    std::size_t capacity_, size_ = 0;
+    std::uint64_t low_ = 0;
+    std::uint32_t range_ = 0xFFFFFFFFu;
+    std::uint8_t cache_ = 0;
+    std::uint64_t pending_ = 1;
+    bool first_ = true, overflow_ = false;
+};
+
+class RangeDecoder {
+public:
+    RangeDecoder(const std::uint8_t* in, std::size_t size) : in_(in), size_(size)
+    {
+        for (int i = 0; i < 4; ++i)
+            code_ = code_ << 8 | next();
+    }
+
+    int bit(std::uint16_t* probability)
+    {
+        const std::uint32_t bound = (range_ >> kProbabilityBits) * *probability;
+        int value;
+        if (code_ < bound) {
+            range_ = bound;
+            *probability = std::uint16_t(*probability + (((1u << kProbabilityBits) - *probability) >> kAdaptShift));
+            value = 0;
+        } else {
+            code_ -= bound;
+            range_ -= bound;
+            *probability = std::uint16_t(*probability - (*probability >> kAdaptShift));
+            value = 1;
+        }
+        normalise();
+        return value;
+    }
+
+    int equiprobable()
+    {
+        range_ >>= 1;
+        int value = 0;
+        if (code_ >= range_) {
+            code_ -= range_;
+            value = 1;
+        }
+        normalise();
+        return value;
+    }
+
+private:
+    std::uint8_t next() { return position_ < size_ ? in_[position_++] : (++position_, std::uint8_t(0)); }
+
+    void normalise()
+    {
+        while (range_ < kTopValue) {
+            range_ <<= 8;
+            code_ = code_ << 8 | next();
+        }
+    }
+
+    const std::uint8_t* in_;
+    std::size_t size_, position_ = 0;
+    std::uint32_t code_ = 0, range_ = 0xFFFFFFFFu;
+};
+
+// A signed integer as bins: zero?, sign, then |v| - 1 in Exp-Golomb order 0 (adaptive prefix,
+// equiprobable suffix). Small values (the usual deltas) cost a fraction of a bit to a few bits.
+void encodeValue(RangeEncoder& coder, std::uint16_t* bins, std::int64_t value)
+{
+    coder.bit(&bins[0], value != 0);
+    if (value == 0)
+        return;
+    coder.bit(&bins[1], value < 0);
+    const std::uint64_t a = std::uint64_t(value < 0 ? -value : value);  // >= 1
+    int prefix = 0;
+    while ((a >> (prefix + 1)) != 0)
+        ++prefix;  // a in [2^prefix, 2^(prefix+1))
+    for (int i = 0; i < prefix; ++i)
+        coder.bit(&bins[2 + i], 1);
+    if (prefix < kMaxPrefix)
+        coder.bit(&bins[2 + prefix], 0);
+    for (int i = prefix - 1; i >= 0; --i)
+        coder.equiprobable(int(a >> i) & 1);
+}
+
+// False when the prefix exceeds kMaxPrefix (not from our encoder: limits are far below).
+bool decodeValue(RangeDecoder& coder, std::uint16_t* bins, std::int64_t* value)
+{
+    if (!coder.bit(&bins[0])) {
+        *value = 0;
+        return true;
+    }
+    const bool negative = coder.bit(&bins[1]) != 0;
+    int prefix = 0;
+    while (prefix < kMaxPrefix && coder.bit(&bins[2 + prefix]))
+        ++prefix;
+    if (prefix == kMaxPrefix)
+        return false;
+    std::uint64_t a = 1;
+    for (int i = 0; i < prefix; ++i)
+        a = a << 1 | std::uint64_t(coder.equiprobable());
+    *value = negative ? -std::int64_t(a) : std::int64_t(a);
+    return true;
+}
+
+std::uint16_t* absoluteBins(std::uint16_t* contexts, int slot, int modes)
+{
+    const int group = slot < modes ? 0 : 1 + (slot - modes);
+    return contexts + kDeltaContexts + group * kBinsPerValue;
+}
+
+std::uint16_t* deltaBins(std::uint16_t* contexts, int slot) { return contexts + slot * kBinsPerValue; }
+
+}  // namespace
+
+std::uint32_t modelFingerprint(const float* mode_sd, int mode_count)
+{
+    std::uint8_t bytes[4];
+    putU32(bytes, std::uint32_t(mode_count));
+    std::uint32_t crc = crc32(bytes, 4);
+    for (int i = 0; i < mode_count; ++i) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &mode_sd[i], 4);
+        putU32(bytes, bits);
+        crc = crc32(bytes, 4, crc);
+    }
+    return crc;
+}
+
+std::uint32_t modelFingerprint(const Model& model)
+{
+    float sd[kMaxModes];
+    const int m = model.modeCount() < kMaxModes ? model.modeCount() : kMaxModes;
+    for (int i = 0; i < m; ++i)
+        sd[i] = model.modeSd(i);
+    return model.modeCount() > kMaxModes ? 0 : modelFingerprint(sd, m);
+}
+
+const char* refusalText(StreamRefusal refusal)
+{
+    switch (refusal) {
+    case StreamRefusal::TooShort: return "too short";
+    case StreamRefusal::NotAStream: return "not an avatar stream packet";
+    case StreamRefusal::BadCrc: return "CRC mismatch (corrupted, or another model's stream)";
+    case StreamRefusal::ForeignModel: return "stream for another model";
+    case StreamRefusal::BadHeader: return "bad key frame header";
+    case StreamRefusal::HeaderChanged: return "settings differ from the stream file's header";
+    case StreamRefusal::BadPayload: return "coded values out of range";
+    case StreamRefusal::Stale: return "duplicate or out-of-order packet";
+    case StreamRefusal::NoKeyFrame: return "delta packet while waiting for a key frame";
+    case StreamRefusal::Count: break;
+    }
+    return "unknown";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Encoder
+
+Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd, Diagnostic* why)
+{
+    open_ = false;
+    if (!mode_sd)
+        return report(why, Status::BadParams, "avatar stream: no mode standard deviations");
+    const StoredSettings stored = toStored(settings);
+    if (settings.mode_count < 1 || settings.mode_count > kMaxModes)
+        return report(why, Status::BadOption, "avatar stream: mode count %d out of range (1..128)", settings.mode_count);
+    if (!(settings.frame_rate > 0 && settings.q > 0 && settings.translation_step > 0 && settings.rotation_step > 0 &&
+          settings.log_scale_step > 0 && settings.frame_rate < 1e6f && settings.q < 1e6f &&
+          settings.translation_step < 1e6f && settings.rotation_step < 1e6f && settings.log_scale_step < 1e6f) ||
+        settings.frame_width < 1 || settings.frame_height < 1 || settings.key_interval < 1)
+        return report(why, Status::BadOption, "avatar stream: frame rate, frame size, steps and key interval must be positive");
+    if (const char* bad = checkStored(stored))
+        return report(why, Status::BadOption, "avatar stream: %s out of range", bad);
+    for (int i = 0; i < settings.mode_count; ++i)
+        if (!(mode_sd[i] > 1e-30f && mode_sd[i] < 1e30f))
+            return report(why, Status::BadOption, "avatar stream: standard deviation of mode %d is %g", i,
+                          double(mode_sd[i]));
+    if (modelFingerprint(mode_sd, settings.mode_count) != settings.model_id)
+        return report(why, Status::BadOption,
+                      "avatar stream: model id %08x is not the fingerprint of these %d standard deviations (%08x)",
+                      unsigned(settings.model_id), settings.mode_count,
+                      unsigned(modelFingerprint(mode_sd, settings.mode_count)));
+    settings_ = fromStored(stored);
+    deriveSteps(settings_, mode_sd, step_, limit_);
+    std::memset(previous_, 0, sizeof previous_);
+    pending_frames_ = 0;
+    frame_in_key_ = 0;
+    sequence_ = 0;
+    key_requested_ = true;  // the first frame is a key frame
+    frames_ = packets_ = bytes_ = 0;
+    open_ = true;
+    return Status::Ok;
+}
+
+Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const std::uint8_t** packet,
+                               std::size_t* size)
+{
+    if (packet)
+        *packet = packet_;
+    if (size)
+        *size = 0;
+    if (!open_)
+        return Status::NotLoaded;
+    const int m = settings_.mode_count;
+    if (count < 0 || count > m || (count > 0 && !c) || !packet || !size)
+        return Status::BadParams;
+    if (!std::isfinite(pose.scale) || !std::isfinite(pose.rotation) || !std::isfinite(pose.tx) ||
+        !std::isfinite(pose.ty) || std::fabs(pose.scale) > float(kMaxScale) || pose.scale == 0.0f ||
+        std::fabs(pose.tx) > 1e6f || std::fabs(pose.ty) > 1e6f)
+        return Status::BadPose;
+
+    if (pending_frames_ == 0) {
+        pending_key_ = key_requested_ || frame_in_key_ >= std::uint32_t(settings_.key_interval);
+        if (pending_key_) {
+            key_requested_ = false;
+            frame_in_key_ = 0;
+        }
+    }
+    std::int32_t* level = pending_[pending_frames_];
+    for (int i = 0; i < m; ++i) {
+        const float value = i < count && std::isfinite(c[i]) ? c[i] : 0.0f;
+        level[i] = clampLevel(double(value) / double(step_[i]), limit_[i]);
+    }
+    // A negative scale is the same placement turned by pi.
+    double rotation = double(pose.rotation) + (pose.scale < 0 ? kPi : 0.0);
+    rotation = std::remainder(rotation, 2.0 * kPi);
+    const double scale = std::fabs(double(pose.scale)) < kMinScale ? kMinScale : std::fabs(double(pose.scale));
+    level[m] = clampLevel(std::log(scale) / double(settings_.log_scale_step), limit_[m]);
+    level[m + 1] = clampLevel(rotation / double(settings_.rotation_step), limit_[m + 1]);
+    level[m + 2] = clampLevel(double(pose.tx) / double(settings_.translation_step), limit_[m + 2]);
+    level[m + 3] = clampLevel(double(pose.ty) / double(settings_.translation_step), limit_[m + 3]);
+    dequantise(settings_, step_, level, last_c_, &last_pose_);
+    ++pending_frames_;
+    ++frame_in_key_;
+    ++frames_;
+    if (pending_frames_ < settings_.frames_per_packet)
+        return Status::Ok;
+    return finishPacket(packet, size);
+}
+
+Status StreamEncoder::flush(const std::uint8_t** packet, std::size_t* size)
+{
+    if (packet)
+        *packet = packet_;
+    if (size)
+        *size = 0;
+    if (!open_)
+        return Status::NotLoaded;
+    if (!packet || !size)
+        return Status::BadParams;
+    return pending_frames_ > 0 ? finishPacket(packet, size) : Status::Ok;
+}
+
+Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* size)
+{
+    const int m = settings_.mode_count, slots = m + kPoseSlots;
+    const int frames = pending_frames_;
+    pending_frames_ = 0;
+    std::size_t at = 0;
+    packet_[at++] = std::uint8_t(kKindTag | (pending_key_ ? kKeyBit : 0) | (frames - 1));
+    packet_[at++] = sequence_;
+    if (pending_key_) {
+        packet_[at++] = std::uint8_t(kVersion);
+        writeSettings(packet_ + at, toStored(settings_));
+        at += kSettingsBytes;
+    }
+    RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
+    for (int f = 0; f < frames; ++f) {
+        const std::int32_t* level = pending_[f];
+        if (f == 0 && pending_key_) {
+            resetContexts(contexts_, kDeltaContexts + kAbsoluteContexts);
+            for (int v = 0; v < slots; ++v)
+                encodeValue(coder, absoluteBins(contexts_, v, m), level[v]);
+        } else {
+            for (int v = 0; v < slots; ++v)
+                encodeValue(coder, deltaBins(contexts_, v), std::int64_t(level[v]) - previous_[v]);
+        }
+        std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
+    }
+    at += coder.finish();
+    if (coder.overflowed())
+        return Status::BadParams;  // cannot happen within kMaxPacketBytes (docs: sizes)
+    putU16(packet_ + at, packetCrc(settings_.model_id, packet_, at));
+    at += kCrcBytes;
+    ++sequence_;
+    ++packets_;
+    bytes_ += at;
+    *packet = packet_;
+    *size = at;
+    return Status::Ok;
+}
+
+void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
+{
+    std::memset(out, 0, kFileHeaderBytes);
+    std::memcpy(out, kFileMagic, 8);
+    putU32(out + 8, std::uint32_t(kVersion));
+    writeSettings(out + 12, toStored(settings_));
+    putU32(out + 36, crc32(out, 36));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Decoder
+
+Status StreamDecoder::open(const Model& model, Diagnostic* why)
+{
+    open_ = false;
+    if (!model.isLoaded())
+        return report(why, Status::NotLoaded, "avatar stream: the model is not loaded");
+    if (model.modeCount() > kMaxModes)
+        return report(why, Status::BadDimension, "avatar stream: the model has %d modes, streams carry at most 128",
+                      model.modeCount());
+    float sd[kMaxModes];
+    for (int i = 0; i < model.modeCount(); ++i)
+        sd[i] = model.modeSd(i);
+    return open(modelFingerprint(model), sd, model.modeCount(), why);
+}
+
+Status StreamDecoder::open(std::uint32_t model_id, const float* mode_sd, int mode_count, Diagnostic* why)
+{
+    open_ = false;
+    if (!mode_sd || mode_count < 1 || mode_count > kMaxModes)
+        return report(why, Status::BadParams, "avatar stream: mode count %d out of range (1..128)", mode_count);
+    for (int i = 0; i < mode_count; ++i) {
+        if (!(mode_sd[i] > 1e-30f && mode_sd[i] < 1e30f))
+            return report(why, Status::BadParams, "avatar stream: standard deviation of mode %d is %g", i,
+                          double(mode_sd[i]));
+        sd_[i] = mode_sd[i];
+    }
+    model_id_ = model_id;
+    mode_count_ = mode_count;
+    synced_ = has_settings_ = settings_locked_ = seen_sequence_ = false;
+    frames_in_packet_ = 0;
+    frames_ = lost_ = packets_ = refused_total_ = 0;
+    std::memset(refusals_, 0, sizeof refusals_);
+    open_ = true;
+    return Status::Ok;
+}
+
+std::uint64_t StreamDecoder::refusals(StreamRefusal reason) const
+{
+    const int i = int(reason);
+    return i >= 0 && i < int(StreamRefusal::Count) ? refusals_[i] : 0;
+}
+
+Status StreamDecoder::refuse(StreamRefusal reason, StreamPacketResult* result, Diagnostic* why, const char* format, ...)
+{
+    ++refusals_[int(reason)];
+    ++refused_total_;
+    frames_in_packet_ = 0;
+    if (result) {
+        result->refused = true;
+        result->reason = reason;
+        result->frames = 0;
+    }
+    if (why) {
+        std::va_list args;
+        va_start(args, format);
+        std::vsnprintf(why->message, sizeof why->message, format, args);
+        va_end(args);
+    }
+    return Status::BadContent;
+}
+
+Status StreamDecoder::adoptSettings(const std::uint8_t* block, StreamPacketResult* result, Diagnostic* why)
+{
+    const StoredSettings stored = readSettings(block);
+    if (stored.model_id != model_id_ || stored.modes != std::uint32_t(mode_count_))
+        return refuse(StreamRefusal::ForeignModel, result, why,
+                      "stream is for model %08x with %u modes, this model is %08x with %d modes",
+                      unsigned(stored.model_id), unsigned(stored.modes), unsigned(model_id_), mode_count_);
+    if (const char* bad = checkStored(stored))
+        return refuse(StreamRefusal::BadHeader, result, why, "key frame header: %s out of range", bad);
+    if (settings_locked_ && !sameStored(stored, toStored(settings_)))
+        return refuse(StreamRefusal::HeaderChanged, result, why, "key frame settings differ from the file header's");
+    settings_ = fromStored(stored);
+    deriveSteps(settings_, sd_, step_, limit_);
+    has_settings_ = true;
+    return Status::Ok;
+}
+
+Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size, Diagnostic* why)
+{
+    if (!open_)
+        return report(why, Status::NotLoaded, "avatar stream: decoder not open");
+    if (!data || size < kFileHeaderBytes)
+        return report(why, Status::TooSmall, "too short for an avatar stream header (%zu of %zu bytes)", size,
+                      kFileHeaderBytes);
+    if (std::memcmp(data, kFileMagic, 8) != 0)
+        return report(why, Status::BadMagic, "not an avatar stream file (bad magic)");
+    if (getU32(data + 8) != std::uint32_t(kVersion))
+        return report(why, Status::UnsupportedVersion, "avatar stream format version %u, this program reads %d",
+                      unsigned(getU32(data + 8)), kVersion);
+    if (crc32(data, 36) != getU32(data + 36) || data[34] != 0 || data[35] != 0)
+        return report(why, Status::BadHeader, "header CRC32 %08x, stored %08x (corrupted)", unsigned(crc32(data, 36)),
+                      unsigned(getU32(data + 36)));
+    settings_locked_ = false;
+    StreamPacketResult result;
+    Diagnostic inner;
+    if (adoptSettings(data + 12, &result, &inner) != Status::Ok) {
+        // Not a packet's refusal: undo its count.
+        --refusals_[int(result.reason)];
+        --refused_total_;
+        return report(why, Status::BadHeader, "%s", inner.message);
+    }
+    settings_locked_ = true;
+    synced_ = false;
+    return Status::Ok;
+}
+
+Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
+                                   Diagnostic* why)
+{
+    StreamPacketResult local;
+    if (!result)
+        result = &local;
+    *result = StreamPacketResult{};
+    frames_in_packet_ = 0;
+    if (!open_)
+        return report(why, Status::NotLoaded, "avatar stream: decoder not open");
+    if (!data || size < kMinPacketBytes)
+        return refuse(StreamRefusal::TooShort, result, why, "packet of %zu bytes is shorter than %zu", size,
+                      kMinPacketBytes);
+    if (size > kMaxPacketBytes)
+        return refuse(StreamRefusal::TooShort, result, why, "packet of %zu bytes is longer than %zu", size,
+                      kMaxPacketBytes);
+    const std::uint8_t kind = data[0];
+    if ((kind & kKindMask) != kKindTag)
+        return refuse(StreamRefusal::NotAStream, result, why, "first byte 0x%02x is not an avatar stream packet kind",
+                      unsigned(kind));
+    const bool key = (kind & kKeyBit) != 0;
+    const int frames = (kind & 7) + 1;
+    const std::size_t body = size - kCrcBytes;
+    const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
+    if (packetCrc(model_id_, data, body) != stored_crc) {
+        // A key frame names its model: say so when that is why the CRC differs.
+        if (key && size >= 2 + kKeyHeaderBytes + kCrcBytes && data[2] == kVersion) {
+            const std::uint32_t other = getU32(data + 3);
+            if (other != model_id_ && packetCrc(other, data, body) == stored_crc)
+                return refuse(StreamRefusal::ForeignModel, result, why,
+                              "stream is for model %08x with %u modes, this model is %08x with %d modes",
+                              unsigned(other), unsigned(data[7]), unsigned(model_id_), mode_count_);
+        }
+        return refuse(StreamRefusal::BadCrc, result, why, "packet CRC-16 %04x, stored %04x (corrupted, or not this model's stream)",
+                      unsigned(packetCrc(model_id_, data, body)), unsigned(stored_crc));
+    }
+    const std::uint8_t sequence = data[1];
+    const std::uint8_t gap = std::uint8_t(sequence - next_sequence_);
+    // A key frame is taken whatever its number (a sender that restarted counts from 0 again).
+    if (!key && synced_ && gap >= 128)
+        return refuse(StreamRefusal::Stale, result, why, "packet %u is older than the expected %u", unsigned(sequence),
+                      unsigned(next_sequence_));
+    std::size_t at = 2;
+    if (key) {
+        if (size < 2 + kKeyHeaderBytes + kCrcBytes)
+            return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes has no room for its header",
+                          size);
+        if (data[2] != kVersion)
+            return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d",
+                          unsigned(data[2]), kVersion);
+        if (Status s = adoptSettings(data + 3, result, why); s != Status::Ok)
+            return s;
+        at += kKeyHeaderBytes;
+    }
+    if (seen_sequence_ && gap > 0 && gap < 128 && has_settings_)
+        result->lost_frames = gap * settings_.frames_per_packet;
+    lost_ += std::uint64_t(result->lost_frames);
+    seen_sequence_ = true;
+    next_sequence_ = std::uint8_t(sequence + 1);
+    if (!key && (!synced_ || gap != 0)) {
+        lost_ += std::uint64_t(frames);
+        synced_ = false;
+        return refuse(StreamRefusal::NoKeyFrame, result, why,
+                      gap != 0 ? "packet %u follows a loss: waiting for a key frame"
+                               : "packet %u: waiting for a key frame",
+                      unsigned(sequence));
+    }
+
+    const int m = mode_count_, slots = m + kPoseSlots;
+    RangeDecoder coder(data + at, body - at);
+    for (int f = 0; f < frames; ++f) {
+        std::int32_t* level = decoded_[f];
+        for (int v = 0; v < slots; ++v) {
+            std::int64_t value;
+            const bool absolute = f == 0 && key;
+            if (absolute && v == 0)
+                resetContexts(contexts_, kDeltaContexts + kAbsoluteContexts);
+            if (!decodeValue(coder, absolute ? absoluteBins(contexts_, v, m) : deltaBins(contexts_, v), &value))
+                value = std::int64_t(1) << 40;  // refused below
+            if (!absolute)
+                value += previous_[v];
+            if (value > limit_[v] || value < -limit_[v]) {
+                synced_ = false;
+                return refuse(StreamRefusal::BadPayload, result, why, "frame %d of packet %u: value %d out of range", f,
+                              unsigned(sequence), v);
+            }
+            level[v] = std::int32_t(value);
+        }
+        std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
+        dequantise(settings_, step_, level, c_[f], &pose_[f]);
+    }
+    synced_ = true;
+    frames_in_packet_ = frames;
+    frames_ += std::uint64_t(frames);
+    ++packets_;
+    result->frames = frames;
+    result->key = key;
+    return Status::Ok;
+}
+
+bool StreamDecoder::frame(int i, const float** c, Pose* pose) const
+{
+    if (i < 0 || i >= frames_in_packet_)
+        return false;
+    if (c)
+        *c = c_[i];
+    if (pose)
+        *pose = pose_[i];
+    return true;
+}
+
+}  // namespace aamrt

@@ -1,0 +1,381 @@
+#include "avatar_stream_io.h"
+
+#include <arpa/inet.h>
+#include <cerrno>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+namespace aam::stream {
+
+namespace {
+
+std::int64_t monotonicNs()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return std::int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+// "HOST:PORT" split at the last ':'; false when there is no port 1..65535.
+bool splitHostPort(const char* text, char* host, std::size_t hostSize, char* port, std::size_t portSize)
+{
+    const char* colon = std::strrchr(text, ':');
+    if (!colon || colon == text)
+        return false;
+    const std::size_t hostLength = std::size_t(colon - text);
+    const char* p = colon + 1;
+    if (hostLength >= hostSize || std::strlen(p) >= portSize || !*p)
+        return false;
+    long value = 0;
+    for (const char* q = p; *q; ++q) {
+        if (*q < '0' || *q > '9')
+            return false;
+        value = value * 10 + (*q - '0');
+        if (value > 65535)
+            return false;
+    }
+    if (value < 1)
+        return false;
+    std::memcpy(host, text, hostLength);
+    host[hostLength] = 0;
+    std::snprintf(port, portSize, "%s", p);
+    return true;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// AvatarStreamSink
+
+AvatarStreamSink::~AvatarStreamSink()
+{
+    if (fd_ >= 0)
+        ::close(fd_);
+    if (file_.isOpen())
+        file_.abandon();
+}
+
+bool AvatarStreamSink::fail(const char* format, ...)
+{
+    char text[768];
+    std::va_list args;
+    va_start(args, format);
+    std::vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    std::snprintf(error_, sizeof error_, "%s: %s", target_, text);
+    return false;
+}
+
+bool AvatarStreamSink::openEncoder(const char* target, const aamrt::StreamSettings& settings, const float* mode_sd)
+{
+    std::snprintf(target_, sizeof target_, "%s", target ? target : "(null)");
+    error_[0] = 0;
+    sent_ = send_failures_ = 0;
+    aamrt::Diagnostic why;
+    if (aamrt::Status st = encoder_.open(settings, mode_sd, &why); st != aamrt::Status::Ok)
+        return fail("%s", why.message);
+    return true;
+}
+
+bool AvatarStreamSink::openUdp(const char* hostPort, const aamrt::StreamSettings& settings, const float* mode_sd)
+{
+    if (!openEncoder(hostPort, settings, mode_sd))
+        return false;
+    char host[256], port[8];
+    if (!hostPort || !splitHostPort(hostPort, host, sizeof host, port, sizeof port))
+        return fail("not HOST:PORT (port 1..65535)");
+    addrinfo hints{};
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_DGRAM;
+    addrinfo* found = nullptr;
+    if (int rc = getaddrinfo(host, port, &hints, &found); rc != 0)
+        return fail("cannot resolve %s: %s", host, gai_strerror(rc));
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    // connect(): send() needs no address, and a receiver's ICMP "port unreachable" comes back
+    // as ECONNREFUSED on a later send, which is counted.
+    const bool ok = fd_ >= 0 && ::connect(fd_, found->ai_addr, found->ai_addrlen) == 0;
+    const int err = errno;
+    freeaddrinfo(found);
+    if (!ok)
+        return fail("cannot open a UDP socket to it: %s", std::strerror(err));
+    isFile_ = false;
+    return true;
+}
+
+bool AvatarStreamSink::openFile(const char* path, const aamrt::StreamSettings& settings, const float* mode_sd)
+{
+    if (!openEncoder(path, settings, mode_sd))
+        return false;
+    if (!file_.open(path)) {
+        std::snprintf(error_, sizeof error_, "%s", file_.error());
+        return false;
+    }
+    isFile_ = true;
+    std::uint8_t header[aamrt::stream::kFileHeaderBytes];
+    encoder_.fileHeader(header);
+    if (!file_.write(header, sizeof header)) {
+        std::snprintf(error_, sizeof error_, "%s", file_.error());
+        file_.abandon();
+        return false;
+    }
+    return true;
+}
+
+bool AvatarStreamSink::emit(const std::uint8_t* packet, std::size_t size)
+{
+    if (size == 0)
+        return true;
+    if (isFile_) {
+        const std::uint8_t length[2] = {std::uint8_t(size), std::uint8_t(size >> 8)};
+        if (!file_.write(length, 2) || !file_.write(packet, size)) {
+            std::snprintf(error_, sizeof error_, "%s", file_.error());
+            return false;
+        }
+        ++sent_;
+        return true;
+    }
+    for (;;) {
+        const ssize_t n = ::send(fd_, packet, size, MSG_NOSIGNAL);
+        if (n == ssize_t(size)) {
+            ++sent_;
+            return true;
+        }
+        if (n < 0 && errno == EINTR)
+            continue;
+        // No receiver yet, a full queue, a network down for a moment: the receiver heals at the
+        // next key frame. Anything else (a bad address) is an error.
+        if (n < 0 && errno != ECONNREFUSED && errno != ENOBUFS && errno != EAGAIN && errno != ENETUNREACH &&
+            errno != EHOSTUNREACH)
+            return fail("send: %s", std::strerror(errno));
+        ++send_failures_;
+        return true;
+    }
+}
+
+bool AvatarStreamSink::send(const float* c, int count, const aamrt::Pose& pose)
+{
+    if (!encoder_.isOpen() || (fd_ < 0 && !file_.isOpen()))
+        return fail("stream not open");
+    const std::uint8_t* packet = nullptr;
+    std::size_t size = 0;
+    if (aamrt::Status st = encoder_.addFrame(c, count, pose, &packet, &size); st != aamrt::Status::Ok)
+        return fail("frame %llu: %s", (unsigned long long)encoder_.framesAdded(), aamrt::statusText(st));
+    return emit(packet, size);
+}
+
+bool AvatarStreamSink::close()
+{
+    bool ok = true;
+    if (encoder_.isOpen() && (fd_ >= 0 || file_.isOpen())) {
+        const std::uint8_t* packet = nullptr;
+        std::size_t size = 0;
+        ok = encoder_.flush(&packet, &size) == aamrt::Status::Ok && emit(packet, size);
+    }
+    if (fd_ >= 0) {
+        ::close(fd_);
+        fd_ = -1;
+    }
+    if (file_.isOpen()) {
+        if (!ok) {
+            file_.abandon();
+        } else if (!file_.commit()) {
+            std::snprintf(error_, sizeof error_, "%s", file_.error());
+            ok = false;
+        }
+    }
+    return ok;
+}
+
+// ---------------------------------------------------------------------------------------------
+// AvatarStreamSource
+
+AvatarStreamSource::~AvatarStreamSource() { close(); }
+
+void AvatarStreamSource::close()
+{
+    if (fd_ >= 0)
+        ::close(fd_);
+    fd_ = -1;
+}
+
+int AvatarStreamSource::open(const aamrt::Model& model, const char* bindAddress, int port, char* error,
+                             std::size_t errorSize)
+{
+    close();
+    aamrt::Diagnostic why;
+    if (decoder_.open(model, &why) != aamrt::Status::Ok) {
+        std::snprintf(error, errorSize, "avatar stream: %s", why.message);
+        return -EINVAL;
+    }
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(std::uint16_t(port));
+    if (port < 0 || port > 65535 || inet_pton(AF_INET, bindAddress, &address.sin_addr) != 1) {
+        std::snprintf(error, errorSize, "avatar stream: cannot listen on %s:%d (an IPv4 address and a port 0..65535)",
+                      bindAddress, port);
+        return -EINVAL;
+    }
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+        const int err = errno;
+        std::snprintf(error, errorSize, "avatar stream: cannot listen on %s:%d: %s", bindAddress, port,
+                      std::strerror(err));
+        close();
+        return -err;
+    }
+    socklen_t length = sizeof address;
+    getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length);
+    port_ = ntohs(address.sin_port);
+    queue_head_ = queue_size_ = 0;
+    has_frame_ = false;
+    received_ = dropped_ = 0;
+    last_packet_ns_ = monotonicNs();
+    return 0;
+}
+
+void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose)
+{
+    if (queue_size_ == kQueueFrames) {
+        queue_head_ = (queue_head_ + 1) % kQueueFrames;
+        --queue_size_;
+        ++dropped_;
+    }
+    const int slot = (queue_head_ + queue_size_) % kQueueFrames;
+    std::memcpy(queue_c_[slot], c, sizeof(float) * std::size_t(decoder_.modeCount()));
+    queue_pose_[slot] = pose;
+    ++queue_size_;
+    ++received_;
+}
+
+bool AvatarStreamSource::takeFrame(const float** c, aamrt::Pose* pose)
+{
+    if (queue_size_ == 0)
+        return false;
+    std::memcpy(held_c_, queue_c_[queue_head_], sizeof(float) * std::size_t(decoder_.modeCount()));
+    held_pose_ = queue_pose_[queue_head_];
+    queue_head_ = (queue_head_ + 1) % kQueueFrames;
+    --queue_size_;
+    has_frame_ = true;
+    if (c)
+        *c = held_c_;
+    if (pose)
+        *pose = held_pose_;
+    return true;
+}
+
+int AvatarStreamSource::handlePacket(const std::uint8_t* data, std::size_t size, std::FILE* log)
+{
+    aamrt::StreamPacketResult result;
+    aamrt::Diagnostic why;
+    if (decoder_.decodePacket(data, size, &result, &why) != aamrt::Status::Ok) {
+        if (result.refused && log && !logged_[int(result.reason)]) {
+            logged_[int(result.reason)] = true;
+            std::fprintf(log, "aam-play: avatar stream: packet refused (%s): %s (each reason is logged once)\n",
+                         aamrt::refusalText(result.reason), why.message);
+        }
+        return 0;
+    }
+    for (int i = 0; i < result.frames; ++i) {
+        const float* c = nullptr;
+        aamrt::Pose pose;
+        if (decoder_.frame(i, &c, &pose))
+            push(c, pose);
+    }
+    return result.frames;
+}
+
+int AvatarStreamSource::poll(std::FILE* log)
+{
+    if (fd_ < 0)
+        return -EBADF;
+    int frames = 0;
+    const std::int64_t now = monotonicNs();
+    for (int i = 0; i < 256; ++i) {
+        const ssize_t n = ::recv(fd_, buffer_, sizeof buffer_, MSG_DONTWAIT);
+        if (n < 0) {
+            if (errno == EINTR)
+                continue;
+            if (errno == EAGAIN || errno == EWOULDBLOCK)
+                break;
+            return -errno;
+        }
+        if (now - last_packet_ns_ > silence_resync_ns_)
+            decoder_.resync();
+        last_packet_ns_ = now;
+        // A datagram longer than any packet arrives cut to the buffer: refused as too long.
+        frames += handlePacket(buffer_, std::size_t(n), log);
+    }
+    return frames;
+}
+
+// ---------------------------------------------------------------------------------------------
+// StreamFileReader
+
+bool StreamFileReader::fail(const char* format, ...)
+{
+    std::va_list args;
+    va_start(args, format);
+    std::vsnprintf(error_, sizeof error_, format, args);
+    va_end(args);
+    return false;
+}
+
+bool StreamFileReader::open(const char* path, const aamrt::Model& model)
+{
+    c_.clear();
+    poses_.clear();
+    error_[0] = 0;
+    aamrt::Diagnostic why;
+    if (decoder_.open(model, &why) != aamrt::Status::Ok)
+        return fail("%s: %s", path, why.message);
+    modes_ = model.modeCount();
+    const bool standardInput = std::strcmp(path, "-") == 0;
+    std::FILE* f = standardInput ? stdin : std::fopen(path, "rb");
+    if (!f)
+        return fail("%s: cannot open: %s", path, std::strerror(errno));
+    std::vector<std::uint8_t> data;
+    std::uint8_t chunk[65536];
+    for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
+        data.insert(data.end(), chunk, chunk + n);
+    const bool readError = std::ferror(f) != 0;
+    if (!standardInput)
+        std::fclose(f);
+    if (readError)
+        return fail("%s: read error", path);
+
+    if (decoder_.readFileHeader(data.data(), data.size(), &why) != aamrt::Status::Ok)
+        return fail("%s: offset 0: %s", path, why.message);
+    std::size_t at = aamrt::stream::kFileHeaderBytes;
+    for (std::uint64_t packet = 0; at < data.size(); ++packet) {
+        if (data.size() - at < 2)
+            return fail("%s: truncated at offset %zu: a packet length needs 2 bytes, %zu left", path, at,
+                        data.size() - at);
+        const std::size_t length = std::size_t(data[at]) | std::size_t(data[at + 1]) << 8;
+        if (length > data.size() - at - 2)
+            return fail("%s: truncated at offset %zu: packet %llu of %zu bytes, %zu left", path, at,
+                        (unsigned long long)packet, length, data.size() - at - 2);
+        aamrt::StreamPacketResult result;
+        if (decoder_.decodePacket(data.data() + at + 2, length, &result, &why) != aamrt::Status::Ok)
+            return fail("%s: offset %zu: packet %llu refused (%s): %s", path, at, (unsigned long long)packet,
+                        aamrt::refusalText(result.reason), why.message);
+        for (int i = 0; i < result.frames; ++i) {
+            const float* c = nullptr;
+            aamrt::Pose pose;
+            decoder_.frame(i, &c, &pose);
+            c_.insert(c_.end(), c, c + modes_);
+            poses_.push_back(pose);
+        }
+        at += 2 + length;
+    }
+    if (poses_.empty())
+        return fail("%s: no frames after the header", path);
+    return true;
+}
+
+}  // namespace aam::stream

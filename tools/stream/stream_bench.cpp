@@ -1,0 +1,260 @@
+// aam-stream-bench: the avatar stream's bitrate and quality on real parameter sequences
+// (docs/avatar-stream.md, "Figures"). For each sequence and each q it codes every frame,
+// decodes the packets with the receiver's decoder, renders the decoded frame and the
+// unquantised one with the runtime renderer at the sender's frame size (the pose as sent), and
+// prints bits a frame, kbit/s at the stream's rate (payload, and with 28 bytes of UDP/IPv4
+// headers a packet) and the PSNR over the face (pixels either render covers). A benchmark that
+// prints figures, not a test.
+//
+//   aam-stream-bench --model M.aamq SEQUENCE.params... [--interpolate N] [--q 0.05,0.1,...]
+//                    [--frames-per-packet 1,5] [--key-interval 25] [--fps 25] [--frame WxH]
+#include "aamrt/avatar_stream.h"
+#include "aamrt/model.h"
+#include "aamrt/renderer.h"
+#include "param_sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Options {
+    std::string model;
+    std::vector<std::string> sequences;
+    std::vector<float> qs = {0.02f, 0.05f, 0.1f, 0.2f, 0.3f};
+    std::vector<int> bundles = {1, 5};
+    int interpolate = 1;
+    int key_interval = 25;
+    float fps = 25;
+    float translation_step = 0.1f, rotation_step = 0.001f, log_scale_step = 0.001f;
+    int width = 640, height = 480;
+};
+
+std::vector<float> parseList(const char* text)
+{
+    std::vector<float> values;
+    std::stringstream s(text);
+    for (std::string item; std::getline(s, item, ',');)
+        values.push_back(std::strtof(item.c_str(), nullptr));
+    return values;
+}
+
+struct Render {
+    std::vector<std::uint8_t> dark, light;
+};
+
+// Two renders on different backgrounds: pixels equal in both are the face's.
+void render(aamrt::Renderer& renderer, const float* c, int m, const aamrt::Pose& pose, int w, int h, Render& out)
+{
+    out.dark.assign(std::size_t(w) * h * 3, 0);
+    out.light.assign(std::size_t(w) * h * 3, 0);
+    renderer.render(c, m, pose, {out.dark.data(), w, h, w * 3, aamrt::PixelFormat::Rgb888}, {0, 0, 0});
+    renderer.render(c, m, pose, {out.light.data(), w, h, w * 3, aamrt::PixelFormat::Rgb888}, {255, 255, 255});
+}
+
+// PSNR over the pixels that either render covers (the conformance test's measure).
+double facePsnr(const Render& a, const Render& b)
+{
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t p = 0; p < a.dark.size(); p += 3) {
+        const bool face_a = std::equal(&a.dark[p], &a.dark[p] + 3, &a.light[p]);
+        const bool face_b = std::equal(&b.dark[p], &b.dark[p] + 3, &b.light[p]);
+        if (!face_a && !face_b)
+            continue;
+        for (int k = 0; k < 3; ++k) {
+            const double d = double(a.dark[p + k]) - double(b.dark[p + k]);
+            sum += d * d;
+        }
+        n += 3;
+    }
+    if (n == 0 || sum == 0)
+        return 99.0;
+    return 10 * std::log10(255.0 * 255.0 / (sum / double(n)));
+}
+
+struct Figures {
+    std::uint64_t bytes = 0, packets = 0, frames = 0;
+    double mean_psnr = 0, min_psnr = 1e9;
+    double mean_c_psnr = 0, min_c_psnr = 1e9;  // the pose not quantised (a receiver placing the face itself)
+    double max_error_steps = 0;  // largest |c - decoded| in quantisation steps
+};
+
+bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
+         const std::vector<aam::stream::ParamFrame>& frames, float q, int bundle, Figures& out)
+{
+    const int m = model.modeCount();
+    std::vector<float> sd(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i)
+        sd[std::size_t(i)] = model.modeSd(i);
+    aamrt::StreamSettings s;
+    s.model_id = aamrt::modelFingerprint(model);
+    s.mode_count = m;
+    s.frame_rate = o.fps;
+    s.frame_width = o.width;
+    s.frame_height = o.height;
+    s.q = q;
+    s.key_interval = o.key_interval;
+    s.frames_per_packet = bundle;
+    s.translation_step = o.translation_step;
+    s.rotation_step = o.rotation_step;
+    s.log_scale_step = o.log_scale_step;
+    auto encoder = std::make_unique<aamrt::StreamEncoder>();
+    auto decoder = std::make_unique<aamrt::StreamDecoder>();
+    aamrt::Diagnostic why;
+    if (encoder->open(s, sd.data(), &why) != aamrt::Status::Ok || decoder->open(model, &why) != aamrt::Status::Ok) {
+        std::fprintf(stderr, "aam-stream-bench: %s\n", why.message);
+        return false;
+    }
+    const aamrt::Pose fallback = aamrt::defaultPose(model, o.width, o.height);
+    std::vector<const aam::stream::ParamFrame*> sent;
+    Render original, received;
+    double psnr_sum = 0, c_psnr_sum = 0;
+    auto take = [&](const std::uint8_t* packet, std::size_t size) {
+        if (size == 0)
+            return true;
+        out.bytes += size;
+        ++out.packets;
+        aamrt::StreamPacketResult result;
+        if (decoder->decodePacket(packet, size, &result, &why) != aamrt::Status::Ok) {
+            std::fprintf(stderr, "aam-stream-bench: decoder refused a packet: %s\n", why.message);
+            return false;
+        }
+        for (int f = 0; f < result.frames; ++f) {
+            const aam::stream::ParamFrame& source = *sent[out.frames];
+            const float* c = nullptr;
+            aamrt::Pose pose;
+            decoder->frame(f, &c, &pose);
+            for (int i = 0; i < m; ++i)
+                out.max_error_steps =
+                    std::max(out.max_error_steps, std::fabs(double(c[i]) - source.c[std::size_t(i)]) / (s.q * sd[i]));
+            render(renderer, source.c.data(), m, source.has_pose ? source.pose : fallback, o.width, o.height, original);
+            render(renderer, c, m, source.has_pose ? pose : fallback, o.width, o.height, received);
+            const double p = facePsnr(original, received);
+            psnr_sum += p;
+            out.min_psnr = std::min(out.min_psnr, p);
+            render(renderer, c, m, source.has_pose ? source.pose : fallback, o.width, o.height, received);
+            const double pc = facePsnr(original, received);
+            c_psnr_sum += pc;
+            out.min_c_psnr = std::min(out.min_c_psnr, pc);
+            ++out.frames;
+        }
+        return true;
+    };
+    for (const auto& frame : frames) {
+        sent.push_back(&frame);
+        const std::uint8_t* packet = nullptr;
+        std::size_t size = 0;
+        if (encoder->addFrame(frame.c.data(), m, frame.has_pose ? frame.pose : fallback, &packet, &size) !=
+                aamrt::Status::Ok ||
+            !take(packet, size))
+            return false;
+    }
+    const std::uint8_t* packet = nullptr;
+    std::size_t size = 0;
+    if (encoder->flush(&packet, &size) != aamrt::Status::Ok || !take(packet, size))
+        return false;
+    out.mean_psnr = psnr_sum / double(std::max<std::uint64_t>(out.frames, 1));
+    out.mean_c_psnr = c_psnr_sum / double(std::max<std::uint64_t>(out.frames, 1));
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        if (a == "--model" && v)
+            o.model = argv[++i];
+        else if (a == "--q" && v)
+            o.qs = parseList(argv[++i]);
+        else if (a == "--frames-per-packet" && v) {
+            o.bundles.clear();
+            for (float b : parseList(argv[++i]))
+                o.bundles.push_back(int(b));
+        } else if (a == "--interpolate" && v)
+            o.interpolate = std::atoi(argv[++i]);
+        else if (a == "--key-interval" && v)
+            o.key_interval = std::atoi(argv[++i]);
+        else if (a == "--pose-steps" && v) {
+            const auto steps = parseList(argv[++i]);
+            if (steps.size() != 3)
+                return std::fprintf(stderr, "aam-stream-bench: --pose-steps T,R,L\n"), 2;
+            o.translation_step = steps[0], o.rotation_step = steps[1], o.log_scale_step = steps[2];
+        } else if (a == "--fps" && v)
+            o.fps = std::strtof(argv[++i], nullptr);
+        else if (a == "--frame" && v) {
+            if (std::sscanf(argv[++i], "%dx%d", &o.width, &o.height) != 2)
+                return std::fprintf(stderr, "aam-stream-bench: --frame WxH\n"), 2;
+        } else if (a.rfind("--", 0) == 0) {
+            std::fprintf(stderr,
+                         "usage: aam-stream-bench --model M.aamq SEQUENCE... [--interpolate N] [--q LIST] "
+                         "[--frames-per-packet LIST] [--key-interval N] [--fps F] [--frame WxH]\n");
+            return 2;
+        } else
+            o.sequences.push_back(a);
+    }
+    if (o.model.empty() || o.sequences.empty())
+        return std::fprintf(stderr, "aam-stream-bench: --model and at least one sequence are required\n"), 2;
+
+    std::ifstream in(o.model, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    struct Free {
+        void operator()(void* p) const { std::free(p); }
+    };
+    std::unique_ptr<std::uint8_t, Free> data(
+        static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes.size() + 15) / 16 * 16 + 16)));
+    std::memcpy(data.get(), bytes.data(), bytes.size());
+    aamrt::Model model;
+    aamrt::Diagnostic why;
+    if (model.load(data.get(), bytes.size(), &why) != aamrt::Status::Ok)
+        return std::fprintf(stderr, "aam-stream-bench: %s: %s\n", o.model.c_str(), why.message), 1;
+    std::unique_ptr<std::uint8_t, Free> arena(
+        static_cast<std::uint8_t*>(std::aligned_alloc(16, (aamrt::arenaBytes(model) + 15) / 16 * 16)));
+    aamrt::Renderer renderer;
+    renderer.init(model, arena.get(), aamrt::arenaBytes(model));
+
+    std::printf("model %s: %d modes, fingerprint %08x; frames rendered %dx%d; key frame every %d frames; %.0f fps\n",
+                o.model.c_str(), model.modeCount(), unsigned(aamrt::modelFingerprint(model)), o.width, o.height,
+                o.key_interval, double(o.fps));
+    std::printf("pose steps: %g px, %g rad, %g in ln(scale); PSNR over the face (either render's pixels), dB: "
+                "c and pose as received / c as received, pose exact\n",
+                double(o.translation_step), double(o.rotation_step), double(o.log_scale_step));
+    std::printf("%-34s %6s %5s %5s %6s %8s %10s %8s %9s %6s %9s %6s\n", "sequence", "frames", "q", "f/pkt", "B/pkt",
+                "bits/frm", "kbit/s pay", "+UDP/IP", "PSNR mean", "min", "c only", "min");
+    for (const std::string& path : o.sequences) {
+        std::vector<aam::stream::ParamFrame> keys;
+        std::string error;
+        if (!aam::stream::readParamSequence(path, model.modeCount(), keys, error))
+            return std::fprintf(stderr, "aam-stream-bench: %s\n", error.c_str()), 1;
+        const auto frames = aam::stream::interpolateSequence(keys, o.interpolate);
+        std::string name = path.substr(path.find_last_of('/') + 1);
+        if (o.interpolate > 1)
+            name += " (x" + std::to_string(o.interpolate) + " interp.)";
+        for (int bundle : o.bundles)
+            for (float q : o.qs) {
+                Figures f;
+                if (!run(o, model, renderer, frames, q, bundle, f))
+                    return 1;
+                const double bits = 8.0 * double(f.bytes) / double(f.frames);
+                const double udp = 8.0 * double(f.bytes + 28 * f.packets) / double(f.frames);
+                std::printf("%-34s %6llu %5.3f %5d %6.1f %8.1f %10.2f %8.2f %9.1f %6.1f %9.1f %6.1f\n", name.c_str(),
+                            (unsigned long long)f.frames, double(q), bundle, double(f.bytes) / double(f.packets), bits,
+                            bits * double(o.fps) / 1000, udp * double(o.fps) / 1000, f.mean_psnr, f.min_psnr,
+                            f.mean_c_psnr, f.min_c_psnr);
+            }
+    }
+    return 0;
+}
