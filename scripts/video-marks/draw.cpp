@@ -2,7 +2,10 @@
 // box with a margin) enlarged, each point numbered and coloured by its feature group, the
 // contours joined. A tool around the product, not part of the build.
 //
-//   draw IMAGE.png POINTS.pts OUT.png [--width PX]
+//   draw IMAGE.png POINTS.pts OUT.png [--width PX] [--compare OTHER.pts]
+//
+// --compare draws a second set (e.g. a model's fit) as white crosses joined to their marks, for
+// a second look where the two disagree.
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -62,8 +65,13 @@ int main(int argc, char** argv)
         return 2;
     }
     int width = 900;
-    if (argc >= 6 && std::string(argv[4]) == "--width")
-        width = std::stoi(argv[5]);
+    std::string compare_path;
+    for (int i = 4; i + 1 < argc; i += 2) {
+        if (std::string(argv[i]) == "--width")
+            width = std::stoi(argv[i + 1]);
+        else if (std::string(argv[i]) == "--compare")
+            compare_path = argv[i + 1];
+    }
     const cv::Mat image = cv::imread(argv[1], cv::IMREAD_COLOR);
     if (image.empty()) {
         std::cerr << argv[1] << ": cannot read\n";
@@ -99,6 +107,19 @@ int main(int argc, char** argv)
     // So that a point seen at (u, v) in the picture can be moved to its photo coordinates:
     // x = box.x + (u + 0.5) / scale - 0.5.
     std::cout << argv[3] << ": box " << box.x << " " << box.y << " scale " << scale << "\n";
+    if (!compare_path.empty()) {
+        const std::vector<cv::Point2f> other = readPts(compare_path);
+        if (other.size() != 68) {
+            std::cerr << compare_path << ": expected 68 points, read " << other.size() << "\n";
+            return 1;
+        }
+        for (int i = 0; i < 68; ++i) {
+            const cv::Point2f q((other[i].x - box.x + 0.5f) * float(scale) - 0.5f,
+                                (other[i].y - box.y + 0.5f) * float(scale) - 0.5f);
+            cv::line(view, at(i), q, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+            cv::drawMarker(view, q, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 8, 1, cv::LINE_AA);
+        }
+    }
     if (!cv::imwrite(argv[3], view)) {
         std::cerr << argv[3] << ": cannot write\n";
         return 1;
