@@ -45,7 +45,7 @@ for name in franck cap12_edit; do
   source=$videos/$name.mp4
   [ -f "$source" ] || { echo "($source not found: tracking the committed clip)"; source=$data/clip.mp4; }
   echo "== $name: $(ls "$data"/train/*.pts | wc -l) training frames, $(ls "$data"/heldout/*.pts | wc -l) held out; $source"
-  "$aam" train "$data/train" --color -o "$out/$name.aam" -q >/dev/null
+  "$aam" train "$data/train" --color --mesh "$data/triangles.txt" -o "$out/$name.aam" -q >/dev/null
   ffmpeg -nostdin -loglevel error -i "$source" -f yuv4mpegpipe -pix_fmt yuv420p - |
     "$track" "$out/$name.aam" --input - --landmarks-out "$out/$name-points.txt" --params-out "$out/$name-c.txt" \
       --plot "$out/$name-residual.png" 2>&1 | sed 's/^/  /'

@@ -1,5 +1,5 @@
 // aam-track MODEL (--device /dev/videoN | --camera ID | --replay REC | --input FILE.y4m | --input -)
-//           [--osc HOST:PORT] [--params-out F.txt] [--landmarks-out F.txt] [--overlay OUT.y4m]
+//           [--osc HOST:PORT] [--stream HOST:PORT | --stream-file F.aams] [--params-out F.txt] [--landmarks-out F.txt] [--overlay OUT.y4m]
 //           [--plot F.png] [--fps N] [--frames N] [-v]
 // Tracks the model's face through a camera's frames, a recording or a Y4M video (a file or a pipe
 // from ffmpeg) and sends its parameters on. docs/tracking.md.
@@ -13,6 +13,7 @@
 #include "replay_source.h"
 #include "v4l2_source.h"
 #include "y4m_source.h"
+#include "avatar_stream_io.h"
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -32,7 +33,9 @@ using Clock = std::chrono::steady_clock;
 
 struct Args {
     std::string model, device, camera, replay, input;
-    std::string osc, params_out, overlay, landmarks_out, plot;
+    std::string osc, params_out, sequence_out, overlay, landmarks_out, plot, stream, stream_file;
+    double stream_q = 0.1;
+    int key_interval = 25, frames_per_packet = 1;
     std::string solver = "project-out", channels = "luminance";
     double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
     long max_frames = 0;     // 0: every frame
@@ -110,6 +113,64 @@ cv::Mat toModelImage(const cap::FrameSource& source, const cap::Frame& frame, in
     return scratch;
 }
 
+// The avatar stream (docs/avatar-stream.md) to a UDP receiver or a file, named by the model's
+// fingerprint so that it drives this person's face only. Opened at the first frame: the header
+// carries the frame's size, which the pose is in.
+class StreamOutput {
+public:
+    StreamOutput(const Args& a, const aam::AamModel& model, double fps) : args_(a), fps_(fps)
+    {
+        const aam::Vec sd = model.appearanceSd();
+        for (Eigen::Index i = 0; i < sd.size(); ++i)
+            sd_.push_back(float(sd[i]));
+        c_.resize(sd_.size());
+    }
+    void send(const aam::track::TrackedFrame& t, int width, int height)
+    {
+        if (!opened_)
+            open(width, height);
+        if (!t.fit.converged)
+            return;  // the receiver holds its last face
+        for (std::size_t i = 0; i < c_.size(); ++i)
+            c_[i] = float(t.params.c[Eigen::Index(i)]);
+        aamrt::Pose pose;
+        pose.scale = float(t.pose.scale), pose.rotation = float(t.pose.rotation);
+        pose.tx = float(t.pose.tx), pose.ty = float(t.pose.ty);
+        if (!sink_.send(c_.data(), int(c_.size()), pose))
+            aam::fail(sink_.error());
+    }
+    void finish()
+    {
+        if (opened_ && !sink_.close())
+            aam::fail(sink_.error());
+    }
+    const aam::stream::AvatarStreamSink& sink() const { return sink_; }
+
+private:
+    void open(int width, int height)
+    {
+        aamrt::StreamSettings s;
+        s.model_id = aamrt::modelFingerprint(sd_.data(), int(sd_.size()));
+        s.mode_count = int(sd_.size());
+        s.frame_rate = float(fps_);
+        s.frame_width = width, s.frame_height = height;
+        s.q = float(args_.stream_q);
+        s.key_interval = args_.key_interval;
+        s.frames_per_packet = args_.frames_per_packet;
+        const bool ok = args_.stream.empty() ? sink_.openFile(args_.stream_file.c_str(), s, sd_.data())
+                                             : sink_.openUdp(args_.stream.c_str(), s, sd_.data());
+        if (!ok)
+            aam::fail(sink_.error());
+        opened_ = true;
+    }
+
+    const Args& args_;
+    double fps_;
+    std::vector<float> sd_, c_;
+    aam::stream::AvatarStreamSink sink_;
+    bool opened_ = false;
+};
+
 struct Totals {
     long frames = 0, tracked = 0, lost = 0, reinitialisations = 0;
     double milliseconds = 0, worst_ms = 0, residual_sum = 0;
@@ -132,14 +193,21 @@ int runTrack(const Args& a)
     std::unique_ptr<cap::FrameSource> source = openSource(a, source_fps);
     const double fps = a.fps > 0 ? a.fps : source_fps > 0 ? source_fps : 25.0;
     std::optional<aam::track::OscSender> osc;
-    std::optional<aam::track::ParamsWriter> params;
+    std::optional<aam::track::ParamsWriter> params, sequence;
     std::optional<aam::track::OverlayWriter> overlay;
     std::optional<aam::track::LandmarksWriter> landmarks;
     std::optional<aam::track::ResidualPlot> plot;
+    std::optional<StreamOutput> stream;
+    if (!a.stream.empty() && !a.stream_file.empty())
+        aam::fail("give --stream or --stream-file, not both");
+    if (!a.stream.empty() || !a.stream_file.empty())
+        stream.emplace(a, model, fps);
     if (!a.osc.empty())
         osc.emplace(a.osc);
     if (!a.params_out.empty())
         params.emplace(a.params_out);
+    if (!a.sequence_out.empty())
+        sequence.emplace(a.sequence_out, true);
     if (!a.overlay.empty())
         overlay.emplace(a.overlay, fps);
     if (!a.landmarks_out.empty())
@@ -174,8 +242,12 @@ int runTrack(const Args& a)
         }
         if (osc)
             osc->send(t, rgb.cols, rgb.rows);
+        if (stream)
+            stream->send(t, rgb.cols, rgb.rows);
         if (params)
             params->write(t);
+        if (sequence)
+            sequence->write(t);
         if (overlay)
             overlay->write(model, rgb, t);
         if (landmarks)
@@ -190,6 +262,10 @@ int runTrack(const Args& a)
     source->stop();
     if (params)
         params->finish();
+    if (sequence)
+        sequence->finish();
+    if (stream)
+        stream->finish();
     if (overlay)
         overlay->finish();
     if (landmarks)
@@ -204,6 +280,14 @@ int runTrack(const Args& a)
                  totals.tracked ? totals.residual_sum / double(totals.tracked) : 0.0,
                  totals.frames ? totals.milliseconds / double(totals.frames) : 0.0, totals.worst_ms,
                  wall > 0 ? double(totals.frames) / wall : 0.0);
+    if (stream) {
+        const auto& e = stream->sink().encoder();
+        const double seconds = double(totals.frames) / fps;
+        std::fprintf(stderr, "aam-track: avatar stream: %llu frames in %llu packets, %llu payload bytes (%.0f bits a frame, %.2f kbit/s at %.3g fps)\n",
+                     (unsigned long long)e.framesAdded(), (unsigned long long)e.packetsMade(),
+                     (unsigned long long)e.payloadBytes(), e.framesAdded() ? 8.0 * double(e.payloadBytes()) / double(e.framesAdded()) : 0.0,
+                     seconds > 0 ? 8.0 * double(e.payloadBytes()) / seconds / 1000.0 : 0.0, fps);
+    }
     if (osc && osc->failed() > 0)
         std::fprintf(stderr, "aam-track: %ld OSC frames could not be sent to %s\n", osc->failed(), a.osc.c_str());
     return cap::stopRequested() ? 130 : 0;
@@ -221,8 +305,17 @@ int main(int argc, char** argv)
     app.add_option("--replay", a.replay, "a recording made by aam-capture --record");
     app.add_option("--input", a.input, "a Y4M video file, or - for a Y4M stream on stdin (ffmpeg -f yuv4mpegpipe)");
     app.add_option("--osc", a.osc, "send /aam/c and /aam/pose to HOST:PORT over UDP");
+    app.add_option("--stream", a.stream, "send the avatar stream to HOST:PORT over UDP (aam-play --input stream:PORT)");
+    app.add_option("--stream-file", a.stream_file, "write the avatar stream to a file (.aams; - for stdout)");
+    app.add_option("--stream-q", a.stream_q, "the stream's step of each c value, in its mode's sd (default 0.1)")
+        ->check(CLI::Range(0.001, 8.0));
+    app.add_option("--key-interval", a.key_interval, "a key frame every N frames (default 25: a lost packet heals within 1 s)")
+        ->check(CLI::Range(1, 65535));
+    app.add_option("--frames-per-packet", a.frames_per_packet, "frames bundled into a UDP packet (1-8; default 1)")
+        ->check(CLI::Range(1, 8));
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
+    app.add_option("--sequence-out", a.sequence_out, "write c and the pose of each tracked frame (aam-stream-bench's input)");
     app.add_option("--landmarks-out", a.landmarks_out, "write each frame's fitted points (and residual) as text");
     app.add_option("--plot", a.plot, "write the residual of every frame over time as a PNG");
     app.add_option("--fps", a.fps, "play files at this rate / ask the camera for it (default: as fast as possible)")

@@ -20,7 +20,7 @@ expect_error() {
 export OMP_NUM_THREADS=1
 clip=$data/video/franck/clip.mp4
 [ -f "$clip" ] || fail "no clip at $clip"
-"$aam" train "$data/video/franck/train" --color -o "$tmp/franck.aam" -q >/dev/null
+"$aam" train "$data/video/franck/train" --color --mesh "$data/video/franck/triangles.txt" -o "$tmp/franck.aam" -q >/dev/null
 frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$clip")
 [ "$frames" -gt 20 ] || fail "the clip has only $frames frames"
 

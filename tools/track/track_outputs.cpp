@@ -64,7 +64,7 @@ void OscSender::send(const TrackedFrame& frame, int width, int height)
 
 // ---- parameter file
 
-ParamsWriter::ParamsWriter(const std::string& path)
+ParamsWriter::ParamsWriter(const std::string& path, bool with_pose) : with_pose_(with_pose)
 {
     checked(file_.open(path.c_str()), file_);
 }
@@ -73,12 +73,19 @@ void ParamsWriter::write(const TrackedFrame& frame)
 {
     if (frame.fit.converged) {
         last_.clear();
-        char value[32];
+        char value[96];
         for (Eigen::Index i = 0; i < frame.params.c.size(); ++i) {
             std::snprintf(value, sizeof value, i ? " %.6g" : "%.6g", frame.params.c[i]);
             last_ += value;
         }
+        if (with_pose_) {
+            std::snprintf(value, sizeof value, " %.7g %.7g %.7g %.7g", frame.pose.scale, frame.pose.rotation,
+                          frame.pose.tx, frame.pose.ty);
+            last_ += value;
+        }
         last_ += '\n';
+    } else if (with_pose_) {
+        return;
     }
     checked(file_.write(last_.data(), last_.size()), file_);
 }

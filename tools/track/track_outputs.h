@@ -33,14 +33,17 @@ private:
 
 // aam-play's --params-file: one line a frame, the c values separated by spaces. A lost frame
 // repeats the last tracked c (the mean face, "0", before the first), so line n is frame n.
+// With the pose (--sequence-out, what the stream benchmark reads): the c values, then scale,
+// rotation, tx, ty, for tracked frames only (what the avatar stream sends).
 class ParamsWriter {
 public:
-    explicit ParamsWriter(const std::string& path);
+    explicit ParamsWriter(const std::string& path, bool with_pose = false);
     void write(const TrackedFrame& frame);
     void finish();
 
 private:
     output::OutputFile file_;
+    bool with_pose_;
     std::string line_;
     std::string last_ = "0\n";
 };
