@@ -34,6 +34,20 @@ if(NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(player_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
 endif()
 
+# The avatar stream around aam-play (tools/stream/): stream files, --stream-file, the UDP source,
+# and the loopback call to aam-play --input stream:PORT (not in cross builds: it runs aam-play).
+aam_add_test(player_stream_tests
+  SOURCES ${_player_test_dir}/test_stream.cpp
+  LIBS aam_stream aam_stream_sequence aam_runtime_testlib
+  LABELS stream)
+target_include_directories(player_stream_tests PRIVATE ${_player_test_dir})
+target_compile_definitions(player_stream_tests PRIVATE AAM_RUNTIME_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/runtime/fixtures"
+  AAM_STREAM_SEQUENCE="${_player_test_dir}/data/cootes-photos.params")
+if(NOT CMAKE_CROSSCOMPILING)
+  target_compile_definitions(player_stream_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
+  add_dependencies(player_stream_tests aam-play)
+endif()
+
 # Replaces malloc/new to count allocations: not under ASan.
 aam_add_test(player_alloc_test
   SOURCES ${_player_test_dir}/alloc_test.cpp

@@ -7,6 +7,7 @@
 // Links only the runtime, the player library and stb_image_write, so it cross-builds for the
 // board. The frame loops allocate nothing: fixed line buffer, buffers sized before the first frame.
 #include "aam_play_output.h"
+#include "avatar_stream_io.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
@@ -26,11 +27,13 @@ namespace {
 
 const char* const kUsage =
     "usage: aam-play --model M.aamq --params-file F -o OUT [options]      (batch)\n"
-    "       aam-play --model M.aamq [--script S] [--input stdin,osc] [--display fbdev:/dev/fb0|drm:/dev/dri/card0]\n"
+    "       aam-play --model M.aamq --stream-file F.aams -o OUT [options]    (batch, an avatar stream file)\n"
+    "       aam-play --model M.aamq [--script S] [--input stdin,osc,stream:PORT] [--display fbdev:/dev/fb0|drm:/dev/dri/card0]\n"
     "                [-o OUT] [--fps N] [--timeout S | --frames N] [player options]   (live)\n"
     "Batch: renders one frame per line of F (appearance parameters c separated by spaces or\n"
     "commas; a line holding a name renders that expression of the model; empty lines and #\n"
-    "comments are skipped; F may be - for stdin).\n"
+    "comments are skipped; F may be - for stdin). --stream-file renders every frame of an avatar\n"
+    "stream file (docs/avatar-stream.md; - for stdin) at the stream's frame rate.\n"
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
     "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
@@ -47,7 +50,7 @@ const char* const kUsage =
     "Player options (also read from --config FILE as key = value lines; the command line wins):\n";
 
 struct Options {
-    const char *model = nullptr, *params = nullptr, *output = nullptr;
+    const char *model = nullptr, *params = nullptr, *stream_file = nullptr, *output = nullptr;
     int width = 240, height = 240;
     bool size_given = false, format_given = false, image_given = false;
     aamrt::PixelFormat format = aamrt::PixelFormat::Rgb888;
@@ -66,8 +69,8 @@ int usageError(const char* what, const char* value)
 
 bool liveMode(const aam::player::PlayerOptions& play)
 {
-    return !play.script.empty() || play.stdinInput || play.oscInput || play.display != aam::player::DisplayKind::None ||
-           play.testPattern;
+    return !play.script.empty() || play.stdinInput || play.oscInput || play.streamInput ||
+           play.display != aam::player::DisplayKind::None || play.testPattern;
 }
 
 // One aam-play option's value: "--size 64x48" or, CLI11 style (and as --config hands them on),
@@ -114,6 +117,8 @@ int applyValue(const std::string& key, const char* v, Options& o)
         o.model = v;
     else if (key == "--params-file")
         o.params = v;
+    else if (key == "--stream-file")
+        o.stream_file = v;
     else if (key == "-o" || key == "--output")
         o.output = v;
     else if (key == "--size")
@@ -131,7 +136,7 @@ int applyValue(const std::string& key, const char* v, Options& o)
 
 bool takesValue(const std::string& key)
 {
-    for (const char* k : {"--model", "--params-file", "-o", "--output", "--size", "--format", "--image", "--clamp-sd"})
+    for (const char* k : {"--model", "--params-file", "--stream-file", "-o", "--output", "--size", "--format", "--image", "--clamp-sd"})
         if (key == k)
             return true;
     return false;
@@ -155,14 +160,21 @@ int checkMode(const Options& o, const aam::player::PlayerOptions& play)
     if (liveMode(play)) {
         if (!o.model && !play.testPattern)
             return usageError("--model is required", nullptr);
-        if (o.params)
-            return usageError("--params-file is for batch mode; a live run takes --script or --input", nullptr);
+        if (o.params || o.stream_file)
+            return usageError(o.params ? "--params-file is for batch mode; a live run takes --script or --input"
+                                       : "--stream-file is for batch mode; a live stream is --input stream:PORT",
+                              nullptr);
+        if (play.streamInput && play.testPattern)
+            return usageError("--input stream:PORT needs the model, not --test-pattern", nullptr);
         if (!o.output && play.display == aam::player::DisplayKind::None)
             return usageError("a live run without --display needs -o OUT", nullptr);
         return 0;
     }
-    if (!o.model || !o.params || !o.output)
-        return usageError("--model, --params-file and -o are required (or a live input: --script, --input)",
+    if (o.params && o.stream_file)
+        return usageError("--params-file and --stream-file: one input at a time", nullptr);
+    if (!o.model || !(o.params || o.stream_file) || !o.output)
+        return usageError("--model, --params-file (or --stream-file) and -o are required (or a live input: --script, "
+                          "--input)",
                           nullptr);
     return 0;
 }
@@ -510,6 +522,56 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     return 0;
 }
 
+// Where a face from an avatar stream goes on a width x height frame (docs/player.md).
+aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& stream, const Runtime& rt,
+                       const aam::player::PlayerOptions& play, int width, int height)
+{
+    if (play.streamPose == aam::player::StreamPose::Fill)
+        return aamrt::defaultPose(rt.model, width, height, float(play.margin));
+    return aam::stream::mapPoseToDisplay(sent, stream.frame_width, stream.frame_height, width, height);
+}
+
+// Batch mode on an avatar stream file: the file is read and checked whole, then every frame is
+// rendered at the stream's frame rate.
+int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runtime& rt)
+{
+    aam::stream::StreamFileReader reader;
+    if (!reader.open(o.stream_file, rt.model)) {
+        std::fprintf(stderr, "aam-play: %s\n", reader.error());
+        return 1;
+    }
+    const int stride = o.width * aamrt::bytesPerPixel(o.format);
+    Buffer pixels = allocateAligned(std::size_t(stride) * o.height);
+    const aamrt::Frame frame{pixels.get(), o.width, o.height, stride, o.format};
+    const int fps = std::max(1, int(std::lround(reader.settings().frame_rate)));
+    aamplay::FrameWriter writer;
+    if (!openWriter(o, o.width, o.height, o.format, fps, writer))
+        return 1;
+    for (int i = 0; i < reader.frameCount(); ++i) {
+        const aamrt::Pose pose = streamPose(reader.pose(i), reader.settings(), rt, play, o.width, o.height);
+        if (aamrt::Status st = rt.renderer.render(reader.params(i), rt.model.modeCount(), pose, frame, o.background);
+            st != aamrt::Status::Ok) {
+            std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
+                         aamrt::statusText(st));
+            writer.abandon();
+            return 1;
+        }
+        if (!writer.write(frame)) {
+            std::fprintf(stderr, "aam-play: %s\n", writer.error());
+            writer.abandon();
+            return 1;
+        }
+    }
+    if (!writer.finish()) {
+        std::fprintf(stderr, "aam-play: %s\n", writer.error());
+        return 1;
+    }
+    if (!o.quiet)
+        std::fprintf(stderr, "aam-play: %d frame%s %dx%d %s to %s (avatar stream, %d fps)\n", reader.frameCount(),
+                     reader.frameCount() == 1 ? "" : "s", o.width, o.height, aamrt::formatName(o.format), o.output, fps);
+    return 0;
+}
+
 // What the player library needs of the model: the dimension of c, its clamp limits and the
 // named expressions the trainer stored.
 class ModelParameters final : public aam::player::ParameterSpace {
@@ -542,7 +604,8 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
         space = std::make_unique<aam::player::ExpressionTable>(std::vector<float>(8, 3.0f));
     // Writing only files needs no pacing unless asked: frame times come from the frame index.
     if (!play.paceGiven)
-        play.pace = play.display != aam::player::DisplayKind::None || play.stdinInput || play.oscInput;
+        play.pace = play.display != aam::player::DisplayKind::None || play.stdinInput || play.oscInput ||
+                    play.streamInput;
     aam::player::Player player;
     if (player.open(play, *space, pd) < 0) {
         std::fprintf(stderr, "aam-play: %s\n", pd.text);
@@ -566,12 +629,40 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
     if (o.output && !openWriter(o, width, height, format, int(std::lround(play.fps)), writer))
         return 1;
     const aamrt::Pose pose = rt ? aamrt::defaultPose(rt->model, width, height, float(play.margin)) : aamrt::Pose{};
+    // The avatar stream: its frames, once one has arrived, take precedence over every other
+    // input; the last one is held while none comes.
+    std::unique_ptr<aam::stream::AvatarStreamSource> stream;
+    if (play.streamInput && rt) {
+        stream = std::make_unique<aam::stream::AvatarStreamSource>();
+        char error[256];
+        if (stream->open(rt->model, play.streamBind.c_str(), play.streamPort, error, sizeof error) < 0) {
+            std::fprintf(stderr, "aam-play: %s\n", error);
+            return 1;
+        }
+        if (play.verbose)
+            std::fprintf(stderr, "aam-play: avatar stream on %s:%d (model %08x)\n", play.streamBind.c_str(),
+                         stream->port(), unsigned(stream->decoder().modelId()));
+    }
 
     const float* c = nullptr;
     int r = 0, status = 0;
     while ((r = player.beginFrame(&c, pd)) == 1) {
+        aamrt::Pose frame_pose = pose;
+        if (stream) {
+            if (int got = stream->poll(stderr); got < 0) {
+                std::fprintf(stderr, "aam-play: reading the avatar stream: %s\n", std::strerror(-got));
+                status = 1;
+                break;
+            }
+            aamrt::Pose sent;
+            const float* received = nullptr;
+            if (stream->takeFrame(&received, &sent) || stream->hasFrame()) {
+                c = stream->heldParams();
+                frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
+            }
+        }
         if (rt) {
-            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), pose, frame, o.background);
+            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), frame_pose, frame, o.background);
                 st != aamrt::Status::Ok) {
                 std::fprintf(stderr, "aam-play: frame %lld: render failed: %s\n", (long long)player.frameIndex(),
                              aamrt::statusText(st));
@@ -613,6 +704,14 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
     if (status == 0 && !o.quiet)
         std::fprintf(stderr, "aam-play: %llu frames %dx%d %s%s%s\n", (unsigned long long)player.framesShown(), width,
                      height, aamrt::formatName(format), o.output ? " to " : "", o.output ? o.output : "");
+    if (stream && !o.quiet) {
+        const aamrt::StreamDecoder& d = stream->decoder();
+        std::fprintf(stderr,
+                     "aam-play: avatar stream: %llu frames received, %llu lost, %llu packets refused, %llu frames "
+                     "dropped (queue full)\n",
+                     (unsigned long long)stream->framesReceived(), (unsigned long long)d.framesLost(),
+                     (unsigned long long)d.refused(), (unsigned long long)stream->framesDropped());
+    }
     return status;
 }
 
@@ -642,5 +741,7 @@ int main(int argc, char** argv)
         return 1;
     if (liveMode(play))
         return runLive(o, play, use_model ? &rt : nullptr);
+    if (o.stream_file)
+        return runStreamFile(o, play, rt);
     return runBatch(o, fps, rt);
 }

@@ -121,9 +121,10 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
         if (int r = osc_->poll(); r < 0)
             return diag.fail(r, "reading OSC: %s", std::strerror(-r));
     }
-    // Nothing more can come (stdin ended, no script, OSC, display or limit): the motion toward
-    // the last target is finished, as a script's last segment is, and then the run stops.
-    const bool lastMotion = stdin_ && stdin_->atEnd() && !osc_ && !script_ && options_.frames == 0 &&
+    // Nothing more can come (stdin ended, no script, OSC, avatar stream, display or limit): the
+    // motion toward the last target is finished, as a script's last segment is, and then the run
+    // stops.
+    const bool lastMotion = stdin_ && stdin_->atEnd() && !osc_ && !options_.streamInput && !script_ && options_.frames == 0 &&
                             options_.timeout == 0 && !display_;
     if (lastMotion && (!live_->hasTarget() || lastTargetShown_))
         return 0;

@@ -118,9 +118,11 @@ constexpr OptionSpec kOptions[] = {
     {"timeout", true, "S      stop after S seconds of frames, S x fps slots (0: no limit)"},
     {"script", true, "FILE   keyframe script: 'TIME TARGET [linear|smooth]' lines"},
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
-    {"input", true, "LIST   live inputs: stdin, osc or stdin,osc"},
+    {"input", true, "LIST   live inputs: stdin, osc, stream:PORT (an avatar stream over UDP), comma-separated"},
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
     {"osc-bind", true, "ADDR   address to listen on (default 127.0.0.1; 0.0.0.0 for all)"},
+    {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 127.0.0.1; 0.0.0.0 for all)"},
+    {"stream-pose", true, "P      map (the sender's pose scaled onto the display, default) or fill (the face fills it)"},
     {"smoothing", true, "S      time constant toward live targets in seconds (default 0.1; 0: none)"},
     {"display", true, "D      fbdev:/dev/fbN, drm:/dev/dri/cardN or none (default)"},
     {"fb-mode", true, "WxH-B  layout of a file used as framebuffer (B 16 or 32)"},
@@ -172,20 +174,30 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "interpolation") {
         if (!parseInterpolation(value.c_str(), &o.interpolation)) return bad("linear or smooth");
     } else if (key == "input") {
-        o.stdinInput = o.oscInput = false;
+        o.stdinInput = o.oscInput = o.streamInput = false;
         std::stringstream list(value);
         std::string item;
         while (std::getline(list, item, ',')) {
             item = trim(item);
             if (item == "stdin") o.stdinInput = true;
             else if (item == "osc") o.oscInput = true;
-            else if (item != "none" || value != "none") return bad("stdin, osc, stdin,osc or none");
+            else if (item.rfind("stream:", 0) == 0) {
+                if (!parseInt(item.substr(7), &i) || i < 0 || i > 65535) return bad("stream:PORT with a port 0..65535");
+                o.streamInput = true;
+                o.streamPort = int(i);
+            } else if (item != "none" || value != "none") return bad("stdin, osc, stream:PORT (comma-separated) or none");
         }
     } else if (key == "osc-port") {
         if (!parseInt(value, &i) || i < 0 || i > 65535) return bad("a port 0..65535");
         o.oscPort = int(i);
     } else if (key == "osc-bind") {
         o.oscBind = value;
+    } else if (key == "stream-bind") {
+        o.streamBind = value;
+    } else if (key == "stream-pose") {
+        if (value == "map") o.streamPose = StreamPose::Map;
+        else if (value == "fill") o.streamPose = StreamPose::Fill;
+        else return bad("map or fill");
     } else if (key == "smoothing") {
         if (!parseDouble(value, &d) || d < 0 || d > 60) return bad("seconds in [0, 60]");
         o.smoothing = d;

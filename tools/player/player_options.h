@@ -19,6 +19,9 @@ namespace aam::player {
 
 enum class DisplayKind : uint8_t { None, Fbdev, Drm };
 enum class StopAction : uint8_t { Blank, Keep };
+// Where a face from an avatar stream goes: the sender's pose scaled from its frame onto the
+// display (Map), or placed to fill the display as for every other input (Fill).
+enum class StreamPose : uint8_t { Map, Fill };
 
 struct PlayerOptions {
     double fps = 30.0;
@@ -31,6 +34,12 @@ struct PlayerOptions {
     std::string oscBind = "127.0.0.1";
     int oscPort = 9000;
     double smoothing = 0.1;  // seconds, time constant toward live targets
+    // The avatar stream over UDP (docs/avatar-stream.md): aam-play opens it (the decoder needs
+    // the model), the player library only parses the options.
+    bool streamInput = false;
+    int streamPort = 0;
+    std::string streamBind = "127.0.0.1";
+    StreamPose streamPose = StreamPose::Map;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file

@@ -50,6 +50,16 @@ bool splitHostPort(const char* text, char* host, std::size_t hostSize, char* por
 
 }  // namespace
 
+aamrt::Pose mapPoseToDisplay(const aamrt::Pose& pose, int senderWidth, int senderHeight, int width, int height)
+{
+    const double kx = double(width) / senderWidth, ky = double(height) / senderHeight;
+    const double k = kx < ky ? kx : ky;
+    const double ox = (width - senderWidth * k) / 2, oy = (height - senderHeight * k) / 2;
+    // Pixel centres are at integer coordinates (defaultPose centres at (W - 1) / 2).
+    return {float(pose.scale * k), pose.rotation, float((pose.tx + 0.5) * k - 0.5 + ox),
+            float((pose.ty + 0.5) * k - 0.5 + oy)};
+}
+
 // ---------------------------------------------------------------------------------------------
 // AvatarStreamSink
 

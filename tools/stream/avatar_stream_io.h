@@ -129,6 +129,10 @@ private:
     alignas(8) std::uint8_t buffer_[aamrt::stream::kMaxPacketBytes + 1];
 };
 
+// The sender's pose (in its frame_width x frame_height pixels) on a width x height display: scaled
+// by the smaller of the two size ratios and centred (the sender's whole frame fits, letterboxed).
+aamrt::Pose mapPoseToDisplay(const aamrt::Pose& pose, int senderWidth, int senderHeight, int width, int height);
+
 // A stream file read whole and checked before any frame is used: the header against the model,
 // every packet's length and contents. A truncated or corrupted file is refused with a message
 // naming the file and the byte offset.

@@ -1,0 +1,461 @@
+// The avatar stream around aam-play (tools/stream/, docs/avatar-stream.md): stream files written
+// by the sink and read back, aam-play --stream-file rendering them (and refusing corrupted,
+// truncated and foreign ones), the UDP source refusing bad packets, and a loopback call: real
+// parameters sent over UDP on 127.0.0.1 to `aam-play --input stream:PORT`. The parameters are
+// the bundled man's (tests/player/data/cootes-photos.params), the model the committed fixture
+// exported from the same training.
+#include "aamrt/avatar_stream.h"
+#include "aamrt/renderer.h"
+#include "avatar_stream_io.h"
+#include "osc_packets.h"
+#include "param_sequence.h"
+#include "synthetic_model.h"
+#include "test_helpers.h"
+
+#include <catch2/catch.hpp>
+
+#include <arpa/inet.h>
+#include <chrono>
+#include <cstring>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <set>
+#include <spawn.h>
+#include <string>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+using aam::player::test::TempDir;
+using aam::player::test::readBytes;
+using aam::player::test::readText;
+
+const std::string kColour = std::string(AAM_RUNTIME_FIXTURES) + "/cootes-colour-dense.aamq";
+const std::string kGrey = std::string(AAM_RUNTIME_FIXTURES) + "/cootes-grey.aamq";
+const std::string kPlay = std::string(AAM_BINARY_DIR) + "/tools/aam-play";
+
+struct Loaded {
+    explicit Loaded(const std::string& path) : bytes(aamtest::readFile(path.c_str()))
+    {
+        REQUIRE(model.load(bytes.data.get(), bytes.size) == aamrt::Status::Ok);
+        for (int i = 0; i < model.modeCount(); ++i)
+            sd.push_back(model.modeSd(i));
+        arena = std::make_unique<aamtest::AlignedBytes>(std::vector<std::uint8_t>(aamrt::arenaBytes(model)));
+        REQUIRE(renderer.init(model, arena->data.get(), arena->size) == aamrt::Status::Ok);
+    }
+    aamtest::AlignedBytes bytes;
+    aamrt::Model model;
+    std::vector<float> sd;
+    std::unique_ptr<aamtest::AlignedBytes> arena;
+    aamrt::Renderer renderer;
+};
+
+std::vector<aam::stream::ParamFrame> sequence(int modes, int steps)
+{
+    std::vector<aam::stream::ParamFrame> frames;
+    std::string error;
+    REQUIRE(aam::stream::readParamSequence(AAM_STREAM_SEQUENCE, modes, frames, error));
+    return aam::stream::interpolateSequence(frames, steps);
+}
+
+aamrt::StreamSettings settingsFor(const Loaded& f, int frames_per_packet = 1)
+{
+    aamrt::StreamSettings s;
+    s.model_id = aamrt::modelFingerprint(f.model);
+    s.mode_count = f.model.modeCount();
+    s.frame_width = 640;
+    s.frame_height = 480;
+    s.q = 0.05f;
+    s.key_interval = 10;
+    s.frames_per_packet = frames_per_packet;
+    return s;
+}
+
+void writeStreamFile(const Loaded& f, const std::string& path, const std::vector<aam::stream::ParamFrame>& frames,
+                     int frames_per_packet = 1)
+{
+    aam::stream::AvatarStreamSink sink;
+    INFO(sink.error());
+    REQUIRE(sink.openFile(path.c_str(), settingsFor(f, frames_per_packet), f.sd.data()));
+    for (const auto& frame : frames)
+        REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
+    REQUIRE(sink.close());
+}
+
+struct Run {
+    int exit_code;
+    std::string err;
+};
+
+Run play(const std::string& args, const TempDir& dir)
+{
+    const std::string err = dir.file("stderr.txt");
+    const int status = std::system((kPlay + " " + args + " 2> " + err).c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readText(err)};
+}
+
+// The frames' bytes a receiver renders for the decoded stream: each frame's c and the sender's
+// pose mapped onto a width x height display (aam-play's default, --stream-pose map).
+std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, const aam::stream::StreamFileReader& reader, int width,
+                                                      int height)
+{
+    std::vector<std::vector<std::uint8_t>> frames;
+    for (int i = 0; i < reader.frameCount(); ++i) {
+        std::vector<std::uint8_t> pixels(std::size_t(width) * height * 3);
+        const aamrt::Pose pose = aam::stream::mapPoseToDisplay(reader.pose(i), 640, 480, width, height);
+        REQUIRE(f.renderer.render(reader.params(i), f.model.modeCount(), pose,
+                                  {pixels.data(), width, height, width * 3, aamrt::PixelFormat::Rgb888},
+                                  {0, 0, 0}) == aamrt::Status::Ok);
+        frames.push_back(std::move(pixels));
+    }
+    return frames;
+}
+
+std::vector<std::vector<std::uint8_t>> splitFrames(const std::vector<std::uint8_t>& raw, std::size_t frame_bytes)
+{
+    std::vector<std::vector<std::uint8_t>> frames;
+    for (std::size_t at = 0; at + frame_bytes <= raw.size(); at += frame_bytes)
+        frames.emplace_back(raw.begin() + std::ptrdiff_t(at), raw.begin() + std::ptrdiff_t(at + frame_bytes));
+    CHECK(raw.size() % frame_bytes == 0);
+    return frames;
+}
+
+int freeUdpPort()
+{
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+    socklen_t n = sizeof a;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+    ::close(fd);
+    return ntohs(a.sin_port);
+}
+
+}  // namespace
+
+TEST_CASE("stream file: the sink writes it atomically, the reader gives back the decoded frames", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 3);
+    TempDir dir;
+    for (int bundle : {1, 4}) {
+        const std::string path = dir.file("talk.aams");
+        writeStreamFile(f, path, frames, bundle);
+        aam::stream::StreamFileReader reader;
+        INFO(reader.error());
+        REQUIRE(reader.open(path.c_str(), f.model));
+        REQUIRE(reader.frameCount() == int(frames.size()));
+        CHECK(reader.settings().frames_per_packet == bundle);
+        for (int i = 0; i < reader.frameCount(); ++i)
+            for (int j = 0; j < f.model.modeCount(); ++j)
+                REQUIRE(std::fabs(reader.params(i)[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
+                        0.5f * 0.05f * f.sd[std::size_t(j)] * 1.0001f);
+        // Header, then u16 length + packet each: the whole file accounted for.
+        const auto bytes = readBytes(path);
+        std::size_t at = aamrt::stream::kFileHeaderBytes, packets = 0;
+        while (at + 2 <= bytes.size()) {
+            at += 2 + (bytes[at] | bytes[at + 1] << 8);
+            ++packets;
+        }
+        CHECK(at == bytes.size());
+        CHECK(packets == (frames.size() + bundle - 1) / bundle);
+    }
+    // A write that fails leaves the earlier file as it was.
+    const auto before = readBytes(dir.file("talk.aams"));
+    {
+        aam::stream::AvatarStreamSink sink;
+        REQUIRE(sink.openFile(dir.file("talk.aams").c_str(), settingsFor(f), f.sd.data()));
+        REQUIRE(sink.send(frames[0].c.data(), int(frames[0].c.size()), frames[0].pose));
+    }  // destroyed without close(): abandoned
+    CHECK(readBytes(dir.file("talk.aams")) == before);
+}
+
+TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 2);
+    TempDir dir;
+    const std::string stream = dir.file("talk.aams");
+    writeStreamFile(f, stream, frames, 3);
+    aam::stream::StreamFileReader reader;
+    REQUIRE(reader.open(stream.c_str(), f.model));
+
+    Run r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --raw -o " + dir.file("out.rgb"),
+                 dir);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.err.find(std::to_string(frames.size()) + " frames 160x120 rgb888") != std::string::npos);
+    const auto got = splitFrames(readBytes(dir.file("out.rgb")), 160 * 120 * 3);
+    const auto want = expectedFrames(f, reader, 160, 120);
+    REQUIRE(got.size() == want.size());
+    for (std::size_t i = 0; i < got.size(); ++i)
+        REQUIRE(got[i] == want[i]);
+
+    // Y4M at the stream's frame rate.
+    r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 -o " + dir.file("out.y4m"), dir);
+    REQUIRE(r.exit_code == 0);
+    const std::string y4m = readText(dir.file("out.y4m"));
+    CHECK(y4m.rfind("YUV4MPEG2 W160 H120 F25:1", 0) == 0);
+    std::size_t count = 0;
+    for (std::size_t at = 0; (at = y4m.find("FRAME\n", at)) != std::string::npos; ++at)
+        ++count;
+    CHECK(count == frames.size());
+
+    // --stream-pose fill: the face fills the frame as with every other input, whatever the pose.
+    r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --stream-pose fill --raw -o " +
+                 dir.file("fill.rgb"),
+             dir);
+    REQUIRE(r.exit_code == 0);
+    const auto filled = splitFrames(readBytes(dir.file("fill.rgb")), 160 * 120 * 3);
+    std::vector<std::uint8_t> pixels(160 * 120 * 3);
+    REQUIRE(f.renderer.render(reader.params(5), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
+                              {0, 0, 0}) == aamrt::Status::Ok);
+    CHECK(filled.at(5) == pixels);
+}
+
+TEST_CASE("aam-play --stream-file refuses a corrupted, truncated or foreign stream, naming file and offset",
+          "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    TempDir dir;
+    const std::string stream = dir.file("talk.aams");
+    writeStreamFile(f, stream, frames);
+    const auto bytes = readBytes(stream);
+    const std::string out = dir.file("out.y4m");
+    aam::player::test::writeText(out, "earlier output");
+    auto tryFile = [&](const std::vector<std::uint8_t>& content, const std::string& model) {
+        const std::string path = dir.file("bad.aams");
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(content.data()),
+                                                    std::streamsize(content.size()));
+        return play("--model " + model + " --stream-file " + path + " --size 64x48 -o " + out, dir);
+    };
+
+    // A flipped bit in the fourth packet: the offset is that packet's.
+    std::size_t at = aamrt::stream::kFileHeaderBytes;
+    for (int i = 0; i < 3; ++i)
+        at += 2 + (bytes[at] | bytes[at + 1] << 8);
+    auto corrupted = bytes;
+    corrupted[at + 4] ^= 0x20;
+    Run r = tryFile(corrupted, kColour);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: offset " + std::to_string(at) + ": packet 3 refused (CRC mismatch") !=
+          std::string::npos);
+
+    auto truncated = bytes;
+    truncated.resize(bytes.size() - 3);
+    r = tryFile(truncated, kColour);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: truncated at offset") != std::string::npos);
+
+    r = tryFile(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 20), kColour);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: offset 0: too short for an avatar stream header") != std::string::npos);
+
+    r = tryFile(bytes, kGrey);
+    CHECK(r.exit_code == 1);
+    char expected[96];
+    std::snprintf(expected, sizeof expected, "bad.aams: offset 0: stream is for model %08x",
+                  unsigned(aamrt::modelFingerprint(f.model)));
+    CHECK(r.err.find(expected) != std::string::npos);
+
+    const std::string numbers = "0 1 2 3 4 5 6 7 8 9 10\n0 1 2 3 4 5 6 7 8 9 10\n";
+    auto text = std::vector<std::uint8_t>(numbers.begin(), numbers.end());
+    r = tryFile(text, kColour);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("not an avatar stream file") != std::string::npos);
+
+    r = play("--model " + kColour + " --stream-file " + dir.file("missing.aams") + " -o " + out, dir);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("missing.aams: cannot open") != std::string::npos);
+    CHECK(readText(out) == "earlier output");
+
+    r = play("--model " + kColour + " --stream-file " + stream + " --params-file x -o " + out, dir);
+    CHECK(r.exit_code == 2);
+}
+
+TEST_CASE("avatar stream over UDP: the source decodes real packets and counts refused ones", "[stream]")
+{
+    Loaded f(kColour), grey(kGrey);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    aam::stream::AvatarStreamSource source;
+    char error[256];
+    REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
+    REQUIRE(source.port() > 0);
+    std::FILE* log = std::tmpfile();
+    REQUIRE(log);
+    const std::string target = "127.0.0.1:" + std::to_string(source.port());
+
+    // A sender for another model: refused, logged once with both fingerprints.
+    {
+        aam::stream::AvatarStreamSink foreign;
+        aamrt::StreamSettings s = settingsFor(grey);
+        REQUIRE(foreign.openUdp(target.c_str(), s, grey.sd.data()));
+        for (int i = 0; i < 3; ++i)
+            REQUIRE(foreign.send(frames[std::size_t(i)].c.data(), int(frames[0].c.size()), frames[std::size_t(i)].pose));
+        REQUIRE(foreign.close());
+    }
+    // Not a stream, and a corrupted packet of the right one.
+    aam::player::test::UdpSender raw(source.port());
+    REQUIRE(raw.send({'/', 'a', 'a', 'm', '/', 'c', 0, 0, ',', 0, 0, 0}));
+    aamrt::StreamEncoder encoder;
+    REQUIRE(encoder.open(settingsFor(f), f.sd.data()) == aamrt::Status::Ok);
+    const std::uint8_t* p = nullptr;
+    std::size_t n = 0;
+    REQUIRE(encoder.addFrame(frames[0].c.data(), int(frames[0].c.size()), frames[0].pose, &p, &n) == aamrt::Status::Ok);
+    std::vector<std::uint8_t> corrupted(p, p + n);
+    corrupted[5] ^= 1;
+    REQUIRE(raw.send(corrupted));
+    // Then the real stream, a frame at a time as a player takes them.
+    aam::stream::AvatarStreamSink sink;
+    REQUIRE(sink.openUdp(target.c_str(), settingsFor(f), f.sd.data()));
+    std::vector<std::vector<float>> received;
+    for (const auto& frame : frames) {
+        REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        const float* c = nullptr;
+        aamrt::Pose pose;
+        while (std::chrono::steady_clock::now() < deadline) {
+            REQUIRE(source.poll(log) >= 0);
+            if (source.takeFrame(&c, &pose))
+                break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        REQUIRE(c);
+        received.emplace_back(c, c + f.model.modeCount());
+    }
+    REQUIRE(sink.close());
+    REQUIRE(received.size() == frames.size());  // loopback UDP: nothing lost
+    CHECK(source.framesDropped() == 0);
+    for (std::size_t i = 0; i < frames.size(); ++i)
+        for (std::size_t j = 0; j < frames[i].c.size(); ++j)
+            REQUIRE(std::fabs(received[i][j] - frames[i].c[j]) <= 0.5f * 0.05f * f.sd[j] * 1.0001f);
+    const aamrt::StreamDecoder& d = source.decoder();
+    CHECK(d.refusals(aamrt::StreamRefusal::ForeignModel) == 1);  // the foreign key frame
+    CHECK(d.refusals(aamrt::StreamRefusal::BadCrc) == 3);         // its two deltas, the corrupted packet
+    CHECK(d.refusals(aamrt::StreamRefusal::NotAStream) == 1);
+    CHECK(d.framesLost() == 0);
+    std::fflush(log);
+    std::rewind(log);
+    std::string logged;
+    for (int ch; (ch = std::fgetc(log)) != EOF;)
+        logged += char(ch);
+    std::fclose(log);
+    char expected[96];
+    std::snprintf(expected, sizeof expected, "stream is for model %08x", unsigned(aamrt::modelFingerprint(grey.model)));
+    CHECK(logged.find(expected) != std::string::npos);
+    CHECK(logged.find("not an avatar stream packet") != std::string::npos);
+}
+
+TEST_CASE("avatar stream sink: bad targets and settings are refused with a message", "[stream]")
+{
+    Loaded f(kColour);
+    aam::stream::AvatarStreamSink sink;
+    CHECK_FALSE(sink.openUdp("localhost", settingsFor(f), f.sd.data()));
+    CHECK(std::string(sink.error()).find("localhost: not HOST:PORT") != std::string::npos);
+    CHECK_FALSE(sink.openUdp("127.0.0.1:70000", settingsFor(f), f.sd.data()));
+    CHECK_FALSE(sink.openUdp("no-such-host.invalid:9100", settingsFor(f), f.sd.data()));
+    CHECK(std::string(sink.error()).find("cannot resolve") != std::string::npos);
+    aamrt::StreamSettings s = settingsFor(f);
+    s.q = 0;
+    CHECK_FALSE(sink.openFile("x.aams", s, f.sd.data()));
+    CHECK(std::string(sink.error()).find("x.aams: avatar stream:") != std::string::npos);
+    TempDir dir;
+    CHECK_FALSE(sink.openFile(dir.path().c_str(), settingsFor(f), f.sd.data()));  // a folder
+    CHECK(std::string(sink.error()).find(dir.path().string()) != std::string::npos);
+}
+
+#ifdef AAM_TEST_RUNS_TOOLS
+TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PORT", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 4);
+    TempDir dir;
+    // The frames the receiver can show: the mean face (before the first packet) and every
+    // decoded frame of the stream (the same whichever loop of the sequence brought it).
+    const std::string stream = dir.file("talk.aams");
+    writeStreamFile(f, stream, frames);
+    aam::stream::StreamFileReader reader;
+    REQUIRE(reader.open(stream.c_str(), f.model));
+    const auto decoded = expectedFrames(f, reader, 160, 120);
+    std::vector<std::uint8_t> mean(160 * 120 * 3);
+    const std::vector<float> zeros(std::size_t(f.model.modeCount()), 0.0f);
+    REQUIRE(f.renderer.render(zeros.data(), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120),
+                              {mean.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888}, {0, 0, 0}) == aamrt::Status::Ok);
+
+    const int port = freeUdpPort();
+    const std::string out = dir.file("live.rgb"), err = dir.file("live.err");
+    const std::string port_arg = "stream:" + std::to_string(port);
+    std::vector<std::string> args = {kPlay, "--model", kColour, "--input", port_arg, "--fps", "25", "--frames", "100",
+                                     "--size", "160x120", "--raw", "-o", out, "-v"};
+    std::vector<char*> argv;
+    for (auto& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t child = 0;
+    REQUIRE(posix_spawn(&child, kPlay.c_str(), &actions, nullptr, argv.data(), environ) == 0);
+    posix_spawn_file_actions_destroy(&actions);
+
+    // Send the sequence over and over at about 25 fps until the player has shown its frames
+    // (no timing is asserted: 100 frames at 25 fps take 4 s, the limit is generous).
+    aam::stream::AvatarStreamSink sink;
+    REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(port)).c_str(), settingsFor(f), f.sd.data()));
+    int status = 0;
+    bool exited = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    for (std::size_t i = 0; std::chrono::steady_clock::now() < deadline; ++i) {
+        const auto& frame = frames[i % frames.size()];
+        REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
+        if (waitpid(child, &status, WNOHANG) == child) {
+            exited = true;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+    if (!exited) {
+        kill(child, SIGKILL);
+        waitpid(child, &status, 0);
+    }
+    REQUIRE(sink.close());
+    const std::string log = readText(err);
+    INFO(log);
+    REQUIRE(exited);
+    REQUIRE(WIFEXITED(status));
+    REQUIRE(WEXITSTATUS(status) == 0);
+    CHECK(log.find("avatar stream on 127.0.0.1:" + std::to_string(port)) != std::string::npos);
+    // Packets sent before the player listened are lost; it then waits for a key frame, which
+    // is the only kind of refusal a clean loopback run may show.
+    CHECK(log.find("aam-play: avatar stream: ") != std::string::npos);
+    CHECK(log.find("CRC mismatch") == std::string::npos);
+    CHECK(log.find("another model") == std::string::npos);
+
+    const auto shown = splitFrames(readBytes(out), 160 * 120 * 3);
+    REQUIRE(shown.size() == 100);
+    std::set<std::size_t> distinct;
+    std::size_t from_stream = 0;
+    for (const auto& frame : shown) {
+        if (frame == mean)
+            continue;
+        std::size_t match = decoded.size();
+        for (std::size_t k = 0; k < decoded.size() && match == decoded.size(); ++k)
+            if (frame == decoded[k])
+                match = k;
+        REQUIRE(match < decoded.size());  // every frame is one the stream carried
+        distinct.insert(match);
+        ++from_stream;
+    }
+    CHECK(from_stream > 40);      // the frames arrived
+    CHECK(distinct.size() > 15);  // and the face moved through the sequence
+}
+#endif
