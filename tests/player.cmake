@@ -51,8 +51,10 @@ endif()
 # Replaces malloc/new to count allocations: not under ASan.
 aam_add_test(player_alloc_test
   SOURCES ${_player_test_dir}/alloc_test.cpp
-  LIBS aam_player
+  LIBS aam_player aam_stream aam_stream_sequence aam_runtime_testlib
   LABELS no-sanitizer)
+target_compile_definitions(player_alloc_test PRIVATE AAM_RUNTIME_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/runtime/fixtures"
+  AAM_STREAM_SEQUENCE="${_player_test_dir}/data/cootes-photos.params")
 
 # libFuzzer target for every parser of untrusted player input (clang only):
 #   cmake -DCMAKE_CXX_COMPILER=clang++ ... && ./tests/fuzz_player -max_total_time=60 CORPUS

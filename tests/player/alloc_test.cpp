@@ -1,9 +1,16 @@
 // The frame loop allocates nothing: malloc and operator new are counted while the player runs
-// 300 frames with a script, OSC input (good and bad packets) and a framebuffer output.
+// 300 frames with a script, OSC input (good and bad packets) and a framebuffer output, and while
+// the avatar stream input (aam-play --input stream:PORT) receives, refuses and decodes packets
+// and the runtime renders its frames.
 // Own executable (the replacements would count Catch2's allocations elsewhere); not run under
 // ASan, which replaces malloc itself.
+#include "aamrt/avatar_stream.h"
+#include "aamrt/renderer.h"
+#include "avatar_stream_io.h"
 #include "osc_packets.h"
+#include "param_sequence.h"
 #include "player.h"
+#include "synthetic_model.h"
 #include "test_helpers.h"
 #include "test_pattern.h"
 
@@ -115,5 +122,82 @@ TEST_CASE("player frame loop: no allocation per frame")
     CHECK(player.faults().total() > 0);  // the bad packets were handled in the loop
     CHECK(gAllocations.load() == 0);
     REQUIRE(player.finish(diag) == 0);
+    std::fclose(log);
+}
+
+TEST_CASE("avatar stream input: no allocation per frame")
+{
+    const auto bytes = aamtest::readFile(AAM_RUNTIME_FIXTURES "/cootes-colour-dense.aamq");
+    aamtest::AlignedBytes model_bytes(bytes);
+    aamrt::Model model;
+    REQUIRE(model.load(model_bytes.data.get(), model_bytes.size) == aamrt::Status::Ok);
+    aamtest::AlignedBytes arena(std::vector<std::uint8_t>(aamrt::arenaBytes(model)));
+    aamrt::Renderer renderer;
+    REQUIRE(renderer.init(model, arena.data.get(), arena.size) == aamrt::Status::Ok);
+    std::vector<float> sd;
+    for (int i = 0; i < model.modeCount(); ++i)
+        sd.push_back(model.modeSd(i));
+
+    // Real packets made before counting: the photo sequence, interpolated, in 2-frame packets,
+    // and a corrupted and a foreign-looking one.
+    std::vector<aam::stream::ParamFrame> keys;
+    std::string error;
+    REQUIRE(aam::stream::readParamSequence(AAM_STREAM_SEQUENCE, model.modeCount(), keys, error));
+    const auto frames = aam::stream::interpolateSequence(keys, 4);
+    aamrt::StreamSettings s;
+    s.model_id = aamrt::modelFingerprint(model);
+    s.mode_count = model.modeCount();
+    s.frame_width = 640;
+    s.frame_height = 480;
+    s.frames_per_packet = 2;
+    s.key_interval = 10;
+    aamrt::StreamEncoder encoder;
+    REQUIRE(encoder.open(s, sd.data()) == aamrt::Status::Ok);
+    std::vector<std::vector<uint8_t>> packets;
+    for (const auto& f : frames) {
+        const uint8_t* p = nullptr;
+        size_t n = 0;
+        REQUIRE(encoder.addFrame(f.c.data(), int(f.c.size()), f.pose, &p, &n) == aamrt::Status::Ok);
+        if (n)
+            packets.emplace_back(p, p + n);
+    }
+    std::vector<uint8_t> corrupted = packets[3];
+    corrupted[2] ^= 0x40;
+    const std::vector<uint8_t> not_stream = {'/', 'a', 'a', 'm', '/', 'c', 0, 0, ',', 0, 0, 0};
+
+    aam::stream::AvatarStreamSource source;
+    char message[256];
+    REQUIRE(source.open(model, "127.0.0.1", 0, message, sizeof message) == 0);
+    aam::player::test::UdpSender sender(source.port());
+    std::FILE* log = std::tmpfile();
+    REQUIRE(log);
+    std::setvbuf(log, nullptr, _IONBF, 0);
+    std::vector<uint8_t> pixels(240 * 240 * 2);
+    const aamrt::Frame frame{pixels.data(), 240, 240, 480, aamrt::PixelFormat::Rgb565};
+    const float* c = nullptr;
+    aamrt::Pose pose;
+    gAllocations = 0;
+    gCounting = true;
+    int rendered = 0;
+    for (int i = 0; i < 300; ++i) {
+        sender.send(packets[size_t(i) % packets.size()]);
+        if (i % 25 == 7) {
+            sender.send(corrupted);
+            sender.send(not_stream);
+        }
+        if (source.poll(log) < 0)
+            break;
+        if (source.takeFrame(&c, &pose) || source.hasFrame()) {
+            const aamrt::Pose placed = aam::stream::mapPoseToDisplay(source.heldPose(), 640, 480, 240, 240);
+            if (renderer.render(source.heldParams(), model.modeCount(), placed, frame, {0, 0, 0}) == aamrt::Status::Ok)
+                ++rendered;
+        }
+    }
+    gCounting = false;
+    CHECK(rendered > 250);
+    CHECK(source.framesReceived() > 250);
+    CHECK(source.decoder().refusals(aamrt::StreamRefusal::BadCrc) > 0);  // the bad packets were handled in the loop
+    CHECK(source.decoder().refusals(aamrt::StreamRefusal::NotAStream) > 0);
+    CHECK(gAllocations.load() == 0);
     std::fclose(log);
 }
