@@ -1,12 +1,15 @@
 // aam-face-psnr: how close a video comes to the real frames inside the face, for the avatar
 // stream's comparison with H.264 (docs/avatar-stream.md, scripts/avatar-vs-h264.sh).
 //
-//   aam-face-psnr REAL.y4m TEST.y4m LANDMARKS.txt [--tracked-only-test]
+//   aam-face-psnr REAL.y4m TEST.y4m LANDMARKS.txt [--tracked-only-test] [--cover AVATAR.y4m]
 //       PSNR (RGB, over the convex hull of the frame's tracked points from aam-track
 //       --landmarks-out) of TEST against REAL, over the frames tracked; prints the mean of the
 //       frames' mean squared errors as dB, and the worst frame. --tracked-only-test: TEST holds
 //       one frame per tracked frame only (an avatar rendered from the stream, which sends
-//       nothing for lost frames), not one per REAL frame.
+//       nothing for lost frames), not one per REAL frame. --cover: only the pixels an avatar
+//       render covers (AVATAR: one frame per tracked frame on the key background 00FF00, as
+//       `aam-play --background 00ff00` writes it), so that every method is measured where the
+//       avatar draws the face (the mesh leaves the temples of the points' hull bare).
 //   aam-face-psnr --plot OUT.png TITLE FILE.csv
 //       draws rate-distortion curves: FILE.csv lines "series,kbit/s,dB" (one curve a series).
 // A benchmark tool run by hand, not part of the tests.
@@ -22,6 +25,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -87,11 +91,26 @@ private:
     cap::Frame frame_;
 };
 
-int measure(const std::string& real_path, const std::string& test_path, const std::string& marks, bool tracked_only)
+// Pixels of an avatar render that are not the key green background.
+cv::Mat coveredPixels(const cv::Mat& avatar)
+{
+    cv::Mat off;
+    cv::absdiff(avatar, cv::Scalar(0, 255, 0), off);
+    std::vector<cv::Mat> ch;
+    cv::split(off, ch);
+    cv::Mat far = cv::max(cv::max(ch[0], ch[1]), ch[2]);
+    return far > 40;
+}
+
+int measure(const std::string& real_path, const std::string& test_path, const std::string& marks, bool tracked_only,
+            const std::string& cover_path)
 {
     const std::vector<Frame> frames = readLandmarks(marks);
     Reader real(real_path), test(test_path);
-    cv::Mat a, b, mask;
+    std::unique_ptr<Reader> cover;
+    if (!cover_path.empty())
+        cover = std::make_unique<Reader>(cover_path);
+    cv::Mat a, b, mask, covered;
     double sum_mse = 0, worst_db = 1e9;
     long counted = 0, worst_frame = -1;
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -102,6 +121,8 @@ int measure(const std::string& real_path, const std::string& test_path, const st
                 aam::fail(test_path + ": ends before frame " + std::to_string(i));
         if (!frames[i].tracked)
             continue;
+        if (cover && !cover->next(covered))
+            aam::fail(cover_path + ": ends before frame " + std::to_string(i));
         if (b.size() != a.size())
             aam::fail(test_path + ": frames are " + std::to_string(b.cols) + "x" + std::to_string(b.rows) + ", " +
                       real_path + "'s " + std::to_string(a.cols) + "x" + std::to_string(a.rows));
@@ -109,6 +130,8 @@ int measure(const std::string& real_path, const std::string& test_path, const st
         cv::convexHull(frames[i].points, hull);
         mask = cv::Mat::zeros(a.size(), CV_8U);
         cv::fillConvexPoly(mask, hull, 255);
+        if (cover)
+            mask &= coveredPixels(covered);
         cv::Mat diff;
         cv::absdiff(a, b, diff);
         diff.convertTo(diff, CV_32F);
@@ -199,10 +222,21 @@ int main(int argc, char** argv)
         const std::vector<std::string> args(argv + 1, argv + argc);
         if (args.size() == 4 && args[0] == "--plot")
             return plot(args[1], args[2], args[3]);
-        if (args.size() == 3 || (args.size() == 4 && args[3] == "--tracked-only-test"))
-            return measure(args[0], args[1], args[2], args.size() == 4);
+        if (args.size() >= 3 && args[0] != "--plot") {
+            bool tracked_only = false;
+            std::string cover;
+            for (std::size_t i = 3; i < args.size(); ++i) {
+                if (args[i] == "--tracked-only-test")
+                    tracked_only = true;
+                else if (args[i] == "--cover" && i + 1 < args.size())
+                    cover = args[++i];
+                else
+                    aam::fail("unknown argument '" + args[i] + "'");
+            }
+            return measure(args[0], args[1], args[2], tracked_only, cover);
+        }
         std::fprintf(stderr,
-                     "usage: aam-face-psnr REAL.y4m TEST.y4m LANDMARKS.txt [--tracked-only-test]\n"
+                     "usage: aam-face-psnr REAL.y4m TEST.y4m LANDMARKS.txt [--tracked-only-test] [--cover AVATAR.y4m]\n"
                      "       aam-face-psnr --plot OUT.png TITLE FILE.csv\n");
         return 2;
     } catch (const std::exception& e) {
