@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -33,7 +34,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Args {
     std::string model, device, camera, replay, input;
-    std::string osc, params_out, sequence_out, overlay, landmarks_out, plot, stream, stream_file;
+    std::string osc, params_out, sequence_out, timing_out, overlay, landmarks_out, plot, stream, stream_file;
     double stream_q = 0.1;
     int key_interval = 25, frames_per_packet = 1;
     std::string solver = "project-out", channels = "luminance";
@@ -171,6 +172,46 @@ private:
     bool opened_ = false;
 };
 
+// One line a frame for latency measurements: the frame's index, whether it was tracked (and so
+// sent), and CLOCK_MONOTONIC nanoseconds when it had arrived (read whole from the source) and when
+// its outputs were sent. The same clock as a receiver's on this machine.
+class TimingLog {
+public:
+    explicit TimingLog(const std::string& path)
+    {
+        if (!file_.open(path.c_str()))
+            aam::fail(file_.error());
+        const char header[] = "# frame tracked arrived_ns sent_ns (CLOCK_MONOTONIC)\n";
+        write(header, sizeof header - 1);
+    }
+    static std::int64_t now()
+    {
+        timespec t{};
+        clock_gettime(CLOCK_MONOTONIC, &t);
+        return std::int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
+    }
+    void add(long frame, bool tracked, std::int64_t arrived, std::int64_t sent)
+    {
+        char line[96];
+        const int n = std::snprintf(line, sizeof line, "%ld %d %lld %lld\n", frame, tracked ? 1 : 0, (long long)arrived,
+                                    (long long)sent);
+        write(line, std::size_t(n));
+    }
+    void finish()
+    {
+        if (!file_.commit())
+            aam::fail(file_.error());
+    }
+
+private:
+    void write(const char* data, std::size_t size)
+    {
+        if (!file_.write(data, size))
+            aam::fail(file_.error());
+    }
+    aam::output::OutputFile file_;
+};
+
 struct Totals {
     long frames = 0, tracked = 0, lost = 0, reinitialisations = 0;
     double milliseconds = 0, worst_ms = 0, residual_sum = 0;
@@ -198,6 +239,9 @@ int runTrack(const Args& a)
     std::optional<aam::track::LandmarksWriter> landmarks;
     std::optional<aam::track::ResidualPlot> plot;
     std::optional<StreamOutput> stream;
+    std::optional<TimingLog> timing;
+    if (!a.timing_out.empty())
+        timing.emplace(a.timing_out);
     if (!a.stream.empty() && !a.stream_file.empty())
         aam::fail("give --stream or --stream-file, not both");
     if (!a.stream.empty() || !a.stream_file.empty())
@@ -228,6 +272,7 @@ int runTrack(const Args& a)
         if (s.isEnd() || s.isInterrupted())
             break;
         check(s);
+        const std::int64_t arrived = timing ? TimingLog::now() : 0;
         const cv::Mat& rgb = toModelImage(*source, frame, model.channels, image);
         const aam::track::TrackedFrame t = tracker.track(rgb);
         ++totals.frames;
@@ -244,6 +289,8 @@ int runTrack(const Args& a)
             osc->send(t, rgb.cols, rgb.rows);
         if (stream)
             stream->send(t, rgb.cols, rgb.rows);
+        if (timing)
+            timing->add(totals.frames - 1, t.fit.converged, arrived, TimingLog::now());
         if (params)
             params->write(t);
         if (sequence)
@@ -266,6 +313,8 @@ int runTrack(const Args& a)
         sequence->finish();
     if (stream)
         stream->finish();
+    if (timing)
+        timing->finish();
     if (overlay)
         overlay->finish();
     if (landmarks)
@@ -316,6 +365,7 @@ int main(int argc, char** argv)
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
     app.add_option("--sequence-out", a.sequence_out, "write c and the pose of each tracked frame (aam-stream-bench's input)");
+    app.add_option("--timing-out", a.timing_out, "write when each frame arrived and was sent (CLOCK_MONOTONIC ns)");
     app.add_option("--landmarks-out", a.landmarks_out, "write each frame's fitted points (and residual) as text");
     app.add_option("--plot", a.plot, "write the residual of every frame over time as a PNG");
     app.add_option("--fps", a.fps, "play files at this rate / ask the camera for it (default: as fast as possible)")
