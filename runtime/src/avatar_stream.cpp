@@ -18,7 +18,7 @@ using namespace stream;
 
 // Packet kinds: 0xA0 | key << 3 | (frames - 1). Anything else is not a packet of this format.
 constexpr std::uint8_t kKindMask = 0xF0, kKindTag = 0xA0, kKeyBit = 0x08;
-constexpr std::size_t kSettingsBytes = 22;             // the settings block (docs: "Settings")
+constexpr std::size_t kSettingsBytes = 23;             // the settings block (docs: "Settings")
 constexpr std::size_t kKeyHeaderBytes = 1 + kSettingsBytes;  // version + settings
 constexpr std::size_t kCrcBytes = 2;
 constexpr std::size_t kMinPacketBytes = 2 + kCrcBytes;  // kind, sequence, (no values), CRC
@@ -98,6 +98,7 @@ Status report(Diagnostic* why, Status status, const char* format, ...)
 struct StoredSettings {
     std::uint32_t model_id, modes, centi_fps, width, height;
     std::uint32_t q_milli, translation_milli, rotation_e5, log_scale_e5, key_interval, frames_per_packet;
+    std::uint32_t step_exponent_centi;
 };
 
 StoredSettings toStored(const StreamSettings& s)
@@ -113,7 +114,8 @@ StoredSettings toStored(const StreamSettings& s)
             units(s.rotation_step, 1e-5),
             units(s.log_scale_step, 1e-5),
             std::uint32_t(s.key_interval),
-            std::uint32_t(s.frames_per_packet)};
+            std::uint32_t(s.frames_per_packet),
+            units(s.step_exponent, 0.01)};
 }
 
 StreamSettings fromStored(const StoredSettings& t)
@@ -130,6 +132,7 @@ StreamSettings fromStored(const StoredSettings& t)
     s.log_scale_step = float(t.log_scale_e5 * 1e-5);
     s.key_interval = int(t.key_interval);
     s.frames_per_packet = int(t.frames_per_packet);
+    s.step_exponent = float(t.step_exponent_centi * 0.01);
     return s;
 }
 
@@ -154,6 +157,8 @@ const char* checkStored(const StoredSettings& t)
         return "key interval (1..65535 frames)";
     if (t.frames_per_packet < 1 || t.frames_per_packet > std::uint32_t(kMaxFramesPerPacket))
         return "frames per packet (1..8)";
+    if (t.step_exponent_centi > 100)
+        return "step exponent (0..1)";
     return nullptr;
 }
 
@@ -170,24 +175,30 @@ void writeSettings(std::uint8_t* p, const StoredSettings& t)
     putU16(p + 17, t.log_scale_e5);
     putU16(p + 19, t.key_interval);
     p[21] = std::uint8_t(t.frames_per_packet);
+    p[22] = std::uint8_t(t.step_exponent_centi);
 }
 
 StoredSettings readSettings(const std::uint8_t* p)
 {
     return {getU32(p),      p[4],           getU16(p + 5),  getU16(p + 7),  getU16(p + 9), getU16(p + 11),
-            getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21]};
+            getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21],          p[22]};
 }
 
 bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // Steps and level limits of every slot, computed the same way by encoder and decoder so that
-// both dequantise to the same floats.
+// both dequantise to the same floats. step_i = q g (sd_i / g)^a, g the geometric mean of the sds:
+// a = 1 is q sd_i, a = 0 one step for every mode (docs: "Quantisation" says why that is better).
 void deriveSteps(const StreamSettings& s, const float* sd, float* step, std::int32_t* limit)
 {
     const int m = s.mode_count;
+    double log_mean = 0;
+    for (int i = 0; i < m; ++i)
+        log_mean += std::log(double(sd[i])) / m;
+    const double g = std::exp(log_mean), a = double(s.step_exponent);
     for (int i = 0; i < m; ++i) {
-        step[i] = s.q * sd[i];
-        limit[i] = std::int32_t(std::floor(kMaxSd / s.q));  // so that |c| <= 8 sd
+        step[i] = a == 1.0 ? s.q * sd[i] : float(double(s.q) * g * std::pow(double(sd[i]) / g, a));
+        limit[i] = std::int32_t(std::floor(double(kMaxSd) * sd[i] / step[i]));  // so that |c| <= 8 sd
     }
     limit[m] = std::int32_t(std::floor(std::log(kMaxScale) / double(s.log_scale_step)));
     limit[m + 1] = std::int32_t(std::ceil(kPi / double(s.rotation_step)));
@@ -602,7 +613,7 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
     std::memcpy(out, kFileMagic, 8);
     putU32(out + 8, std::uint32_t(kVersion));
     writeSettings(out + 12, toStored(settings_));
-    putU32(out + 36, crc32(out, 36));
+    putU32(out + 36, crc32(out, 36));  // byte 35 is reserved (0)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -697,7 +708,7 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
     if (getU32(data + 8) != std::uint32_t(kVersion))
         return report(why, Status::UnsupportedVersion, "avatar stream format version %u, this program reads %d",
                       unsigned(getU32(data + 8)), kVersion);
-    if (crc32(data, 36) != getU32(data + 36) || data[34] != 0 || data[35] != 0)
+    if (crc32(data, 36) != getU32(data + 36) || data[35] != 0)
         return report(why, Status::BadHeader, "header CRC32 %08x, stored %08x (corrupted)", unsigned(crc32(data, 36)),
                       unsigned(getU32(data + 36)));
     settings_locked_ = false;

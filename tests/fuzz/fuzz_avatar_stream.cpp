@@ -57,7 +57,7 @@ void repair(std::uint8_t* p, std::size_t n, std::uint32_t id)
 {
     if (n < 4)
         return;
-    if ((p[0] & 0xF8) == 0xA8 && n >= 2 + 23 + 2)
+    if ((p[0] & 0xF8) == 0xA8 && n >= 2 + 24 + 2)  // a key frame: kind, sequence, version, settings, CRC
         for (int i = 0; i < 4; ++i)
             p[3 + i] = std::uint8_t(id >> (8 * i));
     std::uint8_t ids[4];

@@ -157,7 +157,7 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
         for (int i = 0; i < reader.frameCount(); ++i)
             for (int j = 0; j < f.model.modeCount(); ++j)
                 REQUIRE(std::fabs(reader.params(i)[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
-                        0.5f * 0.05f * f.sd[std::size_t(j)] * 1.0001f);
+                        0.5f * reader.decoder().step(j) * 1.0001f);
         // Header, then u16 length + packet each: the whole file accounted for.
         const auto bytes = readBytes(path);
         std::size_t at = aamrt::stream::kFileHeaderBytes, packets = 0;
@@ -337,7 +337,7 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
     CHECK(source.framesDropped() == 0);
     for (std::size_t i = 0; i < frames.size(); ++i)
         for (std::size_t j = 0; j < frames[i].c.size(); ++j)
-            REQUIRE(std::fabs(received[i][j] - frames[i].c[j]) <= 0.5f * 0.05f * f.sd[j] * 1.0001f);
+            REQUIRE(std::fabs(received[i][j] - frames[i].c[j]) <= 0.5f * source.decoder().step(int(j)) * 1.0001f);
     const aamrt::StreamDecoder& d = source.decoder();
     CHECK(d.refusals(aamrt::StreamRefusal::ForeignModel) == 1);  // the foreign key frame
     CHECK(d.refusals(aamrt::StreamRefusal::BadCrc) == 3);         // its two deltas, the corrupted packet

@@ -42,6 +42,16 @@ std::vector<aam::stream::ParamFrame> photoSequence(int modes, int steps)
     return aam::stream::interpolateSequence(frames, steps);
 }
 
+// The step of c_j as docs/avatar-stream.md specifies it: q g (sd_j / g)^a, g the geometric mean.
+float specStep(const std::vector<float>& sd, float q, float a, int j)
+{
+    double log_sum = 0;
+    for (float v : sd)
+        log_sum += std::log(double(v));
+    const double g = std::exp(log_sum / double(sd.size()));
+    return float(q * g * std::pow(sd[std::size_t(j)] / g, double(a)));
+}
+
 StreamSettings settingsFor(const Fixture& f, float q, int frames_per_packet, int key_interval = 25)
 {
     StreamSettings s;
@@ -182,9 +192,12 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
     for (int steps : {1, 4})
         for (int bundle : {1, 5})
             for (float q : {0.02f, 0.05f}) {
-                INFO("interpolation " << steps << ", frames a packet " << bundle << ", q " << q);
+                const float exponent = bundle == 1 ? 0.0f : 1.0f;  // both step rules
+                INFO("interpolation " << steps << ", frames a packet " << bundle << ", q " << q << ", exponent "
+                                      << exponent);
                 const auto frames = photoSequence(m, steps);
-                const StreamSettings s = settingsFor(f, q, bundle);
+                StreamSettings s = settingsFor(f, q, bundle);
+                s.step_exponent = exponent;
                 const auto packets = encode(f, s, frames);
                 CHECK(packets.size() == (frames.size() + bundle - 1) / bundle);
                 const Decoded d = decodeAll(f, packets);
@@ -192,7 +205,7 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
                 double psnr_sum = 0, psnr_min = 1e9;
                 for (std::size_t i = 0; i < frames.size(); ++i) {
                     for (int j = 0; j < m; ++j)
-                        REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * q * f.sd[j] * 1.0001f);
+                        REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * specStep(f.sd, q, exponent, j) * 1.0001f);
                     const Pose &a = frames[i].pose, &b = d.pose[i];
                     REQUIRE(std::fabs(b.tx - a.tx) <= 0.05f + 1e-3f);
                     REQUIRE(std::fabs(b.ty - a.ty) <= 0.05f + 1e-3f);

@@ -8,6 +8,7 @@
 //
 //   aam-stream-bench --model M.aamq SEQUENCE.params... [--interpolate N] [--q 0.05,0.1,...]
 //                    [--frames-per-packet 1,5] [--key-interval 25] [--fps 25] [--frame WxH]
+//                    [--step-exponent A] [--pose-steps T,R,L]
 #include "aamrt/avatar_stream.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
@@ -36,6 +37,7 @@ struct Options {
     int key_interval = 25;
     float fps = 25;
     float translation_step = 0.1f, rotation_step = 0.001f, log_scale_step = 0.001f;
+    float step_exponent = 0.0f;
     int width = 640, height = 480;
 };
 
@@ -46,6 +48,14 @@ std::vector<float> parseList(const char* text)
     for (std::string item; std::getline(s, item, ',');)
         values.push_back(std::strtof(item.c_str(), nullptr));
     return values;
+}
+
+double geometricMean(const aamrt::Model& model)
+{
+    double sum = 0;
+    for (int i = 0; i < model.modeCount(); ++i)
+        sum += std::log(double(model.modeSd(i)));
+    return std::exp(sum / model.modeCount());
 }
 
 struct Render {
@@ -86,7 +96,6 @@ struct Figures {
     std::uint64_t bytes = 0, packets = 0, frames = 0;
     double mean_psnr = 0, min_psnr = 1e9;
     double mean_c_psnr = 0, min_c_psnr = 1e9;  // the pose not quantised (a receiver placing the face itself)
-    double max_error_steps = 0;  // largest |c - decoded| in quantisation steps
 };
 
 bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
@@ -108,6 +117,7 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
     s.translation_step = o.translation_step;
     s.rotation_step = o.rotation_step;
     s.log_scale_step = o.log_scale_step;
+    s.step_exponent = o.step_exponent;
     auto encoder = std::make_unique<aamrt::StreamEncoder>();
     auto decoder = std::make_unique<aamrt::StreamDecoder>();
     aamrt::Diagnostic why;
@@ -134,9 +144,6 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
             const float* c = nullptr;
             aamrt::Pose pose;
             decoder->frame(f, &c, &pose);
-            for (int i = 0; i < m; ++i)
-                out.max_error_steps =
-                    std::max(out.max_error_steps, std::fabs(double(c[i]) - source.c[std::size_t(i)]) / (s.q * sd[i]));
             render(renderer, source.c.data(), m, source.has_pose ? source.pose : fallback, o.width, o.height, original);
             render(renderer, c, m, source.has_pose ? pose : fallback, o.width, o.height, received);
             const double p = facePsnr(original, received);
@@ -188,6 +195,8 @@ int main(int argc, char** argv)
             o.interpolate = std::atoi(argv[++i]);
         else if (a == "--key-interval" && v)
             o.key_interval = std::atoi(argv[++i]);
+        else if (a == "--step-exponent" && v)
+            o.step_exponent = std::strtof(argv[++i], nullptr);
         else if (a == "--pose-steps" && v) {
             const auto steps = parseList(argv[++i]);
             if (steps.size() != 3)
@@ -229,9 +238,11 @@ int main(int argc, char** argv)
     std::printf("model %s: %d modes, fingerprint %08x; frames rendered %dx%d; key frame every %d frames; %.0f fps\n",
                 o.model.c_str(), model.modeCount(), unsigned(aamrt::modelFingerprint(model)), o.width, o.height,
                 o.key_interval, double(o.fps));
-    std::printf("pose steps: %g px, %g rad, %g in ln(scale); PSNR over the face (either render's pixels), dB: "
+    std::printf("step of c_i: q g (sd_i / g)^%g, g = %.3f (geometric mean of the sds); "
+                "pose steps: %g px, %g rad, %g in ln(scale); PSNR over the face (either render's pixels), dB: "
                 "c and pose as received / c as received, pose exact\n",
-                double(o.translation_step), double(o.rotation_step), double(o.log_scale_step));
+                double(o.step_exponent), geometricMean(model), double(o.translation_step), double(o.rotation_step),
+                double(o.log_scale_step));
     std::printf("%-34s %6s %5s %5s %6s %8s %10s %8s %9s %6s %9s %6s\n", "sequence", "frames", "q", "f/pkt", "B/pkt",
                 "bits/frm", "kbit/s pay", "+UDP/IP", "PSNR mean", "min", "c only", "min");
     for (const std::string& path : o.sequences) {

@@ -53,7 +53,10 @@ struct StreamSettings {
     float frame_rate = 25.0f;       // frames a second (0.01..655), informational for receivers
     int frame_width = 0;            // the sender's frame, in pixels (1..65535): the pose is in
     int frame_height = 0;           //   these pixels, a receiver scales it to its display
-    float q = 0.1f;                 // step of c_i = q * sd_i (0.001..8, stored in 1/1000)
+    float q = 0.08f;                // quantiser (0.001..8, stored in 1/1000): the step of c_i is
+                                    //   q * g * (sd_i / g)^step_exponent, g = geometric mean of the sds
+    float step_exponent = 0.0f;     // 0..1 (1/100): 1 is q * sd_i; 0 (default) one step q * g for all
+                                    //   modes, which the PSNR prefers (docs/avatar-stream.md)
     float translation_step = 0.1f;  // pose tx, ty step in sender pixels (0.001..65, 1/1000 px)
     float rotation_step = 0.001f;   // pose rotation step in radians (1e-5..0.65, 1e-5 rad)
     float log_scale_step = 0.001f;  // step of ln(pose scale) (1e-5..0.65, 1e-5)
@@ -70,6 +73,8 @@ public:
     Status open(const StreamSettings& settings, const float* mode_sd, Diagnostic* why = nullptr);
     bool isOpen() const { return open_; }
     const StreamSettings& settings() const { return settings_; }
+    // The quantisation step of c_i (docs/avatar-stream.md, "Quantisation").
+    float step(int mode) const { return open_ && mode >= 0 && mode < settings_.mode_count ? step_[mode] : 0.0f; }
 
     // Adds one frame: c has `count` values (<= mode_count; missing ones are 0; NaN and
     // infinities are taken as 0, values beyond +-8 sd clamped), pose in the sender's frame
@@ -167,6 +172,8 @@ public:
     const StreamSettings& settings() const { return settings_; }
 
     int modeCount() const { return mode_count_; }
+    // The quantisation step of c_i in the stream's settings (0 before it has any).
+    float step(int mode) const { return has_settings_ && mode >= 0 && mode < mode_count_ ? step_[mode] : 0.0f; }
     std::uint32_t modelId() const { return model_id_; }
     std::uint64_t framesDecoded() const { return frames_; }
     std::uint64_t framesLost() const { return lost_; }
