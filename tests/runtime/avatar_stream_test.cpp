@@ -207,10 +207,10 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
                     for (int j = 0; j < m; ++j)
                         REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * specStep(f.sd, q, exponent, j) * 1.0001f);
                     const Pose &a = frames[i].pose, &b = d.pose[i];
-                    REQUIRE(std::fabs(b.tx - a.tx) <= 0.05f + 1e-3f);
-                    REQUIRE(std::fabs(b.ty - a.ty) <= 0.05f + 1e-3f);
-                    REQUIRE(std::fabs(b.rotation - a.rotation) <= 0.0005f + 1e-6f);
-                    REQUIRE(std::fabs(std::log(b.scale / a.scale)) <= 0.0005f + 1e-6f);
+                    REQUIRE(std::fabs(b.tx - a.tx) <= 0.025f + 1e-3f);
+                    REQUIRE(std::fabs(b.ty - a.ty) <= 0.025f + 1e-3f);
+                    REQUIRE(std::fabs(b.rotation - a.rotation) <= 0.00025f + 1e-6f);
+                    REQUIRE(std::fabs(std::log(b.scale / a.scale)) <= 0.00025f + 1e-6f);
                     if (steps == 4 && i % 3 != 0)
                         continue;  // every third frame of the long sequence keeps the test fast
                     const double p = facePsnr(renderFace(renderer, frames[i].c.data(), m, a),

@@ -31,12 +31,14 @@ namespace {
 struct Options {
     std::string model;
     std::vector<std::string> sequences;
-    std::vector<float> qs = {0.02f, 0.05f, 0.1f, 0.2f, 0.3f};
-    std::vector<int> bundles = {1, 5};
+    std::vector<float> qs = {0.02f, 0.03f, 0.05f, 0.08f, 0.12f};
+    std::vector<int> bundles = {1, 3};
     int interpolate = 1;
     int key_interval = 25;
     float fps = 25;
-    float translation_step = 0.1f, rotation_step = 0.001f, log_scale_step = 0.001f;
+    // The defaults of aamrt::StreamSettings.
+    float translation_step = aamrt::StreamSettings{}.translation_step, rotation_step = aamrt::StreamSettings{}.rotation_step,
+          log_scale_step = aamrt::StreamSettings{}.log_scale_step;
     float step_exponent = 0.0f;
     int width = 640, height = 480;
 };
@@ -71,15 +73,16 @@ void render(aamrt::Renderer& renderer, const float* c, int m, const aamrt::Pose&
     renderer.render(c, m, pose, {out.light.data(), w, h, w * 3, aamrt::PixelFormat::Rgb888}, {255, 255, 255});
 }
 
-// PSNR over the pixels that either render covers (the conformance test's measure).
-double facePsnr(const Render& a, const Render& b)
+// PSNR over the pixels that either render covers (the conformance test's measure), or with
+// `both`, over those both cover (the silhouette's moved pixels left out).
+double facePsnr(const Render& a, const Render& b, bool both = false)
 {
     double sum = 0;
     std::size_t n = 0;
     for (std::size_t p = 0; p < a.dark.size(); p += 3) {
         const bool face_a = std::equal(&a.dark[p], &a.dark[p] + 3, &a.light[p]);
         const bool face_b = std::equal(&b.dark[p], &b.dark[p] + 3, &b.light[p]);
-        if (!face_a && !face_b)
+        if (both ? !(face_a && face_b) : !(face_a || face_b))
             continue;
         for (int k = 0; k < 3; ++k) {
             const double d = double(a.dark[p + k]) - double(b.dark[p + k]);
@@ -96,6 +99,7 @@ struct Figures {
     std::uint64_t bytes = 0, packets = 0, frames = 0;
     double mean_psnr = 0, min_psnr = 1e9;
     double mean_c_psnr = 0, min_c_psnr = 1e9;  // the pose not quantised (a receiver placing the face itself)
+    double mean_inside_psnr = 0, min_inside_psnr = 1e9;  // c and pose, pixels both renders cover
 };
 
 bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
@@ -128,7 +132,7 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
     const aamrt::Pose fallback = aamrt::defaultPose(model, o.width, o.height);
     std::vector<const aam::stream::ParamFrame*> sent;
     Render original, received;
-    double psnr_sum = 0, c_psnr_sum = 0;
+    double psnr_sum = 0, c_psnr_sum = 0, inside_sum = 0;
     auto take = [&](const std::uint8_t* packet, std::size_t size) {
         if (size == 0)
             return true;
@@ -149,6 +153,9 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
             const double p = facePsnr(original, received);
             psnr_sum += p;
             out.min_psnr = std::min(out.min_psnr, p);
+            const double pi = facePsnr(original, received, true);
+            inside_sum += pi;
+            out.min_inside_psnr = std::min(out.min_inside_psnr, pi);
             render(renderer, c, m, source.has_pose ? source.pose : fallback, o.width, o.height, received);
             const double pc = facePsnr(original, received);
             c_psnr_sum += pc;
@@ -172,6 +179,7 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
         return false;
     out.mean_psnr = psnr_sum / double(std::max<std::uint64_t>(out.frames, 1));
     out.mean_c_psnr = c_psnr_sum / double(std::max<std::uint64_t>(out.frames, 1));
+    out.mean_inside_psnr = inside_sum / double(std::max<std::uint64_t>(out.frames, 1));
     return true;
 }
 
@@ -240,11 +248,11 @@ int main(int argc, char** argv)
                 o.key_interval, double(o.fps));
     std::printf("step of c_i: q g (sd_i / g)^%g, g = %.3f (geometric mean of the sds); "
                 "pose steps: %g px, %g rad, %g in ln(scale); PSNR over the face (either render's pixels), dB: "
-                "c and pose as received / c as received, pose exact\n",
+                "c and pose as received / c as received, pose exact / c and pose, pixels both cover\n",
                 double(o.step_exponent), geometricMean(model), double(o.translation_step), double(o.rotation_step),
                 double(o.log_scale_step));
-    std::printf("%-34s %6s %5s %5s %6s %8s %10s %8s %9s %6s %9s %6s\n", "sequence", "frames", "q", "f/pkt", "B/pkt",
-                "bits/frm", "kbit/s pay", "+UDP/IP", "PSNR mean", "min", "c only", "min");
+    std::printf("%-34s %6s %5s %5s %6s %8s %10s %8s %9s %6s %9s %6s %9s %6s\n", "sequence", "frames", "q", "f/pkt",
+                "B/pkt", "bits/frm", "kbit/s pay", "+UDP/IP", "PSNR mean", "min", "c only", "min", "inside", "min");
     for (const std::string& path : o.sequences) {
         std::vector<aam::stream::ParamFrame> keys;
         std::string error;
@@ -261,10 +269,10 @@ int main(int argc, char** argv)
                     return 1;
                 const double bits = 8.0 * double(f.bytes) / double(f.frames);
                 const double udp = 8.0 * double(f.bytes + 28 * f.packets) / double(f.frames);
-                std::printf("%-34s %6llu %5.3f %5d %6.1f %8.1f %10.2f %8.2f %9.1f %6.1f %9.1f %6.1f\n", name.c_str(),
+                std::printf("%-34s %6llu %5.3f %5d %6.1f %8.1f %10.2f %8.2f %9.1f %6.1f %9.1f %6.1f %9.1f %6.1f\n", name.c_str(),
                             (unsigned long long)f.frames, double(q), bundle, double(f.bytes) / double(f.packets), bits,
                             bits * double(o.fps) / 1000, udp * double(o.fps) / 1000, f.mean_psnr, f.min_psnr,
-                            f.mean_c_psnr, f.min_c_psnr);
+                            f.mean_c_psnr, f.min_c_psnr, f.mean_inside_psnr, f.min_inside_psnr);
             }
     }
     return 0;

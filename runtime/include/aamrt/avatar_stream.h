@@ -53,13 +53,13 @@ struct StreamSettings {
     float frame_rate = 25.0f;       // frames a second (0.01..655), informational for receivers
     int frame_width = 0;            // the sender's frame, in pixels (1..65535): the pose is in
     int frame_height = 0;           //   these pixels, a receiver scales it to its display
-    float q = 0.08f;                // quantiser (0.001..8, stored in 1/1000): the step of c_i is
+    float q = 0.05f;                // quantiser (0.001..8, stored in 1/1000): the step of c_i is
                                     //   q * g * (sd_i / g)^step_exponent, g = geometric mean of the sds
     float step_exponent = 0.0f;     // 0..1 (1/100): 1 is q * sd_i; 0 (default) one step q * g for all
                                     //   modes, which the PSNR prefers (docs/avatar-stream.md)
-    float translation_step = 0.1f;  // pose tx, ty step in sender pixels (0.001..65, 1/1000 px)
-    float rotation_step = 0.001f;   // pose rotation step in radians (1e-5..0.65, 1e-5 rad)
-    float log_scale_step = 0.001f;  // step of ln(pose scale) (1e-5..0.65, 1e-5)
+    float translation_step = 0.05f; // pose tx, ty step in sender pixels (0.001..65, 1/1000 px)
+    float rotation_step = 0.0005f;  // pose rotation step in radians (1e-5..0.65, 1e-5 rad)
+    float log_scale_step = 0.0005f; // step of ln(pose scale) (1e-5..0.65, 1e-5)
     int key_interval = 25;          // a key frame every this many frames (1..65535)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
