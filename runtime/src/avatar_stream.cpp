@@ -30,14 +30,15 @@ constexpr double kMinScale = 1e-4, kMaxScale = 1e4;  // the renderer refuses |sc
 constexpr double kMaxTranslation = 65536.0;          // pixels; frames are at most 65535 wide
 constexpr double kPi = 3.14159265358979323846;
 
-// Context layout: each coded value has 26 adaptive bits (zero flag, sign, 24 Exp-Golomb prefix
+// Context layout: each coded value has 32 adaptive bits (zero flag, sign, 30 Exp-Golomb prefix
 // bits). Deltas have one set per slot (modes move differently); key frames' absolute values one
 // set for all c and one per pose slot.
-constexpr int kBinsPerValue = 26;
-constexpr int kMaxPrefix = 24;  // magnitudes below 2^24: more than any limit below
+constexpr int kBinsPerValue = 32;
+constexpr int kMaxPrefix = 30;  // magnitudes below 2^30: every limit is at most 2^28, a difference 2^29
+constexpr std::int32_t kMaxLevel = 1 << 28;
 constexpr int kDeltaContexts = (kMaxModes + kPoseSlots) * kBinsPerValue;
 constexpr int kAbsoluteContexts = (1 + kPoseSlots) * kBinsPerValue;
-static_assert(kDeltaContexts + kAbsoluteContexts <= 4096, "contexts_ in the header is too small");
+static_assert(kDeltaContexts + kAbsoluteContexts <= 4400, "contexts_ in the header is too small");
 
 constexpr int kProbabilityBits = 11;
 constexpr std::uint16_t kProbabilityHalf = 1u << (kProbabilityBits - 1);
@@ -186,6 +187,8 @@ StoredSettings readSettings(const std::uint8_t* p)
 
 bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+std::int32_t levelLimit(double value) { return value < kMaxLevel ? std::int32_t(value) : kMaxLevel; }
+
 // Steps and level limits of every slot, computed the same way by encoder and decoder so that
 // both dequantise to the same floats. step_i = q g (sd_i / g)^a, g the geometric mean of the sds:
 // a = 1 is q sd_i, a = 0 one step for every mode (docs: "Quantisation" says why that is better).
@@ -198,11 +201,11 @@ void deriveSteps(const StreamSettings& s, const float* sd, float* step, std::int
     const double g = std::exp(log_mean), a = double(s.step_exponent);
     for (int i = 0; i < m; ++i) {
         step[i] = a == 1.0 ? s.q * sd[i] : float(double(s.q) * g * std::pow(double(sd[i]) / g, a));
-        limit[i] = std::int32_t(std::floor(double(kMaxSd) * sd[i] / step[i]));  // so that |c| <= 8 sd
+        limit[i] = levelLimit(std::floor(double(kMaxSd) * sd[i] / step[i]));  // so that |c| <= 8 sd
     }
-    limit[m] = std::int32_t(std::floor(std::log(kMaxScale) / double(s.log_scale_step)));
-    limit[m + 1] = std::int32_t(std::ceil(kPi / double(s.rotation_step)));
-    limit[m + 2] = limit[m + 3] = std::int32_t(std::floor(kMaxTranslation / double(s.translation_step)));
+    limit[m] = levelLimit(std::floor(std::log(kMaxScale) / double(s.log_scale_step)));
+    limit[m + 1] = levelLimit(std::ceil(kPi / double(s.rotation_step)));
+    limit[m + 2] = limit[m + 3] = levelLimit(std::floor(kMaxTranslation / double(s.translation_step)));
 }
 
 void dequantise(const StreamSettings& s, const float* step, const std::int32_t* level, float* c, Pose* pose)

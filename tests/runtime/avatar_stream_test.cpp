@@ -472,3 +472,41 @@ TEST_CASE("avatar stream: the encoder refuses settings out of range", "[runtime]
     CHECK(encoder.addFrame(c.data(), int(c.size()) + 1, Pose{}, &p, &n) == Status::BadParams);
     CHECK(encoder.framesAdded() == 0);
 }
+
+TEST_CASE("avatar stream: the extremes of every range round-trip", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    StreamSettings s = settingsFor(f, 0.001f, 1, 3);  // the finest steps: the largest levels
+    s.translation_step = 0.001f;
+    s.rotation_step = 0.00001f;
+    s.log_scale_step = 0.00001f;
+    StreamEncoder encoder;
+    StreamDecoder decoder;
+    REQUIRE(encoder.open(s, f.sd.data()) == Status::Ok);
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    std::vector<float> high(static_cast<std::size_t>(m)), low(static_cast<std::size_t>(m));
+    for (int j = 0; j < m; ++j) {
+        high[std::size_t(j)] = 8 * f.sd[std::size_t(j)];
+        low[std::size_t(j)] = -8 * f.sd[std::size_t(j)];
+    }
+    const Pose far{9999.0f, 3.14f, 65000.0f, -65000.0f}, near{-0.0002f, -3.14f, -65000.0f, 65000.0f};
+    for (int i = 0; i < 8; ++i) {
+        const bool odd = i % 2 != 0;
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.addFrame(odd ? low.data() : high.data(), m, odd ? near : far, &p, &n) == Status::Ok);
+        StreamPacketResult r;
+        Diagnostic why;
+        INFO(why.message);
+        REQUIRE(decoder.decodePacket(p, n, &r, &why) == Status::Ok);
+        const float* c = nullptr;
+        Pose pose;
+        REQUIRE(decoder.frame(0, &c, &pose));
+        CHECK(std::memcmp(c, encoder.lastDecodedParams(), sizeof(float) * std::size_t(m)) == 0);
+        CHECK(std::fabs(c[0] - (odd ? low[0] : high[0])) <= 0.001f * 5.4f);
+        CHECK(pose.tx == Approx(odd ? -65000.0f : 65000.0f).margin(0.001));
+        // A negative scale is the same placement turned by pi, with the smallest scale kept.
+        CHECK(pose.scale == Approx(odd ? 2e-4f : 9999.0f).epsilon(1e-4));
+    }
+}

@@ -115,7 +115,7 @@ private:
     float last_c_[stream::kMaxModes] = {};
     Pose last_pose_{};
     std::uint64_t frames_ = 0, packets_ = 0, bytes_ = 0;
-    std::uint16_t contexts_[4096] = {};
+    std::uint16_t contexts_[4400] = {};
     alignas(8) std::uint8_t packet_[stream::kMaxPacketBytes] = {};
 };
 
@@ -204,7 +204,7 @@ private:
     int frames_in_packet_ = 0;
     std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0;
     std::uint64_t refusals_[int(StreamRefusal::Count)] = {};
-    std::uint16_t contexts_[4096] = {};
+    std::uint16_t contexts_[4400] = {};
 };
 
 }  // namespace aamrt
