@@ -23,7 +23,7 @@ for arch in aarch64 armhf; do
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_TOOLCHAIN_FILE="$root/firmware-config/toolchains/$arch.cmake" "${sysroot[@]}" \
     -DAAM_BUILD_DESKTOP=OFF -DAAM_BUILD_CAPTURE=OFF > "$build/configure.log" || { cat "$build/configure.log"; exit 1; }
-  cmake --build "$build" -j "$(nproc)" --target runtime_tests runtime_allocation_tests aam-play aam-panel-fw
+  cmake --build "$build" -j "$(nproc)" --target runtime_tests runtime_allocation_tests runtime_stream_tests aam-play aam-panel-fw
   file "$build/tools/aam-play" 2>/dev/null || true
   emulator=(qemu-aarch64 -L /usr/aarch64-linux-gnu -E LD_LIBRARY_PATH="$cache/root/usr/lib/aarch64-linux-gnu")
   [ "$arch" = armhf ] && emulator=(qemu-arm -L /usr/arm-linux-gnueabihf)

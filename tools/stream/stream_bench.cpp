@@ -34,7 +34,7 @@ struct Options {
     std::vector<float> qs = {0.02f, 0.03f, 0.05f, 0.08f, 0.12f};
     std::vector<int> bundles = {1, 3};
     int interpolate = 1;
-    int key_interval = 25;
+    int key_interval = aamrt::StreamSettings{}.key_interval;
     float fps = 25;
     // The defaults of aamrt::StreamSettings.
     float translation_step = aamrt::StreamSettings{}.translation_step, rotation_step = aamrt::StreamSettings{}.rotation_step,

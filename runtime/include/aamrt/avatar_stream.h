@@ -60,7 +60,9 @@ struct StreamSettings {
     float translation_step = 0.05f; // pose tx, ty step in sender pixels (0.001..65, 1/1000 px)
     float rotation_step = 0.0005f;  // pose rotation step in radians (1e-5..0.65, 1e-5 rad)
     float log_scale_step = 0.0005f; // step of ln(pose scale) (1e-5..0.65, 1e-5)
-    int key_interval = 25;          // a key frame every this many frames (1..65535)
+    int key_interval = 50;          // a key frame every this many frames (1..65535): a lost
+                                    //   packet heals within 2 s at 25 fps; each key frame costs
+                                    //   about 35 bytes (its header and absolute values)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
 };
