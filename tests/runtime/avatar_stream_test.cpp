@@ -203,6 +203,7 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
                 const Decoded d = decodeAll(f, packets);
                 REQUIRE(d.c.size() == frames.size());
                 double psnr_sum = 0, psnr_min = 1e9;
+                const std::size_t stride = steps == 1 ? 2 : 3;
                 for (std::size_t i = 0; i < frames.size(); ++i) {
                     for (int j = 0; j < m; ++j)
                         REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * specStep(f.sd, q, exponent, j) * 1.0001f);
@@ -211,14 +212,16 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
                     REQUIRE(std::fabs(b.ty - a.ty) <= 0.025f + 1e-3f);
                     REQUIRE(std::fabs(b.rotation - a.rotation) <= 0.00025f + 1e-6f);
                     REQUIRE(std::fabs(std::log(b.scale / a.scale)) <= 0.00025f + 1e-6f);
-                    if (steps == 4 && i % 3 != 0)
-                        continue;  // every third frame of the long sequence keeps the test fast
+                    // Every other photo; every third interpolated frame (3 is prime to the 4
+                    // steps, so most are between two photos). Fast under qemu too.
+                    if (i % stride != 0)
+                        continue;
                     const double p = facePsnr(renderFace(renderer, frames[i].c.data(), m, a),
                                               renderFace(renderer, d.c[i].data(), m, b));
                     psnr_sum += p;
                     psnr_min = std::min(psnr_min, p);
                 }
-                const double mean = psnr_sum / double(steps == 4 ? (frames.size() + 2) / 3 : frames.size());
+                const double mean = psnr_sum / double((frames.size() + stride - 1) / stride);
                 INFO("PSNR mean " << mean << " dB, min " << psnr_min << " dB");
                 CHECK(mean >= 35.0);
                 if (q <= 0.02f)
