@@ -14,4 +14,4 @@ add_library(aam_runtime STATIC
   src/triangle_walk.cpp)
 target_include_directories(aam_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(aam_runtime PRIVATE -fno-exceptions -fno-rtti)
+target_compile_options(aam_runtime PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)

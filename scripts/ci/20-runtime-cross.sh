@@ -65,5 +65,21 @@ for arch in aarch64 armhf; do
     done
     echo "-- $arch: $model identical to the native build in 5 formats x 2 sizes x 6 c"
   done
+  # An avatar stream file (the bundled man's photos interpolated, poses from his landmarks: placed,
+  # turned and scaled faces, which the c sweep above does not move): the same frames too. Without
+  # -ffp-contract=off (runtime/CMakeLists.txt) aarch64 fused the placement's multiply-adds and 4
+  # pixels of 253 frames differed.
+  "$root/build/tools/aam-stream-send" --model "$root/tests/runtime/fixtures/cootes-colour-dense.aamq" \
+    "$root/tests/player/data/cootes-photos.params" --interpolate 12 -o "$frames/talk.aams" 2>/dev/null
+  args=(--model "$root/tests/runtime/fixtures/cootes-colour-dense.aamq" --stream-file "$frames/talk.aams" --raw
+        --format rgb565 --size 240x240 -q)
+  "$root/build/tools/aam-play" "${args[@]}" -o "$frames/native.raw"
+  "${emulator[@]}" "$build/tools/aam-play" "${args[@]}" -o "$frames/$arch.raw"
+  if ! cmp -s "$frames/native.raw" "$frames/$arch.raw"; then
+    echo "20-runtime-cross: $arch renders the avatar stream file differently from the native build:" >&2
+    "$root/build/tests/aam-frame-psnr" "$frames/native.raw" "$frames/$arch.raw" 0 >&2 || true
+    exit 1
+  fi
+  echo "-- $arch: an avatar stream file (253 posed frames) identical to the native build"
   rm -rf "$frames"
 done
