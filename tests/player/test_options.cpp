@@ -175,3 +175,34 @@ TEST_CASE("firmware-config: the default player config parses and hands the model
     CHECK(o.display == DisplayKind::Fbdev);
     CHECK(o.displayPath == "/dev/fb0");
 }
+
+TEST_CASE("options: the avatar stream input, its bind address and pose rule")
+{
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    REQUIRE(parse({"--input", "stream:9100,osc", "--stream-bind", "0.0.0.0", "--stream-pose", "fill"}, o, rest, diag) == 0);
+    CHECK(o.streamInput);
+    CHECK(o.streamPort == 9100);
+    CHECK(o.oscInput);
+    CHECK_FALSE(o.stdinInput);
+    CHECK(o.streamBind == "0.0.0.0");
+    CHECK(o.streamPose == StreamPose::Fill);
+    CHECK(rest.empty());
+
+    PlayerOptions d;
+    REQUIRE(parse({"--input", "stdin"}, d, rest, diag) == 0);
+    CHECK_FALSE(d.streamInput);
+    CHECK(d.streamBind == "127.0.0.1");
+    CHECK(d.streamPose == StreamPose::Map);
+
+    for (const char* bad : {"stream:", "stream:x", "stream:70000", "stream"}) {
+        PlayerOptions b;
+        INFO(bad);
+        CHECK(parse({"--input", bad}, b, rest, diag) < 0);
+        CHECK(std::string(diag.text).find("stream:PORT") != std::string::npos);
+    }
+    PlayerOptions b;
+    CHECK(parse({"--stream-pose", "up"}, b, rest, diag) < 0);
+    CHECK(std::string(diag.text).find("map or fill") != std::string::npos);
+}
