@@ -459,3 +459,47 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     CHECK(distinct.size() > 15);  // and the face moved through the sequence
 }
 #endif
+
+TEST_CASE("avatar stream over UDP: after a silence the source waits for a key frame again", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    aam::stream::AvatarStreamSource source;
+    char error[256];
+    REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
+    source.setSilenceResync(0.2);
+    aamrt::StreamEncoder encoder;
+    aamrt::StreamSettings s = settingsFor(f);
+    s.key_interval = 100;
+    REQUIRE(encoder.open(s, f.sd.data()) == aamrt::Status::Ok);
+    aam::player::test::UdpSender sender(source.port());
+    auto sendFrame = [&](std::size_t i) {
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.addFrame(frames[i].c.data(), int(frames[i].c.size()), frames[i].pose, &p, &n) ==
+                aamrt::Status::Ok);
+        REQUIRE(sender.send(std::vector<std::uint8_t>(p, p + n)));
+    };
+    auto pollUntil = [&](std::uint64_t handled) {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        const aamrt::StreamDecoder& d = source.decoder();
+        while (d.packetsTaken() + d.refused() < handled && std::chrono::steady_clock::now() < deadline) {
+            REQUIRE(source.poll() >= 0);
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        REQUIRE(d.packetsTaken() + d.refused() == handled);
+    };
+    sendFrame(0);  // key
+    sendFrame(1);
+    pollUntil(2);
+    CHECK(source.framesReceived() == 2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));  // longer than the 0.2 s asked for
+    sendFrame(2);  // a delta after the silence: the sender may have restarted
+    pollUntil(3);
+    CHECK(source.framesReceived() == 2);
+    CHECK(source.decoder().refusals(aamrt::StreamRefusal::NoKeyFrame) == 1);
+    encoder.requestKeyFrame();
+    sendFrame(3);
+    pollUntil(4);
+    CHECK(source.framesReceived() == 3);
+}
