@@ -42,6 +42,16 @@ std::vector<aam::stream::ParamFrame> photoSequence(int modes, int steps)
     return aam::stream::interpolateSequence(frames, steps);
 }
 
+// The step of c_j as docs/avatar-stream.md specifies it: q g (sd_j / g)^a, g the geometric mean.
+float specStep(const std::vector<float>& sd, float q, float a, int j)
+{
+    double log_sum = 0;
+    for (float v : sd)
+        log_sum += std::log(double(v));
+    const double g = std::exp(log_sum / double(sd.size()));
+    return float(q * g * std::pow(sd[std::size_t(j)] / g, double(a)));
+}
+
 StreamSettings settingsFor(const Fixture& f, float q, int frames_per_packet, int key_interval = 25)
 {
     StreamSettings s;
@@ -182,30 +192,36 @@ TEST_CASE("avatar stream: decoded parameters are within half a step, renders >= 
     for (int steps : {1, 4})
         for (int bundle : {1, 5})
             for (float q : {0.02f, 0.05f}) {
-                INFO("interpolation " << steps << ", frames a packet " << bundle << ", q " << q);
+                const float exponent = bundle == 1 ? 0.0f : 1.0f;  // both step rules
+                INFO("interpolation " << steps << ", frames a packet " << bundle << ", q " << q << ", exponent "
+                                      << exponent);
                 const auto frames = photoSequence(m, steps);
-                const StreamSettings s = settingsFor(f, q, bundle);
+                StreamSettings s = settingsFor(f, q, bundle);
+                s.step_exponent = exponent;
                 const auto packets = encode(f, s, frames);
                 CHECK(packets.size() == (frames.size() + bundle - 1) / bundle);
                 const Decoded d = decodeAll(f, packets);
                 REQUIRE(d.c.size() == frames.size());
                 double psnr_sum = 0, psnr_min = 1e9;
+                const std::size_t stride = steps == 1 ? 2 : 3;
                 for (std::size_t i = 0; i < frames.size(); ++i) {
                     for (int j = 0; j < m; ++j)
-                        REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * q * f.sd[j] * 1.0001f);
+                        REQUIRE(std::fabs(d.c[i][j] - frames[i].c[j]) <= 0.5f * specStep(f.sd, q, exponent, j) * 1.0001f);
                     const Pose &a = frames[i].pose, &b = d.pose[i];
-                    REQUIRE(std::fabs(b.tx - a.tx) <= 0.05f + 1e-3f);
-                    REQUIRE(std::fabs(b.ty - a.ty) <= 0.05f + 1e-3f);
-                    REQUIRE(std::fabs(b.rotation - a.rotation) <= 0.0005f + 1e-6f);
-                    REQUIRE(std::fabs(std::log(b.scale / a.scale)) <= 0.0005f + 1e-6f);
-                    if (steps == 4 && i % 3 != 0)
-                        continue;  // every third frame of the long sequence keeps the test fast
+                    REQUIRE(std::fabs(b.tx - a.tx) <= 0.025f + 1e-3f);
+                    REQUIRE(std::fabs(b.ty - a.ty) <= 0.025f + 1e-3f);
+                    REQUIRE(std::fabs(b.rotation - a.rotation) <= 0.00025f + 1e-6f);
+                    REQUIRE(std::fabs(std::log(b.scale / a.scale)) <= 0.00025f + 1e-6f);
+                    // Every other photo; every third interpolated frame (3 is prime to the 4
+                    // steps, so most are between two photos). Fast under qemu too.
+                    if (i % stride != 0)
+                        continue;
                     const double p = facePsnr(renderFace(renderer, frames[i].c.data(), m, a),
                                               renderFace(renderer, d.c[i].data(), m, b));
                     psnr_sum += p;
                     psnr_min = std::min(psnr_min, p);
                 }
-                const double mean = psnr_sum / double(steps == 4 ? (frames.size() + 2) / 3 : frames.size());
+                const double mean = psnr_sum / double((frames.size() + stride - 1) / stride);
                 INFO("PSNR mean " << mean << " dB, min " << psnr_min << " dB");
                 CHECK(mean >= 35.0);
                 if (q <= 0.02f)
@@ -458,4 +474,42 @@ TEST_CASE("avatar stream: the encoder refuses settings out of range", "[runtime]
     CHECK(encoder.addFrame(c.data(), int(c.size()), Pose{0, 0, 0, 0}, &p, &n) == Status::BadPose);
     CHECK(encoder.addFrame(c.data(), int(c.size()) + 1, Pose{}, &p, &n) == Status::BadParams);
     CHECK(encoder.framesAdded() == 0);
+}
+
+TEST_CASE("avatar stream: the extremes of every range round-trip", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    StreamSettings s = settingsFor(f, 0.001f, 1, 3);  // the finest steps: the largest levels
+    s.translation_step = 0.001f;
+    s.rotation_step = 0.00001f;
+    s.log_scale_step = 0.00001f;
+    StreamEncoder encoder;
+    StreamDecoder decoder;
+    REQUIRE(encoder.open(s, f.sd.data()) == Status::Ok);
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    std::vector<float> high(static_cast<std::size_t>(m)), low(static_cast<std::size_t>(m));
+    for (int j = 0; j < m; ++j) {
+        high[std::size_t(j)] = 8 * f.sd[std::size_t(j)];
+        low[std::size_t(j)] = -8 * f.sd[std::size_t(j)];
+    }
+    const Pose far{9999.0f, 3.14f, 65000.0f, -65000.0f}, near{-0.0002f, -3.14f, -65000.0f, 65000.0f};
+    for (int i = 0; i < 8; ++i) {
+        const bool odd = i % 2 != 0;
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.addFrame(odd ? low.data() : high.data(), m, odd ? near : far, &p, &n) == Status::Ok);
+        StreamPacketResult r;
+        Diagnostic why;
+        INFO(why.message);
+        REQUIRE(decoder.decodePacket(p, n, &r, &why) == Status::Ok);
+        const float* c = nullptr;
+        Pose pose;
+        REQUIRE(decoder.frame(0, &c, &pose));
+        CHECK(std::memcmp(c, encoder.lastDecodedParams(), sizeof(float) * std::size_t(m)) == 0);
+        CHECK(std::fabs(c[0] - (odd ? low[0] : high[0])) <= 0.001f * 5.4f);
+        CHECK(pose.tx == Approx(odd ? -65000.0f : 65000.0f).margin(0.001));
+        // A negative scale is the same placement turned by pi, with the smallest scale kept.
+        CHECK(pose.scale == Approx(odd ? 2e-4f : 9999.0f).epsilon(1e-4));
+    }
 }
