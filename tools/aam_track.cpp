@@ -35,8 +35,7 @@ using Clock = std::chrono::steady_clock;
 struct Args {
     std::string model, device, camera, replay, input;
     std::string osc, params_out, sequence_out, timing_out, overlay, landmarks_out, plot, stream, stream_file;
-    double stream_q = 0.1;
-    int key_interval = 25, frames_per_packet = 1;
+    aamrt::StreamSettings stream_settings;  // the format's defaults unless given
     std::string solver = "project-out", channels = "luminance";
     double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
     long max_frames = 0;     // 0: every frame
@@ -155,9 +154,9 @@ private:
         s.mode_count = int(sd_.size());
         s.frame_rate = float(fps_);
         s.frame_width = width, s.frame_height = height;
-        s.q = float(args_.stream_q);
-        s.key_interval = args_.key_interval;
-        s.frames_per_packet = args_.frames_per_packet;
+        s.q = args_.stream_settings.q;
+        s.key_interval = args_.stream_settings.key_interval;
+        s.frames_per_packet = args_.stream_settings.frames_per_packet;
         const bool ok = args_.stream.empty() ? sink_.openFile(args_.stream_file.c_str(), s, sd_.data())
                                              : sink_.openUdp(args_.stream.c_str(), s, sd_.data());
         if (!ok)
@@ -356,11 +355,15 @@ int main(int argc, char** argv)
     app.add_option("--osc", a.osc, "send /aam/c and /aam/pose to HOST:PORT over UDP");
     app.add_option("--stream", a.stream, "send the avatar stream to HOST:PORT over UDP (aam-play --input stream:PORT)");
     app.add_option("--stream-file", a.stream_file, "write the avatar stream to a file (.aams; - for stdout)");
-    app.add_option("--stream-q", a.stream_q, "the stream's step of each c value, in its mode's sd (default 0.1)")
+    app.add_option("--stream-q", a.stream_settings.q, "the stream's quantiser (docs/avatar-stream.md)")
+        ->capture_default_str()
         ->check(CLI::Range(0.001, 8.0));
-    app.add_option("--key-interval", a.key_interval, "a key frame every N frames (default 25: a lost packet heals within 1 s)")
+    app.add_option("--key-interval", a.stream_settings.key_interval, "a key frame every N frames: a lost packet heals then")
+        ->capture_default_str()
         ->check(CLI::Range(1, 65535));
-    app.add_option("--frames-per-packet", a.frames_per_packet, "frames bundled into a UDP packet (1-8; default 1)")
+    app.add_option("--frames-per-packet", a.stream_settings.frames_per_packet,
+                   "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
+        ->capture_default_str()
         ->check(CLI::Range(1, 8));
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
