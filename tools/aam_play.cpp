@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <sys/stat.h>
@@ -46,11 +47,14 @@ const char* const kUsage =
     "  --raw                raw frames instead of Y4M\n"
     "  --image png|ppm|pgm  image type in folder output (default png)\n"
     "  --clamp-sd X         clamp c to +-X standard deviations, 0 < X <= 6 (default 3)\n"
+    "  --timing-out F       live: one line a frame written: its index, the avatar stream frames taken\n"
+    "                       so far and CLOCK_MONOTONIC ns once written (latency: docs/avatar-stream.md)\n"
     "  -q, --quiet          no summary on stderr\n"
     "Player options (also read from --config FILE as key = value lines; the command line wins):\n";
 
 struct Options {
     const char *model = nullptr, *params = nullptr, *stream_file = nullptr, *output = nullptr;
+    const char* timing_out = nullptr;  // live: when each frame was written, for latency figures
     int width = 240, height = 240;
     bool size_given = false, format_given = false, image_given = false;
     aamrt::PixelFormat format = aamrt::PixelFormat::Rgb888;
@@ -121,6 +125,8 @@ int applyValue(const std::string& key, const char* v, Options& o)
         o.stream_file = v;
     else if (key == "-o" || key == "--output")
         o.output = v;
+    else if (key == "--timing-out")
+        o.timing_out = v;
     else if (key == "--size")
         return parseSize(v, o);
     else if (key == "--format") {
@@ -136,7 +142,8 @@ int applyValue(const std::string& key, const char* v, Options& o)
 
 bool takesValue(const std::string& key)
 {
-    for (const char* k : {"--model", "--params-file", "--stream-file", "-o", "--output", "--size", "--format", "--image", "--clamp-sd"})
+    for (const char* k : {"--model", "--params-file", "--stream-file", "-o", "--output", "--timing-out", "--size",
+                          "--format", "--image", "--clamp-sd"})
         if (key == k)
             return true;
     return false;
@@ -644,6 +651,14 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
                          stream->port(), unsigned(stream->decoder().modelId()));
     }
 
+    // The timing log: written from a fixed line buffer through the output writer (no allocation).
+    aam::output::OutputFile timing;
+    if (o.timing_out && !timing.open(o.timing_out)) {
+        std::fprintf(stderr, "aam-play: %s\n", timing.error());
+        return 1;
+    }
+    unsigned long long stream_frames_taken = 0;
+
     const float* c = nullptr;
     int r = 0, status = 0;
     while ((r = player.beginFrame(&c, pd)) == 1) {
@@ -656,7 +671,9 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
             }
             aamrt::Pose sent;
             const float* received = nullptr;
-            if (stream->takeFrame(&received, &sent) || stream->hasFrame()) {
+            const bool taken = stream->takeFrame(&received, &sent);
+            stream_frames_taken += taken ? 1 : 0;
+            if (taken || stream->hasFrame()) {
                 c = stream->heldParams();
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
             }
@@ -679,6 +696,18 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
             status = 1;
             break;
         }
+        if (timing.isOpen()) {
+            timespec now{};
+            clock_gettime(CLOCK_MONOTONIC, &now);
+            char line[96];
+            const int n = std::snprintf(line, sizeof line, "%lld %llu %lld\n", (long long)player.frameIndex(),
+                                        stream_frames_taken, (long long)now.tv_sec * 1000000000LL + now.tv_nsec);
+            if (!timing.write(line, std::size_t(n))) {
+                std::fprintf(stderr, "aam-play: %s\n", timing.error());
+                status = 1;
+                break;
+            }
+        }
         if (player.endFrame(frame, pd) < 0) {
             std::fprintf(stderr, "aam-play: %s\n", pd.text);
             status = 1;
@@ -698,6 +727,14 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
             writer.abandon();
         } else if (!writer.finish()) {
             std::fprintf(stderr, "aam-play: %s\n", writer.error());
+            status = 1;
+        }
+    }
+    if (timing.isOpen()) {
+        if (status != 0)
+            timing.abandon();
+        else if (!timing.commit()) {
+            std::fprintf(stderr, "aam-play: %s\n", timing.error());
             status = 1;
         }
     }
