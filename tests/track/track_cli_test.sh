@@ -24,6 +24,8 @@ clip=$data/video/franck/clip.mp4
 frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$clip")
 [ "$frames" -gt 20 ] || fail "the clip has only $frames frames"
 
+ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/clip.y4m"
+
 # The pipe a user writes: ffmpeg -> aam-track --input -.
 ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p - |
   "$track" "$tmp/franck.aam" --input - --params-out "$tmp/c.txt" --landmarks-out "$tmp/points.txt" \
@@ -45,6 +47,31 @@ head -c 8 "$tmp/residual.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "res
 "$play" --model "$tmp/franck.aamq" --params-file "$tmp/c.txt" --size 120x120 -o "$tmp/avatar.y4m" 2>"$tmp/play.log" ||
   { cat "$tmp/play.log" >&2; fail "aam-play did not play the tracked parameters"; }
 grep -q "$frames frames 120x120" "$tmp/play.log" || fail "aam-play: $(cat "$tmp/play.log")"
+
+# The stream in a file plays as many frames as were tracked, on this man's model only.
+"$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/clip.aams" 2>/dev/null
+"$play" --model "$tmp/franck.aamq" --stream-file "$tmp/clip.aams" --size 96x96 -o "$tmp/from-file.y4m" 2>"$tmp/file.log" ||
+  { cat "$tmp/file.log" >&2; fail "the stream file did not play"; }
+grep -q "^aam-play: $frames frames 96x96" "$tmp/file.log" || fail "the stream file: $(cat "$tmp/file.log")"
+other=$(dirname "$0")/../runtime/fixtures/cootes-colour.aamq
+expect_error "stream is for model" "$play" --model "$other" --stream-file "$tmp/clip.aams" -o "$tmp/wrong.y4m"
+
+# The avatar call over loopback: aam-play listens (port 0: a free one, printed with -v), aam-track
+# tracks the clip at 25 fps and streams to it; the player must have received every tracked frame
+# and refused none.
+"$play" --model "$tmp/franck.aamq" --input stream:0 --fps 50 --size 96x96 --timeout 20 -o "$tmp/call.y4m" -v \
+  2>"$tmp/call.log" &
+player=$!
+for _ in $(seq 100); do grep -q "avatar stream on" "$tmp/call.log" && break; sleep 0.1; done
+port=$(sed -n 's/.*avatar stream on 127.0.0.1:\([0-9]*\).*/\1/p' "$tmp/call.log")
+[ -n "$port" ] || { kill "$player"; cat "$tmp/call.log" >&2; fail "aam-play did not say its stream port"; }
+"$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --fps 25 --stream "127.0.0.1:$port" 2>"$tmp/send.log" ||
+  { kill "$player"; cat "$tmp/send.log" >&2; fail "aam-track --stream failed"; }
+sent=$(sed -n 's/.*avatar stream: \([0-9]*\) frames in.*/\1/p' "$tmp/send.log")
+kill -TERM "$player"; wait "$player" || true
+received=$(sed -n 's/.*avatar stream: \([0-9]*\) frames received, \([0-9]*\) lost, \([0-9]*\) packets refused.*/\1 \2 \3/p' "$tmp/call.log")
+echo "loopback call: $sent frames sent, received/lost/refused: $received"
+[ "$received" = "$sent 0 0" ] || { cat "$tmp/call.log" >&2; fail "the loopback call lost frames: sent $sent, got $received"; }
 
 # Forward then backward through the clip: with no ground truth, the end must come back to the start.
 ffmpeg -nostdin -loglevel error -i "$clip" -filter_complex "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1" \
