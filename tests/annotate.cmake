@@ -4,6 +4,7 @@ if(TARGET aam_annotate)
   aam_add_test(annotate_tests
     SOURCES annotate/annotate_server_test.cpp annotate/annotate_hostile_test.cpp
             annotate/landmark_template_test.cpp annotate/model_start_shape_test.cpp
+            annotate/annotate_goal_test.cpp annotate/annotate_proposal_test.cpp
     LIBS aam_annotate PkgConfig::CPP_HTTPLIB)
   target_include_directories(annotate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/annotate)
   # The SIGTERM test runs the real program.

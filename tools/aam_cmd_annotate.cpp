@@ -1,5 +1,6 @@
 // `aam annotate DIR`: serves a local web page to mark and correct the landmarks of the photos
-// in DIR (docs/annotate.md). Stops on Ctrl+C or SIGTERM.
+// in DIR (docs/annotate.md), proposing them by fitting a model (--model, or one trained as the
+// photos are marked). Stops on Ctrl+C or SIGTERM.
 #include "commands.h"
 
 #include "annotate_server.h"
@@ -22,6 +23,7 @@ struct AnnotateArgs {
     std::string template_name;
     std::string model;
     int port = 8321;
+    int bootstrap = 5;
     std::string bind = "127.0.0.1";
 };
 
@@ -32,6 +34,8 @@ ServerOptions serverOptions(const AnnotateArgs& args)
     o.dir = args.dir;
     o.host = args.bind;
     o.port = args.port;
+    o.bootstrap = args.bootstrap;
+    o.model_path = args.model;
     o.web_dir = findWebDir(std::filesystem::read_symlink("/proc/self/exe"));
     if (args.model.empty()) {
         o.landmark_template = resolveTemplate(args.template_name.empty() ? "cootes58" : args.template_name);
@@ -86,8 +90,13 @@ AAM_COMMAND(80, "annotate", "serve a local web page to mark and correct the land
                     ->check(CLI::ExistingDirectory);
                 app.add_option("--template", args->template_name,
                                "cootes58 (default), ibug68, or a template file (docs/annotate.md)");
-                app.add_option("--model", args->model, "start shapes from this trained model's mean shape")
+                app.add_option("--model", args->model,
+                               "propose points by fitting this trained model to each photo as it opens")
                     ->check(CLI::ExistingFile);
+                app.add_option("--bootstrap", args->bootstrap,
+                               "without --model: train a model once K photos are marked, retrain after each save")
+                    ->capture_default_str()
+                    ->check(CLI::Range(2, 100000));
                 app.add_option("--port", args->port, "port to listen on (0: any free port)")
                     ->capture_default_str()
                     ->check(CLI::Range(0, 65535));

@@ -10,9 +10,12 @@ add_library(aam_annotate STATIC
   builtin_templates.cpp
   image_folder.cpp
   landmark_template.cpp
-  points_json.cpp)
+  patch_refine.cpp
+  points_json.cpp
+  proposer.cpp
+  shape_check.cpp)
 target_include_directories(aam_annotate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(aam_annotate PUBLIC aam_model nlohmann_json::nlohmann_json
+target_link_libraries(aam_annotate PUBLIC aam_model aam_fit nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
 target_compile_definitions(aam_annotate PRIVATE
   AAM_ANNOTATE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")

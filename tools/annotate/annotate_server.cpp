@@ -4,6 +4,7 @@
 #include "file_io.h"
 #include "image_folder.h"
 #include "points_json.h"
+#include "proposer.h"
 
 #include <httplib.h>
 
@@ -12,6 +13,7 @@
 #include <atomic>
 #include <cctype>
 #include <cstdlib>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -103,10 +105,96 @@ bool hasBody(const httplib::Request& req)
 // The routes that take a body; every other request with one is refused before it is read.
 bool takesBody(const httplib::Request& req)
 {
-    return req.method == "PUT" && (req.path.rfind("/api/points/", 0) == 0 || req.path.rfind("/api/draft/", 0) == 0);
+    return (req.method == "PUT" && (req.path.rfind("/api/points/", 0) == 0 || req.path.rfind("/api/draft/", 0) == 0)) ||
+           (req.method == "POST" && req.path.rfind("/api/fit/", 0) == 0);
 }
 
 // Answers and closes the connection, so that a body left unread is never taken for a request.
+// A tiny icon (an eye over a face outline), so the browser's own /favicon.ico request finds one.
+const char kFavicon[] =
+    "<svg xmlns='http://www.w3.org/2000/svg' viewBox='0 0 32 32'>"
+    "<rect width='32' height='32' rx='6' fill='#272a30'/>"
+    "<ellipse cx='16' cy='17' rx='10' ry='12' fill='none' stroke='#4ec9ff' stroke-width='2'/>"
+    "<circle cx='12' cy='14' r='2' fill='#ff5a4e'/><circle cx='20' cy='14' r='2' fill='#ff5a4e'/>"
+    "<path d='M11 22q5 4 10 0' fill='none' stroke='#4ec9ff' stroke-width='2'/></svg>";
+
+[[noreturn]] void badRequest(const std::string& message) { throw RequestError{400, message}; }
+
+// The fit request's body: {"start": "open"|"automatic"|"box"|"previous"|"points", "box": [x, y, w, h],
+// "points": [[x, y] | null, ...], "fixed": [i, ...]}; every field checked (it comes from the network).
+struct FitRequest {
+    std::string start = "open";
+    cv::Rect2d box;
+    EditPoints points;
+    std::vector<int> fixed;
+};
+
+FitRequest parseFitRequest(const std::string& body, int point_count)
+{
+    FitRequest r;
+    if (body.empty())
+        return r;
+    json doc;
+    try {
+        doc = json::parse(body);
+    } catch (const std::exception&) {
+        badRequest("the fit request is not JSON");
+    }
+    if (!doc.is_object())
+        badRequest("the fit request must be a JSON object");
+    if (doc.contains("start")) {
+        if (!doc["start"].is_string())
+            badRequest("\"start\" must be a string");
+        r.start = doc["start"].get<std::string>();
+    }
+    static const char* const kStarts[] = {"open", "automatic", "box", "previous", "points"};
+    if (std::none_of(std::begin(kStarts), std::end(kStarts), [&](const char* k) { return r.start == k; }))
+        badRequest("\"start\" must be open, automatic, box, previous or points");
+    if (r.start == "box") {
+        const json& b = doc.contains("box") ? doc["box"] : json();
+        if (!b.is_array() || b.size() != 4 || !std::all_of(b.begin(), b.end(), [](const json& v) { return v.is_number(); }))
+            badRequest("\"box\" must be [x, y, width, height]");
+        r.box = cv::Rect2d(b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>());
+        if (!std::isfinite(r.box.x) || !std::isfinite(r.box.y) || !(r.box.width >= 8 && r.box.height >= 8) ||
+            !std::isfinite(r.box.width) || !std::isfinite(r.box.height))
+            badRequest("the box must be finite and at least 8 pixels wide and high");
+    }
+    if (r.start == "points") {
+        r.points = parsePointsBody(json{{"points", doc.contains("points") ? doc["points"] : json()}}.dump(), true);
+        if (int(r.points.size()) != point_count)
+            badRequest("expected " + std::to_string(point_count) + " points, got " + std::to_string(r.points.size()));
+        if (doc.contains("fixed")) {
+            const json& f = doc["fixed"];
+            if (!f.is_array())
+                badRequest("\"fixed\" must be a list of point indices");
+            for (const json& i : f) {
+                if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<long long>() >= point_count)
+                    badRequest("a fixed point index is not a point of the template");
+                const int k = int(i.get<long long>());
+                if (!r.points[std::size_t(k)])
+                    badRequest("fixed point " + std::to_string(k) + " is not placed");
+                r.fixed.push_back(k);
+            }
+        }
+        const int placed = int(std::count_if(r.points.begin(), r.points.end(), [](const auto& p) { return p.has_value(); }));
+        if (placed < 3)
+            badRequest("a fit from points needs at least 3 placed points");
+        if (placed < point_count && r.fixed.empty())
+            badRequest("points not placed need fixed points to place them by");
+    }
+    return r;
+}
+
+Shape toShape(const EditPoints& points)
+{
+    Shape s(2 * Eigen::Index(points.size()));
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        s[2 * Eigen::Index(k)] = points[k] ? points[k]->x : NAN;
+        s[2 * Eigen::Index(k) + 1] = points[k] ? points[k]->y : NAN;
+    }
+    return s;
+}
+
 void refuseAndClose(httplib::Response& res, const std::string& message, int status)
 {
     res.set_header("Connection", "close");
@@ -118,6 +206,7 @@ void refuseAndClose(httplib::Response& res, const std::string& message, int stat
 struct AnnotateServer::Impl {
     ServerOptions options;
     ImageFolder folder;
+    Proposer proposer;
     json template_json;
     std::map<std::string, PageFile> page;
     httplib::Server http;
@@ -125,13 +214,105 @@ struct AnnotateServer::Impl {
     std::atomic<bool> stopping{false};
 
     explicit Impl(ServerOptions o)
-        : options(std::move(o)), folder(options.dir, options.landmark_template.pointCount())
+        : options(std::move(o)),
+          folder(options.dir, options.landmark_template.pointCount(), options.landmark_template.mean_shape)
     {
         template_json = templateToJson(options.landmark_template);
         template_json["start_shape_source"] = options.start_shape_source;
         for (const auto& [name, type] : kPageFiles)
             page[name] = {readFileText((options.web_dir / name).string()), type};
+        if (!options.model_path.empty())
+            proposer.useModelFile(options.model_path);
+        retrain();
         routes();
+    }
+
+    // Train as you go: a model of every done photo, once there are `bootstrap` of them.
+    void retrain()
+    {
+        const auto marked = folder.markedPhotos();
+        if (options.model_path.empty() && int(marked.size()) < std::max(options.bootstrap, 2))
+            return;
+        std::vector<AnnotatedImage> images;
+        for (const MarkedPhoto& m : marked) {
+            AnnotatedImage image;
+            image.name = fs::path(m.name).stem().string();
+            image.image_path = m.image.string();
+            image.landmark_path = m.landmarks.string();
+            images.push_back(std::move(image));
+        }
+        proposer.train(std::move(images));
+    }
+
+    json modelJson() const
+    {
+        const Proposer::Status st = proposer.status();
+        const int marked = int(folder.markedPhotos().size());
+        json j = {{"has_model", st.has_model}, {"photos", st.photos}, {"source", st.source},
+                  {"training", st.training}, {"trainings", st.trainings}, {"train_ms", st.last_train_ms},
+                  {"marked", marked}, {"bootstrap", options.model_path.empty() ? options.bootstrap : 0},
+                  {"error", st.error}};
+        return j;
+    }
+
+    // The photo to start from for "previous": the nearest one before NAME whose marks are done.
+    std::string previousMarked(const std::string& name) const
+    {
+        std::string found;
+        for (const ImageInfo& info : folder.list()) {
+            if (info.name >= name)
+                break;
+            if (info.state == MarkState::Done)
+                found = info.name;
+        }
+        return found;
+    }
+
+    json fit(const std::string& name, const FitRequest& r)
+    {
+        const fs::path photo = folder.imagePath(name);
+        const ImageSize size = folder.imageSize(name);
+        if (!proposer.current())
+            throw RequestError{409, options.model_path.empty()
+                                        ? "no model yet: it is trained once " + std::to_string(options.bootstrap) +
+                                              " photos are marked"
+                                        : "the model is not loaded"};
+        ProposalStart start;
+        std::string from = r.start;
+        std::string previous = r.start == "open" || r.start == "previous" ? previousMarked(name) : "";
+        if (r.start == "previous" && previous.empty())
+            throw RequestError{409, "no photo before " + name + " is marked"};
+        if (r.start == "box") {
+            start.kind = ProposalStart::Kind::Box;
+            start.box = r.box;
+        } else if (r.start == "points") {
+            start.kind = ProposalStart::Kind::Points;
+            start.points = toShape(r.points);
+            start.fixed = r.fixed;
+        } else if (!previous.empty()) {
+            start.kind = ProposalStart::Kind::Points;
+            start.points = toShape(folder.loadSaved(previous).points);
+            from = "previous " + previous;
+        } else {
+            from = "automatic";
+        }
+        Proposal p = proposer.propose(photo.string(), start);
+        json points = json::array();
+        for (int k = 0; k < pointCount(p.points); ++k)
+            points.push_back({std::clamp(p.points[2 * k], 0.0, double(size.width)),
+                              std::clamp(p.points[2 * k + 1], 0.0, double(size.height))});
+        return {{"name", name}, {"points", points}, {"residual", p.residual}, {"converged", p.converged},
+                {"confidence", p.good ? "good" : "uncertain"}, {"iterations", p.iterations},
+                {"milliseconds", p.milliseconds}, {"start", from}, {"refined", p.refined},
+                {"model", {{"photos", p.model_photos}, {"source", p.model_source}}}};
+    }
+
+    std::string stateOf(const std::string& name) const
+    {
+        for (const ImageInfo& info : folder.list())
+            if (info.name == name)
+                return markStateName(info.state);
+        return "none";
     }
 
     // Runs a handler, turning refusals into JSON errors with their status.
@@ -248,7 +429,8 @@ struct AnnotateServer::Impl {
                 LoadedPoints loaded = folder.load(name);
                 sendJson(res, {{"name", name}, {"width", size.width}, {"height", size.height},
                                {"points", pointsJson(loaded.points)}, {"source", loaded.source},
-                               {"note", loaded.note}});
+                               {"note", loaded.note}, {"has_saved", loaded.has_saved},
+                               {"shape_distance", loaded.shape_distance}, {"implausible", loaded.implausible}});
             });
         });
         // Bodies are read by the handlers themselves, through readBody's limit.
@@ -261,7 +443,8 @@ struct AnnotateServer::Impl {
                 if (!readBody(reader, body, res))
                     return;
                 folder.save(name, parsePointsBody(body, false));
-                sendJson(res, {{"name", name}, {"state", "done"}});
+                retrain();
+                sendJson(res, {{"name", name}, {"state", stateOf(name)}});
             });
         });
         http.Put(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res,
@@ -272,9 +455,38 @@ struct AnnotateServer::Impl {
                 std::string body;
                 if (!readBody(reader, body, res))
                     return;
-                folder.saveDraft(name, parsePointsBody(body, true));
-                sendJson(res, {{"name", name}, {"state", "partial"}});
+                const MarkState state = folder.saveDraft(name, parsePointsBody(body, true));
+                sendJson(res, {{"name", name}, {"state", markStateName(state)}});
             });
+        });
+        // Revert to saved: the draft goes, the saved points come back.
+        http.Delete(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
+            guarded(res, [&] {
+                const std::string name = req.matches[1];
+                const MarkState state = folder.removeDraft(name);
+                const LoadedPoints saved = folder.loadSaved(name);
+                sendJson(res, {{"name", name}, {"state", markStateName(state)}, {"points", pointsJson(saved.points)},
+                               {"source", saved.source}, {"note", saved.note}});
+            });
+        });
+        http.Get("/api/model", [this](const httplib::Request&, httplib::Response& res) {
+            guarded(res, [&] { sendJson(res, modelJson()); });
+        });
+        http.Post(R"(/api/fit/(.*))", [this](const httplib::Request& req, httplib::Response& res,
+                                            const httplib::ContentReader& reader) {
+            guarded(res, [&] {
+                const std::string name = req.matches[1];
+                folder.imagePath(name);
+                std::string body;
+                if (!readBody(reader, body, res))
+                    return;
+                const FitRequest r = parseFitRequest(body, options.landmark_template.pointCount());
+                sendJson(res, fit(name, r));
+            });
+        });
+        http.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) {
+            res.set_header("Cache-Control", "max-age=86400");
+            res.set_content(kFavicon, "image/svg+xml");
         });
     }
 
@@ -318,6 +530,8 @@ void AnnotateServer::stop()
 }
 
 bool AnnotateServer::running() const { return impl_->http.is_running(); }
+
+void AnnotateServer::waitForTraining() const { impl_->proposer.waitIdle(); }
 
 fs::path findWebDir(const fs::path& exe)
 {

@@ -19,6 +19,10 @@ struct ServerOptions {
     std::string host = "127.0.0.1";
     int port = 0;                       // 0: any free port
     std::size_t max_body_bytes = 64 * 1024;
+    // Proposals (docs/annotate.md): a model file fitted to each photo, or, without one, a model
+    // of the folder's marked photos, trained once `bootstrap` are marked and after every save.
+    std::string model_path;
+    int bootstrap = 5;
 };
 
 class AnnotateServer {
@@ -36,6 +40,8 @@ public:
     void stop();
     // True once run() accepts connections.
     bool running() const;
+    // Blocks until no model is being trained or waits to be (tests, the goal benchmark).
+    void waitForTraining() const;
 
 private:
     struct Impl;

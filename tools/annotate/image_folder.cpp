@@ -2,6 +2,7 @@
 
 #include "error.h"
 #include "file_io.h"
+#include "shape_check.h"
 
 #include <algorithm>
 #include <cctype>
@@ -130,6 +131,7 @@ const char* markStateName(MarkState s)
     case MarkState::None: return "none";
     case MarkState::Partial: return "partial";
     case MarkState::Done: return "done";
+    case MarkState::Implausible: return "implausible";
     }
     return "none";
 }
@@ -141,8 +143,11 @@ bool isImageName(const std::string& name)
     return std::any_of(std::begin(kExtensions), std::end(kExtensions), [&](const char* e) { return ext == e; });
 }
 
-ImageFolder::ImageFolder(const fs::path& dir, int template_points) : template_points_(template_points)
+ImageFolder::ImageFolder(const fs::path& dir, int template_points, Shape template_mean)
+    : template_points_(template_points), template_mean_(std::move(template_mean))
 {
+    if (template_mean_.size() != 2 * template_points_)
+        template_mean_.resize(0);
     std::error_code ec;
     root_ = fs::canonical(dir, ec);
     if (ec || !fs::is_directory(root_))
@@ -227,7 +232,7 @@ void ImageFolder::noteSkipped(const std::string& name, const std::string& why) c
 MarkState ImageFolder::stateOf(const std::string& name, std::string& source) const
 {
     std::error_code ec;
-    if (!draftFolderIsLink() && fs::exists(draftPath(name), ec)) {
+    if (draftIsCurrent(name)) {
         source = "draft";
         return MarkState::Partial;
     }
@@ -238,14 +243,69 @@ MarkState ImageFolder::stateOf(const std::string& name, std::string& source) con
         source = ext + 1;
         try {
             auto real = existingInside(p);
-            // .asf coordinates are relative; the count does not depend on the size given here.
-            Shape s = readLandmarks(real->string(), 1, 1);
-            return pointCount(s) == template_points_ ? MarkState::Done : MarkState::Partial;
+            // .asf coordinates are relative: the shape is only scaled, which the check ignores.
+            Shape s = readLandmarks(real->string(), 1000, 1000);
+            return pointCount(s) == template_points_ ? judged(s) : MarkState::Partial;
         } catch (...) {
             return MarkState::Partial;  // unreadable or leading out: needs the user's attention
         }
     }
     return MarkState::None;
+}
+
+MarkState ImageFolder::judged(const Shape& shape) const
+{
+    if (template_mean_.size() == 0)
+        return MarkState::Done;
+    return procrustesDistance(shape, template_mean_) > kImplausibleDistance ? MarkState::Implausible : MarkState::Done;
+}
+
+bool ImageFolder::draftIsCurrent(const std::string& name) const
+{
+    std::error_code ec;
+    if (draftFolderIsLink() || !fs::exists(draftPath(name), ec))
+        return false;
+    const auto draft_time = fs::last_write_time(draftPath(name), ec);
+    for (const char* ext : {".pts", ".asf"}) {
+        std::error_code missing;
+        const auto saved_time = fs::last_write_time(siblingPath(name, ext), missing);
+        if (!missing)
+            return !ec && draft_time >= saved_time;
+    }
+    return true;
+}
+
+std::vector<MarkedPhoto> ImageFolder::markedPhotos() const
+{
+    std::vector<MarkedPhoto> out;
+    for (const ImageInfo& info : list()) {
+        std::string source;
+        // The saved file's state, even while a draft is being edited over it.
+        if (info.state == MarkState::Partial && info.source == "draft") {
+            bool saved_done = false;
+            for (const char* ext : {".pts", ".asf"}) {
+                std::error_code ec;
+                const fs::path p = siblingPath(info.name, ext);
+                if (!fs::exists(p, ec))
+                    continue;
+                try {
+                    Shape s = readLandmarks(existingInside(p)->string(), 1000, 1000);
+                    saved_done = pointCount(s) == template_points_ && judged(s) == MarkState::Done;
+                    source = ext + 1;
+                } catch (...) {
+                }
+                break;
+            }
+            if (!saved_done)
+                continue;
+        } else if (info.state == MarkState::Done) {
+            source = info.source;
+        } else {
+            continue;
+        }
+        out.push_back({info.name, imagePath(info.name), siblingPath(info.name, source == "asf" ? ".asf" : ".pts")});
+    }
+    return out;
 }
 
 ImageFolder::BrowserImage ImageFolder::browserImage(const std::string& name) const
@@ -288,29 +348,57 @@ ImageSize ImageFolder::imageSize(const std::string& name)
 
 LoadedPoints ImageFolder::load(const std::string& name)
 {
+    LoadedPoints saved = loadSaved(name);
+    if (draftFolderIsLink()) {
+        saved.note = std::string(kDraftFolder) + " is a symbolic link; its drafts are not read; " + saved.note;
+        return saved;
+    }
+    auto draft = existingInside(draftPath(name));
+    if (!draft)
+        return saved;
+    if (!draftIsCurrent(name)) {
+        saved.note = "an older unsaved draft is set aside: the saved file is newer; " + saved.note;
+        return saved;
+    }
+    try {
+        LoadedPoints out = saved;
+        out.points = parseDraft(readFileText(draft->string()), template_points_);
+        out.source = "draft";
+        out.implausible = false;
+        out.shape_distance = -1;
+        out.note = saved.has_saved ? "an unsaved draft is shown, not the saved " + std::string(saved.source == "asf" ? ".asf" : ".pts") +
+                                         " file (Revert to saved shows that); "
+                                   : "";
+        return out;
+    } catch (const std::exception& e) {
+        saved.note = "the unsaved draft could not be read (" + std::string(e.what()) + "); " + saved.note;
+        return saved;
+    }
+}
+
+LoadedPoints ImageFolder::loadSaved(const std::string& name)
+{
     const ImageSize size = imageSize(name);
     LoadedPoints out{EditPoints(std::size_t(template_points_)), "", ""};
-    if (draftFolderIsLink())
-        out.note = std::string(kDraftFolder) + " is a symbolic link; its drafts are not read; ";
-    else if (auto draft = existingInside(draftPath(name))) {
-        try {
-            out.points = parseDraft(readFileText(draft->string()), template_points_);
-            out.source = "draft";
-            return out;
-        } catch (const std::exception& e) {
-            out.note = "the unsaved draft could not be read (" + std::string(e.what()) + "); ";
-        }
-    }
     for (const char* ext : {".pts", ".asf"}) {
         auto file = existingInside(siblingPath(name, ext));
         if (!file)
             continue;
         try {
-            EditPoints points = fromShape(readLandmarks(file->string(), size.width, size.height));
+            const Shape shape = readLandmarks(file->string(), size.width, size.height);
+            EditPoints points = fromShape(shape);
             out.source = ext + 1;
+            out.has_saved = true;
             if (int(points.size()) != template_points_)
                 out.note += file->filename().string() + " has " + std::to_string(points.size()) +
                             " points, the template " + std::to_string(template_points_) + "; ";
+            else if (template_mean_.size() > 0) {
+                out.shape_distance = procrustesDistance(shape, template_mean_);
+                out.implausible = out.shape_distance > kImplausibleDistance;
+                if (out.implausible)
+                    out.note += file->filename().string() + " does not look like a face of this template (its points may be "
+                                "in another scheme's order): check it before training on it; ";
+            }
             points.resize(std::size_t(template_points_));
             out.points = std::move(points);
         } catch (const aam::Error& e) {
@@ -358,16 +446,35 @@ void ImageFolder::save(const std::string& name, const EditPoints& points)
     fs::remove(draftPath(name), ec);
 }
 
-void ImageFolder::saveDraft(const std::string& name, const EditPoints& points)
+MarkState ImageFolder::removeDraft(const std::string& name)
+{
+    imagePath(name);
+    requireOwnDraftFolder();
+    std::error_code ec;
+    fs::remove(draftPath(name), ec);
+    std::string source;
+    return stateOf(name, source);
+}
+
+MarkState ImageFolder::saveDraft(const std::string& name, const EditPoints& points)
 {
     check(name, points, false);
     requireOwnDraftFolder();
+    const LoadedPoints saved = loadSaved(name);
+    const bool same_as_saved = saved.has_saved && saved.points.size() == points.size() &&
+                               std::equal(points.begin(), points.end(), saved.points.begin(), [](const auto& a, const auto& b) {
+                                   return a.has_value() == b.has_value() && (!a || (std::abs(a->x - b->x) < 1e-9 &&
+                                                                                    std::abs(a->y - b->y) < 1e-9));
+                               });
+    if ((countOf(points) == 0 && !saved.has_saved) || same_as_saved)
+        return removeDraft(name);
     const fs::path folder = root_ / kDraftFolder;
     std::error_code ec;
     fs::create_directory(folder, ec);
     if (!existingInside(folder))
         refuse(500, "cannot create the draft folder " + folder.string() + ": " + ec.message());
     writeFileAtomic(draftPath(name).string(), draftJson(points).dump() + "\n");
+    return MarkState::Partial;
 }
 
 }  // namespace aam::annotate

@@ -23,7 +23,9 @@ struct RequestError {
     std::string message;
 };
 
-enum class MarkState { None, Partial, Done };
+// Implausible: complete, but far from a face of the template (shape_check.h): not "done", and
+// not trained on.
+enum class MarkState { None, Partial, Done, Implausible };
 const char* markStateName(MarkState s);
 
 // Points as the page edits them: one entry per template point, empty while not placed yet.
@@ -42,6 +44,15 @@ struct LoadedPoints {
     EditPoints points;  // template-sized
     std::string source; // "draft", "pts", "asf" or ""
     std::string note;   // e.g. a point-count mismatch, shown to the user
+    bool has_saved = false;       // a .pts or .asf exists (a draft may be shown instead of it)
+    double shape_distance = -1;   // procrustesDistance to the template mean (-1: not complete)
+    bool implausible = false;     // shape_distance beyond kImplausibleDistance
+};
+
+// A photo whose landmarks are done: what the trainer reads.
+struct MarkedPhoto {
+    std::string name;
+    std::filesystem::path image, landmarks;
 };
 
 struct ImageSize {
@@ -51,7 +62,8 @@ struct ImageSize {
 class ImageFolder {
 public:
     // Throws aam::Error when `dir` is not a readable folder.
-    ImageFolder(const std::filesystem::path& dir, int template_points);
+    // `template_mean` (any frame; empty: no shape check) judges complete shapes plausible.
+    ImageFolder(const std::filesystem::path& dir, int template_points, Shape template_mean = {});
 
     const std::filesystem::path& root() const { return root_; }
 
@@ -73,14 +85,27 @@ public:
     ImageSize imageSize(const std::string& name);
 
     // The points to start editing from: the draft, else the .pts, else the .asf beside the image.
+    // A draft older than the .pts (saved since, by another page or program) is set aside, with
+    // a note; a draft shown over a saved file says so in the note.
     LoadedPoints load(const std::string& name);
+
+    // The saved points only (.pts, else .asf), ignoring any draft; template-sized.
+    LoadedPoints loadSaved(const std::string& name);
+
+    // The photos whose saved landmarks are done (plausible, the template's count), by name.
+    std::vector<MarkedPhoto> markedPhotos() const;
 
     // Saves complete points as NAME's .pts (atomic) and drops its draft. Checks count, finiteness
     // and that every point lies inside the image before touching the disk. Throws RequestError.
     void save(const std::string& name, const EditPoints& points);
 
-    // Keeps unfinished points (same checks, unplaced points allowed) in the draft folder.
-    void saveDraft(const std::string& name, const EditPoints& points);
+    // Keeps unfinished points (same checks, unplaced points allowed) in the draft folder. A draft
+    // with no point placed on a photo with no saved file, or equal to the saved file, is removed instead: it would only shadow
+    // the saved state. Returns the photo's state afterwards.
+    MarkState saveDraft(const std::string& name, const EditPoints& points);
+
+    // Drops the photo's draft (revert to saved); its state afterwards.
+    MarkState removeDraft(const std::string& name);
 
 private:
     std::filesystem::path siblingPath(const std::string& name, const char* extension) const;
@@ -93,9 +118,14 @@ private:
     void noteSkipped(const std::string& name, const std::string& why) const;
     void check(const std::string& name, const EditPoints& points, bool need_all);
     MarkState stateOf(const std::string& name, std::string& source) const;
+    // Whether NAME's draft exists and is not older than its saved landmarks.
+    bool draftIsCurrent(const std::string& name) const;
+    // Done or Implausible for a complete shape.
+    MarkState judged(const Shape& shape) const;
 
     std::filesystem::path root_;
     int template_points_;
+    Shape template_mean_;
     struct CachedSize {
         std::filesystem::file_time_type mtime;
         ImageSize size;

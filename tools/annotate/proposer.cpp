@@ -1,0 +1,300 @@
+#include "proposer.h"
+
+#include "detect.h"
+#include "error.h"
+#include "procrustes.h"
+
+#include <Eigen/Cholesky>
+#include <opencv2/imgproc.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+namespace aam::annotate {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point begin)
+{
+    return std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
+}
+
+// How much more a point the person fixed counts than another when the start is made through
+// them (the others are only where the fit should begin) and after the fit (the others are the
+// fit's: they count too). Chosen on annotate_proposal_test.cpp's photo; docs/annotate.md.
+constexpr double kStartFixedWeight = 1e4;
+// 1: 4.04 px for the other points, 3: 3.98, 10: 3.89, 30: 4.09 (as without fixed points),
+// 100: 5.06 (the fit's information is lost), 10^4: 9.84 (only the model through them).
+constexpr double kFinalFixedWeight = 10;
+
+}  // namespace
+
+Shape shapeThroughFixed(const AamModel& model, const Shape& points, const std::vector<int>& fixed, double fixed_weight)
+{
+    const int n = model.pointCount();
+    const LinearModel& sm = model.shape;
+    // Every point counts once, a fixed one kFixedWeight times; a point with no value (NaN: not
+    // placed) not at all.
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
+    for (int k : fixed)
+        w[k] = fixed_weight;
+    Shape known = points;
+    for (int k = 0; k < n; ++k)
+        if (!std::isfinite(points[2 * k]) || !std::isfinite(points[2 * k + 1])) {
+            w[k] = 0;
+            known[2 * k] = known[2 * k + 1] = 0;
+        }
+    Eigen::VectorXd wc(2 * n);
+    for (int k = 0; k < n; ++k)
+        wc[2 * k] = wc[2 * k + 1] = w[k];
+    // The modes' prior: a point is taken as measured to about one reference pixel.
+    const Eigen::VectorXd precision = sm.variances.cwiseInverse();
+    const Mat normal = sm.basis.transpose() * wc.asDiagonal() * sm.basis + Mat(precision.asDiagonal());
+    const Eigen::LDLT<Mat> solver(normal);
+    const Eigen::VectorXd sd = sm.variances.cwiseSqrt();
+    Shape frame_shape = sm.mean;
+    Similarity to_frame;
+    // Pose and modes alternately: each step can only lower the weighted distance.
+    for (int round = 0; round < 15; ++round) {
+        to_frame = alignSimilarity(known, frame_shape, w);
+        const Shape target = applySimilarity(to_frame, known);
+        Eigen::VectorXd b = solver.solve(sm.basis.transpose() * wc.cwiseProduct(target - sm.mean));
+        b = b.cwiseMax(-3 * sd).cwiseMin(3 * sd);
+        frame_shape = sm.mean + sm.basis * b;
+    }
+    Shape out = applySimilarity(inverseSimilarity(to_frame), frame_shape);
+    for (int k : fixed) {
+        out[2 * k] = points[2 * k];
+        out[2 * k + 1] = points[2 * k + 1];
+    }
+    return out;
+}
+
+Proposer::Proposer(ProposerOptions options) : options_(std::move(options))
+{
+    // A fit's products are small; Eigen's threads would only wait for each other (as `aam fit`).
+    Eigen::setNbThreads(1);
+    worker_ = std::thread([this] { work(); });
+}
+
+Proposer::~Proposer()
+{
+    {
+        std::lock_guard lock(mutex_);
+        quit_ = true;
+    }
+    changed_.notify_all();
+    worker_.join();
+}
+
+void Proposer::useModelFile(const std::string& path)
+{
+    auto pm = std::make_shared<ProposalModel>();
+    pm->model = loadModel(path);
+    pm->fit = fit::buildFitModel(pm->model);
+    pm->source = "model " + std::filesystem::path(path).filename().string();
+    std::lock_guard lock(mutex_);
+    model_ = std::move(pm);
+    from_file_ = true;
+}
+
+void Proposer::train(std::vector<AnnotatedImage> marked)
+{
+    {
+        std::lock_guard lock(mutex_);
+        pending_ = std::move(marked);
+    }
+    changed_.notify_all();
+}
+
+namespace {
+
+// The marked photos in grey with their marks, for the refinement; unreadable ones left out.
+std::vector<MarkedReference> readReferences(const std::vector<AnnotatedImage>& images)
+{
+    std::vector<MarkedReference> out;
+    for (const AnnotatedImage& image : images) {
+        try {
+            cv::Mat grey;
+            AnnotatedImage read = readAnnotatedImage(image.image_path, image.landmark_path, &grey, 1);
+            out.push_back({image.image_path, grey, read.points});
+        } catch (const std::exception&) {
+            // changed or removed since it was listed: the next save reads the folder again
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+void Proposer::work()
+{
+    std::unique_lock lock(mutex_);
+    for (;;) {
+        changed_.wait(lock, [this] { return quit_ || pending_; });
+        if (quit_)
+            return;
+        std::vector<AnnotatedImage> images = std::move(*pending_);
+        pending_.reset();
+        busy_ = true;
+        const bool from_file = from_file_;
+        lock.unlock();
+        std::shared_ptr<ProposalModel> pm;
+        std::string error;
+        auto references = std::make_shared<std::vector<MarkedReference>>(readReferences(images));
+        try {
+            const auto begin = Clock::now();
+            images.clear();
+            for (const MarkedReference& r : *references) {
+                AnnotatedImage image;
+                image.image_path = r.path;
+                image.name = std::filesystem::path(r.path).stem().string();
+                image.width = r.grey.cols;
+                image.height = r.grey.rows;
+                image.points = r.marks;
+                images.push_back(std::move(image));
+            }
+            if (!from_file) {  // with a model file only the references change
+                if (images.size() < 2)
+                    fail("fewer than two marked photos can be read");
+                // The photos were just decoded for the references: grey models train on those.
+                const ImageSource decoded = [&](const AnnotatedImage& image, int channels) {
+                    const std::size_t i = std::size_t(&image - images.data());
+                    return channels == 1 && i < references->size() ? (*references)[i].grey
+                                                                   : loadImage(image.image_path, channels);
+                };
+                pm = std::make_shared<ProposalModel>();
+                TrainReport report;
+                pm->model = aam::train(images, options_.train, report, {}, decoded);
+                pm->fit = fit::buildFitModel(pm->model);
+                pm->photos = int(images.size());
+                pm->source = "trained on " + std::to_string(images.size()) + " marked photos";
+                pm->train_ms = msSince(begin);
+            }
+        } catch (const std::exception& e) {
+            error = e.what();
+            pm.reset();
+        }
+        lock.lock();
+        busy_ = false;
+        error_ = error;
+        references_ = std::move(references);
+        if (pm) {
+            model_ = std::move(pm);
+            ++trainings_;
+        }
+        changed_.notify_all();
+    }
+}
+
+std::shared_ptr<const ProposalModel> Proposer::current() const
+{
+    std::lock_guard lock(mutex_);
+    return model_;
+}
+
+Proposer::Status Proposer::status() const
+{
+    std::lock_guard lock(mutex_);
+    Status s;
+    s.has_model = bool(model_);
+    s.photos = model_ ? model_->photos : 0;
+    s.source = model_ ? model_->source : "";
+    s.last_train_ms = model_ ? model_->train_ms : 0;
+    s.training = busy_ || pending_.has_value();
+    s.trainings = trainings_;
+    s.error = error_;
+    return s;
+}
+
+void Proposer::waitIdle() const
+{
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [this] { return !busy_ && !pending_; });
+}
+
+Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& start) const
+{
+    std::shared_ptr<const ProposalModel> pm;
+    std::shared_ptr<const std::vector<MarkedReference>> references;
+    {
+        std::lock_guard lock(mutex_);
+        pm = model_;
+        references = references_;
+    }
+    if (!pm)
+        fail("no model to propose points with yet");
+    const auto begin = Clock::now();
+    const AamModel& model = pm->model;
+    const cv::Mat photo = loadImage(photo_path, model.channels);
+    const fit::ImagePyramid pyramid = fit::buildPyramid(pm->fit, photo, photo_path);
+    const int n = model.pointCount();
+    fit::FitResult r;
+    Shape points;
+    switch (start.kind) {
+    case ProposalStart::Kind::Automatic:
+        r = fit::fitAutomatic(pm->fit, pyramid, options_.fit);
+        points = r.points;
+        break;
+    case ProposalStart::Kind::Box:
+        r = fit::fitFrom(pm->fit, pyramid, fit::meanShapeInBox(model, start.box), options_.fit);
+        points = r.points;
+        break;
+    case ProposalStart::Kind::Points: {
+        if (pointCount(start.points) != n)
+            fail("the start has " + std::to_string(pointCount(start.points)) + " points, the model " +
+                 std::to_string(n));
+        if (start.fixed.empty()) {
+            r = fit::fitFrom(pm->fit, pyramid, start.points, options_.fit);
+            points = r.points;
+        } else {
+            // Through the fixed points, fitted, and through them again: the fit moves the
+            // others, the last solve brings the shape back onto the person's points.
+            r = fit::fitFrom(pm->fit, pyramid, shapeThroughFixed(model, start.points, start.fixed, kStartFixedWeight),
+                             options_.fit);
+            Shape fitted = r.points;
+            for (int k : start.fixed) {
+                fitted[2 * k] = start.points[2 * k];
+                fitted[2 * k + 1] = start.points[2 * k + 1];
+            }
+            points = shapeThroughFixed(model, fitted, start.fixed, kFinalFixedWeight);
+        }
+        break;
+    }
+    }
+    Proposal p;
+    if (options_.refine && references && !references->empty()) {
+        std::vector<const MarkedReference*> others;
+        for (const MarkedReference& r : *references)
+            if (r.path != photo_path)
+                others.push_back(&r);
+        cv::Mat grey;
+        if (photo.channels() == 1)
+            grey = photo;
+        else
+            cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+        std::vector<bool> moved;
+        Shape refined = refineByPatches(grey, points, others, options_.patches, &moved);
+        for (int k : start.fixed) {
+            refined[2 * k] = points[2 * k];
+            refined[2 * k + 1] = points[2 * k + 1];
+            moved[std::size_t(k)] = false;
+        }
+        p.refined = int(std::count(moved.begin(), moved.end(), true));
+        points = refined;
+    }
+    p.points = points;
+    p.residual = r.residual;
+    p.converged = r.converged;
+    p.good = r.converged && r.residual <= options_.good_residual;
+    p.iterations = r.iterations;
+    p.model_photos = pm->photos;
+    p.model_source = pm->source;
+    p.milliseconds = msSince(begin);
+    return p;
+}
+
+}  // namespace aam::annotate
