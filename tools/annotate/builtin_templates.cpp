@@ -4,6 +4,7 @@
 
 #include "error.h"
 
+#include <algorithm>
 #include <initializer_list>
 
 namespace aam::annotate {
@@ -67,6 +68,49 @@ struct GroupSpec {
     bool closed;
 };
 
+bool contains(const std::string& text, const char* part) { return text.find(part) != std::string::npos; }
+
+// Which part of its feature a point is, from where it sits in the mean shape: the corners of an
+// eye or the mouth are its leftmost and rightmost points, a lid or lip is above or below the line
+// between them; the chin is the jaw's lowest point. "" when the group has no such parts (nose).
+std::string partName(const std::string& group, const std::vector<int>& points, int k, const Shape& mean)
+{
+    auto x = [&](int i) { return mean[2 * i]; };
+    auto y = [&](int i) { return mean[2 * i + 1]; };
+    const auto [left, right] = std::minmax_element(points.begin(), points.end(), [&](int a, int b) { return x(a) < x(b); });
+    const bool image_left = contains(group, "image left");
+    const double t = x(*right) > x(*left) ? (x(k) - x(*left)) / (x(*right) - x(*left)) : 0.5;
+    const double line_y = y(*left) + t * (y(*right) - y(*left));
+    if (contains(group, "eye") && !contains(group, "eyebrow")) {
+        if (k == *left)
+            return image_left ? "outer corner" : "inner corner";
+        if (k == *right)
+            return image_left ? "inner corner" : "outer corner";
+        return y(k) < line_y ? "upper lid" : "lower lid";
+    }
+    if (contains(group, "eyebrow")) {
+        if (k == *left)
+            return image_left ? "outer end" : "inner end";
+        if (k == *right)
+            return image_left ? "inner end" : "outer end";
+        return "";
+    }
+    if (contains(group, "mouth") || contains(group, "lips")) {
+        if (k == *left)
+            return "corner (image left)";
+        if (k == *right)
+            return "corner (image right)";
+        return y(k) < line_y ? "upper lip" : "lower lip";
+    }
+    if (contains(group, "jaw")) {
+        const int chin = *std::max_element(points.begin(), points.end(), [&](int a, int b) { return y(a) < y(b); });
+        if (k == chin)
+            return "chin";
+        return x(k) < x(chin) ? "image left side" : "image right side";
+    }
+    return "";
+}
+
 LandmarkTemplate fromGroups(const char* name, std::initializer_list<GroupSpec> specs, const double* mean)
 {
     LandmarkTemplate t;
@@ -84,6 +128,10 @@ LandmarkTemplate fromGroups(const char* name, std::initializer_list<GroupSpec> s
     t.mean_shape = Shape(2 * t.pointCount());
     for (int i = 0; i < 2 * t.pointCount(); ++i)
         t.mean_shape[i] = mean[i];
+    for (const PointGroup& g : t.groups)
+        for (int k : g.points)
+            if (const std::string part = partName(g.name, g.points, k, t.mean_shape); !part.empty())
+                t.point_names[std::size_t(k)] += ", " + part;
     return t;
 }
 

@@ -17,7 +17,13 @@ const app = {
   points: [],      // [[x, y] | null], one per template point
   current: 0,      // the point the next click places (or moves)
   undo: [], redo: [],
+  history: {},     // per photo while the page is open: {undo, redo}
+  fixed: new Set(),  // points the person placed or moved on this photo: held by Fit
   dirty: false,    // changed since the last draft or save
+  edited: false,   // changed since the photo was opened, saved or reverted
+  model: null,     // /api/model
+  proposal: null,  // the fit shown on this photo: {photos, source, residual, confidence, start}
+  serverDown: false,
   boxMode: false,
   view: { s: 1, tx: 0, ty: 0 },
   draftTimer: null,
@@ -32,14 +38,47 @@ let writeQueue = Promise.resolve();
 async function request(method, url, body) {
   // keepalive: a draft sent as the page closes still arrives.
   const init = { method, headers: {}, keepalive: method !== 'GET' };
-  if (body !== undefined) {
-    init.headers['Content-Type'] = 'application/json';
-    init.body = JSON.stringify(body);
+  // Every write is sent as JSON (the server refuses others), a DELETE without a body too.
+  if (method !== 'GET') init.headers['Content-Type'] = 'application/json';
+  if (body !== undefined) init.body = JSON.stringify(body);
+  let res;
+  try {
+    res = await fetch(url, init);
+  } catch (e) {
+    serverDown();
+    throw new Error('the annotator server is not running');
   }
-  const res = await fetch(url, init);
+  if (app.serverDown) serverBack();
   const data = await res.json().catch(() => ({}));
   if (!res.ok) throw new Error(data.error || `${method} ${url}: HTTP ${res.status}`);
   return data;
+}
+
+// The server stopped: say so plainly, keep the page's state, and try again every 2 seconds.
+const DOWN_TEXT = 'The annotator server is not running: your last change is kept in this page; ' +
+  'start `aam annotate` again.';
+function serverDown() {
+  if (app.serverDown) return;
+  app.serverDown = true;
+  const banner = $('server-down');
+  banner.textContent = DOWN_TEXT;
+  banner.hidden = false;
+  const retry = async () => {
+    try {
+      await fetch('/api/model', { cache: 'no-store' });
+      serverBack();
+    } catch {
+      app.retryTimer = setTimeout(retry, 2000);
+    }
+  };
+  app.retryTimer = setTimeout(retry, 2000);
+}
+
+function serverBack() {
+  app.serverDown = false;
+  clearTimeout(app.retryTimer);
+  $('server-down').hidden = true;
+  if (app.dirty) saveDraft();
 }
 
 function queueWrite(method, url, body) {
@@ -65,6 +104,7 @@ function remember() {
 
 function changed() {
   app.dirty = true;
+  app.edited = true;
   clearTimeout(app.draftTimer);
   app.draftTimer = setTimeout(saveDraft, DRAFT_DELAY_MS);
   render();
@@ -88,8 +128,65 @@ function firstCurrent() {
 function placeCurrent(x, y) {
   remember();
   app.points[app.current] = [clampX(x), clampY(y)];
+  app.fixed.add(app.current);
   app.current = nextUnplaced(app.current);
   changed();
+}
+
+// The group (feature) a point belongs to: its points, or just the point when it has none.
+function groupOf(i) {
+  const g = app.template.groups.find((group) => group.points.includes(i));
+  return g ? g.points : [i];
+}
+
+// Moves a whole group by (dx, dy) image pixels from where it was (`from`: a copy of the points).
+function moveGroup(ids, from, dx, dy) {
+  for (const k of ids) if (from[k]) app.points[k] = [clampX(from[k][0] + dx), clampY(from[k][1] + dy)];
+  render();
+}
+
+// Scales the current point's group about its centre.
+function scaleGroup(factor) {
+  const ids = groupOf(app.current).filter((k) => app.points[k]);
+  if (!ids.length) return;
+  remember();
+  const cx = ids.reduce((s, k) => s + app.points[k][0], 0) / ids.length;
+  const cy = ids.reduce((s, k) => s + app.points[k][1], 0) / ids.length;
+  for (const k of ids) {
+    const [x, y] = app.points[k];
+    app.points[k] = [clampX(cx + (x - cx) * factor), clampY(cy + (y - cy) * factor)];
+  }
+  changed();
+}
+
+function clearAll() {
+  if (!placedCount()) return;
+  remember();
+  app.points = app.points.map(() => null);
+  app.fixed.clear();
+  app.current = 0;
+  app.proposal = null;
+  changed();
+  status('Cleared every point (Undo brings them back).');
+}
+
+// Revert to saved: the draft is dropped and the saved points (or none) come back; undoable.
+async function revertToSaved() {
+  if (app.index < 0) return;
+  const name = app.images[app.index].name;
+  clearTimeout(app.draftTimer);
+  await writeQueue;
+  const data = await queueWrite('DELETE', `/api/draft/${enc(name)}`, undefined);
+  remember();
+  app.points = data.points;
+  app.fixed.clear();
+  app.current = firstCurrent();
+  app.dirty = false;
+  app.edited = false;
+  app.proposal = null;
+  setState(name, data.state, data.source);
+  render();
+  status(data.source ? `Back to the saved ${data.source} file.` : 'Back to no points (nothing was saved).');
 }
 
 function movePoint(i, x, y) {
@@ -121,6 +218,7 @@ function nudge(dx, dy) {
   const p = app.points[app.current];
   if (!p) return;
   remember();
+  app.fixed.add(app.current);
   app.points[app.current] = [clampX(p[0] + dx), clampY(p[1] + dy)];
   changed();
 }
@@ -132,6 +230,9 @@ function fitToBox(x0, y0, x1, y1) {
   const [left, right] = [Math.min(x0, x1), Math.max(x0, x1)];
   const [top, bottom] = [Math.min(y0, y1), Math.max(y0, y1)];
   if (right - left < 5 || bottom - top < 5) return status('The box is too small: drag around the whole face.', true);
+  if (app.model && app.model.has_model && right - left >= 8 && bottom - top >= 8) {
+    return propose({ start: 'box', box: [left, top, right - left, bottom - top] });
+  }
   remember();
   app.points = mean.map(([u, v]) => [clampX(left + u * (right - left)), clampY(top + v * (bottom - top))]);
   app.current = 0;
@@ -151,6 +252,73 @@ async function copyPrevious() {
   status(`Copied the points of ${prev}.`);
 }
 
+// ---- proposals ---------------------------------------------------------------------------
+
+// Asks the server to fit the model; the result replaces the points (undoable). `quiet`: the
+// photo has just opened, so the untouched proposal is not kept as a draft.
+async function propose(body, quiet = false) {
+  const name = app.images[app.index].name;
+  status('Fitting the model...');
+  const data = await request('POST', `/api/fit/${enc(name)}`, body);
+  if (app.images[app.index].name !== name) return;
+  remember();
+  app.points = data.points.map((p, i) => (app.fixed.has(i) && body.fixed ? app.points[i] : p));
+  app.current = 0;
+  app.proposal = { photos: data.model.photos, source: data.model.source, residual: data.residual,
+    confidence: data.confidence, start: data.start };
+  if (quiet) {
+    render();  // untouched: no draft until the person changes something
+  } else {
+    changed();
+  }
+  status(`${proposalText()}: drag what is off, or fix a few points and press Fit again.`);
+}
+
+function proposalText() {
+  const p = app.proposal;
+  if (!p) return '';
+  const by = p.photos ? `a model of ${p.photos} photos` : p.source;
+  return `Proposed by ${by}, fit residual ${p.residual.toFixed(3)} (${p.confidence})`;
+}
+
+// Fit: from the points as they are, holding the ones the person placed or moved; with no
+// points, the way a photo opens (from the previous marked photo, else automatically).
+function fitNow() {
+  if (!app.model || !app.model.has_model) {
+    return status(app.model && app.model.bootstrap ? `No model yet: one is trained once ${app.model.bootstrap} photos ` +
+      `are marked (${app.model.marked} so far).` : 'No model to fit.', true);
+  }
+  const placed = placedCount();
+  const fixed = [...app.fixed].filter((i) => app.points[i]);
+  if (placed >= 3 && (placed === app.points.length || fixed.length >= 3)) {
+    return propose({ start: 'points', points: app.points, fixed });
+  }
+  return propose({});
+}
+
+async function refreshModel() {
+  try {
+    app.model = await request('GET', '/api/model');
+  } catch {
+    return;
+  }
+  renderModel();
+  if (app.model.training) setTimeout(refreshModel, 500);
+}
+
+function renderModel() {
+  const m = app.model;
+  let text = 'No model: marking by hand.';
+  if (m && m.has_model) text = `Model: ${m.source}${m.training ? ' (retraining...)' : ''}.`;
+  else if (m && m.bootstrap) text = `A model is trained once ${m.bootstrap} photos are marked (${m.marked} so far)` +
+    `${m.training ? ': training...' : '.'}`;
+  if (m && m.error) text += ` Training failed: ${m.error}`;
+  $('model-status').textContent = text;
+  $('proposal').textContent = proposalText();
+  $('proposal').className = app.proposal ? app.proposal.confidence : '';
+  $('btn-fit').disabled = !(m && m.has_model);
+}
+
 // ---- saving ------------------------------------------------------------------------------
 
 function saveDraft() {
@@ -159,7 +327,7 @@ function saveDraft() {
   const name = app.images[app.index].name;
   app.dirty = false;
   return queueWrite('PUT', `/api/draft/${enc(name)}`, { points: app.points })
-    .then(() => setState(name, 'partial', 'draft'))
+    .then((data) => setState(name, data.state, data.state === 'partial' ? 'draft' : app.images[app.index]?.source))
     .catch((e) => { app.dirty = true; status(`Draft not kept: ${e.message}`, true); });
 }
 
@@ -172,10 +340,24 @@ async function save() {
   clearTimeout(app.draftTimer);
   app.dirty = false;
   try {
-    await queueWrite('PUT', `/api/points/${enc(name)}`, { points: app.points });
-    setState(name, 'done', 'pts');
-    status(`Saved ${name.replace(/\.[^.]+$/, '')}.pts`);
+    const data = await queueWrite('PUT', `/api/points/${enc(name)}`, { points: app.points });
+    app.edited = false;
+    setState(name, data.state, 'pts');
+    const saved = `Saved ${name.replace(/\.[^.]+$/, '')}.pts` +
+      (data.state === 'implausible' ? ': these points do not look like a face of the template; check their order.' : '.');
     document.body.dataset.saved = name;
+    await refreshModel();
+    // On to the next photo that is not done (after this one, then from the top).
+    const n = app.images.length;
+    for (let k = 1; k < n; ++k) {
+      const i = (app.index + k) % n;
+      if (app.images[i].state !== 'done') {
+        await openImage(i);
+        status(`${saved} ${$('status').textContent}`);
+        return;
+      }
+    }
+    status(`${saved} Every photo is done.`);
   } catch (e) {
     app.dirty = true;
     status(`Not saved: ${e.message}`, true);
@@ -193,6 +375,7 @@ function setState(name, state, source) {
 async function openImage(index) {
   if (index < 0 || index >= app.images.length) return;
   await saveDraft();
+  if (app.index >= 0) app.history[app.images[app.index].name] = { undo: app.undo, redo: app.redo };
   const name = app.images[index].name;
   delete document.body.dataset.ready;
   const data = await request('GET', `/api/points/${enc(name)}`);
@@ -202,7 +385,9 @@ async function openImage(index) {
     photo.onerror = () => reject(new Error(`cannot show ${name}`));
     photo.src = `/api/images/${enc(name)}`;
   });
-  Object.assign(app, { index, width: data.width, height: data.height, undo: [], redo: [], dirty: false });
+  const kept = app.history[name] || { undo: [], redo: [] };
+  Object.assign(app, { index, width: data.width, height: data.height, undo: kept.undo, redo: kept.redo, dirty: false,
+    edited: data.source === 'draft', proposal: null, fixed: new Set() });
   app.points = data.points;
   app.current = firstCurrent();
   photo.width = app.width;
@@ -216,7 +401,27 @@ async function openImage(index) {
   const from = { draft: 'the unsaved draft', pts: 'its .pts file', asf: 'its .asf file' }[data.source];
   status((from ? `${name}: points from ${from}.` : `${name}: no points yet.`) + (data.note ? ` ${data.note}` : ''),
     Boolean(data.note));
+  $('btn-revert').disabled = !data.has_saved && data.source !== 'draft';
+  // An unmarked photo opens with the model's proposal.
+  if (!data.source && app.model && app.model.has_model && !app.model.training) {
+    await propose({}, true).catch((e) => status(`No proposal: ${e.message}`, true));
+  } else if (!data.source && app.model && app.model.training) {
+    await waitForModel();
+    if (app.index === index && !placedCount() && app.model.has_model) {
+      await propose({}, true).catch((e) => status(`No proposal: ${e.message}`, true));
+    }
+  }
+  renderModel();
   document.body.dataset.ready = name;
+}
+
+// Waits (at most 20 s) for a training under way, so a photo opened just after a save gets the
+// model that includes it.
+async function waitForModel() {
+  for (let i = 0; i < 80 && app.model && app.model.training; ++i) {
+    await new Promise((r) => setTimeout(r, 250));
+    app.model = await request('GET', '/api/model').catch(() => app.model);
+  }
 }
 
 async function loadImages() {
@@ -268,10 +473,11 @@ function onPointerDown(e) {
   stage.setPointerCapture(e.pointerId);
   const index = e.target.dataset && e.target.dataset.index;
   if (index !== undefined && e.button === 0 && !app.boxMode) {
+    // A press on a dot only grabs it once the pointer moves: a click there still places the
+    // current point (two landmarks can lie closer than a dot is wide).
     const i = Number(index);
-    app.gesture = { kind: 'drag', i, x: e.clientX, y: e.clientY, start: app.points[i].slice(), before: clone(app.points) };
-    app.current = i;
-    render();
+    app.gesture = { kind: 'grab', i, x: e.clientX, y: e.clientY, start: app.points[i].slice(), before: clone(app.points),
+      group: e.shiftKey ? groupOf(i) : null, moved: false };
   } else if (app.boxMode && e.button === 0) {
     const [x, y] = toImage(e.clientX, e.clientY);
     app.gesture = { kind: 'box', x0: x, y0: y, x1: x, y1: y };
@@ -283,10 +489,16 @@ function onPointerDown(e) {
 function onPointerMove(e) {
   const g = app.gesture;
   if (!g) return;
-  if (g.kind === 'drag') {
+  if (g.kind === 'grab') {
+    if (!g.moved && Math.hypot(e.clientX - g.x, e.clientY - g.y) <= CLICK_SLOP_PX) return;
+    if (!g.moved) {
+      g.moved = true;
+      app.current = g.i;
+    }
     const r = $('photo').getBoundingClientRect();
-    movePoint(g.i, g.start[0] + ((e.clientX - g.x) * app.width) / r.width,
-      g.start[1] + ((e.clientY - g.y) * app.height) / r.height);
+    const dx = ((e.clientX - g.x) * app.width) / r.width, dy = ((e.clientY - g.y) * app.height) / r.height;
+    if (g.group) moveGroup(g.group, g.before, dx, dy);
+    else movePoint(g.i, g.start[0] + dx, g.start[1] + dy);
   } else if (g.kind === 'box') {
     [g.x1, g.y1] = toImage(e.clientX, e.clientY);
     render();
@@ -304,13 +516,17 @@ function onPointerUp(e) {
   app.gesture = null;
   $('stage').classList.remove('panning');
   if (!g) return;
-  if (g.kind === 'drag') {
+  if (g.kind === 'grab' && g.moved) {
     const p = app.points[g.i];
     if (p[0] !== g.start[0] || p[1] !== g.start[1]) {
       app.undo.push(g.before);
       app.redo = [];
+      for (const k of g.group || [g.i]) app.fixed.add(k);
       changed();
     }
+  } else if (g.kind === 'grab') {
+    const [x, y] = toImage(e.clientX, e.clientY);
+    placeCurrent(x, y);
   } else if (g.kind === 'box') {
     setBoxMode(false);
     fitToBox(g.x0, g.y0, g.x1, g.y1);
@@ -332,11 +548,13 @@ function setBoxMode(on) {
 
 function onKey(e) {
   if (app.index < 0) return;
+  // Keys typed into the photo list or a button are theirs (Enter, Space).
+  if ((e.key === 'Enter' || e.key === ' ') && e.target !== document.body) return;
   const ctrl = e.ctrlKey || e.metaKey;
-  const k = e.key;
+  // Letters whatever Shift or Caps Lock do to them.
+  const k = e.key.length === 1 && /[a-z]/i.test(e.key) ? e.key.toLowerCase() : e.key;
   const big = e.shiftKey ? 10 : 1;
   const actions = {
-    Tab: () => selectPoint(app.current + (e.shiftKey ? -1 : 1)),
     '.': () => selectPoint(app.current + 1),
     ',': () => selectPoint(app.current - 1),
     Delete: deleteCurrent,
@@ -355,9 +573,13 @@ function onKey(e) {
     '0': fitView,
     b: () => setBoxMode(!app.boxMode),
     c: copyPrevious,
+    f: fitNow,
+    '<': () => scaleGroup(1 / 1.05),
+    '>': () => scaleGroup(1.05),
     Escape: () => setBoxMode(false),
   };
   let action = actions[k];
+  if (e.altKey) action = undefined;
   if (ctrl) {
     const key = k.toLowerCase();
     action = { z: () => (e.shiftKey ? step(app.redo, app.undo) : step(app.undo, app.redo)),
@@ -402,8 +624,9 @@ function renderOverlay() {
   drawStructure(svg, app.points, 1.2 * unit);
   app.points.forEach((p, i) => {
     if (!p) return;
-    el('circle', { cx: p[0], cy: p[1], r: (i === app.current ? 5 : 4) * unit, 'stroke-width': unit,
+    const c = el('circle', { cx: p[0], cy: p[1], r: (i === app.current ? 5 : 4) * unit, 'stroke-width': unit,
       class: i === app.current ? 'current' : '', 'data-index': i }, svg);
+    el('title', {}, c).textContent = `${i + 1}: ${app.template.points[i]}`;
   });
   const g = app.gesture;
   if (g && g.kind === 'box') {
@@ -450,9 +673,20 @@ function renderList() {
     name.textContent = info.name;
     const state = document.createElement('span');
     state.className = `state ${info.state}`;
-    state.textContent = { none: 'no points', partial: 'partly marked', done: 'done' }[info.state];
+    state.textContent = { none: 'no points', partial: 'partly marked', done: 'done',
+      implausible: 'check shape' }[info.state];
+    if (info.state === 'implausible') li.title = 'The points do not look like a face of the template (another scheme\'s order?)';
     li.append(name, state);
-    li.addEventListener('click', () => openImage(i).catch((e) => status(e.message, true)));
+    li.tabIndex = 0;
+    li.setAttribute('role', 'button');
+    const open = () => openImage(i).catch((e) => status(e.message, true));
+    li.addEventListener('click', open);
+    li.addEventListener('keydown', (e) => {
+      if (e.key === 'Enter' || e.key === ' ') {
+        e.preventDefault();
+        open();
+      }
+    });
     ol.appendChild(li);
   });
   const done = app.images.filter((i) => i.state === 'done').length;
@@ -469,6 +703,8 @@ function render() {
   $('btn-delete').disabled = !app.points[app.current];
   $('btn-copy').disabled = app.index <= 0;
   $('btn-box').disabled = !app.template.mean_shape;
+  $('btn-clear').disabled = !placedCount();
+  $('proposal').textContent = proposalText();
 }
 
 function status(text, isError = false) {
@@ -505,8 +741,20 @@ function wire() {
   on('btn-zoom-out', () => zoomAt(0.8));
   on('btn-zoom-fit', fitView);
   on('btn-save', save);
+  on('btn-fit', fitNow);
+  on('btn-clear', clearAll);
+  on('btn-revert', revertToSaved);
+  on('btn-group-smaller', () => scaleGroup(1 / 1.05));
+  on('btn-group-larger', () => scaleGroup(1.05));
   window.addEventListener('resize', () => app.index >= 0 && fitView());
-  window.addEventListener('beforeunload', () => { saveDraft(); });
+  window.addEventListener('beforeunload', (e) => {
+    saveDraft();
+    // The browser asks before closing a tab whose photo has changes not saved as .pts.
+    if (app.edited || app.dirty) {
+      e.preventDefault();
+      e.returnValue = '';
+    }
+  });
 }
 
 async function start() {
@@ -514,11 +762,12 @@ async function start() {
   app.template = await request('GET', '/api/template');
   $('template-name').textContent = `template ${app.template.name}: ${app.template.points.length} points` +
     (app.template.mean_shape ? `, start shape from the ${app.template.start_shape_source}` : '');
+  await refreshModel();
   await loadImages();
 }
 
 // For tests and the console: a copy of the points and the current point.
 window.annotateState = () => ({ name: app.images[app.index]?.name, points: clone(app.points), current: app.current,
-  scale: app.view.s });
+  scale: app.view.s, proposal: app.proposal, edited: app.edited, serverDown: app.serverDown });
 
 start().catch((e) => status(e.message, true));
