@@ -205,6 +205,8 @@ function step(stack, other) {
   if (!stack.length) return;
   other.push(clone(app.points));
   app.points = stack.pop();
+  // The next click places the first point the undo (or redo) left unplaced.
+  if (app.points.some((p) => !p)) app.current = firstCurrent();
   changed();
 }
 
