@@ -70,15 +70,16 @@ json call(httplib::Client& c, const std::string& method, const std::string& path
 }
 
 // Waits (through the API, as the page would see it) until the model of `marked` photos is ready.
-void waitForModel(httplib::Client& c, int marked)
+json waitForModel(httplib::Client& c, int marked)
 {
     for (int i = 0; i < 1000; ++i) {
         const json m = call(c, "GET", "/api/model");
         if (!m["training"].get<bool>() && m["photos"].get<int>() >= marked)
-            return;
+            return m;
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    FAIL("no model of " << marked << " photos after a minute: " << call(c, "GET", "/api/model").dump());
+    FAIL("no model of " << marked << " photos after 10 s: " << call(c, "GET", "/api/model").dump());
+    return nullptr;
 }
 
 }  // namespace
@@ -114,7 +115,7 @@ TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man 
         const std::string name = info["name"];
         const aam::Shape& marks = truth.at(name);
         if (saved >= kHandMarked) {
-            waitForModel(c, saved);
+            const json model = waitForModel(c, saved);
             const auto begin = std::chrono::steady_clock::now();
             const json p = call(c, "POST", "/api/fit/" + name, json::object());
             wall_sum += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
@@ -133,9 +134,10 @@ TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man 
             std::printf("    brows %.1f eyes %.1f nose %.1f mouth %.1f jaw %.1f\n", group_sum[0] / 10, group_sum[1] / 16,
                         group_sum[2] / 11, group_sum[3] / 8, group_sum[4] / 13);
             const double mean = sum / 58;
-            std::printf("  %s: model of %d, from %s, %d refined: mean %.2f px, %d drags, residual %.3f (%s), %.0f ms\n",
-                        name.c_str(), saved, p["start"].get<std::string>().c_str(), p["refined"].get<int>(), mean, off,
-                        p["residual"].get<double>(),
+            std::printf("  %s: model of %d (trained in %.0f ms), from %s, %d refined: mean %.2f px, %d drags, residual "
+                        "%.3f (%s), %.0f ms\n",
+                        name.c_str(), saved, model["train_ms"].get<double>(), p["start"].get<std::string>().c_str(),
+                        p["refined"].get<int>(), mean, off, p["residual"].get<double>(),
                         p["confidence"].get<std::string>().c_str(), p["milliseconds"].get<double>());
             error_sum += mean;
             worst_photo = std::max(worst_photo, mean);

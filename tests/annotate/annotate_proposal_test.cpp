@@ -255,7 +255,7 @@ TEST_CASE("annotate flags a shape in another scheme's order as implausible, not 
     CHECK(bodyOf(c.Put("/api/points/107_0764.png", json{{"points", pointsJson(truth)}}.dump(), kJson))["state"] == "done");
 }
 
-TEST_CASE("annotate drafts never shadow a saved file silently; revert to saved drops the draft", "[annotate][draft]")
+TEST_CASE("annotate drafts never shadow a saved file silently, and revert to saved drops the draft", "[annotate][draft]")
 {
     AnnotateFixture f;
     auto c = f.client();

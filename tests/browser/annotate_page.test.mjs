@@ -156,6 +156,7 @@ async function main() {
     expected[DRAGGED] = [expected[DRAGGED][0] + (DRAG_BY[0] * size[0]) / box.width,
       expected[DRAGGED][1] + (DRAG_BY[1] * size[1]) / box.height];
 
+    await page.screenshot({ path: path.join(outDir, 'annotate-page.png') });
     await page.click('#btn-save');
     await page.waitForSelector(`body[data-saved="${PHOTO}.png"]`, { timeout: 20000 });
     await page.waitForSelector(`#images li[data-name="${PHOTO}.png"] .state.done`);
