@@ -118,72 +118,6 @@ const char kFavicon[] =
     "<circle cx='12' cy='14' r='2' fill='#ff5a4e'/><circle cx='20' cy='14' r='2' fill='#ff5a4e'/>"
     "<path d='M11 22q5 4 10 0' fill='none' stroke='#4ec9ff' stroke-width='2'/></svg>";
 
-[[noreturn]] void badRequest(const std::string& message) { throw RequestError{400, message}; }
-
-// The fit request's body: {"start": "open"|"automatic"|"box"|"previous"|"points", "box": [x, y, w, h],
-// "points": [[x, y] | null, ...], "fixed": [i, ...]}; every field checked (it comes from the network).
-struct FitRequest {
-    std::string start = "open";
-    cv::Rect2d box;
-    EditPoints points;
-    std::vector<int> fixed;
-};
-
-FitRequest parseFitRequest(const std::string& body, int point_count)
-{
-    FitRequest r;
-    if (body.empty())
-        return r;
-    json doc;
-    try {
-        doc = json::parse(body);
-    } catch (const std::exception&) {
-        badRequest("the fit request is not JSON");
-    }
-    if (!doc.is_object())
-        badRequest("the fit request must be a JSON object");
-    if (doc.contains("start")) {
-        if (!doc["start"].is_string())
-            badRequest("\"start\" must be a string");
-        r.start = doc["start"].get<std::string>();
-    }
-    static const char* const kStarts[] = {"open", "automatic", "box", "previous", "points"};
-    if (std::none_of(std::begin(kStarts), std::end(kStarts), [&](const char* k) { return r.start == k; }))
-        badRequest("\"start\" must be open, automatic, box, previous or points");
-    if (r.start == "box") {
-        const json& b = doc.contains("box") ? doc["box"] : json();
-        if (!b.is_array() || b.size() != 4 || !std::all_of(b.begin(), b.end(), [](const json& v) { return v.is_number(); }))
-            badRequest("\"box\" must be [x, y, width, height]");
-        r.box = cv::Rect2d(b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>());
-        if (!std::isfinite(r.box.x) || !std::isfinite(r.box.y) || !(r.box.width >= 8 && r.box.height >= 8) ||
-            !std::isfinite(r.box.width) || !std::isfinite(r.box.height))
-            badRequest("the box must be finite and at least 8 pixels wide and high");
-    }
-    if (r.start == "points") {
-        r.points = parsePointsBody(json{{"points", doc.contains("points") ? doc["points"] : json()}}.dump(), true);
-        if (int(r.points.size()) != point_count)
-            badRequest("expected " + std::to_string(point_count) + " points, got " + std::to_string(r.points.size()));
-        if (doc.contains("fixed")) {
-            const json& f = doc["fixed"];
-            if (!f.is_array())
-                badRequest("\"fixed\" must be a list of point indices");
-            for (const json& i : f) {
-                if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<long long>() >= point_count)
-                    badRequest("a fixed point index is not a point of the template");
-                const int k = int(i.get<long long>());
-                if (!r.points[std::size_t(k)])
-                    badRequest("fixed point " + std::to_string(k) + " is not placed");
-                r.fixed.push_back(k);
-            }
-        }
-        const int placed = int(std::count_if(r.points.begin(), r.points.end(), [](const auto& p) { return p.has_value(); }));
-        if (placed < 3)
-            badRequest("a fit from points needs at least 3 placed points");
-        if (placed < point_count && r.fixed.empty())
-            badRequest("points not placed need fixed points to place them by");
-    }
-    return r;
-}
 
 Shape toShape(const EditPoints& points)
 {
@@ -277,6 +211,15 @@ struct AnnotateServer::Impl {
                                         ? "no model yet: it is trained once " + std::to_string(options.bootstrap) +
                                               " photos are marked"
                                         : "the model is not loaded"};
+        // A start far outside the photo is nothing a page sends, and the fitter's warp would
+        // only read borders: within the photo and its own size around it.
+        const cv::Rect2d reach(-size.width, -size.height, 3.0 * size.width, 3.0 * size.height);
+        auto within = [&](double x, double y) { return x >= reach.x && y >= reach.y && x <= reach.br().x && y <= reach.br().y; };
+        for (const auto& p : r.points)
+            if (p && !within(p->x, p->y))
+                throw RequestError{400, "a start point lies far outside the photo"};
+        if (r.start == "box" && !(within(r.box.x, r.box.y) && within(r.box.br().x, r.box.br().y)))
+            throw RequestError{400, "the box lies far outside the photo"};
         ProposalStart start;
         std::string from = r.start;
         std::string previous = r.start == "open" || r.start == "previous" ? previousMarked(name) : "";

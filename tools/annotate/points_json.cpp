@@ -1,6 +1,8 @@
 #include "points_json.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 namespace aam::annotate {
@@ -36,5 +38,60 @@ EditPoints parsePointsBody(const std::string& body, bool allow_unplaced)
     }
     return points;
 }
+
+FitRequest parseFitRequest(const std::string& body, int point_count)
+{
+    using nlohmann::json;
+    FitRequest r;
+    if (body.empty())
+        return r;
+    json doc = json::parse(body, nullptr, false);
+    if (doc.is_discarded())
+        refuse("the fit request is not JSON");
+    if (!doc.is_object())
+        refuse("the fit request must be a JSON object");
+    if (doc.contains("start")) {
+        if (!doc["start"].is_string())
+            refuse("\"start\" must be a string");
+        r.start = doc["start"].get<std::string>();
+    }
+    static const char* const kStarts[] = {"open", "automatic", "box", "previous", "points"};
+    if (std::none_of(std::begin(kStarts), std::end(kStarts), [&](const char* k) { return r.start == k; }))
+        refuse("\"start\" must be open, automatic, box, previous or points");
+    if (r.start == "box") {
+        const json& b = doc.contains("box") ? doc["box"] : json();
+        if (!b.is_array() || b.size() != 4 || !std::all_of(b.begin(), b.end(), [](const json& v) { return v.is_number(); }))
+            refuse("\"box\" must be [x, y, width, height]");
+        r.box = cv::Rect2d(b[0].get<double>(), b[1].get<double>(), b[2].get<double>(), b[3].get<double>());
+        if (!std::isfinite(r.box.x) || !std::isfinite(r.box.y) || !(r.box.width >= 8 && r.box.height >= 8) ||
+            !std::isfinite(r.box.width) || !std::isfinite(r.box.height))
+            refuse("the box must be finite and at least 8 pixels wide and high");
+    }
+    if (r.start == "points") {
+        r.points = parsePointsBody(json{{"points", doc.contains("points") ? doc["points"] : json()}}.dump(), true);
+        if (int(r.points.size()) != point_count)
+            refuse("expected " + std::to_string(point_count) + " points, got " + std::to_string(r.points.size()));
+        if (doc.contains("fixed")) {
+            const json& f = doc["fixed"];
+            if (!f.is_array())
+                refuse("\"fixed\" must be a list of point indices");
+            for (const json& i : f) {
+                if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<long long>() >= point_count)
+                    refuse("a fixed point index is not a point of the template");
+                const int k = int(i.get<long long>());
+                if (!r.points[std::size_t(k)])
+                    refuse("fixed point " + std::to_string(k) + " is not placed");
+                r.fixed.push_back(k);
+            }
+        }
+        const int placed = int(std::count_if(r.points.begin(), r.points.end(), [](const auto& p) { return p.has_value(); }));
+        if (placed < 3)
+            refuse("a fit from points needs at least 3 placed points");
+        if (placed < point_count && r.fixed.empty())
+            refuse("points not placed need fixed points to place them by");
+    }
+    return r;
+}
+
 
 }  // namespace aam::annotate
