@@ -23,6 +23,7 @@ const app = {
   edited: false,   // changed since the photo was opened, saved or reverted
   model: null,     // /api/model
   proposal: null,  // the fit shown on this photo: {photos, source, residual, confidence, start}
+  hasSaved: false, // the open photo has a saved .pts or .asf
   serverDown: false,
   boxMode: false,
   view: { s: 1, tx: 0, ty: 0 },
@@ -403,7 +404,7 @@ async function openImage(index) {
   const from = { draft: 'the unsaved draft', pts: 'its .pts file', asf: 'its .asf file' }[data.source];
   status((from ? `${name}: points from ${from}.` : `${name}: no points yet.`) + (data.note ? ` ${data.note}` : ''),
     Boolean(data.note));
-  $('btn-revert').disabled = !data.has_saved && data.source !== 'draft';
+  app.hasSaved = data.has_saved;
   // An unmarked photo opens with the model's proposal.
   if (!data.source && app.model && app.model.has_model && !app.model.training) {
     await propose({}, true).catch((e) => status(`No proposal: ${e.message}`, true));
@@ -706,6 +707,7 @@ function render() {
   $('btn-copy').disabled = app.index <= 0;
   $('btn-box').disabled = !app.template.mean_shape;
   $('btn-clear').disabled = !placedCount();
+  $('btn-revert').disabled = !(app.hasSaved || app.edited);
   $('proposal').textContent = proposalText();
 }
 
