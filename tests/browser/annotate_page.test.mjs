@@ -374,9 +374,22 @@ async function checkDefects(page, photoDir) {
   await page.waitForFunction(() => window.annotateState().edited);
   for (let i = 0; i < 50 && !fs.existsSync(draft); ++i) await page.waitForTimeout(100);
   if (!fs.existsSync(draft)) throw new Error('no draft after a change');
+  const nudged = (await state(page)).points;
   await page.click('#btn-revert');
   await page.waitForFunction((p) => JSON.stringify(window.annotateState().points) === JSON.stringify(p), saved, { timeout: 10000 });
   if (fs.existsSync(draft)) throw new Error('Revert to saved left the draft');
+
+  // Undo history is kept per photo while the page is open: away and back, undo the revert.
+  await page.keyboard.press('[');
+  await page.waitForSelector(`body[data-ready="${THIRD}.png"]`, { timeout: 20000 });
+  await page.keyboard.press(']');
+  await page.waitForSelector(`body[data-ready="${TANGLED}.png"]`, { timeout: 20000 });
+  await page.keyboard.press('Control+z');
+  if (JSON.stringify((await state(page)).points) !== JSON.stringify(nudged)) {
+    throw new Error('undo after leaving the photo and coming back did not bring the change back');
+  }
+  await page.keyboard.press('Control+z');
+  if (JSON.stringify((await state(page)).points) !== JSON.stringify(saved)) throw new Error('the second undo');
 
   // Dots name themselves on hover.
   const title = await page.locator('#overlay circle[data-index="10"] title').textContent();
@@ -411,7 +424,7 @@ async function checkDefects(page, photoDir) {
   if (rows < 3) throw new Error(`the photo list shows ${rows.toFixed(1)} rows at 1024x600`);
   await page.screenshot({ path: path.join(outDir, 'annotate-1024x600.png') });
   await page.setViewportSize({ width: 1280, height: 800 });
-  console.log('ok: implausible .pts flagged, revert to saved, dot names, Tab and Enter reach buttons and photos, ' +
+  console.log('ok: implausible .pts flagged, revert to saved, undo kept per photo, dot names, Tab and Enter reach buttons and photos, ' +
     `1024x600 (photo list ${rows.toFixed(1)} rows)`);
 }
 
