@@ -13,12 +13,12 @@
 # (IPC x clock) for IPCs of 0.5 and 1 at 1.2 and 1.5 GHz. qemu counts instructions, it says
 # nothing about the board's time per instruction: the estimate is a range, not a measurement.
 # OpenMP runs one thread (OMP_NUM_THREADS=1): the counts are the whole work of a frame.
-#   scripts/track-instructions.sh [N]      (N tracked frames, default 50)
+#   scripts/track-instructions.sh [N]      (N tracked frames, default 50; the clip has 74 frames)
 # Settings (environment): AAM_TRACK_SYSROOT (kept between runs, default
 # /tmp/aam-track-sysroot-arm64), AAM_TRACK_CROSS_BUILD (default /tmp/build-aarch64-track),
 # AAM_TRACK_NATIVE_BUILD (a native build with tools/aam and tools/aam-track; default build/,
 # configured and built there if missing). First run: about 45 s of downloads (185 packages,
-# 430 MB unpacked) and the cross build (5-10 minutes on 2 cores); then about 2 minutes.
+# 430 MB unpacked) and the cross build (5-12 minutes on 2 cores); then about 1 minute.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 frames=${1:-50}
@@ -93,6 +93,12 @@ callgrind_count() {  # N
 }
 
 report() {  # ARCH COUNT0 COUNT1 COUNTN
+  local read
+  read=$(sed -E 's/^aam-track: ([0-9]+) frames.*/\1/' "$work/summary-$1-$((frames + 1))")
+  if [ "$read" != "$((frames + 1))" ]; then
+    echo "track-instructions.sh: $clip/clip.mp4 has $read frames, fewer than 1+$frames: give N of at most $((read - 1))" >&2
+    exit 1
+  fi
   local per_frame=$(( ($4 - $3) / frames ))
   echo "$1: start-up $2 instructions; first frame (automatic start) $(( $3 - $2 )); a tracked frame $per_frame (mean of $frames, $size)"
   echo "$1: $(sed -E 's/^aam-track: [0-9]+ frames from [^:]*: ([^;]*); (mean residual [0-9.]+).*/\1, \2/' "$work/summary-$1-$((frames + 1))") over the $((frames + 1)) frames"
