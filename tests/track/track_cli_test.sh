@@ -73,6 +73,28 @@ received=$(sed -n 's/.*avatar stream: \([0-9]*\) frames received, \([0-9]*\) los
 echo "loopback call: $sent frames sent, received/lost/refused: $received"
 [ "$received" = "$sent 0 0" ] || { cat "$tmp/call.log" >&2; fail "the loopback call lost frames: sent $sent, got $received"; }
 
+# OSC into aam-play's OSC input: /aam/c moves the face (the player's frames change), /aam/pose is
+# taken without a fault. A port from the process id; another run's port in use fails loudly.
+osc_port=$((30000 + $$ % 20000))
+"$play" --model "$tmp/franck.aamq" --input osc --osc-port "$osc_port" --fps 50 --size 64x64 --timeout 6 \
+  -o "$tmp/osc.y4m" -v 2>"$tmp/osc.log" &
+player=$!
+sleep 1
+"$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --fps 25 --osc "127.0.0.1:$osc_port" 2>"$tmp/osc-send.log" ||
+  { kill "$player"; cat "$tmp/osc-send.log" >&2; fail "aam-track --osc failed"; }
+wait "$player" || { cat "$tmp/osc.log" >&2; fail "aam-play --input osc failed"; }
+grep -q " 0 bad input lines/packets skipped" "$tmp/osc.log" || { cat "$tmp/osc.log" >&2; fail "OSC faults"; }
+distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/osc.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
+echo "OSC: aam-play wrote $distinct distinct frames"
+[ "$distinct" -gt 20 ] || fail "the OSC parameters did not move the face ($distinct distinct frames)"
+
+# The capture frontends' recordings (the same man's photos from data/franck, 160x128), YUYV and
+# MJPEG: all four frames tracked.
+for rec in franck_yuyv franck_mjpeg; do
+  "$track" "$tmp/franck.aam" --replay "$(dirname "$0")/../capture/fixtures/$rec.aamrec" 2>"$tmp/rec.log"
+  grep -q "4 frames from .*: 4 tracked, 0 lost" "$tmp/rec.log" || fail "$rec: $(cat "$tmp/rec.log")"
+done
+
 # Forward then backward through the clip: with no ground truth, the end must come back to the start.
 ffmpeg -nostdin -loglevel error -i "$clip" -filter_complex "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1" \
   -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$tmp/franck.aam" --input - --landmarks-out "$tmp/fb.txt" 2>"$tmp/fb.log"

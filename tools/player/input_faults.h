@@ -17,7 +17,7 @@ enum class Fault : uint8_t {
     LineTooLong,        // a stdin line longer than the line buffer
     EmptyValue,         // ",," or a leading comma: an empty value would shift the later ones
     OscMalformed,       // truncated packet, bad padding, missing type tags, bad bundle
-    OscUnknownAddress,  // an address other than /aam/c and /aam/expr
+    OscUnknownAddress,  // an address other than /aam/c, /aam/expr and /aam/pose (ignored)
     OscBadArguments,    // argument types that do not fit the address
     OscTooLarge,        // a datagram larger than the receive buffer
     Count

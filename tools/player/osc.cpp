@@ -335,6 +335,9 @@ void OscInput::handleMessage(const OscMessage& message)
             faults_.record(Fault::UnknownExpression, "OSC", detail);
             return;
         }
+    } else if (std::strcmp(message.address, "/aam/pose") == 0) {
+        // aam-track sends where the face was in its frame; the player places the face itself.
+        return;
     } else {
         std::snprintf(detail, sizeof detail, "'%.40s'", message.address);
         faults_.record(Fault::OscUnknownAddress, "OSC", detail);
