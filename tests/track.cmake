@@ -1,7 +1,8 @@
 # Tracking tests (aam-track, tools/track/): the committed clip of the talking-face video piped
 # through ffmpeg as a user does, the outputs, forward-backward drift, bad input.
-if(TARGET aam-track AND TARGET aam AND TARGET aam-play)
+if(TARGET aam-track AND TARGET aam AND TARGET aam-play AND TARGET aam_fake_v4l2)
   add_test(NAME "aam-track: the committed clip stays locked, comes back forward-backward, bad input refused"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/track_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
-                   $<TARGET_FILE:aam-play> ${AAM_DATA_DIR})
+                   $<TARGET_FILE:aam-play> ${AAM_DATA_DIR}
+                   $<TARGET_FILE:aam_fake_v4l2>)
 endif()

@@ -262,6 +262,7 @@ int runTrack(const Args& a)
     installSignalHandlers();
 
     Totals totals;
+    std::string source_error;
     cap::Frame frame;
     cv::Mat image;
     const bool paced = a.fps > 0 && (!a.input.empty() || !a.replay.empty());
@@ -270,7 +271,12 @@ int runTrack(const Args& a)
         const cap::Status s = source->next(frame);
         if (s.isEnd() || s.isInterrupted())
             break;
-        check(s);
+        if (!s.isOk()) {
+            // A camera that vanished or a stream cut short: what was tracked until then is kept
+            // (the outputs are completed below), and the run still fails.
+            source_error = s.message();
+            break;
+        }
         const std::int64_t arrived = timing ? TimingLog::now() : 0;
         const cv::Mat& rgb = toModelImage(*source, frame, model.channels, image);
         const aam::track::TrackedFrame t = tracker.track(rgb);
@@ -338,6 +344,11 @@ int runTrack(const Args& a)
     }
     if (osc && osc->failed() > 0)
         std::fprintf(stderr, "aam-track: %ld OSC frames could not be sent to %s\n", osc->failed(), a.osc.c_str());
+    if (!source_error.empty()) {
+        std::fprintf(stderr, "aam-track: %s (the %ld frames before it are in the outputs)\n", source_error.c_str(),
+                     totals.frames);
+        return 1;
+    }
     return cap::stopRequested() ? 130 : 0;
 }
 

@@ -3,12 +3,13 @@
 # pipe, tracked with the man's own model (trained here from data/video/franck/train). The clip
 # stays locked (every frame tracked, one initialisation), a forward-then-backward run ends where
 # it started, the outputs are complete and readable, and bad input is refused clearly.
-# Usage: track_cli_test.sh AAM AAM_TRACK AAM_PLAY DATA_DIR
+# Usage: track_cli_test.sh AAM AAM_TRACK AAM_PLAY DATA_DIR FAKE_V4L2_LIBRARY
 set -euo pipefail
 aam=$1
 track=$2
 play=$3
 data=$4
+fake_v4l2=$5
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -88,6 +89,20 @@ distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/osc.y4m" -f framemd5 - | gre
 echo "OSC: aam-play wrote $distinct distinct frames"
 [ "$distinct" -gt 20 ] || fail "the OSC parameters did not move the face ($distinct distinct frames)"
 
+# A V4L2 camera: the project's fake device (LD_PRELOAD) serving a recording of the man; then one
+# that vanishes at its third frame (EIO, then ENODEV): a clear error naming the device, the two
+# frames tracked before it kept.
+fake_env=(env LD_PRELOAD="$fake_v4l2" AAM_FAKE_V4L2_DEVICE=/dev/video7
+          AAM_FAKE_V4L2_RECORDING="$(dirname "$0")/../capture/fixtures/franck_yuyv.aamrec"
+          ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0")
+"${fake_env[@]}" "$track" "$tmp/franck.aam" --device /dev/video7 --frames 4 2>"$tmp/dev.log" ||
+  { cat "$tmp/dev.log" >&2; fail "aam-track --device failed"; }
+grep -q "4 frames from /dev/video7: 4 tracked, 0 lost" "$tmp/dev.log" || fail "--device: $(cat "$tmp/dev.log")"
+if "${fake_env[@]}" AAM_FAKE_V4L2_FAULTS=eio@2 "$track" "$tmp/franck.aam" --device /dev/video7 \
+     --params-out "$tmp/vanished.txt" 2>"$tmp/err"; then fail "a vanished camera did not fail the run"; fi
+grep -q "/dev/video7" "$tmp/err" || fail "the vanished camera's error does not name it: $(cat "$tmp/err")"
+[ "$(wc -l <"$tmp/vanished.txt")" -eq 2 ] || fail "the frames before the camera vanished were not kept"
+
 # The capture frontends' recordings (the same man's photos from data/franck, 160x128), YUYV and
 # MJPEG: all four frames tracked.
 for rec in franck_yuyv franck_mjpeg; do
@@ -110,8 +125,14 @@ expect_error "give one input" "$track" "$tmp/franck.aam" --input a.y4m --replay 
 expect_error "not a Y4M stream" "$track" "$tmp/franck.aam" --input "$data/video/franck/train/$(ls "$data/video/franck/train" | grep png | head -1)"
 ffmpeg -nostdin -loglevel error -i "$clip" -frames:v 3 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/three.y4m"
 head -c $(($(stat -c %s "$tmp/three.y4m") - 1000)) "$tmp/three.y4m" >"$tmp/cut.y4m"
+# A stream cut inside frame 2: the run fails naming the file, frame and byte, and keeps the two
+# whole frames' results (as a camera that vanishes keeps what was tracked before).
 expect_error "frame 2 at byte" "$track" "$tmp/franck.aam" --input "$tmp/cut.y4m" --params-out "$tmp/cut.txt"
-[ ! -e "$tmp/cut.txt" ] || fail "a failed run left a partial --params-out"
+[ "$(wc -l <"$tmp/cut.txt")" -eq 2 ] || fail "the cut stream's two whole frames are not in --params-out"
+grep -q "the 2 frames before it are in the outputs" "$tmp/err" || fail "no word of the kept frames: $(cat "$tmp/err")"
+# An output that cannot be written (a folder) is refused before any frame, leaving nothing.
+mkdir "$tmp/a-folder"
+expect_error "a-folder" "$track" "$tmp/franck.aam" --input "$tmp/three.y4m" --params-out "$tmp/a-folder"
 expect_error "-pix_fmt yuv420p" sh -c "ffmpeg -nostdin -loglevel error -i '$clip' -frames:v 2 -f yuv4mpegpipe -pix_fmt yuv422p - | '$track' '$tmp/franck.aam' --input -"
 expect_error "cannot open" "$track" "$tmp/missing.aam" --input "$tmp/three.y4m"
 echo "aam-track CLI: all checks passed"
