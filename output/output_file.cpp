@@ -94,27 +94,34 @@ bool OutputFile::open(const char* path)
     }
     stdout_ = false;
     // What the path names, links followed by the kernel (also /proc/self/fd/N and /dev/stdout,
-    // whose link text is no path): a device or FIFO is opened by the name given.
+    // whose link text is no path): a device or FIFO is opened by the name given. A file replaced
+    // between the two looks (another writer's rename: the annotator's concurrent saves) is
+    // looked at again; a link whose target has no name (a deleted file) stays refused.
     struct stat st {};
-    const bool exists = stat(path, &st) == 0;
-    if (exists) {
-        if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
-            copyString(target_, sizeof target_, path);
-            return openThrough();
+    bool exists = false;
+    for (int look = 0;; ++look) {
+        exists = stat(path, &st) == 0;
+        if (exists) {
+            if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+                copyString(target_, sizeof target_, path);
+                return openThrough();
+            }
+            if (S_ISDIR(st.st_mode))
+                return fail("is a folder, not a file", 0);
+            if (!S_ISREG(st.st_mode))
+                return fail("is neither a regular file, a character device nor a FIFO (not written)", 0);
+        } else if (errno != ENOENT) {
+            return fail("cannot look at the output", errno);
         }
-        if (S_ISDIR(st.st_mode))
-            return fail("is a folder, not a file", 0);
-        if (!S_ISREG(st.st_mode))
-            return fail("is neither a regular file, a character device nor a FIFO (not written)", 0);
-    } else if (errno != ENOENT) {
-        return fail("cannot look at the output", errno);
+        // A file, or a name still to be made: replaced by renaming onto the link's final target.
+        if (!resolveSymlinks(path, target_, sizeof target_))
+            return fail("cannot follow the link", errno);
+        struct stat resolved {};
+        if (!exists || (stat(target_, &resolved) == 0 && resolved.st_ino == st.st_ino && resolved.st_dev == st.st_dev))
+            break;
+        if (look == 9)
+            return fail("links to a file that has no name to replace it by (not written)", 0);
     }
-    // A file, or a name still to be made: replaced by renaming onto the link's final target.
-    if (!resolveSymlinks(path, target_, sizeof target_))
-        return fail("cannot follow the link", errno);
-    struct stat resolved {};
-    if (exists && (stat(target_, &resolved) != 0 || resolved.st_ino != st.st_ino || resolved.st_dev != st.st_dev))
-        return fail("links to a file that has no name to replace it by (not written)", 0);
     return openReplace(exists ? int(st.st_mode & 07777) : -1);
 }
 

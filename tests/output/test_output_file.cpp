@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -206,4 +207,44 @@ TEST_CASE("output file: truncate keeps only what was complete", "[output]")
     REQUIRE(out.write("!", 1));
     REQUIRE(out.commit());
     CHECK(readText(file) == "complete!");
+}
+
+TEST_CASE("output file: a file replaced by another writer while opening is still replaced, a deleted file's link refused",
+          "[output]")
+{
+    TempDir t;
+    const fs::path target = t.path / "shared.pts";
+    writeText(target, "first\n");
+    // Another writer renames new versions over the name as fast as it can (the annotator's
+    // concurrent saves): every open here must still find the file and replace it.
+    std::atomic<bool> stop{false};
+    std::thread renamer([&] {
+        for (int i = 0; !stop; ++i) {
+            const fs::path temp = t.path / (".other.tmp-" + std::to_string(i));
+            writeText(temp, "other " + std::to_string(i) + "\n");
+            fs::rename(temp, target);
+        }
+    });
+    int opened = 0;
+    for (int i = 0; i < 300; ++i) {
+        OutputFile out;
+        INFO(out.error());
+        if (out.open(target.c_str()) && out.write("mine\n", 5) && out.commit())
+            ++opened;
+    }
+    stop = true;
+    renamer.join();
+    CHECK(opened == 300);
+
+    // /proc/self/fd/N of a regular file that was deleted: there is no name to rename onto.
+    const fs::path gone = t.path / "gone.txt";
+    writeText(gone, "x\n");
+    const int fd = ::open(gone.c_str(), O_RDONLY);
+    REQUIRE(fd >= 0);
+    fs::remove(gone);
+    OutputFile out;
+    const std::string link = "/proc/self/fd/" + std::to_string(fd);
+    CHECK_FALSE(out.open(link.c_str()));
+    CHECK(std::string(out.error()).find("has no name to replace it by") != std::string::npos);
+    ::close(fd);
 }
