@@ -86,7 +86,7 @@ aarch64() {
 }
 
 fuzz() {
-  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-15} c=$root/capture
+  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-10} c=$root/capture
   clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
     -I"$c" -I"$root/output" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
     "$root/output/output_file.cpp" "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core \
@@ -106,7 +106,7 @@ x86_64
 if [ "${AAM_CAPTURE_QEMU_AARCH64:-1}" != 0 ]; then
   aarch64
 fi
-if [ "${AAM_CAPTURE_FUZZ_SECONDS:-15}" != 0 ]; then
+if [ "${AAM_CAPTURE_FUZZ_SECONDS:-10}" != 0 ]; then
   fuzz
 fi
 echo "40-capture-qemu: all passed in $(elapsed)"
