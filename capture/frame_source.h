@@ -27,5 +27,8 @@ public:
 
 // Raised by a signal handler to make a blocking next() return Status::interrupted().
 std::atomic<bool>& stopRequested();
+// Makes SIGINT and SIGTERM raise stopRequested(), without SA_RESTART: a blocking poll or read
+// returns EINTR and the source sees the flag.
+void stopOnSignals();
 
 }  // namespace aam::capture

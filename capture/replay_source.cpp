@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -14,6 +15,24 @@ std::atomic<bool>& stopRequested()
 {
     static std::atomic<bool> flag{false};
     return flag;
+}
+
+namespace {
+
+void raiseStop(int)
+{
+    stopRequested() = true;
+}
+
+}  // namespace
+
+void stopOnSignals()
+{
+    struct sigaction action {};
+    action.sa_handler = raiseStop;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
 }
 
 namespace {

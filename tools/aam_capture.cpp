@@ -31,19 +31,6 @@ struct Options {
     int verbose = 0;
 };
 
-void onSignal(int)
-{
-    stopRequested() = true;
-}
-
-void installSignalHandlers()
-{
-    struct sigaction action {};
-    action.sa_handler = onSignal;  // no SA_RESTART: a blocking poll returns EINTR and sees the flag
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-}
 
 std::string fpsList(const std::vector<double>& fps)
 {
@@ -193,7 +180,7 @@ int capture(const Options& options)
     }
     log::info(source->name() + ": " + describe(source->format()));
     SessionResult result;
-    installSignalHandlers();
+    stopOnSignals();
     const Status outcome = runSession(*source, session, result);
     // Only what is on disk under its name is reported (on stderr, as every message).
     if (result.folderOpened)

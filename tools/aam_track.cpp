@@ -43,18 +43,9 @@ struct Args {
     int verbose = 0;
 };
 
-void onSignal(int)
-{
-    cap::stopRequested() = true;
-}
-
 void installSignalHandlers()
 {
-    struct sigaction action {};
-    action.sa_handler = onSignal;  // no SA_RESTART: a blocking read returns EINTR and sees the flag
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    cap::stopOnSignals();
     std::signal(SIGPIPE, SIG_IGN);  // a closed output pipe is a write error with a message
 }
 
