@@ -249,6 +249,7 @@ int runTrack(const Args& a)
     if (!a.plot.empty())
         plot.emplace(a.plot, fitting.options.lost_residual);
     aam::track::FaceTracker tracker(model, std::move(fitting));
+    tracker.setParamsNeeded(osc || stream || params || sequence);
     check(source->start());
     installSignalHandlers();
 

@@ -78,8 +78,10 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
     locked_ = out.fit.converged;
     if (locked_) {
         previous_ = out.fit.points;
-        out.params = fit::paramsFor(model_, frame, out.fit.points);
-        out.pose = poseOf(out.params);
+        if (params_needed_) {
+            out.params = fit::paramsFor(model_, frame, out.fit.points);
+            out.pose = poseOf(out.params);
+        }
     }
     out.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
     return out;

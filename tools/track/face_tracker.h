@@ -27,8 +27,8 @@ const char* startName(StartKind kind);
 
 struct TrackedFrame {
     fit::FitResult fit;
-    fit::FittedParams params;  // c, the shape's pose: valid when fit.converged
-    FramePose pose;
+    fit::FittedParams params;  // c, the shape's pose: valid when fit.converged and asked for
+    FramePose pose;            // likewise
     StartKind start = StartKind::Previous;  // the start of the fit that was kept
     bool reinitialised = false;              // the automatic start was needed
     double milliseconds = 0;                 // the whole step: pyramid, fits, parameters
@@ -40,6 +40,9 @@ public:
     // `frame`: 8-bit with the model's channel count (RGB for a colour model).
     TrackedFrame track(const cv::Mat& frame);
     bool locked() const { return locked_; }
+    // Whether track() computes c and the pose (a texture sample of the frame: about a third of a
+    // tracked frame's work), which only the outputs that send parameters need. On by default.
+    void setParamsNeeded(bool needed) { params_needed_ = needed; }
     // Forget the previous frames: the next one starts from the automatic start.
     void reset()
     {
@@ -56,6 +59,7 @@ private:
     cli::Fitting fitting_;
     double anchor_x_ = 0, anchor_y_ = 0;  // the mean shape's box centre (reference pixels)
     bool locked_ = false;
+    bool params_needed_ = true;
     Shape previous_;
 };
 
