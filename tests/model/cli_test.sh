@@ -6,13 +6,8 @@ aam=$1
 data=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-# expect_error "what must appear in stderr" command...: must exit non-zero with that message.
-expect_error() {
-  local want=$1; shift
-  if "$@" >"$tmp/out" 2>"$tmp/err"; then fail "succeeded: $*"; fi
-  grep -qF -- "$want" "$tmp/err" || { cat "$tmp/err" >&2; fail "no '$want' in the error of: $*"; }
-}
+# shellcheck source=tests/cli_helpers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
 
 "$aam" train "$data/cootes/train" -o "$tmp/m.aam" --report "$tmp/r.json" --sheets "$tmp/sheets" -q >"$tmp/train.txt"
 grep -q "Shape modes (Table 1)" "$tmp/train.txt" || fail "no shape table"

@@ -12,12 +12,8 @@ data=$4
 fake_v4l2=$5
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-expect_error() {
-  local want=$1; shift
-  if "$@" >"$tmp/out" 2>"$tmp/err"; then fail "succeeded: $*"; fi
-  grep -qF -- "$want" "$tmp/err" || { cat "$tmp/err" >&2; fail "no '$want' in the error of: $*"; }
-}
+# shellcheck source=tests/cli_helpers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
 export OMP_NUM_THREADS=1
 clip=$data/video/franck/clip.mp4
 [ -f "$clip" ] || fail "no clip at $clip"
