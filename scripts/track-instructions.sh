@@ -64,13 +64,15 @@ size=$(head -n 1 "$work/clip.y4m" | sed -E 's/.* W([0-9]+) H([0-9]+) .*/\1x\2/')
 gcc -shared -fPIC -O2 -o "$work/insn_count.so" "$root/tests/qemu/insn_count.c"
 
 libpath=$sysroot/usr/lib/aarch64-linux-gnu:$sysroot/lib/aarch64-linux-gnu:$sysroot/usr/lib
-# Runs aam-track on N frames (0: the header-only file), prints the instruction count and keeps
+# Runs aam-track on N frames (0: the header-only file), sending the avatar stream (into a file) as
+# a sender on the board does, so that c and the pose are computed every frame; prints the instruction count and keeps
 # its summary line (tracked, lost) in $work/summary-ARCH-N.
 qemu_count_once() {  # N
   local input=$work/clip.y4m
   [ "$1" = 0 ] && input=$work/header-only.y4m
   qemu-aarch64 -L /usr/aarch64-linux-gnu -E LD_LIBRARY_PATH="$libpath" -E OMP_NUM_THREADS=1 \
     -plugin "$work/insn_count.so" "$cross/tools/aam-track" "$work/franck.aam" --input "$input" --frames "$(( $1 > 0 ? $1 : 1 ))" \
+    --stream-file "$work/stream-aarch64-$1.aams" \
     > "$work/out-aarch64-$1.txt" 2>&1 || { cat "$work/out-aarch64-$1.txt" >&2; return 1; }
   grep '^aam-track: .* frames from' "$work/out-aarch64-$1.txt" > "$work/summary-aarch64-$1"
   sed -n 's/^guest instructions: //p' "$work/out-aarch64-$1.txt"
@@ -87,6 +89,7 @@ callgrind_count() {  # N
   [ "$1" = 0 ] && input=$work/header-only.y4m
   OMP_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$work/callgrind-$1.out" \
     "$native/tools/aam-track" "$work/franck.aam" --input "$input" --frames "$(( $1 > 0 ? $1 : 1 ))" \
+    --stream-file "$work/stream-x86_64-$1.aams" \
     > "$work/out-x86_64-$1.txt" 2>&1 || { cat "$work/out-x86_64-$1.txt" >&2; return 1; }
   grep '^aam-track: .* frames from' "$work/out-x86_64-$1.txt" > "$work/summary-x86_64-$1"
   sed -n 's/^==[0-9]*== Collected : //p' "$work/out-x86_64-$1.txt"
