@@ -32,7 +32,7 @@ for arch in aarch64 armhf; do
     # DRM device, which only the DRM path says).
     grep -q "aam_player: DRM/KMS output with libdrm" "$build/configure.log" ||
       { echo "20-runtime-cross: the aarch64 board build did not find libdrm in $cache/root" >&2; cat "$build/configure.log"; exit 1; }
-    aarch64-linux-gnu-readelf -d "$build/tools/aam-play" | grep -q 'NEEDED.*libdrm\.so\.2' ||
+    [[ $(aarch64-linux-gnu-readelf -d "$build/tools/aam-play") == *"Shared library: [libdrm.so.2]"* ]] ||
       { echo "20-runtime-cross: aarch64 aam-play is not linked against libdrm" >&2; exit 1; }
     notdrm=$(mktemp)
     if "${emulator[@]}" "$build/tools/aam-play" --test-pattern --frames 1 --display "drm:$notdrm" 2> "$notdrm.err" ||

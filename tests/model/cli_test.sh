@@ -16,14 +16,19 @@ for f in mean shape_modes texture_modes appearance_modes variance; do
   head -c 8 "$tmp/sheets/$f.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "$f.png is not a PNG"
 done
 grep -q '"cumulative_variance"' "$tmp/r.json" || fail "report lacks cumulative variance"
-"$aam" inspect "$tmp/m.aam" | grep -q "format version 1" || fail "inspect"
-"$aam" inspect --json "$tmp/m.aam" | grep -q '"appearance_modes"' || fail "inspect --json"
+# Outputs go to files before grep -q reads them: a pipe into grep -q under pipefail fails at random
+# when grep exits early and the writer gets SIGPIPE.
+"$aam" inspect "$tmp/m.aam" >"$tmp/inspect.txt"
+grep -q "format version 1" "$tmp/inspect.txt" || fail "inspect"
+"$aam" inspect --json "$tmp/m.aam" >"$tmp/inspect.json"
+grep -q '"appearance_modes"' "$tmp/inspect.json" || fail "inspect --json"
 
 "$aam" project "$tmp/m.aam" "$data/cootes/test/107_0782.png" "$data/cootes/test/107_0782.pts" --json \
   -o "$tmp/side.png" >"$tmp/p.json"
 for key in shape_rms_px texture_rms psnr_db '"c"'; do grep -q "$key" "$tmp/p.json" || fail "project --json lacks $key"; done
 [ -s "$tmp/side.png" ] || fail "no side-by-side picture"
-"$aam" evaluate "$tmp/m.aam" "$data/cootes/test" | grep -q "^mean" || fail "evaluate"
+"$aam" evaluate "$tmp/m.aam" "$data/cootes/test" >"$tmp/evaluate.txt"
+grep -q "^mean" "$tmp/evaluate.txt" || fail "evaluate"
 
 "$aam" render "$tmp/m.aam" --params 0 -o "$tmp/mean.png" --size 200x160 >/dev/null
 [ -s "$tmp/mean.png" ] || fail "render"
@@ -33,7 +38,8 @@ printf '0\n# a comment\n10, -5\n' >"$tmp/params.txt"
 
 cp "$tmp/m.aam" "$tmp/e.aam"
 "$aam" expression add "$tmp/e.aam" smile "$data/cootes/test/107_0788.png" "$data/cootes/test/107_0788.pts" >/dev/null
-"$aam" expression list "$tmp/e.aam" | grep -q "^smile " || fail "expression list"
+"$aam" expression list "$tmp/e.aam" >"$tmp/expressions.txt"
+grep -q "^smile " "$tmp/expressions.txt" || fail "expression list"
 
 # Bad input: a clear message naming the file, a non-zero exit, nothing overwritten.
 expect_error "no annotated images" "$aam" train "$tmp/sheets" -o "$tmp/x.aam" -q
@@ -70,7 +76,7 @@ grep -qF "limit.aam: write error: File too large" "$tmp/err" || { cat "$tmp/err"
 cmp -s "$tmp/m.aam" "$tmp/limit.aam" || fail "a write past the file size limit changed the existing model"
 # Out of memory names the command (it was a bare std::bad_alloc). Not under ASan, which needs
 # far more address space than the limit leaves.
-if ! ldd "$aam" | grep -q libasan; then
+if [[ $(ldd "$aam") != *libasan* ]]; then
   expect_error "out of memory in 'aam render" bash -c "ulimit -v 400000; exec \"\$0\" \"\$@\"" \
     "$aam" render "$tmp/m.aam" --params 0 --size 16000x16000 -o "$tmp/big.png"
 fi

@@ -23,7 +23,8 @@ head -c 8 "$tmp/overlay.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "over
 grep -q "n_points: 58" "$tmp/fit.pts" || fail "fit.pts is not a 58-point .pts"
 
 # From a box and from points; -o - prints the .pts.
-"$aam" fit "$tmp/m.aam" "$photo" --box 290,115,235,270 -o - 2>/dev/null | grep -q "n_points: 58" || fail "--box -o -"
+"$aam" fit "$tmp/m.aam" "$photo" --box 290,115,235,270 -o - >"$tmp/stdout.pts" 2>"$tmp/stdout.err"
+grep -q "n_points: 58" "$tmp/stdout.pts" || fail "--box -o -"
 "$aam" fit "$tmp/m.aam" "$photo" --init "$tmp/fit.pts" --solver simultaneous -o "$tmp/again.pts" 2>/dev/null
 
 # Several photos into a folder: the written points train a model.
