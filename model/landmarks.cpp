@@ -202,4 +202,29 @@ void checkInsideImage(const std::string& path, const Shape& shape, int width, in
     }
 }
 
+Shape centred(const Shape& s)
+{
+    const int n = pointCount(s);
+    double cx = 0, cy = 0;
+    for (int k = 0; k < n; ++k) {
+        cx += s[2 * k];
+        cy += s[2 * k + 1];
+    }
+    Shape out = s;
+    if (n == 0)
+        return out;
+    cx /= n;
+    cy /= n;
+    for (int k = 0; k < n; ++k) {
+        out[2 * k] -= cx;
+        out[2 * k + 1] -= cy;
+    }
+    return out;
+}
+
+double rmsRadius(const Shape& s)
+{
+    return pointCount(s) > 0 ? std::sqrt(centred(s).squaredNorm() / pointCount(s)) : 0.0;
+}
+
 }  // namespace aam

@@ -11,6 +11,11 @@ using Shape = Eigen::VectorXd;  // 2n: x1, y1, ..., xn, yn
 
 inline int pointCount(const Shape& s) { return static_cast<int>(s.size() / 2); }
 
+// The shape moved so that its points' centroid is the origin.
+Shape centred(const Shape& s);
+// The RMS distance of the points from their centroid: the shape's size.
+double rmsRadius(const Shape& s);
+
 // Reads an iBUG .pts file. Errors (aam::Error) name the file and line.
 Shape readPts(const std::string& path);
 

@@ -9,7 +9,7 @@ endforeach()
 # The sanitizer build (scripts/ci/10-sanitizers.sh) exists to run the tests: the benchmark and
 # fixture-making programs no test runs stay out of its default target (built on request).
 if(AAM_SANITIZE)
-  foreach(_aam_unrun aam-train-bench aam-capture-fixture aam-face-psnr aam-stream-bench)
+  foreach(_aam_unrun aam-train-bench aam-capture-fixture aam-face-psnr aam-stream-bench aam-marks-consistency)
     if(TARGET ${_aam_unrun})
       set_target_properties(${_aam_unrun} PROPERTIES EXCLUDE_FROM_ALL TRUE)
     endif()

@@ -6,3 +6,9 @@ endif()
 if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam_annotate)
   target_link_libraries(aam PRIVATE aam_annotate)
 endif()
+# aam-marks-consistency: how consistently a photo set is marked, the floor for measuring the
+# annotator's proposals against its marks (docs/annotate.md). A benchmark tool, not installed.
+if(AAM_BUILD_DESKTOP AND TARGET aam_model)
+  add_executable(aam-marks-consistency bench/marks_consistency.cpp)
+  target_link_libraries(aam-marks-consistency PRIVATE aam_model)
+endif()

@@ -248,21 +248,7 @@ namespace {
 // Photo pixels per reference pixel for a shape (RMS spread about the centroid, against the mean).
 double shapeScale(const Shape& mean, const Shape& points)
 {
-    auto spread = [](const Shape& s) {
-        const int n = pointCount(s);
-        double cx = 0, cy = 0;
-        for (int k = 0; k < n; ++k) {
-            cx += s[2 * k];
-            cy += s[2 * k + 1];
-        }
-        cx /= n;
-        cy /= n;
-        double sum = 0;
-        for (int k = 0; k < n; ++k)
-            sum += std::pow(s[2 * k] - cx, 2) + std::pow(s[2 * k + 1] - cy, 2);
-        return std::sqrt(sum / n);
-    };
-    return spread(points) / spread(mean);
+    return rmsRadius(points) / rmsRadius(mean);
 }
 
 // The pyramid level whose face is at least as fine as the reference frame's at this level.

@@ -158,9 +158,10 @@ TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man 
                 kLooseDragPx, good, ms_sum / proposals, wall_sum / proposals, model["train_ms"].get<double>());
     CHECK(proposals == 22 - kHandMarked);
     // The issue's goal, 3 px and fewer than 10 drags, is not reached (docs/annotate.md says why:
-    // the fit of a few photos' model lands 4-5 px off, as docs/fitting.md found for 18). What
-    // is asserted: the proposals are less than half as far off as the box start was (10.8 px
-    // median) and need fewer drags than its best photo (47 of 58).
+    // a few photos' model and regressor land about 4 px off, and the marks themselves disagree
+    // with where a patch match carries them by more than 2 px for 67% of the points, as
+    // aam-marks-consistency measures). What is asserted: the proposals are less than half as far
+    // off as the box start was (10.8 px median) and need fewer drags than its best photo (47 of 58).
     CHECK(mean_px < 5.0);
     CHECK(drags_per_photo < 47);
     if (mean_px > 3.0 || drags_per_photo >= 10)

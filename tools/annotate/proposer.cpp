@@ -128,6 +128,17 @@ std::vector<MarkedReference> readReferences(const std::vector<AnnotatedImage>& i
     return out;
 }
 
+fit::PointRegressor trainRegressor(const std::vector<MarkedReference>& references, const fit::PointRegressorOptions& o)
+{
+    std::vector<cv::Mat> greys;
+    std::vector<Shape> marks;
+    for (const MarkedReference& r : references) {
+        greys.push_back(r.grey);
+        marks.push_back(r.marks);
+    }
+    return fit::trainPointRegressor(greys, marks, o);
+}
+
 }  // namespace
 
 void Proposer::work()
@@ -143,6 +154,7 @@ void Proposer::work()
         const bool from_file = from_file_;
         lock.unlock();
         std::shared_ptr<ProposalModel> pm;
+        std::shared_ptr<fit::PointRegressor> regressor;
         std::string error;
         auto references = std::make_shared<std::vector<MarkedReference>>(readReferences(images));
         try {
@@ -178,10 +190,22 @@ void Proposer::work()
             error = e.what();
             pm.reset();
         }
+        // The point regressor of the same photos (a model file's proposals are refined by it too).
+        if (options_.regress && references->size() >= 2) {
+            try {
+                const auto begin = Clock::now();
+                regressor = std::make_shared<fit::PointRegressor>(trainRegressor(*references, options_.regressor));
+                if (pm)
+                    pm->train_ms += msSince(begin);
+            } catch (const std::exception& e) {
+                error = "the point regressor: " + std::string(e.what());
+            }
+        }
         lock.lock();
         busy_ = false;
         error_ = error;
         references_ = std::move(references);
+        regressor_ = std::move(regressor);
         if (pm) {
             model_ = std::move(pm);
             ++trainings_;
@@ -220,10 +244,12 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
 {
     std::shared_ptr<const ProposalModel> pm;
     std::shared_ptr<const std::vector<MarkedReference>> references;
+    std::shared_ptr<const fit::PointRegressor> regressor;
     {
         std::lock_guard lock(mutex_);
         pm = model_;
         references = references_;
+        regressor = regressor_;
     }
     if (!pm)
         fail("no model to propose points with yet");
@@ -266,16 +292,25 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
     }
     }
     Proposal p;
+    cv::Mat grey;
+    if (photo.channels() == 1)
+        grey = photo;
+    else
+        cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+    if (regressor && regressor->pointCount() == n) {
+        Shape regressed = fit::applyPointRegressor(*regressor, grey, points);
+        for (int k : start.fixed) {
+            regressed[2 * k] = points[2 * k];
+            regressed[2 * k + 1] = points[2 * k + 1];
+        }
+        points = regressed;
+        p.regressed = true;
+    }
     if (options_.refine && references && !references->empty()) {
         std::vector<const MarkedReference*> others;
         for (const MarkedReference& r : *references)
             if (r.path != photo_path)
                 others.push_back(&r);
-        cv::Mat grey;
-        if (photo.channels() == 1)
-            grey = photo;
-        else
-            cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
         std::vector<bool> moved;
         Shape refined = refineByPatches(grey, points, others, options_.patches, &moved);
         for (int k : start.fixed) {

@@ -7,6 +7,7 @@
 #include "dataset.h"
 #include "fitter.h"
 #include "patch_refine.h"
+#include "point_regressor.h"
 #include "trainer.h"
 
 #include <condition_variable>
@@ -46,6 +47,7 @@ struct Proposal {
     int model_photos = 0;
     std::string model_source;
     int refined = 0;          // points the marked photos' patches moved (patch_refine.h)
+    bool regressed = false;   // moved by the point regressor of the marked photos
 };
 
 struct ProposerOptions {
@@ -54,7 +56,9 @@ struct ProposerOptions {
     double good_residual = 0.25;
     fit::FitOptions fit;
     TrainOptions train;  // the trainer's defaults, as `aam train` uses them
-    bool refine = true;  // refine the fit point by point against the marked photos
+    bool regress = true;  // refine the fit by a regression trained on the marked photos
+    fit::PointRegressorOptions regressor;
+    bool refine = true;  // refine the fit point by point against the marked photos' patches
     PatchRefineOptions patches;
 };
 
@@ -109,6 +113,7 @@ private:
     mutable std::condition_variable changed_;
     std::shared_ptr<const ProposalModel> model_;
     std::shared_ptr<const std::vector<MarkedReference>> references_;
+    std::shared_ptr<const fit::PointRegressor> regressor_;  // of references_ (null: fewer than 2)
     std::optional<std::vector<AnnotatedImage>> pending_;
     bool busy_ = false, quit_ = false, from_file_ = false;
     int trainings_ = 0;

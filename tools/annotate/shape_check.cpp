@@ -10,20 +10,8 @@ namespace {
 
 Shape centredUnit(const Shape& s)
 {
-    const int n = pointCount(s);
-    double cx = 0, cy = 0;
-    for (int k = 0; k < n; ++k) {
-        cx += s[2 * k];
-        cy += s[2 * k + 1];
-    }
-    cx /= n;
-    cy /= n;
-    Shape out(s.size());
-    for (int k = 0; k < n; ++k) {
-        out[2 * k] = s[2 * k] - cx;
-        out[2 * k + 1] = s[2 * k + 1] - cy;
-    }
-    const double radius = std::sqrt(out.squaredNorm() / n);
+    const double radius = rmsRadius(s);
+    const Shape out = centred(s);
     return radius > 0 ? Shape(out / radius) : out;
 }
 

@@ -1,0 +1,176 @@
+// aam-marks-consistency: how consistently a set of photos is marked, as a floor for any
+// proposal measured against those marks (docs/annotate.md).
+//
+//   aam-marks-consistency FOLDER... [--pairs N]
+//
+// For the N (default 16) ordered pairs of photos whose marks are most alike after a similarity,
+// each mark of the first photo is carried into the second by finding a 31x31 patch around it
+// (the first photo brought into the second's pose by that similarity) within 8 pixels, by
+// normalised cross-correlation (>= 0.8, sub-pixel peak), and compared with the second photo's own
+// mark there. A person marking consistently would put the two in the same place on the skin; the
+// distance is what their marks disagree by, plus how much the face changed within the patch.
+// With 58 points (the bundled cootes58 scheme) it prints the figures by feature.
+// A benchmark tool run by hand, not part of the tests.
+#include "dataset.h"
+#include "error.h"
+#include "procrustes.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace {
+
+using aam::Shape;
+
+constexpr int kHalfPatch = 15, kSearch = 8;
+constexpr double kMinScore = 0.8;
+
+struct Pair {
+    double apart;  // RMS distance of the marks after the similarity, pixels
+    int from, to;
+};
+
+struct Feature {
+    const char* name;
+    int first, end;
+};
+
+// data/README.md: the cootes58 scheme's features.
+const std::vector<Feature> kCootes58 = {{"brows", 0, 10}, {"eyes", 10, 26}, {"nose", 26, 37}, {"mouth", 37, 45},
+                                        {"jaw", 45, 58}};
+
+std::vector<Pair> mostAlike(const std::vector<Shape>& marks, int count)
+{
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(aam::pointCount(marks.front()));
+    std::vector<Pair> pairs;
+    for (int i = 0; i < int(marks.size()); ++i)
+        for (int j = 0; j < int(marks.size()); ++j)
+            if (i != j) {
+                const Shape a = aam::applySimilarity(aam::alignSimilarity(marks[i], marks[j], ones), marks[i]);
+                pairs.push_back({std::sqrt((a - marks[j]).squaredNorm() / double(aam::pointCount(a))), i, j});
+            }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.apart < b.apart; });
+    pairs.resize(std::min(pairs.size(), std::size_t(count)));
+    return pairs;
+}
+
+double peakOffset(float left, float centre, float right)
+{
+    const float d = left - 2 * centre + right;
+    return d < 0 ? std::clamp(0.5 * (left - right) / d, -0.5, 0.5) : 0.0;
+}
+
+// Where mark k of `from` shows in `to` (NaN when no clear match); `warped` is `from` in `to`'s pose.
+cv::Point2d carry(const cv::Mat& warped, const cv::Mat& to, cv::Point2d mapped)
+{
+    const int x = int(std::lround(mapped.x)), y = int(std::lround(mapped.y));
+    const cv::Rect patch(x - kHalfPatch, y - kHalfPatch, 2 * kHalfPatch + 1, 2 * kHalfPatch + 1);
+    const cv::Rect window(patch.x - kSearch, patch.y - kSearch, patch.width + 2 * kSearch, patch.height + 2 * kSearch);
+    const cv::Rect inside(0, 0, to.cols, to.rows);
+    const cv::Point2d none(NAN, NAN);
+    if ((window & inside) != window)
+        return none;
+    cv::Mat score;
+    cv::matchTemplate(to(window), warped(patch), score, cv::TM_CCOEFF_NORMED);
+    double best = 0;
+    cv::Point at;
+    cv::minMaxLoc(score, nullptr, &best, nullptr, &at);
+    if (best < kMinScore || at.x == 0 || at.y == 0 || at.x == score.cols - 1 || at.y == score.rows - 1)
+        return none;
+    const auto s = [&](int dx, int dy) { return score.at<float>(at.y + dy, at.x + dx); };
+    // The patch was cut at the rounded point: the match moves the exact point by the same offset.
+    return {mapped.x + at.x - kSearch + peakOffset(s(-1, 0), s(0, 0), s(1, 0)),
+            mapped.y + at.y - kSearch + peakOffset(s(0, -1), s(0, 0), s(0, 1))};
+}
+
+int run(int argc, char** argv)
+{
+    std::vector<std::string> folders;
+    int pair_count = 16;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--pairs" && i + 1 < argc)
+            pair_count = std::max(1, std::atoi(argv[++i]));
+        else
+            folders.push_back(arg);
+    }
+    if (folders.empty())
+        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N]");
+    const std::vector<aam::AnnotatedImage> set = aam::readDataset(folders, true);
+    if (set.size() < 2)
+        aam::fail("fewer than two marked photos in " + folders.front());
+    std::vector<cv::Mat> greys;
+    std::vector<Shape> marks;
+    for (const aam::AnnotatedImage& a : set) {
+        greys.push_back(aam::loadImage(a.image_path, 1));
+        marks.push_back(a.points);
+    }
+    const int n = aam::pointCount(marks.front());
+    const std::vector<Feature> features = n == 58 ? kCootes58 : std::vector<Feature>{{"all", 0, n}};
+    std::vector<std::vector<double>> distances(features.size());
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
+    for (const Pair& p : mostAlike(marks, pair_count)) {
+        const aam::Similarity t = aam::alignSimilarity(marks[std::size_t(p.from)], marks[std::size_t(p.to)], ones);
+        const Shape mapped = aam::applySimilarity(t, marks[std::size_t(p.from)]);
+        cv::Mat warped;
+        cv::warpAffine(greys[std::size_t(p.from)], warped, cv::Matx23d(t.a, -t.b, t.tx, t.b, t.a, t.ty),
+                       greys[std::size_t(p.to)].size(), cv::INTER_LINEAR);
+        std::printf("%s -> %s (marks %.2f px apart):", set[std::size_t(p.from)].name.c_str(),
+                    set[std::size_t(p.to)].name.c_str(), p.apart);
+        for (std::size_t f = 0; f < features.size(); ++f) {
+            double sum = 0;
+            int matched = 0;
+            for (int k = features[f].first; k < features[f].end; ++k) {
+                const cv::Point2d at = carry(warped, greys[std::size_t(p.to)], {mapped[2 * k], mapped[2 * k + 1]});
+                if (std::isnan(at.x))
+                    continue;
+                const Shape& own = marks[std::size_t(p.to)];
+                const double d = std::hypot(at.x - own[2 * k], at.y - own[2 * k + 1]);
+                distances[f].push_back(d);
+                sum += d;
+                ++matched;
+            }
+            std::printf(" %s %.2f (%d)", features[f].name, matched ? sum / matched : 0.0, matched);
+        }
+        std::printf("\n");
+    }
+    double total = 0;
+    std::size_t count = 0, over2 = 0;
+    for (std::size_t f = 0; f < features.size(); ++f) {
+        std::vector<double>& d = distances[f];
+        if (d.empty())
+            continue;
+        std::sort(d.begin(), d.end());
+        double sum = 0;
+        for (double v : d)
+            sum += v;
+        const auto beyond = std::size_t(std::count_if(d.begin(), d.end(), [](double v) { return v > 2; }));
+        std::printf("%s: mean %.2f px, median %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n",
+                    features[f].name, sum / double(d.size()), d[d.size() / 2], d.size(),
+                    100.0 * double(beyond) / double(d.size()));
+        total += sum;
+        count += d.size();
+        over2 += beyond;
+    }
+    std::printf("all: mean %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n", total / double(count), count,
+                100.0 * double(over2) / double(count));
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "aam-marks-consistency: %s\n", e.what());
+        return 1;
+    }
+}
