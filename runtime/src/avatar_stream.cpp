@@ -4,6 +4,7 @@
 #include "aamrt/avatar_stream.h"
 
 #include "aamrt/crc32.h"
+#include "diagnostic.h"
 
 #include <cmath>
 #include <cstdarg>
@@ -82,17 +83,6 @@ std::uint16_t packetCrc(std::uint32_t model_id, const std::uint8_t* data, std::s
     std::uint8_t id[4];
     putU32(id, model_id);
     return crc16(data, size, crc16(id, 4, 0xFFFF));
-}
-
-Status report(Diagnostic* why, Status status, const char* format, ...)
-{
-    if (why) {
-        std::va_list args;
-        va_start(args, format);
-        std::vsnprintf(why->message, sizeof why->message, format, args);
-        va_end(args);
-    }
-    return status;
 }
 
 // The settings as stored: steps in integer units (docs: "Settings").

@@ -4,6 +4,7 @@
 
 #include "aamrt/crc32.h"
 #include "aamrt/format.h"
+#include "diagnostic.h"
 #include "fixed_point.h"
 
 #include <bit>
@@ -40,17 +41,6 @@ float readF32(const std::uint8_t* p)
     float v;
     std::memcpy(&v, p, 4);
     return v;
-}
-
-Status report(Diagnostic* diagnostic, Status status, const char* fmt, ...)
-{
-    if (diagnostic) {
-        std::va_list args;
-        va_start(args, fmt);
-        std::vsnprintf(diagnostic->message, sizeof diagnostic->message, fmt, args);
-        va_end(args);
-    }
-    return status;
 }
 
 struct Dimensions {

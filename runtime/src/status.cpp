@@ -1,7 +1,22 @@
 #include "aamrt/format.h"
 #include "aamrt/status.h"
+#include "diagnostic.h"
+
+#include <cstdarg>
+#include <cstdio>
 
 namespace aamrt {
+
+Status report(Diagnostic* diagnostic, Status status, const char* format, ...)
+{
+    if (diagnostic) {
+        std::va_list args;
+        va_start(args, format);
+        std::vsnprintf(diagnostic->message, sizeof diagnostic->message, format, args);
+        va_end(args);
+    }
+    return status;
+}
 
 const char* statusText(Status status)
 {
