@@ -13,7 +13,8 @@ install(TARGETS aam-play RUNTIME DESTINATION bin)
 # The avatar stream's tool side (tools/stream/: the UDP and stream-file sink, the UDP source and
 # the stream-file reader around the runtime's codec, docs/avatar-stream.md). Standard library,
 # POSIX sockets and the output writer, so the board build links it too.
-add_library(aam_stream STATIC ${CMAKE_CURRENT_SOURCE_DIR}/stream/avatar_stream_io.cpp)
+add_library(aam_stream STATIC ${CMAKE_CURRENT_SOURCE_DIR}/stream/avatar_stream_io.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/stream/aamq_file.cpp)
 target_include_directories(aam_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/stream)
 target_link_libraries(aam_stream PUBLIC aam_runtime aam_output_file)
 target_compile_options(aam_stream PRIVATE -fno-exceptions)
@@ -29,5 +30,5 @@ target_link_libraries(aam-stream-send PRIVATE aam_stream aam_stream_sequence)
 install(TARGETS aam-stream-send RUNTIME DESTINATION bin)
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(aam-stream-bench ${CMAKE_CURRENT_SOURCE_DIR}/stream/stream_bench.cpp)
-  target_link_libraries(aam-stream-bench PRIVATE aam_stream_sequence aam_runtime)
+  target_link_libraries(aam-stream-bench PRIVATE aam_stream aam_stream_sequence aam_runtime)
 endif()

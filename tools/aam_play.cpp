@@ -7,6 +7,7 @@
 // Links only the runtime, the player library and stb_image_write, so it cross-builds for the
 // board. The frame loops allocate nothing: fixed line buffer, buffers sized before the first frame.
 #include "aam_play_output.h"
+#include "aamq_file.h"
 #include "avatar_stream_io.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
@@ -225,64 +226,8 @@ int parseArgs(int argc, char** argv, Options& o, const aam::player::PlayerOption
     return checkMode(o, play);
 }
 
-struct Free {
-    void operator()(void* p) const { std::free(p); }
-};
-using Buffer = std::unique_ptr<std::uint8_t, Free>;
-
-Buffer allocateAligned(std::size_t bytes)
-{
-    return Buffer(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes + 15) / 16 * 16 + 16)));
-}
-
-// What the first bytes of a model file say before the whole file is read (a 3 GB file that is
-// no model is refused at once): its .aamq magic and the length its header records. Empty when
-// they fit, else the problem.
-const char* headerProblem(std::FILE* f, std::uint64_t file_bytes)
-{
-    namespace fmt = aamrt::format;
-    std::uint8_t head[fmt::header::kFileBytesOffset + 4] = {};
-    const std::size_t got = std::fread(head, 1, sizeof head, f);
-    if (got < sizeof fmt::kMagic || std::memcmp(head, fmt::kMagic, sizeof fmt::kMagic) != 0)
-        return "not an .aamq model (no AAMQ magic at the start; aam export writes them)";
-    if (got < sizeof head)
-        return "truncated: shorter than the .aamq header";
-    const std::uint8_t* p = head + fmt::header::kFileBytesOffset;
-    const std::uint64_t recorded = p[0] | p[1] << 8 | p[2] << 16 | std::uint64_t(p[3]) << 24;
-    if (recorded != file_bytes)
-        return recorded > file_bytes ? "truncated: shorter than its header says"
-                                     : "longer than its header says (extended or not one model)";
-    return nullptr;
-}
-
-// Reads the whole model file into a 16-byte-aligned buffer, after checking it is one.
-bool readModel(const char* path, Buffer& data, std::size_t& size)
-{
-    errno = 0;
-    std::FILE* f = std::fopen(path, "rb");
-    struct stat st {};
-    if (!f || fstat(fileno(f), &st) != 0) {
-        std::fprintf(stderr, "aam-play: %s: cannot read the model: %s\n", path, std::strerror(errno));
-        if (f)
-            std::fclose(f);
-        return false;
-    }
-    const char* problem = S_ISDIR(st.st_mode)   ? "is a folder, not a model file"
-                          : !S_ISREG(st.st_mode) ? "is not a regular file (a model is read whole)"
-                                                 : headerProblem(f, std::uint64_t(st.st_size));
-    if (problem) {
-        std::fprintf(stderr, "aam-play: %s: %s\n", path, problem);
-        std::fclose(f);
-        return false;
-    }
-    size = std::size_t(st.st_size);
-    data = allocateAligned(size);
-    const bool ok = data && std::fseek(f, 0, SEEK_SET) == 0 && std::fread(data.get(), 1, size, f) == size;
-    std::fclose(f);
-    if (!ok)
-        std::fprintf(stderr, "aam-play: %s: read error\n", path);
-    return ok;
-}
+using Buffer = aam::stream::AlignedBuffer;
+using aam::stream::allocateAligned;
 
 enum class LineKind { Skip, Params, Error };
 
@@ -370,7 +315,7 @@ struct Runtime {
 bool loadRuntime(const Options& o, Runtime& rt)
 {
     std::size_t model_size = 0;
-    if (!readModel(o.model, rt.model_data, model_size))
+    if (!aam::stream::readAamqFile("aam-play", o.model, rt.model_data, model_size))
         return false;
     aamrt::Diagnostic diagnostic;
     if (aamrt::Status st = rt.model.load(rt.model_data.get(), model_size, &diagnostic); st != aamrt::Status::Ok) {

@@ -9,6 +9,7 @@
 //   aam-stream-bench --model M.aamq SEQUENCE.params... [--interpolate N] [--q 0.05,0.1,...]
 //                    [--frames-per-packet 1,5] [--key-interval 25] [--fps 25] [--frame WxH]
 //                    [--step-exponent A] [--pose-steps T,R,L]
+#include "aamq_file.h"
 #include "aamrt/avatar_stream.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
@@ -226,20 +227,15 @@ int main(int argc, char** argv)
     if (o.model.empty() || o.sequences.empty())
         return std::fprintf(stderr, "aam-stream-bench: --model and at least one sequence are required\n"), 2;
 
-    std::ifstream in(o.model, std::ios::binary);
-    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    struct Free {
-        void operator()(void* p) const { std::free(p); }
-    };
-    std::unique_ptr<std::uint8_t, Free> data(
-        static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes.size() + 15) / 16 * 16 + 16)));
-    std::memcpy(data.get(), bytes.data(), bytes.size());
+    aam::stream::AlignedBuffer data;
+    std::size_t model_bytes = 0;
+    if (!aam::stream::readAamqFile("aam-stream-bench", o.model.c_str(), data, model_bytes))
+        return 1;
     aamrt::Model model;
     aamrt::Diagnostic why;
-    if (model.load(data.get(), bytes.size(), &why) != aamrt::Status::Ok)
+    if (model.load(data.get(), model_bytes, &why) != aamrt::Status::Ok)
         return std::fprintf(stderr, "aam-stream-bench: %s: %s\n", o.model.c_str(), why.message), 1;
-    std::unique_ptr<std::uint8_t, Free> arena(
-        static_cast<std::uint8_t*>(std::aligned_alloc(16, (aamrt::arenaBytes(model) + 15) / 16 * 16)));
+    const aam::stream::AlignedBuffer arena = aam::stream::allocateAligned(aamrt::arenaBytes(model));
     aamrt::Renderer renderer;
     renderer.init(model, arena.get(), aamrt::arenaBytes(model));
 

@@ -6,6 +6,7 @@
 //                   [--frames-per-packet N] [--key-interval N] [--frame WxH] [--interpolate N] [--loop]
 #include "aamrt/avatar_stream.h"
 #include "aamrt/model.h"
+#include "aamq_file.h"
 #include "avatar_stream_io.h"
 #include "param_sequence.h"
 
@@ -83,19 +84,13 @@ int main(int argc, char** argv)
     if (model_path.empty() || params.empty() || output.empty() == udp.empty())
         return usage("--model, PARAMS and one of -o or --udp are required");
 
-    std::ifstream in(model_path, std::ios::binary);
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.eof() && !in.good())
-        return std::fprintf(stderr, "aam-stream-send: %s: cannot read\n", model_path.c_str()), 1;
-    struct Free {
-        void operator()(void* p) const { std::free(p); }
-    };
-    std::unique_ptr<std::uint8_t, Free> data(
-        static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes.size() + 15) / 16 * 16 + 16)));
-    std::memcpy(data.get(), bytes.data(), bytes.size());
+    aam::stream::AlignedBuffer data;
+    std::size_t model_bytes = 0;
+    if (!aam::stream::readAamqFile("aam-stream-send", model_path.c_str(), data, model_bytes))
+        return 1;
     aamrt::Model model;
     aamrt::Diagnostic why;
-    if (model.load(data.get(), bytes.size(), &why) != aamrt::Status::Ok)
+    if (model.load(data.get(), model_bytes, &why) != aamrt::Status::Ok)
         return std::fprintf(stderr, "aam-stream-send: %s: %s\n", model_path.c_str(), why.message), 1;
     std::vector<float> sd;
     for (int i = 0; i < model.modeCount(); ++i)
