@@ -14,7 +14,7 @@ double psnrFromRms(double rms)
     return rms > 0 ? 20.0 * std::log10(255.0 / rms) : 99.0;
 }
 
-Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points)
+FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& points, bool uncorrelated_as_mean)
 {
     if (pointCount(points) != model.pointCount())
         fail("the model has " + std::to_string(model.pointCount()) + " points, the photo's landmarks " +
@@ -22,23 +22,35 @@ Projection project(const AamModel& model, const cv::Mat& photo, const Shape& poi
     if (photo.channels() != model.channels)
         fail("the photo has " + std::to_string(photo.channels()) + " channels, the model " +
              std::to_string(model.channels));
-    Projection p;
+    FaceParams p;
     // Shape parameters: align to the shape training aligned to (the Procrustes mean in the
     // reference frame), then project onto the shape modes.
     p.to_frame = alignSimilarity(points, model.frame.mean_shape, model.point_weights);
-    Shape aligned = applySimilarity(p.to_frame, points);
-    p.b_shape = model.shape.basis.transpose() * (aligned - model.shape.mean);
+    p.b_shape = model.shape.basis.transpose() * (applySimilarity(p.to_frame, points) - model.shape.mean);
     // Texture parameters: sample through the mesh, normalise against the mean texture.
+    const Vec raw = sampleTexture(photo, points, model.frame);
     Vec g;
-    Photometric photometric = normaliseTexture(sampleTexture(photo, points, model.frame), model.texture.mean, g);
-    p.alpha = photometric.alpha;
-    p.beta = photometric.beta;
+    if (uncorrelated_as_mean && !(std::fabs((raw.array() - raw.mean()).matrix().dot(model.texture.mean)) > 1e-9)) {
+        p.beta = raw.mean();
+        p.alpha = (raw.array() - p.beta).matrix().dot(model.texture.mean) / double(raw.size());
+        g = model.texture.mean;
+    } else {
+        const Photometric photometric = normaliseTexture(raw, model.texture.mean, g);
+        p.alpha = photometric.alpha;
+        p.beta = photometric.beta;
+    }
     p.b_texture = model.texture.basis.transpose() * (g - model.texture.mean);
     // Appearance parameters.
-    const Eigen::Index ts = model.shape.modes(), tg = model.texture.modes();
-    Vec b(ts + tg);
+    Vec b(p.b_shape.size() + p.b_texture.size());
     b << model.shape_weight * p.b_shape, p.b_texture;
     p.c = model.appearance.basis.transpose() * b;
+    return p;
+}
+
+Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points)
+{
+    Projection p;
+    static_cast<FaceParams&>(p) = paramsOf(model, photo, points);
 
     // Rebuild from c alone, back in the photo's coordinates and lighting.
     p.rebuilt_points = applySimilarity(inverseSimilarity(p.to_frame), model.shapeFor(p.c));

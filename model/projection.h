@@ -8,10 +8,20 @@
 
 namespace aam {
 
-struct Projection {
+// The model's parameters of a face at `points` in a photo, with the pose and lighting they were
+// measured in.
+struct FaceParams {
     Vec b_shape, b_texture, c;
-    Similarity to_frame;   // photo points -> reference frame (the pose of the face in the photo)
+    Similarity to_frame;         // photo points -> reference frame (the pose of the face in the photo)
     double alpha = 1, beta = 0;  // the photo's own photometric parameters
+};
+
+// The photo must have the model's channel count. A texture that does not correlate with the
+// mean texture (a blank photo) is an error naming the problem, or, with `uncorrelated_as_mean`
+// (a tracker's lost frame must still give parameters), taken as the mean texture.
+FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& points, bool uncorrelated_as_mean = false);
+
+struct Projection : FaceParams {
     Shape rebuilt_points;  // photo pixels
     cv::Mat rebuilt;       // the photo with the rebuild drawn over the face (same type as the photo)
     cv::Mat face_mask;     // CV_8UC1: pixels inside the landmarks' mesh

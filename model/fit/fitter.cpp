@@ -417,19 +417,7 @@ Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box)
 
 FittedParams paramsFor(const AamModel& model, const cv::Mat& photo, const Shape& points)
 {
-    FittedParams p;
-    p.to_frame = alignSimilarity(points, model.frame.mean_shape, model.point_weights);
-    p.b_shape = model.shape.basis.transpose() * (applySimilarity(p.to_frame, points) - model.shape.mean);
-    const Vec raw = sampleTexture(photo, points, model.frame);
-    p.beta = raw.mean();
-    p.alpha = (raw.array() - p.beta).matrix().dot(model.texture.mean) / double(raw.size());
-    // A photo that does not correlate with the face (a lost fit) gets the mean texture.
-    const Vec g = std::fabs(p.alpha) > 1e-9 ? Vec((raw.array() - p.beta) / p.alpha) : model.texture.mean;
-    p.b_texture = model.texture.basis.transpose() * (g - model.texture.mean);
-    Vec b(p.b_shape.size() + p.b_texture.size());
-    b << model.shape_weight * p.b_shape, p.b_texture;
-    p.c = model.appearance.basis.transpose() * b;
-    return p;
+    return paramsOf(model, photo, points, true);
 }
 
 }  // namespace aam::fit

@@ -4,6 +4,7 @@
 
 #include "fit_model.h"
 #include "procrustes.h"
+#include "projection.h"
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -78,11 +79,8 @@ Shape meanShapeInBox(const AamModel& model, const cv::Rect2d& box);
 
 // The model's parameters for a fitted shape in a photo (as `aam project` computes them from
 // marks): the pose (photo -> reference frame), shape, texture and appearance parameters.
-struct FittedParams {
-    Similarity to_frame;
-    Vec b_shape, b_texture, c;
-    double alpha = 1, beta = 0;
-};
+// A photo that does not correlate with the face (a lost fit) gets the mean texture.
+using FittedParams = FaceParams;
 FittedParams paramsFor(const AamModel& model, const cv::Mat& photo, const Shape& points);
 
 }  // namespace aam::fit
