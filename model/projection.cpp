@@ -14,7 +14,9 @@ double psnrFromRms(double rms)
     return rms > 0 ? 20.0 * std::log10(255.0 / rms) : 99.0;
 }
 
-FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& points, bool uncorrelated_as_mean)
+namespace {
+
+void checkFace(const AamModel& model, const cv::Mat& photo, const Shape& points)
 {
     if (pointCount(points) != model.pointCount())
         fail("the model has " + std::to_string(model.pointCount()) + " points, the photo's landmarks " +
@@ -22,6 +24,13 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     if (photo.channels() != model.channels)
         fail("the photo has " + std::to_string(photo.channels()) + " channels, the model " +
              std::to_string(model.channels));
+}
+
+}  // namespace
+
+FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& points, bool uncorrelated_as_mean)
+{
+    checkFace(model, photo, points);
     FaceParams p;
     // Shape parameters: align to the shape training aligned to (the Procrustes mean in the
     // reference frame), then project onto the shape modes.
@@ -49,8 +58,14 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
 
 Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points)
 {
+    return project(model, photo, points, paramsOf(model, photo, points));
+}
+
+Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points, const FaceParams& params)
+{
+    checkFace(model, photo, points);
     Projection p;
-    static_cast<FaceParams&>(p) = paramsOf(model, photo, points);
+    static_cast<FaceParams&>(p) = params;
 
     // Rebuild from c alone, back in the photo's coordinates and lighting.
     p.rebuilt_points = applySimilarity(inverseSimilarity(p.to_frame), model.shapeFor(p.c));

@@ -32,6 +32,8 @@ struct Projection : FaceParams {
 
 // The photo must have the model's channel count (loadImage(path, model.channels)).
 Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points);
+// The same from parameters already measured at these points (paramsOf): the rebuild and its errors.
+Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points, const FaceParams& params);
 
 // Original and rebuild side by side (RGB or grey, as the photo).
 cv::Mat sideBySide(const cv::Mat& photo, const cv::Mat& rebuilt);

@@ -34,9 +34,9 @@ Shape readStartPoints(const std::string& path, const AamModel& model, const cv::
     return s;
 }
 
-cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points)
+cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points, const FaceParams* params)
 {
-    const Projection p = project(model, photo, points);
+    const Projection p = params ? project(model, photo, points, *params) : project(model, photo, points);
     cv::Mat left, right;
     if (photo.channels() == 1) {
         cv::cvtColor(photo, left, cv::COLOR_GRAY2RGB);

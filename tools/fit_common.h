@@ -21,7 +21,8 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);
 
 // The photo with the fitted mesh drawn over it, beside the model's rebuild of the fit (RGB).
-cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points);
+// `params`: the fit's parameters when already measured (paramsOf), else they are measured here.
+cv::Mat fitOverlay(const AamModel& model, const cv::Mat& photo, const Shape& points, const FaceParams* params = nullptr);
 
 nlohmann::json fitJson(const fit::FitResult& r, const fit::FittedParams& params, double milliseconds);
 

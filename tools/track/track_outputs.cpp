@@ -185,7 +185,9 @@ void OverlayWriter::write(const AamModel& model, const cv::Mat& frame, const Tra
 {
     cv::Mat rgb;
     if (tracked.fit.converged) {
-        rgb = cli::fitOverlay(model, frame, tracked.fit.points);
+        // The texture was sampled for c already when an output sends it.
+        const bool measured = tracked.params.c.size() > 0;
+        rgb = cli::fitOverlay(model, frame, tracked.fit.points, measured ? &tracked.params : nullptr);
     } else {
         cv::Mat left = frame.channels() == 1 ? cv::Mat() : frame.clone();
         if (frame.channels() == 1)
