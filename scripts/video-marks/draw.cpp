@@ -6,6 +6,8 @@
 //
 // --compare draws a second set (e.g. a model's fit) as white crosses joined to their marks, for
 // a second look where the two disagree.
+#include "pts_reader.h"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -38,21 +40,9 @@ const std::vector<Group> kGroups = {
 
 std::vector<cv::Point2f> readPts(const std::string& path)
 {
-    std::ifstream in(path);
-    std::string line;
     std::vector<cv::Point2f> points;
-    bool inside = false;
-    while (std::getline(in, line)) {
-        if (line.find('{') != std::string::npos) {
-            inside = true;
-            continue;
-        }
-        if (line.find('}') != std::string::npos)
-            break;
-        float x, y;
-        if (inside && std::sscanf(line.c_str(), "%f %f", &x, &y) == 2)
-            points.emplace_back(x, y);
-    }
+    for (const cv::Point2d& p : readPtsPoints(path))
+        points.emplace_back(float(p.x), float(p.y));
     return points;
 }
 

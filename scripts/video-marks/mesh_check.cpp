@@ -7,6 +7,8 @@
 //
 // --from triangulates that shape instead of the mean (an open-mouth frame gives the mouth a
 // topology that survives the mouth closing: outer lip to inner lip of the same lip, never across).
+#include "pts_reader.h"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -24,25 +26,7 @@ namespace {
 using Shape = std::vector<cv::Point2d>;
 using Triangle = std::array<int, 3>;
 
-Shape readPts(const std::string& path)
-{
-    std::ifstream in(path);
-    std::string line;
-    Shape points;
-    bool inside = false;
-    while (std::getline(in, line)) {
-        if (line.find('{') != std::string::npos) {
-            inside = true;
-            continue;
-        }
-        if (line.find('}') != std::string::npos)
-            break;
-        double x, y;
-        if (inside && std::sscanf(line.c_str(), "%lf %lf", &x, &y) == 2)
-            points.emplace_back(x, y);
-    }
-    return points;
-}
+Shape readPts(const std::string& path) { return readPtsPoints(path); }
 
 // Centred, unit norm.
 Shape normalised(Shape s)
