@@ -1,10 +1,10 @@
 #include "point_regressor.h"
 
 #include "error.h"
+#include "pca.h"
 #include "procrustes.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -136,15 +136,15 @@ PointRegressor trainPointRegressor(const std::vector<cv::Mat>& greys, const std:
     // The marks' own variation in the frame: the directions training starts are moved along.
     std::vector<Shape> in_frame;
     std::vector<Similarity> mark_to_frame;
-    Eigen::MatrixXd deviations(2 * n, Eigen::Index(marks.size()));
+    Mat columns(2 * n, Eigen::Index(marks.size()));
     for (std::size_t i = 0; i < marks.size(); ++i) {
         mark_to_frame.push_back(toFrame(marks[i], r.frame));
         in_frame.push_back(applySimilarity(mark_to_frame.back(), marks[i]));
-        deviations.col(Eigen::Index(i)) = in_frame.back() - r.frame;
+        columns.col(Eigen::Index(i)) = in_frame.back();
     }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(deviations, Eigen::ComputeThinU);
-    const Eigen::MatrixXd modes = svd.matrixU();
-    const Eigen::VectorXd sd = svd.singularValues() / std::sqrt(double(marks.size()));
+    const LinearModel variation = pcaOfColumns(columns);
+    const Eigen::MatrixXd& modes = variation.basis;
+    const Eigen::VectorXd sd = variation.variances.cwiseSqrt();
 
     std::mt19937 random(o.seed);
     std::vector<Shape> current;

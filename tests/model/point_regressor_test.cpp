@@ -68,7 +68,7 @@ TEST_CASE("the point regressor brings perturbed marks of held-out photos back to
     before /= starts;
     after /= starts;
     INFO("mean distance to the marks: " << before << " px at the start, " << after << " px after");
-    // Measured: 5.1 px -> 2.9 px.
+    // Measured: 5.15 px -> 2.86 px.
     CHECK(after < 0.65 * before);
     CHECK(after < 3.3);
 }
@@ -88,7 +88,7 @@ TEST_CASE("the point regressor brings AAM fits of held-out photos closer to thei
         regressed += fit::meanPointError(fit::applyPointRegressor(r, grey, fit.points), a.points) / 4;
     }
     INFO("AAM fit " << fitted << " px from the marks, then regressed " << regressed << " px");
-    // Measured: 4.04 px -> 3.46 px.
+    // Measured: 4.04 px -> 3.48 px.
     CHECK(regressed < 0.95 * fitted);
 }
 
