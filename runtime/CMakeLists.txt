@@ -14,4 +14,6 @@ add_library(aam_runtime STATIC
   src/triangle_walk.cpp)
 target_include_directories(aam_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Its files keep file-local names of the same spelling (format constants, helpers): never one unity file.
+set_target_properties(aam_runtime PROPERTIES UNITY_BUILD OFF)
 target_compile_options(aam_runtime PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)

@@ -11,6 +11,8 @@ target_link_libraries(aam_catch_main PUBLIC Catch2::Catch2)
 function(aam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:aam_catch_main>)
+  # Test files keep helpers of the same names in their anonymous namespaces: one file each.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     AAM_DATA_DIR="${AAM_DATA_DIR}" AAM_BINARY_DIR="${PROJECT_BINARY_DIR}")

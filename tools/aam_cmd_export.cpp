@@ -15,7 +15,7 @@
 
 namespace {
 
-aam::cli::CommandSetup setup = [](CLI::App& app) {
+aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
     struct Args {
         std::string model, output, size = "240x240";
         aam::ExportOptions options;
@@ -70,6 +70,6 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     };
 };
 
-AAM_COMMAND(60, "export", "quantize a model for the device runtime (.aamq) and report the error", setup);
+AAM_COMMAND(60, "export", "quantize a model for the device runtime (.aamq) and report the error", exportSetup);
 
 }  // namespace

@@ -20,7 +20,7 @@ void checkName(const std::string& name)
         aam::fail("expression name '" + name + "' must be 1-63 letters, digits, '_' or '-'");
 }
 
-aam::cli::CommandSetup setup = [](CLI::App& app) {
+aam::cli::CommandSetup expressionSetup = [](CLI::App& app) {
     struct Args {
         std::string model, name, image, points;
     };
@@ -65,6 +65,6 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     };
 };
 
-AAM_COMMAND(50, "expression", "named expressions stored in a model (add, list, remove)", setup);
+AAM_COMMAND(50, "expression", "named expressions stored in a model (add, list, remove)", expressionSetup);
 
 }  // namespace

@@ -7,7 +7,7 @@
 
 namespace {
 
-aam::cli::CommandSetup setup = [](CLI::App& app) {
+aam::cli::CommandSetup inspectSetup = [](CLI::App& app) {
     auto path = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
     app.add_option("model", *path, "model file")->required();
@@ -22,6 +22,6 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     };
 };
 
-AAM_COMMAND(20, "inspect", "summarise a model file", setup);
+AAM_COMMAND(20, "inspect", "summarise a model file", inspectSetup);
 
 }  // namespace

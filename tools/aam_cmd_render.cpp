@@ -30,7 +30,7 @@ std::string framePath(const std::string& out, std::size_t index, std::size_t cou
     return (std::filesystem::path(out) / name).string();
 }
 
-aam::cli::CommandSetup setup = [](CLI::App& app) {
+aam::cli::CommandSetup renderSetup = [](CLI::App& app) {
     struct Args {
         std::string model, params, params_file, output, size = "240x240";
     };
@@ -70,6 +70,6 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     };
 };
 
-AAM_COMMAND(40, "render", "render appearance parameters with the float reference renderer", setup);
+AAM_COMMAND(40, "render", "render appearance parameters with the float reference renderer", renderSetup);
 
 }  // namespace

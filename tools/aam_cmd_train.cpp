@@ -106,7 +106,7 @@ int runTrain(const TrainArgs& args)
     return 0;
 }
 
-aam::cli::CommandSetup setup = [](CLI::App& app) {
+aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
     auto args = std::make_shared<TrainArgs>();
     app.add_option("folders", args->folders, "folders of photos with a .pts or .asf beside each")
         ->required()
@@ -134,6 +134,6 @@ aam::cli::CommandSetup setup = [](CLI::App& app) {
     return [args] { return runTrain(*args); };
 };
 
-AAM_COMMAND(10, "train", "train a model from folders of annotated photos", setup);
+AAM_COMMAND(10, "train", "train a model from folders of annotated photos", trainSetup);
 
 }  // namespace

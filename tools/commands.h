@@ -22,4 +22,4 @@ struct CommandRegistration {
 #define AAM_COMMAND_CONCAT(a, b) AAM_COMMAND_CONCAT2(a, b)
 // AAM_COMMAND(order, "name", "one line description", setup) — order sorts `aam --help`.
 #define AAM_COMMAND(order, name, description, setup) \
-    static ::aam::cli::CommandRegistration AAM_COMMAND_CONCAT(aam_command_, __LINE__)(order, name, description, setup)
+    static ::aam::cli::CommandRegistration AAM_COMMAND_CONCAT(aam_command_, __COUNTER__)(order, name, description, setup)
