@@ -5,6 +5,10 @@ include(Catch)
 
 add_library(aam_catch_main OBJECT catch_main.cpp)
 target_link_libraries(aam_catch_main PUBLIC Catch2::Catch2)
+# Catch2's own implementation (the runner, reporters) is not what the tests test: compiled at -O1
+# and without the sanitizers' instrumentation it takes 12 s instead of 51 s in the sanitizer
+# build. The test files, which hold every assertion, keep the build's flags.
+target_compile_options(aam_catch_main PRIVATE -O1 $<$<BOOL:${AAM_SANITIZE}>:-fno-sanitize=all>)
 
 # aam_add_test(NAME SOURCES a.cpp b.cpp LIBS lib1 lib2 [LABELS l1 l2])
 # -w NoTests makes a discovered test that runs nothing fail (Catch2 v2 splits names at ';').

@@ -10,5 +10,8 @@ root=$1
 # include still fails there.
 BUILD_DIR="$root/build-asan" bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAM_SANITIZE=ON -DCMAKE_UNITY_BUILD=ON \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+# The annotator's goal run (17 trainings and proposals, a measurement) is left to the Release
+# suite: its code paths (training, fitting, the regressor, the server) run here in the
+# proposal and server tests.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$root/build-asan" --output-on-failure -j "$(nproc)" -LE no-sanitizer
+  ctest --test-dir "$root/build-asan" --output-on-failure -j "$(nproc)" -LE no-sanitizer -E "^annotate goal:"

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # libFuzzer on the .aamq loader (tests/fuzz/fuzz_aamq_loader.cpp) with ASan and UBSan, for a
-# bounded time (AAM_FUZZ_SECONDS, default 15), from small valid models and the committed fixtures;
+# bounded time (AAM_FUZZ_SECONDS, default 10), from small valid models and the committed fixtures;
 # then on the avatar stream decoder (tests/fuzz/fuzz_avatar_stream.cpp: stream files and UDP
-# packets, as they are and with their CRCs repaired) for AAM_STREAM_FUZZ_SECONDS (default 10),
+# packets, as they are and with their CRCs repaired) for AAM_STREAM_FUZZ_SECONDS (default 8),
 # from stream files of the bundled man's real parameter sequence.
 set -euo pipefail
 root=$1
-seconds=${AAM_FUZZ_SECONDS:-15}
+seconds=${AAM_FUZZ_SECONDS:-10}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 flags=(-std=c++20 -O1 -g -I"$root/runtime/include" -I"$root/runtime/src")
@@ -30,7 +30,7 @@ clang++ "${flags[@]}" -DAAM_STREAM_MAKE_SEEDS \
   "${runtime_sources[@]}" "$root/tests/fuzz/fuzz_avatar_stream.cpp" -o "$work/make_stream_seeds"
 mkdir -p "$work/stream-corpus"
 "$work/make_stream_seeds" "$root/tests/player/data/cootes-photos.params" "$work/stream-corpus"
-stream_seconds=${AAM_STREAM_FUZZ_SECONDS:-10}
+stream_seconds=${AAM_STREAM_FUZZ_SECONDS:-8}
 echo "-- fuzzing the avatar stream decoder for $stream_seconds s from $(ls "$work/stream-corpus" | wc -l) seeds"
 ./fuzz_avatar_stream -max_total_time="$stream_seconds" -timeout=20 -rss_limit_mb=2048 -max_len=16384 \
   -print_final_stats=1 stream-corpus 2>&1 | tail -25

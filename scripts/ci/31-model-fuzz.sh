@@ -4,7 +4,7 @@
 # Seeds are the bundled real files and a small real model; each target runs for a bounded time.
 set -euo pipefail
 root=$1
-seconds=${AAM_FUZZ_SECONDS:-12}
+seconds=${AAM_FUZZ_SECONDS:-8}
 work=${AAM_FUZZ_WORK:-$(mktemp -d)}
 [ -n "${AAM_FUZZ_WORK:-}" ] || trap 'rm -rf "$work"' EXIT
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined

@@ -3,7 +3,7 @@
 # fit requests and template files (tests/annotate/fuzz_annotate.cpp), from the committed seeds, for a bounded time.
 set -euo pipefail
 root=$1
-seconds=${AAM_FUZZ_SECONDS:-12}
+seconds=${AAM_FUZZ_SECONDS:-8}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \

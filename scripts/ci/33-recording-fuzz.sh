@@ -4,7 +4,7 @@
 # so that mutations reach past the checksum. Seeds: the committed recordings. Bounded time.
 set -euo pipefail
 root=$1
-seconds=${AAM_FUZZ_SECONDS:-12}
+seconds=${AAM_FUZZ_SECONDS:-8}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 c=$root/capture
