@@ -39,9 +39,11 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     // Texture parameters: sample through the mesh, normalise against the mean texture.
     const Vec raw = sampleTexture(photo, points, model.frame);
     Vec g;
-    if (uncorrelated_as_mean && !(std::fabs((raw.array() - raw.mean()).matrix().dot(model.texture.mean)) > 1e-9)) {
-        p.beta = raw.mean();
-        p.alpha = (raw.array() - p.beta).matrix().dot(model.texture.mean) / double(raw.size());
+    const double beta = raw.mean();
+    const double alpha = (raw.array() - beta).matrix().dot(model.texture.mean) / double(raw.size());
+    if (uncorrelated_as_mean && !(std::fabs(alpha) > 1e-9)) {
+        p.alpha = alpha;
+        p.beta = beta;
         g = model.texture.mean;
     } else {
         const Photometric photometric = normaliseTexture(raw, model.texture.mean, g);
