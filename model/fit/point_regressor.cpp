@@ -3,6 +3,7 @@
 #include "error.h"
 #include "pca.h"
 #include "procrustes.h"
+#include "sampling.h"
 
 #include <Eigen/Cholesky>
 
@@ -14,22 +15,6 @@
 namespace aam::fit {
 
 namespace {
-
-// Bilinear sample of a CV_8UC1 image, the border repeated beyond it.
-float sample(const cv::Mat& grey, double x, double y)
-{
-    x = std::clamp(x, 0.0, double(grey.cols - 1));
-    y = std::clamp(y, 0.0, double(grey.rows - 1));
-    const int x0 = std::min(int(x), grey.cols - 2 < 0 ? 0 : grey.cols - 2);
-    const int y0 = std::min(int(y), grey.rows - 2 < 0 ? 0 : grey.rows - 2);
-    const int x1 = std::min(x0 + 1, grey.cols - 1), y1 = std::min(y0 + 1, grey.rows - 1);
-    const float fx = float(x - x0), fy = float(y - y0);
-    const uchar* r0 = grey.ptr<uchar>(y0);
-    const uchar* r1 = grey.ptr<uchar>(y1);
-    const float top = r0[x0] + fx * (r0[x1] - r0[x0]);
-    const float bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
-    return top + fy * (bottom - top);
-}
 
 int featuresPerPoint(int half_grid, bool gradients)
 {
@@ -57,7 +42,9 @@ void readFeatures(const cv::Mat& grey, const Shape& shape, const Similarity& to_
                 const double qy = in_frame[2 * k + 1] + spacing * (v - reach);
                 const double px = to_photo.a * qx - to_photo.b * qy + to_photo.tx;
                 const double py = to_photo.b * qx + to_photo.a * qy + to_photo.ty;
-                values[std::size_t(v * grid + u)] = sample(grey, px, py);
+                double value;
+                sampleBilinear(grey, px, py, &value);
+                values[std::size_t(v * grid + u)] = float(value);
             }
         if (gradients) {
             for (int v = 0; v < side; ++v)
@@ -69,10 +56,13 @@ void readFeatures(const cv::Mat& grey, const Shape& shape, const Similarity& to_
         } else {
             std::copy(values.begin(), values.end(), f);
         }
-        float sum = 0;
-        for (int i = 0; i < count; ++i)
-            sum += f[i];
-        const float mean = gradients ? 0.0f : sum / float(count);
+        // Values lose their mean (the lighting's level); gradients have none to lose.
+        float mean = 0;
+        if (!gradients) {
+            for (int i = 0; i < count; ++i)
+                mean += f[i];
+            mean /= float(count);
+        }
         float energy = 0;
         for (int i = 0; i < count; ++i) {
             f[i] -= mean;
@@ -161,12 +151,12 @@ PointRegressor trainPointRegressor(const std::vector<cv::Mat>& greys, const std:
     const Eigen::Index features = Eigen::Index(n) * featuresPerPoint(o.half_grid, o.gradients);
     Eigen::MatrixXf x(samples, features), y(samples, 2 * n);
     std::vector<Similarity> to_frame(current.size());
+    Eigen::RowVectorXf row(features);  // one start's features (x is column-major)
     for (double spacing : o.spacing) {
         // Each start's features and the move that takes it to its marks, in the frame.
         for (Eigen::Index i = 0; i < samples; ++i) {
             const int p = photo_of[std::size_t(i)];
             to_frame[std::size_t(i)] = toFrame(current[std::size_t(i)], r.frame);
-            Eigen::RowVectorXf row(features);
             readFeatures(greys[std::size_t(p)], current[std::size_t(i)], to_frame[std::size_t(i)], o.half_grid, spacing,
                          o.gradients, row.data());
             x.row(i) = row;
