@@ -30,6 +30,16 @@ constexpr double kStartFixedWeight = 1e4;
 // 100: 5.06 (the fit's information is lost), 10^4: 9.84 (only the model through them).
 constexpr double kFinalFixedWeight = 10;
 
+// `moved` with the points in `fixed` put back where `held` has them: what the person placed stays.
+Shape holdFixed(Shape moved, const Shape& held, const std::vector<int>& fixed)
+{
+    for (int k : fixed) {
+        moved[2 * k] = held[2 * k];
+        moved[2 * k + 1] = held[2 * k + 1];
+    }
+    return moved;
+}
+
 }  // namespace
 
 Shape shapeThroughFixed(const AamModel& model, const Shape& points, const std::vector<int>& fixed, double fixed_weight)
@@ -65,12 +75,7 @@ Shape shapeThroughFixed(const AamModel& model, const Shape& points, const std::v
         b = b.cwiseMax(-3 * sd).cwiseMin(3 * sd);
         frame_shape = sm.mean + sm.basis * b;
     }
-    Shape out = applySimilarity(inverseSimilarity(to_frame), frame_shape);
-    for (int k : fixed) {
-        out[2 * k] = points[2 * k];
-        out[2 * k + 1] = points[2 * k + 1];
-    }
-    return out;
+    return holdFixed(applySimilarity(inverseSimilarity(to_frame), frame_shape), points, fixed);
 }
 
 Proposer::Proposer(ProposerOptions options) : options_(std::move(options))
@@ -281,12 +286,8 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
             // others, the last solve brings the shape back onto the person's points.
             r = fit::fitFrom(pm->fit, pyramid, shapeThroughFixed(model, start.points, start.fixed, kStartFixedWeight),
                              options_.fit);
-            Shape fitted = r.points;
-            for (int k : start.fixed) {
-                fitted[2 * k] = start.points[2 * k];
-                fitted[2 * k + 1] = start.points[2 * k + 1];
-            }
-            points = shapeThroughFixed(model, fitted, start.fixed, kFinalFixedWeight);
+            points = shapeThroughFixed(model, holdFixed(r.points, start.points, start.fixed), start.fixed,
+                                       kFinalFixedWeight);
         }
         break;
     }
@@ -298,12 +299,7 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
     else
         cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
     if (regressor && regressor->pointCount() == n) {
-        Shape regressed = fit::applyPointRegressor(*regressor, grey, points);
-        for (int k : start.fixed) {
-            regressed[2 * k] = points[2 * k];
-            regressed[2 * k + 1] = points[2 * k + 1];
-        }
-        points = regressed;
+        points = holdFixed(fit::applyPointRegressor(*regressor, grey, points), points, start.fixed);
         p.regressed = true;
     }
     if (options_.refine && references && !references->empty()) {
@@ -312,14 +308,11 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
             if (r.path != photo_path)
                 others.push_back(&r);
         std::vector<bool> moved;
-        Shape refined = refineByPatches(grey, points, others, options_.patches, &moved);
-        for (int k : start.fixed) {
-            refined[2 * k] = points[2 * k];
-            refined[2 * k + 1] = points[2 * k + 1];
+        const Shape refined = refineByPatches(grey, points, others, options_.patches, &moved);
+        for (int k : start.fixed)
             moved[std::size_t(k)] = false;
-        }
         p.refined = int(std::count(moved.begin(), moved.end(), true));
-        points = refined;
+        points = holdFixed(refined, points, start.fixed);
     }
     p.points = points;
     p.residual = r.residual;
