@@ -1,7 +1,7 @@
 // aam-marks-consistency: how consistently a set of photos is marked, as a floor for any
 // proposal measured against those marks (docs/annotate.md).
 //
-//   aam-marks-consistency FOLDER... [--pairs N]
+//   aam-marks-consistency FOLDER... [--pairs N] [--from K]
 //
 // For the N (default 16) ordered pairs of photos whose marks are most alike after a similarity,
 // each mark of the first photo is carried into the second by finding a 31x31 patch around it
@@ -10,6 +10,12 @@
 // mark there. A person marking consistently would put the two in the same place on the skin; the
 // distance is what their marks disagree by, plus how much the face changed within the patch.
 // With 58 points (the bundled cootes58 scheme) it prints the figures by feature.
+//
+// With --from K, every photo in turn receives each mark from its K most alike photos, and the
+// median of the carried marks (at least two matched, or the one with K = 1) is compared with its
+// own mark. Where the carried marks disagree because the other photos were marked off the spot,
+// the median of more of them comes closer; what stays is the photo's own marking (and how its
+// face differs from all the others').
 // A benchmark tool run by hand, not part of the tests.
 #include "dataset.h"
 #include "error.h"
@@ -89,61 +95,25 @@ cv::Point2d carry(const cv::Mat& warped, const cv::Mat& to, cv::Point2d mapped)
             mapped.y + at.y - kSearch + peakOffset(s(0, -1), s(0, 0), s(0, 1))};
 }
 
-int run(int argc, char** argv)
+// The carried-against-own distances, by feature.
+class Tally {
+public:
+    explicit Tally(std::vector<Feature> features) : features_(std::move(features)), distances_(features_.size()) {}
+    const std::vector<Feature>& features() const { return features_; }
+    void add(std::size_t feature, double d) { distances_[feature].push_back(d); }
+    void print() const;
+
+private:
+    std::vector<Feature> features_;
+    std::vector<std::vector<double>> distances_;
+};
+
+void Tally::print() const
 {
-    std::vector<std::string> folders;
-    int pair_count = 16;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg == "--pairs" && i + 1 < argc)
-            pair_count = std::max(1, std::atoi(argv[++i]));
-        else
-            folders.push_back(arg);
-    }
-    if (folders.empty())
-        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N]");
-    const std::vector<aam::AnnotatedImage> set = aam::readDataset(folders, true);
-    if (set.size() < 2)
-        aam::fail("fewer than two marked photos in " + folders.front());
-    std::vector<cv::Mat> greys;
-    std::vector<Shape> marks;
-    for (const aam::AnnotatedImage& a : set) {
-        greys.push_back(aam::loadImage(a.image_path, 1));
-        marks.push_back(a.points);
-    }
-    const int n = aam::pointCount(marks.front());
-    const std::vector<Feature> features = n == 58 ? kCootes58 : std::vector<Feature>{{"all", 0, n}};
-    std::vector<std::vector<double>> distances(features.size());
-    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
-    for (const Pair& p : mostAlike(marks, pair_count)) {
-        const aam::Similarity t = aam::alignSimilarity(marks[std::size_t(p.from)], marks[std::size_t(p.to)], ones);
-        const Shape mapped = aam::applySimilarity(t, marks[std::size_t(p.from)]);
-        cv::Mat warped;
-        cv::warpAffine(greys[std::size_t(p.from)], warped, cv::Matx23d(t.a, -t.b, t.tx, t.b, t.a, t.ty),
-                       greys[std::size_t(p.to)].size(), cv::INTER_LINEAR);
-        std::printf("%s -> %s (marks %.2f px apart):", set[std::size_t(p.from)].name.c_str(),
-                    set[std::size_t(p.to)].name.c_str(), p.apart);
-        for (std::size_t f = 0; f < features.size(); ++f) {
-            double sum = 0;
-            int matched = 0;
-            for (int k = features[f].first; k < features[f].end; ++k) {
-                const cv::Point2d at = carry(warped, greys[std::size_t(p.to)], {mapped[2 * k], mapped[2 * k + 1]});
-                if (std::isnan(at.x))
-                    continue;
-                const Shape& own = marks[std::size_t(p.to)];
-                const double d = std::hypot(at.x - own[2 * k], at.y - own[2 * k + 1]);
-                distances[f].push_back(d);
-                sum += d;
-                ++matched;
-            }
-            std::printf(" %s %.2f (%d)", features[f].name, matched ? sum / matched : 0.0, matched);
-        }
-        std::printf("\n");
-    }
     double total = 0;
     std::size_t count = 0, over2 = 0;
-    for (std::size_t f = 0; f < features.size(); ++f) {
-        std::vector<double>& d = distances[f];
+    for (std::size_t f = 0; f < features_.size(); ++f) {
+        std::vector<double> d = distances_[f];
         if (d.empty())
             continue;
         std::sort(d.begin(), d.end());
@@ -152,14 +122,140 @@ int run(int argc, char** argv)
             sum += v;
         const auto beyond = std::size_t(std::count_if(d.begin(), d.end(), [](double v) { return v > 2; }));
         std::printf("%s: mean %.2f px, median %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n",
-                    features[f].name, sum / double(d.size()), d[d.size() / 2], d.size(),
+                    features_[f].name, sum / double(d.size()), d[d.size() / 2], d.size(),
                     100.0 * double(beyond) / double(d.size()));
         total += sum;
         count += d.size();
         over2 += beyond;
     }
+    if (count == 0)
+        aam::fail("no mark could be carried: the photos are too unlike");
     std::printf("all: mean %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n", total / double(count), count,
                 100.0 * double(over2) / double(count));
+}
+
+struct Photos {
+    std::vector<std::string> names;
+    std::vector<cv::Mat> greys;
+    std::vector<Shape> marks;
+};
+
+// Every mark of photo `from` where it shows in photo `to` (NaN where it does not match).
+Shape carryAll(const Photos& set, int from, int to)
+{
+    const Shape& source = set.marks[std::size_t(from)];
+    const int n = aam::pointCount(source);
+    const aam::Similarity t = aam::alignSimilarity(source, set.marks[std::size_t(to)], Eigen::VectorXd::Ones(n));
+    const Shape mapped = aam::applySimilarity(t, source);
+    cv::Mat warped;
+    cv::warpAffine(set.greys[std::size_t(from)], warped, cv::Matx23d(t.a, -t.b, t.tx, t.b, t.a, t.ty),
+                   set.greys[std::size_t(to)].size(), cv::INTER_LINEAR);
+    Shape out(2 * n);
+    for (int k = 0; k < n; ++k) {
+        const cv::Point2d at = carry(warped, set.greys[std::size_t(to)], {mapped[2 * k], mapped[2 * k + 1]});
+        out[2 * k] = at.x;
+        out[2 * k + 1] = at.y;
+    }
+    return out;
+}
+
+double distanceToOwn(const Photos& set, int to, int k, double x, double y)
+{
+    const Shape& own = set.marks[std::size_t(to)];
+    return std::hypot(x - own[2 * k], y - own[2 * k + 1]);
+}
+
+// The most alike pairs, a mark carried from one photo into the other.
+void comparePairs(const Photos& set, int pair_count, Tally& tally)
+{
+    for (const Pair& p : mostAlike(set.marks, pair_count)) {
+        const Shape carried = carryAll(set, p.from, p.to);
+        std::printf("%s -> %s (marks %.2f px apart):", set.names[std::size_t(p.from)].c_str(),
+                    set.names[std::size_t(p.to)].c_str(), p.apart);
+        for (std::size_t f = 0; f < tally.features().size(); ++f) {
+            double sum = 0;
+            int matched = 0;
+            for (int k = tally.features()[f].first; k < tally.features()[f].end; ++k) {
+                if (std::isnan(carried[2 * k]))
+                    continue;
+                const double d = distanceToOwn(set, p.to, k, carried[2 * k], carried[2 * k + 1]);
+                tally.add(f, d);
+                sum += d;
+                ++matched;
+            }
+            std::printf(" %s %.2f (%d)", tally.features()[f].name, matched ? sum / matched : 0.0, matched);
+        }
+        std::printf("\n");
+    }
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    const std::size_t h = v.size() / 2;
+    return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// Each photo receives every mark from its `from` most alike photos; the median is compared.
+void compareMedians(const Photos& set, int from, Tally& tally)
+{
+    const int photos = int(set.marks.size());
+    const std::size_t needed = from == 1 ? 1 : 2;
+    const std::vector<Pair> ranked = mostAlike(set.marks, photos * (photos - 1));
+    for (int to = 0; to < photos; ++to) {
+        std::vector<Pair> alike;
+        for (const Pair& p : ranked)
+            if (p.to == to && int(alike.size()) < from)
+                alike.push_back(p);
+        std::vector<Shape> carried;
+        for (const Pair& p : alike)
+            carried.push_back(carryAll(set, p.from, to));
+        for (std::size_t f = 0; f < tally.features().size(); ++f)
+            for (int k = tally.features()[f].first; k < tally.features()[f].end; ++k) {
+                std::vector<double> xs, ys;
+                for (const Shape& c : carried)
+                    if (!std::isnan(c[2 * k])) {
+                        xs.push_back(c[2 * k]);
+                        ys.push_back(c[2 * k + 1]);
+                    }
+                if (xs.size() >= needed)
+                    tally.add(f, distanceToOwn(set, to, k, median(xs), median(ys)));
+            }
+    }
+    std::printf("each photo's marks against the median of those carried from its %d most alike photos:\n", from);
+}
+
+int run(int argc, char** argv)
+{
+    std::vector<std::string> folders;
+    int pair_count = 16, from = 0;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--pairs" && i + 1 < argc)
+            pair_count = std::max(1, std::atoi(argv[++i]));
+        else if (arg == "--from" && i + 1 < argc)
+            from = std::max(1, std::atoi(argv[++i]));
+        else
+            folders.push_back(arg);
+    }
+    if (folders.empty())
+        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N] [--from K]");
+    const std::vector<aam::AnnotatedImage> images = aam::readDataset(folders, true);
+    if (images.size() < 2)
+        aam::fail("fewer than two marked photos in " + folders.front());
+    Photos set;
+    for (const aam::AnnotatedImage& a : images) {
+        set.names.push_back(a.name);
+        set.greys.push_back(aam::loadImage(a.image_path, 1));
+        set.marks.push_back(a.points);
+    }
+    const int n = aam::pointCount(set.marks.front());
+    Tally tally(n == 58 ? kCootes58 : std::vector<Feature>{{"all", 0, n}});
+    if (from > 0)
+        compareMedians(set, std::min(from, int(images.size()) - 1), tally);
+    else
+        comparePairs(set, pair_count, tally);
+    tally.print();
     return 0;
 }
 
