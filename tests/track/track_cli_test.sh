@@ -39,6 +39,28 @@ overlay_frames=$(ffprobe -v error -count_frames -show_entries stream=nb_read_fra
 [ "$overlay_frames" -eq "$frames" ] || fail "the overlay has $overlay_frames frames, not $frames"
 head -c 8 "$tmp/residual.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "residual.png is not a PNG"
 
+# Frames with no face (10-13 painted grey) are lost, the others still tracked, and the overlay
+# keeps one frame for each: a lost frame as it is on the left (grey), black where a fit's rebuild
+# would be.
+ffmpeg -nostdin -loglevel error -i "$clip" -vf "drawbox=enable='between(n,10,13)':x=0:y=0:w=iw:h=ih:color=gray:t=fill" \
+  -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/gap.y4m"
+"$track" "$tmp/franck.aam" --input "$tmp/gap.y4m" --overlay "$tmp/gap-overlay.y4m" 2>"$tmp/gap.log" ||
+  { cat "$tmp/gap.log" >&2; fail "aam-track failed on the clip with faceless frames"; }
+grep -qE "^aam-track: $frames frames from .*: $((frames - 4)) tracked, 4 lost" "$tmp/gap.log" ||
+  fail "the 4 faceless frames are not the ones lost: $(tail -1 "$tmp/gap.log")"
+gap_frames=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/gap-overlay.y4m")
+[ "$gap_frames" -eq "$frames" ] || fail "the overlay of the clip with lost frames has $gap_frames frames, not $frames"
+ffmpeg -nostdin -loglevel error -i "$tmp/gap-overlay.y4m" -vf "select=eq(n\,11)" -frames:v 1 -f rawvideo -pix_fmt gray \
+  "$tmp/lost-frame.gray"
+width=$(ffprobe -v error -show_entries stream=width -of csv=p=0 "$tmp/gap-overlay.y4m")
+# Mean luma of the left and right halves, below the "lost" label's rows.
+halves=$(od -An -v -tu1 -w"$width" "$tmp/lost-frame.gray" | awk -v w="$width" 'NR > 40 {
+  for (i = 1; i <= w; ++i) { if (i <= w / 2) l += $i; else r += $i } n += w / 2 }
+  END { printf "%.0f %.0f", l / n, r / n }')
+read -r left right <<<"$halves"
+[ "$left" -ge 100 ] && [ "$left" -le 150 ] && [ "$right" -le 20 ] ||
+  fail "a lost frame's overlay is not the grey frame beside black: mean luma $left | $right"
+
 # The parameters play on the device's model: aam-play renders a frame for each line.
 "$aam" export "$tmp/franck.aam" -o "$tmp/franck.aamq" >/dev/null
 "$play" --model "$tmp/franck.aamq" --params-file "$tmp/c.txt" --size 120x120 -o "$tmp/avatar.y4m" 2>"$tmp/play.log" ||

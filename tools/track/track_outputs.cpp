@@ -189,12 +189,14 @@ void OverlayWriter::write(const AamModel& model, const cv::Mat& frame, const Tra
         const bool measured = tracked.params.c.size() > 0;
         rgb = cli::fitOverlay(model, frame, tracked.fit.points, measured ? &tracked.params : nullptr);
     } else {
-        cv::Mat left = frame.channels() == 1 ? cv::Mat() : frame.clone();
+        // No fit to rebuild: the frame as it is, marked, beside black (the same width as a fit's).
+        rgb = cv::Mat(frame.rows, 2 * frame.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+        cv::Mat left = rgb.colRange(0, frame.cols);
         if (frame.channels() == 1)
             cv::cvtColor(frame, left, cv::COLOR_GRAY2RGB);
+        else
+            frame.copyTo(left);
         cv::putText(left, "lost", {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 60, 40}, 2);
-        rgb = cv::Mat(left.rows, 2 * left.cols, CV_8UC3, cv::Scalar(0, 0, 0));
-        left.copyTo(rgb.colRange(0, left.cols));
     }
     if (width_ == 0) {
         width_ = (rgb.cols + 1) & ~1, height_ = (rgb.rows + 1) & ~1;

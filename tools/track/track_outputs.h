@@ -78,8 +78,9 @@ private:
     std::vector<std::uint8_t> tracked_, reinitialised_;
 };
 
-// Each frame with the fitted mesh drawn on it, beside the model's rebuild of the fit (the mean
-// face when lost), as a Y4M 4:2:0 stream (`-` for stdout); sides padded to even.
+// Each frame with the fitted mesh drawn on it, beside the model's rebuild of the fit (a lost
+// frame: marked "lost", beside black), as a Y4M 4:2:0 stream (`-` for stdout); sides padded to
+// even.
 class OverlayWriter {
 public:
     OverlayWriter(const std::string& path, double fps);
