@@ -82,48 +82,59 @@ json waitForModel(httplib::Client& c, int marked)
     return nullptr;
 }
 
-}  // namespace
+// What one play-through of the workflow measured.
+struct GoalRun {
+    int proposals = 0, good = 0;
+    double mean_px = 0, worst_px = 0, drags_per_photo = 0, loose_drags_per_photo = 0;
+    double mean_relative = 0;  // of each face's RMS radius
+    double ms = 0, request_ms = 0, last_train_ms = 0;
+};
 
-TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man are within 3 px", "[annotate][goal]")
+// Copies the marked photos of `sources` without their marks into a fresh folder, marks the first
+// kHandMarked "by hand" (their true points saved), then for each further photo in name order asks
+// for the proposal the page would show, measures it against the true marks, and saves the true
+// marks (as the person would after dragging what is off), which retrains the model.
+GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& scheme, std::size_t photo_count)
 {
     TempDir tmp;
     const fs::path photos = tmp.path / "photos";
     fs::create_directories(photos);
     std::map<std::string, aam::Shape> truth;
-    for (const char* part : {"train", "test"})
-        for (const auto& e : fs::directory_iterator(dataDir() / "cootes" / part))
+    for (const fs::path& source : sources)
+        for (const auto& e : fs::directory_iterator(source))
             if (e.path().extension() == ".png") {
                 fs::copy_file(e.path(), photos / e.path().filename());
                 truth[e.path().filename().string()] = aam::readPts(fs::path(e.path()).replace_extension(".pts").string());
             }
-    REQUIRE(truth.size() == 22);
+    REQUIRE(truth.size() == photo_count);
 
     aam::annotate::ServerOptions o;
     o.dir = photos;
-    o.landmark_template = aam::annotate::resolveTemplate("cootes58");
+    o.landmark_template = aam::annotate::resolveTemplate(scheme);
     o.web_dir = aam::annotate::findWebDir({});
     o.bootstrap = kHandMarked;
     Server server(o);
     httplib::Client c = server.client();
 
     const json list = call(c, "GET", "/api/images");
-    REQUIRE(list.size() == 22);
-    int saved = 0;
-    double error_sum = 0, worst_photo = 0, ms_sum = 0, wall_sum = 0;
-    int drags = 0, loose_drags = 0, proposals = 0, good = 0;
+    REQUIRE(list.size() == photo_count);
+    int saved = 0, drags = 0, loose_drags = 0;
+    GoalRun run;
     for (const json& info : list) {
         const std::string name = info["name"];
         const aam::Shape& marks = truth.at(name);
+        const int n = aam::pointCount(marks);
         if (saved >= kHandMarked) {
             const json model = waitForModel(c, saved);
             const auto begin = std::chrono::steady_clock::now();
             const json p = call(c, "POST", "/api/fit/" + name, json::object());
-            wall_sum += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+            run.request_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
             CHECK(p["model"]["photos"].get<int>() == saved);
+            REQUIRE(int(p["points"].size()) == n);
             double sum = 0;
             int off = 0;
             double group_sum[5] = {0, 0, 0, 0, 0};
-            for (int k = 0; k < 58; ++k) {
+            for (int k = 0; k < n; ++k) {
                 const double d = std::hypot(p["points"][k][0].get<double>() - marks[2 * k],
                                             p["points"][k][1].get<double>() - marks[2 * k + 1]);
                 sum += d;
@@ -131,40 +142,74 @@ TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man 
                 loose_drags += d > kLooseDragPx;
                 group_sum[k < 10 ? 0 : k < 26 ? 1 : k < 37 ? 2 : k < 45 ? 3 : 4] += d;
             }
-            std::printf("    brows %.1f eyes %.1f nose %.1f mouth %.1f jaw %.1f\n", group_sum[0] / 10, group_sum[1] / 16,
-                        group_sum[2] / 11, group_sum[3] / 8, group_sum[4] / 13);
-            const double mean = sum / 58;
+            if (scheme == "cootes58")
+                std::printf("    brows %.1f eyes %.1f nose %.1f mouth %.1f jaw %.1f\n", group_sum[0] / 10,
+                            group_sum[1] / 16, group_sum[2] / 11, group_sum[3] / 8, group_sum[4] / 13);
+            const double mean = sum / n;
             std::printf("  %s: model of %d (trained in %.0f ms), from %s, %d refined: mean %.2f px, %d drags, residual "
                         "%.3f (%s), %.0f ms\n",
                         name.c_str(), saved, model["train_ms"].get<double>(), p["start"].get<std::string>().c_str(),
                         p["refined"].get<int>(), mean, off, p["residual"].get<double>(),
                         p["confidence"].get<std::string>().c_str(), p["milliseconds"].get<double>());
-            error_sum += mean;
-            worst_photo = std::max(worst_photo, mean);
+            run.mean_px += mean;
+            run.mean_relative += mean / aam::rmsRadius(marks);
+            run.worst_px = std::max(run.worst_px, mean);
             drags += off;
-            ms_sum += p["milliseconds"].get<double>();
-            good += p["confidence"] == "good";
-            ++proposals;
+            run.ms += p["milliseconds"].get<double>();
+            run.good += p["confidence"] == "good";
+            ++run.proposals;
         }
         call(c, "PUT", "/api/points/" + name, {{"points", pointsJson(marks)}});
         ++saved;
     }
-    const json model = call(c, "GET", "/api/model");
-    const double mean_px = error_sum / proposals, drags_per_photo = double(drags) / proposals;
-    std::printf("annotate goal: %d proposals after %d hand-marked: mean %.2f px (worst photo %.2f), %.1f drags a photo "
-                "(> %.1f px; %.1f > %.1f px), %d judged good, proposal %.0f ms (server) %.0f ms (request); last "
-                "training %.0f ms\n",
-                proposals, kHandMarked, mean_px, worst_photo, drags_per_photo, kDragPx, double(loose_drags) / proposals,
-                kLooseDragPx, good, ms_sum / proposals, wall_sum / proposals, model["train_ms"].get<double>());
-    CHECK(proposals == 22 - kHandMarked);
+    REQUIRE(run.proposals > 0);
+    const double count = run.proposals;
+    run.mean_px /= count;
+    run.mean_relative /= count;
+    run.drags_per_photo = drags / count;
+    run.loose_drags_per_photo = loose_drags / count;
+    run.ms /= count;
+    run.request_ms /= count;
+    run.last_train_ms = call(c, "GET", "/api/model")["train_ms"].get<double>();
+    std::printf("annotate goal: %d proposals after %d hand-marked: mean %.2f px (%.3f of the face's RMS radius; worst "
+                "photo %.2f), %.1f drags a photo (> %.1f px; %.1f > %.1f px), %d judged good, proposal %.0f ms (server) "
+                "%.0f ms (request); last training %.0f ms\n",
+                run.proposals, kHandMarked, run.mean_px, run.mean_relative, run.worst_px, run.drags_per_photo, kDragPx,
+                run.loose_drags_per_photo, kLooseDragPx, run.good, run.ms, run.request_ms, run.last_train_ms);
+    return run;
+}
+
+}  // namespace
+
+TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man are within 3 px", "[annotate][goal]")
+{
+    const GoalRun run = playWorkflow({dataDir() / "cootes" / "train", dataDir() / "cootes" / "test"}, "cootes58", 22);
+    CHECK(run.proposals == 22 - kHandMarked);
     // The issue's goal, 3 px and fewer than 10 drags, is not reached (docs/annotate.md says why:
     // a few photos' model and regressor land about 4 px off, and the marks themselves disagree
     // with where a patch match carries them by more than 2 px for 67% of the points, as
     // aam-marks-consistency measures). What is asserted: the proposals are less than half as far
     // off as the box start was (10.8 px median) and need fewer drags than its best photo (47 of 58).
-    CHECK(mean_px < 5.0);
-    CHECK(drags_per_photo < 47);
-    if (mean_px > 3.0 || drags_per_photo >= 10)
-        WARN("issue 11's goal (<= 3 px, < 10 drags a photo) not reached: " << mean_px << " px, " << drags_per_photo
-                                                                             << " drags a photo");
+    CHECK(run.mean_px < 5.0);
+    CHECK(run.drags_per_photo < 47);
+    if (run.mean_px > 3.0 || run.drags_per_photo >= 10)
+        WARN("issue 11's goal (<= 3 px, < 10 drags a photo) not reached: " << run.mean_px << " px, "
+                                                                             << run.drags_per_photo << " drags a photo");
+}
+
+// The same workflow on frames of the two face videos (data/video: 30 marked frames each, iBUG's 68
+// points, dlib's proposals checked by eye), in name order, i.e. in time order with the head moved
+// between frames. A photo opens from the previous marked frame's points and from the automatic
+// initialisation, the better fit kept. From the previous frame alone, franck's proposals were
+// 25.4 px off on average (the worst frame 98.7 px) and cap12_edit's 19.3 px (the worst 128 px).
+TEST_CASE("annotate goal: on the video frames the proposals follow a head that moved", "[annotate][goal]")
+{
+    for (const char* clip : {"franck", "cap12_edit"}) {
+        INFO(clip);
+        const fs::path dir = dataDir() / "video" / clip;
+        const GoalRun run = playWorkflow({dir / "train", dir / "heldout"}, "ibug68", 30);
+        CHECK(run.proposals == 30 - kHandMarked);
+        CHECK(run.mean_px < 3.0);     // measured 1.99 and 1.96 px
+        CHECK(run.worst_px < 15.0);   // no lost proposal: the worst frames are 4.2 and 10.9 px off
+    }
 }

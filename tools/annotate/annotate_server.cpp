@@ -235,11 +235,14 @@ struct AnnotateServer::Impl {
         } else if (!previous.empty()) {
             start.kind = ProposalStart::Kind::Points;
             start.points = toShape(folder.loadSaved(previous).points);
+            start.or_automatic = r.start == "open";  // "previous" asks for that start alone
             from = "previous " + previous;
         } else {
             from = "automatic";
         }
         Proposal p = proposer.propose(photo.string(), start);
+        if (p.automatic)
+            from = "automatic (fitted better than from previous " + previous + ")";
         json points = json::array();
         for (int k = 0; k < pointCount(p.points); ++k)
             points.push_back({std::clamp(p.points[2 * k], 0.0, double(size.width)),

@@ -30,6 +30,15 @@ constexpr double kStartFixedWeight = 1e4;
 // 100: 5.06 (the fit's information is lost), 10^4: 9.84 (only the model through them).
 constexpr double kFinalFixedWeight = 10;
 
+// Of two fits of one model to one photo: a converged one before one that is not, then the lower
+// residual (the same model's texture error, so comparable).
+bool betterFit(const fit::FitResult& a, const fit::FitResult& b)
+{
+    if (a.converged != b.converged)
+        return a.converged;
+    return a.residual < b.residual;
+}
+
 // `moved` with the points in `fixed` put back where `held` has them: what the person placed stays.
 Shape holdFixed(Shape moved, const Shape& held, const std::vector<int>& fixed)
 {
@@ -265,6 +274,7 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
     const int n = model.pointCount();
     fit::FitResult r;
     Shape points;
+    Proposal p;
     switch (start.kind) {
     case ProposalStart::Kind::Automatic:
         r = fit::fitAutomatic(pm->fit, pyramid, options_.fit);
@@ -280,6 +290,13 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
                  std::to_string(n));
         if (start.fixed.empty()) {
             r = fit::fitFrom(pm->fit, pyramid, start.points, options_.fit);
+            if (start.or_automatic) {
+                fit::FitResult automatic = fit::fitAutomatic(pm->fit, pyramid, options_.fit);
+                if (betterFit(automatic, r)) {
+                    r = std::move(automatic);
+                    p.automatic = true;
+                }
+            }
             points = r.points;
         } else {
             // Through the fixed points, fitted, and through them again: the fit moves the
@@ -292,7 +309,6 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
         break;
     }
     }
-    Proposal p;
     cv::Mat grey;
     if (photo.channels() == 1)
         grey = photo;

@@ -35,6 +35,11 @@ struct ProposalStart {
     cv::Rect2d box;        // Box: photo pixels
     Shape points;          // Points: photo pixels (the previous photo's, or the page's own)
     std::vector<int> fixed;  // Points: indices the person placed, held where they are
+    // Points with none fixed, taken from another photo (the one a photo opens from): that face
+    // may sit elsewhere in this photo (a head that moved between video frames), so the
+    // automatic initialisation is fitted too and the better fit kept: a converged one before
+    // one that is not, then the lower residual.
+    bool or_automatic = false;
 };
 
 struct Proposal {
@@ -48,6 +53,7 @@ struct Proposal {
     std::string model_source;
     int refined = 0;          // points the marked photos' patches moved (patch_refine.h)
     bool regressed = false;   // moved by the point regressor of the marked photos
+    bool automatic = false;   // or_automatic: the automatic fit was kept over the given start's
 };
 
 struct ProposerOptions {
