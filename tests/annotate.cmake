@@ -40,3 +40,11 @@ if(TARGET aam_annotate)
     target_link_libraries(annotate_fuzz PRIVATE aam_annotate)
   endif()
 endif()
+
+# aam-marks-consistency (tools/bench/marks_consistency.cpp), the measure docs/annotate.md weighs
+# the annotator's proposals against. The sanitizer build does not build it (tools/CMakeLists.txt).
+if(TARGET aam-marks-consistency AND NOT AAM_SANITIZE)
+  add_test(NAME marks_consistency
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/annotate/marks_consistency_test.sh
+            $<TARGET_FILE:aam-marks-consistency> ${AAM_DATA_DIR})
+endif()

@@ -1,7 +1,7 @@
 // aam-marks-consistency: how consistently a set of photos is marked, as a floor for any
 // proposal measured against those marks (docs/annotate.md).
 //
-//   aam-marks-consistency FOLDER... [--pairs N] [--from K]
+//   aam-marks-consistency FOLDER... [--pairs N | --from K | --again DIR]
 //
 // For the N (default 16) ordered pairs of photos whose marks are most alike after a similarity,
 // each mark of the first photo is carried into the second by finding a 31x31 patch around it
@@ -16,6 +16,11 @@
 // own mark. Where the carried marks disagree because the other photos were marked off the spot,
 // the median of more of them comes closer; what stays is the photo's own marking (and how its
 // face differs from all the others').
+//
+// With --again DIR, DIR holds some of the same photos (the same file names) marked a second time
+// by the same person, without seeing the first marks: each point's two marks are compared
+// directly. That is the person's own repeatability, the measure a drag threshold should follow
+// (docs/annotate.md says how to make such a folder with the annotator).
 // A benchmark tool run by hand, not part of the tests.
 #include "dataset.h"
 #include "error.h"
@@ -99,6 +104,8 @@ cv::Point2d carry(const cv::Mat& warped, const cv::Mat& to, cv::Point2d mapped)
 class Tally {
 public:
     explicit Tally(std::vector<Feature> features) : features_(std::move(features)), distances_(features_.size()) {}
+    // What is counted: "carried marks", or "points" marked twice.
+    void counting(const char* noun) { noun_ = noun; }
     const std::vector<Feature>& features() const { return features_; }
     void add(std::size_t feature, double d) { distances_[feature].push_back(d); }
     void print() const;
@@ -106,6 +113,7 @@ public:
 private:
     std::vector<Feature> features_;
     std::vector<std::vector<double>> distances_;
+    const char* noun_ = "carried marks";
 };
 
 void Tally::print() const
@@ -121,8 +129,8 @@ void Tally::print() const
         for (double v : d)
             sum += v;
         const auto beyond = std::size_t(std::count_if(d.begin(), d.end(), [](double v) { return v > 2; }));
-        std::printf("%s: mean %.2f px, median %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n",
-                    features_[f].name, sum / double(d.size()), d[d.size() / 2], d.size(),
+        std::printf("%s: mean %.2f px, median %.2f px over %zu %s, %.0f%% more than 2 px apart\n",
+                    features_[f].name, sum / double(d.size()), d[d.size() / 2], d.size(), noun_,
                     100.0 * double(beyond) / double(d.size()));
         total += sum;
         count += d.size();
@@ -130,7 +138,7 @@ void Tally::print() const
     }
     if (count == 0)
         aam::fail("no mark could be carried: the photos are too unlike");
-    std::printf("all: mean %.2f px over %zu carried marks, %.0f%% more than 2 px apart\n", total / double(count), count,
+    std::printf("all: mean %.2f px over %zu %s, %.0f%% more than 2 px apart\n", total / double(count), count, noun_,
                 100.0 * double(over2) / double(count));
 }
 
@@ -225,9 +233,33 @@ void compareMedians(const Photos& set, int from, Tally& tally)
     std::printf("each photo's marks against the median of those carried from its %d most alike photos:\n", from);
 }
 
+// The photos of `again_dir` marked a second time, against their first marks in `set`.
+void compareRemarked(const Photos& set, const std::string& again_dir, Tally& tally)
+{
+    int compared = 0;
+    for (const aam::AnnotatedImage& again : aam::readDataset({again_dir}, true)) {
+        const auto first = std::find(set.names.begin(), set.names.end(), again.name);
+        if (first == set.names.end())
+            continue;
+        const Shape& marks = set.marks[std::size_t(first - set.names.begin())];
+        if (aam::pointCount(again.points) != aam::pointCount(marks))
+            aam::fail(again.landmark_path + ": has " + std::to_string(aam::pointCount(again.points)) +
+                      " points, its first marking " + std::to_string(aam::pointCount(marks)));
+        for (std::size_t f = 0; f < tally.features().size(); ++f)
+            for (int k = tally.features()[f].first; k < tally.features()[f].end; ++k)
+                tally.add(f, std::hypot(again.points[2 * k] - marks[2 * k], again.points[2 * k + 1] - marks[2 * k + 1]));
+        ++compared;
+    }
+    if (compared == 0)
+        aam::fail(again_dir + ": no marked photo there has the name of one in the first folders");
+    tally.counting("points");
+    std::printf("%d photos marked twice: the second marks against the first:\n", compared);
+}
+
 int run(int argc, char** argv)
 {
     std::vector<std::string> folders;
+    std::string again_dir;
     int pair_count = 16, from = 0;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -235,14 +267,16 @@ int run(int argc, char** argv)
             pair_count = std::max(1, std::atoi(argv[++i]));
         else if (arg == "--from" && i + 1 < argc)
             from = std::max(1, std::atoi(argv[++i]));
+        else if (arg == "--again" && i + 1 < argc)
+            again_dir = argv[++i];
         else
             folders.push_back(arg);
     }
     if (folders.empty())
-        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N] [--from K]");
+        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N | --from K | --again DIR]");
     const std::vector<aam::AnnotatedImage> images = aam::readDataset(folders, true);
-    if (images.size() < 2)
-        aam::fail("fewer than two marked photos in " + folders.front());
+    if (images.size() < (again_dir.empty() ? 2u : 1u))
+        aam::fail("too few marked photos in " + folders.front());
     Photos set;
     for (const aam::AnnotatedImage& a : images) {
         set.names.push_back(a.name);
@@ -251,7 +285,9 @@ int run(int argc, char** argv)
     }
     const int n = aam::pointCount(set.marks.front());
     Tally tally(n == 58 ? kCootes58 : std::vector<Feature>{{"all", 0, n}});
-    if (from > 0)
+    if (!again_dir.empty())
+        compareRemarked(set, again_dir, tally);
+    else if (from > 0)
         compareMedians(set, std::min(from, int(images.size()) - 1), tally);
     else
         comparePairs(set, pair_count, tally);
