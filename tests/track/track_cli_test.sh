@@ -58,8 +58,9 @@ halves=$(od -An -v -tu1 -w"$width" "$tmp/lost-frame.gray" | awk -v w="$width" 'N
   for (i = 1; i <= w; ++i) { if (i <= w / 2) l += $i; else r += $i } n += w / 2 }
   END { printf "%.0f %.0f", l / n, r / n }')
 read -r left right <<<"$halves"
-[ "$left" -ge 100 ] && [ "$left" -le 150 ] && [ "$right" -le 20 ] ||
+if [ "$left" -lt 100 ] || [ "$left" -gt 150 ] || [ "$right" -gt 20 ]; then
   fail "a lost frame's overlay is not the grey frame beside black: mean luma $left | $right"
+fi
 
 # The parameters play on the device's model: aam-play renders a frame for each line.
 "$aam" export "$tmp/franck.aam" -o "$tmp/franck.aamq" >/dev/null
@@ -140,7 +141,8 @@ awk -v d="$drift" 'BEGIN { exit !(d < 2.0) }' || fail "forward-backward drift $d
 # Bad input: no input, two inputs, a photo instead of Y4M, a truncated stream, a missing model.
 expect_error "give one input" "$track" "$tmp/franck.aam"
 expect_error "give one input" "$track" "$tmp/franck.aam" --input a.y4m --replay b.aamrec
-expect_error "not a Y4M stream" "$track" "$tmp/franck.aam" --input "$data/video/franck/train/$(ls "$data/video/franck/train" | grep png | head -1)"
+frames_png=("$data"/video/franck/train/*.png)
+expect_error "not a Y4M stream" "$track" "$tmp/franck.aam" --input "${frames_png[0]}"
 ffmpeg -nostdin -loglevel error -i "$clip" -frames:v 3 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/three.y4m"
 head -c $(($(stat -c %s "$tmp/three.y4m") - 1000)) "$tmp/three.y4m" >"$tmp/cut.y4m"
 # A stream cut inside frame 2: the run fails naming the file, frame and byte, and keeps the two
