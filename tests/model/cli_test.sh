@@ -80,5 +80,8 @@ if [[ $(ldd "$aam") != *libasan* ]]; then
   expect_error "out of memory in 'aam render" bash -c "ulimit -v 400000; exec \"\$0\" \"\$@\"" \
     "$aam" render "$tmp/m.aam" --params 0 --size 16000x16000 -o "$tmp/big.png"
 fi
-ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
+# An output's temporary is hidden (".NAME.tmp-PID-N", output/output_file.cpp): ls without -a
+# would never show one.
+leftover=$(find "$tmp" -name '*.tmp-*' -print -quit)
+[ -z "$leftover" ] || fail "a temporary file was left behind: $leftover"
 echo "cli ok"

@@ -81,5 +81,8 @@ expect_error "--out DIR" "$aam" fit "$tmp/m.aam" "$photo" "$photo" -o "$tmp/two.
 : >"$tmp/empty.png"
 expect_error "empty.png" "$aam" fit "$tmp/m.aam" "$tmp/empty.png"
 expect_error "--eyes" "$aam" evaluate "$tmp/m.aam" "$data/cootes/test" --fit --eyes 1-2
-ls "$tmp" | grep -q "tmp-" && fail "a temporary file was left behind"
+# An output's temporary is hidden (".NAME.tmp-PID-N", output/output_file.cpp): ls without -a
+# would never show one.
+leftover=$(find "$tmp" -name '*.tmp-*' -print -quit)
+[ -z "$leftover" ] || fail "a temporary file was left behind: $leftover"
 echo "fit cli ok"
