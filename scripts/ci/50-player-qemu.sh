@@ -36,7 +36,9 @@ kroot=$cache/root
 kernel=$(ls "$kroot"/boot/vmlinuz-* | head -n 1)
 kver=$(ls "$kroot/lib/modules" | head -n 1)  # e.g. 6.1.0-58-amd64
 series=${kver%%.0-*}                           # 6.1
-find "$kroot/lib/modules/$kver" -name 'vfb.ko*' | grep -q . || { echo "50-player-qemu: no vfb module in $kver" >&2; exit 1; }
+# -print -quit, not a pipe into grep -q: under pipefail a find still writing when grep exits fails.
+[ -n "$(find "$kroot/lib/modules/$kver" -name 'vfb.ko*' -print -quit)" ] ||
+  { echo "50-player-qemu: no vfb module in $kver" >&2; exit 1; }
 
 # vkms, built once per kernel version against Debian's headers for it.
 vkms_ko=$cache/vkms-$kver.ko
