@@ -274,7 +274,11 @@ async function propose(body, quiet = false) {
   } else {
     changed();
   }
-  status(`${proposalText()}: drag what is off, or fix a few points and press Fit again.`);
+  // An uncertain fit may have missed the face (a head turned as in no marked photo): say what
+  // starts it again from the person's side.
+  status(data.confidence === 'good' ? `${proposalText()}: drag what is off, or fix a few points and press Fit again.`
+    : `${proposalText()}: check it. If it missed the face, press B and drag a box around the face, or drag a ` +
+      'few points onto their places and press Fit.');
 }
 
 function proposalText() {
