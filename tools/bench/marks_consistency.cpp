@@ -100,7 +100,7 @@ cv::Point2d carry(const cv::Mat& warped, const cv::Mat& to, cv::Point2d mapped)
             mapped.y + at.y - kSearch + peakOffset(s(0, -1), s(0, 0), s(0, 1))};
 }
 
-// The carried-against-own distances, by feature.
+// Distances to the photos' own marks (of carried marks, or of second marks), by feature.
 class Tally {
 public:
     explicit Tally(std::vector<Feature> features) : features_(std::move(features)), distances_(features_.size()) {}
