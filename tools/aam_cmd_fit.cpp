@@ -1,5 +1,6 @@
 // aam fit MODEL IMAGE... [--init PTS | --box X,Y,W,H | --auto] [-o OUT.pts | --out DIR] [--json]
 //         [--overlay OUT.png] [--solver project-out|simultaneous] [--channels luminance|all]
+//         [--refine DIR]...
 #include "commands.h"
 #include "fit_common.h"
 
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace {
 
@@ -42,7 +44,7 @@ cv::Rect2d parseBox(const std::string& text, int width, int height)
 
 struct Args {
     std::string model, init_points, box, out_pts, out_dir, overlay, solver = "project-out", channels = "luminance";
-    std::vector<std::string> images;
+    std::vector<std::string> images, refine;
     bool automatic = false, json = false;
     double lost_residual = 0;  // 0: the fitter's default
 };
@@ -77,6 +79,9 @@ int runFit(const Args& a)
     aam::cli::Fitting fitting = aam::cli::makeFitting(model, a.solver, a.channels);
     if (a.lost_residual > 0)
         fitting.options.lost_residual = a.lost_residual;
+    std::optional<aam::fit::PointRegressor> refiner;
+    if (!a.refine.empty())
+        refiner = aam::cli::trainRefiner(a.refine, model);
     nlohmann::json all = nlohmann::json::array();
     int lost = 0;
     for (const std::string& path : a.images) {
@@ -93,6 +98,8 @@ int runFit(const Args& a)
         } else {
             r = aam::fit::fitAutomatic(fitting.fm, pyramid, fitting.options);
         }
+        if (refiner)
+            r.points = aam::fit::applyPointRegressor(*refiner, aam::cli::greyOf(photo), r.points);
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
         lost += !r.converged;
         const aam::fit::FittedParams params = aam::fit::paramsFor(model, photo, r.points);
@@ -106,13 +113,14 @@ int runFit(const Args& a)
             aam::writePng(overlay, aam::cli::fitOverlay(model, photo, r.points));
         nlohmann::json j = aam::cli::fitJson(r, params, ms);
         j["image"] = path;
+        j["refined"] = refiner.has_value();
         if (!pts.empty() && pts != "-")
             j["points"] = pts;
         all.push_back(j);
         if (!a.json)
-            std::fprintf(stderr, "%s: %s, residual %.3f, %d iterations, %.2f ms%s%s\n", path.c_str(),
+            std::fprintf(stderr, "%s: %s, residual %.3f, %d iterations, %.2f ms%s%s%s\n", path.c_str(),
                          r.converged ? "converged" : "lost", r.residual, r.iterations, ms,
-                         r.reason.empty() ? "" : ": ", r.reason.c_str());
+                         refiner ? ", points refined" : "", r.reason.empty() ? "" : ": ", r.reason.c_str());
     }
     if (a.json)
         std::cout << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
@@ -138,6 +146,11 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
         ->check(CLI::Range(0.0, 10.0));
     app.add_option("--channels", args->channels, "a colour model fits on its luminance or on all three channels")
         ->check(CLI::IsMember({"luminance", "all"}));
+    app.add_option("--refine", args->refine,
+                   "refine the fitted points by a point regressor trained on the person's marked photos in these "
+                   "folder (repeatable; e.g. the model's training photos; 0.1-0.4 s to train, 0.3 ms a fit)")
+        ->expected(1)
+        ->check(CLI::ExistingDirectory);
     return [args] { return runFit(*args); };
 };
 

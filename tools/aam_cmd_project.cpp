@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace {
 
@@ -82,6 +83,7 @@ struct FitEvaluation {
     int trials = 0;  // 0: 10 with --perturb, else 1
     unsigned seed = 42;
     double lost_residual = 0;  // 0: the fitter's default
+    std::vector<std::string> refine;  // folders of marked photos for a point regressor (none: no refinement)
 };
 
 nlohmann::json trialJson(const aam::fit::FitTrial& f)
@@ -116,6 +118,19 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
     protocol.options = fitting.options;
     if (e.lost_residual > 0)
         protocol.options.lost_residual = e.lost_residual;
+    std::optional<aam::fit::PointRegressor> refiner;
+    if (!e.refine.empty()) {
+        refiner = aam::cli::trainRefiner(e.refine, model);
+        protocol.regressor = &*refiner;
+        // A photo the regressor learnt from is no held-out measure: say so, still measure it.
+        const std::vector<aam::AnnotatedImage> learnt = aam::readDataset(e.refine, true);
+        const auto seen = std::count_if(set.begin(), set.end(), [&](const aam::AnnotatedImage& a) {
+            return std::any_of(learnt.begin(), learnt.end(), [&](const aam::AnnotatedImage& l) { return l.name == a.name; });
+        });
+        if (seen > 0)
+            std::fprintf(stderr, "aam evaluate: note: %ld of the photos evaluated are among the --refine photos\n",
+                         long(seen));
+    }
     const bool show_progress = !json && ::isatty(STDERR_FILENO);
     const fit::Evaluation ev = fit::evaluateFits(fitting.fm, set, protocol, [&](int done, int total) {
         if (show_progress)
@@ -152,7 +167,8 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         {"init", e.init},
         {"perturb", e.perturb},
         {"trials", protocol.trials},
-        {"seed", e.seed}};
+        {"seed", e.seed},
+        {"refined", refiner.has_value()}};
     if (json) {
         nlohmann::json rows = nlohmann::json::array();
         for (const auto& f : ev.fits)
@@ -166,10 +182,11 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         std::printf("%-20s %5d %10.3f %10.4f %10.3f %10.2f %6d %s\n", f.image.c_str(), f.trial, f.error_px,
                     f.error_normalised, f.model_limit_px, f.milliseconds, f.iterations,
                     f.converged ? "converged" : "lost");
-    std::printf("\n%zu fits (%s, %s): mean error %.3f px (the model's shapes reach the marks within %.3f px), "
+    std::printf("\n%zu fits (%s, %s%s): mean error %.3f px (the model's shapes reach the marks within %.3f px), "
                 "%.4f of the eye distance; %.1f%% within 0.05, %.1f%% judged converged; %.2f ms median, %.2f ms "
                 "worst a fit\n",
-                ev.fits.size(), e.solver.c_str(), e.channels.c_str(), ev.meanErrorPx(), ev.meanModelLimitPx(),
+                ev.fits.size(), e.solver.c_str(), e.channels.c_str(), refiner ? ", points refined" : "",
+                ev.meanErrorPx(), ev.meanModelLimitPx(),
                 ev.meanErrorNormalised(), 100 * ev.shareWithin(0.05), 100 * ev.shareJudgedConverged(), ev.medianMs(),
                 ev.worstMs());
     std::printf("residual: median %.3f, worst %.3f (lost beyond %.3f)\n", ev.medianResidual(), ev.worstResidual(),
@@ -207,6 +224,11 @@ aam::cli::CommandSetup evaluateSetup = [](CLI::App& app) {
     app.add_option("--lost-residual", args->fitting.lost_residual,
                    "with --fit: judge a fit lost beyond this residual (default 0.35)")
         ->check(CLI::Range(0.0, 10.0));
+    app.add_option("--refine", args->fitting.refine,
+                   "with --fit: refine each fit's points by a point regressor trained on the marked photos in this "
+                   "folder (repeatable; e.g. the model's training photos)")
+        ->expected(1)
+        ->check(CLI::ExistingDirectory);
     app.add_option("--eyes", args->fitting.eyes,
                    "with --fit: the eyes' points A-B,C-D (0-based) for the normalised error (default by scheme)");
     app.add_option("folders", args->folders, "folders of annotated photos (e.g. held out of training)")

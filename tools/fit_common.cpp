@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 
 namespace aam::cli {
@@ -20,6 +22,37 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
     Fitting f{fit::buildFitModel(model, build), {}};
     f.options.solver = fit::parseSolver(solver);
     return f;
+}
+
+fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const AamModel& model)
+{
+    const auto begin = std::chrono::steady_clock::now();
+    const std::vector<AnnotatedImage> marked = readDataset(folders, true);
+    std::vector<cv::Mat> greys;
+    std::vector<Shape> marks;
+    for (const AnnotatedImage& a : marked) {
+        if (pointCount(a.points) != model.pointCount())
+            failAt(a.landmark_path, 0, "has " + std::to_string(pointCount(a.points)) + " points, the model " +
+                                           std::to_string(model.pointCount()) + " (--refine wants the person's photos "
+                                           "marked like the model's)");
+        greys.push_back(loadImage(a.image_path, 1));
+        marks.push_back(a.points);
+    }
+    if (marked.size() < 2)
+        fail("--refine " + folders.front() + ": a point regressor needs at least two marked photos");
+    fit::PointRegressor r = fit::trainPointRegressor(greys, marks);
+    std::fprintf(stderr, "point regressor: trained on %zu marked photos in %.0f ms\n", marked.size(),
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+    return r;
+}
+
+cv::Mat greyOf(const cv::Mat& photo)
+{
+    if (photo.channels() == 1)
+        return photo;
+    cv::Mat grey;
+    cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+    return grey;
 }
 
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo)

@@ -2,7 +2,9 @@
 // line, start points from a file, the overlay picture and the JSON of a fit.
 #pragma once
 
+#include "dataset.h"
 #include "fitter.h"
+#include "point_regressor.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -16,6 +18,15 @@ struct Fitting {
 };
 // solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models).
 Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels);
+
+// `--refine DIR...`: a point regressor trained on the person's marked photos in these folders
+// (docs/fitting.md), to move fitted points off the model's shapes towards where such marks sit.
+// Says on stderr how many photos it learnt from and how long it took. Fails naming the folder
+// when the photos are not marked with the model's points.
+fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const AamModel& model);
+
+// The photo in grey, as the point regressor reads it.
+cv::Mat greyOf(const cv::Mat& photo);
 
 // A photo's start points (.pts or .asf), checked: the model's point count, finite values.
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);

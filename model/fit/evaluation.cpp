@@ -276,6 +276,13 @@ Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& s
         if (!(eye > 0))
             fail(a.landmark_path + ": the eyes' centres coincide; cannot normalise the error");
         const double limit = meanPointError(nearestModelShape(fm, a.points), a.points);
+        cv::Mat grey;  // what the regressor reads
+        if (protocol.regressor) {
+            if (photo.channels() == 1)
+                grey = photo;
+            else
+                cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+        }
         // The tracking case starts from where a fit of this photo ended (the previous frame).
         Shape previous;
         if (protocol.start == EvaluationProtocol::Start::Tracking)
@@ -294,11 +301,12 @@ Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& s
             const auto begin = Clock::now();
             const ImagePyramid pyramid = buildPyramid(fm, photo, a.image_path);
             const FitResult r = automatic ? fitAutomatic(fm, pyramid, options) : fitFrom(fm, pyramid, start, options);
+            const Shape points = protocol.regressor ? applyPointRegressor(*protocol.regressor, grey, r.points) : r.points;
             FitTrial f;
             f.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
             f.image = a.name;
             f.trial = t;
-            f.error_px = meanPointError(r.points, a.points);
+            f.error_px = meanPointError(points, a.points);
             f.error_normalised = f.error_px / eye;
             f.model_limit_px = limit;
             f.residual = r.residual;

@@ -5,6 +5,7 @@
 #include "dataset.h"
 #include "fitter.h"
 #include "landmarks.h"
+#include "point_regressor.h"
 
 #include <opencv2/core.hpp>
 #include <functional>
@@ -59,6 +60,9 @@ struct EvaluationProtocol {
     unsigned seed = 42;
     EyeGroups eyes;
     FitOptions options;
+    // When set, each fit's points are refined by it before they are measured (and its time
+    // counted in the fit's): docs/fitting.md, "Refining points by regression".
+    const PointRegressor* regressor = nullptr;
 };
 
 struct FitTrial {
