@@ -65,6 +65,15 @@ cv::Mat loadImage(const std::string& path, int channels)
     return img;
 }
 
+cv::Mat greyOf(const cv::Mat& photo)
+{
+    if (photo.channels() == 1)
+        return photo;
+    cv::Mat grey;
+    cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+    return grey;
+}
+
 AnnotatedImage readAnnotatedImage(const std::string& image_path, const std::string& landmark_path, cv::Mat* photo,
                                   int channels)
 {

@@ -23,6 +23,9 @@ bool isImageFile(const std::string& path);
 // Reads a photo as 8-bit grey (channels 1) or RGB (channels 3; OpenCV's BGR is swapped).
 cv::Mat loadImage(const std::string& path, int channels);
 
+// A photo as loadImage gives it (grey or RGB) in grey: the photo itself when it is grey.
+cv::Mat greyOf(const cv::Mat& photo);
+
 // Reads one annotated photo and checks its points lie inside the image. The photo is decoded
 // for its size; a caller that needs its pixels passes `photo` (filled as `channels`: 1 grey,
 // 3 RGB) instead of decoding the file a second time.

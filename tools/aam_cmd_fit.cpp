@@ -99,7 +99,7 @@ int runFit(const Args& a)
             r = aam::fit::fitAutomatic(fitting.fm, pyramid, fitting.options);
         }
         if (refiner)
-            r.points = aam::fit::applyPointRegressor(*refiner, aam::cli::greyOf(photo), r.points);
+            r.points = aam::fit::applyPointRegressor(*refiner, aam::greyOf(photo), r.points);
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
         lost += !r.converged;
         const aam::fit::FittedParams params = aam::fit::paramsFor(model, photo, r.points);

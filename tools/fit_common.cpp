@@ -46,15 +46,6 @@ fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const 
     return r;
 }
 
-cv::Mat greyOf(const cv::Mat& photo)
-{
-    if (photo.channels() == 1)
-        return photo;
-    cv::Mat grey;
-    cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
-    return grey;
-}
-
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo)
 {
     const Shape s = readLandmarks(path, photo.cols, photo.rows);

@@ -25,9 +25,6 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
 // when the photos are not marked with the model's points.
 fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const AamModel& model);
 
-// The photo in grey, as the point regressor reads it.
-cv::Mat greyOf(const cv::Mat& photo);
-
 // A photo's start points (.pts or .asf), checked: the model's point count, finite values.
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);
 

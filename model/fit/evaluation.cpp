@@ -276,13 +276,7 @@ Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& s
         if (!(eye > 0))
             fail(a.landmark_path + ": the eyes' centres coincide; cannot normalise the error");
         const double limit = meanPointError(nearestModelShape(fm, a.points), a.points);
-        cv::Mat grey;  // what the regressor reads
-        if (protocol.regressor) {
-            if (photo.channels() == 1)
-                grey = photo;
-            else
-                cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
-        }
+        const cv::Mat grey = protocol.regressor ? greyOf(photo) : cv::Mat();  // what the regressor reads
         // The tracking case starts from where a fit of this photo ended (the previous frame).
         Shape previous;
         if (protocol.start == EvaluationProtocol::Start::Tracking)

@@ -5,7 +5,6 @@
 #include "procrustes.h"
 
 #include <Eigen/Cholesky>
-#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -309,11 +308,7 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
         break;
     }
     }
-    cv::Mat grey;
-    if (photo.channels() == 1)
-        grey = photo;
-    else
-        cv::cvtColor(photo, grey, cv::COLOR_RGB2GRAY);
+    const cv::Mat grey = greyOf(photo);
     if (regressor && regressor->pointCount() == n) {
         points = holdFixed(fit::applyPointRegressor(*regressor, grey, points), points, start.fixed);
         p.regressed = true;
