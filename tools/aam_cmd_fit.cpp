@@ -81,7 +81,7 @@ int runFit(const Args& a)
         fitting.options.lost_residual = a.lost_residual;
     std::optional<aam::fit::PointRegressor> refiner;
     if (!a.refine.empty())
-        refiner = aam::cli::trainRefiner(a.refine, model);
+        refiner = aam::cli::trainRefiner(aam::readDataset(a.refine, true), model);
     nlohmann::json all = nlohmann::json::array();
     int lost = 0;
     for (const std::string& path : a.images) {
@@ -148,7 +148,7 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
         ->check(CLI::IsMember({"luminance", "all"}));
     app.add_option("--refine", args->refine,
                    "refine the fitted points by a point regressor trained on the person's marked photos in these "
-                   "folder (repeatable; e.g. the model's training photos; 0.1-0.4 s to train, 0.3 ms a fit)")
+                   "folder (repeatable; e.g. the model's training photos; 0.5 s to read and train on 18, 0.4 ms a fit)")
         ->expected(1)
         ->check(CLI::ExistingDirectory);
     return [args] { return runFit(*args); };

@@ -120,10 +120,10 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         protocol.options.lost_residual = e.lost_residual;
     std::optional<aam::fit::PointRegressor> refiner;
     if (!e.refine.empty()) {
-        refiner = aam::cli::trainRefiner(e.refine, model);
+        const std::vector<aam::AnnotatedImage> learnt = aam::readDataset(e.refine, true);
+        refiner = aam::cli::trainRefiner(learnt, model);
         protocol.regressor = &*refiner;
         // A photo the regressor learnt from is no held-out measure: say so, still measure it.
-        const std::vector<aam::AnnotatedImage> learnt = aam::readDataset(e.refine, true);
         const auto seen = std::count_if(set.begin(), set.end(), [&](const aam::AnnotatedImage& a) {
             return std::any_of(learnt.begin(), learnt.end(), [&](const aam::AnnotatedImage& l) { return l.name == a.name; });
         });

@@ -24,10 +24,9 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
     return f;
 }
 
-fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const AamModel& model)
+fit::PointRegressor trainRefiner(const std::vector<AnnotatedImage>& marked, const AamModel& model)
 {
     const auto begin = std::chrono::steady_clock::now();
-    const std::vector<AnnotatedImage> marked = readDataset(folders, true);
     std::vector<cv::Mat> greys;
     std::vector<Shape> marks;
     for (const AnnotatedImage& a : marked) {
@@ -39,7 +38,8 @@ fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const 
         marks.push_back(a.points);
     }
     if (marked.size() < 2)
-        fail("--refine " + folders.front() + ": a point regressor needs at least two marked photos");
+        fail("--refine: a point regressor needs at least two marked photos, " +
+             (marked.empty() ? std::string("found none") : "found only " + marked.front().landmark_path));
     fit::PointRegressor r = fit::trainPointRegressor(greys, marks);
     std::fprintf(stderr, "point regressor: trained on %zu marked photos in %.0f ms\n", marked.size(),
                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());

@@ -19,11 +19,11 @@ struct Fitting {
 // solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models).
 Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels);
 
-// `--refine DIR...`: a point regressor trained on the person's marked photos in these folders
-// (docs/fitting.md), to move fitted points off the model's shapes towards where such marks sit.
-// Says on stderr how many photos it learnt from and how long it took. Fails naming the folder
-// when the photos are not marked with the model's points.
-fit::PointRegressor trainRefiner(const std::vector<std::string>& folders, const AamModel& model);
+// `--refine DIR`: a point regressor trained on the person's marked photos (readDataset of those
+// folders; docs/fitting.md), to move fitted points off the model's shapes towards where such
+// marks sit. Says on stderr how many photos it learnt from and how long it took. Fails naming
+// the file when a photo is not marked with the model's points.
+fit::PointRegressor trainRefiner(const std::vector<AnnotatedImage>& marked, const AamModel& model);
 
 // A photo's start points (.pts or .asf), checked: the model's point count, finite values.
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);
