@@ -147,7 +147,7 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
     app.add_option("--channels", args->channels, "a colour model fits on its luminance or on all three channels")
         ->check(CLI::IsMember({"luminance", "all"}));
     app.add_option("--refine", args->refine,
-                   "refine the fitted points by a point regressor trained on the person's marked photos in these "
+                   "refine the fitted points by a point regressor trained on the person's marked photos in this "
                    "folder (repeatable; e.g. the model's training photos; 0.5 s to read and train on 18, 0.4 ms a fit)")
         ->expected(1)
         ->check(CLI::ExistingDirectory);

@@ -241,13 +241,14 @@ void compareRemarked(const Photos& set, const std::string& again_dir, Tally& tal
         const auto first = std::find(set.names.begin(), set.names.end(), again.name);
         if (first == set.names.end())
             continue;
-        const Shape& marks = set.marks[std::size_t(first - set.names.begin())];
-        if (aam::pointCount(again.points) != aam::pointCount(marks))
+        const int photo = int(first - set.names.begin());
+        const int n = aam::pointCount(set.marks[std::size_t(photo)]);
+        if (aam::pointCount(again.points) != n)
             aam::fail(again.landmark_path + ": has " + std::to_string(aam::pointCount(again.points)) +
-                      " points, its first marking " + std::to_string(aam::pointCount(marks)));
+                      " points, its first marking " + std::to_string(n));
         for (std::size_t f = 0; f < tally.features().size(); ++f)
             for (int k = tally.features()[f].first; k < tally.features()[f].end; ++k)
-                tally.add(f, std::hypot(again.points[2 * k] - marks[2 * k], again.points[2 * k + 1] - marks[2 * k + 1]));
+                tally.add(f, distanceToOwn(set, photo, k, again.points[2 * k], again.points[2 * k + 1]));
         ++compared;
     }
     if (compared == 0)
