@@ -5,7 +5,9 @@
 // dragging what is off), which retrains the model. docs/annotate.md reports the figures.
 #include "annotate_fixture.h"
 
+#include "dataset.h"
 #include "landmarks.h"
+#include "proposer.h"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -179,6 +181,52 @@ GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& sc
     return run;
 }
 
+// The most any order of marking could give the same proposer: each of the 17 photos the goal
+// proposes for, proposed by a model (and regressor, and patch references) of the other 21, from
+// the previous photo's points or the automatic initialisation as the page opens it. The goal
+// asks for 3 px from models of 5 to 21 photos; docs/annotate.md compares the two. What is asserted is the
+// premise of training as you go: more marked photos, closer proposals. Returns their mean distance.
+double proposeFromEveryOther(const GoalRun& in_order)
+{
+    std::vector<aam::AnnotatedImage> photos = aam::readDataset(
+        {(dataDir() / "cootes" / "train").string(), (dataDir() / "cootes" / "test").string()}, true);
+    std::sort(photos.begin(), photos.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+    REQUIRE(photos.size() == 22);
+    aam::annotate::Proposer proposer;
+    double sum = 0, worst = 0;
+    int drags = 0, proposals = 0;
+    for (std::size_t t = kHandMarked; t < photos.size(); ++t) {
+        std::vector<aam::AnnotatedImage> others = photos;
+        others.erase(others.begin() + std::ptrdiff_t(t));
+        proposer.train(others);
+        proposer.waitIdle();
+        REQUIRE(proposer.status().photos == 21);
+        aam::annotate::ProposalStart start;
+        start.kind = aam::annotate::ProposalStart::Kind::Points;
+        start.points = photos[t - 1].points;
+        start.or_automatic = true;
+        const aam::annotate::Proposal p = proposer.propose(photos[t].image_path, start);
+        const aam::Shape& marks = photos[t].points;
+        const int n = aam::pointCount(marks);
+        double e = 0;
+        for (int k = 0; k < n; ++k) {
+            const double d = std::hypot(p.points[2 * k] - marks[2 * k], p.points[2 * k + 1] - marks[2 * k + 1]);
+            e += d;
+            drags += d > kDragPx;
+        }
+        e /= n;
+        std::printf("  %s from the other 21: %.2f px\n", photos[t].name.c_str(), e);
+        sum += e;
+        worst = std::max(worst, e);
+        ++proposals;
+    }
+    const double mean = sum / proposals;
+    std::printf("annotate goal, every other photo marked: %d proposals, mean %.2f px (worst photo %.2f), %.1f drags a "
+                "photo; in order: %.2f px, %.1f drags\n",
+                proposals, mean, worst, double(drags) / proposals, in_order.mean_px, in_order.drags_per_photo);
+    return mean;
+}
+
 }  // namespace
 
 TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man are within 3 px", "[annotate][goal]")
@@ -192,6 +240,8 @@ TEST_CASE("annotate goal: after 5 marked by hand, proposals for the bundled man 
     // off as the box start was (10.8 px median) and need fewer drags than its best photo (47 of 58).
     CHECK(run.mean_px < 5.0);
     CHECK(run.drags_per_photo < 47);
+    // Training as you go pays: the same photos proposed by a model of the other 21 are closer.
+    CHECK(proposeFromEveryOther(run) < run.mean_px);
     if (run.mean_px > 3.0 || run.drags_per_photo >= 10)
         WARN("issue 11's goal (<= 3 px, < 10 drags a photo) not reached: " << run.mean_px << " px, "
                                                                              << run.drags_per_photo << " drags a photo");
