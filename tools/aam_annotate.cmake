@@ -10,5 +10,5 @@ endif()
 # annotator's proposals against its marks (docs/annotate.md). A benchmark tool, not installed.
 if(AAM_BUILD_DESKTOP AND TARGET aam_model)
   add_executable(aam-marks-consistency bench/marks_consistency.cpp)
-  target_link_libraries(aam-marks-consistency PRIVATE aam_model)
+  target_link_libraries(aam-marks-consistency PRIVATE aam_model CLI11::CLI11)
 endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # aam-marks-consistency on the bundled man's photos: --again compares a second marking of the same
 # photos point by point (a copy whose marks are all moved by (3, 4) px is 5 px off everywhere; the
-# photos' own marks 0 px), refuses a folder with none of the same photos, and the pair and median
+# photos' own marks 0 px), refuses a folder with none of the same photos, a missing folder, a
+# count that is not a positive number and two measures at once, and the pair and median
 # measures run and report a mean within what docs/annotate.md gives.
 # Usage: marks_consistency_test.sh AAM_MARKS_CONSISTENCY DATA_DIR
 set -euo pipefail
@@ -29,6 +30,10 @@ grep -qx "jaw: mean 5.00 px, median 5.00 px over 39 points, 100% more than 2 px 
 grep -qx "all: mean 0.00 px over 1044 points, 0% more than 2 px apart" "$tmp/same.txt" || fail "$(tail -1 "$tmp/same.txt")"
 
 expect_error "$data/cootes/test: no marked photo there has the name of one" "$tool" "$data/cootes/train" --again "$data/cootes/test"
+expect_error "--from: Value 0 not in range" "$tool" "$data/cootes/train" --from 0
+expect_error "--from: Value abc not in range" "$tool" "$data/cootes/train" --from abc
+expect_error "excludes --again" "$tool" "$data/cootes/train" --from 3 --again "$tmp/again"
+expect_error "Directory does not exist: $tmp/none" "$tool" "$data/cootes/train" --again "$tmp/none"
 expect_error "every photo needs the same points" "$tool" "$data/cootes/train" "$data/video/franck/train"
 
 # The measures themselves, on the real photos: a mean of 2-5 px (3.41 and 3.30 px in docs/annotate.md).

@@ -21,17 +21,18 @@
 // by the same person, without seeing the first marks: each point's two marks are compared
 // directly. That is the person's own repeatability, the measure a drag threshold should follow
 // (docs/annotate.md says how to make such a folder with the annotator).
-// A benchmark tool run by hand, not part of the tests.
+// A benchmark tool, not installed; tests/annotate/marks_consistency_test.sh checks it.
 #include "dataset.h"
 #include "error.h"
 #include "procrustes.h"
+
+#include <CLI/CLI.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -257,24 +258,17 @@ void compareRemarked(const Photos& set, const std::string& again_dir, Tally& tal
     std::printf("%d photos marked twice: the second marks against the first:\n", compared);
 }
 
-int run(int argc, char** argv)
-{
+struct Arguments {
     std::vector<std::string> folders;
     std::string again_dir;
     int pair_count = 16, from = 0;
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg == "--pairs" && i + 1 < argc)
-            pair_count = std::max(1, std::atoi(argv[++i]));
-        else if (arg == "--from" && i + 1 < argc)
-            from = std::max(1, std::atoi(argv[++i]));
-        else if (arg == "--again" && i + 1 < argc)
-            again_dir = argv[++i];
-        else
-            folders.push_back(arg);
-    }
-    if (folders.empty())
-        aam::fail("usage: aam-marks-consistency FOLDER... [--pairs N | --from K | --again DIR]");
+};
+
+int run(const Arguments& a)
+{
+    const std::vector<std::string>& folders = a.folders;
+    const std::string& again_dir = a.again_dir;
+    const int pair_count = a.pair_count, from = a.from;
     const std::vector<aam::AnnotatedImage> images = aam::readDataset(folders, true);
     if (images.size() < (again_dir.empty() ? 2u : 1u))
         aam::fail("too few marked photos in " + folders.front());
@@ -300,8 +294,23 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
+    CLI::App app{"aam-marks-consistency: how consistently photos are marked, the floor for proposals measured "
+                 "against their marks (docs/annotate.md)"};
+    Arguments a;
+    app.add_option("folders", a.folders, "folders of marked photos (the first marking, with --again)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    auto* pairs = app.add_option("--pairs", a.pair_count, "the N ordered pairs of photos most alike (default 16)")
+                      ->check(CLI::Range(1, 100000));
+    auto* from = app.add_option("--from", a.from, "each photo's marks carried from its K most alike photos, their median")
+                     ->check(CLI::Range(1, 100000));
+    auto* again = app.add_option("--again", a.again_dir, "the same photos marked a second time, compared point by point")
+                      ->check(CLI::ExistingDirectory);
+    pairs->excludes(from)->excludes(again);
+    from->excludes(again);
+    CLI11_PARSE(app, argc, argv);
     try {
-        return run(argc, argv);
+        return run(a);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "aam-marks-consistency: %s\n", e.what());
         return 1;
