@@ -29,6 +29,17 @@ constexpr double kDragPx = 2.0;
 constexpr double kLooseDragPx = 3.0;
 constexpr int kHandMarked = 5;
 
+// Each proposed point's distance to its mark, summed by the bundled cootes58 scheme's features.
+struct FeatureSums {
+    double sum[5] = {0, 0, 0, 0, 0};
+    void add(int k, double d) { sum[k < 10 ? 0 : k < 26 ? 1 : k < 37 ? 2 : k < 45 ? 3 : 4] += d; }
+    void print() const
+    {
+        std::printf("    brows %.1f eyes %.1f nose %.1f mouth %.1f jaw %.1f\n", sum[0] / 10, sum[1] / 16, sum[2] / 11,
+                    sum[3] / 8, sum[4] / 13);
+    }
+};
+
 json pointsJson(const aam::Shape& s)
 {
     json list = json::array();
@@ -135,18 +146,17 @@ GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& sc
             REQUIRE(int(p["points"].size()) == n);
             double sum = 0;
             int off = 0;
-            double group_sum[5] = {0, 0, 0, 0, 0};
+            FeatureSums features;
             for (int k = 0; k < n; ++k) {
                 const double d = std::hypot(p["points"][k][0].get<double>() - marks[2 * k],
                                             p["points"][k][1].get<double>() - marks[2 * k + 1]);
                 sum += d;
                 off += d > kDragPx;
                 loose_drags += d > kLooseDragPx;
-                group_sum[k < 10 ? 0 : k < 26 ? 1 : k < 37 ? 2 : k < 45 ? 3 : 4] += d;
+                features.add(k, d);
             }
             if (scheme == "cootes58")
-                std::printf("    brows %.1f eyes %.1f nose %.1f mouth %.1f jaw %.1f\n", group_sum[0] / 10,
-                            group_sum[1] / 16, group_sum[2] / 11, group_sum[3] / 8, group_sum[4] / 13);
+                features.print();
             const double mean = sum / n;
             std::printf("  %s: model of %d (trained in %.0f ms), from %s, %d refined: mean %.2f px, %d drags, residual "
                         "%.3f (%s), %.0f ms\n",
@@ -209,12 +219,15 @@ double proposeFromEveryOther(const GoalRun& in_order)
         const aam::Shape& marks = photos[t].points;
         const int n = aam::pointCount(marks);
         double e = 0;
+        FeatureSums features;
         for (int k = 0; k < n; ++k) {
             const double d = std::hypot(p.points[2 * k] - marks[2 * k], p.points[2 * k + 1] - marks[2 * k + 1]);
             e += d;
             drags += d > kDragPx;
+            features.add(k, d);
         }
         e /= n;
+        features.print();
         std::printf("  %s from the other 21: %.2f px\n", photos[t].name.c_str(), e);
         sum += e;
         worst = std::max(worst, e);
