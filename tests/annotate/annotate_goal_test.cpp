@@ -158,10 +158,10 @@ GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& sc
             if (scheme == "cootes58")
                 features.print();
             const double mean = sum / n;
-            std::printf("  %s: model of %d (trained in %.0f ms), from %s, %d refined: mean %.2f px, %d drags, residual "
+            std::printf("  %s: model of %d (trained in %.0f ms), from %s: mean %.2f px, %d drags, residual "
                         "%.3f (%s), %.0f ms\n",
                         name.c_str(), saved, model["train_ms"].get<double>(), p["start"].get<std::string>().c_str(),
-                        p["refined"].get<int>(), mean, off, p["residual"].get<double>(),
+                        mean, off, p["residual"].get<double>(),
                         p["confidence"].get<std::string>().c_str(), p["milliseconds"].get<double>());
             run.mean_px += mean;
             run.mean_relative += mean / aam::rmsRadius(marks);
@@ -192,7 +192,7 @@ GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& sc
 }
 
 // The most any order of marking could give the same proposer: each of the 17 photos the goal
-// proposes for, proposed by a model (and regressor, and patch references) of the other 21, from
+// proposes for, proposed by a model (and regressor) of the other 21, from
 // the previous photo's points or the automatic initialisation as the page opens it. The goal
 // asks for 3 px from models of 5 to 21 photos; docs/annotate.md compares the two. What is asserted is the
 // premise of training as you go: more marked photos, closer proposals. Returns their mean distance.
@@ -272,7 +272,7 @@ TEST_CASE("annotate goal: on the video frames the proposals follow a head that m
         const fs::path dir = dataDir() / "video" / clip;
         const GoalRun run = playWorkflow({dir / "train", dir / "heldout"}, "ibug68", 30);
         CHECK(run.proposals == 30 - kHandMarked);
-        CHECK(run.mean_px < 3.0);     // measured 1.99 and 1.96 px
-        CHECK(run.worst_px < 15.0);   // no lost proposal: the worst frames are 4.2 and 10.9 px off
+        CHECK(run.mean_px < 3.0);     // measured 1.76 and 1.80 px
+        CHECK(run.worst_px < 15.0);   // no lost proposal: the worst frames are 4.3 and 11.0 px off
     }
 }

@@ -10,7 +10,6 @@ add_library(aam_annotate STATIC
   builtin_templates.cpp
   image_folder.cpp
   landmark_template.cpp
-  patch_refine.cpp
   points_json.cpp
   proposer.cpp
   shape_check.cpp)

@@ -249,7 +249,7 @@ struct AnnotateServer::Impl {
                               std::clamp(p.points[2 * k + 1], 0.0, double(size.height))});
         return {{"name", name}, {"points", points}, {"residual", p.residual}, {"converged", p.converged},
                 {"confidence", p.good ? "good" : "uncertain"}, {"iterations", p.iterations},
-                {"milliseconds", p.milliseconds}, {"start", from}, {"refined", p.refined}, {"regressed", p.regressed},
+                {"milliseconds", p.milliseconds}, {"start", from}, {"regressed", p.regressed},
                 {"model", {{"photos", p.model_photos}, {"source", p.model_source}}}};
     }
 

@@ -125,10 +125,17 @@ void Proposer::train(std::vector<AnnotatedImage> marked)
 
 namespace {
 
-// The marked photos in grey with their marks, for the refinement; unreadable ones left out.
-std::vector<MarkedReference> readReferences(const std::vector<AnnotatedImage>& images)
+// A marked photo as read for training: the model's grey levels and the regressor's.
+struct MarkedPhoto {
+    std::string path;
+    cv::Mat grey;  // CV_8UC1
+    Shape marks;   // its saved points, photo pixels
+};
+
+// The marked photos in grey with their marks; unreadable ones left out.
+std::vector<MarkedPhoto> readMarked(const std::vector<AnnotatedImage>& images)
 {
-    std::vector<MarkedReference> out;
+    std::vector<MarkedPhoto> out;
     for (const AnnotatedImage& image : images) {
         try {
             cv::Mat grey;
@@ -141,13 +148,13 @@ std::vector<MarkedReference> readReferences(const std::vector<AnnotatedImage>& i
     return out;
 }
 
-fit::PointRegressor trainRegressor(const std::vector<MarkedReference>& references, const fit::PointRegressorOptions& o)
+fit::PointRegressor trainRegressor(const std::vector<MarkedPhoto>& marked, const fit::PointRegressorOptions& o)
 {
     std::vector<cv::Mat> greys;
     std::vector<Shape> marks;
-    for (const MarkedReference& r : references) {
-        greys.push_back(r.grey);
-        marks.push_back(r.marks);
+    for (const MarkedPhoto& m : marked) {
+        greys.push_back(m.grey);
+        marks.push_back(m.marks);
     }
     return fit::trainPointRegressor(greys, marks, o);
 }
@@ -169,11 +176,11 @@ void Proposer::work()
         std::shared_ptr<ProposalModel> pm;
         std::shared_ptr<fit::PointRegressor> regressor;
         std::string error;
-        auto references = std::make_shared<std::vector<MarkedReference>>(readReferences(images));
+        const std::vector<MarkedPhoto> marked = readMarked(images);
         try {
             const auto begin = Clock::now();
             images.clear();
-            for (const MarkedReference& r : *references) {
+            for (const MarkedPhoto& r : marked) {
                 AnnotatedImage image;
                 image.image_path = r.path;
                 image.name = std::filesystem::path(r.path).stem().string();
@@ -182,14 +189,13 @@ void Proposer::work()
                 image.points = r.marks;
                 images.push_back(std::move(image));
             }
-            if (!from_file) {  // with a model file only the references change
+            if (!from_file) {  // with a model file only the regressor changes
                 if (images.size() < 2)
                     fail("fewer than two marked photos can be read");
-                // The photos were just decoded for the references: grey models train on those.
+                // The photos were just decoded for the regressor: grey models train on those.
                 const ImageSource decoded = [&](const AnnotatedImage& image, int channels) {
                     const std::size_t i = std::size_t(&image - images.data());
-                    return channels == 1 && i < references->size() ? (*references)[i].grey
-                                                                   : loadImage(image.image_path, channels);
+                    return channels == 1 && i < marked.size() ? marked[i].grey : loadImage(image.image_path, channels);
                 };
                 pm = std::make_shared<ProposalModel>();
                 TrainReport report;
@@ -204,10 +210,10 @@ void Proposer::work()
             pm.reset();
         }
         // The point regressor of the same photos (a model file's proposals are refined by it too).
-        if (options_.regress && references->size() >= 2) {
+        if (options_.regress && marked.size() >= 2) {
             try {
                 const auto begin = Clock::now();
-                regressor = std::make_shared<fit::PointRegressor>(trainRegressor(*references, options_.regressor));
+                regressor = std::make_shared<fit::PointRegressor>(trainRegressor(marked, options_.regressor));
                 if (pm)
                     pm->train_ms += msSince(begin);
             } catch (const std::exception& e) {
@@ -217,7 +223,6 @@ void Proposer::work()
         lock.lock();
         busy_ = false;
         error_ = error;
-        references_ = std::move(references);
         regressor_ = std::move(regressor);
         if (pm) {
             model_ = std::move(pm);
@@ -256,12 +261,10 @@ void Proposer::waitIdle() const
 Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& start) const
 {
     std::shared_ptr<const ProposalModel> pm;
-    std::shared_ptr<const std::vector<MarkedReference>> references;
     std::shared_ptr<const fit::PointRegressor> regressor;
     {
         std::lock_guard lock(mutex_);
         pm = model_;
-        references = references_;
         regressor = regressor_;
     }
     if (!pm)
@@ -312,18 +315,6 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
     if (regressor && regressor->pointCount() == n) {
         points = holdFixed(fit::applyPointRegressor(*regressor, grey, points), points, start.fixed);
         p.regressed = true;
-    }
-    if (options_.refine && references && !references->empty()) {
-        std::vector<const MarkedReference*> others;
-        for (const MarkedReference& r : *references)
-            if (r.path != photo_path)
-                others.push_back(&r);
-        std::vector<bool> moved;
-        const Shape refined = refineByPatches(grey, points, others, options_.patches, &moved);
-        for (int k : start.fixed)
-            moved[std::size_t(k)] = false;
-        p.refined = int(std::count(moved.begin(), moved.end(), true));
-        points = holdFixed(refined, points, start.fixed);
     }
     p.points = points;
     p.residual = r.residual;

@@ -6,7 +6,6 @@
 #include "aam_model.h"
 #include "dataset.h"
 #include "fitter.h"
-#include "patch_refine.h"
 #include "point_regressor.h"
 #include "trainer.h"
 
@@ -51,7 +50,6 @@ struct Proposal {
     double milliseconds = 0;  // reading the photo, the pyramid and the fit
     int model_photos = 0;
     std::string model_source;
-    int refined = 0;          // points the marked photos' patches moved (patch_refine.h)
     bool regressed = false;   // moved by the point regressor of the marked photos
     bool automatic = false;   // or_automatic: the automatic fit was kept over the given start's
 };
@@ -64,8 +62,6 @@ struct ProposerOptions {
     TrainOptions train;  // the trainer's defaults, as `aam train` uses them
     bool regress = true;  // refine the fit by a regression trained on the marked photos
     fit::PointRegressorOptions regressor;
-    bool refine = true;  // refine the fit point by point against the marked photos' patches
-    PatchRefineOptions patches;
 };
 
 // The nearest model shape to `points` (NaN for a point with no value), a point in `fixed`
@@ -84,7 +80,7 @@ public:
     Proposer& operator=(const Proposer&) = delete;
 
     // A model file (`--model`): used for every proposal, never retrained (train() then only
-    // takes the marked photos as references for the refinement).
+    // trains the point regressor of the marked photos).
     void useModelFile(const std::string& path);
 
     // Asks the worker to train on these marked photos (image_path and landmark_path set; the
@@ -118,8 +114,7 @@ private:
     mutable std::mutex mutex_;
     mutable std::condition_variable changed_;
     std::shared_ptr<const ProposalModel> model_;
-    std::shared_ptr<const std::vector<MarkedReference>> references_;
-    std::shared_ptr<const fit::PointRegressor> regressor_;  // of references_ (null: fewer than 2)
+    std::shared_ptr<const fit::PointRegressor> regressor_;  // of the marked photos (null: fewer than 2)
     std::optional<std::vector<AnnotatedImage>> pending_;
     bool busy_ = false, quit_ = false, from_file_ = false;
     int trainings_ = 0;
