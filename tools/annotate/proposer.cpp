@@ -126,16 +126,16 @@ void Proposer::train(std::vector<AnnotatedImage> marked)
 namespace {
 
 // A marked photo as read for training: the model's grey levels and the regressor's.
-struct MarkedPhoto {
+struct TrainingPhoto {
     std::string path;
     cv::Mat grey;  // CV_8UC1
     Shape marks;   // its saved points, photo pixels
 };
 
 // The marked photos in grey with their marks; unreadable ones left out.
-std::vector<MarkedPhoto> readMarked(const std::vector<AnnotatedImage>& images)
+std::vector<TrainingPhoto> readMarked(const std::vector<AnnotatedImage>& images)
 {
-    std::vector<MarkedPhoto> out;
+    std::vector<TrainingPhoto> out;
     for (const AnnotatedImage& image : images) {
         try {
             cv::Mat grey;
@@ -148,11 +148,11 @@ std::vector<MarkedPhoto> readMarked(const std::vector<AnnotatedImage>& images)
     return out;
 }
 
-fit::PointRegressor trainRegressor(const std::vector<MarkedPhoto>& marked, const fit::PointRegressorOptions& o)
+fit::PointRegressor trainRegressor(const std::vector<TrainingPhoto>& marked, const fit::PointRegressorOptions& o)
 {
     std::vector<cv::Mat> greys;
     std::vector<Shape> marks;
-    for (const MarkedPhoto& m : marked) {
+    for (const TrainingPhoto& m : marked) {
         greys.push_back(m.grey);
         marks.push_back(m.marks);
     }
@@ -176,11 +176,11 @@ void Proposer::work()
         std::shared_ptr<ProposalModel> pm;
         std::shared_ptr<fit::PointRegressor> regressor;
         std::string error;
-        const std::vector<MarkedPhoto> marked = readMarked(images);
+        const std::vector<TrainingPhoto> marked = readMarked(images);
         try {
             const auto begin = Clock::now();
             images.clear();
-            for (const MarkedPhoto& r : marked) {
+            for (const TrainingPhoto& r : marked) {
                 AnnotatedImage image;
                 image.image_path = r.path;
                 image.name = std::filesystem::path(r.path).stem().string();
