@@ -28,10 +28,6 @@ using nlohmann::json;
 
 namespace {
 
-struct PageFile {
-    std::string content, type;
-};
-
 // The page's own files, read once at start: nothing else under web_dir is ever served.
 const std::pair<const char*, const char*> kPageFiles[] = {
     {"index.html", "text/html; charset=utf-8"},
@@ -138,6 +134,10 @@ void refuseAndClose(httplib::Response& res, const std::string& message, int stat
 }  // namespace
 
 struct AnnotateServer::Impl {
+    struct PageFile {
+        std::string content, type;
+    };
+
     ServerOptions options;
     ImageFolder folder;
     Proposer proposer;
