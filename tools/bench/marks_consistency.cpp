@@ -264,14 +264,11 @@ struct Arguments {
     int pair_count = 16, from = 0;
 };
 
-int run(const Arguments& a)
+int run(const Arguments& args)
 {
-    const std::vector<std::string>& folders = a.folders;
-    const std::string& again_dir = a.again_dir;
-    const int pair_count = a.pair_count, from = a.from;
-    const std::vector<aam::AnnotatedImage> images = aam::readDataset(folders, true);
-    if (images.size() < (again_dir.empty() ? 2u : 1u))
-        aam::fail("too few marked photos in " + folders.front());
+    const std::vector<aam::AnnotatedImage> images = aam::readDataset(args.folders, true);
+    if (images.size() < (args.again_dir.empty() ? 2u : 1u))
+        aam::fail("too few marked photos in " + args.folders.front());
     Photos set;
     for (const aam::AnnotatedImage& a : images) {
         set.names.push_back(a.name);
@@ -280,12 +277,12 @@ int run(const Arguments& a)
     }
     const int n = aam::pointCount(set.marks.front());
     Tally tally(n == 58 ? kCootes58 : std::vector<Feature>{{"all", 0, n}});
-    if (!again_dir.empty())
-        compareRemarked(set, again_dir, tally);
-    else if (from > 0)
-        compareMedians(set, std::min(from, int(images.size()) - 1), tally);
+    if (!args.again_dir.empty())
+        compareRemarked(set, args.again_dir, tally);
+    else if (args.from > 0)
+        compareMedians(set, std::min(args.from, int(images.size()) - 1), tally);
     else
-        comparePairs(set, pair_count, tally);
+        comparePairs(set, args.pair_count, tally);
     tally.print();
     return 0;
 }
