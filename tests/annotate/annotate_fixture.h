@@ -2,8 +2,10 @@
 #pragma once
 
 #include "annotate_server.h"
+#include "landmarks.h"
 
 #include <httplib.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -43,6 +45,25 @@ struct TempDir {
         fs::remove_all(path, ec);
     }
 };
+
+// A shape as the API's "points" list, [[x, y], ...], and back.
+inline nlohmann::json pointsJson(const aam::Shape& s)
+{
+    nlohmann::json list = nlohmann::json::array();
+    for (int k = 0; k < aam::pointCount(s); ++k)
+        list.push_back({s[2 * k], s[2 * k + 1]});
+    return list;
+}
+
+inline aam::Shape shapeOf(const nlohmann::json& points)
+{
+    aam::Shape s(2 * Eigen::Index(points.size()));
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        s[2 * Eigen::Index(k)] = points[k][0].get<double>();
+        s[2 * Eigen::Index(k) + 1] = points[k][1].get<double>();
+    }
+    return s;
+}
 
 // Every file under a folder with its bytes: "nothing changed on disk" is this staying equal.
 inline std::map<std::string, std::string> snapshot(const fs::path& root)

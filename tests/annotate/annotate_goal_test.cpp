@@ -40,12 +40,26 @@ struct FeatureSums {
     }
 };
 
-json pointsJson(const aam::Shape& s)
+// How far a proposal is from the true marks.
+struct ProposalError {
+    double mean_px = 0;
+    int drags = 0, loose_drags = 0;  // points further off than kDragPx, kLooseDragPx
+    FeatureSums features;
+};
+
+ProposalError measure(const aam::Shape& proposed, const aam::Shape& marks)
 {
-    json list = json::array();
-    for (int k = 0; k < aam::pointCount(s); ++k)
-        list.push_back({s[2 * k], s[2 * k + 1]});
-    return list;
+    ProposalError e;
+    const int n = aam::pointCount(marks);
+    for (int k = 0; k < n; ++k) {
+        const double d = std::hypot(proposed[2 * k] - marks[2 * k], proposed[2 * k + 1] - marks[2 * k + 1]);
+        e.mean_px += d;
+        e.drags += d > kDragPx;
+        e.loose_drags += d > kLooseDragPx;
+        e.features.add(k, d);
+    }
+    e.mean_px /= n;
+    return e;
 }
 
 struct Server {
@@ -144,29 +158,19 @@ GoalRun playWorkflow(const std::vector<fs::path>& sources, const std::string& sc
             run.request_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
             CHECK(p["model"]["photos"].get<int>() == saved);
             REQUIRE(int(p["points"].size()) == n);
-            double sum = 0;
-            int off = 0;
-            FeatureSums features;
-            for (int k = 0; k < n; ++k) {
-                const double d = std::hypot(p["points"][k][0].get<double>() - marks[2 * k],
-                                            p["points"][k][1].get<double>() - marks[2 * k + 1]);
-                sum += d;
-                off += d > kDragPx;
-                loose_drags += d > kLooseDragPx;
-                features.add(k, d);
-            }
+            const ProposalError e = measure(shapeOf(p["points"]), marks);
             if (scheme == "cootes58")
-                features.print();
-            const double mean = sum / n;
+                e.features.print();
             std::printf("  %s: model of %d (trained in %.0f ms), from %s: mean %.2f px, %d drags, residual "
                         "%.3f (%s), %.0f ms\n",
                         name.c_str(), saved, model["train_ms"].get<double>(), p["start"].get<std::string>().c_str(),
-                        mean, off, p["residual"].get<double>(),
+                        e.mean_px, e.drags, p["residual"].get<double>(),
                         p["confidence"].get<std::string>().c_str(), p["milliseconds"].get<double>());
-            run.mean_px += mean;
-            run.mean_relative += mean / aam::rmsRadius(marks);
-            run.worst_px = std::max(run.worst_px, mean);
-            drags += off;
+            run.mean_px += e.mean_px;
+            run.mean_relative += e.mean_px / aam::rmsRadius(marks);
+            run.worst_px = std::max(run.worst_px, e.mean_px);
+            drags += e.drags;
+            loose_drags += e.loose_drags;
             run.ms += p["milliseconds"].get<double>();
             run.good += p["confidence"] == "good";
             ++run.proposals;
@@ -216,21 +220,12 @@ double proposeFromEveryOther(const GoalRun& in_order)
         start.points = photos[t - 1].points;
         start.or_automatic = true;
         const aam::annotate::Proposal p = proposer.propose(photos[t].image_path, start);
-        const aam::Shape& marks = photos[t].points;
-        const int n = aam::pointCount(marks);
-        double e = 0;
-        FeatureSums features;
-        for (int k = 0; k < n; ++k) {
-            const double d = std::hypot(p.points[2 * k] - marks[2 * k], p.points[2 * k + 1] - marks[2 * k + 1]);
-            e += d;
-            drags += d > kDragPx;
-            features.add(k, d);
-        }
-        e /= n;
-        features.print();
-        std::printf("  %s from the other 21: %.2f px\n", photos[t].name.c_str(), e);
-        sum += e;
-        worst = std::max(worst, e);
+        const ProposalError e = measure(p.points, photos[t].points);
+        e.features.print();
+        std::printf("  %s from the other 21: %.2f px\n", photos[t].name.c_str(), e.mean_px);
+        sum += e.mean_px;
+        drags += e.drags;
+        worst = std::max(worst, e.mean_px);
         ++proposals;
     }
     const double mean = sum / proposals;

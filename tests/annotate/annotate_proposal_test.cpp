@@ -26,24 +26,6 @@ aam::Shape truthOf(const std::string& part, const std::string& stem)
     return aam::readPts((dataDir() / "cootes" / part / (stem + ".pts")).string());
 }
 
-json pointsJson(const aam::Shape& s)
-{
-    json list = json::array();
-    for (int k = 0; k < aam::pointCount(s); ++k)
-        list.push_back({s[2 * k], s[2 * k + 1]});
-    return list;
-}
-
-aam::Shape shapeOf(const json& points)
-{
-    aam::Shape s(2 * points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        s[Eigen::Index(2 * i)] = points[i][0].get<double>();
-        s[Eigen::Index(2 * i + 1)] = points[i][1].get<double>();
-    }
-    return s;
-}
-
 double meanError(const aam::Shape& a, const aam::Shape& b, const std::vector<int>& skip = {})
 {
     double sum = 0;

@@ -28,16 +28,6 @@ json shiftedPoints(const std::string& stem, double dx, double dy)
     return {{"points", list}};
 }
 
-aam::Shape shapeOf(const json& body)
-{
-    aam::Shape s(2 * body["points"].size());
-    for (std::size_t i = 0; i < body["points"].size(); ++i) {
-        s[Eigen::Index(2 * i)] = body["points"][i][0].get<double>();
-        s[Eigen::Index(2 * i + 1)] = body["points"][i][1].get<double>();
-    }
-    return s;
-}
-
 double largestDifference(const aam::Shape& a, const aam::Shape& b)
 {
     REQUIRE(a.size() == b.size());
@@ -110,7 +100,7 @@ TEST_CASE("annotate opens existing .pts points and saves new ones that read back
     CHECK(loaded["width"] == 640);
     CHECK(loaded["height"] == 480);
     const aam::Shape bundled = aam::readPts((f.photos / "107_0766.pts").string());
-    CHECK(largestDifference(shapeOf(loaded), bundled) < 1e-9);
+    CHECK(largestDifference(shapeOf(loaded["points"]), bundled) < 1e-9);
 
     auto empty = cli.Get("/api/points/107_0764.png");
     REQUIRE(empty);
@@ -125,11 +115,11 @@ TEST_CASE("annotate opens existing .pts points and saves new ones that read back
     REQUIRE(saved);
     REQUIRE(saved->status == 200);
     const aam::Shape on_disk = aam::readPts((f.photos / "107_0764.pts").string());
-    CHECK(largestDifference(on_disk, shapeOf(body)) < 1e-6);
+    CHECK(largestDifference(on_disk, shapeOf(body["points"])) < 1e-6);
 
     json reread = json::parse(cli.Get("/api/points/107_0764.png")->body);
     CHECK(reread["source"] == "pts");
-    CHECK(largestDifference(shapeOf(reread), shapeOf(body)) < 1e-6);
+    CHECK(largestDifference(shapeOf(reread["points"]), shapeOf(body["points"])) < 1e-6);
     json list = json::parse(cli.Get("/api/images")->body);
     CHECK(list[0]["state"] == "done");
 }
@@ -186,7 +176,7 @@ TEST_CASE("annotate opens IMM .asf points for correction", "[annotate]")
     json loaded = json::parse(res->body);
     CHECK(loaded["source"] == "asf");
     const aam::Shape asf = aam::readAsf((tmp.path / "01_01.asf").string(), loaded["width"], loaded["height"]);
-    CHECK(largestDifference(shapeOf(loaded), asf) < 1e-9);
+    CHECK(largestDifference(shapeOf(loaded["points"]), asf) < 1e-9);
 }
 
 TEST_CASE("annotate refuses every path that leads out of the folder", "[annotate]")
@@ -344,8 +334,8 @@ TEST_CASE("annotate: two saves racing leave one whole .pts file", "[annotate]")
     tb.join();
     CHECK(failures == 0);
     const aam::Shape final_shape = aam::readPts((f.photos / "107_0764.pts").string());
-    const double to_a = largestDifference(final_shape, shapeOf(a));
-    const double to_b = largestDifference(final_shape, shapeOf(b));
+    const double to_a = largestDifference(final_shape, shapeOf(a["points"]));
+    const double to_b = largestDifference(final_shape, shapeOf(b["points"]));
     CHECK(std::min(to_a, to_b) < 1e-6);
     // No temporary files left behind.
     for (const auto& e : fs::directory_iterator(f.photos))
