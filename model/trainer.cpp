@@ -125,11 +125,17 @@ AamModel train(const std::vector<AnnotatedImage>& images, const TrainOptions& op
     report.procrustes_iterations = gpa.iterations;
     report.procrustes_residual = gpa.residual * mapping.scale;
     report.procrustes_converged = gpa.converged;
-    if (options.mesh_path.empty())
-        frame.triangles = delaunay(frame.mean_shape);
-    else
+    std::string mesh_name = "Delaunay mesh";
+    if (!options.mesh.empty()) {
+        frame.triangles = options.mesh;
+        mesh_name = "the given mesh";
+    } else if (!options.mesh_path.empty()) {
         frame.triangles = readMesh(options.mesh_path, report.points);
-    checkMesh(options.mesh_path.empty() ? "Delaunay mesh" : options.mesh_path, frame.triangles, frame.mean_shape);
+        mesh_name = options.mesh_path;
+    } else {
+        frame.triangles = delaunay(frame.mean_shape);
+    }
+    checkMesh(mesh_name, frame.triangles, frame.mean_shape);
     if (frame.sampling == Sampling::Dense) {
         frame.samples = densePixels(frame.mean_shape, frame.triangles, frame.width, frame.height);
     } else {

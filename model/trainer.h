@@ -23,6 +23,7 @@ struct TrainOptions {
     int subdivisions = 3;               // rounds, for Sampling::Subdivide
     bool color = false;
     std::string mesh_path;              // empty: Delaunay triangulation of the mean shape
+    std::vector<Triangle> mesh;         // a mesh in memory (e.g. a template's); wins over mesh_path
     ModeChoice shape_modes, texture_modes, appearance_modes;
     double procrustes_tolerance = 1e-9;
     double photometric_tolerance = 1e-9;

@@ -1,0 +1,329 @@
+// aam build VIDEO.y4m|- | RECORDING.aamrec | FRAMES_DIR -o ME.aam [--frames N] [--marks-out DIR]
+//           [--sheets DIR] [--report FILE.json] [--template ibug68] [-v]
+// A person's model from a video, a recording or a folder of photos with no marks: generic
+// landmarks, frame choice, refinement by the person's own model (model/build/, docs/build.md).
+#include "commands.h"
+
+#include "convert.h"
+#include "dataset.h"
+#include "error.h"
+#include "file_io.h"
+#include "image_io.h"
+#include "model_builder.h"
+#include "replay_source.h"
+#include "report.h"
+#include "sheets.h"
+#include "y4m_source.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace {
+
+namespace cap = aam::capture;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct BuildArgs {
+    std::string input, output, marks_out, sheets_dir, report_path, landmarks_model, templ = "ibug68";
+    aam::build::BuildOptions options;
+    bool grey = false;
+    bool verbose = false, quiet = false;
+};
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+void check(const cap::Status& s)
+{
+    if (!s.isOk())
+        aam::fail(s.message());
+}
+
+// A frame as RGB, whatever the source's format (a camera's MJPEG frames are JPEG images).
+cv::Mat rgbOf(const cap::FrameSource& source, const cap::Frame& frame)
+{
+    cv::Mat rgb;
+    if (cap::isCompressed(source.format().fourcc)) {
+        rgb = cv::imdecode(frame.payload, cv::IMREAD_COLOR);
+        if (rgb.empty())
+            aam::fail(source.name() + ": frame " + std::to_string(frame.sequence) + " is not a readable JPEG");
+        cv::cvtColor(rgb, rgb, cv::COLOR_BGR2RGB);
+        return rgb;
+    }
+    check(cap::convertFrame(source.format(), frame, cap::ImageKind::Natural, rgb));
+    if (rgb.channels() == 1)
+        cv::cvtColor(rgb, rgb, cv::COLOR_GRAY2RGB);
+    return rgb;
+}
+
+// Every frame of the input through `visit`: a Y4M video (a file or "-"), a recording, or a
+// folder of photos in name order.
+void readFrames(const std::string& input, const std::function<void(long, const cv::Mat&)>& visit)
+{
+    std::error_code error;
+    if (fs::is_directory(input, error)) {
+        std::vector<std::string> photos;
+        for (const auto& entry : fs::directory_iterator(input))
+            if (entry.is_regular_file() && aam::isImageFile(entry.path().string()))
+                photos.push_back(entry.path().string());
+        std::sort(photos.begin(), photos.end());
+        if (photos.empty())
+            aam::fail(input + ": no photos in the folder (PNG, JPEG, BMP, PPM)");
+        for (std::size_t i = 0; i < photos.size(); ++i)
+            visit(long(i), aam::loadImage(photos[i], 3));
+        return;
+    }
+    std::unique_ptr<cap::FrameSource> source;
+    if (input.size() > 7 && input.substr(input.size() - 7) == ".aamrec")
+        check(cap::openRecording(input, cap::ReplayPace::Fast, source));
+    else
+        check(cap::openY4m(input, source));
+    check(source->start());
+    cap::Frame frame;
+    for (long index = 0;; ++index) {
+        const cap::Status s = source->next(frame);
+        if (s.isEnd())
+            break;
+        check(s);
+        visit(index, rgbOf(*source, frame));
+    }
+    source->stop();
+}
+
+// One line of progress on stderr, rewritten in place.
+class ProgressLine {
+public:
+    explicit ProgressLine(bool quiet) : quiet_(quiet) {}
+    void operator()(const std::string& stage, int done, int total)
+    {
+        if (quiet_)
+            return;
+        if (total == 0) {
+            std::cerr << "  " << stage << "...\n";
+            return;
+        }
+        if (stage != stage_ || done == total || 10 * done / total != 10 * last_ / std::max(total, 1))
+            std::cerr << "\r  " << stage << " " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
+        stage_ = stage;
+        last_ = done;
+    }
+
+private:
+    bool quiet_;
+    std::string stage_;
+    int last_ = 0;
+};
+
+void refuseUnusable(const std::string& input, const aam::build::FrameAnalyser& analyser,
+                    const aam::build::FrameChoice& choice)
+{
+    const auto& s = analyser.summary();
+    constexpr int kMinFrames = 10;
+    // More than a tenth of the detections seeing a second face as large: two people, whose
+    // frames one model would mix.
+    if (s.detections > 0 && 10 * long(s.several_faces.size()) > s.detections) {
+        std::string frames;
+        for (std::size_t i = 0; i < std::min<std::size_t>(5, s.several_faces.size()); ++i)
+            frames += (i ? ", " : "") + std::to_string(s.several_faces[i]);
+        aam::fail(input + ": two faces as large as each other in " + std::to_string(s.several_faces.size()) + " of " +
+                  std::to_string(s.detections) + " detections (frames " + frames +
+                  ", ...): aam build makes one person's model; crop the video to that person (ffmpeg -vf crop=W:H:X:Y)");
+    }
+    if (int(choice.chosen.size()) < kMinFrames) {
+        std::string why;
+        for (const auto& [reason, count] : s.rejected)
+            why += "; " + reason + ": " + std::to_string(count);
+        for (const auto& [reason, count] : choice.rejected)
+            why += "; " + reason + ": " + std::to_string(count);
+        aam::fail(input + ": only " + std::to_string(choice.chosen.size()) + " of " + std::to_string(s.frames) +
+                  " frames show a usable face, at least " + std::to_string(kMinFrames) + " are needed" + why);
+    }
+}
+
+nlohmann::json coverageJson(const aam::build::Coverage& c)
+{
+    return {{"turn", {c.turn_min, c.turn_max}},      {"nod", {c.nod_min, c.nod_max}},
+            {"roll_degrees", {c.roll_min, c.roll_max}}, {"mouth_opening_max", c.mouth_max},
+            {"eye_opening_min", c.eyes_min},          {"eye_opening_median", c.eyes_median},
+            {"brow_raise_max", c.brows_max},          {"brow_raise_median", c.brows_median},
+            {"blink", c.blink},                       {"mouth_open", c.mouth_open},
+            {"missing", c.missing}};
+}
+
+void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::FrameChoice& choice,
+                  const aam::build::BuildResult& built)
+{
+    const auto& s = analyser.summary();
+    std::cout << s.frames << " frames read, " << analyser.candidates().size() << " kept as candidates ("
+              << s.detections << " detections" << (s.thinned ? ", " + std::to_string(s.thinned) + " thinned" : "") << ")\n";
+    for (const auto& [reason, count] : s.rejected)
+        std::cout << "  rejected, " << reason << ": " << count << "\n";
+    for (const auto& [reason, count] : choice.rejected)
+        std::cout << "  rejected, " << reason << ": " << count << "\n";
+    const auto& c = choice.coverage;
+    std::printf("chose %zu frames; coverage: turn %.2f..%.2f, nod %.2f..%.2f, roll %.1f..%.1f deg, mouth opening up to %.2f, "
+                "eye opening down to %.2f (median %.2f), %s\n",
+                choice.chosen.size(), c.turn_min, c.turn_max, c.nod_min, c.nod_max, c.roll_min, c.roll_max, c.mouth_max,
+                c.eyes_min, c.eyes_median, c.blink ? "a blink seen" : "no blink");
+    for (const auto& m : c.missing)
+        std::cout << "  missing: " << m << "\n";
+    std::printf("refinement: validation residual %.4f (%d of %zu lost) on the generic marks\n",
+                built.initial_validation_residual, built.initial_validation_lost, choice.validation.size());
+    for (std::size_t r = 0; r < built.rounds.size(); ++r) {
+        const auto& round = built.rounds[r];
+        std::printf("  round %zu: marks moved %.2f px, %d frames dropped, validation residual %.4f (%d lost)%s\n", r + 1,
+                    round.moved_px, round.dropped, round.validation_residual, round.validation_lost,
+                    round.undone ? ": worse, undone" : "");
+    }
+    std::cout << "trained on " << built.trained.size() << " frames: " << built.model.shape.modes() << " shape, "
+              << built.model.texture.modes() << " texture, " << built.model.appearance.modes() << " appearance modes\n";
+}
+
+std::string frameStem(long frame)
+{
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05ld", frame);
+    return name;
+}
+
+void writeMarks(const std::string& dir, const std::vector<aam::build::Candidate>& c, const aam::build::BuildResult& built)
+{
+    fs::create_directories(dir);
+    for (std::size_t k = 0; k < built.trained.size(); ++k) {
+        const auto& x = c[std::size_t(built.trained[k])];
+        const std::string stem = (fs::path(dir) / frameStem(x.frame)).string();
+        aam::writePng(stem + ".png", x.crop);
+        aam::writePts(stem + ".pts", built.marks[k]);
+    }
+}
+
+nlohmann::json reportJson(const BuildArgs& args, const std::string& landmarker, const aam::build::FrameAnalyser& analyser,
+                          const aam::build::FrameChoice& choice, const aam::build::BuildResult& built, double seconds)
+{
+    const auto& s = analyser.summary();
+    const auto& c = analyser.candidates();
+    nlohmann::json frames = nlohmann::json::array();
+    for (std::size_t k = 0; k < built.trained.size(); ++k) {
+        const auto& x = c[std::size_t(built.trained[k])];
+        std::vector<double> marks(built.marks[k].data(), built.marks[k].data() + built.marks[k].size());
+        frames.push_back({{"frame", x.frame}, {"crop_offset", {x.offset.x, x.offset.y}}, {"score", x.score}, {"marks", marks}});
+    }
+    nlohmann::json rounds = nlohmann::json::array();
+    for (const auto& r : built.rounds)
+        rounds.push_back({{"moved_px", r.moved_px}, {"dropped", r.dropped}, {"validation_residual", r.validation_residual},
+                          {"validation_lost", r.validation_lost}, {"undone", r.undone}});
+    nlohmann::json validation = nlohmann::json::array();
+    for (int i : choice.validation)
+        validation.push_back(c[std::size_t(i)].frame);
+    nlohmann::json rejected = s.rejected;
+    for (const auto& [reason, count] : choice.rejected)
+        rejected[reason] = count;
+    return {{"input", args.input},
+            {"landmarker", landmarker},
+            {"frames_read", s.frames},
+            {"detections", s.detections},
+            {"candidates", c.size()},
+            {"thinned", s.thinned},
+            {"rejected", rejected},
+            {"chosen", frames},
+            {"validation_frames", validation},
+            {"coverage", coverageJson(choice.coverage)},
+            {"initial_validation_residual", built.initial_validation_residual},
+            {"initial_validation_lost", built.initial_validation_lost},
+            {"rounds", rounds},
+            {"modes", {{"shape", built.model.shape.modes()}, {"texture", built.model.texture.modes()},
+                       {"appearance", built.model.appearance.modes()}}},
+            {"seconds", seconds}};
+}
+
+int runBuild(const BuildArgs& args)
+{
+    const auto start = Clock::now();
+    if (args.templ != "ibug68")
+        aam::fail("--template: aam build knows the generic landmarker's scheme, ibug68, not '" + args.templ + "'");
+    aam::checkWritable(args.output);
+    if (!args.report_path.empty())
+        aam::checkWritable(args.report_path);
+    auto landmarker = aam::build::openDlibLandmarker(args.landmarks_model.empty() ? aam::build::defaultLandmarkerModel()
+                                                                                   : args.landmarks_model);
+    aam::build::BuildOptions options = args.options;
+    options.train.color = !args.grey;
+    aam::build::FrameAnalyser analyser(*landmarker, options);
+    ProgressLine progress(args.quiet);
+    readFrames(args.input, [&](long index, const cv::Mat& rgb) {
+        analyser.add(index, rgb);
+        if (!args.quiet && (index + 1) % 50 == 0)
+            std::cerr << "\r  finding the face: " << index + 1 << " frames, " << analyser.candidates().size()
+                      << " candidates" << std::flush;
+    });
+    if (!args.quiet)
+        std::cerr << "\r  finding the face: " << analyser.summary().frames << " frames, " << analyser.candidates().size()
+                  << " candidates (" << secondsSince(start) << " s)\n";
+    const aam::build::FrameChoice choice = aam::build::chooseFrames(analyser.candidates(), options);
+    refuseUnusable(args.input, analyser, choice);
+    const aam::build::BuildResult built = aam::build::buildModel(analyser.candidates(), choice, options, std::ref(progress));
+    aam::saveModel(args.output, built.model);
+    printSummary(analyser, choice, built);
+    std::cout << "model written to " << args.output << "\n";
+    if (!args.marks_out.empty()) {
+        writeMarks(args.marks_out, analyser.candidates(), built);
+        std::cout << built.trained.size() << " frames and their marks written to " << args.marks_out << "\n";
+    }
+    if (!args.sheets_dir.empty())
+        for (const auto& path : aam::writeSheets(built.model, args.sheets_dir))
+            std::cout << "picture written to " << path << "\n";
+    const double seconds = secondsSince(start);
+    if (!args.report_path.empty()) {
+        aam::writeFileAtomic(args.report_path,
+                             reportJson(args, landmarker->name(), analyser, choice, built, seconds).dump(2) + "\n");
+        std::cout << "report written to " << args.report_path << "\n";
+    }
+    std::printf("built in %.1f s\n", seconds);
+    return 0;
+}
+
+aam::cli::CommandSetup buildSetup = [](CLI::App& app) {
+    auto args = std::make_shared<BuildArgs>();
+    app.add_option("input", args->input, "a Y4M video (a file, or - for a pipe from ffmpeg), an aam-capture recording "
+                                         "(.aamrec) or a folder of photos; no marks needed")
+        ->required();
+    app.add_option("-o,--output", args->output, "model file to write")->required();
+    app.add_option("--frames", args->options.frames, "frames to train on, chosen to cover the person")
+        ->check(CLI::Range(10, 2000))
+        ->capture_default_str();
+    app.add_option("--marks-out", args->marks_out, "write the chosen frames (face crops, PNG) and their marks (.pts) here");
+    app.add_option("--sheets", args->sheets_dir, "write the mean face, mode sheets and variance plot (PNG) here");
+    app.add_option("--report", args->report_path, "write what was found, chosen and refined as JSON here");
+    app.add_option("--template", args->templ, "the landmark scheme: ibug68, the generic landmarker's")->capture_default_str();
+    app.add_option("--landmarks-model", args->landmarks_model, "dlib shape predictor file (default: $AAM_LANDMARKS_MODEL "
+                                                               "or Debian's libdlib-data file)");
+    app.add_option("--rounds", args->options.rounds, "refinement rounds at most (0: the generic marks as they are)")
+        ->check(CLI::Range(0, 20))
+        ->capture_default_str();
+    app.add_flag("--point-regressor", args->options.point_regressor,
+                 "move each refinement fit's points by a regressor trained on the frames' marks");
+    app.add_option("--detect-every", args->options.detect_every, "run the face detector every this many frames")
+        ->check(CLI::Range(1, 100))
+        ->capture_default_str();
+    app.add_flag("--grey", args->grey, "a grey model instead of colour");
+    app.add_option("--shape-variance", args->options.train.shape_modes.share)->check(CLI::Range(0.01, 1.0))->capture_default_str();
+    app.add_option("--texture-variance", args->options.train.texture_modes.share)->check(CLI::Range(0.01, 1.0))->capture_default_str();
+    app.add_option("--appearance-variance", args->options.train.appearance_modes.share)
+        ->check(CLI::Range(0.01, 1.0))
+        ->capture_default_str();
+    app.add_option("--appearance-modes", args->options.train.appearance_modes.count,
+                   "keep this many appearance modes (the avatar stream's rate grows with them)")
+        ->check(CLI::PositiveNumber);
+    app.add_flag("-v,--verbose", args->verbose, "say more");
+    app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
+    return [args] { return runBuild(*args); };
+};
+
+AAM_COMMAND(5, "build", "build a person's model from a video, recording or photos with no marks", buildSetup);
+
+}  // namespace
