@@ -1,0 +1,167 @@
+// Step 3 of `aam build`: the person's model from the chosen frames' generic marks, refined by
+// fitting them with that model until the marks stop moving.
+#include "model_builder.h"
+
+#include "error.h"
+#include "fitter.h"
+#include "point_regressor.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace aam::build {
+
+namespace {
+
+std::string frameName(long frame)
+{
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05ld", frame);
+    return name;
+}
+
+AamModel trainOn(const std::vector<Candidate>& c, const std::vector<int>& frames, const std::vector<Shape>& marks,
+                 const BuildOptions& options, TrainReport& report)
+{
+    std::vector<AnnotatedImage> images;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+        const Candidate& x = c[std::size_t(frames[k])];
+        AnnotatedImage a;
+        a.name = frameName(x.frame);
+        a.image_path = std::to_string(k);  // the index into `frames`: the source below reads it
+        a.width = x.crop.cols;
+        a.height = x.crop.rows;
+        a.points = marks[k];
+        images.push_back(std::move(a));
+    }
+    ImageSource crops = [&](const AnnotatedImage& a, int channels) {
+        const cv::Mat& rgb = c[std::size_t(frames[std::stoul(a.image_path)])].crop;
+        if (channels == 3)
+            return rgb;
+        cv::Mat grey;
+        cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+        return grey;
+    };
+    TrainOptions train_options = options.train;
+    train_options.mesh = ibug68Mesh();
+    report = TrainReport();
+    return train(images, train_options, report, {}, crops);
+}
+
+cv::Mat modelImage(const Candidate& c, int channels)
+{
+    if (channels == 3)
+        return c.crop;
+    cv::Mat grey;
+    cv::cvtColor(c.crop, grey, cv::COLOR_RGB2GRAY);
+    return grey;
+}
+
+cv::Mat greyOf(const Candidate& c)
+{
+    cv::Mat grey;
+    cv::cvtColor(c.crop, grey, cv::COLOR_RGB2GRAY);
+    return grey;
+}
+
+double meanMove(const Shape& a, const Shape& b)
+{
+    double sum = 0;
+    for (int i = 0; i < pointCount(a); ++i)
+        sum += std::hypot(a[2 * i] - b[2 * i], a[2 * i + 1] - b[2 * i + 1]);
+    return sum / pointCount(a);
+}
+
+// How well a model explains frames it was not trained on: each validation frame fitted from
+// its generic marks, the mean residual of the converged fits and the count of lost ones.
+void judge(const AamModel& model, const std::vector<Candidate>& c, const std::vector<int>& validation, double& residual,
+           int& lost)
+{
+    const fit::FitModel fm = fit::buildFitModel(model);
+    residual = 0;
+    lost = 0;
+    for (int i : validation) {
+        const Candidate& x = c[std::size_t(i)];
+        const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, model.channels), frameName(x.frame));
+        const fit::FitResult r = fit::fitFrom(fm, pyramid, x.generic);
+        residual += r.residual;
+        lost += r.converged ? 0 : 1;
+    }
+    if (!validation.empty())
+        residual /= double(validation.size());
+}
+
+}  // namespace
+
+BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choice, const BuildOptions& options,
+                       const BuildProgress& progress)
+{
+    auto tell = [&](const std::string& stage, int done, int total) {
+        if (progress)
+            progress(stage, done, total);
+    };
+    if (choice.chosen.size() < 2)
+        fail("too few usable frames to build a model from");
+    BuildResult result;
+    result.trained = choice.chosen;
+    for (int i : result.trained)
+        result.marks.push_back(c[std::size_t(i)].generic);
+    tell("training on the generic marks", 0, 0);
+    result.model = trainOn(c, result.trained, result.marks, options, result.train_report);
+    judge(result.model, c, choice.validation, result.initial_validation_residual, result.initial_validation_lost);
+    double best_residual = result.initial_validation_residual;
+    int best_lost = result.initial_validation_lost;
+    for (int round = 0; round < options.rounds; ++round) {
+        const std::string stage = "refining, round " + std::to_string(round + 1);
+        const fit::FitModel fm = fit::buildFitModel(result.model);
+        fit::PointRegressor regressor;
+        if (options.point_regressor) {
+            std::vector<cv::Mat> greys;
+            for (int i : result.trained)
+                greys.push_back(greyOf(c[std::size_t(i)]));
+            regressor = fit::trainPointRegressor(greys, result.marks);
+        }
+        RoundReport report;
+        std::vector<int> trained;
+        std::vector<Shape> marks;
+        double moved = 0;
+        for (std::size_t k = 0; k < result.trained.size(); ++k) {
+            tell(stage, int(k), int(result.trained.size()));
+            const Candidate& x = c[std::size_t(result.trained[k])];
+            const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, result.model.channels), frameName(x.frame));
+            const fit::FitResult r = fit::fitFrom(fm, pyramid, result.marks[k]);
+            if (!r.converged) {
+                ++report.dropped;  // the person's model does not see his face there: a bad generic fit
+                continue;
+            }
+            Shape refined = regressor.empty() ? r.points : fit::applyPointRegressor(regressor, greyOf(x), r.points);
+            moved += meanMove(refined, result.marks[k]);
+            trained.push_back(result.trained[k]);
+            marks.push_back(refined);
+        }
+        tell(stage, int(result.trained.size()), int(result.trained.size()));
+        if (trained.size() < 2)
+            break;
+        report.moved_px = moved / double(trained.size());
+        TrainReport train_report;
+        AamModel model = trainOn(c, trained, marks, options, train_report);
+        judge(model, c, choice.validation, report.validation_residual, report.validation_lost);
+        // A round is kept when it loses no more validation frames and explains them no worse.
+        report.undone = report.validation_lost > best_lost ||
+                        (report.validation_lost == best_lost && report.validation_residual > best_residual);
+        result.rounds.push_back(report);
+        if (report.undone)
+            break;
+        best_residual = report.validation_residual;
+        best_lost = report.validation_lost;
+        result.model = std::move(model);
+        result.train_report = train_report;
+        result.trained = std::move(trained);
+        result.marks = std::move(marks);
+        if (report.moved_px < options.stop_move_px)
+            break;
+    }
+    return result;
+}
+
+}  // namespace aam::build

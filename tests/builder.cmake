@@ -1,0 +1,5 @@
+# aam build (model/builder/): the 68-point measures on the bundled videos' checked marks, dlib's
+# landmarker on their frames; the command on the committed clips and on bad input.
+if(AAM_BUILD_DESKTOP AND TARGET aam_build)
+  aam_add_test(aam_build_tests SOURCES builder/ibug68_test.cpp LIBS aam_build)
+endif()
