@@ -19,7 +19,7 @@ for t in aam aam-track aam-play aam-face-psnr; do
 done
 mkdir -p "$out"
 export OMP_NUM_THREADS=1
-read -r -a build_opts <<<"${BUILD_OPTS:-}"
+read -r -a build_opts <<<"${BUILD_OPTS:-}"  # NAMES: the videos (default both)
 
 # fit_heldout MODEL DIR: "mean error, converged share" of the automatic-start fits.
 fit_heldout() {
@@ -46,7 +46,7 @@ avatar() {
   echo "${summary#* frames from * }; $kbps kbit/s, face PSNR $db dB"
 }
 
-for name in cap12_edit franck; do
+for name in ${NAMES:-cap12_edit franck}; do
   data=$root/data/video/$name
   source=$videos/$name.mp4
   [ -f "$source" ] || { echo "($source not found: skipped)"; continue; }

@@ -1,7 +1,7 @@
 // aam build VIDEO.y4m|- | RECORDING.aamrec | FRAMES_DIR -o ME.aam [--frames N] [--marks-out DIR]
 //           [--sheets DIR] [--report FILE.json] [--template ibug68] [-v]
 // A person's model from a video, a recording or a folder of photos with no marks: generic
-// landmarks, frame choice, refinement by the person's own model (model/build/, docs/build.md).
+// landmarks, frame choice, refinement by the person's own model (model/builder/, docs/build.md).
 #include "commands.h"
 
 #include "convert.h"

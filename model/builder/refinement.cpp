@@ -6,6 +6,7 @@
 #include "fitter.h"
 #include "point_regressor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -93,6 +94,17 @@ void judge(const AamModel& model, const std::vector<Candidate>& c, const std::ve
 
 }  // namespace
 
+// The model the refinement fits with: every shape mode that is more than noise, so that a fit can
+// move the marks anywhere a face goes. Fitted with the final model's fewer modes, the marks would
+// be pulled into its subspace and each round would keep fewer modes than the last.
+TrainOptions refiningOptions(const BuildOptions& options)
+{
+    TrainOptions rich = options.train;
+    rich.shape_modes.count = 0;
+    rich.shape_modes.share = std::max(rich.shape_modes.share, 0.995);
+    return rich;
+}
+
 BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choice, const BuildOptions& options,
                        const BuildProgress& progress)
 {
@@ -106,14 +118,17 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
     result.trained = choice.chosen;
     for (int i : result.trained)
         result.marks.push_back(c[std::size_t(i)].generic);
+    BuildOptions refining = options;
+    refining.train = refiningOptions(options);
     tell("training on the generic marks", 0, 0);
-    result.model = trainOn(c, result.trained, result.marks, options, result.train_report);
-    judge(result.model, c, choice.validation, result.initial_validation_residual, result.initial_validation_lost);
+    TrainReport report_unused;
+    AamModel current = trainOn(c, result.trained, result.marks, refining, report_unused);
+    judge(current, c, choice.validation, result.initial_validation_residual, result.initial_validation_lost);
     double best_residual = result.initial_validation_residual;
     int best_lost = result.initial_validation_lost;
     for (int round = 0; round < options.rounds; ++round) {
         const std::string stage = "refining, round " + std::to_string(round + 1);
-        const fit::FitModel fm = fit::buildFitModel(result.model);
+        const fit::FitModel fm = fit::buildFitModel(current);
         fit::PointRegressor regressor;
         if (options.point_regressor) {
             std::vector<cv::Mat> greys;
@@ -128,7 +143,7 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
         for (std::size_t k = 0; k < result.trained.size(); ++k) {
             tell(stage, int(k), int(result.trained.size()));
             const Candidate& x = c[std::size_t(result.trained[k])];
-            const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, result.model.channels), frameName(x.frame));
+            const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, current.channels), frameName(x.frame));
             const fit::FitResult r = fit::fitFrom(fm, pyramid, result.marks[k]);
             if (!r.converged) {
                 ++report.dropped;  // the person's model does not see his face there: a bad generic fit
@@ -143,8 +158,7 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
         if (trained.size() < 2)
             break;
         report.moved_px = moved / double(trained.size());
-        TrainReport train_report;
-        AamModel model = trainOn(c, trained, marks, options, train_report);
+        AamModel model = trainOn(c, trained, marks, refining, report_unused);
         judge(model, c, choice.validation, report.validation_residual, report.validation_lost);
         // A round is kept when it loses no more validation frames and explains them no worse.
         report.undone = report.validation_lost > best_lost ||
@@ -154,13 +168,14 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
             break;
         best_residual = report.validation_residual;
         best_lost = report.validation_lost;
-        result.model = std::move(model);
-        result.train_report = train_report;
+        current = std::move(model);
         result.trained = std::move(trained);
         result.marks = std::move(marks);
         if (report.moved_px < options.stop_move_px)
             break;
     }
+    tell("training the model", 0, 0);
+    result.model = trainOn(c, result.trained, result.marks, options, result.train_report);
     return result;
 }
 
