@@ -310,3 +310,50 @@ TEST_CASE("player: 2 s at 30 fps is 60 frames, and keyframe frames carry the key
     CHECK(frames[45] == std::vector<float>{0.8f, -0.4f});  // t = 1.5: smile 0.8
     CHECK(frames[30][0] == Approx(0.25 + (0.8 - 0.25) * 0.5));  // t = 1.0, half way, smooth(0.5) = 0.5
 }
+
+TEST_CASE("player: a script played only into files ends at its last keyframe, and --loop repeats it")
+{
+    TempDir dir;
+    ExpressionTable space({3.0f, 3.0f});
+    std::string script = dir.file("idle.script");
+    aam::player::test::writeText(script, "loop\n0 neutral linear\n1.5 1 -1\n");
+    PlayerOptions o;  // no display, no live input: aam-play -o FILE
+    o.script = script;
+    o.fps = 10;
+    o.pace = false;
+    // Frames until the player stops, with a cap so that a player that never stops fails here.
+    auto run = [&space](const PlayerOptions& options, std::vector<std::vector<float>>& seen) {
+        Player player;
+        Diagnostic diag;
+        REQUIRE(player.open(options, space, diag) == 0);
+        const float* c = nullptr;
+        while (seen.size() < 1000 && player.beginFrame(&c, diag) == 1) {
+            seen.push_back({c[0], c[1]});
+            Frame none{};
+            REQUIRE(player.endFrame(none, diag) == 0);
+        }
+        REQUIRE(player.finish(diag) == 0);
+    };
+
+    std::vector<std::vector<float>> once;
+    run(o, once);
+    REQUIRE(once.size() == 16);  // t = 0, 0.1, ..., 1.5: the last frame is the last keyframe
+    CHECK(once.back()[0] == Approx(1.0f));
+    CHECK(once.back()[1] == Approx(-1.0f));
+
+    o.loop = true;
+    o.frames = 40;
+    std::vector<std::vector<float>> looped;
+    run(o, looped);
+    REQUIRE(looped.size() == 40);
+    CHECK(looped[20][0] == Approx(looped[5][0]).margin(1e-5));  // t = 2.0 plays t = 0.5 again
+    CHECK(looped[20][0] == Approx(1.0f / 3).margin(1e-5));
+
+    // An explicit length decides: --frames with the script's own loop line keeps looping.
+    o.loop = false;
+    o.frames = 25;
+    std::vector<std::vector<float>> limited;
+    run(o, limited);
+    REQUIRE(limited.size() == 25);
+    CHECK(limited[20][0] == Approx(1.0f / 3).margin(1e-5));
+}

@@ -41,10 +41,11 @@ struct TempDir {
     fs::path path;
 };
 
-Run play(const std::string& args, const fs::path& dir)
+// `shell_prefix` runs before the program in the same shell (e.g. "ulimit -f 4096; ").
+Run play(const std::string& args, const fs::path& dir, const std::string& shell_prefix = "")
 {
     const std::string err = (dir / "stderr.txt").string();
-    const std::string command = std::string(AAM_BINARY_DIR) + "/tools/aam-play " + args + " 2> " + err;
+    const std::string command = shell_prefix + std::string(AAM_BINARY_DIR) + "/tools/aam-play " + args + " 2> " + err;
     const int status = std::system(command.c_str());
     std::ifstream in(err);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, std::string(std::istreambuf_iterator<char>(in), {})};
@@ -369,6 +370,37 @@ TEST_CASE("aam-play -v frame times include the file output", "[runtime][player]"
     }
     CHECK(reports >= 1);
     CHECK(r.err.find(" 0.0 fps") == std::string::npos);  // no report of an empty last second
+}
+
+TEST_CASE("aam-play --script into a file plays the script once to its last keyframe, --loop repeats it",
+          "[runtime][player]")
+{
+    TempDir t;
+    const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
+    const fs::path out = t.path / "idle.y4m";
+    const std::size_t header = std::string("YUV4MPEG2 W32 H24 F30:1 Ip A1:1 C444\n").size(), frame = 6 + 32 * 24 * 3;
+    // The file size is limited (4 MiB, 180 times what the right answer writes) so that a player
+    // that never ends fails here instead of filling the disk.
+    const std::string limit = "ulimit -f 4096; ";
+    Run r = play("--model " + kModel + " --script " + script + " --size 32x24 -o " + out.string(), t.path, limit);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    // The idle script's last keyframe is at 6 s: frames 0..180 at 30 fps.
+    CHECK(fs::file_size(out) == header + 181 * frame);
+    CHECK(r.err.find("181 frames") != std::string::npos);
+
+    r = play("--model " + kModel + " --script " + script + " --loop --frames 200 --size 32x24 -o " + out.string(),
+             t.path, limit);
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::file_size(out) == header + 200 * frame);
+    // The loop's period is 6 s: frame 181 (6.03 s) shows what frame 1 (0.03 s) showed.
+    const std::vector<std::uint8_t> y4m = aamtest::readFile(out.c_str());
+    auto frameBytes = [&](std::size_t i) {
+        const auto begin = y4m.begin() + long(header + i * frame + 6);
+        return std::vector<std::uint8_t>(begin, begin + long(frame - 6));
+    };
+    CHECK(frameBytes(181) == frameBytes(1));
+    CHECK(frameBytes(45) != frameBytes(1));
 }
 
 TEST_CASE("aam-play --input stdin: at the end of input the face still moves to the last target", "[runtime][player]")

@@ -165,6 +165,14 @@ int KeyframeScript::parse(const char* text, size_t size, const char* name, const
     return 0;
 }
 
+bool KeyframeScript::setLoop(bool loop)
+{
+    if (loop && !(duration() > 0))
+        return false;
+    loop_ = loop;
+    return true;
+}
+
 void KeyframeScript::evaluate(double t, float* c) const
 {
     const size_t count = times_.size();

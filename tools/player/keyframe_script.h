@@ -41,6 +41,9 @@ public:
     size_t keyframeCount() const { return times_.size(); }
     double duration() const { return times_.empty() ? 0.0 : times_.back(); }
     bool loops() const { return loop_; }
+    // Overrides the script's own `loop` line (aam-play --loop, or a script played once into a
+    // file); false when looping is asked of a script whose last keyframe is at time 0.
+    bool setLoop(bool loop);
     double keyframeTime(size_t i) const { return times_[i]; }
 
 private:

@@ -24,6 +24,27 @@ bool Player::nearTarget(const float* c, const float* target) const
 }
 Player::~Player() = default;
 
+// A script played only into files (no display, no live input, no --frames or --timeout) has
+// nothing to end the run but its last keyframe: without this it would loop, or hold its last
+// frame, until the disk is full. --loop repeats it anyway; a display repeats a script that says
+// `loop`, as a panel showing an idle face should.
+int Player::setUpScriptEnd(Diagnostic& diag)
+{
+    lastScriptFrame_ = -1;
+    if (options_.loop) {
+        if (!script_->setLoop(true))
+            return diag.fail(-EINVAL, "--loop needs a script whose last keyframe is after time 0");
+        return 0;
+    }
+    const bool onlyFiles = options_.display == DisplayKind::None && !options_.stdinInput && !options_.oscInput &&
+                           !options_.streamInput;
+    if (!onlyFiles || options_.frames > 0 || options_.timeout > 0)
+        return 0;
+    script_->setLoop(false);
+    lastScriptFrame_ = int64_t(std::floor(script_->duration() * options_.fps + 1e-6));
+    return 0;
+}
+
 int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diagnostic& diag, std::FILE* log)
 {
     options_ = options;
@@ -37,6 +58,10 @@ int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diag
         script_ = std::make_unique<KeyframeScript>();
         if (int r = script_->load(options.script.c_str(), space, options.interpolation, diag); r < 0)
             return r;
+        if (int r = setUpScriptEnd(diag); r < 0)
+            return r;
+    } else if (options.loop) {
+        return diag.fail(-EINVAL, "--loop repeats a script: give one with --script");
     }
     live_ = std::make_unique<LiveTarget>(space);
     smoother_ = std::make_unique<Smoother>(space.dimension(), options.smoothing, 1.0 / options.fps);
@@ -102,6 +127,8 @@ int Player::beginFrame(const float** c, Diagnostic& diag)
         frame_ = next;
     }
     if (options_.frames > 0 && int64_t(shown_) >= options_.frames)
+        return 0;
+    if (lastScriptFrame_ >= 0 && frame_ > lastScriptFrame_)
         return 0;
     if (options_.pace) {
         while (!stopRequested() && clock_.waitFor(frame_) == -EINTR) {

@@ -48,8 +48,9 @@ public:
     Display* display() { return display_.get(); }
 
     // 1: render the frame for *c (space.dimension() values, valid until the next call);
-    // 0: stop (signal, --frames, --timeout: frame slots of 1/fps, or, when stdin has ended with
-    // nothing else to play, once the face has reached the last target);
+    // 0: stop (signal, --frames, --timeout: frame slots of 1/fps, a script played once into files
+    // past its last keyframe, or, when stdin has ended with nothing else to play, once the face
+    // has reached the last target);
     // negative errno: an input failed (diag says which).
     int beginFrame(const float** c, Diagnostic& diag);
     // Shows the rendered frame on the display (if any) and records the frame time: from the
@@ -71,6 +72,7 @@ public:
 
 private:
     bool nearTarget(const float* c, const float* target) const;
+    int setUpScriptEnd(Diagnostic& diag);
 
     PlayerOptions options_;
     const ParameterSpace* space_ = nullptr;
@@ -87,6 +89,7 @@ private:
     int64_t frame_ = -1;
     int64_t frameStart_ = 0;
     int64_t lastFrame_ = 0;  // from --timeout: the first frame not shown (0: no limit)
+    int64_t lastScriptFrame_ = -1;  // a script played once into files: its last keyframe's frame
     uint64_t shown_ = 0;
     uint64_t liveUpdatesSeen_ = 0;
     bool smootherStarted_ = false;

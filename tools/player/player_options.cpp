@@ -117,6 +117,9 @@ constexpr OptionSpec kOptions[] = {
     {"frames", true, "N      stop after N frames (0: no limit)"},
     {"timeout", true, "S      stop after S seconds of frames, S x fps slots (0: no limit)"},
     {"script", true, "FILE   keyframe script: 'TIME TARGET [linear|smooth]' lines"},
+    {"loop", false, "       repeat the script; without it a script played only into files (-o, no display or\n"
+                    "                       live input, no --frames/--timeout) ends at its last keyframe, while a\n"
+                    "                       display repeats a script that says 'loop'"},
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
     {"input", true, "LIST   live inputs: stdin, osc, stream:PORT (an avatar stream over UDP), comma-separated"},
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
@@ -136,7 +139,8 @@ constexpr OptionSpec kOptions[] = {
     {"margin", true, "F      fraction of the display kept free around the face (default 0.05)"},
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
-    {"pace", true, "B      sleep to the frame rate (default true; false renders as fast as possible)"},
+    {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
+                   "                       writing files (-o), which renders as fast as it can)"},
 };
 
 const OptionSpec* findOption(const std::string& key)
@@ -171,6 +175,8 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "script") {
         if (value.empty()) return bad("a file");
         o.script = value;
+    } else if (key == "loop") {
+        if (!parseBool(value, &o.loop)) return bad("true or false");
     } else if (key == "interpolation") {
         if (!parseInterpolation(value.c_str(), &o.interpolation)) return bad("linear or smooth");
     } else if (key == "input") {
@@ -418,7 +424,7 @@ int parsePlayerOptions(int argc, const char* const* argv, PlayerOptions& options
 
 const char* playerOptionsHelp()
 {
-    static char text[4096];
+    static char text[8192];
     if (text[0] == '\0') {
         size_t used = 0;
         for (const OptionSpec& spec : kOptions) {

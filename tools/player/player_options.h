@@ -29,6 +29,10 @@ struct PlayerOptions {
     double timeout = 0.0;  // seconds, 0: no limit
     std::string script;    // keyframe script file
     Interpolation interpolation = Interpolation::Smooth;
+    // Repeat the script (whatever its own `loop` line says). Without it a script played only
+    // into files (no display, no live input, no --frames/--timeout) ends at its last keyframe;
+    // on a display a script loops when it says `loop`.
+    bool loop = false;
     bool stdinInput = false;
     bool oscInput = false;
     std::string oscBind = "127.0.0.1";
