@@ -38,6 +38,9 @@ const char* const kUsage =
     "stream file (docs/avatar-stream.md; - for stdin) at the stream's frame rate.\n"
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
+    "A script played only into -o (no display, no live input) plays once to its last keyframe and\n"
+    "ends, unpaced (--loop repeats it, --frames/--timeout set the length); on a display it loops if\n"
+    "it says 'loop'. Script values may be in standard deviations: '1.5sd', or a 'units sd' line.\n"
     "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
     "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
@@ -531,6 +534,7 @@ public:
     ModelParameters(const aamrt::Model& model, float clamp_sd) : model_(model), clamp_sd_(clamp_sd) {}
     int dimension() const override { return model_.modeCount(); }
     float limit(int i) const override { return clamp_sd_ * model_.modeSd(i); }
+    float sd(int i) const override { return model_.modeSd(i); }
     bool expression(const char* name, float* c) const override
     {
         const int e = model_.findExpression(name);

@@ -201,7 +201,8 @@ TEST_CASE("firmware-config: the example idle script parses for a model of three 
 {
     std::string root = std::filesystem::path(AAM_DATA_DIR).parent_path().string();
     std::string path = root + "/firmware-config/examples/idle.script";
-    ExpressionTable space({3.0f, 3.0f, 3.0f});
+    // A model whose first mode has sd 23.7 (as the issue's): the script's 1.5 is in sd.
+    ExpressionTable space({71.1f, 30.0f, 15.0f}, {23.7f, 10.0f, 5.0f});
     KeyframeScript script;
     Diagnostic diag;
     REQUIRE(script.load(path.c_str(), space, Interpolation::Linear, diag) == 0);
@@ -209,5 +210,44 @@ TEST_CASE("firmware-config: the example idle script parses for a model of three 
     CHECK(script.duration() == 6.0);
     float c[3];
     script.evaluate(7.5, c);  // 7.5 mod 6 = 1.5: the second keyframe
-    CHECK(c[0] == Approx(0.8));
+    CHECK(c[0] == Approx(1.5 * 23.7));
+    script.evaluate(3.0, c);
+    CHECK(c[0] == Approx(-1.2 * 23.7));
+    CHECK(c[1] == Approx(1.0 * 10.0));
+}
+
+TEST_CASE("script: values in standard deviations, by suffix or by 'units sd'")
+{
+    ExpressionTable space({60.0f, 30.0f, 15.0f}, {20.0f, 10.0f, 5.0f});
+    space.add("smile", {4.0f, -2.0f, 1.0f});
+    const std::string text = "0 1.5sd -0.5 2sd\n"  // c units by default: only the suffixed values scale
+                             "units sd\n"
+                             "1 1.5 -0.5\n"        // now every number is in sd
+                             "2 smile 0.5\n"       // an expression's weight is not a number of c
+                             "units c\n"
+                             "3 7 1sd\n";
+    KeyframeScript script;
+    Diagnostic diag;
+    REQUIRE(script.parse(text.data(), text.size(), "sd.script", space, Interpolation::Linear, diag) == 0);
+    float c[3];
+    script.evaluate(0, c);
+    CHECK(c[0] == Approx(30.0));
+    CHECK(c[1] == Approx(-0.5));
+    CHECK(c[2] == Approx(10.0));
+    script.evaluate(1, c);
+    CHECK(c[0] == Approx(30.0));
+    CHECK(c[1] == Approx(-5.0));
+    CHECK(c[2] == Approx(0.0));
+    script.evaluate(2, c);
+    CHECK(c[0] == Approx(2.0));
+    CHECK(c[1] == Approx(-1.0));
+    script.evaluate(3, c);
+    CHECK(c[0] == Approx(7.0));
+    CHECK(c[1] == Approx(10.0));
+
+    const std::string bad = "units stddev\n0 1\n";
+    CHECK(script.parse(bad.data(), bad.size(), "bad.script", space, Interpolation::Linear, diag) < 0);
+    CHECK(std::string(diag.text).find("bad.script:1: units 'stddev'") != std::string::npos);
+    const std::string badNumber = "0 1.5sdx\n";
+    CHECK(script.parse(badNumber.data(), badNumber.size(), "n.script", space, Interpolation::Linear, diag) < 0);
 }

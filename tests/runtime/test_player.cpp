@@ -403,6 +403,32 @@ TEST_CASE("aam-play --script into a file plays the script once to its last keyfr
     CHECK(frameBytes(45) != frameBytes(1));
 }
 
+TEST_CASE("aam-play: the example idle script is in sd, so it moves the model by 1.5 sd of its first mode",
+          "[runtime][player]")
+{
+    TempDir t;
+    const aamtest::AlignedBytes bytes(aamtest::readFile(kModel.c_str()));
+    aamrt::Model model;
+    REQUIRE(model.load(bytes.data.get(), bytes.size) == aamrt::Status::Ok);
+    const std::string script = (kSourceRoot / "firmware-config" / "examples" / "idle.script").string();
+    // Frame 45 at 30 fps is the keyframe at 1.5 s: "1.5 0 0" in sd.
+    Run r = play("--model " + kModel + " --script " + script + " --frames 46 --size 64x48 --image ppm -o " +
+                     (t.path / "idle").string() + "/",
+                 t.path);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    char c0[32];
+    std::snprintf(c0, sizeof c0, "%.9g 0 0\n", double(1.5f * model.modeSd(0)));
+    writeText(t.path / "c.txt", c0);
+    r = play("--model " + kModel + " --params-file " + (t.path / "c.txt").string() + " --size 64x48 -o " +
+                 (t.path / "expected.ppm").string(),
+             t.path);
+    REQUIRE(r.exit_code == 0);
+    const auto expected = aamtest::readFile((t.path / "expected.ppm").c_str());
+    CHECK(aamtest::readFile((t.path / "idle" / "000046.ppm").c_str()) == expected);
+    CHECK(aamtest::readFile((t.path / "idle" / "000001.ppm").c_str()) != expected);  // the mean face
+}
+
 TEST_CASE("aam-play --input stdin: at the end of input the face still moves to the last target", "[runtime][player]")
 {
     TempDir t;

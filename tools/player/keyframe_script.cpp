@@ -93,6 +93,7 @@ int KeyframeScript::parse(const char* text, size_t size, const char* name, const
         return diag.failAt(-EINVAL, name, 0, "model has %d parameters (1..%d supported)", dimension_, kMaxParams);
 
     Interpolation mode = defaultMode;
+    NumberUnit unit = NumberUnit::C;
     float c[kMaxParams];
     const char* end = text + size;
     int lineNumber = 0;
@@ -116,6 +117,13 @@ int KeyframeScript::parse(const char* text, size_t size, const char* name, const
             if (skipBlanks(te, lineEnd) != lineEnd)
                 return diag.failAt(-EINVAL, name, lineNumber, "'loop' takes no arguments");
             loop_ = true;
+            continue;
+        }
+        if (tokenIs(p, te, "units")) {
+            const std::string word(skipBlanks(te, lineEnd), lineEnd);
+            if (word != "sd" && word != "c")
+                return diag.failAt(-EINVAL, name, lineNumber, "units '%s' is not sd or c", word.c_str());
+            unit = word == "sd" ? NumberUnit::Sd : NumberUnit::C;
             continue;
         }
         if (tokenIs(p, te, "interpolation")) {
@@ -151,7 +159,7 @@ int KeyframeScript::parse(const char* text, size_t size, const char* name, const
             if (parseInterpolation(word.c_str(), &segment))
                 lineEnd = trimEnd(target, lastToken);
         }
-        TextParse parsed = parseTargetText(target, lineEnd, space, c);
+        TextParse parsed = parseTargetText(target, lineEnd, space, c, unit);
         if (parsed.result == TextResult::Fault)
             return diag.failAt(-EINVAL, name, lineNumber, "%s %s", faultName(parsed.fault), parsed.detail);
         times_.push_back(time);

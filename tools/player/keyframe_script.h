@@ -2,15 +2,18 @@
 // TARGET a c vector or `name [weight]` (see target_text.h). Between two keyframes c moves
 // linearly or along a smoothstep (3u^2 - 2u^3: no jump in speed at the keyframes); the keyword
 // at the end of a line picks it for the segment that starts there, the directive
-// `interpolation linear|smooth` sets it for the lines that follow. `loop` repeats the script
-// with the last keyframe's time as period. '#' starts a comment. Before the first keyframe and
-// after the last one, c holds still.
+// `interpolation linear|smooth` sets it for the lines that follow. `units sd` makes the numbers
+// of the following lines standard deviations of their modes (so one script moves any model
+// alike; `units c`, the default, is c itself); `1.5sd` is in sd whatever the units. `loop`
+// repeats the script with the last keyframe's time as period. '#' starts a comment. Before the
+// first keyframe and after the last one, c holds still.
 //
 //   interpolation smooth
+//   units sd
 //   0.0 neutral
 //   1.5 smile 0.8
 //   3.0 surprise
-//   4.0 0.5 -1.2 0.3 linear
+//   4.0 0.5 -1.2 0.3 linear       (sd)
 //
 // Loading allocates; evaluate() does not.
 #pragma once

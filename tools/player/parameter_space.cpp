@@ -5,7 +5,15 @@
 
 namespace aam::player {
 
-ExpressionTable::ExpressionTable(std::vector<float> limits) : limits_(std::move(limits)) {}
+ExpressionTable::ExpressionTable(std::vector<float> limits, std::vector<float> sds)
+    : limits_(std::move(limits)), sds_(std::move(sds))
+{
+    if (sds_.size() != limits_.size()) {
+        sds_.clear();
+        for (float limit : limits_)
+            sds_.push_back(limit / 3.0f);
+    }
+}
 
 bool ExpressionTable::add(const std::string& name, const std::vector<float>& c)
 {

@@ -18,6 +18,9 @@ public:
     virtual int dimension() const = 0;  // 1..kMaxParams
     // The largest allowed |c[i]|.
     virtual float limit(int i) const = 0;
+    // The standard deviation of mode i over the training photos: a script's `1.5sd` is 1.5 times
+    // it, so one script moves every model alike (a model's raw c range depends on its training).
+    virtual float sd(int i) const = 0;
     // Copies the expression's c (dimension() values) into c; false when unknown. "neutral" need
     // not be stored: the player treats it as all zeros unless the model has its own.
     virtual bool expression(const char* name, float* c) const = 0;
@@ -25,17 +28,19 @@ public:
 
 class ExpressionTable final : public ParameterSpace {
 public:
-    // limits.size() is the dimension.
-    explicit ExpressionTable(std::vector<float> limits);
+    // limits.size() is the dimension. Without sds, each mode's sd is a third of its limit (the
+    // runtime clamps to +-3 sd).
+    explicit ExpressionTable(std::vector<float> limits, std::vector<float> sds = {});
     // c is padded with zeros or must not be longer than the dimension; false otherwise.
     bool add(const std::string& name, const std::vector<float>& c);
 
     int dimension() const override { return int(limits_.size()); }
     float limit(int i) const override { return limits_[size_t(i)]; }
+    float sd(int i) const override { return sds_[size_t(i)]; }
     bool expression(const char* name, float* c) const override;
 
 private:
-    std::vector<float> limits_;
+    std::vector<float> limits_, sds_;
     std::vector<std::string> names_;
     std::vector<std::vector<float>> values_;
 };

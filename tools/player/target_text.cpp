@@ -58,6 +58,12 @@ bool looksNumeric(char ch)
     return (ch >= '0' && ch <= '9') || ch == '-' || ch == '+' || ch == '.';
 }
 
+// "1.5sd": a value in standard deviations of its mode.
+bool endsWithSd(const char* begin, const char* end)
+{
+    return end - begin > 2 && end[-2] == 's' && end[-1] == 'd';
+}
+
 }  // namespace
 
 bool parseNumber(const char* begin, const char* end, float* value)
@@ -76,7 +82,7 @@ bool parseNumber(const char* begin, const char* end, float* value)
     return true;
 }
 
-TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c)
+TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit)
 {
     if (const void* hash = std::memchr(begin, '#', size_t(end - begin)))
         end = static_cast<const char*>(hash);
@@ -94,13 +100,15 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
             return failed(Fault::EmptyValue, begin, te);
         do {
             float v;
-            if (!parseNumber(tb, te, &v))
+            const bool inSd = unit == NumberUnit::Sd || endsWithSd(tb, te);
+            if (!parseNumber(tb, endsWithSd(tb, te) ? te - 2 : te, &v))
                 return failed(Fault::BadNumber, tb, te);
             if (!std::isfinite(v))
                 return failed(Fault::NonFinite, tb, te);
             if (count == n)
                 return failed(Fault::TooManyValues, tb, te);
-            c[count++] = v;
+            c[count] = inSd ? v * space.sd(count) : v;
+            ++count;
             const char* previousEnd = te;
             if (!nextToken(&pos, end, &tb, &te))
                 break;
