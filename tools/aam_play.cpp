@@ -477,11 +477,15 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     return 0;
 }
 
-// Where a face from an avatar stream goes on a width x height frame (docs/player.md).
+// Where a face from an avatar stream goes on a width x height frame (docs/player.md): by
+// default a display smaller than the sender's frame shows the face filling it, since the
+// sender's whole frame scaled down would leave the face a few dozen pixels.
 aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& stream, const Runtime& rt,
                        const aam::player::PlayerOptions& play, int width, int height)
 {
-    if (play.streamPose == aam::player::StreamPose::Fill)
+    using aam::player::StreamPose;
+    const bool smallDisplay = width < stream.frame_width || height < stream.frame_height;
+    if (play.streamPose == StreamPose::Fill || (play.streamPose == StreamPose::Auto && smallDisplay))
         return aamrt::defaultPose(rt.model, width, height, float(play.margin));
     return aam::stream::mapPoseToDisplay(sent, stream.frame_width, stream.frame_height, width, height);
 }

@@ -72,7 +72,7 @@ for arch in aarch64 armhf; do
   "$root/build/tools/aam-stream-send" --model "$root/tests/runtime/fixtures/cootes-colour-dense.aamq" \
     "$root/tests/player/data/cootes-photos.params" --interpolate 12 -o "$frames/talk.aams" 2>/dev/null
   args=(--model "$root/tests/runtime/fixtures/cootes-colour-dense.aamq" --stream-file "$frames/talk.aams" --raw
-        --format rgb565 --size 240x240 -q)
+        --format rgb565 --size 240x240 --stream-pose map -q)
   "$root/build/tools/aam-play" "${args[@]}" -o "$frames/native.raw"
   "${emulator[@]}" "$build/tools/aam-play" "${args[@]}" -o "$frames/$arch.raw"
   if ! cmp -s "$frames/native.raw" "$frames/$arch.raw"; then

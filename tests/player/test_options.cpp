@@ -194,6 +194,8 @@ TEST_CASE("options: the avatar stream input, its bind address and pose rule")
     REQUIRE(parse({"--input", "stdin"}, d, rest, diag) == 0);
     CHECK_FALSE(d.streamInput);
     CHECK(d.streamBind == "127.0.0.1");
+    CHECK(d.streamPose == StreamPose::Auto);
+    REQUIRE(parse({"--stream-pose", "map"}, d, rest, diag) == 0);
     CHECK(d.streamPose == StreamPose::Map);
 
     for (const char* bad : {"stream:", "stream:x", "stream:70000", "stream"}) {

@@ -101,7 +101,7 @@ Run play(const std::string& args, const TempDir& dir)
 }
 
 // The frames' bytes a receiver renders for the decoded stream: each frame's c and the sender's
-// pose mapped onto a width x height display (aam-play's default, --stream-pose map).
+// pose mapped onto a width x height display (--stream-pose map).
 std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, const aam::stream::StreamFileReader& reader, int width,
                                                       int height)
 {
@@ -188,7 +188,8 @@ TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]"
     aam::stream::StreamFileReader reader;
     REQUIRE(reader.open(stream.c_str(), f.model));
 
-    Run r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --raw -o " + dir.file("out.rgb"),
+    Run r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --stream-pose map --raw -o " +
+                     dir.file("out.rgb"),
                  dir);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -219,6 +220,18 @@ TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]"
     REQUIRE(f.renderer.render(reader.params(5), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
                               {0, 0, 0}) == aamrt::Status::Ok);
     CHECK(filled.at(5) == pixels);
+
+    // By default a frame smaller than the sender's (640x480) shows the face filling it; one as
+    // large as the sender's maps the pose.
+    r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --raw -o " + dir.file("auto.rgb"),
+             dir);
+    REQUIRE(r.exit_code == 0);
+    CHECK(splitFrames(readBytes(dir.file("auto.rgb")), 160 * 120 * 3) == filled);
+    r = play("--model " + kColour + " --stream-file " + stream + " --size 640x480 --raw -o " + dir.file("big.rgb"), dir);
+    REQUIRE(r.exit_code == 0);
+    const auto big = splitFrames(readBytes(dir.file("big.rgb")), 640 * 480 * 3);
+    REQUIRE(big.size() == frames.size());
+    CHECK(big.at(5) == expectedFrames(f, reader, 640, 480).at(5));
 }
 
 TEST_CASE("aam-play --stream-file refuses a corrupted, truncated or foreign stream, naming file and offset",
@@ -395,7 +408,7 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     const std::string out = dir.file("live.rgb"), err = dir.file("live.err");
     const std::string port_arg = "stream:" + std::to_string(port);
     std::vector<std::string> args = {kPlay, "--model", kColour, "--input", port_arg, "--fps", "25", "--frames", "100",
-                                     "--size", "160x120", "--raw", "-o", out, "-v"};
+                                     "--size", "160x120", "--stream-pose", "map", "--raw", "-o", out, "-v"};
     std::vector<char*> argv;
     for (auto& a : args)
         argv.push_back(a.data());

@@ -125,7 +125,8 @@ constexpr OptionSpec kOptions[] = {
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
     {"osc-bind", true, "ADDR   address to listen on (default 127.0.0.1; 0.0.0.0 for all)"},
     {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 127.0.0.1; 0.0.0.0 for all)"},
-    {"stream-pose", true, "P      map (the sender's pose scaled onto the display, default) or fill (the face fills it)"},
+    {"stream-pose", true, "P      auto (default: fill on a display smaller than the sender's frame, else map),\n"
+                          "                       map (the sender's pose scaled onto the display) or fill (the face fills it)"},
     {"smoothing", true, "S      time constant toward live targets in seconds (default 0.1; 0: none)"},
     {"display", true, "D      fbdev:/dev/fbN, drm:/dev/dri/cardN or none (default)"},
     {"fb-mode", true, "WxH-B  layout of a file used as framebuffer (B 16 or 32)"},
@@ -201,9 +202,10 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "stream-bind") {
         o.streamBind = value;
     } else if (key == "stream-pose") {
-        if (value == "map") o.streamPose = StreamPose::Map;
+        if (value == "auto") o.streamPose = StreamPose::Auto;
+        else if (value == "map") o.streamPose = StreamPose::Map;
         else if (value == "fill") o.streamPose = StreamPose::Fill;
-        else return bad("map or fill");
+        else return bad("auto, map or fill");
     } else if (key == "smoothing") {
         if (!parseDouble(value, &d) || d < 0 || d > 60) return bad("seconds in [0, 60]");
         o.smoothing = d;

@@ -20,8 +20,10 @@ namespace aam::player {
 enum class DisplayKind : uint8_t { None, Fbdev, Drm };
 enum class StopAction : uint8_t { Blank, Keep };
 // Where a face from an avatar stream goes: the sender's pose scaled from its frame onto the
-// display (Map), or placed to fill the display as for every other input (Fill).
-enum class StreamPose : uint8_t { Map, Fill };
+// display (Map), placed to fill the display as for every other input (Fill), or (Auto, the
+// default) Fill on a display smaller than the sender's frame, where Map would shrink the face
+// with the whole frame (a 640x480 sender's face is about 60 px on a 240x240 panel), else Map.
+enum class StreamPose : uint8_t { Auto, Map, Fill };
 
 struct PlayerOptions {
     double fps = 30.0;
@@ -43,7 +45,7 @@ struct PlayerOptions {
     bool streamInput = false;
     int streamPort = 0;
     std::string streamBind = "127.0.0.1";
-    StreamPose streamPose = StreamPose::Map;
+    StreamPose streamPose = StreamPose::Auto;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file
