@@ -450,6 +450,7 @@ const char* refusalText(StreamRefusal refusal)
 {
     switch (refusal) {
     case StreamRefusal::TooShort: return "too short";
+    case StreamRefusal::TooLong: return "too long";
     case StreamRefusal::NotAStream: return "not an avatar stream packet";
     case StreamRefusal::BadCrc: return "CRC mismatch (corrupted, or another model's stream)";
     case StreamRefusal::ForeignModel: return "stream for another model";
@@ -732,7 +733,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         return refuse(StreamRefusal::TooShort, result, why, "packet of %zu bytes is shorter than %zu", size,
                       kMinPacketBytes);
     if (size > kMaxPacketBytes)
-        return refuse(StreamRefusal::TooShort, result, why, "packet of %zu bytes is longer than %zu", size,
+        return refuse(StreamRefusal::TooLong, result, why, "packet of %zu bytes is longer than %zu", size,
                       kMaxPacketBytes);
     const std::uint8_t kind = data[0];
     if ((kind & kKindMask) != kKindTag)

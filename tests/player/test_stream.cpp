@@ -424,12 +424,16 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     // (no timing is asserted: 100 frames at 25 fps take 4 s, the limit is generous).
     aam::stream::AvatarStreamSink sink;
     REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(port)).c_str(), settingsFor(f), f.sd.data()));
+    aam::player::test::UdpSender notAStream(port);
+    const std::vector<std::uint8_t> osc = aam::player::test::OscBuilder().string("/aam/c").string(",f").float32(1).bytes();
     int status = 0;
     bool exited = false;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     for (std::size_t i = 0; std::chrono::steady_clock::now() < deadline; ++i) {
         const auto& frame = frames[i % frames.size()];
         REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
+        if (i % 10 == 5)
+            notAStream.send(osc);  // refused and counted by the player
         if (waitpid(child, &status, WNOHANG) == child) {
             exited = true;
             break;
@@ -452,6 +456,14 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     CHECK(log.find("aam-play: avatar stream: ") != std::string::npos);
     CHECK(log.find("CRC mismatch") == std::string::npos);
     CHECK(log.find("another model") == std::string::npos);
+    // The OSC packets sent to the stream's port are counted as refused, and the player's own
+    // summary (stdin and OSC faults, of which there were none here) does not claim otherwise.
+    CHECK(log.find("packet refused (not an avatar stream packet)") != std::string::npos);
+    const std::size_t summary = log.find(" packets refused");
+    REQUIRE(summary != std::string::npos);
+    CHECK(std::atoi(log.c_str() + log.rfind(", ", summary) + 2) >= 1);
+    CHECK(log.find("bad input lines/packets skipped") == std::string::npos);
+    CHECK(log.find(" frames shown, ") != std::string::npos);
 
     const auto shown = splitFrames(readBytes(out), 160 * 120 * 3);
     REQUIRE(shown.size() == 100);

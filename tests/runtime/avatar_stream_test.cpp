@@ -370,6 +370,28 @@ TEST_CASE("avatar stream: corrupted, truncated and foreign packets are refused w
     CHECK(std::string(why.message).find("0x2f") != std::string::npos);
 }
 
+TEST_CASE("avatar stream: a packet too long and one too short are refused as such", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const auto packets = encode(f, settingsFor(f, 0.05f, 1, 4), photoSequence(f.model.modeCount(), 1));
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    // A real key packet with bytes appended past the largest packet (a datagram too large for
+    // the receive buffer arrives cut to kMaxPacketBytes + 1).
+    Packet longer = packets[0];
+    longer.resize(stream::kMaxPacketBytes + 1, 0);
+    StreamPacketResult r;
+    Diagnostic why;
+    CHECK(decoder.decodePacket(longer.data(), longer.size(), &r, &why) == Status::BadContent);
+    CHECK(r.reason == StreamRefusal::TooLong);
+    CHECK(std::string(refusalText(r.reason)) == "too long");
+    CHECK(std::string(why.message).find("longer than 8192") != std::string::npos);
+    CHECK(decoder.decodePacket(packets[0].data(), 3, &r, &why) == Status::BadContent);
+    CHECK(r.reason == StreamRefusal::TooShort);
+    CHECK(decoder.refusals(StreamRefusal::TooLong) == 1);
+    CHECK(decoder.refusals(StreamRefusal::TooShort) == 1);
+}
+
 TEST_CASE("avatar stream: packets with a valid CRC and hostile contents are refused or stay in range",
           "[runtime][stream]")
 {

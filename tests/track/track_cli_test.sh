@@ -103,7 +103,7 @@ sleep 1
 "$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --fps 25 --osc "127.0.0.1:$osc_port" 2>"$tmp/osc-send.log" ||
   { kill "$player"; cat "$tmp/osc-send.log" >&2; fail "aam-track --osc failed"; }
 wait "$player" || { cat "$tmp/osc.log" >&2; fail "aam-play --input osc failed"; }
-grep -q " 0 bad input lines/packets skipped" "$tmp/osc.log" || { cat "$tmp/osc.log" >&2; fail "OSC faults"; }
+grep -q " 0 bad OSC packets skipped" "$tmp/osc.log" || { cat "$tmp/osc.log" >&2; fail "OSC faults"; }
 distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/osc.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
 echo "OSC: aam-play wrote $distinct distinct frames"
 [ "$distinct" -gt 20 ] || fail "the OSC parameters did not move the face ($distinct distinct frames)"

@@ -209,9 +209,14 @@ int Player::finish(Diagnostic& diag)
         // The last partial second, unless the last report already covered every frame.
         if (!stats_.windowEmpty() && stats_.report(monotonicNanoseconds(), true, line, sizeof line))
             std::fprintf(log_, "%s\n", line);
-        std::fprintf(log_, "aam-play: %llu frames shown, %llu dropped, %llu bad input lines/packets skipped\n",
-                     (unsigned long long)shown_, (unsigned long long)clock_.dropped(),
-                     (unsigned long long)faults_.total());
+        // The faults counted here are stdin's and OSC's only (an avatar stream's refused packets
+        // are aam-play's own line): say so, and say nothing of inputs that are not there.
+        char faults[96] = "";
+        if (stdin_ || osc_)
+            std::snprintf(faults, sizeof faults, ", %llu bad %s skipped", (unsigned long long)faults_.total(),
+                          stdin_ && osc_ ? "stdin lines or OSC packets" : stdin_ ? "stdin lines" : "OSC packets");
+        std::fprintf(log_, "aam-play: %llu frames shown, %llu dropped%s\n", (unsigned long long)shown_,
+                     (unsigned long long)clock_.dropped(), faults);
     }
     return result;
 }

@@ -124,6 +124,7 @@ private:
 // Why a packet was refused (StreamDecoder::refusals() counts each).
 enum class StreamRefusal : int {
     TooShort,        // shorter than the smallest packet
+    TooLong,         // longer than the largest packet (stream::kMaxPacketBytes)
     NotAStream,      // first byte is no packet kind of this format (an OSC packet, say)
     BadCrc,          // corrupted, or a delta packet of another model's stream
     ForeignModel,    // a key frame of a stream for another model
