@@ -499,6 +499,8 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
         std::fprintf(stderr, "aam-play: %s\n", reader.error());
         return 1;
     }
+    if (reader.warning()[0])
+        std::fprintf(stderr, "aam-play: %s\n", reader.warning());
     const int stride = o.width * aamrt::bytesPerPixel(o.format);
     Buffer pixels = allocateAligned(std::size_t(stride) * o.height);
     const aamrt::Frame frame{pixels.get(), o.width, o.height, stride, o.format};

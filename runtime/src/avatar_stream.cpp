@@ -605,9 +605,17 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
 {
     std::memset(out, 0, kFileHeaderBytes);
     std::memcpy(out, kFileMagic, 8);
-    putU32(out + 8, std::uint32_t(kVersion));
+    putU32(out + 8, std::uint32_t(kFileVersion));
     writeSettings(out + 12, toStored(settings_));
     putU32(out + 36, crc32(out, 36));  // byte 35 is reserved (0)
+}
+
+void StreamEncoder::fileEndRecord(std::uint8_t out[kEndRecordBytes]) const
+{
+    std::memset(out, 0, kEndRecordBytes);  // bytes 0..1: the u16 length 0 that marks it
+    putU32(out + 2, std::uint32_t(packets_));
+    putU32(out + 6, std::uint32_t(frames_));
+    putU32(out + 10, crc32(out, 10));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -641,6 +649,7 @@ Status StreamDecoder::open(std::uint32_t model_id, const float* mode_sd, int mod
     model_id_ = model_id;
     mode_count_ = mode_count;
     synced_ = has_settings_ = settings_locked_ = seen_sequence_ = false;
+    file_version_ = 0;
     frames_in_packet_ = 0;
     frames_ = lost_ = packets_ = refused_total_ = 0;
     std::memset(refusals_, 0, sizeof refusals_);
@@ -699,9 +708,10 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
                       kFileHeaderBytes);
     if (std::memcmp(data, kFileMagic, 8) != 0)
         return report(why, Status::BadMagic, "not an avatar stream file (bad magic)");
-    if (getU32(data + 8) != std::uint32_t(kVersion))
-        return report(why, Status::UnsupportedVersion, "avatar stream format version %u, this program reads %d",
-                      unsigned(getU32(data + 8)), kVersion);
+    const std::uint32_t version = getU32(data + 8);
+    if (version < std::uint32_t(kOldestFileVersion) || version > std::uint32_t(kFileVersion))
+        return report(why, Status::UnsupportedVersion, "avatar stream file format version %u, this program reads %d..%d",
+                      unsigned(version), kOldestFileVersion, kFileVersion);
     if (crc32(data, 36) != getU32(data + 36) || data[35] != 0)
         return report(why, Status::BadHeader, "header CRC32 %08x, stored %08x (corrupted)", unsigned(crc32(data, 36)),
                       unsigned(getU32(data + 36)));
@@ -716,6 +726,22 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
     }
     settings_locked_ = true;
     synced_ = false;
+    file_version_ = int(version);
+    return Status::Ok;
+}
+
+Status StreamDecoder::readFileEndRecord(const std::uint8_t* data, std::size_t size, std::uint32_t* packets,
+                                        std::uint32_t* frames, Diagnostic* why) const
+{
+    if (!data || size != kEndRecordBytes || getU16(data) != 0)
+        return report(why, Status::BadHeader, "not an end record (%zu bytes)", size);
+    if (crc32(data, 10) != getU32(data + 10))
+        return report(why, Status::BadHeader, "end record CRC32 %08x, stored %08x (corrupted)", unsigned(crc32(data, 10)),
+                      unsigned(getU32(data + 10)));
+    if (packets)
+        *packets = getU32(data + 2);
+    if (frames)
+        *frames = getU32(data + 6);
     return Status::Ok;
 }
 

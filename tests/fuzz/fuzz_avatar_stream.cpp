@@ -1,7 +1,7 @@
 // libFuzzer target for the avatar stream decoder (runtime/src/avatar_stream.cpp), run by
 // scripts/ci/30-runtime-fuzz.sh. Each input is tried three ways:
-//   1. as a stream file: the header checked, then u16-length-prefixed packets, as aam-play
-//      --stream-file reads them;
+//   1. as a stream file: the header checked, then u16-length-prefixed packets and the end record
+//      (a length of 0), as aam-play --stream-file reads them;
 //   2. as UDP datagrams: the same records fed to a receiver that is not bound to a file header;
 //   3. as 2., with every packet's CRC repaired for the decoder's model (and a key frame's model id
 //      set to it), so that mutations reach the value decoding behind the checks.
@@ -88,6 +88,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::uint8_t* packet = data + at + 2;
         aamrt::StreamPacketResult r;
         aamrt::Diagnostic why;
+        if (header_ok && n == 0) {  // the end record: its counts are whatever it says, if its CRC holds
+            std::uint32_t packets = 0, frames = 0;
+            const std::size_t record = size - at < aamrt::stream::kEndRecordBytes ? size - at : aamrt::stream::kEndRecordBytes;
+            file.readFileEndRecord(data + at, record, &packets, &frames, &why);
+        }
         if (header_ok && file.decodePacket(packet, take, &r, &why) == aamrt::Status::Ok)
             checkFrames(file, r);
         if (udp.decodePacket(packet, take, &r) == aamrt::Status::Ok)
@@ -163,6 +168,9 @@ int main(int argc, char** argv)
         std::size_t n = 0;
         encoder.flush(&p, &n);
         put(p, n);
+        std::uint8_t end[aamrt::stream::kEndRecordBytes];
+        encoder.fileEndRecord(end);
+        file.insert(file.end(), end, end + sizeof end);
         char path[4096];
         std::snprintf(path, sizeof path, "%s/stream-%d.aams", argv[2], written++);
         std::FILE* out = std::fopen(path, "wb");

@@ -5,6 +5,7 @@
 // the bundled man's (tests/player/data/cootes-photos.params), the model the committed fixture
 // exported from the same training.
 #include "aamrt/avatar_stream.h"
+#include "aamrt/crc32.h"
 #include "aamrt/renderer.h"
 #include "avatar_stream_io.h"
 #include "osc_packets.h"
@@ -16,6 +17,7 @@
 
 #include <arpa/inet.h>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -158,14 +160,14 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
             for (int j = 0; j < f.model.modeCount(); ++j)
                 REQUIRE(std::fabs(reader.params(i)[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
                         0.5f * reader.decoder().step(j) * 1.0001f);
-        // Header, then u16 length + packet each: the whole file accounted for.
+        // Header, then u16 length + packet each, then the end record: the whole file accounted for.
         const auto bytes = readBytes(path);
         std::size_t at = aamrt::stream::kFileHeaderBytes, packets = 0;
-        while (at + 2 <= bytes.size()) {
+        while (at + 2 <= bytes.size() && (bytes[at] | bytes[at + 1] << 8) != 0) {
             at += 2 + (bytes[at] | bytes[at + 1] << 8);
             ++packets;
         }
-        CHECK(at == bytes.size());
+        CHECK(at + aamrt::stream::kEndRecordBytes == bytes.size());
         CHECK(packets == (frames.size() + bundle - 1) / bundle);
     }
     // A write that fails leaves the earlier file as it was.
@@ -293,6 +295,159 @@ TEST_CASE("aam-play --stream-file refuses a corrupted, truncated or foreign stre
 
     r = play("--model " + kColour + " --stream-file " + stream + " --params-file x -o " + out, dir);
     CHECK(r.exit_code == 2);
+}
+
+namespace {
+
+// The byte offset of each packet record (u16 length + packet) of a stream file, and where its
+// end record starts.
+std::vector<std::size_t> packetOffsets(const std::vector<std::uint8_t>& bytes, std::size_t* end_record)
+{
+    std::vector<std::size_t> offsets;
+    std::size_t at = aamrt::stream::kFileHeaderBytes;
+    while (at + 2 <= bytes.size() && (bytes[at] | bytes[at + 1] << 8) != 0) {
+        offsets.push_back(at);
+        at += 2 + (bytes[at] | bytes[at + 1] << 8);
+    }
+    *end_record = at;
+    return offsets;
+}
+
+}  // namespace
+
+TEST_CASE("aam-play --stream-file refuses a file with a lost or duplicated packet, or without its end record",
+          "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    TempDir dir;
+    const std::string stream = dir.file("talk.aams");
+    writeStreamFile(f, stream, frames);  // a key frame every 10 packets
+    const auto bytes = readBytes(stream);
+    std::size_t end_record = 0;
+    const auto at = packetOffsets(bytes, &end_record);
+    REQUIRE(at.size() == frames.size());
+    REQUIRE((bytes[at[10] + 2] & 0x08) != 0);  // packet 10 is a key packet
+    const std::string out = dir.file("out.y4m"), path = dir.file("bad.aams");
+    auto tryFile = [&](const std::vector<std::uint8_t>& content) {
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(content.data()),
+                                                    std::streamsize(content.size()));
+        return play("--model " + kColour + " --stream-file " + path + " --size 64x48 -o " + out, dir);
+    };
+    auto without = [&](std::size_t begin, std::size_t end) {
+        auto cut = bytes;
+        cut.erase(cut.begin() + long(begin), cut.begin() + long(end));
+        return cut;
+    };
+
+    // The packet just before a key packet dropped: the key frame heals the decoder, the file
+    // must still say what is missing.
+    Run r = tryFile(without(at[9], at[10]));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: offset " + std::to_string(at[9]) +
+                     ": packet 9 has sequence number 10, expected 9: a packet is missing before it") != std::string::npos);
+
+    // A key packet twice.
+    auto twice = bytes;
+    twice.insert(twice.begin() + long(at[11]), bytes.begin() + long(at[10]), bytes.begin() + long(at[11]));
+    r = tryFile(twice);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: offset " + std::to_string(at[11]) +
+                     ": packet 11 has sequence number 10, expected 11: a packet is duplicated or out of order") !=
+          std::string::npos);
+
+    // Cut at a packet boundary: no end record.
+    r = tryFile(without(at[15], bytes.size()));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("bad.aams: ends at offset " + std::to_string(at[15]) +
+                     " after packet 15 without its end record: the file was cut short") != std::string::npos);
+    r = tryFile(without(end_record, bytes.size()));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("without its end record") != std::string::npos);
+
+    // An end record whose counts disagree (a CRC-valid record of a longer file), or bytes after it.
+    auto longer = without(at[15], end_record);
+    r = tryFile(longer);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("the end record counts " + std::to_string(frames.size()) + " packets") != std::string::npos);
+    auto trailing = bytes;
+    trailing.push_back(0);
+    r = tryFile(trailing);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("data after the end record") != std::string::npos);
+
+    // The complete file plays.
+    r = tryFile(bytes);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.find("warning") == std::string::npos);
+}
+
+TEST_CASE("aam-play --stream-file plays a version 1 file (no end record) with a warning", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    TempDir dir;
+    const std::string stream = dir.file("talk.aams");
+    writeStreamFile(f, stream, frames);
+    auto bytes = readBytes(stream);
+    bytes.resize(bytes.size() - aamrt::stream::kEndRecordBytes);
+    bytes[8] = 1;  // format version 1, as written before end records existed
+    const std::uint32_t crc = aamrt::crc32(bytes.data(), 36);
+    for (int i = 0; i < 4; ++i)
+        bytes[std::size_t(36 + i)] = std::uint8_t(crc >> (8 * i));
+    const std::string old = dir.file("old.aams");
+    std::ofstream(old, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    Run r = play("--model " + kColour + " --stream-file " + old + " --size 64x48 --raw -o " + dir.file("old.raw"), dir);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.find("old.aams: warning: a format version 1 file, written before stream files had an end record") !=
+          std::string::npos);
+    CHECK(readBytes(dir.file("old.raw")).size() == frames.size() * 64 * 48 * 3);
+}
+
+TEST_CASE("aam-play --stream-file checks the header before reading on: 256 MiB of zeros are refused at once",
+          "[stream]")
+{
+    TempDir dir;
+    const std::string err = dir.file("err.txt");
+    int pipe_fds[2];
+    REQUIRE(::pipe(pipe_fds) == 0);
+    std::vector<std::string> owned = {kPlay, "--model", kColour, "--stream-file", "-", "-o", dir.file("x.y4m"), "-q"};
+    std::vector<char*> argv;
+    for (auto& a : owned)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], 0);
+    posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t child = 0;
+    REQUIRE(posix_spawn(&child, kPlay.c_str(), &actions, nullptr, argv.data(), environ) == 0);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(pipe_fds[0]);
+    // Zeros until the reader goes away (EPIPE) or 256 MiB have been written (the issue's 1 GB
+    // was read whole before "bad magic").
+    std::signal(SIGPIPE, SIG_IGN);
+    const std::vector<char> zeros(1 << 16, 0);
+    std::size_t written = 0;
+    while (written < (std::size_t(256) << 20)) {
+        const ssize_t n = ::write(pipe_fds[1], zeros.data(), zeros.size());
+        if (n <= 0)
+            break;
+        written += std::size_t(n);
+    }
+    ::close(pipe_fds[1]);
+    int status = 0;
+    REQUIRE(waitpid(child, &status, 0) == child);
+    const std::string log = readText(err);
+    INFO(log);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 1);
+    CHECK(log.find("-: offset 0: not an avatar stream file (bad magic)") != std::string::npos);
+    // What was taken before the refusal: the header, stdio's buffer and the pipe's (64 KiB).
+    CHECK(written < (std::size_t(4) << 20));
 }
 
 TEST_CASE("avatar stream over UDP: the source decodes real packets and counts refused ones", "[stream]")

@@ -392,6 +392,45 @@ TEST_CASE("avatar stream: a packet too long and one too short are refused as suc
     CHECK(decoder.refusals(StreamRefusal::TooShort) == 1);
 }
 
+TEST_CASE("avatar stream: the file end record carries the packet and frame counts under its CRC",
+          "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    StreamEncoder encoder;
+    REQUIRE(encoder.open(settingsFor(f, 0.05f, 3), f.sd.data()) == Status::Ok);
+    const auto frames = photoSequence(f.model.modeCount(), 1);
+    for (std::size_t i = 0; i < 7; ++i) {
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.addFrame(frames[i].c.data(), int(frames[i].c.size()), frames[i].pose, &p, &n) == Status::Ok);
+    }
+    const std::uint8_t* p = nullptr;
+    std::size_t n = 0;
+    REQUIRE(encoder.flush(&p, &n) == Status::Ok);
+    std::uint8_t record[stream::kEndRecordBytes];
+    encoder.fileEndRecord(record);
+    CHECK((record[0] == 0 && record[1] == 0));
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    std::uint32_t packets = 0, counted = 0;
+    REQUIRE(decoder.readFileEndRecord(record, sizeof record, &packets, &counted) == Status::Ok);
+    CHECK(packets == 3);  // 3 + 3 + 1 frames
+    CHECK(counted == 7);
+    for (std::size_t byte = 0; byte < sizeof record; ++byte) {
+        std::uint8_t bad[sizeof record];
+        std::memcpy(bad, record, sizeof record);
+        bad[byte] ^= 0x04;
+        INFO("byte " << byte);
+        CHECK(decoder.readFileEndRecord(bad, sizeof bad, &packets, &counted) != Status::Ok);
+    }
+    CHECK(decoder.readFileEndRecord(record, sizeof record - 1, &packets, &counted) != Status::Ok);
+    // The header of a file with an end record says version 2; version 1 files are still read.
+    std::uint8_t header[stream::kFileHeaderBytes];
+    encoder.fileHeader(header);
+    REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
+    CHECK(decoder.fileVersion() == 2);
+}
+
 TEST_CASE("avatar stream: packets with a valid CRC and hostile contents are refused or stay in range",
           "[runtime][stream]")
 {

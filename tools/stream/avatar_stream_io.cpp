@@ -192,6 +192,13 @@ bool AvatarStreamSink::close()
         fd_ = -1;
     }
     if (file_.isOpen()) {
+        // The end record says the file is complete: a reader refuses a file without it.
+        std::uint8_t end[aamrt::stream::kEndRecordBytes];
+        encoder_.fileEndRecord(end);
+        if (ok && !file_.write(end, sizeof end)) {
+            std::snprintf(error_, sizeof error_, "%s", file_.error());
+            ok = false;
+        }
         if (!ok) {
             file_.abandon();
         } else if (!file_.commit()) {
@@ -336,11 +343,28 @@ bool StreamFileReader::fail(const char* format, ...)
     return false;
 }
 
+namespace {
+
+// Reads up to `size` bytes (fewer only at the end of the file or on an error).
+std::size_t readUpTo(std::FILE* f, std::uint8_t* data, std::size_t size)
+{
+    std::size_t got = 0;
+    while (got < size) {
+        const std::size_t n = std::fread(data + got, 1, size - got, f);
+        if (n == 0)
+            break;
+        got += n;
+    }
+    return got;
+}
+
+}  // namespace
+
 bool StreamFileReader::open(const char* path, const aamrt::Model& model)
 {
     c_.clear();
     poses_.clear();
-    error_[0] = 0;
+    error_[0] = warning_[0] = 0;
     aamrt::Diagnostic why;
     if (decoder_.open(model, &why) != aamrt::Status::Ok)
         return fail("%s: %s", path, why.message);
@@ -349,43 +373,107 @@ bool StreamFileReader::open(const char* path, const aamrt::Model& model)
     std::FILE* f = standardInput ? stdin : std::fopen(path, "rb");
     if (!f)
         return fail("%s: cannot open: %s", path, std::strerror(errno));
-    std::vector<std::uint8_t> data;
-    std::uint8_t chunk[65536];
-    for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;)
-        data.insert(data.end(), chunk, chunk + n);
+    const bool ok = readPackets(f, path);
     const bool readError = std::ferror(f) != 0;
     if (!standardInput)
         std::fclose(f);
-    if (readError)
+    if (ok && readError)
         return fail("%s: read error", path);
+    return ok;
+}
 
-    if (decoder_.readFileHeader(data.data(), data.size(), &why) != aamrt::Status::Ok)
+// The header first (a file that is not a stream is refused after its first 40 bytes, however
+// long it is), then one packet at a time: memory holds one packet and the decoded frames.
+bool StreamFileReader::readPackets(std::FILE* f, const char* path)
+{
+    aamrt::Diagnostic why;
+    std::uint8_t header[aamrt::stream::kFileHeaderBytes];
+    const std::size_t headerBytes = readUpTo(f, header, sizeof header);
+    if (decoder_.readFileHeader(header, headerBytes, &why) != aamrt::Status::Ok)
         return fail("%s: offset 0: %s", path, why.message);
+    const bool hasEndRecord = decoder_.fileVersion() >= 2;
     std::size_t at = aamrt::stream::kFileHeaderBytes;
-    for (std::uint64_t packet = 0; at < data.size(); ++packet) {
-        if (data.size() - at < 2)
-            return fail("%s: truncated at offset %zu: a packet length needs 2 bytes, %zu left", path, at,
-                        data.size() - at);
-        const std::size_t length = std::size_t(data[at]) | std::size_t(data[at + 1]) << 8;
-        if (length > data.size() - at - 2)
-            return fail("%s: truncated at offset %zu: packet %llu of %zu bytes, %zu left", path, at,
-                        (unsigned long long)packet, length, data.size() - at - 2);
-        aamrt::StreamPacketResult result;
-        if (decoder_.decodePacket(data.data() + at + 2, length, &result, &why) != aamrt::Status::Ok)
-            return fail("%s: offset %zu: packet %llu refused (%s): %s", path, at, (unsigned long long)packet,
-                        aamrt::refusalText(result.reason), why.message);
-        for (int i = 0; i < result.frames; ++i) {
-            const float* c = nullptr;
-            aamrt::Pose pose;
-            decoder_.frame(i, &c, &pose);
-            c_.insert(c_.end(), c, c + modes_);
-            poses_.push_back(pose);
+    std::uint8_t packet[65535];
+    std::uint8_t first_sequence = 0;
+    for (std::uint64_t index = 0;; ++index) {
+        std::uint8_t length_bytes[2];
+        const std::size_t got = readUpTo(f, length_bytes, 2);
+        if (got == 0) {
+            if (hasEndRecord)
+                return fail("%s: ends at offset %zu after packet %llu without its end record: the file was cut short "
+                            "(or its writer did not finish)",
+                            path, at, (unsigned long long)index);
+            std::snprintf(warning_, sizeof warning_,
+                          "%s: warning: a format version 1 file, written before stream files had an end record: "
+                          "whether it is complete cannot be checked",
+                          path);
+            break;
         }
+        if (got < 2)
+            return fail("%s: truncated at offset %zu: a packet length needs 2 bytes, 1 left", path, at);
+        const std::size_t length = std::size_t(length_bytes[0]) | std::size_t(length_bytes[1]) << 8;
+        if (length == 0 && hasEndRecord)
+            return readEndRecord(f, path, at, index);
+        const std::size_t body = readUpTo(f, packet, length);
+        if (body < length)
+            return fail("%s: truncated at offset %zu: packet %llu of %zu bytes, %zu left", path, at,
+                        (unsigned long long)index, length, body);
+        aamrt::StreamPacketResult result;
+        if (decoder_.decodePacket(packet, length, &result, &why) != aamrt::Status::Ok)
+            return fail("%s: offset %zu: packet %llu refused (%s): %s", path, at, (unsigned long long)index,
+                        aamrt::refusalText(result.reason), why.message);
+        // A file has no losses: the decoder takes a key frame whatever its number (a UDP sender
+        // may restart), so a packet missing before one, or a key packet twice, shows only here.
+        if (index == 0)
+            first_sequence = packet[1];
+        const std::uint8_t expected = std::uint8_t(first_sequence + index);
+        if (packet[1] != expected || result.lost_frames > 0)
+            return fail("%s: offset %zu: packet %llu has sequence number %u, expected %u: a packet is %s", path, at,
+                        (unsigned long long)index, unsigned(packet[1]), unsigned(expected),
+                        std::uint8_t(packet[1] - expected) < 128 ? "missing before it" : "duplicated or out of order");
+        keepFrames(result.frames);
         at += 2 + length;
     }
+    return checkComplete(path);
+}
+
+bool StreamFileReader::readEndRecord(std::FILE* f, const char* path, std::size_t at, std::uint64_t packets)
+{
+    aamrt::Diagnostic why;
+    std::uint8_t record[aamrt::stream::kEndRecordBytes] = {};
+    const std::size_t got = 2 + readUpTo(f, record + 2, sizeof record - 2);
+    if (got < sizeof record)
+        return fail("%s: truncated at offset %zu: the end record needs %zu bytes, %zu left", path, at, sizeof record, got);
+    std::uint32_t recordedPackets = 0, recordedFrames = 0;
+    if (decoder_.readFileEndRecord(record, sizeof record, &recordedPackets, &recordedFrames, &why) != aamrt::Status::Ok)
+        return fail("%s: offset %zu: %s", path, at, why.message);
+    if (recordedPackets != std::uint32_t(packets) || recordedFrames != std::uint32_t(poses_.size()))
+        return fail("%s: offset %zu: the end record counts %u packets and %u frames, the file holds %llu and %zu", path,
+                    at, unsigned(recordedPackets), unsigned(recordedFrames), (unsigned long long)packets, poses_.size());
+    std::uint8_t extra;
+    if (readUpTo(f, &extra, 1) != 0)
+        return fail("%s: offset %zu: data after the end record", path, at + sizeof record);
+    return checkComplete(path);
+}
+
+bool StreamFileReader::checkComplete(const char* path)
+{
+    if (decoder_.framesLost() > 0)
+        return fail("%s: %llu frames lost (a file has no losses)", path, (unsigned long long)decoder_.framesLost());
     if (poses_.empty())
         return fail("%s: no frames after the header", path);
     return true;
+}
+
+void StreamFileReader::keepFrames(int frames)
+{
+    for (int i = 0; i < frames; ++i) {
+        const float* c = nullptr;
+        aamrt::Pose pose;
+        decoder_.frame(i, &c, &pose);
+        c_.insert(c_.end(), c, c + modes_);
+        poses_.push_back(pose);
+    }
 }
 
 }  // namespace aam::stream

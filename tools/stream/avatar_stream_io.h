@@ -42,7 +42,8 @@ public:
 
     // "HOST:PORT" (an IPv4 address or a name resolved once, here), e.g. "127.0.0.1:9100".
     bool openUdp(const char* hostPort, const aamrt::StreamSettings& settings, const float* mode_sd);
-    // A stream file: the file header, then each packet as u16 little-endian length + bytes.
+    // A stream file: the file header, then each packet as u16 little-endian length + bytes, and
+    // at close() the end record (what tells a reader the file is complete).
     bool openFile(const char* path, const aamrt::StreamSettings& settings, const float* mode_sd);
 
     // Codes one frame; sends (or writes) a packet when one is complete. A UDP send that the
@@ -133,13 +134,18 @@ private:
 // by the smaller of the two size ratios and centred (the sender's whole frame fits, letterboxed).
 aamrt::Pose mapPoseToDisplay(const aamrt::Pose& pose, int senderWidth, int senderHeight, int width, int height);
 
-// A stream file read whole and checked before any frame is used: the header against the model,
-// every packet's length and contents. A truncated or corrupted file is refused with a message
-// naming the file and the byte offset.
+// A stream file read whole and checked before any frame is used: the header against the model
+// (first, before anything else is read), every packet's length, contents and sequence number
+// (a file has no losses or duplicates), and the end record with the file's packet and frame
+// counts. A truncated, corrupted or incomplete file is refused with a message naming the file
+// and the byte offset. Memory: one packet and the decoded frames, never the file.
 class StreamFileReader {
 public:
     // Reads `path` ("-" is stdin) and decodes every frame into memory.
     bool open(const char* path, const aamrt::Model& model);
+    // After a successful open, a warning to print or "" (a version 1 file, which has no end
+    // record: whether it is complete cannot be told).
+    const char* warning() const { return warning_; }
     int frameCount() const { return int(poses_.size()); }
     // Frame i: modeCount() values of c and the pose (sender's pixels).
     const float* params(int i) const { return &c_[std::size_t(i) * std::size_t(modes_)]; }
@@ -150,12 +156,17 @@ public:
 
 private:
     bool fail(const char* format, ...);
+    bool readPackets(std::FILE* f, const char* path);
+    bool readEndRecord(std::FILE* f, const char* path, std::size_t at, std::uint64_t packets);
+    bool checkComplete(const char* path);
+    void keepFrames(int frames);
 
     aamrt::StreamDecoder decoder_;
     int modes_ = 0;
     std::vector<float> c_;
     std::vector<aamrt::Pose> poses_;
     char error_[9216] = {};
+    char warning_[4400] = {};
 };
 
 }  // namespace aam::stream

@@ -36,6 +36,13 @@ inline constexpr int kMaxFramesPerPacket = 8;
 // far below a 1,500-byte Ethernet MTU in practice (tens of bytes).
 inline constexpr std::size_t kMaxPacketBytes = 8192;
 inline constexpr std::size_t kFileHeaderBytes = 40;
+// Stream files: version 2 ends with an end record (below); version 1 files, written before it
+// existed, are still read (docs/avatar-stream.md says how). Packets keep their own kVersion.
+inline constexpr int kFileVersion = 2;
+inline constexpr int kOldestFileVersion = 1;
+// The end record: a u16 length of 0 (no packet is that short), the file's packet count and
+// frame count (u32 each) and a CRC-32 of those 10 bytes. A file that lacks it was cut short.
+inline constexpr std::size_t kEndRecordBytes = 14;
 // "\x89AAMS\r\n\x1a", as .aamq files begin (format.h) but with S.
 inline constexpr std::uint8_t kFileMagic[8] = {0x89, 'A', 'A', 'M', 'S', '\r', '\n', 0x1a};
 }  // namespace stream
@@ -92,6 +99,8 @@ public:
 
     // The stream file's header (stream::kFileHeaderBytes bytes) for these settings.
     void fileHeader(std::uint8_t out[stream::kFileHeaderBytes]) const;
+    // The stream file's end record for the packets and frames made so far (after flush()).
+    void fileEndRecord(std::uint8_t out[stream::kEndRecordBytes]) const;
 
     // What the receiver will decode for the last frame added (the quantised values).
     const float* lastDecodedParams() const { return last_c_; }
@@ -166,6 +175,12 @@ public:
     // BadMagic / UnsupportedVersion with a message. The file's packets follow it, each as a
     // u16 little-endian length and the packet's bytes.
     Status readFileHeader(const std::uint8_t* data, std::size_t size, Diagnostic* why = nullptr);
+    // The file format version readFileHeader accepted (stream::kOldestFileVersion..kFileVersion).
+    int fileVersion() const { return file_version_; }
+    // Checks a stream file's end record (stream::kEndRecordBytes, its u16 0 included) and gives
+    // the packet and frame counts it records; BadHeader with a message when it is corrupted.
+    Status readFileEndRecord(const std::uint8_t* data, std::size_t size, std::uint32_t* packets,
+                             std::uint32_t* frames, Diagnostic* why = nullptr) const;
 
     // Forget the stream (e.g. no packet for a long time): the next packet must be a key frame.
     void resync() { synced_ = false; }
@@ -193,6 +208,7 @@ private:
     bool has_settings_ = false;
     bool settings_locked_ = false;  // by a file header: every key frame must repeat it
     bool seen_sequence_ = false;
+    int file_version_ = 0;
     std::uint32_t model_id_ = 0;
     int mode_count_ = 0;
     float sd_[stream::kMaxModes] = {};
