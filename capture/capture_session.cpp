@@ -6,6 +6,7 @@
 #include "recording.h"
 
 #include <climits>
+#include <cstdio>
 #include <optional>
 #include <cerrno>
 #include <sys/stat.h>
@@ -77,6 +78,40 @@ Status checkOutputs(const SessionOptions& options)
     return Status::ok();
 }
 
+std::string dataRate(std::uint64_t bytes, std::uint64_t firstNs, std::uint64_t lastNs, unsigned frames)
+{
+    // n frames span n - 1 frame intervals: the rate is the bytes of those intervals over them.
+    if (frames < 2 || lastNs <= firstNs)
+        return "";
+    const double seconds = double(lastNs - firstNs) * 1e-9;
+    const double perSecond = double(bytes) * double(frames - 1) / double(frames) / seconds;
+    char text[96];
+    std::snprintf(text, sizeof text, "%.1f MB/s, %.1f GB an hour", perSecond / 1e6, perSecond * 3600 / 1e9);
+    return text;
+}
+
+namespace {
+
+// Counts a recorded frame; at the second one (the first interval) says how fast the recording
+// grows, so that a user sees the cost before the disk fills.
+void noteRecorded(const Frame& frame, const std::string& path, SessionResult& result)
+{
+    if (result.recorded == 0)
+        result.firstTimestampNs = frame.timestampNs;
+    result.lastTimestampNs = frame.timestampNs;
+    result.recordedBytes += frame.payload.size();
+    ++result.recorded;
+    if (result.recorded == 2) {
+        const std::string rate =
+            dataRate(result.recordedBytes, result.firstTimestampNs, result.lastTimestampNs, result.recorded);
+        char size[64];
+        std::snprintf(size, sizeof size, "%.2f MB a frame", double(frame.payload.size()) / 1e6);
+        log::summary("recording " + path + ": " + size + (rate.empty() ? "" : ", " + rate + " at the source's rate"));
+    }
+}
+
+}  // namespace
+
 Status runSession(FrameSource& source, const SessionOptions& options, SessionResult& result)
 {
     result = {};
@@ -131,7 +166,7 @@ Status runSession(FrameSource& source, const SessionOptions& options, SessionRes
                 outcome = w;
                 break;
             }
-            ++result.recorded;
+            noteRecorded(frame, options.recordPath, result);
         }
         if (!options.outDir.empty() && wanted) {
             if (Status w = store.save(source.format(), frame, options.kind); !w.isOk()) {

@@ -7,6 +7,7 @@
 #include "convert.h"
 #include "frame_source.h"
 
+#include <cstdint>
 #include <string>
 
 namespace aam::capture {
@@ -22,6 +23,8 @@ struct SessionOptions {
 struct SessionResult {
     unsigned received = 0, saved = 0, repeated = 0;
     unsigned recorded = 0;          // complete frames in the recording that is in place
+    std::uint64_t recordedBytes = 0;                      // frame payloads recorded (headers aside)
+    std::uint64_t firstTimestampNs = 0, lastTimestampNs = 0;  // of the recorded frames (source clock)
     bool recordingWritten = false;  // the recording is in place under its name
     bool folderOpened = false;      // the output folder was usable (saved counts its images)
 };
@@ -32,5 +35,10 @@ struct SessionResult {
 Status checkOutputs(const SessionOptions& options);
 
 Status runSession(FrameSource& source, const SessionOptions& options, SessionResult& result);
+
+// "12.3 MB/s" for `bytes` over the frames' timestamps, or "" when they span no time: a
+// recording's data rate, said when it starts and ends (raw frames fill a disk fast: 640x480
+// YUYV at 15 fps is 9 MB/s, 33 GB an hour).
+std::string dataRate(std::uint64_t bytes, std::uint64_t firstNs, std::uint64_t lastNs, unsigned frames);
 
 }  // namespace aam::capture

@@ -12,6 +12,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 namespace {
@@ -186,8 +187,14 @@ int capture(const Options& options)
     if (result.folderOpened)
         log::summary("saved " + std::to_string(result.saved) + " frames (" + describe(source->format()) + ") to " +
                      options.out);
-    if (result.recordingWritten)
-        log::summary("recorded " + std::to_string(result.recorded) + " frames to " + options.record);
+    if (result.recordingWritten) {
+        char size[48];
+        std::snprintf(size, sizeof size, "%.1f MB", double(result.recordedBytes) / 1e6);
+        const std::string rate =
+            dataRate(result.recordedBytes, result.firstTimestampNs, result.lastTimestampNs, result.recorded);
+        log::summary("recorded " + std::to_string(result.recorded) + " frames to " + options.record + " (" + size +
+                     (rate.empty() ? "" : ": " + rate) + ")");
+    }
     if (!outcome.isOk()) {
         std::cerr << "aam-capture: error: " << outcome.message() << "\n";
         return 1;
@@ -196,6 +203,15 @@ int capture(const Options& options)
         log::warning(source->name() + " ended after " + std::to_string(result.received) + " frames, before " +
                      std::to_string(options.count) + " were saved");
     return 0;
+}
+
+// libcamera logs its own WARN and INFO lines (in colour, "No IPA found", pipeline probing) to
+// stderr on every start, --list included: keep it to errors unless -v, or unless the user set
+// LIBCAMERA_LOG_LEVELS (its own variable; read when its first CameraManager starts, later).
+void quietLibcamera(bool verbose)
+{
+    if (!verbose)
+        setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 0);
 }
 
 }  // namespace
@@ -237,6 +253,7 @@ int main(int argc, char** argv)
         return app.exit(e);
     }
     log::setVerbosity(options.quiet ? 0 : 1 + options.verbose);
+    quietLibcamera(options.verbose > 0);
     if (options.list || options.list_all)
         return listSources(options);
     return capture(options);

@@ -28,6 +28,26 @@ TEST_CASE("aam-capture --list says libcamera has no cameras", "[capture][libcame
     CHECK_THAT(r.out, Catch::Contains("libcamera: no cameras"));
 }
 
+TEST_CASE("aam-capture --list keeps libcamera's own log quiet unless -v", "[capture][libcamera]")
+{
+    // No LIBCAMERA_LOG_LEVELS given: libcamera would print its WARN ("No IPA found") and INFO
+    // (its version) lines on every start.
+    unsetenv("LIBCAMERA_LOG_LEVELS");
+    RunResult r = runCapture({"--list"});
+    INFO(r.err);
+    CHECK(r.exitCode == 0);
+    CHECK(r.err.find(" WARN ") == std::string::npos);
+    CHECK(r.err.find(" INFO ") == std::string::npos);
+    // -v lets libcamera speak (its version line is INFO).
+    r = runCapture({"--list", "-v"});
+    CHECK(r.exitCode == 0);
+    CHECK_THAT(r.err, Catch::Contains("libcamera v"));
+    // A user's own setting wins.
+    r = runCapture({"--list"}, {{"LIBCAMERA_LOG_LEVELS", "*:INFO"}});
+    CHECK(r.exitCode == 0);
+    CHECK_THAT(r.err, Catch::Contains("libcamera v"));
+}
+
 TEST_CASE("aam-capture --camera without cameras fails cleanly", "[capture][libcamera]")
 {
     TempDir dir;

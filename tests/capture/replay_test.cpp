@@ -114,6 +114,10 @@ TEST_CASE("aam-capture --record alone copies a recording frame for frame", "[cap
     INFO(r.err);
     REQUIRE(r.exitCode == 0);
     CHECK(readBytes(dir / "copy.aamrec") == readBytes(fixture("franck_nv12.aamrec")));
+    // What the recording costs, when it starts (after the first frame interval) and at the end.
+    CHECK_THAT(r.err, Catch::Contains("copy.aamrec: ") && Catch::Contains(" MB a frame, ") &&
+                          Catch::Contains(" GB an hour at the source's rate\n"));
+    CHECK_THAT(r.err, Catch::Contains(" frames to ") && Catch::Contains("copy.aamrec (") && Catch::Contains(" MB/s, "));
 }
 
 TEST_CASE("aam-capture --realtime replays with the recorded timing", "[capture][replay]")
