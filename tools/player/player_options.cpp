@@ -118,15 +118,15 @@ constexpr OptionSpec kOptions[] = {
     {"timeout", true, "S      stop after S seconds of frames, S x fps slots (0: no limit)"},
     {"script", true, "FILE   keyframe script: 'TIME TARGET [linear|smooth]' lines"},
     {"loop", false, "       repeat the script; without it a script played only into files (-o, no display or\n"
-                    "                       live input, no --frames/--timeout) ends at its last keyframe, while a\n"
-                    "                       display repeats a script that says 'loop'"},
+                    "                          live input, no --frames/--timeout) ends at its last keyframe, while a\n"
+                    "                          display repeats a script that says 'loop'"},
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
     {"input", true, "LIST   live inputs: stdin, osc, stream:PORT (an avatar stream over UDP), comma-separated"},
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
     {"osc-bind", true, "ADDR   address to listen on (default 127.0.0.1; 0.0.0.0 for all)"},
     {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 127.0.0.1; 0.0.0.0 for all)"},
     {"stream-pose", true, "P      auto (default: fill on a display smaller than the sender's frame, else map),\n"
-                          "                       map (the sender's pose scaled onto the display) or fill (the face fills it)"},
+                          "                          map (the sender's pose scaled onto the display) or fill (the face fills it)"},
     {"smoothing", true, "S      time constant toward live targets in seconds (default 0.1; 0: none)"},
     {"display", true, "D      fbdev:/dev/fbN, drm:/dev/dri/cardN or none (default)"},
     {"fb-mode", true, "WxH-B  layout of a file used as framebuffer (B 16 or 32)"},
@@ -141,7 +141,7 @@ constexpr OptionSpec kOptions[] = {
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
     {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
-                   "                       writing files (-o), which renders as fast as it can)"},
+                   "                          writing files (-o), which renders as fast as it can)"},
 };
 
 const OptionSpec* findOption(const std::string& key)
