@@ -491,7 +491,7 @@ aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& str
 }
 
 // Batch mode on an avatar stream file: the file is read and checked whole, then every frame is
-// rendered at the stream's frame rate.
+// decoded again and rendered at the stream's frame rate.
 int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runtime& rt)
 {
     aam::stream::StreamFileReader reader;
@@ -508,9 +508,11 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
     aamplay::FrameWriter writer;
     if (!openWriter(o, o.width, o.height, o.format, fps, writer))
         return 1;
-    for (int i = 0; i < reader.frameCount(); ++i) {
-        const aamrt::Pose pose = streamPose(reader.pose(i), reader.settings(), rt, play, o.width, o.height);
-        if (aamrt::Status st = rt.renderer.render(reader.params(i), rt.model.modeCount(), pose, frame, o.background);
+    const float* c = nullptr;
+    aamrt::Pose sent;
+    for (int i = 0; reader.next(&c, &sent); ++i) {
+        const aamrt::Pose pose = streamPose(sent, reader.settings(), rt, play, o.width, o.height);
+        if (aamrt::Status st = rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background);
             st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
                          aamrt::statusText(st));

@@ -104,14 +104,17 @@ Run play(const std::string& args, const TempDir& dir)
 
 // The frames' bytes a receiver renders for the decoded stream: each frame's c and the sender's
 // pose mapped onto a width x height display (--stream-pose map).
-std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, const aam::stream::StreamFileReader& reader, int width,
+std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, aam::stream::StreamFileReader& reader, int width,
                                                       int height)
 {
     std::vector<std::vector<std::uint8_t>> frames;
-    for (int i = 0; i < reader.frameCount(); ++i) {
+    reader.rewind();
+    const float* c = nullptr;
+    aamrt::Pose sent;
+    while (reader.next(&c, &sent)) {
         std::vector<std::uint8_t> pixels(std::size_t(width) * height * 3);
-        const aamrt::Pose pose = aam::stream::mapPoseToDisplay(reader.pose(i), 640, 480, width, height);
-        REQUIRE(f.renderer.render(reader.params(i), f.model.modeCount(), pose,
+        const aamrt::Pose pose = aam::stream::mapPoseToDisplay(sent, 640, 480, width, height);
+        REQUIRE(f.renderer.render(c, f.model.modeCount(), pose,
                                   {pixels.data(), width, height, width * 3, aamrt::PixelFormat::Rgb888},
                                   {0, 0, 0}) == aamrt::Status::Ok);
         frames.push_back(std::move(pixels));
@@ -156,10 +159,15 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
         REQUIRE(reader.open(path.c_str(), f.model));
         REQUIRE(reader.frameCount() == int(frames.size()));
         CHECK(reader.settings().frames_per_packet == bundle);
-        for (int i = 0; i < reader.frameCount(); ++i)
+        const float* c = nullptr;
+        aamrt::Pose pose;
+        for (int i = 0; i < reader.frameCount(); ++i) {
+            REQUIRE(reader.next(&c, &pose));
             for (int j = 0; j < f.model.modeCount(); ++j)
-                REQUIRE(std::fabs(reader.params(i)[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
+                REQUIRE(std::fabs(c[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
                         0.5f * reader.decoder().step(j) * 1.0001f);
+        }
+        CHECK_FALSE(reader.next(&c, &pose));
         // Header, then u16 length + packet each, then the end record: the whole file accounted for.
         const auto bytes = readBytes(path);
         std::size_t at = aamrt::stream::kFileHeaderBytes, packets = 0;
@@ -219,7 +227,12 @@ TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]"
     REQUIRE(r.exit_code == 0);
     const auto filled = splitFrames(readBytes(dir.file("fill.rgb")), 160 * 120 * 3);
     std::vector<std::uint8_t> pixels(160 * 120 * 3);
-    REQUIRE(f.renderer.render(reader.params(5), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
+    const float* c5 = nullptr;
+    aamrt::Pose pose5;
+    reader.rewind();
+    for (int i = 0; i <= 5; ++i)
+        REQUIRE(reader.next(&c5, &pose5));
+    REQUIRE(f.renderer.render(c5, f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
                               {0, 0, 0}) == aamrt::Status::Ok);
     CHECK(filled.at(5) == pixels);
 

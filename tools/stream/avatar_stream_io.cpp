@@ -362,13 +362,13 @@ std::size_t readUpTo(std::FILE* f, std::uint8_t* data, std::size_t size)
 
 bool StreamFileReader::open(const char* path, const aamrt::Model& model)
 {
-    c_.clear();
-    poses_.clear();
+    packets_.clear();
+    frames_ = 0;
+    model_ = &model;
     error_[0] = warning_[0] = 0;
     aamrt::Diagnostic why;
     if (decoder_.open(model, &why) != aamrt::Status::Ok)
         return fail("%s: %s", path, why.message);
-    modes_ = model.modeCount();
     const bool standardInput = std::strcmp(path, "-") == 0;
     std::FILE* f = standardInput ? stdin : std::fopen(path, "rb");
     if (!f)
@@ -379,17 +379,46 @@ bool StreamFileReader::open(const char* path, const aamrt::Model& model)
         std::fclose(f);
     if (ok && readError)
         return fail("%s: read error", path);
+    if (ok)
+        rewind();
     return ok;
 }
 
+void StreamFileReader::rewind()
+{
+    cursor_ = 0;
+    packet_frames_ = packet_next_ = 0;
+    if (model_) {
+        playback_.open(*model_);
+        playback_.readFileHeader(header_, sizeof header_);
+    }
+}
+
+bool StreamFileReader::next(const float** c, aamrt::Pose* pose)
+{
+    if (packet_next_ == packet_frames_) {
+        if (cursor_ + 2 > packets_.size())
+            return false;
+        const std::size_t length = std::size_t(packets_[cursor_]) | std::size_t(packets_[cursor_ + 1]) << 8;
+        aamrt::StreamPacketResult result;
+        // Checked when the file was read: the same decoder state decodes the same frames.
+        if (playback_.decodePacket(packets_.data() + cursor_ + 2, length, &result) != aamrt::Status::Ok)
+            return false;
+        cursor_ += 2 + length;
+        packet_frames_ = result.frames;
+        packet_next_ = 0;
+    }
+    return playback_.frame(packet_next_++, c, pose);
+}
+
 // The header first (a file that is not a stream is refused after its first 40 bytes, however
-// long it is), then one packet at a time: memory holds one packet and the decoded frames.
+// long it is), then one packet at a time, each kept as it is once checked (so memory never
+// holds more than the file; decoded, a frame of a few coded bits takes (modes + 4) floats).
 bool StreamFileReader::readPackets(std::FILE* f, const char* path)
 {
     aamrt::Diagnostic why;
-    std::uint8_t header[aamrt::stream::kFileHeaderBytes];
-    const std::size_t headerBytes = readUpTo(f, header, sizeof header);
-    if (decoder_.readFileHeader(header, headerBytes, &why) != aamrt::Status::Ok)
+    const std::size_t headerBytes = readUpTo(f, header_, sizeof header_);
+    if (decoder_.readFileHeader(header_, headerBytes, &why) != aamrt::Status::Ok)
         return fail("%s: offset 0: %s", path, why.message);
     const bool hasEndRecord = decoder_.fileVersion() >= 2;
     std::size_t at = aamrt::stream::kFileHeaderBytes;
@@ -431,7 +460,9 @@ bool StreamFileReader::readPackets(std::FILE* f, const char* path)
             return fail("%s: offset %zu: packet %llu has sequence number %u, expected %u: a packet is %s", path, at,
                         (unsigned long long)index, unsigned(packet[1]), unsigned(expected),
                         std::uint8_t(packet[1] - expected) < 128 ? "missing before it" : "duplicated or out of order");
-        keepFrames(result.frames);
+        packets_.insert(packets_.end(), length_bytes, length_bytes + 2);
+        packets_.insert(packets_.end(), packet, packet + length);
+        frames_ += result.frames;
         at += 2 + length;
     }
     return checkComplete(path);
@@ -447,9 +478,9 @@ bool StreamFileReader::readEndRecord(std::FILE* f, const char* path, std::size_t
     std::uint32_t recordedPackets = 0, recordedFrames = 0;
     if (decoder_.readFileEndRecord(record, sizeof record, &recordedPackets, &recordedFrames, &why) != aamrt::Status::Ok)
         return fail("%s: offset %zu: %s", path, at, why.message);
-    if (recordedPackets != std::uint32_t(packets) || recordedFrames != std::uint32_t(poses_.size()))
-        return fail("%s: offset %zu: the end record counts %u packets and %u frames, the file holds %llu and %zu", path,
-                    at, unsigned(recordedPackets), unsigned(recordedFrames), (unsigned long long)packets, poses_.size());
+    if (recordedPackets != std::uint32_t(packets) || recordedFrames != std::uint32_t(frames_))
+        return fail("%s: offset %zu: the end record counts %u packets and %u frames, the file holds %llu and %d", path,
+                    at, unsigned(recordedPackets), unsigned(recordedFrames), (unsigned long long)packets, frames_);
     std::uint8_t extra;
     if (readUpTo(f, &extra, 1) != 0)
         return fail("%s: offset %zu: data after the end record", path, at + sizeof record);
@@ -460,20 +491,9 @@ bool StreamFileReader::checkComplete(const char* path)
 {
     if (decoder_.framesLost() > 0)
         return fail("%s: %llu frames lost (a file has no losses)", path, (unsigned long long)decoder_.framesLost());
-    if (poses_.empty())
+    if (frames_ == 0)
         return fail("%s: no frames after the header", path);
     return true;
-}
-
-void StreamFileReader::keepFrames(int frames)
-{
-    for (int i = 0; i < frames; ++i) {
-        const float* c = nullptr;
-        aamrt::Pose pose;
-        decoder_.frame(i, &c, &pose);
-        c_.insert(c_.end(), c, c + modes_);
-        poses_.push_back(pose);
-    }
 }
 
 }  // namespace aam::stream

@@ -138,18 +138,20 @@ aamrt::Pose mapPoseToDisplay(const aamrt::Pose& pose, int senderWidth, int sende
 // (first, before anything else is read), every packet's length, contents and sequence number
 // (a file has no losses or duplicates), and the end record with the file's packet and frame
 // counts. A truncated, corrupted or incomplete file is refused with a message naming the file
-// and the byte offset. Memory: one packet and the decoded frames, never the file.
+// and the byte offset. Memory: the file's packets as they are (never more than the file) and
+// two decoders; frames are decoded again, one packet at a time, as they are played.
 class StreamFileReader {
 public:
-    // Reads `path` ("-" is stdin) and decodes every frame into memory.
+    // Reads and checks `path` ("-" is stdin) for `model`, which must outlive the reader.
     bool open(const char* path, const aamrt::Model& model);
     // After a successful open, a warning to print or "" (a version 1 file, which has no end
     // record: whether it is complete cannot be told).
     const char* warning() const { return warning_; }
-    int frameCount() const { return int(poses_.size()); }
-    // Frame i: modeCount() values of c and the pose (sender's pixels).
-    const float* params(int i) const { return &c_[std::size_t(i) * std::size_t(modes_)]; }
-    const aamrt::Pose& pose(int i) const { return poses_[std::size_t(i)]; }
+    int frameCount() const { return frames_; }
+    // The frames in order: the next frame's modeCount() values of c (valid until the next call)
+    // and pose (sender's pixels); false after the last. rewind() starts again at the first.
+    bool next(const float** c, aamrt::Pose* pose);
+    void rewind();
     const aamrt::StreamSettings& settings() const { return decoder_.settings(); }
     const aamrt::StreamDecoder& decoder() const { return decoder_; }
     const char* error() const { return error_; }
@@ -159,12 +161,15 @@ private:
     bool readPackets(std::FILE* f, const char* path);
     bool readEndRecord(std::FILE* f, const char* path, std::size_t at, std::uint64_t packets);
     bool checkComplete(const char* path);
-    void keepFrames(int frames);
 
-    aamrt::StreamDecoder decoder_;
-    int modes_ = 0;
-    std::vector<float> c_;
-    std::vector<aamrt::Pose> poses_;
+    aamrt::StreamDecoder decoder_;   // checks the file
+    aamrt::StreamDecoder playback_;  // decodes it again for next()
+    const aamrt::Model* model_ = nullptr;
+    std::uint8_t header_[aamrt::stream::kFileHeaderBytes] = {};
+    std::vector<std::uint8_t> packets_;  // every packet record (u16 length + bytes) as in the file
+    int frames_ = 0;
+    std::size_t cursor_ = 0;               // the next packet record in packets_
+    int packet_frames_ = 0, packet_next_ = 0;  // frames of the packet decoded last, the next one
     char error_[9216] = {};
     char warning_[4400] = {};
 };
