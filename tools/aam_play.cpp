@@ -38,6 +38,9 @@ const char* const kUsage =
     "stream file (docs/avatar-stream.md; - for stdin) at the stream's frame rate.\n"
     "Live: the keyframe script or live input drives c at --fps; frames go to the display and,\n"
     "with -o, to OUT as in batch mode (the display's size and format when there is one).\n"
+    "A script played only into -o (no display, no live input) plays once to its last keyframe and\n"
+    "ends, unpaced (--loop repeats it, --frames/--timeout set the length); on a display it loops if\n"
+    "it says 'loop'. Script values may be in standard deviations: '1.5sd', or a 'units sd' line.\n"
     "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
     "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
@@ -474,17 +477,21 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     return 0;
 }
 
-// Where a face from an avatar stream goes on a width x height frame (docs/player.md).
+// Where a face from an avatar stream goes on a width x height frame (docs/player.md): by
+// default a display smaller than the sender's frame shows the face filling it, since the
+// sender's whole frame scaled down would leave the face a few dozen pixels.
 aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& stream, const Runtime& rt,
                        const aam::player::PlayerOptions& play, int width, int height)
 {
-    if (play.streamPose == aam::player::StreamPose::Fill)
+    using aam::player::StreamPose;
+    const bool smallDisplay = width < stream.frame_width || height < stream.frame_height;
+    if (play.streamPose == StreamPose::Fill || (play.streamPose == StreamPose::Auto && smallDisplay))
         return aamrt::defaultPose(rt.model, width, height, float(play.margin));
     return aam::stream::mapPoseToDisplay(sent, stream.frame_width, stream.frame_height, width, height);
 }
 
 // Batch mode on an avatar stream file: the file is read and checked whole, then every frame is
-// rendered at the stream's frame rate.
+// decoded again and rendered at the stream's frame rate.
 int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runtime& rt)
 {
     aam::stream::StreamFileReader reader;
@@ -492,6 +499,8 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
         std::fprintf(stderr, "aam-play: %s\n", reader.error());
         return 1;
     }
+    if (reader.warning()[0])
+        std::fprintf(stderr, "aam-play: %s\n", reader.warning());
     const int stride = o.width * aamrt::bytesPerPixel(o.format);
     Buffer pixels = allocateAligned(std::size_t(stride) * o.height);
     const aamrt::Frame frame{pixels.get(), o.width, o.height, stride, o.format};
@@ -499,9 +508,11 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
     aamplay::FrameWriter writer;
     if (!openWriter(o, o.width, o.height, o.format, fps, writer))
         return 1;
-    for (int i = 0; i < reader.frameCount(); ++i) {
-        const aamrt::Pose pose = streamPose(reader.pose(i), reader.settings(), rt, play, o.width, o.height);
-        if (aamrt::Status st = rt.renderer.render(reader.params(i), rt.model.modeCount(), pose, frame, o.background);
+    const float* c = nullptr;
+    aamrt::Pose sent;
+    for (int i = 0; reader.next(&c, &sent); ++i) {
+        const aamrt::Pose pose = streamPose(sent, reader.settings(), rt, play, o.width, o.height);
+        if (aamrt::Status st = rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background);
             st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
                          aamrt::statusText(st));
@@ -531,6 +542,7 @@ public:
     ModelParameters(const aamrt::Model& model, float clamp_sd) : model_(model), clamp_sd_(clamp_sd) {}
     int dimension() const override { return model_.modeCount(); }
     float limit(int i) const override { return clamp_sd_ * model_.modeSd(i); }
+    float sd(int i) const override { return model_.modeSd(i); }
     bool expression(const char* name, float* c) const override
     {
         const int e = model_.findExpression(name);

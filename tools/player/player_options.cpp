@@ -117,12 +117,16 @@ constexpr OptionSpec kOptions[] = {
     {"frames", true, "N      stop after N frames (0: no limit)"},
     {"timeout", true, "S      stop after S seconds of frames, S x fps slots (0: no limit)"},
     {"script", true, "FILE   keyframe script: 'TIME TARGET [linear|smooth]' lines"},
+    {"loop", false, "       repeat the script; without it a script played only into files (-o, no display or\n"
+                    "                          live input, no --frames/--timeout) ends at its last keyframe, while a\n"
+                    "                          display repeats a script that says 'loop'"},
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
     {"input", true, "LIST   live inputs: stdin, osc, stream:PORT (an avatar stream over UDP), comma-separated"},
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
     {"osc-bind", true, "ADDR   address to listen on (default 127.0.0.1; 0.0.0.0 for all)"},
     {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 127.0.0.1; 0.0.0.0 for all)"},
-    {"stream-pose", true, "P      map (the sender's pose scaled onto the display, default) or fill (the face fills it)"},
+    {"stream-pose", true, "P      auto (default: fill on a display smaller than the sender's frame, else map),\n"
+                          "                          map (the sender's pose scaled onto the display) or fill (the face fills it)"},
     {"smoothing", true, "S      time constant toward live targets in seconds (default 0.1; 0: none)"},
     {"display", true, "D      fbdev:/dev/fbN, drm:/dev/dri/cardN or none (default)"},
     {"fb-mode", true, "WxH-B  layout of a file used as framebuffer (B 16 or 32)"},
@@ -136,7 +140,8 @@ constexpr OptionSpec kOptions[] = {
     {"margin", true, "F      fraction of the display kept free around the face (default 0.05)"},
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
-    {"pace", true, "B      sleep to the frame rate (default true; false renders as fast as possible)"},
+    {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
+                   "                          writing files (-o), which renders as fast as it can)"},
 };
 
 const OptionSpec* findOption(const std::string& key)
@@ -171,6 +176,8 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "script") {
         if (value.empty()) return bad("a file");
         o.script = value;
+    } else if (key == "loop") {
+        if (!parseBool(value, &o.loop)) return bad("true or false");
     } else if (key == "interpolation") {
         if (!parseInterpolation(value.c_str(), &o.interpolation)) return bad("linear or smooth");
     } else if (key == "input") {
@@ -195,9 +202,10 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "stream-bind") {
         o.streamBind = value;
     } else if (key == "stream-pose") {
-        if (value == "map") o.streamPose = StreamPose::Map;
+        if (value == "auto") o.streamPose = StreamPose::Auto;
+        else if (value == "map") o.streamPose = StreamPose::Map;
         else if (value == "fill") o.streamPose = StreamPose::Fill;
-        else return bad("map or fill");
+        else return bad("auto, map or fill");
     } else if (key == "smoothing") {
         if (!parseDouble(value, &d) || d < 0 || d > 60) return bad("seconds in [0, 60]");
         o.smoothing = d;
@@ -418,7 +426,7 @@ int parsePlayerOptions(int argc, const char* const* argv, PlayerOptions& options
 
 const char* playerOptionsHelp()
 {
-    static char text[4096];
+    static char text[8192];
     if (text[0] == '\0') {
         size_t used = 0;
         for (const OptionSpec& spec : kOptions) {
