@@ -5,6 +5,7 @@ if(TARGET aam_annotate)
     SOURCES annotate/annotate_server_test.cpp annotate/annotate_hostile_test.cpp
             annotate/landmark_template_test.cpp annotate/model_start_shape_test.cpp
             annotate/annotate_goal_test.cpp annotate/annotate_proposal_test.cpp
+            annotate/annotate_limits_test.cpp
     LIBS aam_annotate PkgConfig::CPP_HTTPLIB)
   target_include_directories(annotate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/annotate)
   # The SIGTERM test runs the real program.
@@ -18,6 +19,11 @@ if(TARGET aam_annotate)
       COMMAND ${AAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/annotate_page.test.mjs
               $<TARGET_FILE:aam> ${AAM_DATA_DIR} ${CMAKE_BINARY_DIR}/annotate-browser)
     set_tests_properties(annotate_browser PROPERTIES
+      LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 300)
+    add_test(NAME annotate_browser_issue22
+      COMMAND ${AAM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/annotate_issue22.test.mjs
+              $<TARGET_FILE:aam> ${AAM_DATA_DIR} ${CMAKE_BINARY_DIR}/annotate-browser)
+    set_tests_properties(annotate_browser_issue22 PROPERTIES
       LABELS "no-sanitizer;browser" SKIP_RETURN_CODE 77 TIMEOUT 300)
   elseif(NOT AAM_NODE)
     message(WARNING "node not found: the annotator's browser test is not run")

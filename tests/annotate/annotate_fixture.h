@@ -90,7 +90,8 @@ struct AnnotateFixture {
     std::thread thread;
     int port = 0;
 
-    explicit AnnotateFixture(std::size_t max_body = 64 * 1024, const std::string& template_name = "cootes58")
+    explicit AnnotateFixture(std::size_t max_body = 64 * 1024, const std::string& template_name = "cootes58",
+                             const std::string& bind = "127.0.0.1")
     {
         fs::create_directories(photos);
         fs::create_directories(outside);
@@ -101,13 +102,14 @@ struct AnnotateFixture {
         fs::copy_file(train / "107_0779.png", outside / "secret.png");
         std::ofstream(photos / "notes.txt") << "not an image\n";
         fs::create_symlink(outside / "secret.png", photos / "link_out.png");
-        start(max_body, template_name);
+        start(max_body, template_name, bind);
     }
 
-    void start(std::size_t max_body, const std::string& template_name)
+    void start(std::size_t max_body, const std::string& template_name, const std::string& bind = "127.0.0.1")
     {
         aam::annotate::ServerOptions o;
         o.dir = photos;
+        o.host = bind;
         o.landmark_template = aam::annotate::resolveTemplate(template_name);
         o.web_dir = aam::annotate::findWebDir({});
         o.port = 0;

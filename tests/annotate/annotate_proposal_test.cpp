@@ -174,6 +174,18 @@ TEST_CASE("annotate --model proposes points by fitting: automatic, from a box, f
         REQUIRE(res);
         CHECK((res->status == 400 || res->status == 409));
     }
+
+    // Three fixed points in one place give the model nothing to stand on: a clear 400 (it was
+    // a 500 from deep in the solver).
+    json stacked = json::array();
+    for (int k = 0; k < 58; ++k)
+        stacked.push_back(k < 3 ? json{300.0, 200.0} : json(nullptr));
+    auto same_place = c.Post("/api/fit/107_0782.png",
+                             json{{"start", "points"}, {"points", stacked}, {"fixed", {0, 1, 2}}}.dump(), kJson);
+    REQUIRE(same_place);
+    INFO(same_place->body);
+    CHECK(same_place->status == 400);
+    CHECK(json::parse(same_place->body).value("error", "").find("place") != std::string::npos);
 }
 
 TEST_CASE("annotate trains as you go: no model until K photos are marked, then one of them", "[annotate][proposal]")

@@ -2,6 +2,7 @@
 
 #include "error.h"
 #include "file_io.h"
+#include "guarded_http_server.h"
 #include "image_folder.h"
 #include "points_json.h"
 #include "proposer.h"
@@ -15,6 +16,8 @@
 #include <cstdlib>
 #include <cmath>
 #include <map>
+#include <mutex>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #ifndef AAM_ANNOTATE_SOURCE_WEB_DIR
@@ -68,6 +71,27 @@ bool isLoopback(const std::string& host)
     return lower == "localhost";
 }
 
+bool isAddressLiteral(const std::string& host)
+{
+    in_addr v4{};
+    in6_addr v6{};
+    return inet_pton(AF_INET, host.c_str(), &v4) == 1 || inet_pton(AF_INET6, host.c_str(), &v6) == 1;
+}
+
+// This machine's own name ("board", or "board.local" as mDNS names it), any case.
+bool isOwnName(const std::string& host)
+{
+    char name[256] = "";
+    if (gethostname(name, sizeof name - 1) != 0 || !*name)
+        return false;
+    auto lower = [](std::string s) {
+        std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        return s;
+    };
+    const std::string own = lower(name), asked = lower(host);
+    return asked == own || asked == own + ".local";
+}
+
 // The host of a Host header ("127.0.0.1:8321" -> "127.0.0.1", "[::1]:80" -> "::1"); "" when
 // what follows the host is not ":" and a port number.
 std::string hostName(const std::string& header)
@@ -91,6 +115,18 @@ std::string hostName(const std::string& header)
 }
 
 bool isWrite(const httplib::Request& req) { return req.method != "GET" && req.method != "HEAD"; }
+
+// The media type of a Content-Type header without its parameters, in lower case:
+// "Application/JSON ; charset=utf-8" -> "application/json".
+std::string mediaType(const std::string& header)
+{
+    std::string type = header.substr(0, header.find(';'));
+    while (!type.empty() && (type.back() == ' ' || type.back() == '\t'))
+        type.pop_back();
+    type.erase(0, std::min(type.size(), type.find_first_not_of(" \t")));
+    std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return type;
+}
 
 // Whether a request carries a body (declared by length or sent in chunks).
 bool hasBody(const httplib::Request& req)
@@ -143,9 +179,12 @@ struct AnnotateServer::Impl {
     Proposer proposer;
     json template_json;
     std::map<std::string, PageFile> page;
-    httplib::Server http;
+    GuardedHttpServer http{GuardedHttpServer::Limits{}};
     int port = 0;
     std::atomic<bool> stopping{false};
+    // A write's version check and the write itself happen under it, so that of two pages
+    // writing from the same version one is refused (409), not overwritten.
+    std::mutex write_mutex;
 
     explicit Impl(ServerOptions o)
         : options(std::move(o)),
@@ -253,6 +292,20 @@ struct AnnotateServer::Impl {
                 {"model", {{"photos", p.model_photos}, {"source", p.model_source}}}};
     }
 
+    // False, having answered 409 with the current version, when a write was made from a
+    // version of NAME's points other than the current one (empty: a program that sends none).
+    bool versionIsCurrent(const std::string& name, const std::string& version, httplib::Response& res) const
+    {
+        const std::string current = folder.version(name);
+        if (version.empty() || version == current)
+            return true;
+        sendJson(res, {{"error", name + " was changed since this page read it (by another tab or program): "
+                                        "reload it; nothing was written"},
+                       {"version", current}},
+                 409);
+        return false;
+    }
+
     std::string stateOf(const std::string& name) const
     {
         for (const ImageInfo& info : folder.list())
@@ -274,6 +327,20 @@ struct AnnotateServer::Impl {
         }
     }
 
+    // A page on another site must not reach the photos through a DNS name of its own that it
+    // points at this server (DNS rebinding). On loopback: a loopback address or "localhost";
+    // bound elsewhere (--bind): any address literal, "localhost" or this machine's own name.
+    // Never an empty or missing Host.
+    bool hostAllowed(const std::string& host_header) const
+    {
+        const std::string host = hostName(host_header);
+        if (host.empty())
+            return false;
+        if (isLoopback(options.host))
+            return isLoopback(host);
+        return isAddressLiteral(host) || isLoopback(host) || isOwnName(host);
+    }
+
     // Checks made on the request line and headers, before any body is read.
     bool acceptable(const httplib::Request& req, httplib::Response& res)
     {
@@ -281,10 +348,8 @@ struct AnnotateServer::Impl {
             refuseAndClose(res, "the annotator is stopping", 503);
             return false;
         }
-        // A page on another site must not reach the photos through a name that resolves to
-        // 127.0.0.1 (DNS rebinding): on loopback, only loopback addresses and "localhost".
         const std::string host_header = req.get_header_value("Host");
-        if (isLoopback(options.host) && !isLoopback(hostName(host_header))) {
+        if (!hostAllowed(host_header)) {
             refuseAndClose(res, "unexpected Host header", 403);
             return false;
         }
@@ -297,8 +362,9 @@ struct AnnotateServer::Impl {
             refuseAndClose(res, "this request takes no body", 405);
             return false;
         }
-        // Writes need a JSON content type, which a cross-site form cannot send without CORS.
-        if (isWrite(req) && req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+        // Writes need a JSON content type, which a cross-site form cannot send without CORS;
+        // exactly that type ("application/jsonx" is another one), parameters allowed.
+        if (isWrite(req) && mediaType(req.get_header_value("Content-Type")) != "application/json") {
             refuseAndClose(res, "the body must be sent as application/json", 415);
             return false;
         }
@@ -336,11 +402,9 @@ struct AnnotateServer::Impl {
             setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
         });
         http.set_payload_max_length(options.max_body_bytes);
-        // One request a connection, and a short wait for a connection's first request: an idle
-        // kept-alive connection would otherwise hold stop() for the 5 s keep-alive timeout and
-        // still be answered after it (the browser opens a new loopback connection at no cost).
-        http.set_keep_alive_max_count(1);
-        http.set_keep_alive_timeout(1);
+        // One request a connection, read within 2 s of its accept, and a connection that sends
+        // nothing for 1 s closed (guarded_http_server.h): an idle kept-alive connection would
+        // otherwise hold stop() for the keep-alive timeout, and a slow one every thread.
         http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
             return acceptable(req, res) ? httplib::Server::HandlerResponse::Unhandled
                                         : httplib::Server::HandlerResponse::Handled;
@@ -376,7 +440,8 @@ struct AnnotateServer::Impl {
                 sendJson(res, {{"name", name}, {"width", size.width}, {"height", size.height},
                                {"points", pointsJson(loaded.points)}, {"source", loaded.source},
                                {"note", loaded.note}, {"has_saved", loaded.has_saved},
-                               {"shape_distance", loaded.shape_distance}, {"implausible", loaded.implausible}});
+                               {"shape_distance", loaded.shape_distance}, {"implausible", loaded.implausible},
+                               {"version", folder.version(name)}});
             });
         });
         // Bodies are read by the handlers themselves, through readBody's limit.
@@ -388,9 +453,17 @@ struct AnnotateServer::Impl {
                 std::string body;
                 if (!readBody(reader, body, res))
                     return;
-                folder.save(name, parsePointsBody(body, false));
+                const EditPoints points = parsePointsBody(body, false);
+                std::string version;
+                {
+                    std::lock_guard lock(write_mutex);
+                    if (!versionIsCurrent(name, parseBodyVersion(body), res))
+                        return;
+                    folder.save(name, points);
+                    version = folder.version(name);
+                }
                 retrain();
-                sendJson(res, {{"name", name}, {"state", stateOf(name)}});
+                sendJson(res, {{"name", name}, {"state", stateOf(name)}, {"version", version}});
             });
         });
         http.Put(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res,
@@ -401,18 +474,26 @@ struct AnnotateServer::Impl {
                 std::string body;
                 if (!readBody(reader, body, res))
                     return;
-                const MarkState state = folder.saveDraft(name, parsePointsBody(body, true));
-                sendJson(res, {{"name", name}, {"state", markStateName(state)}});
+                const EditPoints points = parsePointsBody(body, true);
+                std::lock_guard lock(write_mutex);
+                if (!versionIsCurrent(name, parseBodyVersion(body), res))
+                    return;
+                const MarkState state = folder.saveDraft(name, points);
+                sendJson(res, {{"name", name}, {"state", markStateName(state)}, {"version", folder.version(name)}});
             });
         });
         // Revert to saved: the draft goes, the saved points come back.
         http.Delete(R"(/api/draft/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
             guarded(res, [&] {
                 const std::string name = req.matches[1];
+                folder.imagePath(name);
+                std::lock_guard lock(write_mutex);
+                if (!versionIsCurrent(name, req.get_param_value("version"), res))
+                    return;
                 const MarkState state = folder.removeDraft(name);
                 const LoadedPoints saved = folder.loadSaved(name);
                 sendJson(res, {{"name", name}, {"state", markStateName(state)}, {"points", pointsJson(saved.points)},
-                               {"source", saved.source}, {"note", saved.note}});
+                               {"source", saved.source}, {"note", saved.note}, {"version", folder.version(name)}});
             });
         });
         http.Get("/api/model", [this](const httplib::Request&, httplib::Response& res) {
@@ -472,6 +553,7 @@ bool AnnotateServer::run() { return impl_->http.listen_after_bind(); }
 void AnnotateServer::stop()
 {
     impl_->stopping = true;
+    impl_->http.cutReaders();
     impl_->http.stop();
 }
 

@@ -2,6 +2,7 @@
 
 #include "error.h"
 #include "file_io.h"
+#include "image_header.h"
 #include "shape_check.h"
 
 #include <algorithm>
@@ -308,9 +309,71 @@ std::vector<MarkedPhoto> ImageFolder::markedPhotos() const
     return out;
 }
 
+namespace {
+
+// Refuses (422) a photo whose header claims more pixels than the annotator takes, before
+// anything decodes it (OpenCV's own limit is an assertion, a 500 quoting its source).
+void refuseHuge(const fs::path& path, const std::string& name)
+{
+    const auto size = readHeaderSize(path);
+    if (!size)
+        return;
+    if (size->width > kMaxImageSide || size->height > kMaxImageSide || size->width * size->height > kMaxImagePixels)
+        refuse(422, "the photo '" + name + "' is " + std::to_string(size->width) + "x" + std::to_string(size->height) +
+                        " pixels: the annotator takes photos up to " + std::to_string(kMaxImageSide) +
+                        " pixels a side and " + std::to_string(kMaxImagePixels / 1'000'000) +
+                        " megapixels; scale it down to annotate it");
+}
+
+// OpenCV's decoders throw on what they refuse (sizes beyond their own limits among it).
+cv::Mat decode(const fs::path& path, const std::string& name)
+{
+    cv::Mat image;
+    try {
+        image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+        image.release();
+    }
+    if (image.empty())
+        refuse(422, "cannot decode the image '" + name + "' (a damaged file, or too many pixels)");
+    return image;
+}
+
+std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665603ull)
+{
+    for (unsigned char c : bytes)
+        h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+}  // namespace
+
+std::string ImageFolder::version(const std::string& name) const
+{
+    std::uint64_t h = fnv1a("aam-annotate points version");
+    std::vector<fs::path> files = {siblingPath(name, ".pts"), siblingPath(name, ".asf")};
+    if (!draftFolderIsLink())  // its drafts are not read (load), nor hashed
+        files.push_back(draftPath(name));
+    for (const fs::path& p : files) {
+        std::optional<fs::path> file;
+        try {
+            file = existingInside(p);
+        } catch (const RequestError&) {  // a file leading out of the folder is not read
+        }
+        // (hashed in two steps: GCC 12 warns falsely on "|" + std::string, PR 105329)
+        h = fnv1a(file ? "|" : "|none", h);
+        if (file)
+            h = fnv1a(readFileText(file->string()), h);
+    }
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+    return text;
+}
+
 ImageFolder::BrowserImage ImageFolder::browserImage(const std::string& name) const
 {
     const fs::path path = imagePath(name);
+    refuseHuge(path, name);
     const std::string ext = lower(path.extension().string());
     static const std::map<std::string, std::string> kShown = {
         {".png", "image/png"}, {".jpg", "image/jpeg"}, {".jpeg", "image/jpeg"}, {".bmp", "image/bmp"},
@@ -319,9 +382,9 @@ ImageFolder::BrowserImage ImageFolder::browserImage(const std::string& name) con
         const auto bytes = readFileBytes(path.string());
         return {std::string(bytes.begin(), bytes.end()), it->second};
     }
-    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat image = decode(path, name);
     std::vector<std::uint8_t> png;
-    if (image.empty() || !cv::imencode(".png", image, png))
+    if (!cv::imencode(".png", image, png))
         refuse(422, "cannot decode the image '" + name + "'");
     return {std::string(png.begin(), png.end()), "image/png"};
 }
@@ -337,9 +400,8 @@ ImageSize ImageFolder::imageSize(const std::string& name)
         if (it != sizes_.end() && it->second.mtime == mtime)
             return it->second.size;
     }
-    cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    if (image.empty())
-        refuse(422, "cannot decode the image '" + name + "'");
+    refuseHuge(path, name);
+    const cv::Mat image = decode(path, name);
     ImageSize size{image.cols, image.rows};
     std::lock_guard lock(mutex_);
     sizes_[name] = {mtime, size};

@@ -107,6 +107,11 @@ public:
     // Drops the photo's draft (revert to saved); its state afterwards.
     MarkState removeDraft(const std::string& name);
 
+    // A version of the photo's points: it changes whenever its .pts, .asf or draft does (a
+    // hash of their bytes). A page sends back the version it read, so that a write made from
+    // points that another page or program has changed since is refused instead of overwriting.
+    std::string version(const std::string& name) const;
+
 private:
     std::filesystem::path siblingPath(const std::string& name, const char* extension) const;
     std::filesystem::path draftPath(const std::string& name) const;

@@ -39,6 +39,39 @@ EditPoints parsePointsBody(const std::string& body, bool allow_unplaced)
     return points;
 }
 
+std::string parseBodyVersion(const std::string& body)
+{
+    const nlohmann::json doc = nlohmann::json::parse(body, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("version") || doc["version"].is_null())
+        return "";
+    if (!doc["version"].is_string())
+        refuse("\"version\" must be a string");
+    return doc["version"].get<std::string>();
+}
+
+namespace {
+
+// The largest distance between two of the points (those that are placed, or only `among`).
+double spreadOf(const EditPoints& points, const std::vector<int>& among)
+{
+    std::vector<PointXY> p;
+    if (among.empty()) {
+        for (const auto& q : points)
+            if (q)
+                p.push_back(*q);
+    } else {
+        for (int k : among)
+            p.push_back(*points[std::size_t(k)]);
+    }
+    double spread = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            spread = std::max(spread, std::hypot(p[i].x - p[j].x, p[i].y - p[j].y));
+    return spread;
+}
+
+}  // namespace
+
 FitRequest parseFitRequest(const std::string& body, int point_count)
 {
     using nlohmann::json;
@@ -89,6 +122,13 @@ FitRequest parseFitRequest(const std::string& body, int point_count)
             refuse("a fit from points needs at least 3 placed points");
         if (placed < point_count && r.fixed.empty())
             refuse("points not placed need fixed points to place them by");
+        // Points in one place say nothing of the face's size or turn: the model cannot be
+        // placed through them (the solver used to fail with a 500).
+        if (spreadOf(r.points, {}) < 1.0)
+            refuse("the placed points all lie in one place: place points on different parts of the face");
+        if (placed < point_count && spreadOf(r.points, r.fixed) < 1.0)
+            refuse("the fixed points all lie in one place: the others cannot be placed by them; "
+                   "fix points on different parts of the face");
     }
     return r;
 }

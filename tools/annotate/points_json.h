@@ -15,6 +15,11 @@ namespace aam::annotate {
 // neither null nor two numbers, a number that is not finite; null only when `allow_unplaced`.
 EditPoints parsePointsBody(const std::string& body, bool allow_unplaced);
 
+// The "version" a points body (or a DELETE's ?version=) was made from: the version of the
+// photo's points the page last read (ImageFolder::version). Empty when not given (not checked).
+// Throws RequestError (400) when it is there and not a string.
+std::string parseBodyVersion(const std::string& body);
+
 // The body of POST /api/fit/NAME (docs/annotate.md): {"start": "open"|"automatic"|"box"|
 // "previous"|"points", "box": [x, y, w, h], "points": [[x, y] | null, ...], "fixed": [i, ...]};
 // an empty body is {"start": "open"}. Throws RequestError (400) naming the problem: a box not
