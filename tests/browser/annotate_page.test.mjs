@@ -123,15 +123,24 @@ async function main() {
     const toScreen = ([x, y]) => [box.x + (x * box.width) / size[0], box.y + (y * box.height) / size[1]];
     const toImage = ([sx, sy]) => [((sx - box.x) * size[0]) / box.width, ((sy - box.y) * size[1]) / box.height];
 
-    // A click 2 screen pixels from a placed dot (on it) places the next point; nothing moves.
+    // A click 2 screen pixels from a placed dot (on it) selects that dot and moves nothing;
+    // Alt+click there places the next point (a landmark on top of another).
     const [cx0, cy0] = toScreen(truth[0]).map(Math.round);
     await page.mouse.click(cx0, cy0);
     await page.mouse.click(cx0 + 2, cy0);
     s0 = await state(page);
     const first = toImage([cx0, cy0]);
+    if (s0.current !== 0 || s0.points[1] || Math.abs(s0.points[0][0] - first[0]) > 0.01) {
+      throw new Error(`a click on a dot did not select it: current ${s0.current}, ${JSON.stringify(s0.points.slice(0, 2))}`);
+    }
+    await page.keyboard.press('.');
+    await page.keyboard.down('Alt');
+    await page.mouse.click(cx0 + 2, cy0);
+    await page.keyboard.up('Alt');
+    s0 = await state(page);
     if (!s0.points[1] || Math.abs(s0.points[0][0] - first[0]) > 0.01 ||
       Math.abs(s0.points[1][0] - (first[0] + (2 * size[0]) / box.width)) > 0.01) {
-      throw new Error(`a click on a dot did not place the next point: ${JSON.stringify(s0.points.slice(0, 2))}`);
+      throw new Error(`Alt+click on a dot did not place the next point: ${JSON.stringify(s0.points.slice(0, 2))}`);
     }
     await page.keyboard.press('Control+z');
     await page.keyboard.press('Control+z');
@@ -174,7 +183,7 @@ async function main() {
     if (fs.existsSync(path.join(photoDir, '.aam-annotate', `${PHOTO}.png.json`))) {
       throw new Error('the draft is still there after a complete save');
     }
-    console.log(`ok: proposal of a model of 2 photos shown, cleared (and undone); a click on a dot placed the next point; ` +
+    console.log(`ok: proposal of a model of 2 photos shown, cleared (and undone); a click on a dot selected it, Alt+click placed the next point; ` +
       `${saved.length} points saved, worst difference to the clicks ${worst.toFixed(3)} px, ` +
       `dragged point moved ${movedBy.toFixed(1)} px; screenshot ${path.join(outDir, 'annotate-page.png')}`);
 
@@ -409,11 +418,11 @@ async function checkDefects(page, photoDir) {
   await page.keyboard.press('Enter');
   await page.waitForSelector(`body[data-ready="${MARKED[0]}.png"]`, { timeout: 20000 });
 
-  // 1024x600: the sidebar scrolls, every button and the key list can be reached, the photo list
-  // shows several rows.
+  // 1024x600: every button and the key list can be reached, the photo list shows several rows
+  // (annotate_issue22.test.mjs checks that they are in view without scrolling).
   await page.setViewportSize({ width: 1024, height: 600 });
   await page.waitForTimeout(200);
-  for (const id of ['btn-save', 'btn-clear', 'btn-group-larger', 'images', 'keys']) {
+  for (const id of ['btn-save', 'btn-clear', 'btn-group-larger', 'images', 'btn-help']) {
     const el = page.locator(`#${id}`);
     await el.scrollIntoViewIfNeeded();
     const b = await el.boundingBox();

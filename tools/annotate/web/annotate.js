@@ -5,7 +5,8 @@
 
 const SVG = 'http://www.w3.org/2000/svg';
 const DRAFT_DELAY_MS = 800;
-const CLICK_SLOP_PX = 4;  // a press that moves less than this is a click, not a pan
+const CLICK_SLOP_PX = 4;  // a press off the dots that moves less than this is a click, not a pan
+const DOT_HIT_PX = 5;     // a press this close to a dot's centre (screen pixels) is on the dot
 
 const $ = (id) => document.getElementById(id);
 
@@ -25,6 +26,9 @@ const app = {
   proposal: null,  // the fit shown on this photo: {photos, source, residual, confidence, start}
   hasSaved: false, // the open photo has a saved .pts or .asf
   serverDown: false,
+  pendingSave: null, // the photo whose Save failed while the server was down: retried when it is back
+  versions: {},    // per photo: the version of its saved points and draft the page last read or wrote
+  conflict: null,  // a photo whose write was refused as stale (changed in another tab): {name}
   boxMode: false,
   view: { s: 1, tx: 0, ty: 0 },
   draftTimer: null,
@@ -37,6 +41,8 @@ const app = {
 let writeQueue = Promise.resolve();
 
 async function request(method, url, body) {
+  if (typeof url === 'function') url = url();
+  if (typeof body === 'function') body = body();
   // keepalive: a draft sent as the page closes still arrives.
   const init = { method, headers: {}, keepalive: method !== 'GET' };
   // Every write is sent as JSON (the server refuses others), a DELETE without a body too.
@@ -51,7 +57,11 @@ async function request(method, url, body) {
   }
   if (app.serverDown) serverBack();
   const data = await res.json().catch(() => ({}));
-  if (!res.ok) throw new Error(data.error || `${method} ${url}: HTTP ${res.status}`);
+  if (!res.ok) {
+    const error = new Error(data.error || `${method} ${url}: HTTP ${res.status}`);
+    error.status = res.status;
+    throw error;
+  }
   return data;
 }
 
@@ -79,11 +89,21 @@ function serverBack() {
   app.serverDown = false;
   clearTimeout(app.retryTimer);
   $('server-down').hidden = true;
-  if (app.dirty) saveDraft();
+  // A Save that failed while the server was down is made now (unless the photo changed since).
+  if (app.pendingSave && app.index >= 0 && app.pendingSave === app.images[app.index].name) {
+    save();
+  } else if (app.dirty) {
+    saveDraft();
+  }
 }
 
-function queueWrite(method, url, body) {
-  const result = writeQueue.then(() => request(method, url, body));
+// `name`: the photo written; the answer's version of its points is kept before the next write
+// in the queue is sent (which sends it back).
+function queueWrite(method, url, body, name) {
+  const result = writeQueue.then(() => request(method, url, body)).then((data) => {
+    if (name && data.version) app.versions[name] = data.version;
+    return data;
+  });
   writeQueue = result.catch(() => {});
   return result;
 }
@@ -106,6 +126,7 @@ function remember() {
 function changed() {
   app.dirty = true;
   app.edited = true;
+  app.pendingSave = null;  // changed after a failed Save: the next Save is the person's
   clearTimeout(app.draftTimer);
   app.draftTimer = setTimeout(saveDraft, DRAFT_DELAY_MS);
   render();
@@ -177,7 +198,13 @@ async function revertToSaved() {
   const name = app.images[app.index].name;
   clearTimeout(app.draftTimer);
   await writeQueue;
-  const data = await queueWrite('DELETE', `/api/draft/${enc(name)}`, undefined);
+  let data;
+  try {
+    data = await queueWrite('DELETE', () => `/api/draft/${enc(name)}?version=${enc(app.versions[name] || '')}`, undefined, name);
+  } catch (e) {
+    if (e.status === 409) return showConflict(name);
+    throw e;
+  }
   remember();
   app.points = data.points;
   app.fixed.clear();
@@ -264,7 +291,9 @@ async function propose(body, quiet = false) {
   status('Fitting the model...');
   const data = await request('POST', `/api/fit/${enc(name)}`, body);
   if (app.images[app.index].name !== name) return;
-  remember();
+  // An opening proposal is where the photo starts, not a change: nothing to undo yet, and
+  // undoing a later change comes back to it.
+  if (!quiet) remember();
   app.points = data.points.map((p, i) => (app.fixed.has(i) && body.fixed ? app.points[i] : p));
   app.current = 0;
   app.proposal = { photos: data.model.photos, source: data.model.source, residual: data.residual,
@@ -328,14 +357,44 @@ function renderModel() {
 
 // ---- saving ------------------------------------------------------------------------------
 
+// A write's body with the version of the photo's points the page last saw, read as the write
+// is sent (an earlier write in the queue may have changed it).
+const versioned = (name, points) => () => ({ points, version: app.versions[name] });
+
 function saveDraft() {
   clearTimeout(app.draftTimer);
-  if (!app.dirty || app.index < 0) return Promise.resolve();
+  if (!app.dirty || app.index < 0 || app.conflict) return Promise.resolve();
   const name = app.images[app.index].name;
   app.dirty = false;
-  return queueWrite('PUT', `/api/draft/${enc(name)}`, { points: app.points })
-    .then((data) => setState(name, data.state, data.state === 'partial' ? 'draft' : app.images[app.index]?.source))
-    .catch((e) => { app.dirty = true; status(`Draft not kept: ${e.message}`, true); });
+  return queueWrite('PUT', `/api/draft/${enc(name)}`, versioned(name, clone(app.points)), name)
+    .then((data) => {
+      setState(name, data.state, data.state === 'partial' ? 'draft' : app.images[app.index]?.source);
+    })
+    .catch((e) => {
+      app.dirty = true;
+      if (e.status === 409) showConflict(name);
+      else status(`Draft not kept: ${e.message}`, true);
+    });
+}
+
+// Another tab or program changed the photo's points since this page read them: nothing is
+// overwritten; the page says so and offers to reload them (Undo then still has this page's).
+function showConflict(name) {
+  app.conflict = { name };
+  $('conflict-text').textContent = `${name} was changed in another tab or program since this page read it. ` +
+    'Your change is not saved, so as not to overwrite that one.';
+  $('conflict').hidden = false;
+  status(`Not saved: ${name} was changed elsewhere. Reload it to see that change.`, true);
+}
+
+async function reloadConflicted() {
+  const name = app.conflict && app.conflict.name;
+  app.conflict = null;
+  $('conflict').hidden = true;
+  const index = app.images.findIndex((i) => i.name === name);
+  if (index < 0) return;
+  if (index === app.index) Object.assign(app, { dirty: false, edited: false, pendingSave: null });
+  await openImage(index);
 }
 
 async function save() {
@@ -344,10 +403,12 @@ async function save() {
   if (placedCount() !== app.points.length) {
     return status(`Place all ${app.points.length} points before saving (${placedCount()} so far).`, true);
   }
+  if (app.conflict) return showConflict(app.conflict.name);
   clearTimeout(app.draftTimer);
   app.dirty = false;
   try {
-    const data = await queueWrite('PUT', `/api/points/${enc(name)}`, { points: app.points });
+    const data = await queueWrite('PUT', `/api/points/${enc(name)}`, versioned(name, clone(app.points)), name);
+    app.pendingSave = null;
     app.edited = false;
     setState(name, data.state, 'pts');
     const saved = `Saved ${name.replace(/\.[^.]+$/, '')}.pts` +
@@ -367,6 +428,13 @@ async function save() {
     status(`${saved} Every photo is done.`);
   } catch (e) {
     app.dirty = true;
+    if (e.status === 409) return showConflict(name);
+    if (app.serverDown) {
+      // Kept, and made as soon as the server answers again (serverBack).
+      app.pendingSave = name;
+      $('server-down').textContent = `${DOWN_TEXT} Your Save of ${name} is made as soon as it is back.`;
+      return status(`Not saved yet: the server is not running. ${name} is saved as soon as it is back.`, true);
+    }
     status(`Not saved: ${e.message}`, true);
   }
 }
@@ -394,7 +462,8 @@ async function openImage(index) {
   });
   const kept = app.history[name] || { undo: [], redo: [] };
   Object.assign(app, { index, width: data.width, height: data.height, undo: kept.undo, redo: kept.redo, dirty: false,
-    edited: data.source === 'draft', proposal: null, fixed: new Set() });
+    edited: data.source === 'draft', proposal: null, fixed: new Set(), lastClick: null });
+  app.versions[name] = data.version;
   app.points = data.points;
   app.current = firstCurrent();
   photo.width = app.width;
@@ -406,7 +475,9 @@ async function openImage(index) {
   fitView();
   renderList();
   const from = { draft: 'the unsaved draft', pts: 'its .pts file', asf: 'its .asf file' }[data.source];
-  status((from ? `${name}: points from ${from}.` : `${name}: no points yet.`) + (data.note ? ` ${data.note}` : ''),
+  const start = `Click on the photo to place the points one after another, starting with 1: ${app.template.points[0]} ` +
+    '(red in the diagram). Press ? for the keys.';
+  status((from ? `${name}: points from ${from}.` : `${name}: no points yet. ${start}`) + (data.note ? ` ${data.note}` : ''),
     Boolean(data.note));
   app.hasSaved = data.has_saved;
   // An unmarked photo opens with the model's proposal.
@@ -472,19 +543,46 @@ function toImage(clientX, clientY) {
 
 // ---- pointer gestures --------------------------------------------------------------------
 
+// The placed dots within DOT_HIT_PX screen pixels of a pointer, by index (several when
+// landmarks coincide, as the inner lips of a closed mouth do).
+function dotsAt(clientX, clientY) {
+  const r = $('photo').getBoundingClientRect();
+  const perPixel = r.width / app.width;  // screen pixels per image pixel
+  const [x, y] = toImage(clientX, clientY);
+  const under = [];
+  app.points.forEach((p, i) => {
+    if (p && Math.hypot(p[0] - x, p[1] - y) * perPixel <= DOT_HIT_PX) under.push(i);
+  });
+  return under;
+}
+
+// Which of the dots under a press it takes: the current point when it is one of them (so a
+// point picked by clicking again is the one dragged next), else the nearest.
+function pickDot(under, clientX, clientY) {
+  if (under.includes(app.current)) return app.current;
+  const [x, y] = toImage(clientX, clientY);
+  const off = (i) => Math.hypot(app.points[i][0] - x, app.points[i][1] - y);
+  return under.reduce((best, i) => (off(i) < off(best) ? i : best));
+}
+
 function onPointerDown(e) {
   if (app.index < 0 || e.button > 1) return;
+  // The boxes over the photo (help, a conflict's Reload) take their own clicks.
+  if (e.target.closest && e.target.closest('#help, #conflict')) return;
   // No text selection or native drag may start: the browser would cancel the pointer stream.
   e.preventDefault();
   const stage = $('stage');
   stage.setPointerCapture(e.pointerId);
-  const index = e.target.dataset && e.target.dataset.index;
-  if (index !== undefined && e.button === 0 && !app.boxMode) {
-    // A press on a dot only grabs it once the pointer moves: a click there still places the
-    // current point (two landmarks can lie closer than a dot is wide).
-    const i = Number(index);
-    app.gesture = { kind: 'grab', i, x: e.clientX, y: e.clientY, start: app.points[i].slice(), before: clone(app.points),
-      group: e.shiftKey ? groupOf(i) : null, moved: false };
+  // Alt+click places the current point even on a dot (a landmark on top of another).
+  const under = e.button === 0 && !app.boxMode && !e.altKey ? dotsAt(e.clientX, e.clientY) : [];
+  if (under.length) {
+    // A press on a dot takes that dot at once: however small the drag, it moves that dot and
+    // no other (it used to count as a click below 4 pixels and move the current point there).
+    const i = pickDot(under, e.clientX, e.clientY);
+    app.gesture = { kind: 'grab', i, under, wasCurrent: i === app.current, x: e.clientX, y: e.clientY,
+      start: app.points[i].slice(), before: clone(app.points), group: e.shiftKey ? groupOf(i) : null };
+    app.current = i;
+    render();
   } else if (app.boxMode && e.button === 0) {
     const [x, y] = toImage(e.clientX, e.clientY);
     app.gesture = { kind: 'box', x0: x, y0: y, x1: x, y1: y };
@@ -497,11 +595,6 @@ function onPointerMove(e) {
   const g = app.gesture;
   if (!g) return;
   if (g.kind === 'grab') {
-    if (!g.moved && Math.hypot(e.clientX - g.x, e.clientY - g.y) <= CLICK_SLOP_PX) return;
-    if (!g.moved) {
-      g.moved = true;
-      app.current = g.i;
-    }
     const r = $('photo').getBoundingClientRect();
     const dx = ((e.clientX - g.x) * app.width) / r.width, dy = ((e.clientY - g.y) * app.height) / r.height;
     if (g.group) moveGroup(g.group, g.before, dx, dy);
@@ -518,22 +611,31 @@ function onPointerMove(e) {
   }
 }
 
+// A click on a dot selects it; a click again on the current one selects the next dot under the
+// pointer, so coincident points can all be reached on the photo.
+function clickedDot(g) {
+  if (g.wasCurrent && g.under.length > 1) app.current = g.under[(g.under.indexOf(g.i) + 1) % g.under.length];
+  render();
+  const n = app.current + 1;
+  const others = g.under.length > 1 ? ` (${g.under.length} points here: click again for the next)` : '';
+  status(`Point ${n}: ${app.template.points[app.current]} selected${others}. Drag it, or move it with the arrows.`);
+}
+
 function onPointerUp(e) {
   const g = app.gesture;
   app.gesture = null;
   $('stage').classList.remove('panning');
   if (!g) return;
-  if (g.kind === 'grab' && g.moved) {
+  if (g.kind === 'grab') {
     const p = app.points[g.i];
     if (p[0] !== g.start[0] || p[1] !== g.start[1]) {
       app.undo.push(g.before);
       app.redo = [];
       for (const k of g.group || [g.i]) app.fixed.add(k);
       changed();
+    } else {
+      clickedDot(g);
     }
-  } else if (g.kind === 'grab') {
-    const [x, y] = toImage(e.clientX, e.clientY);
-    placeCurrent(x, y);
   } else if (g.kind === 'box') {
     setBoxMode(false);
     fitToBox(g.x0, g.y0, g.x1, g.y1);
@@ -553,7 +655,15 @@ function setBoxMode(on) {
 
 // ---- keys --------------------------------------------------------------------------------
 
+function toggleHelp(show = $('help').hidden) {
+  $('help').hidden = !show;
+}
+
 function onKey(e) {
+  if (e.key === '?' || (e.key === 'Escape' && !$('help').hidden)) {
+    e.preventDefault();
+    return toggleHelp(e.key === '?' ? undefined : false);
+  }
   if (app.index < 0) return;
   // Keys typed into the photo list or a button are theirs (Enter, Space).
   if ((e.key === 'Enter' || e.key === ' ') && e.target !== document.body) return;
@@ -629,18 +739,31 @@ function renderOverlay() {
   svg.replaceChildren();
   const unit = 1 / app.view.s;  // one screen pixel in image pixels
   drawStructure(svg, app.points, 1.2 * unit);
-  app.points.forEach((p, i) => {
-    if (!p) return;
+  // The current point is drawn last, so that it is the one seen where dots coincide, and
+  // labelled with its number.
+  const order = app.points.map((_, i) => i).filter((i) => i !== app.current).concat([app.current]);
+  for (const i of order) {
+    const p = app.points[i];
+    if (!p) continue;
     const c = el('circle', { cx: p[0], cy: p[1], r: (i === app.current ? 5 : 4) * unit, 'stroke-width': unit,
       class: i === app.current ? 'current' : '', 'data-index': i }, svg);
-    el('title', {}, c).textContent = `${i + 1}: ${app.template.points[i]}`;
-  });
+    el('title', {}, c).textContent = pointLabel(i);
+  }
+  const cur = app.points[app.current];
+  if (cur) {
+    el('text', { x: cur[0] + 7 * unit, y: cur[1] - 6 * unit, 'font-size': 13 * unit, 'stroke-width': 3 * unit,
+      class: 'current-label' }, svg).textContent = String(app.current + 1);
+  }
   const g = app.gesture;
   if (g && g.kind === 'box') {
     el('rect', { x: Math.min(g.x0, g.x1), y: Math.min(g.y0, g.y1), width: Math.abs(g.x1 - g.x0),
       height: Math.abs(g.y1 - g.y0), class: 'box', 'stroke-width': 1.5 * unit }, svg);
   }
 }
+
+// Points are numbered from 1 on the page, as in the iBUG charts: point k is the k-th line of the
+// .pts file (the server's API counts from 0).
+const pointLabel = (i) => `${i + 1}: ${app.template.points[i]}`;
 
 // The template's mean shape in a 200x200 box (or points on a circle when it has none).
 function diagramShape() {
@@ -658,7 +781,7 @@ function renderDiagram() {
   shape.forEach((p, i) => {
     const c = el('circle', { cx: p[0], cy: p[1], r: i === app.current ? 4.5 : 2.6, 'data-point': i,
       class: [app.points[i] ? 'placed' : '', i === app.current ? 'current' : ''].join(' ') }, svg);
-    el('title', {}, c).textContent = `${i}: ${app.template.points[i]}`;
+    el('title', {}, c).textContent = pointLabel(i);
   });
   const done = placedCount();
   const n = app.points.length;
@@ -754,6 +877,8 @@ function wire() {
   on('btn-revert', revertToSaved);
   on('btn-group-smaller', () => scaleGroup(1 / 1.05));
   on('btn-group-larger', () => scaleGroup(1.05));
+  on('btn-help', () => toggleHelp());
+  on('btn-reload', reloadConflicted);
   window.addEventListener('resize', () => app.index >= 0 && fitView());
   window.addEventListener('beforeunload', (e) => {
     saveDraft();
@@ -768,14 +893,15 @@ function wire() {
 async function start() {
   wire();
   app.template = await request('GET', '/api/template');
-  $('template-name').textContent = `template ${app.template.name}: ${app.template.points.length} points` +
-    (app.template.mean_shape ? `, start shape from the ${app.template.start_shape_source}` : '');
+  $('template-name').textContent = `template ${app.template.name}: points 1-${app.template.points.length} ` +
+    '(.pts order)' + (app.template.mean_shape ? `, start shape from the ${app.template.start_shape_source}` : '');
   await refreshModel();
   await loadImages();
 }
 
 // For tests and the console: a copy of the points and the current point.
 window.annotateState = () => ({ name: app.images[app.index]?.name, points: clone(app.points), current: app.current,
-  scale: app.view.s, proposal: app.proposal, edited: app.edited, serverDown: app.serverDown });
+  scale: app.view.s, proposal: app.proposal, edited: app.edited, serverDown: app.serverDown,
+  pendingSave: app.pendingSave, conflict: app.conflict });
 
 start().catch((e) => status(e.message, true));
