@@ -1,6 +1,7 @@
 #include "aam_model.h"
 
 #include "aamrt/crc32.h"
+#include "aamrt/format.h"
 #include "error.h"
 #include "file_io.h"
 #include "frame_limits.h"
@@ -9,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -109,14 +111,26 @@ struct Record {
     const std::uint8_t* data;
 };
 
+// What a model file's first bytes say against it, or nothing: an exported device model gets
+// told apart from a file that is no model at all, since the two are easy to mix up.
+void checkModelMagic(const std::string& path, const std::uint8_t* head, std::size_t size)
+{
+    namespace q = aamrt::format;
+    if (size >= sizeof q::kMagic && std::memcmp(head, q::kMagic, sizeof q::kMagic) == 0)
+        failAt(path, 0, "this is an exported device model (.aamq); give the trainer's .aam");
+    if (size < sizeof kMagic || std::memcmp(head, kMagic, sizeof kMagic) != 0)
+        failAt(path, 0, "not an aam model file (no AAMMODEL header)");
+}
+
 class Reader {
 public:
     Reader(std::string path, const std::vector<std::uint8_t>& bytes) : path_(std::move(path)), bytes_(bytes) {}
 
     void parse()
     {
-        if (bytes_.size() < sizeof kMagic + 12 || std::memcmp(bytes_.data(), kMagic, sizeof kMagic) != 0)
-            failAt(path_, 0, "not an aam model file (no AAMMODEL header)");
+        checkModelMagic(path_, bytes_.data(), bytes_.size());
+        if (bytes_.size() < sizeof kMagic + 12)
+            failAt(path_, 0, "truncated: shorter than a model file's header");
         std::uint32_t stored_crc;
         std::memcpy(&stored_crc, bytes_.data() + bytes_.size() - 4, 4);
         if (aamrt::crc32(bytes_.data(), bytes_.size() - 4) != stored_crc)
@@ -325,6 +339,12 @@ void saveModel(const std::string& path, const AamModel& model)
 
 AamModel loadModel(const std::string& path)
 {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        failAt(path, 0, "is a folder, not a model file");
+    // The header first: a large file that is no model (1 GB of zeros) is refused before it is read.
+    const std::vector<std::uint8_t> head = readFileBytes(path, sizeof kMagic);
+    checkModelMagic(path, head.data(), head.size());
     return parseModel(readFileBytes(path), path);
 }
 

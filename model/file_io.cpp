@@ -3,7 +3,9 @@
 #include "error.h"
 #include "output_file.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -14,12 +16,25 @@
 
 namespace aam {
 
-std::vector<std::uint8_t> readFileBytes(const std::string& path)
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes)
 {
+    std::error_code ec;
+    // A folder opens as a stream and fails at the first read with a message naming no file.
+    if (std::filesystem::is_directory(path, ec))
+        failAt(path, 0, "is a folder, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in)
         failAt(path, 0, std::string("cannot open: ") + std::strerror(errno));
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<std::uint8_t> bytes;
+    // A regular file's size is the buffer's at once; a pipe's grows as it comes.
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec)
+        bytes.reserve(std::size_t(std::min<std::uintmax_t>(size, max_bytes)));
+    char chunk[1 << 16];
+    while (bytes.size() < max_bytes && in) {
+        in.read(chunk, std::streamsize(std::min(sizeof chunk, max_bytes - bytes.size())));
+        bytes.insert(bytes.end(), chunk, chunk + in.gcount());
+    }
     if (in.bad())
         failAt(path, 0, "read error");
     return bytes;

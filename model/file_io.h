@@ -7,7 +7,8 @@
 
 namespace aam {
 
-std::vector<std::uint8_t> readFileBytes(const std::string& path);
+// At most `max_bytes` of the file (all of it by default). A folder is refused by name.
+std::vector<std::uint8_t> readFileBytes(const std::string& path, std::size_t max_bytes = SIZE_MAX);
 std::string readFileText(const std::string& path);
 
 // Writes bytes to `path` with the programs' one output writer (output/output_file.h): a regular

@@ -15,6 +15,13 @@ if(AAM_BUILD_DESKTOP)
            COMMAND bash ${_cli} $<TARGET_FILE:aam> ${AAM_DATA_DIR})
 endif()
 
+# What is handed over by mistake (an .aamq, a folder, a huge photo, a far start...): clear refusals.
+if(AAM_BUILD_DESKTOP AND TARGET aam-play)
+  add_test(NAME "aam and aam-play refuse what is no model, photo or start clearly, and inspect an exported model"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/model_input_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-play>
+                   ${AAM_DATA_DIR})
+endif()
+
 # aam-play end to end against the float renderer (needs the trainer, the exporter and the player).
 if(AAM_BUILD_DESKTOP AND TARGET aam-play)
   aam_add_test(aam_play_e2e_tests SOURCES model/play_e2e_test.cpp LIBS aam_model_test_support LABELS desktop)

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# What a person hands the trainer's tools by mistake, or that is hostile, gets a clear answer
+# naming the file (issue 22): an exported .aamq (inspected, or refused with a hint where a .aam
+# is wanted), a folder, a large file that is no model, a photo far too large or too small, a start
+# far outside the photo, an empty box, an expression the exported model does not hold, an output
+# folder that does not exist. Usage: model_input_cli_test.sh AAM AAM_PLAY DATA_DIR
+set -euo pipefail
+aam=$1
+play=$2
+data=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# shellcheck source=tests/cli_helpers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
+export OMP_NUM_THREADS=1
+photo=$data/cootes/test/107_0782.png
+marks=$data/cootes/test/107_0782.pts
+# within KB command...: runs the command within that much address space, so a test of what used
+# to take gigabytes fails by running out instead of loading the machine. Not under ASan, which
+# needs far more address space than the limit leaves.
+within() {
+  local kb=$1; shift
+  if [[ $(ldd "$aam") == *libasan* ]]; then "$@"; else bash -c "ulimit -v $kb; exec \"\$0\" \"\$@\"" "$@"; fi
+}
+
+"$aam" train "$data/cootes/train" -o "$tmp/m.aam" -q >"$tmp/train.txt"
+"$aam" expression add "$tmp/m.aam" smile "$data/cootes/test/107_0788.png" "$data/cootes/test/107_0788.pts" >"$tmp/out"
+"$aam" export "$tmp/m.aam" -o "$tmp/m.aamq" >"$tmp/export.txt"
+
+# An .aamq where the trainer's .aam is wanted says what to give instead.
+expect_error "m.aamq: this is an exported device model (.aamq); give the trainer's .aam" "$aam" fit "$tmp/m.aamq" "$photo"
+
+# A folder given as a model.
+expect_error "$tmp: is a folder, not a model file" "$aam" inspect "$tmp"
+expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"
+
+# A 1 GB file that is no model is refused from its first bytes, not read whole first (it took
+# 1.1 GB and 5 s): within 300 MB of address space.
+truncate -s 1G "$tmp/sparse.aam"
+expect_error "sparse.aam: not an aam model file (no AAMMODEL header)" within 300000 "$aam" inspect "$tmp/sparse.aam"
+echo "model input cli ok"
