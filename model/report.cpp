@@ -1,5 +1,7 @@
 #include "report.h"
 
+#include "aamrt/avatar_stream.h"
+
 #include <cstdio>
 #include <sstream>
 
@@ -66,6 +68,20 @@ const char* samplingName(const AamModel& model)
 
 }  // namespace
 
+std::uint32_t streamFingerprint(const AamModel& model)
+{
+    const Vec sd = model.appearanceSd();
+    std::vector<float> mode_sd(sd.data(), sd.data() + sd.size());
+    return aamrt::modelFingerprint(mode_sd.data(), int(mode_sd.size()));
+}
+
+std::string hex8(std::uint32_t value)
+{
+    char text[9];
+    std::snprintf(text, sizeof text, "%08x", unsigned(value));
+    return text;
+}
+
 nlohmann::json modelSummaryJson(const AamModel& model)
 {
     return {{"format_version", AamModel::kFormatVersion},
@@ -84,6 +100,7 @@ nlohmann::json modelSummaryJson(const AamModel& model)
             {"alpha", model.alpha},
             {"beta", model.beta},
             {"appearance_sd", toList(model.appearanceSd())},
+            {"fingerprint", hex8(streamFingerprint(model))},
             {"training_images", model.training_params.size()},
             {"expressions", [&] {
                  std::vector<std::string> names;
@@ -111,6 +128,7 @@ std::string modelSummary(const AamModel& model)
         << " named expressions";
     for (const auto& e : model.expressions)
         out << " " << e.name;
+    out << "\n  fingerprint " << hex8(streamFingerprint(model)) << " (its avatar streams and exported .aamq carry it)";
     out << "\n  appearance sd:";
     Vec sd = model.appearanceSd();
     for (Eigen::Index k = 0; k < sd.size(); ++k)

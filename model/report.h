@@ -5,6 +5,7 @@
 #include "aam_model.h"
 #include "trainer.h"
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -14,6 +15,12 @@ nlohmann::json reportJson(const AamModel& model, const TrainOptions& options, co
 
 // A readable summary with the three mode tables.
 std::string reportTable(const AamModel& model, const TrainReport& report);
+
+// The avatar stream's model id of this model (aamrt::modelFingerprint of its appearance sds as
+// float): the same as its exported .aamq's, so `aam inspect` shows which files belong together.
+std::uint32_t streamFingerprint(const AamModel& model);
+// A 32-bit value as eight hex digits, as the fingerprint is shown.
+std::string hex8(std::uint32_t value);
 
 // `aam inspect`: what a model file holds.
 nlohmann::json modelSummaryJson(const AamModel& model);

@@ -2,7 +2,8 @@
 # libraries (e.g. the annotator) adds them in its own tools/aam_<part>.cmake.
 if(AAM_BUILD_DESKTOP)
   file(GLOB AAM_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/aam_cmd_*.cpp)
-  add_executable(aam aam_main.cpp ${AAM_COMMAND_SOURCES})
+  # aamq_file: `aam inspect` reads exported models as the device programs do.
+  add_executable(aam aam_main.cpp ${AAM_COMMAND_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/stream/aamq_file.cpp)
   target_include_directories(aam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(aam PRIVATE aam_model CLI11::CLI11)
   install(TARGETS aam RUNTIME DESTINATION bin)

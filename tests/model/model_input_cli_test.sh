@@ -27,6 +27,25 @@ within() {
 "$aam" expression add "$tmp/m.aam" smile "$data/cootes/test/107_0788.png" "$data/cootes/test/107_0788.pts" >"$tmp/out"
 "$aam" export "$tmp/m.aam" -o "$tmp/m.aamq" >"$tmp/export.txt"
 
+# aam inspect reads an exported model too: modes, sizes, expressions, fingerprint, and as JSON.
+"$aam" inspect "$tmp/m.aamq" >"$tmp/inspect.txt" || fail "aam inspect refused the .aamq: $(cat "$tmp/inspect.txt")"
+for want in "exported device model (.aamq)" "appearance modes" "reference frame" "1 named expressions smile" \
+            "fingerprint"; do
+  grep -qF "$want" "$tmp/inspect.txt" || { cat "$tmp/inspect.txt" >&2; fail "inspect of the .aamq lacks '$want'"; }
+done
+"$aam" inspect --json "$tmp/m.aamq" >"$tmp/q.json"
+"$aam" inspect --json "$tmp/m.aam" >"$tmp/m.json"
+grep -q '"kind": "aamq"' "$tmp/q.json" || fail "inspect --json of the .aamq: $(cat "$tmp/q.json")"
+grep -q '"kind": "aam"' "$tmp/m.json" || fail "inspect --json of the .aam: $(cat "$tmp/m.json")"
+modes() { sed -n 's/.*"appearance_modes": \([0-9]*\).*/\1/p' "$1"; }
+fingerprint() { sed -n 's/.*"fingerprint": "\([0-9a-f]*\)".*/\1/p' "$1"; }
+[ -n "$(modes "$tmp/q.json")" ] && [ "$(modes "$tmp/q.json")" = "$(modes "$tmp/m.json")" ] ||
+  fail "the .aamq and its .aam do not report the same appearance modes"
+# The fingerprint shows which exported model belongs to which trained one (and to their streams).
+[ -n "$(fingerprint "$tmp/q.json")" ] && [ "$(fingerprint "$tmp/q.json")" = "$(fingerprint "$tmp/m.json")" ] ||
+  fail "the .aamq's fingerprint is not its .aam's: $(fingerprint "$tmp/q.json") vs $(fingerprint "$tmp/m.json")"
+grep -q '"smile"' "$tmp/q.json" || fail "inspect --json of the .aamq lacks its expression"
+
 # An .aamq where the trainer's .aam is wanted says what to give instead.
 expect_error "m.aamq: this is an exported device model (.aamq); give the trainer's .aam" "$aam" fit "$tmp/m.aamq" "$photo"
 
