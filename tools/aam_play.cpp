@@ -273,6 +273,17 @@ LineKind parseNumbers(char* p, int modes, float* c, int& count, bool& non_finite
     }
 }
 
+// What to say when a name is not among the model's expressions. The usual cause: an expression
+// added to the .aam (`aam expression add`) after this .aamq was exported from it.
+std::string expressionHintFor(const aamrt::Model& model)
+{
+    std::string names;
+    for (int e = 0; e < model.expressionCount(); ++e)
+        names += std::string(e ? ", " : "") + model.expressionName(e);
+    return (names.empty() ? std::string("the .aamq holds no expressions") : "the .aamq holds expressions " + names) +
+           "; after `aam expression add`, export the model again";
+}
+
 // Parses "c1 c2, c3" into c (count values) or an expression name. Fills `message` on error.
 LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, bool& non_finite, char* message,
                    std::size_t message_size)
@@ -290,7 +301,8 @@ LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, 
     *end = 0;
     const int e = model.findExpression(p);
     if (e < 0) {
-        std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model", p);
+        std::snprintf(message, message_size, "'%.40s' is neither a number nor an expression of the model (%s)", p,
+                      expressionHintFor(model).c_str());
         return LineKind::Error;
     }
     model.expressionParams(e, c);
@@ -412,7 +424,7 @@ int runBatch(const Options& o, int fps, Runtime& rt)
     }
 
     static char line[1 << 16];
-    char message[256];
+    char message[1024];  // room for the model's expression names
     long line_number = 0, frames = 0;
     int status = 0;
     bool warned_non_finite = false;
@@ -528,7 +540,10 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
 // named expressions the trainer stored.
 class ModelParameters final : public aam::player::ParameterSpace {
 public:
-    ModelParameters(const aamrt::Model& model, float clamp_sd) : model_(model), clamp_sd_(clamp_sd) {}
+    ModelParameters(const aamrt::Model& model, float clamp_sd)
+        : model_(model), clamp_sd_(clamp_sd), hint_(expressionHintFor(model))
+    {
+    }
     int dimension() const override { return model_.modeCount(); }
     float limit(int i) const override { return clamp_sd_ * model_.modeSd(i); }
     bool expression(const char* name, float* c) const override
@@ -539,10 +554,12 @@ public:
         model_.expressionParams(e, c);
         return true;
     }
+    const char* unknownExpressionHint() const override { return hint_.c_str(); }
 
 private:
     const aamrt::Model& model_;
     float clamp_sd_;
+    std::string hint_;
 };
 
 // Live mode: the player library drives c, paces frames and shows them on the display.

@@ -49,6 +49,16 @@ grep -q '"smile"' "$tmp/q.json" || fail "inspect --json of the .aamq lacks its e
 # An .aamq where the trainer's .aam is wanted says what to give instead.
 expect_error "m.aamq: this is an exported device model (.aamq); give the trainer's .aam" "$aam" fit "$tmp/m.aamq" "$photo"
 
+# An expression added after the export: aam-play says the .aamq must be exported again.
+"$aam" expression add "$tmp/m.aam" talk "$data/cootes/test/107_0794.png" "$data/cootes/test/107_0794.pts" >"$tmp/out"
+hint="the .aamq holds expressions smile; after \`aam expression add\`, export the model again"
+printf 'smile\ntalk\n' >"$tmp/lines.txt"
+expect_error "'talk' is neither a number nor an expression of the model ($hint)" \
+  "$play" --model "$tmp/m.aamq" --params-file "$tmp/lines.txt" --size 64x64 -o "$tmp/lines.y4m"
+printf '0 smile\n1 talk 0.5\n' >"$tmp/talk.script"
+expect_error "talk.script:2: unknown expression 'talk': $hint" \
+  "$play" --model "$tmp/m.aamq" --script "$tmp/talk.script" --frames 2 --size 64x64 -o "$tmp/script.y4m"
+
 # A folder given as a model.
 expect_error "$tmp: is a folder, not a model file" "$aam" inspect "$tmp"
 expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"

@@ -25,9 +25,10 @@ const char* faultName(Fault fault)
 void FaultCounter::record(Fault fault, const char* source, const char* detail)
 {
     uint64_t& n = counts_[int(fault)];
+    const char* hint = fault == Fault::UnknownExpression ? unknown_expression_hint_ : "";
     if (n++ == 0 && log_)
-        std::fprintf(log_, "aam-play: %s: %s (%s); skipped, further ones are only counted\n", source,
-                     faultName(fault), detail);
+        std::fprintf(log_, "aam-play: %s: %s (%s)%s%s; skipped, further ones are only counted\n", source,
+                     faultName(fault), detail, *hint ? ": " : "", hint);
 }
 
 uint64_t FaultCounter::total() const

@@ -33,9 +33,13 @@ public:
     void record(Fault fault, const char* source, const char* detail);
     uint64_t count(Fault fault) const { return counts_[int(fault)]; }
     uint64_t total() const;
+    // Said after the first unknown expression's line (ParameterSpace::unknownExpressionHint); kept
+    // as a pointer: it must outlive the counter.
+    void setUnknownExpressionHint(const char* hint) { unknown_expression_hint_ = hint ? hint : ""; }
 
 private:
     std::FILE* log_;
+    const char* unknown_expression_hint_ = "";
     uint64_t counts_[int(Fault::Count)] = {};
 };
 

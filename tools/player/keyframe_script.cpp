@@ -152,8 +152,11 @@ int KeyframeScript::parse(const char* text, size_t size, const char* name, const
                 lineEnd = trimEnd(target, lastToken);
         }
         TextParse parsed = parseTargetText(target, lineEnd, space, c);
-        if (parsed.result == TextResult::Fault)
-            return diag.failAt(-EINVAL, name, lineNumber, "%s %s", faultName(parsed.fault), parsed.detail);
+        if (parsed.result == TextResult::Fault) {
+            const char* hint = parsed.fault == Fault::UnknownExpression ? space.unknownExpressionHint() : "";
+            return diag.failAt(-EINVAL, name, lineNumber, "%s %s%s%s", faultName(parsed.fault), parsed.detail,
+                               *hint ? ": " : "", hint);
+        }
         times_.push_back(time);
         modes_.push_back(segment);
         values_.insert(values_.end(), c, c + dimension_);

@@ -21,6 +21,9 @@ public:
     // Copies the expression's c (dimension() values) into c; false when unknown. "neutral" need
     // not be stored: the player treats it as all zeros unless the model has its own.
     virtual bool expression(const char* name, float* c) const = 0;
+    // What helps a person whose expression name is unknown (the names there are, how to get a new
+    // one in), said after "unknown expression 'NAME'"; "" when there is nothing to add.
+    virtual const char* unknownExpressionHint() const { return ""; }
 };
 
 class ExpressionTable final : public ParameterSpace {

@@ -30,6 +30,7 @@ int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diag
     space_ = &space;
     log_ = log;
     faults_ = FaultCounter(log);
+    faults_.setUnknownExpressionHint(space.unknownExpressionHint());
     if (space.dimension() < 1 || space.dimension() > kMaxParams)
         return diag.fail(-EINVAL, "model has %d parameters (1..%d supported)", space.dimension(), kMaxParams);
 
