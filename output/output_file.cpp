@@ -110,6 +110,8 @@ bool OutputFile::open(const char* path)
                 return fail("is a folder, not a file", 0);
             if (!S_ISREG(st.st_mode))
                 return fail("is neither a regular file, a character device nor a FIFO (not written)", 0);
+        } else if (errno == ENOTDIR) {  // a file where its folder should be
+            return failToCreate(errno, path, folderLength(path));
         } else if (errno != ENOENT) {
             return fail("cannot look at the output", errno);
         }
@@ -147,7 +149,7 @@ bool OutputFile::openReplace(int existingMode)
     if (fd_ < 0) {
         const int err = errno;
         temp_[0] = 0;
-        return fail("cannot create a temporary beside it", err);
+        return failToCreate(err, target_, folder);
     }
     // A replaced file keeps its permissions (the umask applied to the new one only).
     if (existingMode >= 0 && fchmod(fd_, mode_t(existingMode)) != 0) {
@@ -156,6 +158,20 @@ bool OutputFile::openReplace(int existingMode)
         return fail("cannot keep the file's permissions", err);
     }
     return true;
+}
+
+// Why the temporary could not be made, in the words a person needs: a folder that is missing
+// or is not one is named as such (its temporary is only how the file is written).
+bool OutputFile::failToCreate(int err, const char* path, std::size_t folder)
+{
+    if (err != ENOENT && err != ENOTDIR)
+        return fail("cannot create a temporary beside it", err);
+    char what[PATH_MAX + 64];
+    const char* name = folder ? path : ".";
+    const int length = folder > 1 ? int(folder - 1) : 1;  // without its last slash, but "/" stays
+    std::snprintf(what, sizeof what, err == ENOENT ? "the folder %.*s does not exist" : "%.*s is not a folder",
+                  length, name);
+    return fail(what, 0);
 }
 
 bool OutputFile::openThrough()

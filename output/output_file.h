@@ -58,6 +58,7 @@ private:
     bool fail(const char* what, int err);
     bool openReplace(int existingMode);
     bool openThrough();
+    bool failToCreate(int err, const char* path, std::size_t folder);
     void closeFd();
 
     int fd_ = -1;

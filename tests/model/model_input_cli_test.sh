@@ -59,6 +59,10 @@ printf '0 smile\n1 talk 0.5\n' >"$tmp/talk.script"
 expect_error "talk.script:2: unknown expression 'talk': $hint" \
   "$play" --model "$tmp/m.aamq" --script "$tmp/talk.script" --frames 2 --size 64x64 -o "$tmp/script.y4m"
 
+# An output in a folder that does not exist is named as such (not "a temporary beside it").
+expect_error "$tmp/sub/dir/x.aamq: the folder $tmp/sub/dir does not exist" \
+  "$aam" export "$tmp/m.aam" -o "$tmp/sub/dir/x.aamq"
+
 # A folder given as a model.
 expect_error "$tmp: is a folder, not a model file" "$aam" inspect "$tmp"
 expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"

@@ -192,8 +192,13 @@ TEST_CASE("output file: a folder is refused and a missing folder named", "[outpu
     CHECK(std::string(out.error()).find("is a folder") != std::string::npos);
     const fs::path missing = t.path / "no-such-folder" / "x.bin";
     CHECK_FALSE(out.open(missing.c_str()));
-    CHECK(std::string(out.error()).find(missing.string()) != std::string::npos);
-    CHECK(std::string(out.error()).find("No such file or directory") != std::string::npos);
+    CHECK(std::string(out.error()) ==
+          missing.string() + ": the folder " + (t.path / "no-such-folder").string() + " does not exist");
+    // A file where a folder should be is named too, not its temporary.
+    { std::ofstream(t.path / "a-file") << "x"; }
+    const fs::path under_file = t.path / "a-file" / "x.bin";
+    CHECK_FALSE(out.open(under_file.c_str()));
+    CHECK(std::string(out.error()) == under_file.string() + ": " + (t.path / "a-file").string() + " is not a folder");
 }
 
 TEST_CASE("output file: truncate keeps only what was complete", "[output]")
