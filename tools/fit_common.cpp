@@ -55,6 +55,13 @@ Shape readStartPoints(const std::string& path, const AamModel& model, const cv::
     for (int k = 0; k < pointCount(s); ++k)
         if (!std::isfinite(s[2 * k]) || !std::isfinite(s[2 * k + 1]))
             failAt(path, 0, "point " + std::to_string(k + 1) + " is not a number");
+    for (int k = 0; k < pointCount(s); ++k)
+        if (!fit::withinStartReach(s.segment(2 * k, 2), photo.cols, photo.rows)) {
+            char where[200];
+            std::snprintf(where, sizeof where, "point %d (%g, %g) lies far outside the %dx%d photo", k + 1, s[2 * k],
+                          s[2 * k + 1], photo.cols, photo.rows);
+            failAt(path, 0, std::string(where) + " (a start must lie within the photo or its own size around it)");
+        }
     return s;
 }
 

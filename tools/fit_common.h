@@ -25,7 +25,8 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
 // the file when a photo is not marked with the model's points.
 fit::PointRegressor trainRefiner(const std::vector<AnnotatedImage>& marked, const AamModel& model);
 
-// A photo's start points (.pts or .asf), checked: the model's point count, finite values.
+// A photo's start points (.pts or .asf), checked: the model's point count, finite values, each
+// within the photo or its own size around it (fit::withinStartReach).
 Shape readStartPoints(const std::string& path, const AamModel& model, const cv::Mat& photo);
 
 // The photo with the fitted mesh drawn over it, beside the model's rebuild of the fit (RGB).

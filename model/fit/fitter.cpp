@@ -21,10 +21,12 @@ double msSince(Clock::time_point start)
 }
 
 // Bilinear read of a float image, coordinates clamped to the image (pixel centres at integers).
+// NaN (a warp of points beyond float range) reads the corner: std::clamp would pass it on to an
+// int conversion, which is undefined.
 inline void sampleClamped(const cv::Mat& image, int channels, float x, float y, float* out)
 {
-    x = std::clamp(x, 0.0f, float(image.cols - 1));
-    y = std::clamp(y, 0.0f, float(image.rows - 1));
+    x = x >= 0 ? std::min(x, float(image.cols - 1)) : 0.0f;
+    y = y >= 0 ? std::min(y, float(image.rows - 1)) : 0.0f;
     const int x0 = std::min(int(x), image.cols - 2 < 0 ? 0 : image.cols - 2);
     const int y0 = std::min(int(y), image.rows - 2 < 0 ? 0 : image.rows - 2);
     const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
@@ -309,6 +311,30 @@ ImagePyramid buildPyramid(const FitModel& fm, const cv::Mat& photo, const std::s
     return pyramid;
 }
 
+bool withinStartReach(const Shape& points, int width, int height)
+{
+    for (int k = 0; k < pointCount(points); ++k) {
+        const double x = points[2 * k], y = points[2 * k + 1];
+        if (!(x >= -width && x <= 2.0 * width && y >= -height && y <= 2.0 * height))
+            return false;
+    }
+    return true;
+}
+
+namespace {
+
+FitResult lostAtOnce(const char* reason, const Shape& points, Clock::time_point begin)
+{
+    FitResult result;
+    result.reason = reason;
+    result.points = points;
+    result.residual = std::numeric_limits<double>::infinity();
+    result.times.total = msSince(begin);
+    return result;
+}
+
+}  // namespace
+
 FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& start, const FitOptions& options)
 {
     const auto begin = Clock::now();
@@ -319,6 +345,8 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
         fail("the start shape has a coordinate that is not a number");
     if (pyramid.levels.empty())
         fail("fit: no image");
+    if (!withinStartReach(start, pyramid.width(), pyramid.height()))
+        return lostAtOnce("the start lies far outside the photo", start, begin);
     FitResult result;
     Shape points = nearestModelShape(fm, start);
     double residual = 0;

@@ -61,7 +61,12 @@ struct FitResult {
     FitTimes times;
 };
 
-// Fits from a starting shape (photo pixels).
+// Whether every point lies within the photo or its own size around it (the annotator's rule for
+// starts too): a start farther off is no start for this photo, only borders would be read.
+bool withinStartReach(const Shape& points, int width, int height);
+
+// Fits from a starting shape (photo pixels). A start with a coordinate that is not a number
+// throws; one beyond withinStartReach is judged lost at once.
 FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& start, const FitOptions& options = {});
 
 // The photo read at a level's reference pixels through the warp onto `points` (photo pixels),

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -241,7 +242,35 @@ TEST_CASE("fitting refuses what it cannot fit, naming the problem", "[fit]")
         CHECK_THROWS_WITH(fit::fitFrom(fm, pyramid, start.head(20)), Catch::Contains("10 points"));
         start[7] = std::nan("");
         CHECK_THROWS_WITH(fit::fitFrom(fm, pyramid, start), Catch::Contains("not a number"));
+        start[7] = std::numeric_limits<double>::infinity();
+        CHECK_THROWS_WITH(fit::fitFrom(fm, pyramid, start), Catch::Contains("not a number"));
     }
+}
+
+TEST_CASE("a start far outside the photo is lost at once whatever its size", "[fit]")
+{
+    // One point at 1e40 (beyond float range) used to crash the warp: its float map turned NaN,
+    // and NaN passed std::clamp into an int conversion.
+    const fit::FitModel& fm = fitModel(false);
+    const AnnotatedImage& a = test::cootesTest()[0];
+    const fit::ImagePyramid pyramid = fit::buildPyramid(fm, loadImage(a.image_path, 1));
+    for (const double far : {1e40, -1e40, 1e30, 1e6, std::numeric_limits<double>::max()}) {
+        INFO("one point at " << far);
+        Shape start = a.points;
+        start[0] = start[1] = far;
+        const fit::FitResult r = fit::fitFrom(fm, pyramid, start);
+        CHECK_FALSE(r.converged);
+        CHECK(r.reason == "the start lies far outside the photo");
+        Shape all_far = Shape::Constant(a.points.size(), far);
+        CHECK(fit::fitFrom(fm, pyramid, all_far).reason == "the start lies far outside the photo");
+    }
+    // Within the photo and its own size around it a start is fitted (this one from the marks).
+    CHECK(fit::withinStartReach(a.points, pyramid.width(), pyramid.height()));
+    Shape shifted = a.points;
+    for (int k = 0; k < pointCount(shifted); ++k)
+        shifted[2 * k] += pyramid.width();  // the face moved one photo width right: still in reach
+    CHECK(fit::withinStartReach(shifted, pyramid.width(), pyramid.height()));
+    CHECK(fit::fitFrom(fm, pyramid, shifted).reason != "the start lies far outside the photo");
 }
 
 TEST_CASE("the evaluation protocol's pieces", "[fit]")

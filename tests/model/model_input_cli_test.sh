@@ -71,4 +71,14 @@ expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"
 # 1.1 GB and 5 s): within 300 MB of address space.
 truncate -s 1G "$tmp/sparse.aam"
 expect_error "sparse.aam: not an aam model file (no AAMMODEL header)" within 300000 "$aam" inspect "$tmp/sparse.aam"
+
+# A start far outside the photo: refused naming the file and the point (1e40 crashed the warp).
+awk 'NR == 4 { $0 = "1e40 1e40" } { print }' "$marks" >"$tmp/one-far.pts"
+expect_error "one-far.pts: point 1 (1e+40, 1e+40) lies far outside the 640x480 photo" \
+  "$aam" fit "$tmp/m.aam" "$photo" --init "$tmp/one-far.pts"
+awk 'NR > 3 && $0 != "}" { $0 = "1e30 1e30" } { print }' "$marks" >"$tmp/all-far.pts"
+expect_error "all-far.pts: point 1 (1e+30, 1e+30) lies far outside" "$aam" fit "$tmp/m.aam" "$photo" --init "$tmp/all-far.pts"
+# ... while a start just beside the photo is still fitted (here the marks themselves).
+"$aam" fit "$tmp/m.aam" "$photo" --init "$marks" -o "$tmp/from-marks.pts" 2>"$tmp/err" ||
+  fail "a start from the photo's own marks was refused: $(cat "$tmp/err")"
 echo "model input cli ok"
