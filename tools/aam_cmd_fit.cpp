@@ -46,6 +46,7 @@ struct Args {
     std::string model, init_points, box, out_pts, out_dir, overlay, solver = "project-out", channels = "luminance";
     std::vector<std::string> images, refine;
     bool automatic = false, json = false;
+    bool init_given = false, box_given = false;  // also when given empty: that is no start, not "automatic"
     double lost_residual = 0;  // 0: the fitter's default
 };
 
@@ -65,11 +66,13 @@ std::string overlayPathFor(const Args& a, const std::string& image)
 
 int runFit(const Args& a)
 {
-    if (int(!a.init_points.empty()) + int(!a.box.empty()) + int(a.automatic) > 1)
+    if (int(a.init_given) + int(a.box_given) + int(a.automatic) > 1)
         aam::fail("give one of --init, --box and --auto");
     if (!a.out_pts.empty() && a.images.size() > 1)
         aam::fail("-o names one .pts file; with several photos use --out DIR");
-    if (!a.init_points.empty() && a.images.size() > 1)
+    if (a.init_given && a.init_points.empty())
+        aam::fail("--init wants the photo's points file (.pts or .asf), got ''");
+    if (a.init_given && a.images.size() > 1)
         aam::fail("--init gives the points of one photo; fit several photos one at a time or with --auto");
     if (!a.out_dir.empty())
         aam::cli::makeOutputFolder(a.out_dir);
@@ -89,15 +92,17 @@ int runFit(const Args& a)
         const auto begin = std::chrono::steady_clock::now();
         const aam::fit::ImagePyramid pyramid = aam::fit::buildPyramid(fitting.fm, photo, path);
         aam::fit::FitResult r;
-        if (!a.init_points.empty()) {
+        if (a.init_given) {
             const aam::Shape start = aam::cli::readStartPoints(a.init_points, model, photo);
             r = aam::fit::fitFrom(fitting.fm, pyramid, start, fitting.options);
-        } else if (!a.box.empty()) {
+        } else if (a.box_given) {
             const cv::Rect2d box = parseBox(a.box, photo.cols, photo.rows);
             r = aam::fit::fitFrom(fitting.fm, pyramid, aam::fit::meanShapeInBox(model, box), fitting.options);
         } else {
             r = aam::fit::fitAutomatic(fitting.fm, pyramid, fitting.options);
         }
+        if (r.points.size() == 0)  // no place to start from at all: nothing to write
+            aam::failAt(path, 0, r.reason);
         if (refiner)
             r.points = aam::fit::applyPointRegressor(*refiner, aam::greyOf(photo), r.points);
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
@@ -132,8 +137,9 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
     auto args = std::make_shared<Args>();
     app.add_option("model", args->model, "model file (aam train)")->required();
     app.add_option("images", args->images, "photos to fit")->required();
-    app.add_option("--init", args->init_points, "start from these points (.pts or .asf of the photo)");
-    app.add_option("--box", args->box, "start from the mean shape in this face box X,Y,W,H (photo pixels)");
+    CLI::Option* init = app.add_option("--init", args->init_points, "start from these points (.pts or .asf of the photo)");
+    CLI::Option* box =
+        app.add_option("--box", args->box, "start from the mean shape in this face box X,Y,W,H (photo pixels)");
     app.add_flag("--auto", args->automatic, "find the face by the model's own mean face (the default)");
     app.add_option("-o,--output", args->out_pts, "write the fitted points here (.pts; - for stdout)");
     app.add_option("--out", args->out_dir, "write NAME.pts for each photo into this folder");
@@ -151,7 +157,11 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
                    "folder (repeatable; e.g. the model's training photos; 0.5 s to read and train on 18, 0.4 ms a fit)")
         ->expected(1)
         ->check(CLI::ExistingDirectory);
-    return [args] { return runFit(*args); };
+    return [args, init, box] {
+        args->init_given = init->count() > 0;
+        args->box_given = box->count() > 0;
+        return runFit(*args);
+    };
 };
 
 AAM_COMMAND(32, "fit", "find the model's face in photos: landmarks, c, pose (exit 3 when a fit is lost)", fitSetup);

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace aam::fit {
 
@@ -11,6 +12,18 @@ namespace {
 // The photo is searched at this size (shorter side, pixels): big enough for a face of a fifth
 // of the photo to be 24 pixels wide, small enough for a dozen correlations in a few ms.
 constexpr double kSearchSide = 120.0;
+// No face narrower than this (search pixels) is looked for: a smaller template correlates with anything.
+constexpr double kMinSearchFace = 12.0;
+
+// Why the search found no candidate at all (the result then has no points).
+std::string noPlaceReason(const ImagePyramid& pyramid)
+{
+    const std::string size = std::to_string(pyramid.width()) + "x" + std::to_string(pyramid.height());
+    if (std::min(pyramid.width(), pyramid.height()) < kMinSearchFace)
+        return "the photo (" + size + ") is too small to hold the face (the automatic start looks for faces " +
+               std::to_string(int(kMinSearchFace)) + " pixels wide and more)";
+    return "the automatic start found no place in the photo (" + size + ") for the face";
+}
 
 cv::Mat searchImage(const ImagePyramid& pyramid, double& scale)
 {
@@ -65,7 +78,7 @@ std::vector<FaceCandidate> findFaceCandidates(const FitModel& fm, const ImagePyr
     const double aspect = double(fm.mean_face.rows) / fm.mean_face.cols;
     const double shorter = std::min(search.cols, search.rows);
     std::vector<FaceCandidate> all;
-    for (double width = std::max(12.0, options.min_face_share * shorter); width <= options.max_face_share * shorter;
+    for (double width = std::max(kMinSearchFace, options.min_face_share * shorter); width <= options.max_face_share * shorter;
          width *= options.scale_step) {
         const cv::Size size(int(std::lround(width)), int(std::lround(width * aspect)));
         if (size.width > search.cols || size.height > search.rows)
@@ -100,7 +113,7 @@ FitResult fitAutomatic(const FitModel& fm, const ImagePyramid& pyramid, const Fi
     coarse.last_level = 0;
     FitResult best;
     best.residual = std::numeric_limits<double>::infinity();
-    best.reason = "no place in the photo resembles the face";
+    best.reason = candidates.empty() ? noPlaceReason(pyramid) : "no place in the photo resembles the face";
     FitTimes spent;
     for (FaceCandidate& c : candidates) {
         const FitResult r = fitFrom(fm, pyramid, meanShapeInBox(*fm.model, c.box), coarse);

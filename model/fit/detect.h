@@ -30,7 +30,8 @@ std::vector<FaceCandidate> findFaceCandidates(const FitModel& fm, const ImagePyr
                                               const DetectOptions& options = {});
 
 // Fits from each candidate at the coarse level, then the best to the end. `tried` (optional)
-// receives the candidates with their coarse residuals.
+// receives the candidates with their coarse residuals. With no candidate at all (a photo too
+// small to hold a face) the result has no points and its reason says so.
 FitResult fitAutomatic(const FitModel& fm, const ImagePyramid& pyramid, const FitOptions& options = {},
                        const DetectOptions& detect = {}, std::vector<FaceCandidate>* tried = nullptr);
 

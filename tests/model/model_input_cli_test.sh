@@ -72,6 +72,10 @@ expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"
 truncate -s 1G "$tmp/sparse.aam"
 expect_error "sparse.aam: not an aam model file (no AAMMODEL header)" within 300000 "$aam" inspect "$tmp/sparse.aam"
 
+# A photo of 1x1 pixel (cut from the bundled photo): too small to hold the face.
+ffmpeg -nostdin -loglevel error -i "$photo" -vf crop=1:1:300:200 "$tmp/tiny.png"
+expect_error "tiny.png: the photo (1x1) is too small to hold the face" "$aam" fit "$tmp/m.aam" "$tmp/tiny.png"
+
 # A start far outside the photo: refused naming the file and the point (1e40 crashed the warp).
 awk 'NR == 4 { $0 = "1e40 1e40" } { print }' "$marks" >"$tmp/one-far.pts"
 expect_error "one-far.pts: point 1 (1e+40, 1e+40) lies far outside the 640x480 photo" \
@@ -81,4 +85,9 @@ expect_error "all-far.pts: point 1 (1e+30, 1e+30) lies far outside" "$aam" fit "
 # ... while a start just beside the photo is still fitted (here the marks themselves).
 "$aam" fit "$tmp/m.aam" "$photo" --init "$marks" -o "$tmp/from-marks.pts" 2>"$tmp/err" ||
   fail "a start from the photo's own marks was refused: $(cat "$tmp/err")"
+
+# An empty or malformed box is refused, not taken as the automatic start.
+expect_error "--box wants X,Y,W,H in photo pixels, got ''" "$aam" fit "$tmp/m.aam" "$photo" --box ''
+expect_error "--box wants X,Y,W,H in photo pixels, got '290,115,235'" "$aam" fit "$tmp/m.aam" "$photo" --box 290,115,235
+expect_error "--init wants the photo's points file" "$aam" fit "$tmp/m.aam" "$photo" --init ''
 echo "model input cli ok"
