@@ -1,11 +1,13 @@
 #include "dataset.h"
 
 #include "error.h"
+#include "image_header.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -57,6 +59,12 @@ cv::Mat loadImage(const std::string& path, int channels)
 {
     if (!fs::exists(path))
         failAt(path, 0, "image file not found");
+    // Checked before decoding: the decoder would allocate whatever the header claims.
+    if (const std::optional<cv::Size> size = imageSizeFromHeader(path);
+        size && double(size->width) * double(size->height) > kMaxImagePixels)
+        failAt(path, 0, "the image is " + std::to_string(size->width) + "x" + std::to_string(size->height) +
+                            " pixels, more than the " + std::to_string(int(kMaxImagePixels / 1e6)) +
+                            " megapixels a photo may have (shrink it first)");
     cv::Mat img = cv::imread(path, channels == 1 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
     if (img.empty())
         failAt(path, 0, "cannot decode the image (not a PNG, JPEG, BMP or PPM, or damaged)");

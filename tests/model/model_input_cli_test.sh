@@ -72,6 +72,35 @@ expect_error "$tmp: is a folder, not a model file" "$aam" fit "$tmp" "$photo"
 truncate -s 1G "$tmp/sparse.aam"
 expect_error "sparse.aam: not an aam model file (no AAMMODEL header)" within 300000 "$aam" inspect "$tmp/sparse.aam"
 
+# A PNG of 30000x30000 of one grey (under 1 MB) is refused from its header before decoding
+# (decoding and fitting it took 7.1 GB).
+python3 - "$tmp/huge.png" <<'EOF'
+import struct, sys, zlib
+width = height = 30000
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+pack = zlib.compressobj(9)
+row = b"\0" * (width + 1)  # filter byte, then grey pixels
+idat = b"".join(pack.compress(row) for _ in range(height)) + pack.flush()
+with open(sys.argv[1], "wb") as f:
+    f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)) +
+            chunk(b"IDAT", idat) + chunk(b"IEND", b""))
+EOF
+expect_error "huge.png: the image is 30000x30000 pixels, more than the 100 megapixels a photo may have" \
+  within 1500000 "$aam" fit "$tmp/m.aam" "$tmp/huge.png"
+# The same from a JPEG's header (a real photo of the bundled man, its header's size rewritten).
+ffmpeg -nostdin -loglevel error -i "$photo" "$tmp/photo.jpg"
+python3 - "$tmp/photo.jpg" <<'EOF'
+import struct, sys
+data = bytearray(open(sys.argv[1], "rb").read())
+at = 2
+while data[at + 1] not in (0xC0, 0xC1, 0xC2):
+    at += 2 + struct.unpack(">H", data[at + 2:at + 4])[0]
+data[at + 5:at + 9] = struct.pack(">HH", 30000, 30000)
+open(sys.argv[1], "wb").write(data)
+EOF
+expect_error "photo.jpg: the image is 30000x30000 pixels" within 1500000 "$aam" fit "$tmp/m.aam" "$tmp/photo.jpg"
+
 # A photo of 1x1 pixel (cut from the bundled photo): too small to hold the face.
 ffmpeg -nostdin -loglevel error -i "$photo" -vf crop=1:1:300:200 "$tmp/tiny.png"
 expect_error "tiny.png: the photo (1x1) is too small to hold the face" "$aam" fit "$tmp/m.aam" "$tmp/tiny.png"
