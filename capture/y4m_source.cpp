@@ -129,7 +129,8 @@ bool parsePositive(const std::string& text, std::uint32_t& out)
     return out > 0;
 }
 
-// "25:1" -> 25; "30000:1001" -> 29.97; "0:0" -> 0 (unknown).
+// "25:1" -> 25; "30000:1001" -> 29.97. A zero on either side ("0:0", "25:0") is no rate: it is
+// refused rather than guessed (a reader that took it as 25 fps paced and stamped every frame wrong).
 bool parseRate(const std::string& text, double& fps)
 {
     const auto colon = text.find(':');
@@ -140,7 +141,9 @@ bool parseRate(const std::string& text, double& fps)
         (num + den).find_first_not_of("0123456789") != std::string::npos)
         return false;
     const double n = std::strtod(num.c_str(), nullptr), d = std::strtod(den.c_str(), nullptr);
-    fps = (n > 0 && d > 0) ? n / d : 0;
+    if (!(n > 0 && d > 0))
+        return false;
+    fps = n / d;
     return true;
 }
 
@@ -187,7 +190,8 @@ Status parseHeader(const std::string& name, const std::string& line, Header& h)
             have_h = true;
         } else if (tag == 'F') {
             if (!parseRate(value, h.info.fps))
-                return Status::error(name + ": Y4M header has a bad frame rate '" + token + "'");
+                return Status::error(name + ": Y4M header has an invalid frame rate '" + token +
+                                     "' (F then two whole numbers above 0, e.g. F25:1 or F30000:1001)");
         } else if (tag == 'C') {
             cs = value;
         }

@@ -14,7 +14,7 @@
 namespace aam::capture {
 
 struct Y4mInfo {
-    double fps = 0;           // 0 when the header gives none (F0:0)
+    double fps = 0;           // 0 when the header has no F (a zero rate, F0:0, is refused)
     std::string colourSpace;  // as written: "420jpeg", "444", "mono"
 };
 

@@ -164,6 +164,14 @@ TEST_CASE("y4m: damaged streams are refused naming the file, the frame and the b
     {
         expectError({}, "empty input", true);
     }
+    SECTION("a frame rate of zero (it used to be taken as 25 fps)")
+    {
+        for (const std::string rate : {"F0:0", "F25:0", "F0:1"}) {
+            std::string text(good.begin(), good.end());
+            text.replace(text.find("F25:1"), 5, rate);
+            expectError({text.begin(), text.end()}, "invalid frame rate '" + rate + "'", true);
+        }
+    }
 }
 
 TEST_CASE("y4m: a stream on a pipe is read as the file is, frame for frame", "[y4m]")
