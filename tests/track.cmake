@@ -6,3 +6,10 @@ if(TARGET aam-track AND TARGET aam AND TARGET aam-play AND TARGET aam_fake_v4l2)
                    $<TARGET_FILE:aam-play> ${AAM_DATA_DIR}
                    $<TARGET_FILE:aam_fake_v4l2>)
 endif()
+
+# One output failing part way (a file size limit standing in for a full disk) keeps the others.
+if(TARGET aam-track AND TARGET aam)
+  add_test(NAME "aam-track: an output that fails part way is named and the others are still written"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/track_outputs_cli_test.sh $<TARGET_FILE:aam>
+                   $<TARGET_FILE:aam-track> ${AAM_DATA_DIR})
+endif()

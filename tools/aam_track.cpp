@@ -25,7 +25,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -202,6 +204,36 @@ private:
     aam::output::OutputFile file_;
 };
 
+// The outputs that failed while tracking (a full disk, a closed pipe): each is dropped with its
+// message while the others go on, so one lost file does not take the rest with it. The run
+// still fails, saying what was lost.
+class OutputLosses {
+public:
+    // `step(output)` while the output is still there; a step that throws drops it (an unfinished
+    // file's temporary is removed: the target keeps what it had).
+    template <class Output, class Step>
+    void run(std::optional<Output>& output, Step&& step)
+    {
+        if (!output)
+            return;
+        try {
+            step(*output);
+        } catch (const aam::Error& e) {
+            messages_.emplace_back(e.what());
+            output.reset();
+        }
+    }
+    bool any() const { return !messages_.empty(); }
+    void report() const
+    {
+        for (const std::string& m : messages_)
+            std::fprintf(stderr, "aam-track: %s (that output is lost; the others were written)\n", m.c_str());
+    }
+
+private:
+    std::vector<std::string> messages_;
+};
+
 struct Totals {
     long frames = 0, tracked = 0, lost = 0, reinitialisations = 0;
     double milliseconds = 0, worst_ms = 0, residual_sum = 0;
@@ -254,6 +286,7 @@ int runTrack(const Args& a)
     installSignalHandlers();
 
     Totals totals;
+    OutputLosses losses;
     std::string source_error;
     cap::Frame frame;
     cv::Mat image;
@@ -282,20 +315,15 @@ int runTrack(const Args& a)
         } else {
             ++totals.lost;
         }
+        const long index = totals.frames - 1;
         if (osc)
             osc->send(t, rgb.cols, rgb.rows);
-        if (stream)
-            stream->send(t, rgb.cols, rgb.rows);
-        if (timing)
-            timing->add(totals.frames - 1, t.fit.converged, arrived, TimingLog::now());
-        if (params)
-            params->write(t);
-        if (sequence)
-            sequence->write(t);
-        if (overlay)
-            overlay->write(model, rgb, t);
-        if (landmarks)
-            landmarks->write(totals.frames - 1, t);
+        losses.run(stream, [&](StreamOutput& o) { o.send(t, rgb.cols, rgb.rows); });
+        losses.run(timing, [&](TimingLog& o) { o.add(index, t.fit.converged, arrived, TimingLog::now()); });
+        losses.run(params, [&](aam::track::ParamsWriter& o) { o.write(t); });
+        losses.run(sequence, [&](aam::track::ParamsWriter& o) { o.write(t); });
+        losses.run(overlay, [&](aam::track::OverlayWriter& o) { o.write(model, rgb, t); });
+        losses.run(landmarks, [&](aam::track::LandmarksWriter& o) { o.write(index, t); });
         if (plot)
             plot->add(t);
         if (a.verbose > 0)
@@ -304,20 +332,13 @@ int runTrack(const Args& a)
             std::this_thread::sleep_until(begin + std::chrono::duration<double>(double(totals.frames) / a.fps));
     }
     source->stop();
-    if (params)
-        params->finish();
-    if (sequence)
-        sequence->finish();
-    if (stream)
-        stream->finish();
-    if (timing)
-        timing->finish();
-    if (overlay)
-        overlay->finish();
-    if (landmarks)
-        landmarks->finish();
-    if (plot)
-        plot->write(source->name());
+    losses.run(params, [](aam::track::ParamsWriter& o) { o.finish(); });
+    losses.run(sequence, [](aam::track::ParamsWriter& o) { o.finish(); });
+    losses.run(stream, [](StreamOutput& o) { o.finish(); });
+    losses.run(timing, [](TimingLog& o) { o.finish(); });
+    losses.run(overlay, [](aam::track::OverlayWriter& o) { o.finish(); });
+    losses.run(landmarks, [](aam::track::LandmarksWriter& o) { o.finish(); });
+    losses.run(plot, [&](aam::track::ResidualPlot& o) { o.write(source->name()); });
     const double wall = std::chrono::duration<double>(Clock::now() - begin).count();
     std::fprintf(stderr,
                  "aam-track: %ld frames from %s: %ld tracked, %ld lost, %ld re-initialisations; mean residual %.3f; "
@@ -336,11 +357,14 @@ int runTrack(const Args& a)
     }
     if (osc && osc->failed() > 0)
         std::fprintf(stderr, "aam-track: %ld OSC frames could not be sent to %s\n", osc->failed(), a.osc.c_str());
+    losses.report();
     if (!source_error.empty()) {
         std::fprintf(stderr, "aam-track: %s (the %ld frames before it are in the outputs)\n", source_error.c_str(),
                      totals.frames);
         return 1;
     }
+    if (losses.any())
+        return 1;
     return cap::stopRequested() ? 130 : 0;
 }
 
@@ -385,6 +409,9 @@ int main(int argc, char** argv)
         ->check(CLI::PositiveNumber);
     app.add_flag("-v,--verbose", a.verbose, "print every frame: tracked or lost, residual, time, start");
     CLI11_PARSE(app, argc, argv);
+    // Past a file size limit (ulimit -f) a write fails with EFBIG, which drops that output only,
+    // instead of the signal killing the run with every output's temporary left behind.
+    std::signal(SIGXFSZ, SIG_IGN);
     try {
         return runTrack(a);
     } catch (const std::exception& e) {
