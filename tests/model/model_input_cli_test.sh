@@ -39,10 +39,10 @@ grep -q '"kind": "aamq"' "$tmp/q.json" || fail "inspect --json of the .aamq: $(c
 grep -q '"kind": "aam"' "$tmp/m.json" || fail "inspect --json of the .aam: $(cat "$tmp/m.json")"
 modes() { sed -n 's/.*"appearance_modes": \([0-9]*\).*/\1/p' "$1"; }
 fingerprint() { sed -n 's/.*"fingerprint": "\([0-9a-f]*\)".*/\1/p' "$1"; }
-[ -n "$(modes "$tmp/q.json")" ] && [ "$(modes "$tmp/q.json")" = "$(modes "$tmp/m.json")" ] ||
+{ [ -n "$(modes "$tmp/q.json")" ] && [ "$(modes "$tmp/q.json")" = "$(modes "$tmp/m.json")" ]; } ||
   fail "the .aamq and its .aam do not report the same appearance modes"
 # The fingerprint shows which exported model belongs to which trained one (and to their streams).
-[ -n "$(fingerprint "$tmp/q.json")" ] && [ "$(fingerprint "$tmp/q.json")" = "$(fingerprint "$tmp/m.json")" ] ||
+{ [ -n "$(fingerprint "$tmp/q.json")" ] && [ "$(fingerprint "$tmp/q.json")" = "$(fingerprint "$tmp/m.json")" ]; } ||
   fail "the .aamq's fingerprint is not its .aam's: $(fingerprint "$tmp/q.json") vs $(fingerprint "$tmp/m.json")"
 grep -q '"smile"' "$tmp/q.json" || fail "inspect --json of the .aamq lacks its expression"
 

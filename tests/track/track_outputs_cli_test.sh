@@ -27,9 +27,9 @@ if (ulimit -f 64; "$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --params-ou
 fi
 grep -qF "o.y4m: write error: File too large (that output is lost; the others were written)" "$tmp/err" ||
   { cat "$tmp/err" >&2; fail "the lost overlay is not named"; }
-[ -f "$tmp/p.txt" ] && [ "$(wc -l <"$tmp/p.txt")" -eq "$frames" ] ||
+{ [ -f "$tmp/p.txt" ] && [ "$(wc -l <"$tmp/p.txt")" -eq "$frames" ]; } ||
   { cat "$tmp/err" >&2; fail "--params-out was not written whole beside the failed overlay"; }
-[ -f "$tmp/l.txt" ] && [ "$(grep -vc '^#' "$tmp/l.txt")" -eq "$frames" ] ||
+{ [ -f "$tmp/l.txt" ] && [ "$(grep -vc '^#' "$tmp/l.txt")" -eq "$frames" ]; } ||
   fail "--landmarks-out was not written whole beside the failed overlay"
 grep -q "^aam-track: $frames frames from" "$tmp/err" || fail "the run did not go on to the end: $(cat "$tmp/err")"
 [ "$(cat "$tmp/o.y4m")" = "the overlay of an earlier run" ] || fail "the failed overlay changed the earlier file"
