@@ -106,7 +106,7 @@ TEST_CASE("crossed inner lips are merged, lips as marked are left alone", "[buil
     }
 }
 
-TEST_CASE("no checked mark folds the mesh; an eye turned inside out does", "[build]")
+TEST_CASE("no checked mark folds the mesh, an eye turned inside out does", "[build]")
 {
     const auto marks = marksIn("video/franck/train");
     std::vector<Shape> shapes;
