@@ -3,3 +3,8 @@
 if(AAM_BUILD_DESKTOP AND TARGET aam_build)
   aam_add_test(aam_build_tests SOURCES builder/ibug68_test.cpp LIBS aam_build)
 endif()
+if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam-track)
+  add_test(NAME "aam build: the clips give models that track them, the blink is chosen, bad input refused"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/builder/build_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   ${AAM_DATA_DIR})
+endif()

@@ -172,8 +172,12 @@ void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::F
                 c.eyes_min, c.eyes_median, c.blink ? "a blink seen" : "no blink");
     for (const auto& m : c.missing)
         std::cout << "  missing: " << m << "\n";
-    std::printf("refinement: validation residual %.4f (%d of %zu lost) on the generic marks\n",
-                built.initial_validation_residual, built.initial_validation_lost, choice.validation.size());
+    if (built.refinement_skipped)
+        std::cout << "refinement: none, every usable frame is trained on and none is left to judge a round by "
+                     "(a longer video, or fewer --frames)\n";
+    else
+        std::printf("refinement: validation residual %.4f (%d of %zu lost) on the generic marks\n",
+                    built.initial_validation_residual, built.initial_validation_lost, choice.validation.size());
     for (std::size_t r = 0; r < built.rounds.size(); ++r) {
         const auto& round = built.rounds[r];
         std::printf("  round %zu: marks moved %.2f px, %d frames dropped, validation residual %.4f (%d lost)%s\n", r + 1,
@@ -236,6 +240,7 @@ nlohmann::json reportJson(const BuildArgs& args, const std::string& landmarker, 
             {"initial_validation_residual", built.initial_validation_residual},
             {"initial_validation_lost", built.initial_validation_lost},
             {"rounds", rounds},
+            {"refinement_skipped", built.refinement_skipped},
             {"modes", {{"shape", built.model.shape.modes()}, {"texture", built.model.texture.modes()},
                        {"appearance", built.model.appearance.modes()}}},
             {"seconds", seconds}};
@@ -253,6 +258,8 @@ int runBuild(const BuildArgs& args)
                                                                                    : args.landmarks_model);
     aam::build::BuildOptions options = args.options;
     options.train.color = !args.grey;
+    std::error_code error;
+    options.sequence = !fs::is_directory(args.input, error);
     aam::build::FrameAnalyser analyser(*landmarker, options);
     ProgressLine progress(args.quiet);
     readFrames(args.input, [&](long index, const cv::Mat& rgb) {

@@ -67,7 +67,8 @@ void FrameAnalyser::learnBox(const Shape& points, const cv::Rect2d& box)
 // carried face did not drift, detected otherwise. False when no face was found.
 bool FrameAnalyser::landmarksOf(const cv::Mat& grey, Shape& points, double& score, cv::Rect2d& box)
 {
-    const bool carry = previous_.size() > 0 && box_samples_ > 0 && since_detection_ + 1 < options_.detect_every;
+    const bool carry = options_.sequence && previous_.size() > 0 && box_samples_ > 0 &&
+                       since_detection_ + 1 < options_.detect_every;
     if (carry) {
         box = carriedBox(previous_);
         points = landmarker_.landmarksIn(grey, box);

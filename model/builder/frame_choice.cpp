@@ -195,8 +195,9 @@ Coverage coverageOf(const std::vector<Candidate>& c, const std::vector<int>& cho
         cov.eyes_min = std::min(cov.eyes_min, m.eye_opening);
         cov.brows_max = std::max(cov.brows_max, m.brow_raise);
     }
-    // A shut eye's aspect ratio falls to about half of the open eye's (Soukupova and Cech).
-    cov.blink = cov.eyes_min < 0.6 * cov.eyes_median;
+    // A shut eye's aspect ratio falls to about half of the open eye's (Soukupova and Cech); dlib
+    // leaves a blink's lids 2-4 px apart (cap12_edit frame 641: 0.67 of the median), hence 0.7.
+    cov.blink = cov.eyes_min < 0.7 * cov.eyes_median;
     cov.mouth_open = cov.mouth_max > 0.25;
     if (!cov.blink)
         cov.missing.push_back("no frame with the eyes closed (blink once or twice while recording)");
@@ -218,7 +219,7 @@ FrameChoice chooseFrames(const std::vector<Candidate>& c, const BuildOptions& op
     for (const Candidate& x : c)
         sharp.push_back(x.sharpness);
     const double sharp_floor = options.min_sharpness * median(sharp);
-    const std::vector<bool> jumped = jumps(c);
+    const std::vector<bool> jumped = options.sequence ? jumps(c) : std::vector<bool>(c.size(), false);
     std::vector<int> steady;
     for (std::size_t i = 0; i < c.size(); ++i) {
         if (c[i].sharpness < sharp_floor)

@@ -25,8 +25,9 @@
 namespace aam::build {
 
 struct BuildOptions {
-    int frames = 60;              // frames to train on (fewer when fewer are usable)
+    int frames = 120;             // frames to train on (fewer when fewer are usable)
     int detect_every = 4;         // run the detector every this many frames; carry the face between
+    bool sequence = true;         // frames of one video (false: photos, each detected, no jump test)
     double min_score = 0.2;       // the detector's confidence below which a frame is refused
     double min_face_px = 80;      // a face narrower than this (detector box) is refused
     int max_candidates = 1500;    // frames kept in memory for the choice (thinned beyond)
@@ -35,7 +36,19 @@ struct BuildOptions {
     int rounds = 4;               // refinement rounds at most
     double stop_move_px = 0.1;    // stop when the marks moved less than this on average
     bool point_regressor = false; // move each refit's points by a regressor trained on the marks
-    TrainOptions train;           // colour, mode counts, face width; the mesh is the template's
+    TrainOptions train = defaultTraining();  // colour, mode counts; the mesh is the template's
+
+    // Measured on the two bundled videos (docs/build.md, scripts/build-bench.sh): 98% of the
+    // shape variance keeps the rarer expressions a video's few frames show (franck's pursed lips
+    // were lost with 95%), and 8 appearance modes keep the avatar stream under 2 kbit/s.
+    static TrainOptions defaultTraining()
+    {
+        TrainOptions t;
+        t.color = true;
+        t.shape_modes.share = 0.98;
+        t.appearance_modes.count = 8;
+        return t;
+    }
 };
 
 // One frame the analysis kept: the face cropped with a margin, its generic marks in the crop.
@@ -119,6 +132,7 @@ struct BuildResult {
     double initial_validation_residual = 0;
     int initial_validation_lost = 0;
     std::vector<RoundReport> rounds;
+    bool refinement_skipped = false;  // every usable frame trained on: none left to judge a round
 };
 
 using BuildProgress = std::function<void(const std::string& stage, int done, int total)>;

@@ -126,7 +126,12 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
     judge(current, c, choice.validation, result.initial_validation_residual, result.initial_validation_lost);
     double best_residual = result.initial_validation_residual;
     int best_lost = result.initial_validation_lost;
-    for (int round = 0; round < options.rounds; ++round) {
+    // With no frame left out of training nothing can tell a better round from a worse one: the
+    // refinement would drift toward the model's own consistency unchecked (measured on the 30
+    // marked cap12_edit frames as photos: 0.50 -> 0.66 px from the checked marks), so it waits.
+    const int rounds = choice.validation.empty() ? 0 : options.rounds;
+    result.refinement_skipped = rounds < options.rounds;
+    for (int round = 0; round < rounds; ++round) {
         const std::string stage = "refining, round " + std::to_string(round + 1);
         const fit::FitModel fm = fit::buildFitModel(current);
         fit::PointRegressor regressor;

@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# aam build as a user runs it, with no marks: the committed clips piped from ffmpeg give models
+# that track their clip; the frame choice takes the eyes-closed frames of the franck clip (seen
+# by eye: frames 14-25 and 54-57, laughing) when it may keep only a few; the refinement does not
+# move marks away from the checked marks of the cap12_edit frames; bad input is refused clearly
+# and leaves nothing behind.
+# Usage: build_cli_test.sh AAM AAM_TRACK DATA_DIR
+set -euo pipefail
+aam=$1
+track=$2
+data=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# shellcheck source=tests/cli_helpers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
+export OMP_NUM_THREADS=1
+
+
+no_leftovers() {
+  local left
+  left=$(find "$1" -name '.*.tmp-*')
+  [ -z "$left" ] || fail "a temporary left in $1: $left"
+}
+
+# 1. Each clip through a pipe, as a user writes it; the model tracks the clip it came from.
+for name in cap12_edit franck; do
+  clip=$data/video/$name/clip.mp4
+  ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/$name.y4m"
+  frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$clip")
+  mkdir "$tmp/$name-out"
+  ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p - |
+    "$aam" build - -o "$tmp/$name-out/me.aam" --report "$tmp/$name-out/report.json" --marks-out "$tmp/$name-out/marks" \
+      --sheets "$tmp/$name-out/sheets" >"$tmp/$name-build.txt" 2>"$tmp/$name-build.err" ||
+    { cat "$tmp/$name-build.err" >&2; fail "aam build failed on the $name clip"; }
+  grep -q "^$frames frames read" "$tmp/$name-build.txt" || fail "$name: not every frame read: $(head -1 "$tmp/$name-build.txt")"
+  grep -q "finding the face" "$tmp/$name-build.err" || fail "$name: no progress shown"
+  chosen=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['chosen']))" "$tmp/$name-out/report.json")
+  [ "$chosen" -ge 40 ] || fail "$name: only $chosen frames chosen of $frames"
+  [ "$(find "$tmp/$name-out/marks" -name '*.png' | wc -l)" -eq "$chosen" ] || fail "$name: --marks-out has not one PNG a chosen frame"
+  [ "$(find "$tmp/$name-out/marks" -name '*.pts' | wc -l)" -eq "$chosen" ] || fail "$name: --marks-out has not one .pts a chosen frame"
+  [ -s "$tmp/$name-out/sheets/mean.png" ] || fail "$name: no mean face in --sheets"
+  no_leftovers "$tmp/$name-out"
+  # The marks written train a model as hand marks do.
+  "$aam" train "$tmp/$name-out/marks" -o "$tmp/$name-retrained.aam" -q >/dev/null || fail "$name: the written marks do not train"
+  "$track" "$tmp/$name-out/me.aam" --input "$tmp/$name.y4m" 2>"$tmp/$name-track.log" ||
+    { cat "$tmp/$name-track.log" >&2; fail "aam-track failed with the built $name model"; }
+  summary=$(tail -1 "$tmp/$name-track.log")
+  echo "$name: $(grep '^trained on' "$tmp/$name-build.txt"); $summary"
+  echo "$summary" | grep -qE "$frames frames from .*: $frames tracked, 0 lost" || fail "the built $name model lost its clip: $summary"
+done
+
+# 2. Only 12 of the franck clip's 74 frames may be kept: the eyes-closed frames are among them.
+"$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --report "$tmp/few.json" -q >"$tmp/few.txt"
+python3 - "$tmp/few.json" <<'PY' || fail "the frame choice missed the eyes closed: $(cat "$tmp/few.txt")"
+import json, sys
+r = json.load(open(sys.argv[1]))
+frames = sorted(c["frame"] for c in r["chosen"])
+closed = [f for f in frames if 14 <= f <= 25 or 54 <= f <= 57]
+print("12 frames chosen:", frames, "eyes closed in", closed, "; blink reported:", r["coverage"]["blink"])
+sys.exit(0 if closed and r["coverage"]["blink"] and len(frames) == 12 else 1)
+PY
+
+# 3. The refinement against the checked marks: the 30 marked cap12_edit frames as a folder of
+#    photos (aam build reads no .pts), 20 of them trained on and the rest judging each round,
+#    built with no refinement and with it; the final marks must not be farther from the checked
+#    ones than dlib's were. With every photo trained on there is nothing to judge by: no rounds.
+mkdir "$tmp/photos"
+cp "$data"/video/cap12_edit/train/*.png "$data"/video/cap12_edit/heldout/*.png "$tmp/photos/"
+ls "$data"/video/cap12_edit/train/*.pts "$data"/video/cap12_edit/heldout/*.pts | sort -t_ -k3 >"$tmp/truth.txt"
+"$aam" build "$tmp/photos" -o "$tmp/raw.aam" --frames 20 --rounds 0 --report "$tmp/raw.json" -q >/dev/null
+"$aam" build "$tmp/photos" -o "$tmp/refined.aam" --frames 20 --report "$tmp/refined.json" -q >"$tmp/refined.txt"
+"$aam" build "$tmp/photos" -o "$tmp/all.aam" -q >"$tmp/all.txt"
+grep -q "refinement: none, every usable frame is trained on" "$tmp/all.txt" || fail "unjudged rounds ran: $(cat "$tmp/all.txt")"
+python3 - "$tmp/raw.json" "$tmp/refined.json" "$tmp/truth.txt" <<'PY' || fail "the refinement moved the marks away from the checked marks"
+import json, math, sys
+truth = {}
+for i, path in enumerate(sorted(open(sys.argv[3]).read().split(), key=lambda p: p.rsplit("/", 1)[1])):
+    lines = open(path).read().split("{")[1].split("}")[0].split()
+    truth[i] = [float(v) for v in lines]
+def error(report):
+    r = json.load(open(report))
+    total, n = 0.0, 0
+    for c in r["chosen"]:
+        dx, dy = c["crop_offset"]
+        m, t = c["marks"], truth[c["frame"]]
+        total += sum(math.hypot(m[2*k] + dx - t[2*k], m[2*k+1] + dy - t[2*k+1]) for k in range(68)) / 68
+        n += 1
+    return total / n, n, len(r["rounds"])
+raw, n_raw, _ = error(sys.argv[1])
+refined, n_refined, rounds = error(sys.argv[2])
+print(f"against the checked marks: dlib {raw:.3f} px ({n_raw} photos), refined {refined:.3f} px ({n_refined} photos, {rounds} rounds)")
+sys.exit(0 if n_raw == 20 and n_refined >= 18 and rounds >= 1 and refined <= raw + 0.05 else 1)
+PY
+
+# 4. Bad input: a clear message, a non-zero exit, nothing written.
+mkdir "$tmp/bad"
+ffmpeg -nostdin -loglevel error -f lavfi -i testsrc=size=400x300:rate=25 -frames:v 40 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/pattern.y4m"
+expect_error "only 0 of 40 frames show a usable face" "$aam" build "$tmp/pattern.y4m" -o "$tmp/bad/x.aam" -q
+grep -q "no face found: 40" "$tmp/err" || fail "the refusal does not say why: $(cat "$tmp/err")"
+# A face in 3 frames only: the others painted over.
+ffmpeg -nostdin -loglevel error -i "$tmp/cap12_edit.y4m" \
+  -vf "drawbox=enable='not(between(n,30,32))':x=0:y=0:w=iw:h=ih:color=gray:t=fill" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/three.y4m"
+expect_error "only 3 of 75 frames show a usable face, at least 10 are needed" "$aam" build "$tmp/three.y4m" -o "$tmp/bad/x.aam" -q
+# Two people side by side.
+ffmpeg -nostdin -loglevel error -i "$data/video/cap12_edit/clip.mp4" -i "$data/video/franck/clip.mp4" \
+  -filter_complex "[1:v]scale=-2:300[b];[0:v][b]hstack" -frames:v 30 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/two.y4m"
+expect_error "two faces as large as each other" "$aam" build "$tmp/two.y4m" -o "$tmp/bad/x.aam" -q
+# A Y4M cut inside a frame, and a recording cut inside a frame.
+head -c 3000000 "$tmp/cap12_edit.y4m" >"$tmp/cut.y4m"
+expect_error "cut.y4m" "$aam" build "$tmp/cut.y4m" -o "$tmp/bad/x.aam" -q
+rec=$(dirname "${BASH_SOURCE[0]}")/../capture/fixtures/franck_yuyv.aamrec
+head -c $(( $(stat -c %s "$rec") - 5000 )) "$rec" >"$tmp/cut.aamrec"  # inside its last frame
+expect_error "cut.aamrec: frame 3 at offset" "$aam" build "$tmp/cut.aamrec" -o "$tmp/bad/rec.aam" -q
+grep -q "truncated payload" "$tmp/err" || fail "the cut recording's refusal does not say why: $(cat "$tmp/err")"
+expect_error "no photos in the folder" "$aam" build "$tmp/bad" -o "$tmp/bad/x.aam" -q
+[ -z "$(ls -A "$tmp/bad")" ] || fail "bad input left files behind: $(ls -A "$tmp/bad")"
+echo "aam build: clips built and tracked, the blink chosen, refinement checked, bad input refused"
