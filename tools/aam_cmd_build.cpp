@@ -175,6 +175,8 @@ void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::F
     if (built.refinement_skipped)
         std::cout << "refinement: none, every usable frame is trained on and none is left to judge a round by "
                      "(a longer video, or fewer --frames)\n";
+    else if (built.rounds.empty())
+        std::cout << "refinement: none asked for (--rounds)\n";
     else
         std::printf("refinement: validation residual %.4f (%d of %zu lost) on the generic marks\n",
                     built.initial_validation_residual, built.initial_validation_lost, choice.validation.size());
@@ -184,6 +186,10 @@ void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::F
                     round.moved_px, round.dropped, round.validation_residual, round.validation_lost,
                     round.undone ? ": worse, undone" : "");
     }
+    std::cout << "named expressions:";
+    for (std::size_t i = 0; i < built.model.expressions.size(); ++i)
+        std::cout << " " << built.model.expressions[i].name << " (frame " << built.expression_frames[i] << ")";
+    std::cout << "\n";
     std::cout << "trained on " << built.trained.size() << " frames: " << built.model.shape.modes() << " shape, "
               << built.model.texture.modes() << " texture, " << built.model.appearance.modes() << " appearance modes\n";
 }
@@ -309,7 +315,8 @@ aam::cli::CommandSetup buildSetup = [](CLI::App& app) {
     app.add_option("--template", args->templ, "the landmark scheme: ibug68, the generic landmarker's")->capture_default_str();
     app.add_option("--landmarks-model", args->landmarks_model, "dlib shape predictor file (default: $AAM_LANDMARKS_MODEL "
                                                                "or Debian's libdlib-data file)");
-    app.add_option("--rounds", args->options.rounds, "refinement rounds at most (0: the generic marks as they are)")
+    app.add_option("--rounds", args->options.rounds, "refinement rounds at most (0, the default: the generic marks as they are; "
+                                               "docs/build.md says why)")
         ->check(CLI::Range(0, 20))
         ->capture_default_str();
     app.add_flag("--point-regressor", args->options.point_regressor,

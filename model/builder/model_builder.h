@@ -33,7 +33,10 @@ struct BuildOptions {
     int max_candidates = 1500;    // frames kept in memory for the choice (thinned beyond)
     double min_sharpness = 0.4;   // share of the median sharpness below which a frame is blurred
     int validation_frames = 20;   // unchosen frames that judge each refinement round
-    int rounds = 4;               // refinement rounds at most
+    // Refinement rounds at most. None by default: on cap12_edit the rounds its judge keeps bring
+    // the held-out frames from 0.72 to 1.49 px (one lost) and the face 0.2 dB lower, though the
+    // whole video tracks better (0 lost, 8 without); franck's one round is undone (docs/build.md).
+    int rounds = 0;
     double stop_move_px = 0.1;    // stop when the marks moved less than this on average
     bool point_regressor = false; // move each refit's points by a regressor trained on the marks
     TrainOptions train = defaultTraining();  // colour, mode counts; the mesh is the template's
@@ -133,6 +136,9 @@ struct BuildResult {
     int initial_validation_lost = 0;
     std::vector<RoundReport> rounds;
     bool refinement_skipped = false;  // every usable frame trained on: none left to judge a round
+    // The model's named expressions (open, blink, brows, turn-left, turn-right) and the frame
+    // each was taken from.
+    std::vector<long> expression_frames;
 };
 
 using BuildProgress = std::function<void(const std::string& stage, int done, int total)>;

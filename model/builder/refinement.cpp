@@ -5,6 +5,7 @@
 #include "error.h"
 #include "fitter.h"
 #include "point_regressor.h"
+#include "projection.h"
 
 #include <algorithm>
 #include <cmath>
@@ -90,6 +91,32 @@ void judge(const AamModel& model, const std::vector<Candidate>& c, const std::ve
     }
     if (!validation.empty())
         residual /= double(validation.size());
+}
+
+// The trained frames that show the person's extremes, stored as named expressions so that a
+// player's script can say "open 0.8" for any person built this way (docs/build.md).
+void nameExpressions(const std::vector<Candidate>& c, BuildResult& result)
+{
+    struct Extreme {
+        const char* name;
+        double (*value)(const FaceMeasures&);  // the larger, the more the frame shows it
+    };
+    static const Extreme extremes[] = {
+        {"open", [](const FaceMeasures& m) { return m.mouth_opening; }},
+        {"blink", [](const FaceMeasures& m) { return -m.eye_opening; }},
+        {"brows", [](const FaceMeasures& m) { return m.brow_raise; }},
+        {"turn-left", [](const FaceMeasures& m) { return -m.turn; }},
+        {"turn-right", [](const FaceMeasures& m) { return m.turn; }},
+    };
+    for (const Extreme& e : extremes) {
+        std::size_t best = 0;
+        for (std::size_t k = 1; k < result.marks.size(); ++k)
+            if (e.value(measureFace(result.marks[k])) > e.value(measureFace(result.marks[best])))
+                best = k;
+        const Candidate& x = c[std::size_t(result.trained[best])];
+        result.model.expressions.push_back({e.name, project(result.model, modelImage(x, result.model.channels), result.marks[best]).c});
+        result.expression_frames.push_back(x.frame);
+    }
 }
 
 }  // namespace
@@ -181,6 +208,7 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
     }
     tell("training the model", 0, 0);
     result.model = trainOn(c, result.trained, result.marks, options, result.train_report);
+    nameExpressions(c, result);
     return result;
 }
 

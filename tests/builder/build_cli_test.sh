@@ -68,8 +68,8 @@ mkdir "$tmp/photos"
 cp "$data"/video/cap12_edit/train/*.png "$data"/video/cap12_edit/heldout/*.png "$tmp/photos/"
 ls "$data"/video/cap12_edit/train/*.pts "$data"/video/cap12_edit/heldout/*.pts | sort -t_ -k3 >"$tmp/truth.txt"
 "$aam" build "$tmp/photos" -o "$tmp/raw.aam" --frames 20 --rounds 0 --report "$tmp/raw.json" -q >/dev/null
-"$aam" build "$tmp/photos" -o "$tmp/refined.aam" --frames 20 --report "$tmp/refined.json" -q >"$tmp/refined.txt"
-"$aam" build "$tmp/photos" -o "$tmp/all.aam" -q >"$tmp/all.txt"
+"$aam" build "$tmp/photos" -o "$tmp/refined.aam" --frames 20 --rounds 4 --report "$tmp/refined.json" -q >"$tmp/refined.txt"
+"$aam" build "$tmp/photos" -o "$tmp/all.aam" --rounds 4 -q >"$tmp/all.txt"
 grep -q "refinement: none, every usable frame is trained on" "$tmp/all.txt" || fail "unjudged rounds ran: $(cat "$tmp/all.txt")"
 python3 - "$tmp/raw.json" "$tmp/refined.json" "$tmp/truth.txt" <<'PY' || fail "the refinement moved the marks away from the checked marks"
 import json, math, sys
