@@ -212,7 +212,7 @@ void writeMarks(const std::string& dir, const std::vector<aam::build::Candidate>
     }
 }
 
-nlohmann::json reportJson(const BuildArgs& args, const std::string& landmarker, const aam::build::FrameAnalyser& analyser,
+nlohmann::json buildReport(const BuildArgs& args, const std::string& landmarker, const aam::build::FrameAnalyser& analyser,
                           const aam::build::FrameChoice& choice, const aam::build::BuildResult& built, double seconds)
 {
     const auto& s = analyser.summary();
@@ -293,7 +293,7 @@ int runBuild(const BuildArgs& args)
     const double seconds = secondsSince(start);
     if (!args.report_path.empty()) {
         aam::writeFileAtomic(args.report_path,
-                             reportJson(args, landmarker->name(), analyser, choice, built, seconds).dump(2) + "\n");
+                             buildReport(args, landmarker->name(), analyser, choice, built, seconds).dump(2) + "\n");
         std::cout << "report written to " << args.report_path << "\n";
     }
     std::printf("built in %.1f s\n", seconds);
