@@ -3,6 +3,7 @@
 #include "model_builder.h"
 
 #include "error.h"
+#include "detect.h"
 #include "fitter.h"
 #include "point_regressor.h"
 #include "projection.h"
@@ -74,8 +75,8 @@ double meanMove(const Shape& a, const Shape& b)
     return sum / pointCount(a);
 }
 
-// How well a model explains frames it was not trained on: each validation frame fitted from
-// its generic marks, the mean residual of the converged fits and the count of lost ones.
+// How well a model explains frames it was not trained on: each validation frame fitted as a new
+// frame is met, from the automatic start; the mean residual and the count of lost fits.
 void judge(const AamModel& model, const std::vector<Candidate>& c, const std::vector<int>& validation, double& residual,
            int& lost)
 {
@@ -85,7 +86,7 @@ void judge(const AamModel& model, const std::vector<Candidate>& c, const std::ve
     for (int i : validation) {
         const Candidate& x = c[std::size_t(i)];
         const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, model.channels), frameName(x.frame));
-        const fit::FitResult r = fit::fitFrom(fm, pyramid, x.generic);
+        const fit::FitResult r = fit::fitAutomatic(fm, pyramid);
         residual += r.residual;
         lost += r.converged ? 0 : 1;
     }
@@ -150,7 +151,9 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
     tell("training on the generic marks", 0, 0);
     TrainReport report_unused;
     AamModel current = trainOn(c, result.trained, result.marks, refining, report_unused);
-    judge(current, c, choice.validation, result.initial_validation_residual, result.initial_validation_lost);
+    // The judge sees the model a round would deliver (the final modes), not the one it fits with.
+    judge(trainOn(c, result.trained, result.marks, options, report_unused), c, choice.validation,
+          result.initial_validation_residual, result.initial_validation_lost);
     double best_residual = result.initial_validation_residual;
     int best_lost = result.initial_validation_lost;
     // With no frame left out of training nothing can tell a better round from a worse one: the
@@ -191,7 +194,8 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
             break;
         report.moved_px = moved / double(trained.size());
         AamModel model = trainOn(c, trained, marks, refining, report_unused);
-        judge(model, c, choice.validation, report.validation_residual, report.validation_lost);
+        judge(trainOn(c, trained, marks, options, report_unused), c, choice.validation, report.validation_residual,
+              report.validation_lost);
         // A round is kept when it loses no more validation frames and explains them no worse.
         report.undone = report.validation_lost > best_lost ||
                         (report.validation_lost == best_lost && report.validation_residual > best_residual);
