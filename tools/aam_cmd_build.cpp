@@ -156,7 +156,7 @@ nlohmann::json coverageJson(const aam::build::Coverage& c)
 }
 
 void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::FrameChoice& choice,
-                  const aam::build::BuildResult& built)
+                  const aam::build::BuildResult& built, bool verbose)
 {
     const auto& s = analyser.summary();
     std::cout << s.frames << " frames read, " << analyser.candidates().size() << " kept as candidates ("
@@ -172,6 +172,15 @@ void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::F
                 c.eyes_min, c.eyes_median, c.blink ? "a blink seen" : "no blink");
     for (const auto& m : c.missing)
         std::cout << "  missing: " << m << "\n";
+    if (verbose) {
+        std::cout << "  chosen frames:";
+        for (int i : choice.chosen)
+            std::cout << " " << analyser.candidates()[std::size_t(i)].frame;
+        std::cout << "\n  frames judging the refinement:";
+        for (int i : choice.validation)
+            std::cout << " " << analyser.candidates()[std::size_t(i)].frame;
+        std::cout << "\n";
+    }
     if (built.refinement_skipped)
         std::cout << "refinement: none, every usable frame is trained on and none is left to judge a round by "
                      "(a longer video, or fewer --frames)\n";
@@ -281,7 +290,7 @@ int runBuild(const BuildArgs& args)
     refuseUnusable(args.input, analyser, choice);
     const aam::build::BuildResult built = aam::build::buildModel(analyser.candidates(), choice, options, std::ref(progress));
     aam::saveModel(args.output, built.model);
-    printSummary(analyser, choice, built);
+    printSummary(analyser, choice, built, args.verbose);
     std::cout << "model written to " << args.output << "\n";
     if (!args.marks_out.empty()) {
         writeMarks(args.marks_out, analyser.candidates(), built);
@@ -333,7 +342,7 @@ aam::cli::CommandSetup buildSetup = [](CLI::App& app) {
     app.add_option("--appearance-modes", args->options.train.appearance_modes.count,
                    "keep this many appearance modes (the avatar stream's rate grows with them)")
         ->check(CLI::PositiveNumber);
-    app.add_flag("-v,--verbose", args->verbose, "say more");
+    app.add_flag("-v,--verbose", args->verbose, "list the chosen frames and those judging the refinement");
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runBuild(*args); };
 };

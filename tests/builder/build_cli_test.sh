@@ -50,7 +50,8 @@ for name in cap12_edit franck; do
 done
 
 # 2. Only 12 of the franck clip's 74 frames may be kept: the eyes-closed frames are among them.
-"$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --report "$tmp/few.json" -q >"$tmp/few.txt"
+"$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --report "$tmp/few.json" -q -v >"$tmp/few.txt"
+[ "$(sed -n 's/^  chosen frames://p' "$tmp/few.txt" | wc -w)" -eq 12 ] || fail "-v does not list the 12 chosen frames"
 python3 - "$tmp/few.json" <<'PY' || fail "the frame choice missed the eyes closed: $(cat "$tmp/few.txt")"
 import json, sys
 r = json.load(open(sys.argv[1]))
