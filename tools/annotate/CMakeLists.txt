@@ -16,8 +16,9 @@ add_library(aam_annotate STATIC
   proposer.cpp
   shape_check.cpp)
 target_include_directories(aam_annotate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# aam_build: dlib's generic landmarks, the first proposals of an ibug68 folder (issue 20).
 target_link_libraries(aam_annotate PUBLIC aam_model aam_fit nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::CPP_HTTPLIB Threads::Threads)
+  PRIVATE aam_build PkgConfig::CPP_HTTPLIB Threads::Threads)
 target_compile_definitions(aam_annotate PRIVATE
   AAM_ANNOTATE_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 

@@ -177,6 +177,9 @@ struct AnnotateServer::Impl {
     ServerOptions options;
     ImageFolder folder;
     Proposer proposer;
+    // With the ibug68 template and no model file: dlib's generic landmarks propose until the
+    // person's own model exists (null otherwise; its predictor is read on the first proposal).
+    std::unique_ptr<GenericProposer> generic;
     json template_json;
     std::map<std::string, PageFile> page;
     GuardedHttpServer http{GuardedHttpServer::Limits{}};
@@ -196,6 +199,8 @@ struct AnnotateServer::Impl {
             page[name] = {readFileText((options.web_dir / name).string()), type};
         if (!options.model_path.empty())
             proposer.useModelFile(options.model_path);
+        else if (options.landmark_template.name == "ibug68")
+            generic = std::make_unique<GenericProposer>(options.landmarks_model);
         retrain();
         routes();
     }
@@ -225,6 +230,9 @@ struct AnnotateServer::Impl {
                   {"training", st.training}, {"trainings", st.trainings}, {"train_ms", st.last_train_ms},
                   {"marked", marked}, {"bootstrap", options.model_path.empty() ? options.bootstrap : 0},
                   {"error", st.error}};
+        // Whether an opening proposal comes from the generic landmarks now (no own model yet).
+        j["generic"] = bool(generic) && !st.has_model;
+        j["generic_source"] = generic ? generic->source() : "";
         return j;
     }
 
@@ -245,6 +253,8 @@ struct AnnotateServer::Impl {
     {
         const fs::path photo = folder.imagePath(name);
         const ImageSize size = folder.imageSize(name);
+        if (!proposer.current() && generic && (r.start == "open" || r.start == "automatic"))
+            return genericFit(name, photo, size);
         if (!proposer.current())
             throw RequestError{409, options.model_path.empty()
                                         ? "no model yet: it is trained once " + std::to_string(options.bootstrap) +
@@ -289,7 +299,25 @@ struct AnnotateServer::Impl {
         return {{"name", name}, {"points", points}, {"residual", p.residual}, {"converged", p.converged},
                 {"confidence", p.good ? "good" : "uncertain"}, {"iterations", p.iterations},
                 {"milliseconds", p.milliseconds}, {"start", from}, {"regressed", p.regressed},
+                {"generic", false}, {"model_source", p.model_source},
                 {"model", {{"photos", p.model_photos}, {"source", p.model_source}}}};
+    }
+
+    // The opening proposal before the person's own model exists: the generic landmarks' points
+    // of the surest face; 409 when they find none (the page then asks for clicks, as without).
+    json genericFit(const std::string& name, const fs::path& photo, const ImageSize& size)
+    {
+        const std::optional<Proposal> p = generic->propose(photo.string());
+        if (!p)
+            throw RequestError{409, "no face found by " + generic->source() + " in " + name};
+        json points = json::array();
+        for (int k = 0; k < pointCount(p->points); ++k)
+            points.push_back({std::clamp(p->points[2 * k], 0.0, double(size.width)),
+                              std::clamp(p->points[2 * k + 1], 0.0, double(size.height))});
+        return {{"name", name}, {"points", points}, {"residual", 0.0}, {"converged", false},
+                {"confidence", "uncertain"}, {"iterations", 0}, {"milliseconds", p->milliseconds},
+                {"start", "generic"}, {"regressed", false}, {"generic", true}, {"model_source", p->model_source},
+                {"model", {{"photos", 0}, {"source", p->model_source}}}};
     }
 
     // False, having answered 409 with the current version, when a write was made from a

@@ -23,6 +23,9 @@ struct ServerOptions {
     // of the folder's marked photos, trained once `bootstrap` are marked and after every save.
     std::string model_path;
     int bootstrap = 5;
+    // The generic landmarker's predictor (ibug68 without a model file): empty for
+    // $AAM_LANDMARKS_MODEL or Debian's libdlib-data file.
+    std::string landmarks_model;
 };
 
 class AnnotateServer {

@@ -2,6 +2,7 @@
 
 #include "detect.h"
 #include "error.h"
+#include "generic_landmarker.h"
 #include "procrustes.h"
 
 #include <Eigen/Cholesky>
@@ -323,6 +324,47 @@ Proposal Proposer::propose(const std::string& photo_path, const ProposalStart& s
     p.iterations = r.iterations;
     p.model_photos = pm->photos;
     p.model_source = pm->source;
+    p.milliseconds = msSince(begin);
+    return p;
+}
+
+GenericProposer::GenericProposer(std::string predictor_path) : path_(std::move(predictor_path)) {}
+
+GenericProposer::~GenericProposer() = default;
+
+bool GenericProposer::loaded() const
+{
+    std::lock_guard lock(mutex_);
+    return bool(landmarker_);
+}
+
+std::string GenericProposer::source() const
+{
+    std::lock_guard lock(mutex_);
+    return "generic landmarks (" + (landmarker_ ? landmarker_->name() : std::string("dlib")) + ")";
+}
+
+std::optional<Proposal> GenericProposer::propose(const std::string& photo_path)
+{
+    const auto begin = Clock::now();
+    const cv::Mat grey = loadImage(photo_path, 1);  // outside the lock: reading a photo is not dlib's
+    std::lock_guard lock(mutex_);
+    if (!landmarker_) {
+        if (!error_.empty())
+            fail(error_);
+        try {
+            landmarker_ = build::openDlibLandmarker(path_.empty() ? build::defaultLandmarkerModel() : path_);
+        } catch (const std::exception& e) {
+            error_ = std::string("the generic landmarks: ") + e.what();
+            fail(error_);
+        }
+    }
+    const std::vector<build::GenericFace> faces = landmarker_->findFaces(grey);
+    if (faces.empty())
+        return std::nullopt;
+    Proposal p;
+    p.points = faces.front().points;
+    p.model_source = "generic landmarks (" + landmarker_->name() + ")";
     p.milliseconds = msSince(begin);
     return p;
 }

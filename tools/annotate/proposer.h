@@ -17,6 +17,10 @@
 #include <thread>
 #include <vector>
 
+namespace aam::build {
+class GenericLandmarker;
+}
+
 namespace aam::annotate {
 
 // A model ready to fit, with where it came from.
@@ -120,6 +124,35 @@ private:
     int trainings_ = 0;
     std::string error_;
     std::thread worker_;
+};
+
+// The first proposals for an iBUG 68 template before the person's own model exists (issue 20):
+// the generic landmarker's points (dlib's detector and shape predictor, model/builder/) for its
+// surest face. The predictor (about 100 MB, a second to read) is read on the first proposal, on
+// the thread that asks for it, never before; dlib's detector is not thread-safe, so every use
+// holds a mutex (the proposals of two tabs at once wait for each other).
+class GenericProposer {
+public:
+    // `predictor_path`: empty for aam::build::defaultLandmarkerModel().
+    explicit GenericProposer(std::string predictor_path = {});
+    ~GenericProposer();
+    GenericProposer(const GenericProposer&) = delete;
+    GenericProposer& operator=(const GenericProposer&) = delete;
+
+    // The surest face's 68 points, photo pixels (model_source "generic landmarks (NAME)"), or
+    // nothing when no face is found. Throws aam::Error when the photo or the predictor cannot
+    // be read (the predictor's failure is kept: it is not read again).
+    std::optional<Proposal> propose(const std::string& photo_path);
+
+    // "generic landmarks (dlib ...)" once loaded, else "generic landmarks (dlib)".
+    std::string source() const;
+    bool loaded() const;
+
+private:
+    std::string path_;
+    mutable std::mutex mutex_;
+    std::unique_ptr<build::GenericLandmarker> landmarker_;
+    std::string error_;
 };
 
 }  // namespace aam::annotate
