@@ -288,7 +288,8 @@ async function copyPrevious() {
 // photo has just opened, so the untouched proposal is not kept as a draft.
 async function propose(body, quiet = false) {
   const name = app.images[app.index].name;
-  status('Fitting the model...');
+  status(app.model && app.model.generic && !app.model.has_model ? "Finding the face with dlib's generic landmarks..."
+    : 'Fitting the model...');
   const data = await request('POST', `/api/fit/${enc(name)}`, body);
   if (app.images[app.index].name !== name) return;
   // An opening proposal is where the photo starts, not a change: nothing to undo yet, and
@@ -297,12 +298,14 @@ async function propose(body, quiet = false) {
   app.points = data.points.map((p, i) => (app.fixed.has(i) && body.fixed ? app.points[i] : p));
   app.current = 0;
   app.proposal = { photos: data.model.photos, source: data.model.source, residual: data.residual,
-    confidence: data.confidence, start: data.start };
+    confidence: data.confidence, start: data.start, generic: Boolean(data.generic) };
   if (quiet) {
     render();  // untouched: no draft until the person changes something
   } else {
     changed();
   }
+  // The generic landmarks (no model of this person yet): not a fit, so no residual to judge by.
+  if (data.generic) return status(`${proposalText()}: check each point.`);
   // An uncertain fit may have missed the face (a head turned as in no marked photo): say what
   // starts it again from the person's side.
   status(data.confidence === 'good' ? `${proposalText()}: drag what is off, or fix a few points and press Fit again.`
@@ -313,6 +316,7 @@ async function propose(body, quiet = false) {
 function proposalText() {
   const p = app.proposal;
   if (!p) return '';
+  if (p.generic) return "Proposed by dlib's generic landmarks";
   const by = p.photos ? `a model of ${p.photos} photos` : p.source;
   return `Proposed by ${by}, fit residual ${p.residual.toFixed(3)} (${p.confidence})`;
 }
@@ -347,7 +351,7 @@ function renderModel() {
   let text = 'No model: marking by hand.';
   if (m && m.has_model) text = `Model: ${m.source}${m.training ? ' (retraining...)' : ''}.`;
   else if (m && m.bootstrap) text = `A model is trained once ${m.bootstrap} photos are marked (${m.marked} so far)` +
-    `${m.training ? ': training...' : '.'}`;
+    `${m.training ? ': training...' : '.'}` + (m.generic ? " Until then dlib's generic landmarks propose the points." : '');
   if (m && m.error) text += ` Training failed: ${m.error}`;
   $('model-status').textContent = text;
   $('proposal').textContent = proposalText();
@@ -480,14 +484,17 @@ async function openImage(index) {
   status((from ? `${name}: points from ${from}.` : `${name}: no points yet. ${start}`) + (data.note ? ` ${data.note}` : ''),
     Boolean(data.note));
   app.hasSaved = data.has_saved;
-  // An unmarked photo opens with the model's proposal.
+  // An unmarked photo opens with the model's proposal, or before the person's model exists
+  // (ibug68) with the generic landmarks'; where they find no face, the clicks as without.
+  const proposeOpening = () => propose({}, true).catch((e) => status(app.model.generic && !app.model.has_model
+    ? `${name}: no points yet (${e.message}). ${start}` : `No proposal: ${e.message}`, !app.model.generic));
   if (!data.source && app.model && app.model.has_model && !app.model.training) {
-    await propose({}, true).catch((e) => status(`No proposal: ${e.message}`, true));
+    await proposeOpening();
   } else if (!data.source && app.model && app.model.training) {
     await waitForModel();
-    if (app.index === index && !placedCount() && app.model.has_model) {
-      await propose({}, true).catch((e) => status(`No proposal: ${e.message}`, true));
-    }
+    if (app.index === index && !placedCount() && (app.model.has_model || app.model.generic)) await proposeOpening();
+  } else if (!data.source && app.model && app.model.generic) {
+    await proposeOpening();
   }
   renderModel();
   document.body.dataset.ready = name;
