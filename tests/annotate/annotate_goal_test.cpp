@@ -10,6 +10,8 @@
 #include "proposer.h"
 
 #include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -269,5 +271,125 @@ TEST_CASE("annotate goal: on the video frames the proposals follow a head that m
         CHECK(run.proposals == 30 - kHandMarked);
         CHECK(run.mean_px < 3.0);     // measured 1.76 and 1.80 px
         CHECK(run.worst_px < 15.0);   // no lost proposal: the worst frames are 4.3 and 11.0 px off
+    }
+}
+
+namespace {
+
+// A folder of copies of `source`'s photos without their marks (the marks kept for measuring).
+std::map<std::string, aam::Shape> copyWithoutMarks(const fs::path& source, const fs::path& photos)
+{
+    fs::create_directories(photos);
+    std::map<std::string, aam::Shape> truth;
+    for (const auto& e : fs::directory_iterator(source))
+        if (e.path().extension() == ".png") {
+            fs::copy_file(e.path(), photos / e.path().filename());
+            truth[e.path().filename().string()] = aam::readPts(fs::path(e.path()).replace_extension(".pts").string());
+        }
+    return truth;
+}
+
+aam::annotate::ServerOptions optionsFor(const fs::path& photos, const std::string& scheme)
+{
+    aam::annotate::ServerOptions o;
+    o.dir = photos;
+    o.landmark_template = aam::annotate::resolveTemplate(scheme);
+    o.web_dir = aam::annotate::findWebDir({});
+    o.bootstrap = kHandMarked;
+    return o;
+}
+
+}  // namespace
+
+// Issue 20: an ibug68 folder with nothing marked opens each photo with dlib's generic landmarks
+// (the surest face's 68 points), so the first photo needs a few drags, not 68 clicks and a save.
+// The frames' checked marks began as dlib's proposals corrected by eye: the count is of the
+// points a person corrected. docs/annotate.md reports the figures.
+TEST_CASE("annotate goal: with nothing marked the first photo opens with the generic landmarks", "[annotate][goal][generic]")
+{
+    constexpr int kMaxDrags = 15;  // the issue's goal; placing every point by hand is 68 clicks and a save
+    for (const char* clip : {"franck", "cap12_edit"}) {
+        INFO(clip);
+        TempDir tmp;
+        const fs::path photos = tmp.path / "photos";
+        const std::map<std::string, aam::Shape> truth = copyWithoutMarks(dataDir() / "video" / clip / "train", photos);
+        REQUIRE(truth.size() == 20);
+        Server server(optionsFor(photos, "ibug68"));
+        httplib::Client c = server.client();
+        const json before = call(c, "GET", "/api/model");
+        CHECK_FALSE(before["has_model"].get<bool>());
+        CHECK(before["generic"].get<bool>());
+        CHECK(before["generic_source"] == "generic landmarks (dlib)");  // not read before a proposal
+        const json list = call(c, "GET", "/api/images");
+        const std::string name = list[0]["name"];
+        const auto begin = std::chrono::steady_clock::now();
+        const json p = call(c, "POST", "/api/fit/" + name, json::object());  // as the page opens a photo
+        const double request_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+        CHECK(p["generic"].get<bool>());
+        CHECK(p["start"] == "generic");
+        CHECK(p["model_source"].get<std::string>().rfind("generic landmarks (dlib ", 0) == 0);
+        CHECK(p["model"]["source"] == p["model_source"]);
+        REQUIRE(p["points"].size() == 68);
+        const ProposalError e = measure(shapeOf(p["points"]), truth.at(name));
+        std::printf("annotate generic start, %s %s: %d of 68 points further than %.0f px from the checked marks "
+                    "(%d further than %.0f px), mean %.2f px; first request %.0f ms (reading the predictor), %s\n",
+                    clip, name.c_str(), e.drags, kDragPx, e.loose_drags, kLooseDragPx, e.mean_px, request_ms,
+                    p["model_source"].get<std::string>().c_str());
+        CHECK(e.drags <= kMaxDrags);
+        CHECK(call(c, "GET", "/api/model")["generic_source"] == p["model_source"]);
+
+        // Every other photo too (each a fresh start with nothing marked), for the figures.
+        int drags = 0, worst = 0;
+        double mean = 0;
+        for (const json& info : list) {
+            const json q = call(c, "POST", "/api/fit/" + info["name"].get<std::string>(), json::object());
+            const ProposalError f = measure(shapeOf(q["points"]), truth.at(info["name"]));
+            drags += f.drags;
+            worst = std::max(worst, f.drags);
+            mean += f.mean_px;
+        }
+        std::printf("annotate generic start, %s, all %zu photos: %.1f drags a photo (worst %d), mean %.2f px\n", clip,
+                    list.size(), double(drags) / double(list.size()), worst, mean / double(list.size()));
+
+        if (std::string(clip) == "franck") {
+            // Once the person's own model exists it proposes, as before.
+            for (int k = 0; k < kHandMarked; ++k)
+                call(c, "PUT", "/api/points/" + list[k]["name"].get<std::string>(),
+                     {{"points", pointsJson(truth.at(list[k]["name"]))}});
+            const json model = waitForModel(c, kHandMarked);
+            CHECK_FALSE(model["generic"].get<bool>());
+            const json q = call(c, "POST", "/api/fit/" + list[kHandMarked]["name"].get<std::string>(), json::object());
+            CHECK_FALSE(q["generic"].get<bool>());
+            CHECK(q["model"]["photos"] == kHandMarked);
+            CHECK(q["model_source"] == "trained on 5 marked photos");
+        }
+    }
+}
+
+TEST_CASE("annotate: a photo with no face gets no generic proposal; cootes58 gets none at all", "[annotate][generic]")
+{
+    TempDir tmp;
+    const fs::path photos = tmp.path / "photos";
+    const std::map<std::string, aam::Shape> truth = copyWithoutMarks(dataDir() / "video" / "franck" / "train", photos);
+    cv::imwrite((photos / "zz_blank.png").string(), cv::Mat(288, 360, CV_8UC1, cv::Scalar(128)));
+    {
+        Server server(optionsFor(photos, "ibug68"));
+        httplib::Client c = server.client();
+        httplib::Result res = c.Post("/api/fit/zz_blank.png", "{}", "application/json");
+        REQUIRE(res);
+        CHECK(res->status == 409);
+        CHECK(res->body.find("no face found by generic landmarks (dlib") != std::string::npos);
+    }
+    {
+        // dlib's scheme is iBUG's 68 points: a cootes58 folder waits for its own model as before.
+        Server server(optionsFor(photos, "cootes58"));
+        httplib::Client c = server.client();
+        const json model = call(c, "GET", "/api/model");
+        CHECK_FALSE(model["generic"].get<bool>());
+        CHECK(model["generic_source"] == "");
+        httplib::Result res = c.Post("/api/fit/" + truth.begin()->first, "{}", "application/json");
+        REQUIRE(res);
+        CHECK(res->status == 409);
+        CHECK(res->body.find("no model yet") != std::string::npos);
     }
 }
