@@ -366,7 +366,7 @@ TEST_CASE("annotate goal: with nothing marked the first photo opens with the gen
     }
 }
 
-TEST_CASE("annotate: a photo with no face gets no generic proposal; cootes58 gets none at all", "[annotate][generic]")
+TEST_CASE("annotate: no generic proposal for a photo with no face, nor with the cootes58 template", "[annotate][generic]")
 {
     TempDir tmp;
     const fs::path photos = tmp.path / "photos";

@@ -12,6 +12,7 @@
 //   15 Two tabs on one photo: the second save is refused, the page says so, Reload shows the
 //      first tab's points.
 //   18 Save while the server is down: made when it is back (.pts written, status "Saved").
+//   (issue 20) An ibug68 folder with nothing marked opens with dlib's generic landmarks.
 //
 //   node annotate_issue22.test.mjs AAM_EXE DATA_DIR OUT_DIR
 // Exits 0 when every check passes, 1 when one fails, 77 (skipped) when Chromium or
@@ -45,8 +46,8 @@ function readPts(file) {
   return pts;
 }
 
-function startServer(dir, port = 0) {
-  const server = spawn(aamExe, ['annotate', dir, '--port', String(port), '--bootstrap', '2'],
+function startServer(dir, port = 0, extra = []) {
+  const server = spawn(aamExe, ['annotate', dir, '--port', String(port), '--bootstrap', '2', ...extra],
     { stdio: ['ignore', 'pipe', 'pipe'] });
   return new Promise((resolve, reject) => {
     let out = '';
@@ -214,6 +215,30 @@ async function firstPhotoSaysClick(context, work) {
   }
 }
 
+// Issue 20: an ibug68 folder with nothing marked: the first photo opens with dlib's generic
+// landmarks (68 points) and says so.
+async function firstPhotoGeneric(context, work) {
+  const dir = path.join(work, 'fresh-ibug68');
+  fs.mkdirSync(dir);
+  const frame = 'frame_00240';
+  fs.copyFileSync(path.join(dataDir, 'video', 'franck', 'train', `${frame}.png`), path.join(dir, `${frame}.png`));
+  const { server, url } = await startServer(dir, 0, ['--template', 'ibug68']);
+  const page = await context.newPage();
+  try {
+    await page.goto(url);
+    await page.waitForSelector(`body[data-ready="${frame}.png"]`, { timeout: 30000 });
+    const text = await page.locator('#status').textContent();
+    if (!text.includes("Proposed by dlib's generic landmarks: check each point")) {
+      throw new Error(`the first photo says: "${text}"`);
+    }
+    const s = await state(page);
+    if (!s.proposal || s.points.filter((p) => p).length !== 68) throw new Error('no 68-point proposal on the page');
+  } finally {
+    await page.close();
+    await stopServer(server);
+  }
+}
+
 // 15: two tabs on one photo; the second one's save is refused and it offers to reload.
 async function twoTabsConflict(context, url, photoDir) {
   const name = `${MARKED[0]}.png`;
@@ -330,6 +355,8 @@ async function main() {
     await check('16 diagram and dot labels agree, numbered from 1', () => labelsAgree(page));
     await check('20 1024x600 fits; ? shows the keys', () => fitsSmallDisplay(page));
     await check('20 the first unmarked photo says to click on it', () => firstPhotoSaysClick(context, work));
+    await check('issue 20: an ibug68 folder with nothing marked opens with the generic landmarks',
+      () => firstPhotoGeneric(context, work));
     await check('15 two tabs: the stale save is refused and the page offers to reload', () => twoTabsConflict(context, url, photoDir));
     await check('18 a Save made while the server is down is made when it is back', async () => {
       try {
