@@ -9,10 +9,3 @@ target_include_directories(aam_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # imported target they would land before the objects on the link line, where they count for nothing.
 target_include_directories(aam_build PRIVATE ${AAM_DLIB_INCLUDE_DIRS})
 target_link_libraries(aam_build PUBLIC aam_fit PRIVATE ${AAM_DLIB_LINK_LIBRARIES} ${AAM_DLIB_LDFLAGS_OTHER})
-# dlib's detector and shape predictor are header templates compiled into this one file: in the
-# sanitizer build they are third-party code that, instrumented, took most of the builder's test
-# time (the CLI test 128 s instead of 23). Our code around them stays instrumented.
-if(AAM_SANITIZE)
-  set_source_files_properties(generic_landmarker.cpp PROPERTIES
-    COMPILE_OPTIONS "-fno-sanitize=all" SKIP_UNITY_BUILD_INCLUSION ON)
-endif()
