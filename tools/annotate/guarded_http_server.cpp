@@ -48,7 +48,8 @@ private:
 // only). Reads are buffered: httplib reads a request's lines one byte at a time.
 class DeadlineStream final : public httplib::Stream {
 public:
-    DeadlineStream(socket_t sock, GuardedHttpServer::Reader& reader) : sock_(sock), reader_(reader)
+    DeadlineStream(socket_t sock, GuardedHttpServer& server, GuardedHttpServer::Reader& reader)
+        : sock_(sock), server_(server), reader_(reader)
     {
     }
 
@@ -62,9 +63,9 @@ public:
         for (;;) {
             const auto end = std::min(limit, fromTicks(reader_.deadline.load()));
             const auto left = std::chrono::duration_cast<milliseconds>(end - Clock::now()).count();
-            if (left <= 0)
+            if (left <= 0 || server_.mustGiveWay(reader_))
                 break;
-            // Short slices, so a deadline moved earlier (the connection cut) is seen at once.
+            // Short slices, so a connection that must give way (or is cut) sees it at once.
             pollfd p{sock_, POLLIN, 0};
             if (::poll(&p, 1, int(std::min<long long>(left, 50))) > 0) {
                 ready = true;
@@ -133,6 +134,7 @@ private:
     }
 
     socket_t sock_;
+    GuardedHttpServer& server_;
     GuardedHttpServer::Reader& reader_;
     char buffer_[4096];
     std::size_t off_ = 0, len_ = 0;
@@ -143,18 +145,25 @@ private:
 GuardedHttpServer::GuardedHttpServer(Limits limits) : limits_(limits)
 {
     new_task_queue = [this] {
-        return new AcceptingPool(std::size_t(limits_.threads), [this] { onAccepted(); }, [this] { --pending_; });
+        return new AcceptingPool(std::size_t(limits_.threads), [this] { ++pending_; }, [this] { --pending_; });
     };
 }
 
-void GuardedHttpServer::onAccepted()
+bool GuardedHttpServer::mustGiveWay(const Reader& reader)
 {
-    if (++pending_ <= limits_.threads)
-        return;
+    int excess = pending_.load() - limits_.threads;
+    if (excess <= 0)
+        return false;
     std::lock_guard lock(readers_mutex_);
-    const auto oldest = std::find_if(readers_.begin(), readers_.end(), [](const Reader* r) { return r->waiting.load(); });
-    if (oldest != readers_.end())
-        (*oldest)->deadline = 0;
+    for (const Reader* r : readers_) {
+        if (!r->waiting.load())
+            continue;
+        if (r == &reader)
+            return true;
+        if (--excess == 0)
+            return false;
+    }
+    return false;
 }
 
 void GuardedHttpServer::cutReaders()
@@ -176,7 +185,7 @@ bool GuardedHttpServer::process_and_close_socket(socket_t sock)
     }
     bool served = false;
     {
-        DeadlineStream stream(sock, reader);
+        DeadlineStream stream(sock, *this, reader);
         // A connection that sends nothing is closed soon (a browser opens another at no cost).
         if (stream.waitReadable(Clock::now() + limits_.first_byte_wait)) {
             bool closed = false;

@@ -7,10 +7,14 @@
 //
 // - each connection reads its whole request (request line, headers, body) within a deadline
 //   counted from when it was accepted; past it the reads fail and the connection is closed;
-// - the pool has a fixed number of threads, and a connection accepted while every thread is
-//   busy cuts the one that has been reading its request longest, so that a thread is free for
-//   it within a moment (a request on loopback or a LAN arrives in well under a millisecond, so
-//   the longest reader is the slow one).
+// - the pool has a fixed number of threads; while more connections are open than there are
+//   threads, the ones that have been waiting for their request's bytes longest give way (each
+//   reader checks between short waits), so that a thread is free for a new connection within a
+//   moment (a request on loopback or a LAN arrives in well under a millisecond, so the longest
+//   readers are the slow ones). Checking while waiting, not only when a connection is accepted,
+//   matters when connections come faster than the pool's threads start: a cut decided at accept
+//   time found no reader registered yet and was lost, and the queued slow clients then held the
+//   threads for their whole deadline.
 //
 // It serves one request a connection (Connection: close), as the annotator always did.
 #pragma once
@@ -45,10 +49,12 @@ public:
         std::atomic<bool> waiting{false};
     };
 
+    // Whether `reader`, waiting for bytes, should give its thread up: more connections are open
+    // than there are threads, and it is among the longest-waiting readers by that excess.
+    bool mustGiveWay(const Reader& reader);
+
 private:
     bool process_and_close_socket(socket_t sock) override;
-    // A thread is wanted for a new connection: when none is free, cut the longest reader.
-    void onAccepted();
 
     Limits limits_;
     std::atomic<int> pending_{0};  // connections accepted and not yet closed
