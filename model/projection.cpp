@@ -5,6 +5,7 @@
 #include "renderer.h"
 #include "texture.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace aam {
@@ -38,6 +39,7 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     p.b_shape = model.shape.basis.transpose() * (applySimilarity(p.to_frame, points) - model.shape.mean);
     // Texture parameters: sample through the mesh, normalise against the mean texture.
     const Vec raw = sampleTexture(photo, points, model.frame);
+    p.raw_texture = raw;
     Vec g;
     const double beta = raw.mean();
     const double alpha = (raw.array() - beta).matrix().dot(model.texture.mean) / double(raw.size());
@@ -56,6 +58,40 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     b << model.shape_weight * p.b_shape, p.b_texture;
     p.c = model.appearance.basis.transpose() * b;
     return p;
+}
+
+ChannelLight lightOf(const AamModel& model, const FaceParams& params, double clamp_sd)
+{
+    ChannelLight light;
+    const Vec sd = model.appearanceSd();
+    if (params.c.size() != sd.size() || params.raw_texture.size() != Eigen::Index(model.sampleCount()) * model.channels)
+        return light;
+    const Vec c = params.c.cwiseMax(-clamp_sd * sd).cwiseMin(clamp_sd * sd);
+    const Vec rebuilt = (model.alpha * model.textureFor(c)).array() + model.beta;
+    const Vec& seen = params.raw_texture;
+    const int channels = model.channels;
+    for (int ch = 0; ch < channels; ++ch) {
+        // Samples the camera clipped say nothing of the light's gain: left out.
+        double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+        for (Eigen::Index i = ch; i < seen.size(); i += channels) {
+            const double x = rebuilt[i], y = seen[i];
+            if (y <= 2 || y >= 253)
+                continue;
+            n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+        }
+        const double var = sxx - sx * sx / std::max(n, 1.0);
+        if (n < 16 || !(var > 1e-6 * std::max(n, 1.0)))
+            continue;  // too few samples, or a flat rebuild: the model's own light
+        const double gain = (sxy - sx * sy / n) / var;
+        if (!(gain > 1.0 / 16 && gain < 16))
+            continue;
+        light.gain[ch] = gain;
+        // y = gain (x - 128) + 128 + offset, the runtime's form (aamrt::Light).
+        light.offset[ch] = (sy - gain * sx) / n - 128.0 * (1.0 - gain);
+    }
+    for (int ch = channels; ch < 3; ++ch)
+        light.gain[ch] = light.gain[0], light.offset[ch] = light.offset[0];
+    return light;
 }
 
 Projection project(const AamModel& model, const cv::Mat& photo, const Shape& points)

@@ -14,7 +14,20 @@ struct FaceParams {
     Vec b_shape, b_texture, c;
     Similarity to_frame;         // photo points -> reference frame (the pose of the face in the photo)
     double alpha = 1, beta = 0;  // the photo's own photometric parameters
+    Vec raw_texture;             // the photo sampled at the points (grey levels), as normalised
 };
+
+// The light a face was seen in, against the model's own: per colour channel (R, G, B; a grey
+// model fills all three with its one), the gain and offset that bring the model's rebuild of c
+// in its own light (model.alpha, model.beta) closest to the photo's texture, by least squares
+// over the samples: seen = gain (rebuilt - 128) + 128 + offset, the runtime's aamrt::Light.
+// What the avatar stream carries so that the receiver draws the face as lit.
+struct ChannelLight {
+    double gain[3] = {1, 1, 1};
+    double offset[3] = {0, 0, 0};
+};
+// `clamp_sd`: c is held within that many sd first, as the renderer holds it (its default 3).
+ChannelLight lightOf(const AamModel& model, const FaceParams& params, double clamp_sd = 3);
 
 // The photo must have the model's channel count. A texture that does not correlate with the
 // mean texture (a blank photo) is an error naming the problem, or, with `uncorrelated_as_mean`

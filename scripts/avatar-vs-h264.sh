@@ -51,7 +51,7 @@ for name in franck cap12_edit; do
     kbps=$(awk -v b="$bytes" -v s="$seconds" 'BEGIN { printf "%.2f", 8 * b / s / 1000 }')
     "$tools/aam-play" --model "$work/model.aamq" --stream-file "$work/q$q.aams" --size "$size" --background 00ff00 \
       -o "$work/avatar-q$q.y4m" -q
-    db=$("$tools/aam-face-psnr" "$work/real.y4m" "$work/avatar-q$q.y4m" "$work/points.txt" --tracked-only-test \
+    db=$("$tools/aam-face-psnr" "$work/real.y4m" "$work/avatar-q$q.y4m" "$work/points.txt" \
       --cover "$work/avatar-q$q.y4m" | psnr_of)
     echo "    q $q: $kbps kbit/s, face PSNR $db dB"
     echo "avatar stream (payload),$kbps,$db" >>"$csv"

@@ -40,7 +40,7 @@ avatar() {
   size=$(head -c 100 "$real" | head -1 | sed -E 's/.* W([0-9]+) H([0-9]+) .*/\1x\2/')
   "$tools/aam-play" --model "$work/model.aamq" --stream-file "$work/call.aams" --size "$size" --background 00ff00 \
     -o "$work/avatar.y4m" -q
-  db=$("$tools/aam-face-psnr" "$real" "$work/avatar.y4m" "$work/points.txt" --tracked-only-test --cover "$work/avatar.y4m" |
+  db=$("$tools/aam-face-psnr" "$real" "$work/avatar.y4m" "$work/points.txt" --cover "$work/avatar.y4m" |
     sed -n 's/^face PSNR \([0-9.]*\) dB.*/\1/p')
   kbps=$(awk -v b="$bytes" -v s="$seconds" 'BEGIN { printf "%.2f", 8 * b / s / 1000 }')
   echo "${summary#* frames from * }; $kbps kbit/s, face PSNR $db dB"

@@ -35,7 +35,7 @@ tail -n 2 "$out/track.log"
 # The receiver: the stream alone, drawn at the sender's frame size and pose.
 "$tools/aam-play" --model "$out/franck.aamq" --stream-file "$out/call.aams" --size "$size" --stream-pose map \
   --background 00ff00 -o "$out/avatar.y4m" -q
-psnr=$("$tools/aam-face-psnr" "$out/real.y4m" "$out/avatar.y4m" "$out/call-points.txt" --tracked-only-test \
+psnr=$("$tools/aam-face-psnr" "$out/real.y4m" "$out/avatar.y4m" "$out/call-points.txt" \
   --cover "$out/avatar.y4m" | sed -n 's/^face PSNR \([0-9.]*\) dB.*/\1/p')
 kbps=$(sed -n 's/.*bits a frame, \([0-9.]*\) kbit\/s.*/\1/p' "$out/track.log")
 # The key-green background marks what the avatar covers for the PSNR; the picture shows it on black.

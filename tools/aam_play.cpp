@@ -522,9 +522,16 @@ int runStreamFile(const Options& o, const aam::player::PlayerOptions& play, Runt
         return 1;
     const float* c = nullptr;
     aamrt::Pose sent;
-    for (int i = 0; reader.next(&c, &sent); ++i) {
-        const aamrt::Pose pose = streamPose(sent, reader.settings(), rt, play, o.width, o.height);
-        if (aamrt::Status st = rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background);
+    aamrt::Light light;
+    bool held = false, seen_face = false;
+    for (int i = 0; reader.next(&c, &sent, &light, &held); ++i) {
+        // Frames held before the sender first saw the face carry no place: the mean face
+        // where a live player shows it before the first frame.
+        seen_face = seen_face || !held;
+        const aamrt::Pose pose = seen_face ? streamPose(sent, reader.settings(), rt, play, o.width, o.height)
+                                           : aamrt::defaultPose(rt.model, o.width, o.height, float(play.margin));
+        if (aamrt::Status st = rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background,
+                                                  play.streamLight ? &light : nullptr);
             st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
                          aamrt::statusText(st));
@@ -637,6 +644,7 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
     int r = 0, status = 0;
     while ((r = player.beginFrame(&c, pd)) == 1) {
         aamrt::Pose frame_pose = pose;
+        const aamrt::Light* light = nullptr;
         if (stream) {
             if (int got = stream->poll(stderr); got < 0) {
                 std::fprintf(stderr, "aam-play: reading the avatar stream: %s\n", std::strerror(-got));
@@ -650,10 +658,11 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
             if (taken || stream->hasFrame()) {
                 c = stream->heldParams();
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
+                light = play.streamLight ? &stream->heldLight() : nullptr;
             }
         }
         if (rt) {
-            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), frame_pose, frame, o.background);
+            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), frame_pose, frame, o.background, light);
                 st != aamrt::Status::Ok) {
                 std::fprintf(stderr, "aam-play: frame %lld: render failed: %s\n", (long long)player.frameIndex(),
                              aamrt::statusText(st));

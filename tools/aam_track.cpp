@@ -38,6 +38,8 @@ struct Args {
     std::string model, device, camera, replay, input;
     std::string osc, params_out, sequence_out, timing_out, overlay, landmarks_out, plot, stream, stream_file;
     aamrt::StreamSettings stream_settings;  // the format's defaults unless given
+    bool stream_light = true;               // send the light the face is seen in
+    double light_smoothing = 0;             // seconds: time constant of the light sent
     std::string solver = "project-out", channels = "luminance";
     double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
     long max_frames = 0;     // 0: every frame
@@ -122,14 +124,21 @@ public:
     {
         if (!opened_)
             open(width, height);
-        if (!t.fit.converged)
-            return;  // the receiver holds its last face
+        if (!t.fit.converged) {
+            // The slot is kept, flagged: the receiver shows the face before it again, and a
+            // recorded call stays as long as its source.
+            if (!sink_.sendHeld())
+                aam::fail(sink_.error());
+            have_light_ = false;  // the face comes back in a light of its own
+            return;
+        }
         for (std::size_t i = 0; i < c_.size(); ++i)
             c_[i] = float(t.params.c[Eigen::Index(i)]);
         aamrt::Pose pose;
         pose.scale = float(t.pose.scale), pose.rotation = float(t.pose.rotation);
         pose.tx = float(t.pose.tx), pose.ty = float(t.pose.ty);
-        if (!sink_.send(c_.data(), int(c_.size()), pose))
+        const aamrt::Light light = smoothLight(t.light);
+        if (!sink_.send(c_.data(), int(c_.size()), pose, args_.stream_light ? &light : nullptr))
             aam::fail(sink_.error());
     }
     void finish()
@@ -140,6 +149,24 @@ public:
     const aam::stream::AvatarStreamSink& sink() const { return sink_; }
 
 private:
+    // The light as measured jitters from frame to frame with the expression and the fit (a
+    // mouth opening darkens the texture as a dimmer light would); light itself changes slowly.
+    // An exponential average over light_smoothing seconds keeps what is light.
+    aamrt::Light smoothLight(const aam::ChannelLight& measured)
+    {
+        const double tau = args_.light_smoothing * (fps_ > 0 ? fps_ : 25.0);
+        const double k = have_light_ && tau > 0 ? 1.0 - std::exp(-1.0 / tau) : 1.0;
+        for (int ch = 0; ch < 3; ++ch) {
+            light_.gain[ch] += k * (measured.gain[ch] - light_.gain[ch]);
+            light_.offset[ch] += k * (measured.offset[ch] - light_.offset[ch]);
+        }
+        have_light_ = true;
+        aamrt::Light out;
+        for (int ch = 0; ch < 3; ++ch)
+            out.gain[ch] = float(light_.gain[ch]), out.offset[ch] = float(light_.offset[ch]);
+        return out;
+    }
+
     void open(int width, int height)
     {
         aamrt::StreamSettings s;
@@ -150,6 +177,7 @@ private:
         s.q = args_.stream_settings.q;
         s.key_interval = args_.stream_settings.key_interval;
         s.frames_per_packet = args_.stream_settings.frames_per_packet;
+        s.packet_version = args_.stream_settings.packet_version;
         const bool ok = args_.stream.empty() ? sink_.openFile(args_.stream_file.c_str(), s, sd_.data())
                                              : sink_.openUdp(args_.stream.c_str(), s, sd_.data());
         if (!ok)
@@ -158,6 +186,8 @@ private:
     }
 
     const Args& args_;
+    aam::ChannelLight light_;
+    bool have_light_ = false;
     double fps_;
     std::vector<float> sd_, c_;
     aam::stream::AvatarStreamSink sink_;
@@ -388,6 +418,17 @@ int main(int argc, char** argv)
     app.add_option("--key-interval", a.stream_settings.key_interval, "a key frame every N frames: a lost packet heals then")
         ->capture_default_str()
         ->check(CLI::Range(1, 65535));
+    app.add_option("--stream-light", a.stream_light,
+                   "send the light the face is seen in, so the receiver draws it so lit (false: the model's own)")
+        ->capture_default_str();
+    app.add_option("--light-smoothing", a.light_smoothing,
+                   "seconds over which the light sent is averaged (0: each frame's own measure)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 10.0));
+    app.add_option("--stream-version", a.stream_settings.packet_version,
+                   "the stream's packet version: 1 for players older than the light (no light, no held frames)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 2));
     app.add_option("--frames-per-packet", a.stream_settings.frames_per_packet,
                    "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
         ->capture_default_str()

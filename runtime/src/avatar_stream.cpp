@@ -24,8 +24,14 @@ constexpr std::size_t kKeyHeaderBytes = 1 + kSettingsBytes;  // version + settin
 constexpr std::size_t kCrcBytes = 2;
 constexpr std::size_t kMinPacketBytes = 2 + kCrcBytes;  // kind, sequence, (no values), CRC
 
-// Pose slots follow the m values of c: ln(scale), rotation, tx, ty.
+// Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
+// light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B.
 constexpr int kPoseSlots = 4;
+constexpr int kLightSlots = 6;
+// Steps measured on the bundled videos (docs, "Light"): finer ones cost bits for no PSNR.
+constexpr double kLogGainStep = 1.0 / 128;  // 0.8% of gain a level
+constexpr double kOffsetStep = 1.0;         // grey levels
+constexpr double kLightDeadBand = 1.0;      // levels (the encoder's choice: docs, "Light")
 constexpr float kMaxSd = 8.0f;            // c beyond +-8 sd is clamped
 constexpr double kMinScale = 1e-4, kMaxScale = 1e4;  // the renderer refuses |scale| > 1e4
 constexpr double kMaxTranslation = 65536.0;          // pixels; frames are at most 65535 wide
@@ -37,9 +43,17 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kBinsPerValue = 32;
 constexpr int kMaxPrefix = 30;  // magnitudes below 2^30: every limit is at most 2^28, a difference 2^29
 constexpr std::int32_t kMaxLevel = 1 << 28;
-constexpr int kDeltaContexts = (kMaxModes + kPoseSlots) * kBinsPerValue;
-constexpr int kAbsoluteContexts = (1 + kPoseSlots) * kBinsPerValue;
-static_assert(kDeltaContexts + kAbsoluteContexts <= 4400, "contexts_ in the header is too small");
+constexpr int kDeltaContexts = (kMaxModes + kPoseSlots + kLightSlots) * kBinsPerValue;
+constexpr int kAbsoluteContexts = (1 + kPoseSlots + kLightSlots) * kBinsPerValue;
+constexpr int kHeldContext = kDeltaContexts + kAbsoluteContexts;  // one bit a frame (version 2)
+constexpr int kContexts = kHeldContext + 1;
+static_assert(kContexts <= kContextCount, "kContextCount in the header is too small");
+static_assert(kMaxSlots == kMaxModes + kPoseSlots + kLightSlots, "kMaxSlots in the header disagrees");
+
+// Level slots a frame of a packet of this version carries.
+int slotsOf(int version, int modes) { return modes + kPoseSlots + (version >= 2 ? kLightSlots : 0); }
+// The packets a stream file of this version holds.
+int packetVersionOfFile(int file_version) { return file_version >= 3 ? 2 : 1; }
 
 constexpr int kProbabilityBits = 11;
 constexpr std::uint16_t kProbabilityHalf = 1u << (kProbabilityBits - 1);
@@ -196,6 +210,10 @@ void deriveSteps(const StreamSettings& s, const float* sd, float* step, std::int
     limit[m] = levelLimit(std::floor(std::log(kMaxScale) / double(s.log_scale_step)));
     limit[m + 1] = levelLimit(std::ceil(kPi / double(s.rotation_step)));
     limit[m + 2] = limit[m + 3] = levelLimit(std::floor(kMaxTranslation / double(s.translation_step)));
+    for (int ch = 0; ch < 3; ++ch) {
+        limit[m + kPoseSlots + ch] = levelLimit(std::floor(std::log(double(kMaxLightGain)) / kLogGainStep));
+        limit[m + kPoseSlots + 3 + ch] = levelLimit(std::floor(double(kMaxLightOffset) / kOffsetStep));
+    }
 }
 
 void dequantise(const StreamSettings& s, const float* step, const std::int32_t* level, float* c, Pose* pose)
@@ -207,6 +225,14 @@ void dequantise(const StreamSettings& s, const float* step, const std::int32_t* 
     pose->rotation = float(double(level[m + 1]) * double(s.rotation_step));
     pose->tx = float(double(level[m + 2]) * double(s.translation_step));
     pose->ty = float(double(level[m + 3]) * double(s.translation_step));
+}
+
+void dequantiseLight(int modes, const std::int32_t* level, Light* light)
+{
+    for (int ch = 0; ch < 3; ++ch) {
+        light->gain[ch] = float(std::exp(double(level[modes + kPoseSlots + ch]) * kLogGainStep));
+        light->offset[ch] = float(double(level[modes + kPoseSlots + 3 + ch]) * kOffsetStep);
+    }
 }
 
 std::int32_t clampLevel(double value, std::int32_t limit)
@@ -482,6 +508,9 @@ Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd,
         return report(why, Status::BadOption, "avatar stream: frame rate, frame size, steps and key interval must be positive");
     if (const char* bad = checkStored(stored))
         return report(why, Status::BadOption, "avatar stream: %s out of range", bad);
+    if (settings.packet_version < kOldestVersion || settings.packet_version > kVersion)
+        return report(why, Status::BadOption, "avatar stream: packet version %d (this program writes %d..%d)",
+                      settings.packet_version, kOldestVersion, kVersion);
     for (int i = 0; i < settings.mode_count; ++i)
         if (!(mode_sd[i] > 1e-30f && mode_sd[i] < 1e30f))
             return report(why, Status::BadOption, "avatar stream: standard deviation of mode %d is %g", i,
@@ -492,19 +521,26 @@ Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd,
                       unsigned(settings.model_id), settings.mode_count,
                       unsigned(modelFingerprint(mode_sd, settings.mode_count)));
     settings_ = fromStored(stored);
+    settings_.packet_version = settings.packet_version;
     deriveSteps(settings_, mode_sd, step_, limit_);
     std::memset(previous_, 0, sizeof previous_);
     pending_frames_ = 0;
     frame_in_key_ = 0;
     sequence_ = 0;
     key_requested_ = true;  // the first frame is a key frame
-    frames_ = packets_ = bytes_ = 0;
+    frames_ = packets_ = bytes_ = held_ = 0;
     open_ = true;
     return Status::Ok;
 }
 
 Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const std::uint8_t** packet,
                                std::size_t* size)
+{
+    return addFrame(c, count, pose, Light{}, packet, size);
+}
+
+Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const Light& light,
+                               const std::uint8_t** packet, std::size_t* size)
 {
     if (packet)
         *packet = packet_;
@@ -520,13 +556,8 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
         std::fabs(pose.tx) > 1e6f || std::fabs(pose.ty) > 1e6f)
         return Status::BadPose;
 
-    if (pending_frames_ == 0) {
-        pending_key_ = key_requested_ || frame_in_key_ >= std::uint32_t(settings_.key_interval);
-        if (pending_key_) {
-            key_requested_ = false;
-            frame_in_key_ = 0;
-        }
-    }
+    startFrame();
+    pending_held_[pending_frames_] = false;
     std::int32_t* level = pending_[pending_frames_];
     for (int i = 0; i < m; ++i) {
         const float value = i < count && std::isfinite(c[i]) ? c[i] : 0.0f;
@@ -540,7 +571,62 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
     level[m + 1] = clampLevel(rotation / double(settings_.rotation_step), limit_[m + 1]);
     level[m + 2] = clampLevel(double(pose.tx) / double(settings_.translation_step), limit_[m + 2]);
     level[m + 3] = clampLevel(double(pose.ty) / double(settings_.translation_step), limit_[m + 3]);
+    // The light changes slowly and its measure jitters: a level stays where it was until the
+    // value moves a whole step past it (a dead band the decoder need not know of), so that a
+    // steady light costs no bits.
+    const std::int32_t* before = pending_frames_ > 0 ? pending_[pending_frames_ - 1] : previous_;
+    auto sticky = [&](double units, int slot) {
+        const std::int32_t was = before[slot];
+        return frames_ > 0 && std::fabs(units - double(was)) < kLightDeadBand ? was : clampLevel(units, limit_[slot]);
+    };
+    for (int ch = 0; ch < 3; ++ch) {
+        // Out of range or not a number: the nearest the format holds, or the model's own light.
+        const double gain = std::isfinite(light.gain[ch]) && light.gain[ch] > 0 ? double(light.gain[ch]) : 1.0;
+        const double offset = std::isfinite(light.offset[ch]) ? double(light.offset[ch]) : 0.0;
+        level[m + kPoseSlots + ch] = sticky(std::log(gain) / kLogGainStep, m + kPoseSlots + ch);
+        level[m + kPoseSlots + 3 + ch] = sticky(offset / kOffsetStep, m + kPoseSlots + 3 + ch);
+    }
+    return endFrame(packet, size);
+}
+
+void StreamEncoder::startFrame()
+{
+    if (pending_frames_ == 0) {
+        pending_key_ = key_requested_ || frame_in_key_ >= std::uint32_t(settings_.key_interval);
+        if (pending_key_) {
+            key_requested_ = false;
+            frame_in_key_ = 0;
+        }
+    }
+}
+
+Status StreamEncoder::addHeldFrame(const std::uint8_t** packet, std::size_t* size)
+{
+    if (packet)
+        *packet = packet_;
+    if (size)
+        *size = 0;
+    if (!open_)
+        return Status::NotLoaded;
+    if (!packet || !size)
+        return Status::BadParams;
+    startFrame();
+    pending_held_[pending_frames_] = true;
+    // The values of the frame before (a key frame codes them again, absolutely).
+    const std::int32_t* before = pending_frames_ > 0 ? pending_[pending_frames_ - 1] : previous_;
+    std::memcpy(pending_[pending_frames_], before, sizeof(std::int32_t) * std::size_t(kMaxSlots));
+    ++held_;
+    return endFrame(packet, size);
+}
+
+Status StreamEncoder::endFrame(const std::uint8_t** packet, std::size_t* size)
+{
+    const std::int32_t* level = pending_[pending_frames_];
     dequantise(settings_, step_, level, last_c_, &last_pose_);
+    if (settings_.packet_version >= 2)
+        dequantiseLight(settings_.mode_count, level, &last_light_);
+    else
+        last_light_ = Light{};  // version 1 carries no light
     ++pending_frames_;
     ++frame_in_key_;
     ++frames_;
@@ -564,25 +650,30 @@ Status StreamEncoder::flush(const std::uint8_t** packet, std::size_t* size)
 
 Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* size)
 {
-    const int m = settings_.mode_count, slots = m + kPoseSlots;
+    const int version = settings_.packet_version, m = settings_.mode_count, slots = slotsOf(version, m);
     const int frames = pending_frames_;
     pending_frames_ = 0;
     std::size_t at = 0;
     packet_[at++] = std::uint8_t(kKindTag | (pending_key_ ? kKeyBit : 0) | (frames - 1));
     packet_[at++] = sequence_;
     if (pending_key_) {
-        packet_[at++] = std::uint8_t(kVersion);
+        packet_[at++] = std::uint8_t(version);
         writeSettings(packet_ + at, toStored(settings_));
         at += kSettingsBytes;
     }
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
     for (int f = 0; f < frames; ++f) {
         const std::int32_t* level = pending_[f];
+        if (f == 0 && pending_key_)
+            resetContexts(contexts_, kContexts);
+        // Version 1 has no held flag: a held frame is coded as no change.
+        const bool held = version >= 2 && pending_held_[f];
+        if (version >= 2)
+            coder.bit(&contexts_[kHeldContext], held ? 1 : 0);
         if (f == 0 && pending_key_) {
-            resetContexts(contexts_, kDeltaContexts + kAbsoluteContexts);
             for (int v = 0; v < slots; ++v)
                 encodeValue(coder, absoluteBins(contexts_, v, m), level[v]);
-        } else {
+        } else if (!held) {
             for (int v = 0; v < slots; ++v)
                 encodeValue(coder, deltaBins(contexts_, v), std::int64_t(level[v]) - previous_[v]);
         }
@@ -605,7 +696,7 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
 {
     std::memset(out, 0, kFileHeaderBytes);
     std::memcpy(out, kFileMagic, 8);
-    putU32(out + 8, std::uint32_t(kFileVersion));
+    putU32(out + 8, std::uint32_t(settings_.packet_version >= 2 ? 3 : 2));  // the newest file of these packets
     writeSettings(out + 12, toStored(settings_));
     putU32(out + 36, crc32(out, 36));  // byte 35 is reserved (0)
 }
@@ -651,7 +742,8 @@ Status StreamDecoder::open(std::uint32_t model_id, const float* mode_sd, int mod
     synced_ = has_settings_ = settings_locked_ = seen_sequence_ = false;
     file_version_ = 0;
     frames_in_packet_ = 0;
-    frames_ = lost_ = packets_ = refused_total_ = 0;
+    frames_ = lost_ = packets_ = refused_total_ = held_total_ = 0;
+    version_ = kVersion;
     std::memset(refusals_, 0, sizeof refusals_);
     open_ = true;
     return Status::Ok;
@@ -727,6 +819,7 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
     settings_locked_ = true;
     synced_ = false;
     file_version_ = int(version);
+    settings_.packet_version = packetVersionOfFile(file_version_);
     return Status::Ok;
 }
 
@@ -771,7 +864,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
     const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
     if (packetCrc(model_id_, data, body) != stored_crc) {
         // A key frame names its model: say so when that is why the CRC differs.
-        if (key && size >= 2 + kKeyHeaderBytes + kCrcBytes && data[2] == kVersion) {
+        if (key && size >= 2 + kKeyHeaderBytes + kCrcBytes && data[2] >= kOldestVersion && data[2] <= kVersion) {
             const std::uint32_t other = getU32(data + 3);
             if (other != model_id_ && packetCrc(other, data, body) == stored_crc)
                 return refuse(StreamRefusal::ForeignModel, result, why,
@@ -792,11 +885,17 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         if (size < 2 + kKeyHeaderBytes + kCrcBytes)
             return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes has no room for its header",
                           size);
-        if (data[2] != kVersion)
-            return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d",
-                          unsigned(data[2]), kVersion);
+        if (data[2] < kOldestVersion || data[2] > kVersion)
+            return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d..%d",
+                          unsigned(data[2]), kOldestVersion, kVersion);
+        if (settings_locked_ && data[2] != packetVersionOfFile(file_version_))
+            return refuse(StreamRefusal::HeaderChanged, result, why,
+                          "a version %u packet in a file of version %d (whose packets are version %d)",
+                          unsigned(data[2]), file_version_, packetVersionOfFile(file_version_));
         if (Status s = adoptSettings(data + 3, result, why); s != Status::Ok)
             return s;
+        version_ = data[2];
+        settings_.packet_version = version_;
         at += kKeyHeaderBytes;
     }
     if (seen_sequence_ && gap > 0 && gap < 128 && has_settings_)
@@ -813,15 +912,18 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
                       unsigned(sequence));
     }
 
-    const int m = mode_count_, slots = m + kPoseSlots;
+    const int m = mode_count_, slots = slotsOf(version_, m);
     RangeDecoder coder(data + at, body - at);
     for (int f = 0; f < frames; ++f) {
         std::int32_t* level = decoded_[f];
-        for (int v = 0; v < slots; ++v) {
+        const bool absolute = f == 0 && key;
+        if (absolute)
+            resetContexts(contexts_, kContexts);
+        held_[f] = version_ >= 2 && coder.bit(&contexts_[kHeldContext]) != 0;
+        if (held_[f] && !absolute)
+            std::memcpy(level, previous_, sizeof(std::int32_t) * std::size_t(slots));
+        for (int v = 0; v < slots && !(held_[f] && !absolute); ++v) {
             std::int64_t value;
-            const bool absolute = f == 0 && key;
-            if (absolute && v == 0)
-                resetContexts(contexts_, kDeltaContexts + kAbsoluteContexts);
             if (!decodeValue(coder, absolute ? absoluteBins(contexts_, v, m) : deltaBins(contexts_, v), &value))
                 value = std::int64_t(1) << 40;  // refused below
             if (!absolute)
@@ -835,17 +937,23 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         }
         std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
         dequantise(settings_, step_, level, c_[f], &pose_[f]);
+        if (version_ >= 2)
+            dequantiseLight(m, level, &light_[f]);
+        else
+            light_[f] = Light{};
     }
     synced_ = true;
     frames_in_packet_ = frames;
     frames_ += std::uint64_t(frames);
+    for (int f = 0; f < frames; ++f)
+        held_total_ += held_[f] ? 1 : 0;
     ++packets_;
     result->frames = frames;
     result->key = key;
     return Status::Ok;
 }
 
-bool StreamDecoder::frame(int i, const float** c, Pose* pose) const
+bool StreamDecoder::frame(int i, const float** c, Pose* pose, Light* light, bool* held) const
 {
     if (i < 0 || i >= frames_in_packet_)
         return false;
@@ -853,6 +961,10 @@ bool StreamDecoder::frame(int i, const float** c, Pose* pose) const
         *c = c_[i];
     if (pose)
         *pose = pose_[i];
+    if (light)
+        *light = light_[i];
+    if (held)
+        *held = held_[i];
     return true;
 }
 

@@ -22,6 +22,15 @@ using namespace detail;
 constexpr std::size_t kAlign = 16;
 constexpr int kMaxFrameSide = 8192;
 
+bool validLight(const Light& light)
+{
+    for (int ch = 0; ch < 3; ++ch)
+        if (!(light.gain[ch] >= 1.0f / kMaxLightGain && light.gain[ch] <= kMaxLightGain &&
+              std::fabs(light.offset[ch]) <= kMaxLightOffset))
+            return false;
+    return true;
+}
+
 std::size_t alignUp(std::size_t v) { return (v + kAlign - 1) / kAlign * kAlign; }
 
 struct ArenaLayout {
@@ -120,6 +129,12 @@ Status Renderer::setClampSd(float limit)
 
 Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background)
 {
+    return render(c, count, pose, frame, background, nullptr);
+}
+
+Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                        const Light* light)
+{
     if (!model_)
         return Status::NotLoaded;
     if ((count > 0 && !c) || count < 0 || count > model_->modeCount())
@@ -131,10 +146,14 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
     if (!finite(pose.scale) || !finite(pose.rotation) || !finite(pose.tx) || !finite(pose.ty) ||
         std::fabs(pose.scale) > 1e4f || std::fabs(pose.tx) > 1e6f || std::fabs(pose.ty) > 1e6f)
         return Status::BadPose;
+    if (light && !validLight(*light))
+        return Status::BadParams;
     computeWeights(c, count);
     computeShape();
     placeShape(pose);
     computeTexture();
+    if (light)
+        applyLight(*light);
     fillReference();
     covered_ = 0;
     warpFrame(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background, covered_);

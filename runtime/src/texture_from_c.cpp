@@ -7,6 +7,7 @@
 #include "render_stages.h"
 #include "simd.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace aamrt {
@@ -329,6 +330,39 @@ void Renderer::computeTexture()
     else
         textureDispatchMean(*model_, static_cast<const std::int16_t*>(s.texture_basis), texture_weights_,
                             texture_fraction_, kernelsOf(avx512_, avx2_, simd_), texture_);
+}
+
+void Renderer::applyLight(const Light& light)
+{
+    // Q12 fixed point: |texture| <= 4096 and gain <= 16, so the product stays below 2^28 and the
+    // offset (at most 128 * 16 + 512 grey levels) adds below 2^24; the result is held to +-4096
+    // again, the bound the blend's accumulators are sized for.
+    constexpr int kShift = 12;
+    const int channels = model_->channels() == 1 ? 1 : 3;
+    std::int32_t gain[3], offset[3];
+    bool identity = true;
+    for (int ch = 0; ch < channels; ++ch) {
+        gain[ch] = std::int32_t(std::lround(double(light.gain[ch]) * (1 << kShift)));
+        // gain (v - 128) + 128 + offset = gain v + (128 (1 - gain) + offset), and a half for rounding.
+        offset[ch] = std::int32_t(std::lround((128.0 * (1.0 - double(light.gain[ch])) + double(light.offset[ch])) * (1 << kShift))) +
+                     (1 << (kShift - 1));
+        identity = identity && gain[ch] == (1 << kShift) && offset[ch] == (1 << (kShift - 1));
+    }
+    if (identity)  // the model's own light: the pixels stay exactly as render() without it draws
+        return;
+    const std::size_t length = model_->sections().texture_length;
+    auto lit = [](std::int32_t v, std::int32_t g, std::int32_t o) {
+        const std::int32_t r = (v * g + o) >> kShift;
+        return std::int16_t(r > 4096 ? 4096 : r < -4096 ? -4096 : r);
+    };
+    if (channels == 1) {
+        for (std::size_t i = 0; i < length; ++i)
+            texture_[i] = lit(texture_[i], gain[0], offset[0]);
+        return;
+    }
+    for (std::size_t i = 0; i + 3 <= length; i += 3)
+        for (int ch = 0; ch < 3; ++ch)
+            texture_[i + ch] = lit(texture_[i + ch], gain[ch], offset[ch]);
 }
 
 void Renderer::fillReference()

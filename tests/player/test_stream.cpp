@@ -80,11 +80,13 @@ aamrt::StreamSettings settingsFor(const Loaded& f, int frames_per_packet = 1)
 }
 
 void writeStreamFile(const Loaded& f, const std::string& path, const std::vector<aam::stream::ParamFrame>& frames,
-                     int frames_per_packet = 1)
+                     int frames_per_packet = 1, int packet_version = aamrt::stream::kVersion)
 {
     aam::stream::AvatarStreamSink sink;
     INFO(sink.error());
-    REQUIRE(sink.openFile(path.c_str(), settingsFor(f, frames_per_packet), f.sd.data()));
+    aamrt::StreamSettings settings = settingsFor(f, frames_per_packet);
+    settings.packet_version = packet_version;
+    REQUIRE(sink.openFile(path.c_str(), settings, f.sd.data()));
     for (const auto& frame : frames)
         REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
     REQUIRE(sink.close());
@@ -402,8 +404,9 @@ TEST_CASE("aam-play --stream-file plays a version 1 file (no end record) with a 
     const auto frames = sequence(f.model.modeCount(), 1);
     TempDir dir;
     const std::string stream = dir.file("talk.aams");
-    writeStreamFile(f, stream, frames);
+    writeStreamFile(f, stream, frames, 1, 1);  // packets of version 1, as then
     auto bytes = readBytes(stream);
+    REQUIRE(bytes[8] == 2);
     bytes.resize(bytes.size() - aamrt::stream::kEndRecordBytes);
     bytes[8] = 1;  // format version 1, as written before end records existed
     const std::uint32_t crc = aamrt::crc32(bytes.data(), 36);

@@ -424,9 +424,17 @@ TEST_CASE("avatar stream: the file end record carries the packet and frame count
         CHECK(decoder.readFileEndRecord(bad, sizeof bad, &packets, &counted) != Status::Ok);
     }
     CHECK(decoder.readFileEndRecord(record, sizeof record - 1, &packets, &counted) != Status::Ok);
-    // The header of a file with an end record says version 2; version 1 files are still read.
+    // The header of a file with an end record and version 2 packets says version 3; one of
+    // version 1 packets (for older players) version 2; version 1 files are still read.
     std::uint8_t header[stream::kFileHeaderBytes];
     encoder.fileHeader(header);
+    REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
+    CHECK(decoder.fileVersion() == 3);
+    StreamSettings old = settingsFor(f, 0.05f, 3);
+    old.packet_version = 1;
+    StreamEncoder old_encoder;
+    REQUIRE(old_encoder.open(old, f.sd.data()) == Status::Ok);
+    old_encoder.fileHeader(header);
     REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
     CHECK(decoder.fileVersion() == 2);
 }
@@ -573,4 +581,208 @@ TEST_CASE("avatar stream: the extremes of every range round-trip", "[runtime][st
         // A negative scale is the same placement turned by pi, with the smallest scale kept.
         CHECK(pose.scale == Approx(odd ? 2e-4f : 9999.0f).epsilon(1e-4));
     }
+}
+
+namespace {
+
+// A light that drifts as a room's does over a call (a cloud, a lamp): contrast and brightness per
+// channel, within what the other-day webcam take measured (docs/avatar-stream.md, "Light").
+Light driftingLight(std::size_t frame)
+{
+    Light l;
+    const double t = double(frame) / 25.0;
+    for (int ch = 0; ch < 3; ++ch) {
+        l.gain[ch] = float(1.0 + 0.15 * std::sin(0.7 * t + ch));
+        l.offset[ch] = float(-18.0 + 6.0 * ch + 10.0 * std::cos(0.5 * t));
+    }
+    return l;
+}
+
+}  // namespace
+
+TEST_CASE("avatar stream: the light and held frames travel with the face", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    const auto frames = photoSequence(m, 4);
+    for (const int bundle : {1, 3}) {
+        INFO(bundle << " frames a packet");
+        StreamEncoder encoder;
+        REQUIRE(encoder.open(settingsFor(f, 0.05f, bundle, 10), f.sd.data()) == Status::Ok);
+        StreamDecoder decoder;
+        REQUIRE(decoder.open(f.model) == Status::Ok);
+        std::vector<Light> sent;
+        std::vector<bool> held;
+        std::vector<Light> got;
+        std::vector<bool> got_held;
+        std::vector<std::vector<float>> got_c;
+        auto take = [&](const std::uint8_t* p, std::size_t n) {
+            if (!n)
+                return;
+            StreamPacketResult r;
+            Diagnostic why;
+            INFO(why.message);
+            REQUIRE(decoder.decodePacket(p, n, &r, &why) == Status::Ok);
+            for (int i = 0; i < r.frames; ++i) {
+                const float* c = nullptr;
+                Light light;
+                bool h = false;
+                REQUIRE(decoder.frame(i, &c, nullptr, &light, &h));
+                got.push_back(light);
+                got_held.push_back(h);
+                got_c.emplace_back(c, c + m);
+            }
+        };
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const std::uint8_t* p = nullptr;
+            std::size_t n = 0;
+            // Every 7th frame the sender lost the face; frame 10 (a key frame) too.
+            const bool lost = i % 7 == 3 || i == 10;
+            held.push_back(lost);
+            sent.push_back(lost ? (sent.empty() ? Light{} : sent.back()) : driftingLight(i));
+            if (lost)
+                REQUIRE(encoder.addHeldFrame(&p, &n) == Status::Ok);
+            else
+                REQUIRE(encoder.addFrame(frames[i].c.data(), m, frames[i].pose, sent.back(), &p, &n) == Status::Ok);
+            take(p, n);
+        }
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.flush(&p, &n) == Status::Ok);
+        take(p, n);
+        REQUIRE(got.size() == frames.size());  // every slot kept, held ones too
+        CHECK(decoder.framesHeld() == std::uint64_t(std::count(held.begin(), held.end(), true)));
+        CHECK(encoder.framesHeld() == decoder.framesHeld());
+        CHECK(decoder.packetVersion() == 2);
+        for (std::size_t i = 0; i < got.size(); ++i) {
+            INFO("frame " << i);
+            CHECK(got_held[i] == held[i]);
+            if (held[i] && i > 0) {
+                // A held frame shows the frame before it again, exactly.
+                CHECK(got_c[i] == got_c[i - 1]);
+                for (int ch = 0; ch < 3; ++ch)
+                    CHECK((got[i].gain[ch] == got[i - 1].gain[ch] && got[i].offset[ch] == got[i - 1].offset[ch]));
+                continue;
+            }
+            // Within a step and its dead band: 1/128 of ln(gain), 1 grey level of offset.
+            for (int ch = 0; ch < 3; ++ch) {
+                CHECK(std::fabs(std::log(got[i].gain[ch] / sent[i].gain[ch])) <= 1.0 / 128 + 1e-6);
+                CHECK(std::fabs(got[i].offset[ch] - sent[i].offset[ch]) <= 1.0f + 1e-5f);
+            }
+        }
+        // The light is nearly free: a steady light codes as no change.
+        StreamEncoder plain;
+        REQUIRE(plain.open(settingsFor(f, 0.05f, bundle, 10), f.sd.data()) == Status::Ok);
+        for (const auto& frame : frames)
+            REQUIRE(plain.addFrame(frame.c.data(), m, frame.pose, Light{}, &p, &n) == Status::Ok);
+        REQUIRE(plain.flush(&p, &n) == Status::Ok);
+        StreamEncoder old;
+        StreamSettings v1 = settingsFor(f, 0.05f, bundle, 10);
+        v1.packet_version = 1;
+        REQUIRE(old.open(v1, f.sd.data()) == Status::Ok);
+        for (const auto& frame : frames)
+            REQUIRE(old.addFrame(frame.c.data(), m, frame.pose, &p, &n) == Status::Ok);
+        REQUIRE(old.flush(&p, &n) == Status::Ok);
+        INFO("steady light: " << plain.payloadBytes() << " bytes, version 1: " << old.payloadBytes());
+        CHECK(plain.payloadBytes() <= old.payloadBytes() + frames.size() / 8 + 16 * (frames.size() / 10 + 1));
+    }
+}
+
+TEST_CASE("avatar stream: a version 1 stream is still decoded, in the model's own light", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    const auto frames = photoSequence(m, 2);
+    StreamSettings s = settingsFor(f, 0.05f, 2, 10);
+    s.packet_version = 1;
+    StreamEncoder encoder;
+    REQUIRE(encoder.open(s, f.sd.data()) == Status::Ok);
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    int decoded = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        if (i == 5)
+            REQUIRE(encoder.addHeldFrame(&p, &n) == Status::Ok);  // no flag in version 1: a repeat
+        else
+            REQUIRE(encoder.addFrame(frames[i].c.data(), m, frames[i].pose, driftingLight(i), &p, &n) == Status::Ok);
+        if (!n)
+            continue;
+        REQUIRE((p[0] >> 4) == 0xA);
+        if (p[0] & 0x08)
+            CHECK(p[2] == 1);  // the key packet says version 1
+        StreamPacketResult r;
+        REQUIRE(decoder.decodePacket(p, n, &r) == Status::Ok);
+        for (int k = 0; k < r.frames; ++k, ++decoded) {
+            const float* c = nullptr;
+            Light light;
+            bool held = true;
+            REQUIRE(decoder.frame(k, &c, nullptr, &light, &held));
+            CHECK_FALSE(held);
+            for (int ch = 0; ch < 3; ++ch)
+                CHECK((light.gain[ch] == 1.0f && light.offset[ch] == 0.0f));
+            for (int j = 0; j < m; ++j)
+                CHECK(std::fabs(c[j] - (decoded == 5 ? frames[4] : frames[std::size_t(decoded)]).c[std::size_t(j)]) <=
+                      0.5f * decoder.step(j) + 1e-4f);
+        }
+    }
+    CHECK(decoder.packetVersion() == 1);
+    CHECK(decoded >= int(frames.size()) - 1);
+}
+
+TEST_CASE("the renderer draws the face in a light: contrast about mid-grey, then brightness", "[runtime][render]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    std::vector<std::uint8_t> arena_bytes(arenaBytes(f.model) + 16);
+    void* arena = arena_bytes.data() + (16 - reinterpret_cast<std::uintptr_t>(arena_bytes.data()) % 16) % 16;
+    Renderer renderer;
+    REQUIRE(renderer.init(f.model, arena, arenaBytes(f.model)) == Status::Ok);
+    const auto frames = photoSequence(f.model.modeCount(), 1);
+    const float* c = frames[3].c.data();
+    const int m = f.model.modeCount();
+    const Pose pose = frames[3].pose;
+    auto draw = [&](const Light* light) {
+        std::vector<std::uint8_t> px(640 * 480 * 3);
+        REQUIRE(renderer.render(c, m, pose, {px.data(), 640, 480, 640 * 3, PixelFormat::Rgb888}, {0, 255, 0}, light) ==
+                Status::Ok);
+        return px;
+    };
+    const auto plain = draw(nullptr);
+    // The identity is the model's own light, byte for byte.
+    const Light identity;
+    CHECK(draw(&identity) == plain);
+    Light dim;
+    dim.gain[0] = 0.8f, dim.gain[1] = 1.1f, dim.gain[2] = 0.9f;
+    dim.offset[0] = -20.0f, dim.offset[1] = 5.0f, dim.offset[2] = 12.0f;
+    const auto lit = draw(&dim);
+    long face = 0, off = 0;
+    for (std::size_t p = 0; p < plain.size(); p += 3) {
+        if (plain[p] == 0 && plain[p + 1] == 255 && plain[p + 2] == 0)
+            continue;  // background
+        for (int ch = 0; ch < 3; ++ch) {
+            const double want = dim.gain[ch] * (plain[p + std::size_t(ch)] - 128.0) + 128.0 + dim.offset[ch];
+            if (want < 2 || want > 253 || plain[p + std::size_t(ch)] < 2 || plain[p + std::size_t(ch)] > 253)
+                continue;  // clamped one way or the other
+            ++face;
+            // Applied before the blend and the rounding to bytes: within a grey level or two.
+            off += std::fabs(lit[p + std::size_t(ch)] - want) > 2.0 ? 1 : 0;
+        }
+    }
+    CHECK(face > 30000);
+    CHECK(off == 0);
+    // Out of range or not a number: refused, nothing drawn.
+    for (const float bad_gain : {0.0f, 0.01f, 17.0f, NAN}) {
+        Light bad;
+        bad.gain[1] = bad_gain;
+        std::vector<std::uint8_t> px(640 * 480 * 3, 7);
+        CHECK(renderer.render(c, m, pose, {px.data(), 640, 480, 640 * 3, PixelFormat::Rgb888}, {0, 0, 0}, &bad) ==
+              Status::BadParams);
+        CHECK(px[0] == 7);
+    }
+    Light far;
+    far.offset[2] = 600.0f;
+    std::vector<std::uint8_t> px(640 * 480 * 3);
+    CHECK(renderer.render(c, m, pose, {px.data(), 640, 480, 640 * 3, PixelFormat::Rgb888}, {0, 0, 0}, &far) ==
+          Status::BadParams);
 }

@@ -5,11 +5,12 @@
 //       PSNR (RGB, over the convex hull of the frame's tracked points from aam-track
 //       --landmarks-out) of TEST against REAL, over the frames tracked; prints the mean of the
 //       frames' mean squared errors as dB, and the worst frame. --tracked-only-test: TEST holds
-//       one frame per tracked frame only (an avatar rendered from the stream, which sends
-//       nothing for lost frames), not one per REAL frame. --cover: only the pixels an avatar
-//       render covers (AVATAR: one frame per tracked frame on the key background 00FF00, as
-//       `aam-play --background 00ff00` writes it), so that every method is measured where the
-//       avatar draws the face (the mesh leaves the temples of the points' hull bare).
+//       one frame per tracked frame only (an avatar rendered from a stream written before lost
+//       frames kept their slot), not one per REAL frame. --cover: only the pixels an avatar
+//       render covers (AVATAR: one frame per REAL frame on the key background 00FF00, as
+//       `aam-play --background 00ff00` writes it from a stream with held frames), so that every
+//       method is measured where the avatar draws the face (the mesh leaves the temples of the
+//       points' hull bare).
 //   aam-face-psnr --plot OUT.png TITLE FILE.csv
 //       draws rate-distortion curves: FILE.csv lines "series,kbit/s,dB" (one curve a series).
 // A benchmark tool run by hand, not part of the tests.
@@ -119,10 +120,10 @@ int measure(const std::string& real_path, const std::string& test_path, const st
         if (!tracked_only || frames[i].tracked)
             if (!test.next(b))
                 aam::fail(test_path + ": ends before frame " + std::to_string(i));
-        if (!frames[i].tracked)
-            continue;
         if (cover && !cover->next(covered))
             aam::fail(cover_path + ": ends before frame " + std::to_string(i));
+        if (!frames[i].tracked)
+            continue;
         if (b.size() != a.size())
             aam::fail(test_path + ": frames are " + std::to_string(b.cols) + "x" + std::to_string(b.rows) + ", " +
                       real_path + "'s " + std::to_string(a.cols) + "x" + std::to_string(a.rows));

@@ -138,6 +138,7 @@ constexpr OptionSpec kOptions[] = {
     {"on-stop", true, "A      blank or keep the last frame when stopping (default blank)"},
     {"background", true, "RRGGBB background colour (default 000000)"},
     {"margin", true, "F      fraction of the display kept free around the face (default 0.05)"},
+    {"stream-light", true, "B      draw the face in the light the stream carries (default true; false: the model's own)"},
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
     {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
@@ -248,6 +249,8 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
     } else if (key == "margin") {
         if (!parseDouble(value, &d) || d < 0 || d >= 0.5) return bad("a fraction in [0, 0.5)");
         o.margin = d;
+    } else if (key == "stream-light") {
+        if (!parseBool(value, &o.streamLight)) return bad("true or false");
     } else if (key == "test-pattern") {
         if (!parseBool(value, &o.testPattern)) return bad("true or false");
     } else if (key == "verbose") {

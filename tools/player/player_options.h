@@ -46,6 +46,7 @@ struct PlayerOptions {
     int streamPort = 0;
     std::string streamBind = "127.0.0.1";
     StreamPose streamPose = StreamPose::Auto;
+    bool streamLight = true;  // render in the stream's light (packet version 2), or the model's own
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file

@@ -168,13 +168,25 @@ bool AvatarStreamSink::emit(const std::uint8_t* packet, std::size_t size)
     }
 }
 
-bool AvatarStreamSink::send(const float* c, int count, const aamrt::Pose& pose)
+bool AvatarStreamSink::send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light)
 {
     if (!encoder_.isOpen() || (fd_ < 0 && !file_.isOpen()))
         return fail("stream not open");
     const std::uint8_t* packet = nullptr;
     std::size_t size = 0;
-    if (aamrt::Status st = encoder_.addFrame(c, count, pose, &packet, &size); st != aamrt::Status::Ok)
+    if (aamrt::Status st = encoder_.addFrame(c, count, pose, light ? *light : aamrt::Light{}, &packet, &size);
+        st != aamrt::Status::Ok)
+        return fail("frame %llu: %s", (unsigned long long)encoder_.framesAdded(), aamrt::statusText(st));
+    return emit(packet, size);
+}
+
+bool AvatarStreamSink::sendHeld()
+{
+    if (!encoder_.isOpen() || (fd_ < 0 && !file_.isOpen()))
+        return fail("stream not open");
+    const std::uint8_t* packet = nullptr;
+    std::size_t size = 0;
+    if (aamrt::Status st = encoder_.addHeldFrame(&packet, &size); st != aamrt::Status::Ok)
         return fail("frame %llu: %s", (unsigned long long)encoder_.framesAdded(), aamrt::statusText(st));
     return emit(packet, size);
 }
@@ -250,13 +262,13 @@ int AvatarStreamSource::open(const aamrt::Model& model, const char* bindAddress,
     getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length);
     port_ = ntohs(address.sin_port);
     queue_head_ = queue_size_ = 0;
-    has_frame_ = false;
+    has_frame_ = seen_face_ = false;
     received_ = dropped_ = 0;
     last_packet_ns_ = monotonicNs();
     return 0;
 }
 
-void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose)
+void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose, const aamrt::Light& light)
 {
     if (queue_size_ == kQueueFrames) {
         queue_head_ = (queue_head_ + 1) % kQueueFrames;
@@ -266,16 +278,18 @@ void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose)
     const int slot = (queue_head_ + queue_size_) % kQueueFrames;
     std::memcpy(queue_c_[slot], c, sizeof(float) * std::size_t(decoder_.modeCount()));
     queue_pose_[slot] = pose;
+    queue_light_[slot] = light;
     ++queue_size_;
     ++received_;
 }
 
-bool AvatarStreamSource::takeFrame(const float** c, aamrt::Pose* pose)
+bool AvatarStreamSource::takeFrame(const float** c, aamrt::Pose* pose, aamrt::Light* light)
 {
     if (queue_size_ == 0)
         return false;
     std::memcpy(held_c_, queue_c_[queue_head_], sizeof(float) * std::size_t(decoder_.modeCount()));
     held_pose_ = queue_pose_[queue_head_];
+    held_light_ = queue_light_[queue_head_];
     queue_head_ = (queue_head_ + 1) % kQueueFrames;
     --queue_size_;
     has_frame_ = true;
@@ -283,6 +297,8 @@ bool AvatarStreamSource::takeFrame(const float** c, aamrt::Pose* pose)
         *c = held_c_;
     if (pose)
         *pose = held_pose_;
+    if (light)
+        *light = held_light_;
     return true;
 }
 
@@ -301,8 +317,14 @@ int AvatarStreamSource::handlePacket(const std::uint8_t* data, std::size_t size,
     for (int i = 0; i < result.frames; ++i) {
         const float* c = nullptr;
         aamrt::Pose pose;
-        if (decoder_.frame(i, &c, &pose))
-            push(c, pose);
+        aamrt::Light light;
+        bool held = false;
+        // A held frame before any face was seen has no face to show again: the player goes on
+        // showing what it shows before the first frame.
+        if (decoder_.frame(i, &c, &pose, &light, &held) && (!held || seen_face_)) {
+            push(c, pose, light);
+            seen_face_ = seen_face_ || !held;
+        }
     }
     return result.frames;
 }
@@ -394,7 +416,7 @@ void StreamFileReader::rewind()
     }
 }
 
-bool StreamFileReader::next(const float** c, aamrt::Pose* pose)
+bool StreamFileReader::next(const float** c, aamrt::Pose* pose, aamrt::Light* light, bool* held)
 {
     if (packet_next_ == packet_frames_) {
         if (cursor_ + 2 > packets_.size())
@@ -408,7 +430,7 @@ bool StreamFileReader::next(const float** c, aamrt::Pose* pose)
         packet_frames_ = result.frames;
         packet_next_ = 0;
     }
-    return playback_.frame(packet_next_++, c, pose);
+    return playback_.frame(packet_next_++, c, pose, light, held);
 }
 
 // The header first (a file that is not a stream is refused after its first 40 bytes, however

@@ -49,7 +49,11 @@ public:
     // Codes one frame; sends (or writes) a packet when one is complete. A UDP send that the
     // network refuses (ECONNREFUSED: no receiver yet, ENOBUFS) is counted, not an error: the
     // receiver heals at the next key frame.
-    bool send(const float* c, int count, const aamrt::Pose& pose);
+    // `light`: the light the face was seen in (null: the model's own).
+    bool send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light = nullptr);
+    // A frame whose face was not seen: its slot is kept, flagged held (the receiver shows the
+    // frame before it again), so a recorded call stays as long as its source.
+    bool sendHeld();
     void requestKeyFrame() { encoder_.requestKeyFrame(); }
     // Sends a partly filled packet, then closes the socket or commits the file.
     bool close();
@@ -99,10 +103,11 @@ public:
     // none waits (hold the last one: heldParams()/heldPose()). At most kQueueFrames wait; when
     // more arrive (a sender faster than the player) the oldest are dropped and counted.
     static constexpr int kQueueFrames = 2 * aamrt::stream::kMaxFramesPerPacket;
-    bool takeFrame(const float** c, aamrt::Pose* pose);
+    bool takeFrame(const float** c, aamrt::Pose* pose, aamrt::Light* light = nullptr);
     bool hasFrame() const { return has_frame_; }          // any frame taken yet
     const float* heldParams() const { return held_c_; }   // the last frame taken
     const aamrt::Pose& heldPose() const { return held_pose_; }
+    const aamrt::Light& heldLight() const { return held_light_; }
     std::uint64_t framesReceived() const { return received_; }
     std::uint64_t framesDropped() const { return dropped_; }
     // Seconds without a packet after which the decoder waits for a key frame again (a sender
@@ -112,18 +117,21 @@ public:
     aamrt::StreamDecoder& decoder() { return decoder_; }
 
 private:
-    void push(const float* c, const aamrt::Pose& pose);
+    void push(const float* c, const aamrt::Pose& pose, const aamrt::Light& light);
 
     aamrt::StreamDecoder decoder_;
     int fd_ = -1;
     int port_ = 0;
     bool has_frame_ = false;
+    bool seen_face_ = false;  // a frame not held has been decoded
     bool logged_[int(aamrt::StreamRefusal::Count)] = {};
     float queue_c_[kQueueFrames][aamrt::stream::kMaxModes] = {};
     aamrt::Pose queue_pose_[kQueueFrames] = {};
+    aamrt::Light queue_light_[kQueueFrames] = {};
     int queue_head_ = 0, queue_size_ = 0;
     float held_c_[aamrt::stream::kMaxModes] = {};
     aamrt::Pose held_pose_{};
+    aamrt::Light held_light_{};
     std::uint64_t received_ = 0, dropped_ = 0;
     std::int64_t last_packet_ns_ = 0;
     std::int64_t silence_resync_ns_ = 2000000000;
@@ -150,7 +158,8 @@ public:
     int frameCount() const { return frames_; }
     // The frames in order: the next frame's modeCount() values of c (valid until the next call)
     // and pose (sender's pixels); false after the last. rewind() starts again at the first.
-    bool next(const float** c, aamrt::Pose* pose);
+    // `light` and `held` (may be null): the frame's light and whether the sender held it.
+    bool next(const float** c, aamrt::Pose* pose, aamrt::Light* light = nullptr, bool* held = nullptr);
     void rewind();
     const aamrt::StreamSettings& settings() const { return decoder_.settings(); }
     const aamrt::StreamDecoder& decoder() const { return decoder_; }

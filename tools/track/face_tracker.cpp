@@ -81,6 +81,7 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
         if (params_needed_) {
             out.params = fit::paramsFor(model_, frame, out.fit.points);
             out.pose = poseOf(out.params);
+            out.light = lightOf(model_, out.params);
         }
     }
     out.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();

@@ -29,6 +29,7 @@ struct TrackedFrame {
     fit::FitResult fit;
     fit::FittedParams params;  // c, the shape's pose: valid when fit.converged and asked for
     FramePose pose;            // likewise
+    ChannelLight light;        // likewise: the light the face was seen in (lightOf)
     StartKind start = StartKind::Previous;  // the start of the fit that was kept
     bool reinitialised = false;              // the automatic start was needed
     double milliseconds = 0;                 // the whole step: pyramid, fits, parameters

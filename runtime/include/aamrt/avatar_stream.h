@@ -29,16 +29,22 @@
 namespace aamrt {
 
 namespace stream {
-inline constexpr int kVersion = 1;
+// Packet versions: 2 adds the light (Light: a gain and an offset per colour channel) and a held
+// flag to every frame; 1 (c and pose only) is still decoded, as the model's own light.
+inline constexpr int kVersion = 2;
+inline constexpr int kOldestVersion = 1;
 inline constexpr int kMaxModes = 128;
+inline constexpr int kMaxSlots = kMaxModes + 4 + 6;  // c, pose, light: the levels of one frame
+inline constexpr int kContextCount = 4800;            // the range coder's adaptive bits
 inline constexpr int kMaxFramesPerPacket = 8;
 // Upper bound of one packet's bytes (a key frame of 8 frames of 128 modes at the finest steps);
 // far below a 1,500-byte Ethernet MTU in practice (tens of bytes).
 inline constexpr std::size_t kMaxPacketBytes = 8192;
 inline constexpr std::size_t kFileHeaderBytes = 40;
-// Stream files: version 2 ends with an end record (below); version 1 files, written before it
-// existed, are still read (docs/avatar-stream.md says how). Packets keep their own kVersion.
-inline constexpr int kFileVersion = 2;
+// Stream files: version 2 ends with an end record (below), version 3 holds version 2 packets;
+// version 1 files, written before the end record existed, are still read (docs/avatar-stream.md
+// says how). Files of versions 1 and 2 hold version 1 packets.
+inline constexpr int kFileVersion = 3;
 inline constexpr int kOldestFileVersion = 1;
 // The end record: a u16 length of 0 (no packet is that short), the file's packet count and
 // frame count (u32 each) and a CRC-32 of those 10 bytes. A file that lacks it was cut short.
@@ -60,7 +66,7 @@ struct StreamSettings {
     float frame_rate = 25.0f;       // frames a second (0.01..655), informational for receivers
     int frame_width = 0;            // the sender's frame, in pixels (1..65535): the pose is in
     int frame_height = 0;           //   these pixels, a receiver scales it to its display
-    float q = 0.05f;                // quantiser (0.001..8, stored in 1/1000): the step of c_i is
+    float q = 0.08f;                // quantiser (0.001..8, stored in 1/1000): the step of c_i is
                                     //   q * g * (sd_i / g)^step_exponent, g = geometric mean of the sds
     float step_exponent = 0.0f;     // 0..1 (1/100): 1 is q * sd_i; 0 (default) one step q * g for all
                                     //   modes, which the PSNR prefers (docs/avatar-stream.md)
@@ -72,6 +78,8 @@ struct StreamSettings {
                                     //   about 35 bytes (its header and absolute values)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
+    int packet_version = stream::kVersion;  // 1 for a player older than the light (no light
+                                            //   is sent; a held frame repeats the one before)
 };
 
 class StreamEncoder {
@@ -91,6 +99,13 @@ public:
     // by pi). When the frame completes a packet, *packet and *size give its bytes (valid until
     // the next call); otherwise *size is 0.
     Status addFrame(const float* c, int count, const Pose& pose, const std::uint8_t** packet, std::size_t* size);
+    // The same with the light the face was seen in (docs: "Light"): gains beyond [1/16, 16] and
+    // offsets beyond +-512 are clamped, values that are not numbers taken as the identity.
+    Status addFrame(const float* c, int count, const Pose& pose, const Light& light, const std::uint8_t** packet,
+                    std::size_t* size);
+    // A frame whose face was not seen (a lost or doubtful fit): it keeps its slot in the
+    // stream, flagged held, and the receiver shows the frame before it again. Costs a bit or so.
+    Status addHeldFrame(const std::uint8_t** packet, std::size_t* size);
     // Ends a partly filled packet (the end of a stream with frames_per_packet > 1); *size 0
     // when there was none.
     Status flush(const std::uint8_t** packet, std::size_t* size);
@@ -105,28 +120,34 @@ public:
     // What the receiver will decode for the last frame added (the quantised values).
     const float* lastDecodedParams() const { return last_c_; }
     const Pose& lastDecodedPose() const { return last_pose_; }
-    std::uint64_t framesAdded() const { return frames_; }
+    const Light& lastDecodedLight() const { return last_light_; }
+    std::uint64_t framesAdded() const { return frames_; }  // held ones included
+    std::uint64_t framesHeld() const { return held_; }
     std::uint64_t packetsMade() const { return packets_; }
     std::uint64_t payloadBytes() const { return bytes_; }  // all packets' bytes so far
 
 private:
+    void startFrame();
+    Status endFrame(const std::uint8_t** packet, std::size_t* size);
     Status finishPacket(const std::uint8_t** packet, std::size_t* size);
 
     bool open_ = false;
     bool key_requested_ = false;
     StreamSettings settings_{};
     float step_[stream::kMaxModes] = {};
-    std::int32_t limit_[stream::kMaxModes + 4] = {};
-    std::int32_t previous_[stream::kMaxModes + 4] = {};
-    std::int32_t pending_[stream::kMaxFramesPerPacket][stream::kMaxModes + 4] = {};
+    std::int32_t limit_[stream::kMaxSlots] = {};
+    std::int32_t previous_[stream::kMaxSlots] = {};
+    std::int32_t pending_[stream::kMaxFramesPerPacket][stream::kMaxSlots] = {};
+    bool pending_held_[stream::kMaxFramesPerPacket] = {};
     bool pending_key_ = false;
     int pending_frames_ = 0;
     std::uint32_t frame_in_key_ = 0;  // frames since the last key frame
     std::uint8_t sequence_ = 0;
     float last_c_[stream::kMaxModes] = {};
     Pose last_pose_{};
-    std::uint64_t frames_ = 0, packets_ = 0, bytes_ = 0;
-    std::uint16_t contexts_[4400] = {};
+    Light last_light_{};
+    std::uint64_t frames_ = 0, packets_ = 0, bytes_ = 0, held_ = 0;
+    std::uint16_t contexts_[stream::kContextCount] = {};
     alignas(8) std::uint8_t packet_[stream::kMaxPacketBytes] = {};
 };
 
@@ -168,8 +189,12 @@ public:
     Status decodePacket(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
                         Diagnostic* why = nullptr);
     // Frame i (0 <= i < result.frames) of the last packet decoded: modeCount() values of c
-    // (valid until the next decodePacket) and the pose in the sender's frame pixels.
-    bool frame(int i, const float** c, Pose* pose) const;
+    // (valid until the next decodePacket), the pose in the sender's frame pixels, the light
+    // (the identity from a version 1 stream) and whether the frame is held (the sender did not
+    // see the face: its values are the frame before's). Any pointer may be null.
+    bool frame(int i, const float** c, Pose* pose, Light* light = nullptr, bool* held = nullptr) const;
+    // The packet version of the stream's last key frame (kOldestVersion..kVersion).
+    int packetVersion() const { return version_; }
 
     // Checks a stream file's header against this decoder's model; Ok or BadHeader /
     // BadMagic / UnsupportedVersion with a message. The file's packets follow it, each as a
@@ -193,7 +218,8 @@ public:
     // The quantisation step of c_i in the stream's settings (0 before it has any).
     float step(int mode) const { return has_settings_ && mode >= 0 && mode < mode_count_ ? step_[mode] : 0.0f; }
     std::uint32_t modelId() const { return model_id_; }
-    std::uint64_t framesDecoded() const { return frames_; }
+    std::uint64_t framesDecoded() const { return frames_; }  // held ones included
+    std::uint64_t framesHeld() const { return held_total_; }
     std::uint64_t framesLost() const { return lost_; }
     std::uint64_t packetsTaken() const { return packets_; }
     std::uint64_t refused() const { return refused_total_; }
@@ -209,21 +235,24 @@ private:
     bool settings_locked_ = false;  // by a file header: every key frame must repeat it
     bool seen_sequence_ = false;
     int file_version_ = 0;
+    int version_ = stream::kVersion;
     std::uint32_t model_id_ = 0;
     int mode_count_ = 0;
     float sd_[stream::kMaxModes] = {};
     float step_[stream::kMaxModes] = {};
-    std::int32_t limit_[stream::kMaxModes + 4] = {};
+    std::int32_t limit_[stream::kMaxSlots] = {};
     StreamSettings settings_{};
     std::uint8_t next_sequence_ = 0;
-    std::int32_t previous_[stream::kMaxModes + 4] = {};
-    std::int32_t decoded_[stream::kMaxFramesPerPacket][stream::kMaxModes + 4] = {};
+    std::int32_t previous_[stream::kMaxSlots] = {};
+    std::int32_t decoded_[stream::kMaxFramesPerPacket][stream::kMaxSlots] = {};
     float c_[stream::kMaxFramesPerPacket][stream::kMaxModes] = {};
     Pose pose_[stream::kMaxFramesPerPacket] = {};
+    Light light_[stream::kMaxFramesPerPacket] = {};
+    bool held_[stream::kMaxFramesPerPacket] = {};
     int frames_in_packet_ = 0;
-    std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0;
+    std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0, held_total_ = 0;
     std::uint64_t refusals_[int(StreamRefusal::Count)] = {};
-    std::uint16_t contexts_[4400] = {};
+    std::uint16_t contexts_[stream::kContextCount] = {};
 };
 
 }  // namespace aamrt

@@ -43,6 +43,18 @@ struct Pose {
     float rotation = 0.0f;  // radians, counter-clockwise on screen
     float tx = 0.0f, ty = 0.0f;
 };
+// The light of the frame the face was seen in, against the model's own: each colour channel's
+// value v becomes gain * (v - 128) + 128 + offset (grey levels, before the clamp to 0..255):
+// contrast about mid-grey, then brightness, so that the two vary apart (a gain about 0 would
+// move a face's brightness with every change of its contrast). R, G, B in that order; a grey
+// model uses [0]. The identity leaves every pixel as render() without it draws.
+struct Light {
+    float gain[3] = {1.0f, 1.0f, 1.0f};
+    float offset[3] = {0.0f, 0.0f, 0.0f};
+};
+inline constexpr float kMaxLightGain = 16.0f;     // gains within [1/16, 16]
+inline constexpr float kMaxLightOffset = 512.0f;  // offsets within +-512 grey levels
+
 // The mean shape's bounding box scaled to fill width x height less margin*min(width,height) on
 // every side, centred.
 Pose defaultPose(const Model& model, int width, int height, float margin = 0.05f);
@@ -76,6 +88,11 @@ public:
     // Renders c (count <= modeCount() values; missing modes are 0; NaN and infinities are taken
     // as 0) placed by `pose` on `background`. Fills the whole frame.
     Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background);
+    // The same under `light` (null: the model's own light). A gain or offset out of its range
+    // or not a number is Status::BadParams, nothing drawn. Costs one multiply-add a texture
+    // value (the texture, not the frame: a few thousand values however large the frame).
+    Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                  const Light* light);
 
     // Counts of the last render, for tests and the benchmark.
     std::uint32_t lastCoveredPixels() const { return covered_; }
@@ -89,6 +106,7 @@ private:
     void computeShape();
     void placeShape(const Pose& pose);
     void computeTexture();
+    void applyLight(const Light& light);
     void fillReference();
 
     const Model* model_ = nullptr;
