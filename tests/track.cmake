@@ -13,3 +13,12 @@ if(TARGET aam-track AND TARGET aam)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/track_outputs_cli_test.sh $<TARGET_FILE:aam>
                    $<TARGET_FILE:aam-track> ${AAM_DATA_DIR})
 endif()
+
+# The call in another light: the light in the stream, held frames, version 1 for older players.
+if(TARGET aam-track AND TARGET aam AND TARGET aam-play AND TARGET aam-face-psnr)
+  add_test(NAME "avatar call in another light: the light travels with the face, every frame keeps its slot"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/call_light_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   $<TARGET_FILE:aam-play> $<TARGET_FILE:aam-face-psnr> ${AAM_DATA_DIR})
+  set_tests_properties("avatar call in another light: the light travels with the face, every frame keeps its slot"
+                       PROPERTIES LABELS "stream")
+endif()

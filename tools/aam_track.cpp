@@ -380,8 +380,8 @@ int runTrack(const Args& a)
     if (stream) {
         const auto& e = stream->sink().encoder();
         const double seconds = double(totals.frames) / fps;
-        std::fprintf(stderr, "aam-track: avatar stream: %llu frames in %llu packets, %llu payload bytes (%.0f bits a frame, %.2f kbit/s at %.3g fps)\n",
-                     (unsigned long long)e.framesAdded(), (unsigned long long)e.packetsMade(),
+        std::fprintf(stderr, "aam-track: avatar stream: %llu frames (%llu held) in %llu packets, %llu payload bytes (%.0f bits a frame, %.2f kbit/s at %.3g fps)\n",
+                     (unsigned long long)e.framesAdded(), (unsigned long long)e.framesHeld(), (unsigned long long)e.packetsMade(),
                      (unsigned long long)e.payloadBytes(), e.framesAdded() ? 8.0 * double(e.payloadBytes()) / double(e.framesAdded()) : 0.0,
                      seconds > 0 ? 8.0 * double(e.payloadBytes()) / seconds / 1000.0 : 0.0, fps);
     }
