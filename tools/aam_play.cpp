@@ -613,6 +613,8 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
     // The avatar stream: its frames, once one has arrived, take precedence over every other
     // input; the last one is held while none comes.
     std::unique_ptr<aam::stream::AvatarStreamSource> stream;
+    const std::string stream_allow_text = std::string("--stream-allow ") + play.streamAllow.text() +
+                                          ": add its address or network to hear it";
     if (play.streamInput && rt) {
         stream = std::make_unique<aam::stream::AvatarStreamSource>();
         char error[256];
@@ -620,9 +622,12 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
             std::fprintf(stderr, "aam-play: %s\n", error);
             return 1;
         }
+        if (!play.streamAllow.allowsAny())
+            stream->setSenderCheck(&aam::player::SenderAllow::check, &play.streamAllow, stream_allow_text.c_str());
         if (play.verbose)
-            std::fprintf(stderr, "aam-play: avatar stream on %s:%d (model %08x)\n", play.streamBind.c_str(),
-                         stream->port(), unsigned(stream->decoder().modelId()));
+            std::fprintf(stderr, "aam-play: avatar stream on %s:%d (model %08x), senders allowed: %s\n",
+                         play.streamBind.c_str(), stream->port(), unsigned(stream->decoder().modelId()),
+                         play.streamAllow.text());
     }
 
     // The timing log: written from a fixed line buffer through the output writer (no allocation).
@@ -722,6 +727,9 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
                      "dropped (queue full)\n",
                      (unsigned long long)stream->framesReceived(), (unsigned long long)d.framesLost(),
                      (unsigned long long)d.refused(), (unsigned long long)stream->framesDropped());
+        if (stream->sendersRefused() > 0)
+            std::fprintf(stderr, "aam-play: avatar stream: %llu packets from senders not allowed ignored (--stream-allow %s)\n",
+                         (unsigned long long)stream->sendersRefused(), play.streamAllow.text());
     }
     return status;
 }

@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <arpa/inet.h>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -169,6 +171,12 @@ TEST_CASE("firmware-config: the default player config parses and hands the model
     CHECK(o.display == DisplayKind::None);  // the command line wins
     CHECK(o.oscInput);
     CHECK(o.oscBind == "127.0.0.1");
+    // The README's call reaches the board: the stream on port 9100 of every address, heard from
+    // the senders the unit's IPAddressAllow= lets through (localhost, link-local, private).
+    CHECK(o.streamInput);
+    CHECK(o.streamPort == 9100);
+    CHECK(o.streamBind == "0.0.0.0");
+    CHECK(std::string(o.streamAllow.text()) == "local");
     CHECK(o.script == "/etc/aam-avatar/idle.script");
     CHECK(rest == std::vector<std::string>{"--model=/var/lib/aam-play/face.aamq"});
     REQUIRE(parse({"--config", conf}, o, rest, diag) == 0);
@@ -193,7 +201,10 @@ TEST_CASE("options: the avatar stream input, its bind address and pose rule")
     PlayerOptions d;
     REQUIRE(parse({"--input", "stdin"}, d, rest, diag) == 0);
     CHECK_FALSE(d.streamInput);
-    CHECK(d.streamBind == "127.0.0.1");
+    CHECK(d.streamBind == "0.0.0.0");  // all of the board's addresses, senders from `local` only
+    CHECK(std::string(d.streamAllow.text()) == "local");
+    CHECK(d.oscBind == "127.0.0.1");  // OSC stays on the board unless asked
+    CHECK(std::string(d.oscAllow.text()) == "local");
     CHECK(d.streamPose == StreamPose::Auto);
     REQUIRE(parse({"--stream-pose", "map"}, d, rest, diag) == 0);
     CHECK(d.streamPose == StreamPose::Map);
@@ -207,4 +218,59 @@ TEST_CASE("options: the avatar stream input, its bind address and pose rule")
     PlayerOptions b;
     CHECK(parse({"--stream-pose", "up"}, b, rest, diag) < 0);
     CHECK(std::string(diag.text).find("map or fill") != std::string::npos);
+}
+
+namespace {
+std::uint32_t addr(const char* text)
+{
+    in_addr a{};
+    REQUIRE(inet_pton(AF_INET, text, &a) == 1);
+    return a.s_addr;
+}
+}  // namespace
+
+TEST_CASE("options: --stream-allow and --osc-allow name the senders heard")
+{
+    SenderAllow local;  // the default
+    CHECK(std::string(local.text()) == "local");
+    for (const char* yes : {"127.0.0.1", "127.255.0.9", "169.254.10.20", "10.200.7.1", "172.16.0.1", "172.31.255.254",
+                            "192.168.1.20"})
+        CHECK(local.allows(addr(yes)));
+    for (const char* no : {"198.51.100.1", "203.0.113.9", "8.8.8.8", "172.32.0.1", "172.15.255.255", "100.64.0.1",
+                           "192.169.0.1", "11.0.0.1", "0.0.0.0"})
+        CHECK_FALSE(local.allows(addr(no)));
+    CHECK_FALSE(local.allowsAny());
+
+    SenderAllow a;
+    REQUIRE(a.parse("localhost, 198.51.100.0/24 ,203.0.113.7"));
+    CHECK(a.allows(addr("127.0.0.1")));
+    CHECK(a.allows(addr("198.51.100.200")));
+    CHECK(a.allows(addr("203.0.113.7")));
+    CHECK_FALSE(a.allows(addr("203.0.113.8")));
+    CHECK_FALSE(a.allows(addr("192.168.1.20")));
+    REQUIRE(a.parse("any"));
+    CHECK(a.allowsAny());
+    CHECK(a.allows(addr("8.8.8.8")));
+    REQUIRE(a.parse("private,link-local"));
+    CHECK(a.allows(addr("172.20.1.1")));
+    CHECK(a.allows(addr("169.254.1.1")));
+    CHECK_FALSE(a.allows(addr("127.0.0.1")));
+    // Bad lists are refused and leave the list as it was.
+    for (const char* bad : {"", "lan", "10.0.0.0/33", "10.0.0/8", "10.0.0.0/", "10.0.0.0/8x", "local,", ",local",
+                            "host.example", "::1", "10.0.0.0/-1"})
+        CHECK_FALSE(a.parse(bad));
+    CHECK(std::string(a.text()) == "private,link-local");
+
+    PlayerOptions o;
+    std::vector<std::string> rest;
+    Diagnostic diag;
+    REQUIRE(parse({"--input", "stream:9100,osc", "--stream-allow", "192.168.1.0/24", "--osc-allow", "any"}, o, rest,
+                  diag) == 0);
+    CHECK(o.streamAllow.allows(addr("192.168.1.9")));
+    CHECK_FALSE(o.streamAllow.allows(addr("127.0.0.1")));
+    CHECK(o.oscAllow.allowsAny());
+    CHECK(parse({"--stream-allow", "everyone"}, o, rest, diag) < 0);
+    CHECK(std::string(diag.text).find("bad value 'everyone' for stream-allow (expected any, local,") !=
+          std::string::npos);
+    CHECK(parse({"--osc-allow", "10.0.0.0/40"}, o, rest, diag) < 0);
 }

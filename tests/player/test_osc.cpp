@@ -212,6 +212,40 @@ TEST_CASE("osc input: the port is configurable and a taken port is a clear error
     CHECK(second.open("127.0.0.1", 70000, diag) == -EINVAL);
 }
 
+TEST_CASE("osc input: a sender --osc-allow does not name is counted and not parsed")
+{
+    ExpressionTable space = makeSpace();
+    LiveTarget target(space);
+    FaultCounter faults(nullptr);
+    OscInput input(target, faults);
+    Diagnostic diag;
+    REQUIRE(input.open("127.0.0.1", 0, diag) == 0);
+    UdpSender sender(input.port());
+    const auto smile = OscBuilder().string("/aam/expr").string(",sf").string("smile").float32(1).bytes();
+
+    // The default (`local`) hears loopback.
+    REQUIRE(sender.send(smile));
+    REQUIRE(pollFor(input, 1) == 1);
+    CHECK(target.updates() == 1);
+
+    // A list without loopback: the packet is counted as not allowed, the target stays.
+    SenderAllow only_lan;
+    REQUIRE(only_lan.parse("192.168.0.0/16,10.1.2.3"));
+    input.setAllow(only_lan);
+    REQUIRE(sender.send(smile));
+    pollPackets(input, 2);
+    CHECK(faults.count(Fault::OscSenderNotAllowed) == 1);
+    CHECK(faults.count(Fault::OscMalformed) == 0);
+    CHECK(target.updates() == 1);
+
+    SenderAllow any;
+    REQUIRE(any.parse("any"));
+    input.setAllow(any);
+    REQUIRE(sender.send(smile));
+    REQUIRE(pollFor(input, 1) == 1);
+    CHECK(target.updates() == 2);
+}
+
 #ifdef AAM_TEST_HAVE_LIBLO
 TEST_CASE("osc input over loopback UDP: packets sent by liblo")
 {

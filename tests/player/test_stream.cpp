@@ -536,6 +536,61 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
     CHECK(logged.find("not an avatar stream packet") != std::string::npos);
 }
 
+TEST_CASE("avatar stream over UDP: a sender the check refuses is ignored and counted, not decoded", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    aam::stream::AvatarStreamSource source;
+    char error[256];
+    REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
+    std::FILE* log = std::tmpfile();
+    REQUIRE(log);
+    // A check that hears nobody on loopback (what --stream-allow does with aam::player::SenderAllow).
+    bool hear_loopback = false;
+    source.setSenderCheck(
+        [](const void* context, std::uint32_t address) {
+            return *static_cast<const bool*>(context) || ntohl(address) >> 24 != 127;
+        },
+        &hear_loopback, "--stream-allow 10.0.0.0/8");
+    aam::stream::AvatarStreamSink sink;
+    REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(source.port())).c_str(), settingsFor(f), f.sd.data()));
+    for (int i = 0; i < 5; ++i)
+        REQUIRE(sink.send(frames[std::size_t(i)].c.data(), int(frames[0].c.size()), frames[std::size_t(i)].pose));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (source.sendersRefused() < 5 && std::chrono::steady_clock::now() < deadline) {
+        REQUIRE(source.poll(log) >= 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    CHECK(source.sendersRefused() == 5);
+    CHECK(source.framesReceived() == 0);
+    CHECK(source.decoder().packetsTaken() == 0);
+    CHECK(source.decoder().refused() == 0);  // never reached the decoder
+    CHECK_FALSE(source.hasFrame());
+    // Allowed again: the next key frame plays.
+    hear_loopback = true;
+    sink.requestKeyFrame();
+    REQUIRE(sink.send(frames[5].c.data(), int(frames[0].c.size()), frames[5].pose));
+    const float* c = nullptr;
+    while (!c && std::chrono::steady_clock::now() < deadline) {
+        REQUIRE(source.poll(log) >= 0);
+        if (!source.takeFrame(&c, nullptr))
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    REQUIRE(sink.close());
+    CHECK(c);
+    CHECK(source.framesReceived() == 1);
+    std::fflush(log);
+    std::rewind(log);
+    std::string logged;
+    for (int ch; (ch = std::fgetc(log)) != EOF;)
+        logged += char(ch);
+    std::fclose(log);
+    INFO(logged);
+    CHECK(logged.find("aam-play: avatar stream: packet from 127.0.0.1:") != std::string::npos);
+    CHECK(logged.find("ignored: not an allowed sender (--stream-allow 10.0.0.0/8)") != std::string::npos);
+    CHECK(logged.find("ignored") == logged.rfind("ignored"));  // logged once
+}
+
 TEST_CASE("avatar stream sink: bad targets and settings are refused with a message", "[stream]")
 {
     Loaded f(kColour);
@@ -618,7 +673,9 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     REQUIRE(exited);
     REQUIRE(WIFEXITED(status));
     REQUIRE(WEXITSTATUS(status) == 0);
-    CHECK(log.find("avatar stream on 127.0.0.1:" + std::to_string(port)) != std::string::npos);
+    // Every address of the machine by default; loopback is among the senders heard.
+    CHECK(log.find("avatar stream on 0.0.0.0:" + std::to_string(port)) != std::string::npos);
+    CHECK(log.find("senders allowed: local") != std::string::npos);
     // Packets sent before the player listened are lost; it then waits for a key frame, which
     // is the only kind of refusal a clean loopback run may show.
     CHECK(log.find("aam-play: avatar stream: ") != std::string::npos);

@@ -83,7 +83,7 @@ expect_error "stream is for model" "$play" --model "$other" --stream-file "$tmp/
   2>"$tmp/call.log" &
 player=$!
 for _ in $(seq 100); do grep -q "avatar stream on" "$tmp/call.log" && break; sleep 0.1; done
-port=$(sed -n 's/.*avatar stream on 127.0.0.1:\([0-9]*\).*/\1/p' "$tmp/call.log")
+port=$(sed -n 's/.*avatar stream on [0-9.]*:\([0-9]*\).*/\1/p' "$tmp/call.log")
 [ -n "$port" ] || { kill "$player"; cat "$tmp/call.log" >&2; fail "aam-play did not say its stream port"; }
 "$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --fps 25 --stream "127.0.0.1:$port" 2>"$tmp/send.log" ||
   { kill "$player"; cat "$tmp/send.log" >&2; fail "aam-track --stream failed"; }

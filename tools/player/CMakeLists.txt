@@ -17,6 +17,7 @@ add_library(aam_player STATIC
   player.cpp
   player_options.cpp
   screen_layout.cpp
+  sender_allow.cpp
   stdin_input.cpp
   stop_signal.cpp
   target_text.cpp

@@ -17,6 +17,7 @@ const char* faultName(Fault fault)
     case Fault::OscUnknownAddress: return "unknown OSC address";
     case Fault::OscBadArguments: return "OSC arguments of the wrong type";
     case Fault::OscTooLarge: return "OSC packet too large";
+    case Fault::OscSenderNotAllowed: return "OSC packet from a sender not allowed";
     case Fault::Count: break;
     }
     return "?";

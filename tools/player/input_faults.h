@@ -20,6 +20,7 @@ enum class Fault : uint8_t {
     OscUnknownAddress,  // an address other than /aam/c, /aam/expr and /aam/pose (ignored)
     OscBadArguments,    // argument types that do not fit the address
     OscTooLarge,        // a datagram larger than the receive buffer
+    OscSenderNotAllowed,  // from an address --osc-allow does not name (not parsed)
     Count
 };
 

@@ -253,13 +253,24 @@ int OscInput::poll()
         return 0;
     int taken = 0;
     for (int i = 0; i < 256; ++i) {
-        ssize_t got = ::recv(fd_, buffer_, sizeof buffer_, MSG_TRUNC | MSG_DONTWAIT);
+        sockaddr_in from{};
+        socklen_t fromLength = sizeof from;
+        ssize_t got = ::recvfrom(fd_, buffer_, sizeof buffer_, MSG_TRUNC | MSG_DONTWAIT,
+                                 reinterpret_cast<sockaddr*>(&from), &fromLength);
         if (got < 0) {
             if (errno == EINTR)
                 continue;
             if (errno == EAGAIN || errno == EWOULDBLOCK)
                 break;
             return -errno;
+        }
+        if (from.sin_family == AF_INET && !allow_.allows(from.sin_addr.s_addr)) {
+            ++packets_;
+            char address[16], detail[320];
+            formatIpv4(from.sin_addr.s_addr, address, sizeof address);
+            std::snprintf(detail, sizeof detail, "%s; --osc-allow %s", address, allow_.text());
+            faults_.record(Fault::OscSenderNotAllowed, "OSC", detail);
+            continue;
         }
         if (size_t(got) > sizeof buffer_) {
             ++packets_;

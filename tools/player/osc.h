@@ -13,6 +13,7 @@
 #include "diagnostic.h"
 #include "input_faults.h"
 #include "live_target.h"
+#include "sender_allow.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -62,6 +63,9 @@ public:
     // Binds a non-blocking UDP socket (bindAddress "127.0.0.1" by default; "0.0.0.0" for all
     // interfaces). port 0 picks a free port (see port()).
     int open(const char* bindAddress, int port, Diagnostic& diag);
+    // Whose datagrams are parsed (default: `local`, see sender_allow.h); the others are counted
+    // as Fault::OscSenderNotAllowed and dropped unread.
+    void setAllow(const SenderAllow& allow) { allow_ = allow; }
     void close();
     int port() const { return port_; }
 
@@ -82,6 +86,7 @@ private:
     int port_ = 0;
     int taken_ = 0;
     uint64_t packets_ = 0;
+    SenderAllow allow_;
     alignas(8) uint8_t buffer_[4096];
 };
 

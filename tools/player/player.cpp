@@ -70,6 +70,7 @@ int Player::open(const PlayerOptions& options, const ParameterSpace& space, Diag
         stdin_ = std::make_unique<LineInput>(STDIN_FILENO, "stdin", *live_, faults_);
     if (options.oscInput) {
         osc_ = std::make_unique<OscInput>(*live_, faults_);
+        osc_->setAllow(options.oscAllow);
         if (int r = osc_->open(options.oscBind.c_str(), options.oscPort, diag); r < 0)
             return r;
     }

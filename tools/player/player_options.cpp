@@ -123,8 +123,11 @@ constexpr OptionSpec kOptions[] = {
     {"interpolation", true, "M      linear or smooth (default smooth), for script lines without one"},
     {"input", true, "LIST   live inputs: stdin, osc, stream:PORT (an avatar stream over UDP), comma-separated"},
     {"osc-port", true, "N      UDP port for OSC (default 9000)"},
-    {"osc-bind", true, "ADDR   address to listen on (default 127.0.0.1; 0.0.0.0 for all)"},
-    {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 127.0.0.1; 0.0.0.0 for all)"},
+    {"osc-bind", true, "ADDR   address OSC listens on (default 127.0.0.1: the board itself; 0.0.0.0 for all)"},
+    {"osc-allow", true, "LIST   senders OSC hears (default local; as --stream-allow)"},
+    {"stream-bind", true, "ADDR   address the avatar stream input listens on (default 0.0.0.0: all of them)"},
+    {"stream-allow", true, "LIST   senders the stream input hears: any, local (default: localhost, link-local and\n"
+                           "                          private networks), localhost, link-local, private, A.B.C.D[/N], comma-separated"},
     {"stream-pose", true, "P      auto (default: fill on a display smaller than the sender's frame, else map),\n"
                           "                          map (the sender's pose scaled onto the display) or fill (the face fills it)"},
     {"smoothing", true, "S      time constant toward live targets in seconds (default 0.1; 0: none)"},
@@ -143,6 +146,9 @@ constexpr OptionSpec kOptions[] = {
     {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
                    "                          writing files (-o), which renders as fast as it can)"},
 };
+
+constexpr const char* kAllowForms =
+    "any, local, localhost, link-local, private or A.B.C.D[/N], comma-separated";
 
 const OptionSpec* findOption(const std::string& key)
 {
@@ -199,8 +205,12 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
         o.oscPort = int(i);
     } else if (key == "osc-bind") {
         o.oscBind = value;
+    } else if (key == "osc-allow") {
+        if (!o.oscAllow.parse(value.c_str())) return bad(kAllowForms);
     } else if (key == "stream-bind") {
         o.streamBind = value;
+    } else if (key == "stream-allow") {
+        if (!o.streamAllow.parse(value.c_str())) return bad(kAllowForms);
     } else if (key == "stream-pose") {
         if (value == "auto") o.streamPose = StreamPose::Auto;
         else if (value == "map") o.streamPose = StreamPose::Map;

@@ -10,6 +10,7 @@
 #include "frame.h"
 #include "keyframe_script.h"
 #include "screen_layout.h"
+#include "sender_allow.h"
 
 #include <cstdint>
 #include <string>
@@ -37,14 +38,21 @@ struct PlayerOptions {
     bool loop = false;
     bool stdinInput = false;
     bool oscInput = false;
+    // OSC listens on loopback unless told otherwise (--osc-bind 0.0.0.0): it is control without
+    // any check of who sends it, meant for scripts on the board itself (docs/player.md).
     std::string oscBind = "127.0.0.1";
     int oscPort = 9000;
+    SenderAllow oscAllow;  // whose datagrams are heard (default `local`)
     double smoothing = 0.1;  // seconds, time constant toward live targets
     // The avatar stream over UDP (docs/avatar-stream.md): aam-play opens it (the decoder needs
     // the model), the player library only parses the options.
     bool streamInput = false;
     int streamPort = 0;
-    std::string streamBind = "127.0.0.1";
+    // The stream is a call from another machine: it listens on every address of the board by
+    // default and hears senders from loopback, link-local and private networks only
+    // (`--stream-allow local`; firmware-config/README.md, "The avatar call").
+    std::string streamBind = "0.0.0.0";
+    SenderAllow streamAllow;
     StreamPose streamPose = StreamPose::Auto;
 
     DisplayKind display = DisplayKind::None;

@@ -252,6 +252,7 @@ int AvatarStreamSource::open(const aamrt::Model& model, const char* bindAddress,
     queue_head_ = queue_size_ = 0;
     has_frame_ = false;
     received_ = dropped_ = 0;
+    senders_refused_ = 0;
     last_packet_ns_ = monotonicNs();
     return 0;
 }
@@ -314,13 +315,28 @@ int AvatarStreamSource::poll(std::FILE* log)
     int frames = 0;
     const std::int64_t now = monotonicNs();
     for (int i = 0; i < 256; ++i) {
-        const ssize_t n = ::recv(fd_, buffer_, sizeof buffer_, MSG_DONTWAIT);
+        sockaddr_in from{};
+        socklen_t from_length = sizeof from;
+        const ssize_t n = ::recvfrom(fd_, buffer_, sizeof buffer_, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from),
+                                     &from_length);
         if (n < 0) {
             if (errno == EINTR)
                 continue;
             if (errno == EAGAIN || errno == EWOULDBLOCK)
                 break;
             return -errno;
+        }
+        // A sender not allowed is not heard at all: not decoded, and not a sign of life either.
+        if (sender_check_ && from.sin_family == AF_INET && !sender_check_(sender_context_, from.sin_addr.s_addr)) {
+            if (senders_refused_++ == 0 && log) {
+                char address[INET_ADDRSTRLEN] = "?";
+                inet_ntop(AF_INET, &from.sin_addr, address, sizeof address);
+                std::fprintf(log,
+                             "aam-play: avatar stream: packet from %s:%d ignored: not an allowed sender (%s); further "
+                             "ones are only counted\n",
+                             address, int(ntohs(from.sin_port)), sender_describe_);
+            }
+            continue;
         }
         if (now - last_packet_ns_ > silence_resync_ns_)
             decoder_.resync();

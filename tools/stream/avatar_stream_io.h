@@ -85,6 +85,18 @@ public:
     // port 0 picks a free port (port()). The decoder takes streams for `model` only.
     int open(const aamrt::Model& model, const char* bindAddress, int port, char* error, std::size_t errorSize);
     void close();
+    // Which senders are heard: called with each datagram's IPv4 source address (network byte
+    // order); a datagram it refuses is dropped before decoding, counted (sendersRefused()) and,
+    // the first time, logged with the address and `describe` (what would allow it). None set:
+    // every sender is heard. aam-play passes aam::player::SenderAllow (--stream-allow).
+    using SenderCheck = bool (*)(const void* context, std::uint32_t networkOrderAddress);
+    void setSenderCheck(SenderCheck check, const void* context, const char* describe)
+    {
+        sender_check_ = check;
+        sender_context_ = context;
+        sender_describe_ = describe ? describe : "";
+    }
+    std::uint64_t sendersRefused() const { return senders_refused_; }
     int port() const { return port_; }
 
     // Reads every datagram waiting (at most 256 a call) and decodes it. Returns the number of
@@ -125,6 +137,10 @@ private:
     float held_c_[aamrt::stream::kMaxModes] = {};
     aamrt::Pose held_pose_{};
     std::uint64_t received_ = 0, dropped_ = 0;
+    SenderCheck sender_check_ = nullptr;
+    const void* sender_context_ = nullptr;
+    const char* sender_describe_ = "";
+    std::uint64_t senders_refused_ = 0;
     std::int64_t last_packet_ns_ = 0;
     std::int64_t silence_resync_ns_ = 2000000000;
     alignas(8) std::uint8_t buffer_[aamrt::stream::kMaxPacketBytes + 1];
