@@ -48,6 +48,18 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_dependencies(player_stream_tests aam-play)
 endif()
 
+# The README's avatar call between two machines: aam-track in one network namespace, aam-play
+# in another, joined by a veth pair; what the board hears by default and what it ignores.
+# Needs root and `ip netns` (skipped with exit 77 and the reason otherwise; with CI=true as root
+# it must run: CI runs as root).
+if(TARGET aam-track AND TARGET aam AND TARGET aam-play AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME "two machines: the README's avatar call between two network namespaces, and what the board does not hear"
+           COMMAND bash ${_player_test_dir}/two_machines_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   $<TARGET_FILE:aam-play> ${AAM_DATA_DIR})
+  set_tests_properties("two machines: the README's avatar call between two network namespaces, and what the board does not hear"
+    PROPERTIES LABELS "stream;netns" SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 # Replaces malloc/new to count allocations: not under ASan.
 aam_add_test(player_alloc_test
   SOURCES ${_player_test_dir}/alloc_test.cpp
