@@ -175,8 +175,11 @@ int checkMode(const Options& o, const aam::player::PlayerOptions& play)
             return usageError(o.params ? "--params-file is for batch mode; a live run takes --script or --input"
                                        : "--stream-file is for batch mode; a live stream is --input stream:PORT",
                               nullptr);
+        // The panel check of a board whose config takes the call (firmware-config/aam-play.conf):
+        // the bars need no stream, and the stream's decoder needs the model the pattern does without.
         if (play.streamInput && play.testPattern)
-            return usageError("--input stream:PORT needs the model, not --test-pattern", nullptr);
+            std::fprintf(stderr, "aam-play: note: --test-pattern: the avatar stream input (port %d) is not opened\n",
+                         play.streamPort);
         if (!o.output && play.display == aam::player::DisplayKind::None)
             return usageError("a live run without --display needs -o OUT", nullptr);
         return 0;

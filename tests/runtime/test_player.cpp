@@ -184,8 +184,10 @@ TEST_CASE("aam-play starts from the shipped config (its model handed on as --mod
     TempDir t;
     const fs::path conf = shippedConfigFor(t.path, kModel);
     const fs::path fb = t.path / "fb.raw";
-    // The board's display and OSC port replaced on the command line, as a test on this machine must.
-    const std::string display = " --display fbdev:" + fb.string() + " --fb-mode 240x240-16 --osc-port 0 ";
+    // The board's display, OSC port and stream port (9100 on every address) replaced on the
+    // command line, as a test on this machine must: free ports, on loopback.
+    const std::string display = " --display fbdev:" + fb.string() +
+                                " --fb-mode 240x240-16 --osc-port 0 --input osc,stream:0 --stream-bind 127.0.0.1 ";
     Run r = play("--config " + conf.string() + display + "--frames 2", t.path);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -198,6 +200,8 @@ TEST_CASE("aam-play starts from the shipped config (its model handed on as --mod
     r = play("--config " + no_model.string() + display + "--test-pattern --frames 2", t.path);
     INFO(r.err);
     CHECK(r.exit_code == 0);
+    // The config takes the call; the bars do without it (its decoder would need the model).
+    CHECK(r.err.find("--test-pattern: the avatar stream input (port 0) is not opened") != std::string::npos);
 }
 
 TEST_CASE("aam-play takes --key=value for its own options", "[runtime][player]")
