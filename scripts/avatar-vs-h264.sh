@@ -20,9 +20,9 @@ for t in aam aam-track aam-play aam-face-psnr aam-stream-bench; do
 done
 mkdir -p "$out"
 export OMP_NUM_THREADS=1
-qs=${QS:-"0.02 0.05 0.1 0.2 0.4"}
+qs=${QS:-"0.02 0.05 0.08 0.2 0.4"}
 crfs=${CRFS:-"51 48 45 42 39 36 33 30"}
-chosen_q=0.05  # the format's default
+chosen_q=0.08  # the format's default
 
 psnr_of() { sed -n 's/^face PSNR \([0-9.]*\) dB.*/\1/p'; }
 

@@ -106,7 +106,7 @@ stop_board() {
   kill -TERM "$player"
   wait "$player" || { cat "$1" >&2; fail "aam-play on the board failed"; }
 }
-sent_of() { sed -n 's/.*avatar stream: \([0-9]*\) frames in \([0-9]*\) packets.*/\1 \2/p' "$1"; }
+sent_of() { sed -n 's/.*avatar stream: \([0-9]*\) frames ([0-9]* held) in \([0-9]*\) packets.*/\1 \2/p' "$1"; }
 received_of() {
   sed -n 's/.*avatar stream: \([0-9]*\) frames received, \([0-9]*\) lost, \([0-9]*\) packets refused.*/\1 \2 \3/p' "$1"
 }
