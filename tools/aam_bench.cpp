@@ -120,6 +120,10 @@ bool openRuntime(const std::vector<std::uint8_t>& bytes, Runtime& rt, const std:
     return rt.renderer.init(rt.model, rt.arena.get(), rt.arena_bytes) == aamrt::Status::Ok;
 }
 
+// --light: every frame drawn in another light (an avatar stream's, docs/avatar-stream.md "Light").
+bool g_light = false;
+const aamrt::Light kBenchLight = {{0.9f, 1.05f, 0.95f}, {-12.0f, 4.0f, 9.0f}};
+
 Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
 {
     std::vector<float> sd(std::size_t(rt.model.modeCount()));
@@ -137,7 +141,7 @@ Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
         const auto& c = params[std::size_t(i + frames) % params.size()];
         const long before = allocationsSoFar();
         const auto t0 = Clock::now();
-        rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0});
+        rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0}, g_light ? &kBenchLight : nullptr);
         const auto t1 = Clock::now();
         allocations += allocationsSoFar() - before;
         if (i >= 0)
@@ -352,9 +356,11 @@ int main(int argc, char** argv)
             g_simd = aamrt::Renderer::Simd::NoAvx2;
         } else if (a == "--no-simd") {
             g_simd = aamrt::Renderer::Simd::None;
+        } else if (a == "--light") {
+            g_light = true;
         } else {
             std::fprintf(stderr,
-                         "usage: aam-bench [--model FLOAT.aam]... [--aamq MODEL.aamq]... [--frames N] [--float-frames N] [--no-avx512 | --no-avx2 | --no-simd]\n");
+                         "usage: aam-bench [--model FLOAT.aam]... [--aamq MODEL.aamq]... [--frames N] [--float-frames N] [--no-avx512 | --no-avx2 | --no-simd] [--light]\n");
             return a == "-h" || a == "--help" ? 0 : 2;
         }
     }

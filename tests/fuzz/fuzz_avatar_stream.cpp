@@ -32,8 +32,14 @@ void checkFrames(const aamrt::StreamDecoder& decoder, const aamrt::StreamPacketR
     for (int i = 0; i < r.frames; ++i) {
         const float* c = nullptr;
         aamrt::Pose pose;
-        if (!decoder.frame(i, &c, &pose))
+        aamrt::Light light;
+        if (!decoder.frame(i, &c, &pose, &light))
             std::abort();
+        // Whatever arrives, the renderer takes the light it decodes to.
+        for (int ch = 0; ch < 3; ++ch)
+            if (!(light.gain[ch] >= 1.0f / aamrt::kMaxLightGain && light.gain[ch] <= aamrt::kMaxLightGain &&
+                  std::fabs(light.offset[ch]) <= aamrt::kMaxLightOffset))
+                std::abort();
         for (int j = 0; j < kModes; ++j)
             if (!(std::fabs(c[j]) <= 8.0f * kSd[j] * 1.0001f))
                 std::abort();
