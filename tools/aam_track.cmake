@@ -3,7 +3,7 @@
 if(AAM_BUILD_DESKTOP AND TARGET aam_fit AND TARGET aam_capture)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(AAM_TRACK_LIBLO REQUIRED IMPORTED_TARGET liblo)
-  add_library(aam_track STATIC track/face_tracker.cpp track/track_outputs.cpp fit_common.cpp)
+  add_library(aam_track STATIC track/face_tracker.cpp track/fit_doubt.cpp track/track_outputs.cpp fit_common.cpp)
   target_include_directories(aam_track PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/track ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(aam_track PUBLIC aam_fit aam_capture aam_output_file PkgConfig::AAM_TRACK_LIBLO)
   add_executable(aam-track aam_track.cpp)

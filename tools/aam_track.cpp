@@ -4,6 +4,7 @@
 // Tracks the model's face through a camera's frames, a recording or a Y4M video (a file or a pipe
 // from ffmpeg) and sends its parameters on. docs/tracking.md.
 #include "face_tracker.h"
+#include "fit_doubt.h"
 #include "track_outputs.h"
 
 #include "convert.h"
@@ -40,6 +41,7 @@ struct Args {
     aamrt::StreamSettings stream_settings;  // the format's defaults unless given
     bool stream_light = true;               // send the light the face is seen in
     double light_smoothing = 0;             // seconds: time constant of the light sent
+    aam::track::DoubtLimits doubt;          // fits held, not sent, although converged
     std::string solver = "project-out", channels = "luminance";
     double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
     long max_frames = 0;     // 0: every frame
@@ -113,7 +115,8 @@ cv::Mat toModelImage(const cap::FrameSource& source, const cap::Frame& frame, in
 // carries the frame's size, which the pose is in.
 class StreamOutput {
 public:
-    StreamOutput(const Args& a, const aam::AamModel& model, double fps) : args_(a), fps_(fps)
+    StreamOutput(const Args& a, const aam::AamModel& model, double fps, double lost_residual)
+        : args_(a), fps_(fps), doubt_(a.doubt, meanShapeWidth(model), lost_residual)
     {
         const aam::Vec sd = model.appearanceSd();
         for (Eigen::Index i = 0; i < sd.size(); ++i)
@@ -130,6 +133,12 @@ public:
             if (!sink_.sendHeld())
                 aam::fail(sink_.error());
             have_light_ = false;  // the face comes back in a light of its own
+            doubt_.forget();
+            return;
+        }
+        if (doubt_.doubtful(t)) {
+            if (!sink_.sendHeld())
+                aam::fail(sink_.error());
             return;
         }
         for (std::size_t i = 0; i < c_.size(); ++i)
@@ -147,8 +156,18 @@ public:
             aam::fail(sink_.error());
     }
     const aam::stream::AvatarStreamSink& sink() const { return sink_; }
+    const aam::track::FitDoubt& doubt() const { return doubt_; }
 
 private:
+    static double meanShapeWidth(const aam::AamModel& model)
+    {
+        const aam::Shape& mean = model.frame.mean_shape;
+        double lo = 1e300, hi = -1e300;
+        for (int k = 0; k < aam::pointCount(mean); ++k)
+            lo = std::min(lo, mean[2 * k]), hi = std::max(hi, mean[2 * k]);
+        return hi - lo;
+    }
+
     // The light as measured jitters from frame to frame with the expression and the fit (a
     // mouth opening darkens the texture as a dimmer light would); light itself changes slowly.
     // An exponential average over light_smoothing seconds keeps what is light.
@@ -188,6 +207,7 @@ private:
     const Args& args_;
     aam::ChannelLight light_;
     bool have_light_ = false;
+    aam::track::FitDoubt doubt_;
     double fps_;
     std::vector<float> sd_, c_;
     aam::stream::AvatarStreamSink sink_;
@@ -297,7 +317,7 @@ int runTrack(const Args& a)
     if (!a.stream.empty() && !a.stream_file.empty())
         aam::fail("give --stream or --stream-file, not both");
     if (!a.stream.empty() || !a.stream_file.empty())
-        stream.emplace(a, model, fps);
+        stream.emplace(a, model, fps, fitting.options.lost_residual);
     if (!a.osc.empty())
         osc.emplace(a.osc);
     if (!a.params_out.empty())
@@ -384,6 +404,12 @@ int runTrack(const Args& a)
                      (unsigned long long)e.framesAdded(), (unsigned long long)e.framesHeld(), (unsigned long long)e.packetsMade(),
                      (unsigned long long)e.payloadBytes(), e.framesAdded() ? 8.0 * double(e.payloadBytes()) / double(e.framesAdded()) : 0.0,
                      seconds > 0 ? 8.0 * double(e.payloadBytes()) / seconds / 1000.0 : 0.0, fps);
+        const auto& d = stream->doubt();
+        if (d.jumpCount() + d.residualCount() > 0)
+            std::fprintf(stderr,
+                         "aam-track: avatar stream: %ld converged fits held as doubtful (%ld jumps no face makes in a "
+                         "frame, %ld residuals near the lost threshold)\n",
+                         d.jumpCount() + d.residualCount(), d.jumpCount(), d.residualCount());
     }
     if (osc && osc->failed() > 0)
         std::fprintf(stderr, "aam-track: %ld OSC frames could not be sent to %s\n", osc->failed(), a.osc.c_str());
@@ -421,6 +447,14 @@ int main(int argc, char** argv)
     app.add_option("--stream-light", a.stream_light,
                    "send the light the face is seen in, so the receiver draws it so lit (false: the model's own)")
         ->capture_default_str();
+    app.add_option("--doubt-residual", a.doubt.residual_share,
+                   "hold, not send, a fit whose residual passes this share of the lost threshold (1: never)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
+    app.add_option("--doubt-jump", a.doubt.move_share,
+                   "hold a fit whose face moved more than this share of its width since the frame before")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 100.0));
     app.add_option("--light-smoothing", a.light_smoothing,
                    "seconds over which the light sent is averaged (0: each frame's own measure)")
         ->capture_default_str()

@@ -54,4 +54,16 @@ awk -v a="$old" -v b="$unlit" 'BEGIN { exit !(a > b - 0.05 && a < b + 0.05) }' |
 "$play" --model "$tmp/franck.aamq" --stream-file "$tmp/lit.aams" --size "$size" --background 00ff00 --stream-light false \
   -o "$tmp/lit-off.y4m" -q
 cmp -s "$tmp/lit-off.y4m" "$tmp/unlit.y4m" || fail "--stream-light false does not draw the model's own light"
+
+# A face that jumps for one frame (frame 30 of the clip spliced in 80 px to the right, as a cut
+# in a video is): the tracker follows it there and back, and both fits are held, not sent (the
+# receiver never draws the face in a place it was for 1/24 s); with the jump test off they go out.
+ffmpeg -nostdin -loglevel error -i "$clip" \
+  -filter_complex "[0]split[a][b];[b]crop=iw-80:ih:0:0,pad=iw+80:ih:80:0[s];[a][s]overlay=enable='eq(n\,30)'" \
+  -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/jump.y4m"
+"$track" "$tmp/franck.aam" --input "$tmp/jump.y4m" --stream-file "$tmp/jump.aams" 2>"$tmp/jump.log"
+grep -q "2 converged fits held as doubtful (2 jumps" "$tmp/jump.log" || fail "the jump was not held: $(cat "$tmp/jump.log")"
+grep -q "avatar stream: $frames frames (2 held)" "$tmp/jump.log" || fail "the jump's frames are not the held ones: $(cat "$tmp/jump.log")"
+"$track" "$tmp/franck.aam" --input "$tmp/jump.y4m" --stream-file "$tmp/jump.aams" --doubt-jump 100 2>"$tmp/jump.log"
+grep -q "avatar stream: $frames frames (0 held)" "$tmp/jump.log" || fail "--doubt-jump 100 still holds: $(cat "$tmp/jump.log")"
 echo "ok"
