@@ -197,6 +197,9 @@ private:
         s.key_interval = args_.stream_settings.key_interval;
         s.frames_per_packet = args_.stream_settings.frames_per_packet;
         s.packet_version = args_.stream_settings.packet_version;
+        s.translation_step = args_.stream_settings.translation_step;
+        s.rotation_step = args_.stream_settings.rotation_step;
+        s.log_scale_step = args_.stream_settings.log_scale_step;
         const bool ok = args_.stream.empty() ? sink_.openFile(args_.stream_file.c_str(), s, sd_.data())
                                              : sink_.openUdp(args_.stream.c_str(), s, sd_.data());
         if (!ok)
@@ -459,6 +462,15 @@ int main(int argc, char** argv)
                    "seconds over which the light sent is averaged (0: each frame's own measure)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 10.0));
+    app.add_option("--translation-step", a.stream_settings.translation_step, "the stream's pose step in pixels")
+        ->capture_default_str()
+        ->check(CLI::Range(0.001, 65.0));
+    app.add_option("--rotation-step", a.stream_settings.rotation_step, "the stream's rotation step in radians")
+        ->capture_default_str()
+        ->check(CLI::Range(0.00001, 0.65));
+    app.add_option("--scale-step", a.stream_settings.log_scale_step, "the stream's step of ln(scale)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.00001, 0.65));
     app.add_option("--stream-version", a.stream_settings.packet_version,
                    "the stream's packet version: 1 for players older than the light (no light, no held frames)")
         ->capture_default_str()
