@@ -44,10 +44,17 @@ measure() {  # NAME TRACK_OPTIONS...: tracks, plays, prints the face PSNR
     sed -n 's/^face PSNR \([0-9.]*\) dB.*/\1/p'
 }
 
+# The model on its own video's light, the mark to come within 1 dB of.
+ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/own.y4m"
+"$track" "$tmp/franck.aam" --input "$tmp/own.y4m" --stream-file "$tmp/own.aams" --landmarks-out "$tmp/own.txt" 2>"$tmp/own.log"
+"$play" --model "$tmp/franck.aamq" --stream-file "$tmp/own.aams" --size "$size" --background 00ff00 -o "$tmp/own-avatar.y4m" -q
+own=$("$face_psnr" "$tmp/own.y4m" "$tmp/own-avatar.y4m" "$tmp/own.txt" --cover "$tmp/own-avatar.y4m" |
+  sed -n 's/^face PSNR \([0-9.]*\) dB.*/\1/p')
 lit=$(measure lit)
 unlit=$(measure unlit --stream-light false)
 old=$(measure old --stream-version 1)
-echo "face PSNR in another light: $lit dB with the light in the stream, $unlit dB without, $old dB as version 1"
+echo "face PSNR in another light: $lit dB with the light in the stream, $unlit dB without, $old dB as version 1; $own dB on the clip's own light"
+awk -v a="$lit" -v b="$own" 'BEGIN { exit !(a >= b - 1) }' || fail "in another light the avatar is not within 1 dB of its own video's ($lit against $own)"
 awk -v a="$lit" -v b="$unlit" 'BEGIN { exit !(a >= b + 2) }' || fail "the light in the stream gains under 2 dB ($lit against $unlit)"
 awk -v a="$old" -v b="$unlit" 'BEGIN { exit !(a > b - 0.05 && a < b + 0.05) }' || fail "a version 1 stream is not drawn in the model's own light ($old against $unlit)"
 # Without the light, the player draws the model's light whatever the stream says.
