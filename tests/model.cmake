@@ -28,3 +28,9 @@ if(AAM_BUILD_DESKTOP AND TARGET aam-play)
   target_compile_definitions(aam_play_e2e_tests PRIVATE AAM_TOOL="$<TARGET_FILE:aam>" AAM_PLAY_TOOL="$<TARGET_FILE:aam-play>")
   add_dependencies(aam_play_e2e_tests aam aam-play)
 endif()
+
+# The 3D shape from 2D views (model/pose3d): synthetic ground truth made from a real face's marks.
+if(AAM_BUILD_DESKTOP AND TARGET aam_pose3d)
+  aam_add_test(aam_pose3d_tests SOURCES model/shape3d_test.cpp LIBS aam_pose3d aam_model_test_support)
+  target_compile_definitions(aam_pose3d_tests PRIVATE AAM_DATA_DIR="${AAM_DATA_DIR}")
+endif()

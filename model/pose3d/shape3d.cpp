@@ -1,0 +1,400 @@
+#include "shape3d.h"
+
+#include "error.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace aam::pose3d {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegrees = 180.0 / kPi;
+
+using Mat23 = Eigen::Matrix<double, 2, 3>;
+using Points2 = Eigen::Matrix2Xd;
+
+Points2 asPoints(const Shape& s)
+{
+    const int n = pointCount(s);
+    Points2 p(2, n);
+    for (int k = 0; k < n; ++k)
+        p(0, k) = s[2 * k], p(1, k) = s[2 * k + 1];
+    return p;
+}
+
+// The nearest 2 x 3 matrix with orthonormal rows times a scale: the weak-perspective camera
+// closest to an unconstrained affine one.
+void nearestCamera(const Mat23& affine, double& scale, Eigen::Matrix3d& rotation)
+{
+    Eigen::JacobiSVD<Mat23> svd(affine, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Mat23 top = svd.matrixU() * Eigen::Matrix<double, 2, 3>::Identity() * svd.matrixV().transpose();
+    scale = 0.5 * (svd.singularValues()[0] + svd.singularValues()[1]);
+    rotation.row(0) = top.row(0);
+    rotation.row(1) = top.row(1);
+    rotation.row(2) = top.row(0).cross(top.row(1));
+}
+
+Points3 deformed(const Shape3d& shape, const Eigen::VectorXd& weights)
+{
+    Points3 s = shape.mean;
+    for (int k = 0; k < int(shape.modes.size()) && k < int(weights.size()); ++k)
+        s += weights[k] * shape.modes[std::size_t(k)];
+    return s;
+}
+
+// One frame: the camera for the current weights, then the weights for that camera, a few
+// times. `centred`: the frame's points less their centroid; the shape's points have centroid 0.
+void solveView(const Shape3d& shape, const Points2& centred, double weight_prior, View& view, int iterations)
+{
+    const int K = int(shape.modes.size());
+    if (view.weights.size() != K)
+        view.weights = Eigen::VectorXd::Zero(K);
+    for (int it = 0; it < iterations; ++it) {
+        const Points3 s = deformed(shape, view.weights);
+        const Eigen::Matrix3d sst = s * s.transpose();
+        const Mat23 affine = centred * s.transpose() * sst.inverse();
+        nearestCamera(affine, view.scale, view.rotation);
+        if (K == 0)
+            break;
+        // x - s R S0 = sum_k w_k s R B_k, with a ridge: the weights stay small unless the
+        // points need them.
+        const Mat23 camera = view.scale * view.rotation.topRows<2>();
+        const Points2 residual = centred - camera * shape.mean;
+        Eigen::MatrixXd a(2 * centred.cols(), K);
+        for (int k = 0; k < K; ++k) {
+            const Points2 column = camera * shape.modes[std::size_t(k)];
+            a.col(k) = Eigen::Map<const Eigen::VectorXd>(column.data(), column.size());
+        }
+        const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(residual.data(), residual.size());
+        const Eigen::MatrixXd normal =
+            a.transpose() * a + weight_prior * view.scale * view.scale * Eigen::MatrixXd::Identity(K, K);
+        view.weights = normal.ldlt().solve(a.transpose() * r);
+    }
+}
+
+double viewError(const Shape3d& shape, const Points2& centred, const View& view)
+{
+    const Points2 p = view.scale * view.rotation.topRows<2>() * deformed(shape, view.weights);
+    return std::sqrt((p - centred).colwise().squaredNorm().mean());
+}
+
+// Rigid factorization with the metric upgrade (docs/pose3d.md): W = M S up to Q, then Q from
+// the orthogonality of each frame's two rows.
+Points3 rigidShape(const Eigen::MatrixXd& w, double& depth_condition)
+{
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(w, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd sigma = svd.singularValues();
+    if (sigma.size() < 3 || !(sigma[2] > 1e-9 * sigma[0]))
+        fail("the frames' points do not span three dimensions: every frame shows the same view");
+    depth_condition = sigma[2] / sigma[0];
+    const Eigen::Vector3d root = sigma.head<3>().cwiseSqrt();
+    const Eigen::MatrixXd m = svd.matrixU().leftCols<3>() * root.asDiagonal();
+    const Eigen::MatrixXd s = root.asDiagonal() * svd.matrixV().leftCols<3>().transpose();
+    const int frames = int(w.rows() / 2);
+    // G = Q Q^T, symmetric: g = (g00, g01, g02, g11, g12, g22).
+    auto row = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        Eigen::Matrix<double, 1, 6> r;
+        r << a[0] * b[0], a[0] * b[1] + a[1] * b[0], a[0] * b[2] + a[2] * b[0], a[1] * b[1], a[1] * b[2] + a[2] * b[1],
+            a[2] * b[2];
+        return r;
+    };
+    Eigen::MatrixXd a(2 * frames + 1, 6);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * frames + 1);
+    Eigen::Matrix<double, 1, 6> scale_row = Eigen::Matrix<double, 1, 6>::Zero();
+    for (int f = 0; f < frames; ++f) {
+        const Eigen::Vector3d m1 = m.row(2 * f).transpose(), m2 = m.row(2 * f + 1).transpose();
+        a.row(2 * f) = row(m1, m1) - row(m2, m2);
+        a.row(2 * f + 1) = row(m1, m2);
+        scale_row += (row(m1, m1) + row(m2, m2)) / (2.0 * frames);
+    }
+    a.row(2 * frames) = scale_row * std::sqrt(double(frames));
+    b[2 * frames] = std::sqrt(double(frames));  // the mean camera scale is 1
+    const Eigen::Matrix<double, 6, 1> g = a.colPivHouseholderQr().solve(b);
+    Eigen::Matrix3d gm;
+    gm << g[0], g[1], g[2], g[1], g[3], g[4], g[2], g[4], g[5];
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(gm);
+    Eigen::Vector3d lambda = eig.eigenvalues();
+    const double top = lambda.maxCoeff();
+    if (!(top > 0))
+        fail("the frames' points give no metric shape (the views are inconsistent)");
+    for (int i = 0; i < 3; ++i)
+        lambda[i] = std::max(lambda[i], 1e-6 * top);
+    const Eigen::Matrix3d q = eig.eigenvectors() * lambda.cwiseSqrt().asDiagonal();
+    return q.inverse() * s;
+}
+
+// The non-rigid part: the modes and each frame's weights and camera, alternately.
+void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vector<View>& views,
+                  const RecoveryOptions& options)
+{
+    const int F = int(centred.size()), n = shape.pointCount(), K = options.modes;
+    const int unknowns = 3 * (K + 1);
+    for (int round = 0; round < options.rounds; ++round) {
+        // Each point's mean and mode positions from every frame: linear in them.
+        std::vector<Eigen::MatrixXd> normal(std::size_t(n), Eigen::MatrixXd::Zero(unknowns, unknowns));
+        std::vector<Eigen::VectorXd> rhs(std::size_t(n), Eigen::VectorXd::Zero(unknowns));
+        for (int f = 0; f < F; ++f) {
+            const View& v = views[std::size_t(f)];
+            const Mat23 camera = v.scale * v.rotation.topRows<2>();
+            Eigen::VectorXd basis(K + 1);
+            basis[0] = 1;
+            for (int k = 0; k < K; ++k)
+                basis[k + 1] = v.weights[k];
+            Eigen::MatrixXd design(2, unknowns);
+            for (int k = 0; k <= K; ++k)
+                design.middleCols(3 * k, 3) = basis[k] * camera;
+            const Eigen::MatrixXd dtd = design.transpose() * design;
+            for (int j = 0; j < n; ++j) {
+                normal[std::size_t(j)] += dtd;
+                rhs[std::size_t(j)] += design.transpose() * centred[std::size_t(f)].col(j);
+            }
+        }
+        for (int j = 0; j < n; ++j) {
+            // A whisper of ridge: a mode no frame moves stays where it is instead of drifting.
+            Eigen::MatrixXd a = normal[std::size_t(j)];
+            a.diagonal().array() += 1e-9 * a.diagonal().maxCoeff();
+            const Eigen::VectorXd u = a.ldlt().solve(rhs[std::size_t(j)]);
+            shape.mean.col(j) = u.head<3>();
+            for (int k = 0; k < K; ++k)
+                shape.modes[std::size_t(k)].col(j) = u.segment<3>(3 * (k + 1));
+        }
+        // Centroids to 0 (the translation carries them); the modes orthonormal again, by a PCA
+        // of the deformations they make (the weights follow).
+        shape.mean.colwise() -= shape.mean.rowwise().mean();
+        if (K > 0) {
+            Eigen::MatrixXd deformations(3 * n, F);
+            for (int f = 0; f < F; ++f) {
+                Points3 d = Points3::Zero(3, n);
+                for (int k = 0; k < K; ++k)
+                    d += views[std::size_t(f)].weights[k] * shape.modes[std::size_t(k)];
+                d.colwise() -= d.rowwise().mean();
+                deformations.col(f) = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
+            }
+            Eigen::BDCSVD<Eigen::MatrixXd> svd(deformations, Eigen::ComputeThinU | Eigen::ComputeThinV);
+            for (int k = 0; k < K; ++k) {
+                shape.modes[std::size_t(k)] = Eigen::Map<const Points3>(svd.matrixU().col(k).data(), 3, n);
+                for (int f = 0; f < F; ++f)
+                    views[std::size_t(f)].weights[k] = svd.singularValues()[k] * svd.matrixV()(f, k);
+            }
+        }
+        for (int f = 0; f < F; ++f)
+            solveView(shape, centred[std::size_t(f)], options.weight_prior, views[std::size_t(f)], 2);
+    }
+}
+
+// Puts the shape in the face's own frame: x the normal of the left-right symmetry plane
+// (towards the image's right as the frames see it), y the frames' mean image-down direction
+// within the plane, z = x cross y (away from the camera); the nose forward (z < 0).
+void toFaceFrame(Shape3d& shape, std::vector<View>& views)
+{
+    const int n = shape.pointCount();
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& [i, j] : shape.mirror) {
+        const Eigen::Vector3d d = shape.mean.col(i) - shape.mean.col(j);
+        scatter += d * d.transpose();
+        centre += 0.5 * (shape.mean.col(i) + shape.mean.col(j));
+    }
+    centre /= double(std::max<std::size_t>(shape.mirror.size(), 1));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    Eigen::Vector3d x = eig.eigenvectors().col(2);
+    Eigen::Vector3d image_x = Eigen::Vector3d::Zero(), image_y = Eigen::Vector3d::Zero();
+    for (const View& v : views)
+        image_x += v.rotation.row(0).transpose(), image_y += v.rotation.row(1).transpose();
+    if (x.dot(image_x) < 0)
+        x = -x;
+    Eigen::Vector3d y = image_y - image_y.dot(x) * x;
+    if (!(y.norm() > 1e-9))
+        y = Eigen::Vector3d::UnitY() - x.y() * x;
+    y.normalize();
+    const Eigen::Vector3d z = x.cross(y);
+    Eigen::Matrix3d to_face;
+    to_face.row(0) = x.transpose(), to_face.row(1) = y.transpose(), to_face.row(2) = z.transpose();
+    shape.mean = to_face * (shape.mean.colwise() - centre);
+    for (Points3& m : shape.modes)
+        m = to_face * m;
+    for (View& v : views) {
+        v.rotation = v.rotation * to_face.transpose();
+        v.rotation.row(2) = v.rotation.row(0).cross(v.rotation.row(1));
+    }
+    // Weak perspective cannot tell a face from its depth-reversed twin; a face's middle (nose,
+    // lips, chin) stands in front of its sides (the jaw's ends, the eyes' outer corners).
+    double middle = 0, all = shape.mean.row(2).mean();
+    int on_plane = 0;
+    for (const auto& [i, j] : shape.mirror)
+        if (i == j)
+            middle += shape.mean(2, i), ++on_plane;
+    if (on_plane > 0 && middle / on_plane > all) {
+        shape.mean.row(2) *= -1;
+        for (Points3& m : shape.modes)
+            m.row(2) *= -1;
+        for (View& v : views) {
+            v.rotation.col(2) *= -1;
+            v.rotation.row(2) = v.rotation.row(0).cross(v.rotation.row(1));
+        }
+    }
+    (void)n;
+}
+
+}  // namespace
+
+Points3 Shape3d::shapeFor(const Eigen::VectorXd& weights) const { return deformed(*this, weights); }
+
+std::vector<std::pair<int, int>> mirrorPairs(const Shape& symmetric_2d)
+{
+    const Points2 p = asPoints(symmetric_2d);
+    const int n = int(p.cols());
+    double axis = p.row(0).mean();
+    std::vector<int> partner(std::size_t(n), -1);
+    // Each point and its partner are each other's mirror images (a point on the axis is its own):
+    // the closest such pairs first, every point in one pair, so that the pairing is a swap of
+    // the numbering. The axis is then the pairs' mean middle, and the pairing made again.
+    for (int pass = 0; pass < 3; ++pass) {
+        std::vector<std::tuple<double, int, int>> candidates;
+        for (int i = 0; i < n; ++i)
+            for (int j = i; j < n; ++j) {
+                const double d = std::hypot(2 * axis - p(0, i) - p(0, j), p(1, i) - p(1, j));
+                candidates.emplace_back(d, i, j);
+            }
+        std::sort(candidates.begin(), candidates.end());
+        std::fill(partner.begin(), partner.end(), -1);
+        for (const auto& [d, i, j] : candidates)
+            if (partner[std::size_t(i)] < 0 && partner[std::size_t(j)] < 0)
+                partner[std::size_t(i)] = j, partner[std::size_t(j)] = i;
+        double middle = 0;
+        for (int i = 0; i < n; ++i)
+            middle += 0.5 * (p(0, i) + p(0, partner[std::size_t(i)])) / n;
+        axis = middle;
+    }
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < n; ++i)
+        pairs.emplace_back(i, partner[std::size_t(i)]);
+    return pairs;
+}
+
+Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std::pair<int, int>>& mirror,
+                        const RecoveryOptions& options)
+{
+    if (frames.size() < 3)
+        fail("a 3D shape needs at least 3 frames, " + std::to_string(frames.size()) + " given");
+    const int n = pointCount(frames[0]);
+    if (n < 4)
+        fail("a 3D shape needs at least 4 points a frame");
+    const int F = int(frames.size());
+    std::vector<Points2> centred;
+    std::vector<Eigen::Vector2d> translation;
+    Eigen::MatrixXd w(2 * F, n);
+    for (int f = 0; f < F; ++f) {
+        if (pointCount(frames[std::size_t(f)]) != n)
+            fail("frame " + std::to_string(f) + " has " + std::to_string(pointCount(frames[std::size_t(f)])) +
+                 " points, the first " + std::to_string(n));
+        Points2 p = asPoints(frames[std::size_t(f)]);
+        if (!p.allFinite())
+            fail("frame " + std::to_string(f) + " has a point that is not a number");
+        const Eigen::Vector2d t = p.rowwise().mean();
+        p.colwise() -= t;
+        w.row(2 * f) = p.row(0);
+        w.row(2 * f + 1) = p.row(1);
+        centred.push_back(p);
+        translation.push_back(t);
+    }
+    Recovery r;
+    r.shape.mean = rigidShape(w, r.depth_condition);
+    r.shape.mirror = mirror;
+    r.views.resize(std::size_t(F));
+    for (int f = 0; f < F; ++f)
+        solveView(r.shape, centred[std::size_t(f)], options.weight_prior, r.views[std::size_t(f)], 1);
+    double rigid = 0;
+    for (int f = 0; f < F; ++f)
+        rigid += std::pow(viewError(r.shape, centred[std::size_t(f)], r.views[std::size_t(f)]), 2);
+    r.rigid_rms_px = std::sqrt(rigid / F);
+    // The modes start from what the rigid shape leaves: each frame's residual brought back into
+    // the shape's frame (its in-plane part), then a PCA over the frames.
+    const int K = std::max(0, std::min(options.modes, F - 1));
+    if (K > 0) {
+        Eigen::MatrixXd back(3 * n, F);
+        for (int f = 0; f < F; ++f) {
+            const View& v = r.views[std::size_t(f)];
+            const Points2 residual = centred[std::size_t(f)] - v.scale * v.rotation.topRows<2>() * r.shape.mean;
+            const Points3 d = v.rotation.topRows<2>().transpose() * residual / v.scale;
+            back.col(f) = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
+        }
+        Eigen::BDCSVD<Eigen::MatrixXd> svd(back, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        for (int k = 0; k < K; ++k)
+            r.shape.modes.push_back(Eigen::Map<const Points3>(svd.matrixU().col(k).data(), 3, n));
+        for (int f = 0; f < F; ++f) {
+            r.views[std::size_t(f)].weights = Eigen::VectorXd(K);
+            for (int k = 0; k < K; ++k)
+                r.views[std::size_t(f)].weights[k] = svd.singularValues()[k] * svd.matrixV()(f, k);
+        }
+        RecoveryOptions o = options;
+        o.modes = K;
+        refineShapes(centred, r.shape, r.views, o);
+    }
+    if (!mirror.empty())
+        toFaceFrame(r.shape, r.views);
+    double total = 0;
+    r.shape.mode_sd = Eigen::VectorXd::Zero(K);
+    for (int f = 0; f < F; ++f) {
+        View& v = r.views[std::size_t(f)];
+        v.translation = translation[std::size_t(f)];
+        v.rms_px = viewError(r.shape, centred[std::size_t(f)], v);
+        total += v.rms_px * v.rms_px;
+        for (int k = 0; k < K; ++k)
+            r.shape.mode_sd[k] += v.weights[k] * v.weights[k] / F;
+    }
+    r.shape.mode_sd = r.shape.mode_sd.cwiseSqrt();
+    r.rms_px = std::sqrt(total / F);
+    return r;
+}
+
+View fitView(const Shape3d& shape, const Shape& points, double weight_prior)
+{
+    if (pointCount(points) != shape.pointCount())
+        fail("the 3D shape has " + std::to_string(shape.pointCount()) + " points, the frame " +
+             std::to_string(pointCount(points)));
+    Points2 p = asPoints(points);
+    View v;
+    v.translation = p.rowwise().mean();
+    p.colwise() -= v.translation;
+    solveView(shape, p, weight_prior, v, 8);
+    v.rms_px = viewError(shape, p, v);
+    return v;
+}
+
+Shape project(const Shape3d& shape, const View& view)
+{
+    const Points2 p = (view.scale * view.rotation.topRows<2>() * deformed(shape, view.weights)).colwise() +
+                      view.translation;
+    Shape s(2 * p.cols());
+    for (int k = 0; k < p.cols(); ++k)
+        s[2 * k] = p(0, k), s[2 * k + 1] = p(1, k);
+    return s;
+}
+
+// R = roll * pitch * yaw (docs: the angles' conventions in shape3d.h).
+Eigen::Matrix3d rotationOf(const Angles& a)
+{
+    const double y = a.yaw / kDegrees, p = a.pitch / kDegrees, r = a.roll / kDegrees;
+    Eigen::Matrix3d yaw, pitch, roll;
+    yaw << std::cos(y), 0, -std::sin(y), 0, 1, 0, std::sin(y), 0, std::cos(y);
+    pitch << 1, 0, 0, 0, std::cos(p), -std::sin(p), 0, std::sin(p), std::cos(p);
+    roll << std::cos(r), std::sin(r), 0, -std::sin(r), std::cos(r), 0, 0, 0, 1;
+    return roll * pitch * yaw;
+}
+
+Angles anglesOf(const Eigen::Matrix3d& rotation)
+{
+    Angles a;
+    a.pitch = std::asin(std::clamp(rotation(2, 1), -1.0, 1.0)) * kDegrees;
+    a.yaw = std::atan2(rotation(2, 0), rotation(2, 2)) * kDegrees;
+    a.roll = std::atan2(rotation(0, 1), rotation(1, 1)) * kDegrees;
+    return a;
+}
+
+}  // namespace aam::pose3d

@@ -1,0 +1,82 @@
+// A 3D shape for a 2D appearance model, recovered from the 2D landmarks of many frames of the
+// person (docs/pose3d.md): non-rigid structure from motion under weak perspective. Frame f sees
+// the 3D shape S_f = S0 + sum_k w_fk B_k (3 x n points) as x_f = s_f R_f S_f + t_f, R_f the top
+// two rows of a rotation. The rigid part comes from Tomasi and Kanade's factorization with the
+// metric upgrade; the modes and the per-frame weights by alternating least squares with a
+// prior on the weights (the "practical start" of Torresani, Hertzmann and Bregler's EM-PPCA);
+// the result is put in the face's own frame: the left-right symmetry plane is x = 0.
+#pragma once
+
+#include "landmarks.h"
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace aam::pose3d {
+
+using Points3 = Eigen::Matrix3Xd;  // 3 x n
+
+// Head pose in degrees, in the face's own frame (x to the face's left as seen in the image,
+// y down, z away from the camera at yaw 0): yaw positive = the head turned to the image's right,
+// pitch positive = the chin down, roll positive = counter-clockwise on screen.
+struct Angles {
+    double yaw = 0, pitch = 0, roll = 0;
+};
+
+// One frame's weak-perspective camera: image = scale * rotation.topRows(2) * S + translation.
+struct View {
+    double scale = 1;
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // face frame -> camera frame
+    Eigen::Vector2d translation = Eigen::Vector2d::Zero();
+    Eigen::VectorXd weights;                                   // the non-rigid modes' weights
+    double rms_px = 0;                                         // reprojection error of the frame
+};
+
+struct Shape3d {
+    Points3 mean;                 // the face's own frame, the 2D points' units
+    std::vector<Points3> modes;   // non-rigid modes, each of unit Frobenius norm
+    Eigen::VectorXd mode_sd;      // sd of each mode's weight over the frames
+    std::vector<std::pair<int, int>> mirror;  // left-right point pairs (a point on the plane pairs with itself)
+
+    int pointCount() const { return int(mean.cols()); }
+    Points3 shapeFor(const Eigen::VectorXd& weights) const;
+};
+
+struct RecoveryOptions {
+    int modes = 3;             // non-rigid modes
+    int rounds = 30;           // alternations
+    double weight_prior = 0.01; // ridge on the weights, against the data (a unit mode moves a frame by its scale)
+};
+
+struct Recovery {
+    Shape3d shape;
+    std::vector<View> views;   // one per input frame
+    double rms_px = 0;         // reprojection error over every frame and point
+    double rigid_rms_px = 0;   // with the rigid shape alone
+    // Singular values 3 and 1 of the centred measurements' ratio: near 0 the views barely turn
+    // and the depth is not pinned by them (docs/pose3d.md: cap12_edit).
+    double depth_condition = 0;
+};
+
+// The left-right point pairs of a 2D shape that is nearly symmetric about a vertical line (a
+// model's mean shape): each point paired with the nearest mirror image of a point.
+std::vector<std::pair<int, int>> mirrorPairs(const Shape& symmetric_2d);
+
+// Recovers the 3D shape from the frames' 2D points (each with the same point count, at least
+// 3 frames). Throws aam::Error when the views cannot give a shape (too few, all alike).
+Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std::pair<int, int>>& mirror,
+                        const RecoveryOptions& options = {});
+
+// The pose and weights that best project the shape onto a frame's 2D points.
+View fitView(const Shape3d& shape, const Shape& points, double weight_prior = 0.01);
+
+// Angles of a face-to-camera rotation, and back.
+Angles anglesOf(const Eigen::Matrix3d& rotation);
+Eigen::Matrix3d rotationOf(const Angles& angles);
+
+// The points a view projects the shape to (2D, the frames' pixels).
+Shape project(const Shape3d& shape, const View& view);
+
+}  // namespace aam::pose3d
