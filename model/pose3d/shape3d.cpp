@@ -135,33 +135,26 @@ void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vect
     const int F = int(centred.size()), n = shape.pointCount(), K = options.modes;
     const int unknowns = 3 * (K + 1);
     for (int round = 0; round < options.rounds; ++round) {
-        // Each point's mean and mode positions from every frame: linear in them.
-        std::vector<Eigen::MatrixXd> normal(std::size_t(n), Eigen::MatrixXd::Zero(unknowns, unknowns));
-        std::vector<Eigen::VectorXd> rhs(std::size_t(n), Eigen::VectorXd::Zero(unknowns));
+        // Each point's mean and mode positions from every frame: linear in them, with the same
+        // normal matrix for every point (the frames' cameras and weights), so one solve.
+        Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(unknowns, unknowns);
+        Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, n);
+        Eigen::MatrixXd design(2, unknowns);
         for (int f = 0; f < F; ++f) {
             const View& v = views[std::size_t(f)];
             const Mat23 camera = v.scale * v.rotation.topRows<2>();
-            Eigen::VectorXd basis(K + 1);
-            basis[0] = 1;
-            for (int k = 0; k < K; ++k)
-                basis[k + 1] = v.weights[k];
-            Eigen::MatrixXd design(2, unknowns);
             for (int k = 0; k <= K; ++k)
-                design.middleCols(3 * k, 3) = basis[k] * camera;
-            const Eigen::MatrixXd dtd = design.transpose() * design;
-            for (int j = 0; j < n; ++j) {
-                normal[std::size_t(j)] += dtd;
-                rhs[std::size_t(j)] += design.transpose() * centred[std::size_t(f)].col(j);
-            }
+                design.middleCols(3 * k, 3) = (k == 0 ? 1.0 : v.weights[k - 1]) * camera;
+            normal.noalias() += design.transpose() * design;
+            rhs.noalias() += design.transpose() * centred[std::size_t(f)];
         }
+        // A whisper of ridge: a mode no frame moves stays where it is instead of drifting.
+        normal.diagonal().array() += 1e-9 * normal.diagonal().maxCoeff();
+        const Eigen::MatrixXd u = normal.ldlt().solve(rhs);
         for (int j = 0; j < n; ++j) {
-            // A whisper of ridge: a mode no frame moves stays where it is instead of drifting.
-            Eigen::MatrixXd a = normal[std::size_t(j)];
-            a.diagonal().array() += 1e-9 * a.diagonal().maxCoeff();
-            const Eigen::VectorXd u = a.ldlt().solve(rhs[std::size_t(j)]);
-            shape.mean.col(j) = u.head<3>();
+            shape.mean.col(j) = u.col(j).head<3>();
             for (int k = 0; k < K; ++k)
-                shape.modes[std::size_t(k)].col(j) = u.segment<3>(3 * (k + 1));
+                shape.modes[std::size_t(k)].col(j) = u.col(j).segment<3>(3 * (k + 1));
         }
         // Centroids to 0 (the translation carries them); the modes orthonormal again, by a PCA
         // of the deformations they make (the weights follow).

@@ -115,7 +115,7 @@ TEST_CASE("3D shape: a face seen turning, nodding and rolling gives back its rot
 {
     const Shape marks = readPts(test::dataPath("video/franck/heldout/frame_00030.pts"));
     const Truth truth = faceOf(marks);
-    const Seen seen = look(truth, 300, 0.5, 7);
+    const Seen seen = look(truth, 120, 0.5, 7);
     const Recovery r = recoverShape3d(seen.frames, mirrorPairs(marks));
     INFO("reprojection " << r.rms_px << " px (rigid " << r.rigid_rms_px << "), depth condition " << r.depth_condition);
     CHECK(r.rms_px < 0.8);
@@ -159,7 +159,7 @@ TEST_CASE("3D shape: a mirrored view turns the other way, and a single frame's p
 {
     const Shape marks = readPts(test::dataPath("video/franck/heldout/frame_00030.pts"));
     const Truth truth = faceOf(marks);
-    const Seen seen = look(truth, 200, 0.5, 11);
+    const Seen seen = look(truth, 80, 0.5, 11);
     const auto mirror = mirrorPairs(marks);
     const Recovery r = recoverShape3d(seen.frames, mirror);
     const Seen fresh = look(truth, 40, 0.5, 12);
