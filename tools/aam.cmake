@@ -8,3 +8,7 @@ if(AAM_BUILD_DESKTOP)
   target_link_libraries(aam PRIVATE aam_model CLI11::CLI11)
   install(TARGETS aam RUNTIME DESTINATION bin)
 endif()
+# `aam shape3d` (tools/aam_cmd_shape3d.cpp): the 3D shape from 2D views (model/pose3d/).
+if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam_pose3d)
+  target_link_libraries(aam PRIVATE aam_pose3d)
+endif()
