@@ -742,7 +742,7 @@ Status StreamDecoder::open(std::uint32_t model_id, const float* mode_sd, int mod
     synced_ = has_settings_ = settings_locked_ = seen_sequence_ = false;
     file_version_ = 0;
     frames_in_packet_ = 0;
-    frames_ = lost_ = packets_ = refused_total_ = held_total_ = 0;
+    frames_ = lost_ = packets_ = refused_total_ = held_total_ = restarts_ = 0;
     version_ = kVersion;
     std::memset(refusals_, 0, sizeof refusals_);
     open_ = true;
@@ -875,6 +875,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
                       unsigned(packetCrc(model_id_, data, body)), unsigned(stored_crc));
     }
     const std::uint8_t sequence = data[1];
+    // Packets since the last one taken (0: the next one), as far as the 8-bit counter tells.
     const std::uint8_t gap = std::uint8_t(sequence - next_sequence_);
     // A key frame is taken whatever its number (a sender that restarted counts from 0 again).
     if (!key && synced_ && gap >= 128)
@@ -898,19 +899,15 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         settings_.packet_version = version_;
         at += kKeyHeaderBytes;
     }
-    if (seen_sequence_ && gap > 0 && gap < 128 && has_settings_)
-        result->lost_frames = gap * settings_.frames_per_packet;
-    lost_ += std::uint64_t(result->lost_frames);
-    seen_sequence_ = true;
-    next_sequence_ = std::uint8_t(sequence + 1);
-    if (!key && (!synced_ || gap != 0)) {
-        lost_ += std::uint64_t(frames);
-        synced_ = false;
+    // A delta packet out of sequence changes nothing: its sequence number is believed only once
+    // a packet is taken (a corrupted or hostile packet whose CRC passes carries any number), and
+    // the packet the decoder expects may still come (reordered). What was missed is counted
+    // when the stream is taken up again, at the next key frame.
+    if (!key && (!synced_ || gap != 0))
         return refuse(StreamRefusal::NoKeyFrame, result, why,
                       gap != 0 ? "packet %u follows a loss: waiting for a key frame"
                                : "packet %u: waiting for a key frame",
                       unsigned(sequence));
-    }
 
     const int m = mode_count_, slots = slotsOf(version_, m);
     RangeDecoder coder(data + at, body - at);
@@ -942,6 +939,21 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         else
             light_[f] = Light{};
     }
+    // Taken: now its sequence number counts. A key frame after a gap of 1..127 packets counts
+    // those packets' frames as lost, unless it is a sender's new start: sequence 0 after a gap
+    // (a restarted sender counts from 0), or the first key frame heard, or the first after resync() (a silence
+    // longer than the counter tells, in which the sender may have restarted at any number).
+    if (key && gap != 0) {
+        if (!seen_sequence_ || sequence == 0) {
+            result->restart = packets_ > 0;  // not the first key frame heard
+            restarts_ += result->restart ? 1 : 0;
+        } else if (gap < 128) {
+            result->lost_frames = gap * settings_.frames_per_packet;
+            lost_ += std::uint64_t(result->lost_frames);
+        }
+    }
+    seen_sequence_ = true;
+    next_sequence_ = std::uint8_t(sequence + 1);
     synced_ = true;
     frames_in_packet_ = frames;
     frames_ += std::uint64_t(frames);

@@ -274,11 +274,12 @@ TEST_CASE("avatar stream: a lost packet is counted and heals at the next key fra
             CHECK(st == Status::BadContent);
             CHECK(r.reason == StreamRefusal::NoKeyFrame);
             CHECK(std::string(why.message).find("waiting for a key frame") != std::string::npos);
-            CHECK(r.lost_frames == (i == lost + 1 ? 1 : 0));
+            CHECK(r.lost_frames == 0);  // counted when the stream is taken up again
             continue;
         }
         REQUIRE(st == Status::Ok);
         CHECK(r.key == (i % key_interval == 0));
+        CHECK(r.lost_frames == (i == 20 ? int(20 - lost) : 0));  // 13..19
         const float* c = nullptr;
         REQUIRE(decoder.frame(0, &c, nullptr));
         // From the key frame on, exactly what the lossless receiver decoded.
@@ -785,4 +786,132 @@ TEST_CASE("the renderer draws the face in a light: contrast about mid-grey, then
     std::vector<std::uint8_t> px(640 * 480 * 3);
     CHECK(renderer.render(c, m, pose, {px.data(), 640, 480, 640 * 3, PixelFormat::Rgb888}, {0, 0, 0}, &far) ==
           Status::BadParams);
+}
+
+// A sender that restarts begins again at sequence 0 with a key frame. Its 8-bit counter says
+// nothing about frames lost: after 249 frames of the first run the gap to 0 is 7, which the
+// decoder once counted as 7 lost frames.
+TEST_CASE("avatar stream: a sender that restarts is not counted as lost frames", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    auto frames = photoSequence(f.model.modeCount(), 12);  // 253 frames
+    frames.resize(249);
+    const StreamSettings s = settingsFor(f, 0.05f, 1, 25);
+    const auto first = encode(f, s, frames);
+    const auto second = encode(f, s, std::vector<aam::stream::ParamFrame>(frames.begin(), frames.begin() + 60));
+    REQUIRE(first.size() == 249);
+    REQUIRE(second.front()[1] == 0);
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    for (const auto* run : {&first, &second})
+        for (const Packet& p : *run) {
+            StreamPacketResult r;
+            REQUIRE(decoder.decodePacket(p.data(), p.size(), &r) == Status::Ok);
+            CHECK(r.lost_frames == 0);
+            CHECK(r.restart == (run == &second && &p == &second.front()));
+        }
+    CHECK(decoder.framesLost() == 0);
+    CHECK(decoder.restarts() == 1);
+    CHECK(decoder.framesDecoded() == 249 + 60);
+
+    // A restart whose first key frame is lost too: the first key frame it is heard from is at
+    // sequence 25. After the receiver's silence resync (2 s without a packet) that is a restart;
+    // without a silence the decoder cannot tell it from a loss of the 15 packets 10..24.
+    for (const bool silence : {true, false}) {
+        StreamDecoder d;
+        REQUIRE(d.open(f.model) == Status::Ok);
+        for (int i = 0; i < 10; ++i)
+            REQUIRE(d.decodePacket(first[std::size_t(i)].data(), first[std::size_t(i)].size(), nullptr) == Status::Ok);
+        if (silence)
+            d.resync();
+        for (std::size_t i = 25; i < second.size(); ++i) {
+            StreamPacketResult r;
+            REQUIRE(d.decodePacket(second[i].data(), second[i].size(), &r) == Status::Ok);
+            CHECK(r.restart == (silence && i == 25));
+        }
+        CHECK(d.framesLost() == (silence ? 0u : 15u));
+        CHECK(d.restarts() == (silence ? 1u : 0u));
+        CHECK(d.framesDecoded() == 10 + 35);
+    }
+}
+
+// Garbage that passes the CRC (repaired, as a hostile sender or a broken relay would) carries
+// sequence numbers that mean nothing: 100 such packets among 122 frames were once counted as
+// 3585 lost frames, and each one out of sequence dropped the receiver back to waiting for a key
+// frame. Only packets taken count: a real loss is still counted, exactly.
+TEST_CASE("avatar stream: the lost-frame count is true among garbage packets with valid CRCs", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    auto frames = photoSequence(f.model.modeCount(), 6);  // 127 frames
+    frames.resize(122);
+    const auto packets = encode(f, settingsFor(f, 0.05f, 1, 25), frames);
+    REQUIRE(packets.size() == 122);
+    const std::uint32_t id = modelFingerprint(f.model);
+    std::uint32_t state = 2024;
+    auto next = [&] { return state = state * 1664525u + 1013904223u; };
+    for (const int dropped : {-1, 40}) {  // none; the delta packet 40 (the next key frame is 50)
+        StreamDecoder decoder;
+        REQUIRE(decoder.open(f.model) == Status::Ok);
+        int garbage = 0, real_taken = 0, garbage_taken = 0;
+        for (std::size_t i = 0; i < packets.size(); ++i) {
+            while (garbage < 100 && next() % 2 == 0) {
+                Packet p(6 + next() % 40);
+                for (auto& b : p)
+                    b = std::uint8_t(next() >> 13);
+                p[0] = std::uint8_t(0xA0 | (next() % 16));  // a stream packet's kind: delta or key, 1..8 frames
+                repairCrc(p, id);
+                ++garbage;
+                garbage_taken += decoder.decodePacket(p.data(), p.size(), nullptr) == Status::Ok ? 1 : 0;
+            }
+            if (int(i) == dropped)
+                continue;
+            StreamPacketResult r;
+            real_taken += decoder.decodePacket(packets[i].data(), packets[i].size(), &r) == Status::Ok ? 1 : 0;
+        }
+        INFO("dropped " << dropped << ": " << garbage << " garbage packets, " << garbage_taken << " of them taken");
+        REQUIRE(garbage == 100);
+        CHECK(garbage_taken == 0);
+        CHECK(decoder.refused() == std::uint64_t(100 + (dropped < 0 ? 0 : 9)));  // and 41..49 wait for key 50
+        CHECK(decoder.framesLost() == (dropped < 0 ? 0u : 10u));                 // 40..49
+        CHECK(real_taken == (dropped < 0 ? 122 : 122 - 10));
+        CHECK(decoder.restarts() == 0);
+    }
+}
+
+// A packet that comes late (reordered behind the next) is still taken: a delta out of sequence
+// is refused without moving the decoder's place, and the lost count is the frames not shown.
+TEST_CASE("avatar stream: a delta packet after a gap leaves the decoder waiting for the one it expects",
+          "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const auto frames = photoSequence(f.model.modeCount(), 2);  // 43 frames
+    const auto packets = encode(f, settingsFor(f, 0.05f, 1, 25), frames);
+    const Decoded whole = decodeAll(f, packets);
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < packets.size(); ++i)
+        order.push_back(i);
+    std::swap(order[10], order[11]);  // 11 arrives before 10
+    std::vector<std::size_t> refused;
+    for (std::size_t i : order) {
+        StreamPacketResult r;
+        if (decoder.decodePacket(packets[i].data(), packets[i].size(), &r) != Status::Ok) {
+            refused.push_back(i);
+            CHECK(r.reason == StreamRefusal::NoKeyFrame);
+            CHECK(r.lost_frames == 0);
+            continue;
+        }
+        CHECK(r.lost_frames == (i == 25 ? 14 : 0));
+        const float* c = nullptr;
+        REQUIRE(decoder.frame(0, &c, nullptr));
+        CHECK(std::vector<float>(c, c + f.model.modeCount()) == whole.c[i]);
+    }
+    // 10 was taken when it came; 11 (refused, as it came first) and 12..24 wait for the key
+    // frame at 25, which counts them: 14 frames the receiver did not show.
+    std::vector<std::size_t> expected;
+    for (std::size_t i = 11; i < 25; ++i)
+        expected.push_back(i);
+    CHECK(refused == expected);
+    CHECK(decoder.framesLost() == 14);
 }

@@ -169,7 +169,8 @@ const char* refusalText(StreamRefusal refusal);
 
 struct StreamPacketResult {
     int frames = 0;          // frames decoded from this packet (0: refused or held)
-    int lost_frames = 0;     // frames missing before this packet (from the sequence numbers)
+    int lost_frames = 0;     // frames missing before this packet, counted when it is taken (from the sequence numbers)
+    bool restart = false;    // a key frame taken as the sender's new start: no loss counted before it
     bool key = false;        // the packet began with a key frame
     bool refused = false;
     StreamRefusal reason = StreamRefusal::Count;
@@ -208,7 +209,9 @@ public:
                              std::uint32_t* frames, Diagnostic* why = nullptr) const;
 
     // Forget the stream (e.g. no packet for a long time): the next packet must be a key frame.
-    void resync() { synced_ = false; }
+    // Also forgets the sequence number: the key frame that takes the stream up again may be a
+    // restarted sender's, and the frames in the silence are not counted as lost.
+    void resync() { synced_ = seen_sequence_ = false; }
     bool synced() const { return synced_; }
     // The stream's settings, from its first key frame or file header (has_settings false before).
     bool hasSettings() const { return has_settings_; }
@@ -220,7 +223,10 @@ public:
     std::uint32_t modelId() const { return model_id_; }
     std::uint64_t framesDecoded() const { return frames_; }  // held ones included
     std::uint64_t framesHeld() const { return held_total_; }
+    // Frames the receiver did not get, counted from the sequence numbers of packets taken only.
     std::uint64_t framesLost() const { return lost_; }
+    // Key frames taken as a sender's new start (sequence 0 after a gap, or the first after resync()).
+    std::uint64_t restarts() const { return restarts_; }
     std::uint64_t packetsTaken() const { return packets_; }
     std::uint64_t refused() const { return refused_total_; }
     std::uint64_t refusals(StreamRefusal reason) const;
@@ -250,7 +256,7 @@ private:
     Light light_[stream::kMaxFramesPerPacket] = {};
     bool held_[stream::kMaxFramesPerPacket] = {};
     int frames_in_packet_ = 0;
-    std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0, held_total_ = 0;
+    std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0, held_total_ = 0, restarts_ = 0;
     std::uint64_t refusals_[int(StreamRefusal::Count)] = {};
     std::uint16_t contexts_[stream::kContextCount] = {};
 };
