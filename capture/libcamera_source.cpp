@@ -60,6 +60,12 @@ public:
 
     const FrameFormat& format() const override { return format_; }
     const std::string& name() const override { return name_; }
+    // The rate asked as FrameDurationLimits; 0 (unknown: aam-track measures it from the frames'
+    // timestamps) when none was asked or the camera has no such control.
+    double frameRate() const override
+    {
+        return fps_ > 0 && camera_->controls().count(&libcamera::controls::FrameDurationLimits) ? fps_ : 0;
+    }
 
     Status configure(const LibcameraRequest& request)
     {

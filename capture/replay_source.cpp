@@ -2,11 +2,16 @@
 
 #include "recording.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <deque>
+#include <vector>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 namespace aam::capture {
@@ -35,6 +40,30 @@ void stopOnSignals()
     sigaction(SIGTERM, &action, nullptr);
 }
 
+double rateFromTimestamps(const std::uint64_t* timestamps_ns, std::size_t count)
+{
+    std::vector<std::uint64_t> intervals;
+    for (std::size_t i = 1; i < count; ++i) {
+        if (timestamps_ns[i] <= timestamps_ns[i - 1])
+            return 0;
+        intervals.push_back(timestamps_ns[i] - timestamps_ns[i - 1]);
+    }
+    if (intervals.empty())
+        return 0;
+    std::nth_element(intervals.begin(), intervals.begin() + std::ptrdiff_t(intervals.size() / 2), intervals.end());
+    const double fps = 1e9 / double(intervals[intervals.size() / 2]);
+    if (!(fps >= 1 && fps <= 1000))
+        return 0;
+    static const double common[] = {10, 12, 15, 20, 24000.0 / 1001, 24, 25, 30000.0 / 1001, 30, 48, 50, 60000.0 / 1001, 60, 90, 100, 120};
+    double best = 0;  // the nearest common rate within 1%
+    for (double c : common)
+        if (std::fabs(fps - c) <= 0.01 * c && (best == 0 || std::fabs(fps - c) < std::fabs(fps - best)))
+            best = c;
+    if (best > 0)
+        return best;
+    return fps;
+}
+
 namespace {
 
 // Sleeps until `deadline` in short steps so that a stop request is noticed.
@@ -57,14 +86,41 @@ public:
     }
     const FrameFormat& format() const override { return reader_->format(); }
     const std::string& name() const override { return name_; }
+    double frameRate() const override { return rate_; }
     Status start() override { return Status::ok(); }
     void stop() override {}
+
+    // A recording stores no rate, but every frame's timestamp (the camera's clock): the rate is
+    // measured from the first kRateFrames frames, read ahead here and returned by next() as usual.
+    void measureRate()
+    {
+        std::vector<std::uint64_t> stamps;
+        while (ahead_.size() < kRateFrames) {
+            Frame frame;
+            Status s = reader_->next(frame);
+            if (!s.isOk()) {
+                aheadEnd_ = s;
+                break;
+            }
+            stamps.push_back(frame.timestampNs);
+            ahead_.push_back(std::move(frame));
+        }
+        rate_ = rateFromTimestamps(stamps.data(), stamps.size());
+    }
 
     Status next(Frame& frame) override
     {
         if (stopRequested())
             return Status::interrupted();
-        Status s = reader_->next(frame);
+        Status s;
+        if (!ahead_.empty()) {
+            frame = std::move(ahead_.front());
+            ahead_.pop_front();
+        } else if (aheadEnd_) {
+            s = *aheadEnd_;
+        } else {
+            s = reader_->next(frame);
+        }
         if (!s.isOk() || pace_ == ReplayPace::Fast)
             return s;
         const auto now = std::chrono::steady_clock::now();
@@ -82,9 +138,13 @@ public:
     }
 
 private:
+    static constexpr std::size_t kRateFrames = 9;
     std::unique_ptr<RecordingReader> reader_;
     ReplayPace pace_;
     std::string name_;
+    std::deque<Frame> ahead_;
+    std::optional<Status> aheadEnd_;  // what ended the read-ahead: the end, or a bad frame
+    double rate_ = 0;
     bool first_ = true;
     std::chrono::steady_clock::time_point startClock_;
     std::uint64_t startStamp_ = 0;
@@ -93,12 +153,13 @@ private:
 class RawDumpSource : public FrameSource {
 public:
     RawDumpSource(std::string path, std::FILE* file, FrameFormat format, double fps)
-        : name_(std::move(path)), file_(file), format_(format), periodNs_(std::uint64_t(1e9 / fps))
+        : name_(std::move(path)), file_(file), format_(format), fps_(fps), periodNs_(std::uint64_t(1e9 / fps))
     {
     }
     ~RawDumpSource() override { std::fclose(file_); }
     const FrameFormat& format() const override { return format_; }
     const std::string& name() const override { return name_; }
+    double frameRate() const override { return fps_; }
     Status start() override { return Status::ok(); }
     void stop() override {}
 
@@ -222,6 +283,7 @@ private:
     std::string name_;
     std::FILE* file_;
     FrameFormat format_;
+    double fps_;
     std::uint64_t periodNs_;
     std::uint64_t offset_ = 0;
     std::uint32_t index_ = 0;
@@ -269,7 +331,9 @@ Status openRecording(const std::string& path, ReplayPace pace, std::unique_ptr<F
                                  leftover + ": --replay takes that file)",
                              ENOENT);
     }
-    source = std::make_unique<RecordingSource>(std::move(reader), pace);
+    auto recording = std::make_unique<RecordingSource>(std::move(reader), pace);
+    recording->measureRate();
+    source = std::move(recording);
     return Status::ok();
 }
 

@@ -96,6 +96,7 @@ public:
 
     const FrameFormat& format() const override { return format_; }
     const std::string& name() const override { return name_; }
+    double frameRate() const override { return fps_; }
 
     Status configure(const V4l2Request& request)
     {
@@ -113,6 +114,7 @@ public:
             return s;
         if (request.fps > 0)
             setFrameRate(request.fps);
+        readFrameRate();
         return mapBuffers(std::clamp(request.buffers, 2u, 32u));
     }
 
@@ -232,6 +234,22 @@ private:
             log::warning(name_ + ": driver delivers interlaced fields (field order " + std::to_string(pix.field) +
                          "); frames are saved as they come");
         return Status::ok();
+    }
+
+    // The negotiated rate, asked for or not: timeperframe from VIDIOC_G_PARM (0 when the driver
+    // does not say).
+    void readFrameRate()
+    {
+        v4l2_streamparm parm{};
+        parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+        fps_ = 0;
+        if (xioctl(fd_, VIDIOC_G_PARM, &parm) < 0)
+            return;
+        const v4l2_fract& t = parm.parm.capture.timeperframe;
+        if (t.numerator > 0 && t.denominator > 0) {
+            const double fps = double(t.denominator) / t.numerator;
+            fps_ = fps >= 0.01 && fps <= 1000 ? fps : 0;
+        }
     }
 
     void setFrameRate(double fps)
@@ -370,6 +388,7 @@ private:
     std::string name_;
     int fd_;
     int timeoutMs_;
+    double fps_ = 0;  // the negotiated rate, 0 when the driver does not say
     FrameFormat format_;
     std::size_t sizeImage_ = 0;
     std::vector<Buffer> buffers_;

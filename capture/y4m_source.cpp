@@ -216,6 +216,7 @@ public:
     }
     const FrameFormat& format() const override { return header_.format; }
     const std::string& name() const override { return name_; }
+    double frameRate() const override { return header_.info.fps; }
     Status start() override { return Status::ok(); }
     void stop() override {}
 

@@ -47,7 +47,7 @@ for name in franck cap12_edit; do
   echo "== $name: $(ls "$data"/train/*.pts | wc -l) training frames, $(ls "$data"/heldout/*.pts | wc -l) held out; $source"
   "$aam" train "$data/train" --color --mesh "$data/triangles.txt" -o "$out/$name.aam" -q >/dev/null
   ffmpeg -nostdin -loglevel error -i "$source" -f yuv4mpegpipe -pix_fmt yuv420p - |
-    "$track" "$out/$name.aam" --input - --landmarks-out "$out/$name-points.txt" --params-out "$out/$name-c.txt" \
+    "$track" "$out/$name.aam" --input - --fps 0 --landmarks-out "$out/$name-points.txt" --params-out "$out/$name-c.txt" \
       --plot "$out/$name-residual.png" 2>&1 | sed 's/^/  /'
   echo "  residual plot: $out/$name-residual.png"
   echo "  held-out marked frames against the tracked points:"
@@ -55,7 +55,7 @@ for name in franck cap12_edit; do
   awk '{ s += $(NF - 1); n++ } END { printf "  mean over %d held-out frames: %.2f px\n", n, s / n }' "$out/$name-heldout.txt"
   # Forward, then the same frames backward: no ground truth needed, the end must meet the start.
   ffmpeg -nostdin -loglevel error -i "$source" -filter_complex "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1" \
-    -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$out/$name.aam" --input - --landmarks-out "$out/$name-fb.txt" 2>/dev/null
+    -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$out/$name.aam" --input - --fps 0 --landmarks-out "$out/$name-fb.txt" 2>/dev/null
   awk '!/^#/ { n++; if (n == 1) { for (i = 4; i <= NF; i++) f[i] = $i; ft = $2 } for (i = 4; i <= NF; i++) l[i] = $i; lt = $2 }
     END { s = 0; for (i = 4; i <= NF; i += 2) { dx = l[i] - f[i]; dy = l[i + 1] - f[i + 1]; s += sqrt(dx * dx + dy * dy) }
           printf "  forward-backward over %d frames: the last frame is %.2f px from the first (%s, %s)\n", n,

@@ -18,6 +18,8 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
+#include <deque>
+#include <sys/stat.h>
 #include <ctime>
 #include <cstdio>
 #include <iostream>
@@ -41,7 +43,7 @@ struct Args {
     bool stream_light = true;               // send the light the face is seen in
     double light_smoothing = 0;             // seconds: time constant of the light sent
     std::string solver = "project-out", channels = "luminance";
-    double fps = 0;          // pace file inputs / ask a camera for this rate; 0: as fast as possible
+    double fps = -1;         // -1: not given; > 0: the stream's rate, files paced at it, asked of a camera; 0: no pacing
     long max_frames = 0;     // 0: every frame
     double lost_residual = 0;
     int verbose = 0;
@@ -59,24 +61,38 @@ void check(const cap::Status& s)
         aam::fail(s.message());
 }
 
-std::unique_ptr<cap::FrameSource> openSource(const Args& a, double& source_fps)
+bool isCamera(const Args& a)
+{
+    return !a.device.empty() || !a.camera.empty();
+}
+
+// A Y4M input that is not a regular file (a pipe from ffmpeg, a FIFO, a socket): it gives frames
+// as fast as its writer makes them, so without --fps it is tracked at its own rate.
+bool isPipedInput(const Args& a)
+{
+    if (a.input.empty())
+        return false;
+    struct stat st {};
+    const int r = a.input == "-" ? ::fstat(0, &st) : ::stat(a.input.c_str(), &st);
+    return r == 0 && !S_ISREG(st.st_mode);
+}
+
+std::unique_ptr<cap::FrameSource> openSource(const Args& a)
 {
     const int given = int(!a.device.empty()) + int(!a.camera.empty()) + int(!a.replay.empty()) + int(!a.input.empty());
     if (given != 1)
         aam::fail("give one input: --device, --camera, --replay or --input");
     std::unique_ptr<cap::FrameSource> source;
-    source_fps = 0;
+    const double ask = a.fps > 0 ? a.fps : 0;
     if (!a.input.empty()) {
-        cap::Y4mInfo info;
-        check(cap::openY4m(a.input, source, &info));
-        source_fps = info.fps;
+        check(cap::openY4m(a.input, source));
     } else if (!a.replay.empty()) {
         check(cap::openRecording(a.replay, cap::ReplayPace::Fast, source));
     } else if (!a.camera.empty()) {
 #ifdef AAM_HAVE_LIBCAMERA
         cap::LibcameraRequest request;
         request.camera = a.camera;
-        request.fps = a.fps;
+        request.fps = ask;
         check(cap::openLibcamera(request, source));
 #else
         aam::fail("--camera needs libcamera, which this build does not have (use --device)");
@@ -84,7 +100,7 @@ std::unique_ptr<cap::FrameSource> openSource(const Args& a, double& source_fps)
     } else {
         cap::V4l2Request request;
         request.device = a.device;
-        request.fps = a.fps;
+        request.fps = ask;
         check(cap::openV4l2(request, source));
     }
     return source;
@@ -276,15 +292,74 @@ void printFrame(long index, const aam::track::TrackedFrame& t)
                  aam::track::startName(t.start), t.reinitialised ? " (re-initialised)" : "");
 }
 
+struct FrameRate {
+    double fps = 25;
+    std::string why;
+};
+
+// The stream's frame rate: --fps for a file or a pipe; a camera's negotiated rate (what it
+// made of --fps, if asked); the source's own (a Y4M's F, a recording's timestamps); for a camera
+// that does not say, measured from its first frames' timestamps (read ahead into `ahead`: about
+// three frame times at the start); else 25.
+FrameRate chooseFrameRate(const Args& a, cap::FrameSource& source, std::deque<std::pair<cap::Frame, std::int64_t>>& ahead,
+                          std::string& source_error)
+{
+    const double own = source.frameRate();
+    if (a.fps > 0 && !(isCamera(a) && own > 0))
+        return {a.fps, "--fps"};
+    if (own > 0)
+        return {own, isCamera(a) ? "the camera's negotiated rate" + std::string(a.fps > 0 ? ", asked --fps" : "")
+                                 : !a.replay.empty() ? "the recording's timestamps" : "the Y4M header's F"};
+    if (a.fps > 0)
+        return {a.fps, "--fps; the camera does not say its rate"};
+    if (isCamera(a)) {
+        constexpr std::size_t kFrames = 4;
+        std::vector<std::uint64_t> stamps;
+        while (ahead.size() < kFrames) {
+            cap::Frame frame;
+            const cap::Status s = source.next(frame);
+            if (!s.isOk()) {
+                if (s.isError())
+                    source_error = s.message();
+                break;
+            }
+            stamps.push_back(frame.timestampNs);
+            ahead.emplace_back(std::move(frame), TimingLog::now());
+        }
+        const double measured = cap::rateFromTimestamps(stamps.data(), stamps.size());
+        if (measured > 0)
+            return {measured, "measured from the camera's first " + std::to_string(stamps.size()) + " frames"};
+        return {25, "the camera does not say its rate and its first frames' timestamps do not tell: 25, the default"};
+    }
+    return {25, "the source does not say its rate: 25, the default"};
+}
+
 int runTrack(const Args& a)
 {
     const aam::AamModel model = aam::loadModel(a.model);
     aam::cli::Fitting fitting = aam::cli::makeFitting(model, a.solver, a.channels);
     if (a.lost_residual > 0)
         fitting.options.lost_residual = a.lost_residual;
-    double source_fps = 0;
-    std::unique_ptr<cap::FrameSource> source = openSource(a, source_fps);
-    const double fps = a.fps > 0 ? a.fps : source_fps > 0 ? source_fps : 25.0;
+    std::unique_ptr<cap::FrameSource> source = openSource(a);
+    const double lost_residual = fitting.options.lost_residual;
+    aam::track::FaceTracker tracker(model, std::move(fitting));
+    check(source->start());
+    installSignalHandlers();
+    // The first frames, read ahead when the rate must be measured from their timestamps.
+    std::deque<std::pair<cap::Frame, std::int64_t>> ahead;
+    std::string source_error;
+    const FrameRate rate = chooseFrameRate(a, *source, ahead, source_error);
+    const double fps = rate.fps;
+    // Files are read as fast as possible (scripts rely on it) unless --fps paces them; a pipe
+    // is tracked at its own rate unless --fps 0 says otherwise; a camera paces itself.
+    const double pace = isCamera(a) ? 0 : a.fps > 0 ? a.fps : a.fps < 0 && isPipedInput(a) ? fps : 0;
+    if (a.verbose > 0) {
+        std::fprintf(stderr, "aam-track: frame rate %.3f fps (%s)", fps, rate.why.c_str());
+        if (pace > 0)
+            std::fprintf(stderr, "; input paced at %.3f fps%s", pace,
+                         a.fps > 0 ? " (--fps)" : " (a pipe is tracked at its own rate: --fps 0 reads it as fast as it comes)");
+        std::fprintf(stderr, "\n");
+    }
     std::optional<aam::track::OscSender> osc;
     std::optional<aam::track::ParamsWriter> params, sequence;
     std::optional<aam::track::OverlayWriter> overlay;
@@ -309,30 +384,37 @@ int runTrack(const Args& a)
     if (!a.landmarks_out.empty())
         landmarks.emplace(a.landmarks_out);
     if (!a.plot.empty())
-        plot.emplace(a.plot, fitting.options.lost_residual);
-    aam::track::FaceTracker tracker(model, std::move(fitting));
+        plot.emplace(a.plot, lost_residual);
     tracker.setParamsNeeded(osc || stream || params || sequence);
-    check(source->start());
-    installSignalHandlers();
 
     Totals totals;
     OutputLosses losses;
-    std::string source_error;
     cap::Frame frame;
     cv::Mat image;
-    const bool paced = a.fps > 0 && (!a.input.empty() || !a.replay.empty());
     const auto begin = Clock::now();
+    Clock::time_point first_arrival;
     while (a.max_frames == 0 || totals.frames < a.max_frames) {
-        const cap::Status s = source->next(frame);
-        if (s.isEnd() || s.isInterrupted())
-            break;
-        if (!s.isOk()) {
-            // A camera that vanished or a stream cut short: what was tracked until then is kept
-            // (the outputs are completed below), and the run still fails.
-            source_error = s.message();
-            break;
+        std::int64_t arrived = 0;
+        if (!ahead.empty()) {
+            frame = std::move(ahead.front().first);
+            arrived = ahead.front().second;
+            ahead.pop_front();
+        } else {
+            if (!source_error.empty())  // met while the first frames were read ahead
+                break;
+            const cap::Status s = source->next(frame);
+            if (s.isEnd() || s.isInterrupted())
+                break;
+            if (!s.isOk()) {
+                // A camera that vanished or a stream cut short: what was tracked until then is kept
+                // (the outputs are completed below), and the run still fails.
+                source_error = s.message();
+                break;
+            }
+            arrived = TimingLog::now();
         }
-        const std::int64_t arrived = timing ? TimingLog::now() : 0;
+        if (totals.frames == 0)
+            first_arrival = Clock::now();
         const cv::Mat& rgb = toModelImage(*source, frame, model.channels, image);
         const aam::track::TrackedFrame t = tracker.track(rgb);
         ++totals.frames;
@@ -358,8 +440,11 @@ int runTrack(const Args& a)
             plot->add(t);
         if (a.verbose > 0)
             printFrame(totals.frames - 1, t);
-        if (paced)
-            std::this_thread::sleep_until(begin + std::chrono::duration<double>(double(totals.frames) / a.fps));
+        // The next frame no sooner than its time after the first one's arrival: the timeline is
+        // the source's (a slow frame is caught up, not carried forward).
+        if (pace > 0 && !cap::stopRequested())
+            std::this_thread::sleep_until(first_arrival + std::chrono::duration_cast<Clock::duration>(
+                                                              std::chrono::duration<double>(double(totals.frames) / pace)));
     }
     source->stop();
     losses.run(params, [](aam::track::ParamsWriter& o) { o.finish(); });
@@ -439,7 +524,9 @@ int main(int argc, char** argv)
     app.add_option("--timing-out", a.timing_out, "write when each frame arrived and was sent (CLOCK_MONOTONIC ns)");
     app.add_option("--landmarks-out", a.landmarks_out, "write each frame's fitted points (and residual) as text");
     app.add_option("--plot", a.plot, "write the residual of every frame over time as a PNG");
-    app.add_option("--fps", a.fps, "play files at this rate / ask the camera for it (default: as fast as possible)")
+    app.add_option("--fps", a.fps,
+                   "the stream's frame rate; files and pipes are read at it, a camera is asked for it (default: the "
+                   "source's rate; files as fast as possible, pipes at their rate; 0: as fast as possible)")
         ->check(CLI::Range(0.0, 1000.0));
     app.add_option("--frames", a.max_frames, "stop after this many frames")->check(CLI::NonNegativeNumber);
     app.add_option("--solver", a.solver, "project-out (fast, default) or simultaneous")

@@ -14,10 +14,12 @@
 //     eio@N      DQBUF fails with EIO, then the device is gone (every call fails with ENODEV)
 //     enodev@N   the same with ENODEV
 //     zero-sizes the driver reports bytesperline and sizeimage as 0 (the client must compute them)
+//   AAM_FAKE_V4L2_FPS        the device's frame interval as a rate: 1/N s (default 30)
 //   AAM_FAKE_FULL_DISK_DIR, AAM_FAKE_FULL_DISK_BYTES  writes to files opened under that folder
 //     fail with ENOSPC once that many bytes in total have been written there.
 // The fake offers exactly one format, the recording's, and adjusts every S_FMT/TRY_FMT to it,
-// as a driver with one mode does; its frame interval is fixed at 1/30 s.
+// as a driver with one mode does; its frame interval is fixed (1/30 s unless AAM_FAKE_V4L2_FPS
+// says otherwise; frames are served as fast as they are asked for, stamped with the time).
 #include "recording.h"
 
 #include <linux/videodev2.h>
@@ -76,6 +78,7 @@ struct FakeDevice {
     bool streaming = false;
     long nextFrame = 0;
     int deadErrno = 0;
+    std::uint32_t fps = 30;
 };
 
 // Full-disk emulation, configured from the environment on first use.
@@ -134,6 +137,8 @@ void loadRecording(FakeDevice& d)
         return;
     }
     d.format = reader.format();
+    if (const char* fps = std::getenv("AAM_FAKE_V4L2_FPS"); fps && std::atoi(fps) > 0)
+        d.fps = std::uint32_t(std::atoi(fps));
     d.sizeImage = std::uint32_t(uncompressedFrameBytes(d.format));
     if (isCompressed(d.format.fourcc))
         for (const Frame& f : d.frames)
@@ -340,7 +345,7 @@ int fakeIoctl(FakeDevice& d, unsigned long request, void* arg)
             return fail(EINVAL);
         std::memset(&parm.parm, 0, sizeof parm.parm);
         parm.parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
-        parm.parm.capture.timeperframe = {1, 30};
+        parm.parm.capture.timeperframe = {1, d.fps};
         return 0;
     }
     case VIDIOC_REQBUFS:

@@ -275,3 +275,35 @@ TEST_CASE("raw MJPEG dumps are cut at each image's own end, not a thumbnail's", 
     CHECK(frame.payload == frames[2].payload);
     CHECK(source->next(frame).isEnd());
 }
+
+// A recording stores no rate, but every frame's timestamp: the replay source gives the rate of
+// the fixtures' timestamps (33.333 ms apart) and still returns every frame, the read-ahead ones
+// first, in order.
+TEST_CASE("a recording's frame rate comes from its timestamps", "[capture][recording]")
+{
+    for (const char* name : {"franck_yuyv.aamrec", "franck_mjpeg.aamrec"}) {
+        std::unique_ptr<FrameSource> source;
+        REQUIRE(openRecording(fixture(name), ReplayPace::Fast, source).isOk());
+        CHECK(source->frameRate() == 30.0);
+        REQUIRE(source->start().isOk());
+        Status last;
+        const std::vector<Frame> direct = readAll(fixture(name), last);
+        Frame frame;
+        for (const Frame& expected : direct) {
+            REQUIRE(source->next(frame).isOk());
+            CHECK(frame.sequence == expected.sequence);
+            CHECK(frame.timestampNs == expected.timestampNs);
+            CHECK(frame.payload == expected.payload);
+        }
+        CHECK(source->next(frame).isEnd());
+    }
+    // The median interval, snapped to a common rate within 1%; nothing from one frame or from
+    // timestamps that do not increase.
+    const std::uint64_t ntsc[] = {0, 33366666, 66733333, 100100000, 150000000, 166833333};
+    CHECK(rateFromTimestamps(ntsc, 6) == Approx(30000.0 / 1001));
+    const std::uint64_t odd[] = {0, 70000000, 140000000};
+    CHECK(rateFromTimestamps(odd, 3) == Approx(1e9 / 70000000));
+    CHECK(rateFromTimestamps(ntsc, 1) == 0);
+    const std::uint64_t backwards[] = {100, 50};
+    CHECK(rateFromTimestamps(backwards, 2) == 0);
+}

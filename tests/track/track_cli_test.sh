@@ -23,10 +23,19 @@ frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream
 
 ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/clip.y4m"
 
-# The pipe a user writes: ffmpeg -> aam-track --input -.
+# The pipe a user writes: ffmpeg -> aam-track --input -. Without --fps a pipe is tracked at its
+# own rate (the clip's F24:1), not as fast as it comes: N frames take at least (N-1)/24 s.
+rate=$(ffprobe -v error -select_streams v:0 -show_entries stream=r_frame_rate -of csv=p=0 "$clip")
+[ "$rate" = "24/1" ] || fail "the clip's rate is $rate, the test expects 24/1"
+start_ns=$(date +%s%N)
 ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p - |
   "$track" "$tmp/franck.aam" --input - --params-out "$tmp/c.txt" --landmarks-out "$tmp/points.txt" \
     --overlay "$tmp/overlay.y4m" --plot "$tmp/residual.png" -v 2>"$tmp/log.txt" || { cat "$tmp/log.txt" >&2; fail "aam-track failed"; }
+piped_ms=$((($(date +%s%N) - start_ns) / 1000000))
+echo "the piped clip ($frames frames at 24 fps) took $piped_ms ms"
+[ "$piped_ms" -ge $(((frames - 1) * 1000 / 24 - 20)) ] || fail "the piped clip was not tracked at its rate: $piped_ms ms"
+grep -q "^aam-track: frame rate 24.000 fps (the Y4M header's F); input paced at 24.000 fps" "$tmp/log.txt" ||
+  fail "aam-track -v does not say the pipe's rate: $(grep 'frame rate' "$tmp/log.txt")"
 summary=$(tail -1 "$tmp/log.txt")
 echo "$summary"
 echo "$summary" | grep -qE "^aam-track: $frames frames from standard input: $frames tracked, 0 lost, 1 re-initialisations" ||
@@ -69,7 +78,7 @@ fi
 grep -q "$frames frames 120x120" "$tmp/play.log" || fail "aam-play: $(cat "$tmp/play.log")"
 
 # The stream in a file plays as many frames as were tracked, on this man's model only.
-"$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/clip.aams" 2>/dev/null
+"$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/clip.aams" 2>"$tmp/clip-send.log"
 "$play" --model "$tmp/franck.aamq" --stream-file "$tmp/clip.aams" --size 96x96 -o "$tmp/from-file.y4m" 2>"$tmp/file.log" ||
   { cat "$tmp/file.log" >&2; fail "the stream file did not play"; }
 grep -q "^aam-play: $frames frames 96x96" "$tmp/file.log" || fail "the stream file: $(cat "$tmp/file.log")"
@@ -87,7 +96,7 @@ port=$(sed -n 's/.*avatar stream on [0-9.]*:\([0-9]*\).*/\1/p' "$tmp/call.log")
 [ -n "$port" ] || { kill "$player"; cat "$tmp/call.log" >&2; fail "aam-play did not say its stream port"; }
 "$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --fps 25 --stream "127.0.0.1:$port" 2>"$tmp/send.log" ||
   { kill "$player"; cat "$tmp/send.log" >&2; fail "aam-track --stream failed"; }
-sent=$(sed -n 's/.*avatar stream: \([0-9]*\) frames in.*/\1/p' "$tmp/send.log")
+sent=$(sed -n 's/.*avatar stream: \([0-9]*\) frames (\([0-9]*\) held) in.*/\1/p' "$tmp/send.log")
 kill -TERM "$player"; wait "$player" || true
 received=$(sed -n 's/.*avatar stream: \([0-9]*\) frames received, \([0-9]*\) lost, \([0-9]*\) packets refused.*/\1 \2 \3/p' "$tmp/call.log")
 echo "loopback call: $sent frames sent, received/lost/refused: $received"
@@ -117,6 +126,25 @@ fake_env=(env LD_PRELOAD="$fake_v4l2" AAM_FAKE_V4L2_DEVICE=/dev/video7
 "${fake_env[@]}" "$track" "$tmp/franck.aam" --device /dev/video7 --frames 4 2>"$tmp/dev.log" ||
   { cat "$tmp/dev.log" >&2; fail "aam-track --device failed"; }
 grep -q "4 frames from /dev/video7: 4 tracked, 0 lost" "$tmp/dev.log" || fail "--device: $(cat "$tmp/dev.log")"
+# The stream's frame rate is the camera's (the fake's timeperframe is 1/30 s, or 1/N with
+# AAM_FAKE_V4L2_FPS=N), not 25: in the stream file's header (u16 1/100 fps at offset 17) and in
+# the Y4M aam-play writes from it. A recording's is its timestamps' (the fixtures: 33.3 ms apart).
+centi_fps() { od -An -tu2 -j17 -N2 "$1" | tr -d ' '; }
+for cam_fps in 30 15; do
+  "${fake_env[@]}" AAM_FAKE_V4L2_FPS=$cam_fps "$track" "$tmp/franck.aam" --device /dev/video7 --frames 4 \
+    --stream-file "$tmp/cam$cam_fps.aams" -v 2>"$tmp/cam.log" || { cat "$tmp/cam.log" >&2; fail "--device --stream-file failed"; }
+  grep -q "frame rate $cam_fps.000 fps (the camera's negotiated rate)" "$tmp/cam.log" ||
+    fail "a $cam_fps fps camera: $(grep 'frame rate' "$tmp/cam.log")"
+  [ "$(centi_fps "$tmp/cam$cam_fps.aams")" = "${cam_fps}00" ] || fail "a $cam_fps fps camera's stream says $(centi_fps "$tmp/cam$cam_fps.aams")/100 fps"
+done
+"$play" --model "$tmp/franck.aamq" --stream-file "$tmp/cam30.aams" --size 32x32 -o "$tmp/cam30.y4m" 2>"$tmp/cam-play.log" ||
+  { cat "$tmp/cam-play.log" >&2; fail "the camera's stream did not play"; }
+head -1 "$tmp/cam30.y4m" | grep -q " F30:1 " || fail "the 30 fps camera's call plays as $(head -1 "$tmp/cam30.y4m")"
+"$track" "$tmp/franck.aam" --replay "$(dirname "$0")/../capture/fixtures/franck_yuyv.aamrec" --stream-file "$tmp/rec.aams" \
+  -v 2>"$tmp/rec.log" || { cat "$tmp/rec.log" >&2; fail "--replay --stream-file failed"; }
+grep -q "frame rate 30.000 fps (the recording's timestamps)" "$tmp/rec.log" || fail "a recording: $(grep 'frame rate' "$tmp/rec.log")"
+[ "$(centi_fps "$tmp/rec.aams")" = 3000 ] || fail "the recording's stream says $(centi_fps "$tmp/rec.aams")/100 fps"
+[ "$(centi_fps "$tmp/clip.aams")" = 2400 ] || fail "the Y4M file's stream says $(centi_fps "$tmp/clip.aams")/100 fps"
 if "${fake_env[@]}" AAM_FAKE_V4L2_FAULTS=eio@2 "$track" "$tmp/franck.aam" --device /dev/video7 \
      --params-out "$tmp/vanished.txt" 2>"$tmp/err"; then fail "a vanished camera did not fail the run"; fi
 grep -q "/dev/video7" "$tmp/err" || fail "the vanished camera's error does not name it: $(cat "$tmp/err")"
@@ -131,7 +159,7 @@ done
 
 # Forward then backward through the clip: with no ground truth, the end must come back to the start.
 ffmpeg -nostdin -loglevel error -i "$clip" -filter_complex "[0:v]split[a][b];[b]reverse[r];[a][r]concat=n=2:v=1" \
-  -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$tmp/franck.aam" --input - --landmarks-out "$tmp/fb.txt" 2>"$tmp/fb.log"
+  -f yuv4mpegpipe -pix_fmt yuv420p - | "$track" "$tmp/franck.aam" --input - --fps 0 --landmarks-out "$tmp/fb.txt" 2>"$tmp/fb.log"
 drift=$(awk '!/^#/ { n++; if (n == 1) for (i = 4; i <= NF; i++) first[i] = $i; for (i = 4; i <= NF; i++) last[i] = $i }
   END { s = 0; for (i = 4; i <= NF; i += 2) { dx = last[i] - first[i]; dy = last[i+1] - first[i+1]; s += sqrt(dx*dx + dy*dy) }
         printf "%.2f", s / ((NF - 3) / 2) }' "$tmp/fb.txt")
