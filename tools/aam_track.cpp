@@ -1,6 +1,6 @@
 // aam-track MODEL (--device /dev/videoN | --camera ID | --replay REC | --input FILE.y4m | --input -)
 //           [--osc HOST:PORT] [--stream HOST:PORT | --stream-file F.aams] [--params-out F.txt] [--landmarks-out F.txt] [--overlay OUT.y4m]
-//           [--plot F.png] [--fps N] [--frames N] [-v]
+//           [--plot F.png] [--fps N|0] [--frames N] [-v]
 // Tracks the model's face through a camera's frames, a recording or a Y4M video (a file or a pipe
 // from ffmpeg) and sends its parameters on. docs/tracking.md.
 #include "face_tracker.h"
