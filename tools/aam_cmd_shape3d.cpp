@@ -108,11 +108,13 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
         const double depth = r.shape.mean.row(2).maxCoeff() - r.shape.mean.row(2).minCoeff();
         std::printf("%zu views, %d points, %d modes: reprojection %.2f px (rigid %.2f px)\n", views.size(),
                     r.shape.pointCount(), int(r.shape.modes.size()), r.rms_px, r.rigid_rms_px);
+        std::printf("mean shape %s\n", r.symmetric ? "held left-right symmetric"
+                                                  : "not symmetric (the views did not take a symmetric one)");
         std::printf("depth %.2f of the face's width; depth condition %.3f%s\n", depth / width, r.depth_condition,
                     r.depth_condition < 0.05 ? " (little turn in these views: the depth is not pinned by them)" : "");
         std::printf("yaw %.1f..%.1f, pitch %.1f..%.1f, roll %.1f..%.1f degrees\n", lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]);
         if (!args->heldout.empty()) {
-            double sum = 0;
+            double sum = 0, mirror_yaw = 0, mirror_roll = 0, yaw_sum = 0;
             int count = 0;
             for (const auto& e : std::filesystem::directory_iterator(args->heldout)) {
                 if (e.path().extension() != ".pts")
@@ -121,11 +123,22 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
                 const p3::View v = p3::fitView(r.shape, marks);
                 sum += v.rms_px * v.rms_px;
                 ++count;
+                // The frame mirrored left-right (its points renumbered as the mirror's) must turn
+                // and roll the other way: a check of the face's own frame that needs no truth.
+                aam::Shape flipped(marks.size());
+                for (const auto& [i, j] : r.shape.mirror) {
+                    flipped[2 * j] = -marks[2 * i];
+                    flipped[2 * j + 1] = marks[2 * i + 1];
+                }
+                const p3::Angles a = p3::anglesOf(v.rotation), b = p3::anglesOf(p3::fitView(r.shape, flipped).rotation);
+                mirror_yaw += std::fabs(a.yaw + b.yaw), mirror_roll += std::fabs(a.roll + b.roll);
+                yaw_sum += a.yaw;
             }
             if (count == 0)
                 aam::fail(args->heldout + ": no .pts file");
-            std::printf("held-out marks (%d frames): the 3D shape's nearest projection is %.2f px from them\n", count,
-                        std::sqrt(sum / count));
+            std::printf("held-out marks (%d frames): the 3D shape's nearest projection is %.2f px from them; mean yaw "
+                        "%.1f degrees; mirrored, yaw and roll come out opposite within %.2f and %.2f degrees on average\n",
+                        count, std::sqrt(sum / count), yaw_sum / count, mirror_yaw / count, mirror_roll / count);
         }
         if (!args->plot.empty()) {
             aam::writePng(args->plot, anglePlot(frames, angles, std::to_string(views.size()) + " views"));

@@ -129,8 +129,17 @@ Points3 rigidShape(const Eigen::MatrixXd& w, double& depth_condition)
 }
 
 // The non-rigid part: the modes and each frame's weights and camera, alternately.
+// A face is left-right symmetric: the mean made so (each point averaged with its partner's
+// mirror image across x = 0), in the face's own frame. The modes keep what is not symmetric.
+void symmetrise(Shape3d& shape)
+{
+    const Points3 m = shape.mean;
+    for (const auto& [i, j] : shape.mirror)
+        shape.mean.col(i) = 0.5 * (m.col(i) + Eigen::Vector3d(-m(0, j), m(1, j), m(2, j)));
+}
+
 void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vector<View>& views,
-                  const RecoveryOptions& options)
+                  const RecoveryOptions& options, bool symmetric = false)
 {
     const int F = int(centred.size()), n = shape.pointCount(), K = options.modes;
     const int unknowns = 3 * (K + 1);
@@ -159,6 +168,8 @@ void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vect
         // Centroids to 0 (the translation carries them); the modes orthonormal again, by a PCA
         // of the deformations they make (the weights follow).
         shape.mean.colwise() -= shape.mean.rowwise().mean();
+        if (symmetric)
+            symmetrise(shape);
         if (K > 0) {
             Eigen::MatrixXd deformations(3 * n, F);
             for (int f = 0; f < F; ++f) {
@@ -329,8 +340,39 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
         o.modes = K;
         refineShapes(centred, r.shape, r.views, o);
     }
-    if (!mirror.empty())
+    if (!mirror.empty()) {
+        // In the face's own frame, the mean held symmetric while the modes and views settle:
+        // without it, views with little turn leave the symmetry plane (and so yaw 0) loose.
         toFaceFrame(r.shape, r.views);
+        auto totalError = [&] {
+            double e = 0;
+            for (int f = 0; f < F; ++f)
+                e += std::pow(viewError(r.shape, centred[std::size_t(f)], r.views[std::size_t(f)]), 2);
+            return std::sqrt(e / F);
+        };
+        const Shape3d loose = r.shape;
+        const std::vector<View> loose_views = r.views;
+        const double loose_error = totalError();
+        RecoveryOptions o = options;
+        o.modes = K;
+        if (K > 0) {
+            refineShapes(centred, r.shape, r.views, o, true);
+        } else {
+            symmetrise(r.shape);
+            for (int f = 0; f < F; ++f)
+                solveView(r.shape, centred[std::size_t(f)], options.weight_prior, r.views[std::size_t(f)], 2);
+        }
+        toFaceFrame(r.shape, r.views);
+        // A symmetric mean that the views cannot take (franck's video: the reprojection went
+        // from 0.4 to 6-9 px, the yaw off by tens of degrees; cap12_edit's from 0.19 to 0.54 px, and its
+        // mirrored frames then turned the other way within 0.4 degrees, not 22) is not kept.
+        // Measured, not understood yet: docs/pose3d.md.
+        r.symmetric = totalError() <= std::max(1.5 * loose_error, loose_error + 0.5);
+        if (!r.symmetric) {
+            r.shape = loose;
+            r.views = loose_views;
+        }
+    }
     double total = 0;
     r.shape.mode_sd = Eigen::VectorXd::Zero(K);
     for (int f = 0; f < F; ++f) {

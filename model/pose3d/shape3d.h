@@ -58,6 +58,8 @@ struct Recovery {
     // Singular values 3 and 1 of the centred measurements' ratio: near 0 the views barely turn
     // and the depth is not pinned by them (docs/pose3d.md: cap12_edit).
     double depth_condition = 0;
+    // Whether the mean was held left-right symmetric (the views took it without a worse fit).
+    bool symmetric = false;
 };
 
 // The left-right point pairs of a 2D shape that is nearly symmetric about a vertical line (a
