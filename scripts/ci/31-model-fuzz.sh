@@ -2,17 +2,14 @@
 # libFuzzer (clang, with AddressSanitizer and UndefinedBehaviorSanitizer) on the trainer's
 # parsers of untrusted files: landmark files (.pts, .asf), mesh files and float model files.
 # Seeds are the bundled real files and a small real model; each target runs for a bounded time.
+# The targets come from the fuzz stages' shared build (tests/fuzz/build.sh); the two run at the
+# same time, one a core, each for its own time.
 set -euo pipefail
 root=$1
 seconds=${AAM_FUZZ_SECONDS:-8}
 work=${AAM_FUZZ_WORK:-$(mktemp -d)}
 [ -n "${AAM_FUZZ_WORK:-}" ] || trap 'rm -rf "$work"' EXIT
-flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/model" -I"$root/runtime/include" -I"$root/output" -I/usr/include/eigen3 -I/usr/include/opencv4)
-clang++ "${flags[@]}" -o "$work/fuzz_landmarks" "$root/tests/model/fuzz/fuzz_landmarks.cpp" \
-  "$root"/model/{landmarks,mesh,file_io,error}.cpp "$root/output/output_file.cpp" -lopencv_core -lopencv_imgproc
-clang++ "${flags[@]}" -o "$work/fuzz_model" "$root/tests/model/fuzz/fuzz_model.cpp" \
-  "$root"/model/{aam_model,frame_limits,file_io,error}.cpp "$root/output/output_file.cpp" "$root/runtime/src/crc32.cpp"
+bin=$(bash "$root/tests/fuzz/build.sh" "$root" fuzz_landmarks fuzz_model)
 
 mkdir -p "$work/seeds-text" "$work/seeds-model"
 cp "$root"/data/cootes/train/107_0764.pts "$root"/data/imm-frontal/01_01.asf "$root"/data/cootes/triangles.txt \
@@ -23,12 +20,18 @@ cp "$root"/data/cootes/train/107_0764.pts "$root"/data/imm-frontal/01_01.asf "$r
 
 run() {
   local target=$1 corpus=$2
-  echo "fuzzing $target for $seconds s"
-  ASAN_OPTIONS=detect_leaks=1 "$work/$target" -max_total_time="$seconds" -max_len=65536 -print_final_stats=1 \
-    -artifact_prefix="$work/$target-" "$corpus" 2>&1 | grep -E "^Done |ERROR|SUMMARY" || true
+  ASAN_OPTIONS=detect_leaks=1 "$bin/$target" -max_total_time="$seconds" -max_len=65536 -print_final_stats=1 \
+    -artifact_prefix="$work/$target-" "$corpus" >"$work/$target.log" 2>&1 || true
+}
+echo "fuzzing fuzz_landmarks and fuzz_model for $seconds s each, at once"
+run fuzz_landmarks "$work/seeds-text" &
+landmarks=$!
+run fuzz_model "$work/seeds-model"
+wait "$landmarks"
+for target in fuzz_landmarks fuzz_model; do
+  echo "$target:"
+  grep -E "^Done |ERROR|SUMMARY" "$work/$target.log" || true
   if ls "$work/$target-"* >/dev/null 2>&1; then
     echo "fuzzer $target found a failing input:"; ls "$work/$target-"*; exit 1
   fi
-}
-run fuzz_landmarks "$work/seeds-text"
-run fuzz_model "$work/seeds-model"
+done

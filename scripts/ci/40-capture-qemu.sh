@@ -9,7 +9,8 @@
 #            packages, booted under qemu-system-aarch64 -cpu cortex-a53 (about 2 minutes; the whole
 #            CI then takes about 20 of its 30 minutes on 2 cores). AAM_CAPTURE_QEMU_AARCH64=0 skips it.
 # Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
-# ASan+UBSan) runs for AAM_CAPTURE_FUZZ_SECONDS (default 15; 0 skips) from the fixtures.
+# ASan+UBSan, from the fuzz stages' shared build, tests/fuzz/build.sh) runs for
+# AAM_CAPTURE_FUZZ_SECONDS (default 15; 0 skips) from the fixtures.
 # Whole stage: about 3 minutes on 2 quiet cores (x86_64 30 s, aarch64 2 min, fuzzing 45 s),
 # about 7 minutes when the machine is busy.
 set -euo pipefail
@@ -86,15 +87,13 @@ aarch64() {
 }
 
 fuzz() {
-  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-10} c=$root/capture
-  clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-    -I"$c" -I"$root/output" -I/usr/include/opencv4 -o "$work/fuzz_recording" "$c/fuzz/fuzz_recording.cpp" \
-    "$root/output/output_file.cpp" "$c"/{status,pixel_format,recording,file_write,log,convert}.cpp -lz -lopencv_core \
-    -lopencv_imgproc
+  local seconds=${AAM_CAPTURE_FUZZ_SECONDS:-10}
+  local bin
+  bin=$(bash "$root/tests/fuzz/build.sh" "$root" fuzz_recording)  # the fuzz stages' shared build
   mkdir -p "$work/corpus"
   cp "$root"/tests/capture/fixtures/*.aamrec "$work/corpus/"
   echo "40-capture-qemu: fuzzing recordings for $seconds s"
-  ASAN_OPTIONS=detect_leaks=1 "$work/fuzz_recording" -max_total_time="$seconds" -max_len=200000 \
+  ASAN_OPTIONS=detect_leaks=1 "$bin/fuzz_recording" -max_total_time="$seconds" -max_len=200000 \
     -artifact_prefix="$work/fuzz-" "$work/corpus" 2>&1 | grep -E "^Done |ERROR|SUMMARY" || true
   if ls "$work"/fuzz-* > /dev/null 2>&1; then
     echo "40-capture-qemu: the recording fuzzer found a failing input: $(ls "$work"/fuzz-*)" >&2
