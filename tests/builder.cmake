@@ -7,4 +7,9 @@ if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam-track)
   add_test(NAME "aam build: the clips give models that track them, the blink is chosen, bad input refused"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/builder/build_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
                    ${AAM_DATA_DIR})
+  if(AAM_SANITIZE)
+    # The same steps on fewer frames (build_cli_test.sh says which); the whole test runs in Release.
+    set_tests_properties("aam build: the clips give models that track them, the blink is chosen, bad input refused"
+                         PROPERTIES ENVIRONMENT AAM_TEST_UNDER_SANITIZERS=1)
+  endif()
 endif()

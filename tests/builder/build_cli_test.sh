@@ -4,6 +4,13 @@
 # by eye: frames 14-25 and 54-57, laughing) when it may keep only a few; the refinement does not
 # move marks away from the checked marks of the cap12_edit frames; bad input is refused clearly
 # and leaves nothing behind.
+# Under the sanitizers (AAM_TEST_UNDER_SANITIZERS=1, which tests/builder.cmake sets when
+# AAM_SANITIZE is on) every step runs, on less: dlib's detector on each frame is most of the time
+# and runs about 5 times slower there (the whole test 125 s against 24 s in Release). The clip
+# step builds cap12_edit only, the 12-frame choice reads franck's first 30 frames (its blink,
+# frames 14-25, among them), the refinement trains on 20 of 24 photos and judges by the other 4
+# (the raw build's --rounds 0 is every other build's default), the build with nothing to judge by
+# has 12 photos, and the bad clips are shorter. The Release suite runs it all.
 # Usage: build_cli_test.sh AAM AAM_TRACK DATA_DIR
 set -euo pipefail
 aam=$1
@@ -14,6 +21,9 @@ trap 'rm -rf "$tmp"' EXIT
 # shellcheck source=tests/cli_helpers.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
 export OMP_NUM_THREADS=1
+light=${AAM_TEST_UNDER_SANITIZERS:-0}
+clips=(cap12_edit franck)
+[ "$light" = 1 ] && clips=(cap12_edit)
 
 
 no_leftovers() {
@@ -23,7 +33,7 @@ no_leftovers() {
 }
 
 # 1. Each clip through a pipe, as a user writes it; the model tracks the clip it came from.
-for name in cap12_edit franck; do
+for name in "${clips[@]}"; do
   clip=$data/video/$name/clip.mp4
   ffmpeg -nostdin -loglevel error -i "$clip" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/$name.y4m"
   frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$clip")
@@ -50,6 +60,9 @@ for name in cap12_edit franck; do
 done
 
 # 2. Only 12 of the franck clip's 74 frames may be kept: the eyes-closed frames are among them.
+if [ "$light" = 1 ]; then
+  ffmpeg -nostdin -loglevel error -i "$data/video/franck/clip.mp4" -frames:v 30 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/franck.y4m"
+fi
 "$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --report "$tmp/few.json" -q -v >"$tmp/few.txt"
 [ "$(sed -n 's/^  chosen frames://p' "$tmp/few.txt" | wc -w)" -eq 12 ] || fail "-v does not list the 12 chosen frames"
 python3 - "$tmp/few.json" <<'PY' || fail "the frame choice missed the eyes closed: $(cat "$tmp/few.txt")"
@@ -67,6 +80,21 @@ PY
 #    ones than dlib's were. With every photo trained on there is nothing to judge by: no rounds.
 mkdir "$tmp/photos"
 cp "$data"/video/cap12_edit/train/*.png "$data"/video/cap12_edit/heldout/*.png "$tmp/photos/"
+if [ "$light" = 1 ]; then
+  # 24 of the 30 photos for the refinement, 12 of them for the build with nothing to judge by.
+  mkdir "$tmp/photos12"
+  find "$tmp/photos" -name '*.png' | sort | sed -n '25,$p' | xargs rm
+  find "$tmp/photos" -name '*.png' | sort | head -12 | xargs cp -t "$tmp/photos12"
+  "$aam" build "$tmp/photos" -o "$tmp/refined.aam" --frames 20 --rounds 4 --report "$tmp/refined.json" -q >"$tmp/refined.txt"
+  "$aam" build "$tmp/photos12" -o "$tmp/all.aam" --rounds 4 -q >"$tmp/all.txt"
+  grep -q "refinement: none, every usable frame is trained on" "$tmp/all.txt" || fail "unjudged rounds ran: $(cat "$tmp/all.txt")"
+  python3 - "$tmp/refined.json" <<'PY' || fail "the refinement did not run: $(cat "$tmp/refined.txt")"
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"refinement under the sanitizers: {len(r['chosen'])} photos, {len(r['rounds'])} rounds")
+sys.exit(0 if len(r["chosen"]) >= 18 and len(r["rounds"]) >= 1 else 1)
+PY
+else
 ls "$data"/video/cap12_edit/train/*.pts "$data"/video/cap12_edit/heldout/*.pts | sort -t_ -k3 >"$tmp/truth.txt"
 "$aam" build "$tmp/photos" -o "$tmp/raw.aam" --frames 20 --rounds 0 --report "$tmp/raw.json" -q >/dev/null
 "$aam" build "$tmp/photos" -o "$tmp/refined.aam" --frames 20 --rounds 4 --report "$tmp/refined.json" -q >"$tmp/refined.txt"
@@ -92,22 +120,26 @@ refined, n_refined, rounds = error(sys.argv[2])
 print(f"against the checked marks: dlib {raw:.3f} px ({n_raw} photos), refined {refined:.3f} px ({n_refined} photos, {rounds} rounds)")
 sys.exit(0 if n_raw == 20 and n_refined >= 18 and rounds >= 1 and refined <= raw + 0.05 else 1)
 PY
+fi
 
 # 4. Bad input: a clear message, a non-zero exit, nothing written.
 mkdir "$tmp/bad"
-ffmpeg -nostdin -loglevel error -f lavfi -i testsrc=size=400x300:rate=25 -frames:v 40 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/pattern.y4m"
-expect_error "only 0 of 40 frames show a usable face" "$aam" build "$tmp/pattern.y4m" -o "$tmp/bad/x.aam" -q
-grep -q "no face found: 40" "$tmp/err" || fail "the refusal does not say why: $(cat "$tmp/err")"
+# Frames of the bad clips: no face, a face in 3 frames only, two faces, a cut inside a frame.
+pattern=40 three=75 two=30 cut=3000000
+[ "$light" = 1 ] && pattern=12 three=36 two=12 cut=1000000
+ffmpeg -nostdin -loglevel error -f lavfi -i testsrc=size=400x300:rate=25 -frames:v "$pattern" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/pattern.y4m"
+expect_error "only 0 of $pattern frames show a usable face" "$aam" build "$tmp/pattern.y4m" -o "$tmp/bad/x.aam" -q
+grep -q "no face found: $pattern" "$tmp/err" || fail "the refusal does not say why: $(cat "$tmp/err")"
 # A face in 3 frames only: the others painted over.
-ffmpeg -nostdin -loglevel error -i "$tmp/cap12_edit.y4m" \
+ffmpeg -nostdin -loglevel error -i "$tmp/cap12_edit.y4m" -frames:v "$three" \
   -vf "drawbox=enable='not(between(n,30,32))':x=0:y=0:w=iw:h=ih:color=gray:t=fill" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/three.y4m"
-expect_error "only 3 of 75 frames show a usable face, at least 10 are needed" "$aam" build "$tmp/three.y4m" -o "$tmp/bad/x.aam" -q
+expect_error "only 3 of $three frames show a usable face, at least 10 are needed" "$aam" build "$tmp/three.y4m" -o "$tmp/bad/x.aam" -q
 # Two people side by side.
 ffmpeg -nostdin -loglevel error -i "$data/video/cap12_edit/clip.mp4" -i "$data/video/franck/clip.mp4" \
-  -filter_complex "[1:v]scale=-2:300[b];[0:v][b]hstack" -frames:v 30 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/two.y4m"
+  -filter_complex "[1:v]scale=-2:300[b];[0:v][b]hstack" -frames:v "$two" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/two.y4m"
 expect_error "two faces as large as each other" "$aam" build "$tmp/two.y4m" -o "$tmp/bad/x.aam" -q
 # A Y4M cut inside a frame, and a recording cut inside a frame.
-head -c 3000000 "$tmp/cap12_edit.y4m" >"$tmp/cut.y4m"
+head -c "$cut" "$tmp/cap12_edit.y4m" >"$tmp/cut.y4m"
 expect_error "cut.y4m" "$aam" build "$tmp/cut.y4m" -o "$tmp/bad/x.aam" -q
 rec=$(dirname "${BASH_SOURCE[0]}")/../capture/fixtures/franck_yuyv.aamrec
 head -c $(( $(stat -c %s "$rec") - 5000 )) "$rec" >"$tmp/cut.aamrec"  # inside its last frame
