@@ -6,10 +6,14 @@ root=$1
 # A unity build (each library's or program's files compiled as one; the runtime and the tests
 # stay file by file, their files reuse local names) parses and compiles OpenCV's, Eigen's, CLI11's
 # and JSON's headers once per target instead of once per file: 970 CPU-seconds for this whole
-# build on the 2-core machine. The Release build stays file by file, so that a file missing an
-# include still fails there.
+# build on the 2-core machine at -O2. The Release build stays file by file, so that a file
+# missing an include still fails there.
+# -O1, as AddressSanitizer's documentation suggests, not -O2: the optimiser is much of what these
+# files cost (model/builder's unity file 76 -> 61 CPU-seconds, model/fit's 65 -> 44; the whole
+# build 762 CPU-seconds against the 970 above), while the tests' CPU time grew by about 8%
+# (fitting, conformance, model tests, aam build on a clip, run A/B with the -O2 binaries).
 BUILD_DIR="$root/build-asan" bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAM_SANITIZE=ON -DCMAKE_UNITY_BUILD=ON \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 # The annotator's goal run (17 trainings and proposals, a measurement) is left to the Release
 # suite: its code paths (training, fitting, the regressor, the server) run here in the
 # proposal and server tests.
