@@ -34,3 +34,8 @@ if(AAM_BUILD_DESKTOP AND TARGET aam_pose3d)
   aam_add_test(aam_pose3d_tests SOURCES model/shape3d_test.cpp LIBS aam_pose3d aam_model_test_support)
   target_compile_definitions(aam_pose3d_tests PRIVATE AAM_DATA_DIR="${AAM_DATA_DIR}")
 endif()
+if(AAM_BUILD_DESKTOP AND TARGET aam-track)
+  add_test(NAME "aam shape3d: a 3D shape and head pose from a tracked clip, broken landmark files refused"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/shape3d_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   ${AAM_DATA_DIR})
+endif()
