@@ -203,19 +203,11 @@ void printSummary(const aam::build::FrameAnalyser& analyser, const aam::build::F
               << built.model.texture.modes() << " texture, " << built.model.appearance.modes() << " appearance modes\n";
 }
 
-std::string frameStem(long frame)
-{
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%05ld", frame);
-    return name;
-}
-
 void writeMarks(const std::string& dir, const std::vector<aam::build::Candidate>& c, const aam::build::BuildResult& built)
 {
-    fs::create_directories(dir);
     for (std::size_t k = 0; k < built.trained.size(); ++k) {
         const auto& x = c[std::size_t(built.trained[k])];
-        const std::string stem = (fs::path(dir) / frameStem(x.frame)).string();
+        const std::string stem = (fs::path(dir) / aam::build::frameName(x.frame)).string();
         aam::writePng(stem + ".png", x.crop);
         aam::writePts(stem + ".pts", built.marks[k]);
     }
@@ -269,6 +261,15 @@ int runBuild(const BuildArgs& args)
     aam::checkWritable(args.output);
     if (!args.report_path.empty())
         aam::checkWritable(args.report_path);
+    // Folders that cannot be made fail now, naming the folder, not after the whole build.
+    for (const std::string* dir : {&args.marks_out, &args.sheets_dir}) {
+        if (dir->empty())
+            continue;
+        std::error_code made;
+        fs::create_directories(*dir, made);
+        if (made)
+            aam::failAt(*dir, 0, "cannot create the folder: " + made.message());
+    }
     auto landmarker = aam::build::openDlibLandmarker(args.landmarks_model.empty() ? aam::build::defaultLandmarkerModel()
                                                                                    : args.landmarks_model);
     aam::build::BuildOptions options = args.options;

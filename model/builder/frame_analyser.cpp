@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 namespace aam::build {
@@ -38,6 +39,13 @@ constexpr double kSecondFaceShare = 0.6;
 constexpr double kCarryDriftShare = 0.25;
 
 }  // namespace
+
+std::string frameName(long frame)
+{
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05ld", frame);
+    return name;
+}
 
 FrameAnalyser::FrameAnalyser(GenericLandmarker& landmarker, const BuildOptions& options)
     : landmarker_(landmarker), options_(options)

@@ -54,6 +54,9 @@ struct BuildOptions {
     }
 };
 
+// A frame's name in file names and messages: frame_00042 (0-based, as the source counts).
+std::string frameName(long frame);
+
 // One frame the analysis kept: the face cropped with a margin, its generic marks in the crop.
 struct Candidate {
     long frame = 0;         // index in the source, 0-based

@@ -16,12 +16,6 @@ namespace aam::build {
 
 namespace {
 
-std::string frameName(long frame)
-{
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%05ld", frame);
-    return name;
-}
 
 AamModel trainOn(const std::vector<Candidate>& c, const std::vector<int>& frames, const std::vector<Shape>& marks,
                  const BuildOptions& options, TrainReport& report)

@@ -146,5 +146,10 @@ head -c $(( $(stat -c %s "$rec") - 5000 )) "$rec" >"$tmp/cut.aamrec"  # inside i
 expect_error "cut.aamrec: frame 3 at offset" "$aam" build "$tmp/cut.aamrec" -o "$tmp/bad/rec.aam" -q
 grep -q "truncated payload" "$tmp/err" || fail "the cut recording's refusal does not say why: $(cat "$tmp/err")"
 expect_error "no photos in the folder" "$aam" build "$tmp/bad" -o "$tmp/bad/x.aam" -q
+# A --marks-out folder that cannot be made: refused first, naming it, before any frame is read.
+printf 'not a folder' >"$tmp/bad-parent"
+expect_error "$tmp/bad-parent/marks: cannot create the folder" "$aam" build "$tmp/pattern.y4m" -o "$tmp/bad/x.aam" \
+  --marks-out "$tmp/bad-parent/marks" -q
+rm "$tmp/bad-parent"
 [ -z "$(ls -A "$tmp/bad")" ] || fail "bad input left files behind: $(ls -A "$tmp/bad")"
 echo "aam build: clips built and tracked, the blink chosen, refinement checked, bad input refused"
