@@ -36,7 +36,12 @@ long renderManyAndCount(const std::vector<std::uint8_t>& file, int frames)
         const Frame frame{pixels.data(), 128, 128, 128 * 4, formats[i % 5]};
         Pose pose = defaultPose(model, 128, 128);
         pose.rotation = 0.01f * float(i % 50);
-        if (renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}) != Status::Ok)
+        // Every other frame in another light (an avatar stream's), which allocates nothing either.
+        Light light;
+        light.gain[i % 3] = 0.8f + 0.01f * float(i % 40);
+        light.offset[(i + 1) % 3] = float(i % 30) - 15.0f;
+        if (renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, i % 2 ? &light : nullptr) !=
+            Status::Ok)
             FAIL("render failed");
     }
     return aam::alloc::count() - before;
