@@ -739,6 +739,12 @@ int runLive(const Options& o, aam::player::PlayerOptions play, Runtime* rt)
                      "dropped (queue full)\n",
                      (unsigned long long)stream->framesReceived(), (unsigned long long)d.framesLost(),
                      (unsigned long long)d.refused(), (unsigned long long)stream->framesDropped());
+        // Said only when there are some, so that the line above stays as scripts read it.
+        if (d.framesHeld() > 0 || d.restarts() > 0)
+            std::fprintf(stderr,
+                         "aam-play: avatar stream: %llu frames held by the sender (its face lost or doubted), %llu "
+                         "restarts of the sender\n",
+                         (unsigned long long)d.framesHeld(), (unsigned long long)d.restarts());
         if (stream->sendersRefused() > 0)
             std::fprintf(stderr, "aam-play: avatar stream: %llu packets from senders not allowed ignored (--stream-allow %s)\n",
                          (unsigned long long)stream->sendersRefused(), play.streamAllow.text());
