@@ -249,10 +249,27 @@ void toFaceFrame(Shape3d& shape, std::vector<View>& views)
 
 Points3 Shape3d::shapeFor(const Eigen::VectorXd& weights) const { return deformed(*this, weights); }
 
+std::vector<std::pair<int, int>> ibug68MirrorPairs()
+{
+    static const int mirror[68] = {16, 15, 14, 13, 12, 11, 10, 9,  8,  7,  6,  5,  4,  3,  2,  1,  0,
+                                   26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 27, 28, 29, 30, 35, 34, 33,
+                                   32, 31, 45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40, 54, 53, 52,
+                                   51, 50, 49, 48, 59, 58, 57, 56, 55, 64, 63, 62, 61, 60, 67, 66, 65};
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < 68; ++i)
+        pairs.emplace_back(i, mirror[i]);
+    return pairs;
+}
+
 std::vector<std::pair<int, int>> mirrorPairs(const Shape& symmetric_2d)
 {
     const Points2 p = asPoints(symmetric_2d);
     const int n = int(p.cols());
+    // The project's 68-point scheme is iBUG's (aam build, the videos' marks): its table, which a
+    // mean shape that is a little turned or rolled cannot mislead (franck's paired the jaw's
+    // first point with itself and an eye corner with the jaw).
+    if (n == 68)
+        return ibug68MirrorPairs();
     double axis = p.row(0).mean();
     std::vector<int> partner(std::size_t(n), -1);
     // Each point and its partner are each other's mirror images (a point on the axis is its own):
@@ -355,13 +372,7 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
         const double loose_error = totalError();
         RecoveryOptions o = options;
         o.modes = K;
-        if (K > 0) {
-            refineShapes(centred, r.shape, r.views, o, true);
-        } else {
-            symmetrise(r.shape);
-            for (int f = 0; f < F; ++f)
-                solveView(r.shape, centred[std::size_t(f)], options.weight_prior, r.views[std::size_t(f)], 2);
-        }
+        refineShapes(centred, r.shape, r.views, o, true);
         toFaceFrame(r.shape, r.views);
         // A symmetric mean that the views cannot take (franck's video: the reprojection went
         // from 0.4 to 6-9 px, the yaw off by tens of degrees; cap12_edit's from 0.19 to 0.54 px, and its

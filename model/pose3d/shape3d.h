@@ -63,8 +63,10 @@ struct Recovery {
 };
 
 // The left-right point pairs of a 2D shape that is nearly symmetric about a vertical line (a
-// model's mean shape): each point paired with the nearest mirror image of a point.
+// model's mean shape): for 68 points iBUG's (ibug68MirrorPairs), else each point paired with
+// the nearest mirror image of a point, as a swap of the numbering.
 std::vector<std::pair<int, int>> mirrorPairs(const Shape& symmetric_2d);
+std::vector<std::pair<int, int>> ibug68MirrorPairs();
 
 // Recovers the 3D shape from the frames' 2D points (each with the same point count, at least
 // 3 frames). Throws aam::Error when the views cannot give a shape (too few, all alike).
