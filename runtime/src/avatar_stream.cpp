@@ -539,8 +539,8 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
     return addFrame(c, count, pose, Light{}, packet, size);
 }
 
-Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const Light& light,
-                               const std::uint8_t** packet, std::size_t* size)
+// What every call that may give a packet does first: no packet yet, and the encoder open.
+Status StreamEncoder::beginCall(const std::uint8_t** packet, std::size_t* size) const
 {
     if (packet)
         *packet = packet_;
@@ -548,8 +548,21 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
         *size = 0;
     if (!open_)
         return Status::NotLoaded;
+    return packet && size ? Status::Ok : Status::BadParams;
+}
+
+const std::int32_t* StreamEncoder::levelsBefore() const
+{
+    return pending_frames_ > 0 ? pending_[pending_frames_ - 1] : previous_;
+}
+
+Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const Light& light,
+                               const std::uint8_t** packet, std::size_t* size)
+{
+    if (Status s = beginCall(packet, size); s != Status::Ok)
+        return s;
     const int m = settings_.mode_count;
-    if (count < 0 || count > m || (count > 0 && !c) || !packet || !size)
+    if (count < 0 || count > m || (count > 0 && !c))
         return Status::BadParams;
     if (!std::isfinite(pose.scale) || !std::isfinite(pose.rotation) || !std::isfinite(pose.tx) ||
         !std::isfinite(pose.ty) || std::fabs(pose.scale) > float(kMaxScale) || pose.scale == 0.0f ||
@@ -574,7 +587,7 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
     // The light changes slowly and its measure jitters: a level stays where it was until the
     // value moves a whole step past it (a dead band the decoder need not know of), so that a
     // steady light costs no bits.
-    const std::int32_t* before = pending_frames_ > 0 ? pending_[pending_frames_ - 1] : previous_;
+    const std::int32_t* before = levelsBefore();
     auto sticky = [&](double units, int slot) {
         const std::int32_t was = before[slot];
         return frames_ > 0 && std::fabs(units - double(was)) < kLightDeadBand ? was : clampLevel(units, limit_[slot]);
@@ -602,19 +615,12 @@ void StreamEncoder::startFrame()
 
 Status StreamEncoder::addHeldFrame(const std::uint8_t** packet, std::size_t* size)
 {
-    if (packet)
-        *packet = packet_;
-    if (size)
-        *size = 0;
-    if (!open_)
-        return Status::NotLoaded;
-    if (!packet || !size)
-        return Status::BadParams;
+    if (Status s = beginCall(packet, size); s != Status::Ok)
+        return s;
     startFrame();
     pending_held_[pending_frames_] = true;
     // The values of the frame before (a key frame codes them again, absolutely).
-    const std::int32_t* before = pending_frames_ > 0 ? pending_[pending_frames_ - 1] : previous_;
-    std::memcpy(pending_[pending_frames_], before, sizeof(std::int32_t) * std::size_t(kMaxSlots));
+    std::memcpy(pending_[pending_frames_], levelsBefore(), sizeof(std::int32_t) * std::size_t(kMaxSlots));
     ++held_;
     return endFrame(packet, size);
 }
@@ -637,14 +643,8 @@ Status StreamEncoder::endFrame(const std::uint8_t** packet, std::size_t* size)
 
 Status StreamEncoder::flush(const std::uint8_t** packet, std::size_t* size)
 {
-    if (packet)
-        *packet = packet_;
-    if (size)
-        *size = 0;
-    if (!open_)
-        return Status::NotLoaded;
-    if (!packet || !size)
-        return Status::BadParams;
+    if (Status s = beginCall(packet, size); s != Status::Ok)
+        return s;
     return pending_frames_ > 0 ? finishPacket(packet, size) : Status::Ok;
 }
 
@@ -917,9 +917,11 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         if (absolute)
             resetContexts(contexts_, kContexts);
         held_[f] = version_ >= 2 && coder.bit(&contexts_[kHeldContext]) != 0;
-        if (held_[f] && !absolute)
+        // A held frame repeats the frame before; first in a key packet it codes the values again.
+        const bool repeat = held_[f] && !absolute;
+        if (repeat)
             std::memcpy(level, previous_, sizeof(std::int32_t) * std::size_t(slots));
-        for (int v = 0; v < slots && !(held_[f] && !absolute); ++v) {
+        for (int v = 0; v < slots && !repeat; ++v) {
             std::int64_t value;
             if (!decodeValue(coder, absolute ? absoluteBins(contexts_, v, m) : deltaBins(contexts_, v), &value))
                 value = std::int64_t(1) << 40;  // refused below

@@ -127,6 +127,8 @@ public:
     std::uint64_t payloadBytes() const { return bytes_; }  // all packets' bytes so far
 
 private:
+    Status beginCall(const std::uint8_t** packet, std::size_t* size) const;
+    const std::int32_t* levelsBefore() const;  // the levels of the frame added last
     void startFrame();
     Status endFrame(const std::uint8_t** packet, std::size_t* size);
     Status finishPacket(const std::uint8_t** packet, std::size_t* size);
