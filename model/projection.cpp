@@ -38,8 +38,8 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     p.to_frame = alignSimilarity(points, model.frame.mean_shape, model.point_weights);
     p.b_shape = model.shape.basis.transpose() * (applySimilarity(p.to_frame, points) - model.shape.mean);
     // Texture parameters: sample through the mesh, normalise against the mean texture.
-    const Vec raw = sampleTexture(photo, points, model.frame);
-    p.raw_texture = raw;
+    p.raw_texture = sampleTexture(photo, points, model.frame);
+    const Vec& raw = p.raw_texture;
     Vec g;
     const double beta = raw.mean();
     const double alpha = (raw.array() - beta).matrix().dot(model.texture.mean) / double(raw.size());

@@ -5,6 +5,7 @@
 // from ffmpeg) and sends its parameters on. docs/tracking.md.
 #include "face_tracker.h"
 #include "fit_doubt.h"
+#include "fit_model.h"
 #include "track_outputs.h"
 
 #include "convert.h"
@@ -132,7 +133,7 @@ cv::Mat toModelImage(const cap::FrameSource& source, const cap::Frame& frame, in
 class StreamOutput {
 public:
     StreamOutput(const Args& a, const aam::AamModel& model, double fps, double lost_residual)
-        : args_(a), fps_(fps), doubt_(a.doubt, meanShapeWidth(model), lost_residual)
+        : args_(a), doubt_(a.doubt, aam::fit::boundingBox(model.frame.mean_shape).width, lost_residual), fps_(fps)
     {
         const aam::Vec sd = model.appearanceSd();
         for (Eigen::Index i = 0; i < sd.size(); ++i)
@@ -175,15 +176,6 @@ public:
     const aam::track::FitDoubt& doubt() const { return doubt_; }
 
 private:
-    static double meanShapeWidth(const aam::AamModel& model)
-    {
-        const aam::Shape& mean = model.frame.mean_shape;
-        double lo = 1e300, hi = -1e300;
-        for (int k = 0; k < aam::pointCount(mean); ++k)
-            lo = std::min(lo, mean[2 * k]), hi = std::max(hi, mean[2 * k]);
-        return hi - lo;
-    }
-
     // The light as measured jitters from frame to frame with the expression and the fit (a
     // mouth opening darkens the texture as a dimmer light would); light itself changes slowly.
     // An exponential average over light_smoothing seconds keeps what is light.
@@ -395,7 +387,7 @@ int runTrack(const Args& a)
     if (!a.stream.empty() && !a.stream_file.empty())
         aam::fail("give --stream or --stream-file, not both");
     if (!a.stream.empty() || !a.stream_file.empty())
-        stream.emplace(a, model, fps, fitting.options.lost_residual);
+        stream.emplace(a, model, fps, lost_residual);
     if (!a.osc.empty())
         osc.emplace(a.osc);
     if (!a.params_out.empty())
