@@ -83,6 +83,15 @@ double viewError(const Shape3d& shape, const Points2& centred, const View& view)
     return std::sqrt((p - centred).colwise().squaredNorm().mean());
 }
 
+// The reprojection error over every frame and point.
+double overallError(const Shape3d& shape, const std::vector<Points2>& centred, const std::vector<View>& views)
+{
+    double sum = 0;
+    for (std::size_t f = 0; f < centred.size(); ++f)
+        sum += std::pow(viewError(shape, centred[f], views[f]), 2);
+    return std::sqrt(sum / double(centred.size()));
+}
+
 // Rigid factorization with the metric upgrade (docs/pose3d.md): W = M S up to Q, then Q from
 // the orthogonality of each frame's two rows.
 Points3 rigidShape(const Eigen::MatrixXd& w, double& depth_condition)
@@ -196,7 +205,6 @@ void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vect
 // within the plane, z = x cross y (away from the camera); the nose forward (z < 0).
 void toFaceFrame(Shape3d& shape, std::vector<View>& views)
 {
-    const int n = shape.pointCount();
     Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (const auto& [i, j] : shape.mirror) {
@@ -242,7 +250,6 @@ void toFaceFrame(Shape3d& shape, std::vector<View>& views)
             v.rotation.row(2) = v.rotation.row(0).cross(v.rotation.row(1));
         }
     }
-    (void)n;
 }
 
 }  // namespace
@@ -330,10 +337,7 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
     r.views.resize(std::size_t(F));
     for (int f = 0; f < F; ++f)
         solveView(r.shape, centred[std::size_t(f)], options.weight_prior, r.views[std::size_t(f)], 1);
-    double rigid = 0;
-    for (int f = 0; f < F; ++f)
-        rigid += std::pow(viewError(r.shape, centred[std::size_t(f)], r.views[std::size_t(f)]), 2);
-    r.rigid_rms_px = std::sqrt(rigid / F);
+    r.rigid_rms_px = overallError(r.shape, centred, r.views);
     // The modes start from what the rigid shape leaves: each frame's residual brought back into
     // the shape's frame (its in-plane part), then a PCA over the frames.
     const int K = std::max(0, std::min(options.modes, F - 1));
@@ -361,15 +365,9 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
         // In the face's own frame, the mean held symmetric while the modes and views settle:
         // without it, views with little turn leave the symmetry plane (and so yaw 0) loose.
         toFaceFrame(r.shape, r.views);
-        auto totalError = [&] {
-            double e = 0;
-            for (int f = 0; f < F; ++f)
-                e += std::pow(viewError(r.shape, centred[std::size_t(f)], r.views[std::size_t(f)]), 2);
-            return std::sqrt(e / F);
-        };
         const Shape3d loose = r.shape;
         const std::vector<View> loose_views = r.views;
-        const double loose_error = totalError();
+        const double loose_error = overallError(r.shape, centred, r.views);
         RecoveryOptions o = options;
         o.modes = K;
         refineShapes(centred, r.shape, r.views, o, true);
@@ -378,7 +376,7 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
         // from 0.4 to 6-9 px, the yaw off by tens of degrees; cap12_edit's from 0.19 to 0.54 px, and its
         // mirrored frames then turned the other way within 0.4 degrees, not 22) is not kept.
         // Measured, not understood yet: docs/pose3d.md.
-        r.symmetric = totalError() <= std::max(1.5 * loose_error, loose_error + 0.5);
+        r.symmetric = overallError(r.shape, centred, r.views) <= std::max(1.5 * loose_error, loose_error + 0.5);
         if (!r.symmetric) {
             r.shape = loose;
             r.views = loose_views;
