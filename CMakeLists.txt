@@ -30,6 +30,7 @@ set(AAM_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
 add_subdirectory(runtime)
 # The shared output-file writer (aam-play, aam-panel-fw, aam export, aam-capture).
 add_subdirectory(output)
+add_subdirectory(runtime/host)  # after output/, which it links
 if(AAM_BUILD_DESKTOP)
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   find_package(OpenCVParts REQUIRED)

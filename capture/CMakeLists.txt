@@ -35,12 +35,12 @@ endif()
 # The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
 # that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
 add_library(aam_capture_format STATIC
-  status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp y4m_source.cpp log.cpp)
+  capture_status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp y4m_source.cpp log.cpp)
 target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB aam_output_file)  # recording.h holds an OutputFile
 
 add_library(aam_capture STATIC
-  v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp)
+  v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp source_choice.cpp)
 target_include_directories(aam_capture PRIVATE ${AAM_STB_INCLUDE_DIR})
 target_link_libraries(aam_capture PUBLIC aam_capture_format aam::opencv_core)
 if(LIBCAMERA_FOUND)

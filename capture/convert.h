@@ -6,7 +6,7 @@
 
 #include "frame.h"
 #include "pixel_format.h"
-#include "status.h"
+#include "capture_status.h"
 
 #include <opencv2/core.hpp>
 

@@ -5,7 +5,7 @@
 // straight through.
 #pragma once
 
-#include "status.h"
+#include "capture_status.h"
 
 #include <cstddef>
 #include <string>

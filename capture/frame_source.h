@@ -4,7 +4,7 @@
 
 #include "frame.h"
 #include "pixel_format.h"
-#include "status.h"
+#include "capture_status.h"
 
 #include <atomic>
 #include <cstddef>

@@ -7,7 +7,7 @@
 
 #include "frame.h"
 #include "pixel_format.h"
-#include "status.h"
+#include "capture_status.h"
 #include "convert.h"
 
 #include <opencv2/core.hpp>

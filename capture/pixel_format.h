@@ -2,7 +2,7 @@
 // numbers as linux/videodev2.h, so recordings and devices agree without translation).
 #pragma once
 
-#include "status.h"
+#include "capture_status.h"
 
 #include <cstddef>
 #include <cstdint>

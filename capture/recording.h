@@ -9,7 +9,7 @@
 #include "frame.h"
 #include "output_file.h"
 #include "pixel_format.h"
-#include "status.h"
+#include "capture_status.h"
 
 #include <cstdint>
 #include <cstdio>

@@ -1,6 +1,7 @@
 #include "v4l2_source.h"
 
 #include "log.h"
+#include "retry_ioctl.h"
 
 #include <linux/videodev2.h>
 
@@ -19,15 +20,7 @@ namespace aam::capture {
 
 namespace {
 
-// The kernel example's xioctl: a signal during an ioctl is not a failure. Returns 0 or -errno.
-int xioctl(int fd, unsigned long request, void* arg)
-{
-    int r;
-    do {
-        r = ::ioctl(fd, request, arg);
-    } while (r == -1 && errno == EINTR);
-    return r == -1 ? -errno : 0;
-}
+using aam::output::retryIoctl;  // a signal during an ioctl is not a failure; 0 or -errno
 
 bool meansDeviceGone(int err)
 {
@@ -62,7 +55,7 @@ Status openDeviceFile(const std::string& path, int& fd)
 Status queryCapabilities(int fd, const std::string& path, v4l2_capability& cap, std::uint32_t& caps)
 {
     cap = {};
-    if (int e = xioctl(fd, VIDIOC_QUERYCAP, &cap); e < 0)
+    if (int e = retryIoctl(fd, VIDIOC_QUERYCAP, &cap); e < 0)
         return Status::error(e == -ENOTTY ? path + ": not a V4L2 device"
                                           : withErrno(path + ": VIDIOC_QUERYCAP failed", -e),
                              -e);
@@ -77,7 +70,7 @@ std::vector<std::uint32_t> enumerateFourccs(int fd)
         v4l2_fmtdesc desc{};
         desc.index = i;
         desc.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (xioctl(fd, VIDIOC_ENUM_FMT, &desc) < 0)
+        if (retryIoctl(fd, VIDIOC_ENUM_FMT, &desc) < 0)
             break;
         codes.push_back(desc.pixelformat);
     }
@@ -124,7 +117,7 @@ public:
             if (Status s = queue(i); !s.isOk())
                 return s;
         v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (int e = xioctl(fd_, VIDIOC_STREAMON, &type); e < 0)
+        if (int e = retryIoctl(fd_, VIDIOC_STREAMON, &type); e < 0)
             return Status::error(withErrno(name_ + ": VIDIOC_STREAMON failed", -e), -e);
         streaming_ = true;
         log::info(name_ + ": streaming " + describe(format_) + " with " + std::to_string(buffers_.size()) + " buffers");
@@ -169,7 +162,7 @@ public:
             return;
         streaming_ = false;
         v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        xioctl(fd_, VIDIOC_STREAMOFF, &type);  // fails harmlessly when the device is gone
+        retryIoctl(fd_, VIDIOC_STREAMOFF, &type);  // fails harmlessly when the device is gone
     }
 
 private:
@@ -177,7 +170,7 @@ private:
     {
         v4l2_format fmt{};
         fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (int e = xioctl(fd_, VIDIOC_G_FMT, &fmt); e < 0)
+        if (int e = retryIoctl(fd_, VIDIOC_G_FMT, &fmt); e < 0)
             return Status::error(withErrno(name_ + ": VIDIOC_G_FMT failed", -e), -e);
         std::uint32_t wanted = request.fourcc;
         if (wanted == 0) {
@@ -199,7 +192,7 @@ private:
         fmt.fmt.pix.bytesperline = 0;
         fmt.fmt.pix.sizeimage = 0;
         const std::uint32_t askedWidth = fmt.fmt.pix.width, askedHeight = fmt.fmt.pix.height;
-        if (int e = xioctl(fd_, VIDIOC_S_FMT, &fmt); e < 0)
+        if (int e = retryIoctl(fd_, VIDIOC_S_FMT, &fmt); e < 0)
             return Status::error(e == -EBUSY ? name_ + ": device busy (another program is streaming from it)"
                                              : withErrno(name_ + ": VIDIOC_S_FMT failed", -e),
                                  -e);
@@ -243,7 +236,7 @@ private:
         v4l2_streamparm parm{};
         parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         fps_ = 0;
-        if (xioctl(fd_, VIDIOC_G_PARM, &parm) < 0)
+        if (retryIoctl(fd_, VIDIOC_G_PARM, &parm) < 0)
             return;
         const v4l2_fract& t = parm.parm.capture.timeperframe;
         if (t.numerator > 0 && t.denominator > 0) {
@@ -256,13 +249,13 @@ private:
     {
         v4l2_streamparm parm{};
         parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (xioctl(fd_, VIDIOC_G_PARM, &parm) < 0 || !(parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
+        if (retryIoctl(fd_, VIDIOC_G_PARM, &parm) < 0 || !(parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
             log::warning(name_ + ": driver cannot set the frame rate; keeping its own");
             return;
         }
         parm.parm.capture.timeperframe.numerator = 1000;
         parm.parm.capture.timeperframe.denominator = std::uint32_t(std::lround(fps * 1000));
-        if (int e = xioctl(fd_, VIDIOC_S_PARM, &parm); e < 0) {
+        if (int e = retryIoctl(fd_, VIDIOC_S_PARM, &parm); e < 0) {
             log::warning(withErrno(name_ + ": VIDIOC_S_PARM failed; keeping the driver's frame rate", -e));
             return;
         }
@@ -278,7 +271,7 @@ private:
         req.count = count;
         req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         req.memory = V4L2_MEMORY_MMAP;
-        if (int e = xioctl(fd_, VIDIOC_REQBUFS, &req); e < 0)
+        if (int e = retryIoctl(fd_, VIDIOC_REQBUFS, &req); e < 0)
             return Status::error(e == -EINVAL ? name_ + ": driver does not support mmap streaming"
                                               : withErrno(name_ + ": VIDIOC_REQBUFS failed", -e),
                                  -e);
@@ -291,7 +284,7 @@ private:
             buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
             buf.memory = V4L2_MEMORY_MMAP;
             buf.index = i;
-            if (int e = xioctl(fd_, VIDIOC_QUERYBUF, &buf); e < 0)
+            if (int e = retryIoctl(fd_, VIDIOC_QUERYBUF, &buf); e < 0)
                 return Status::error(withErrno(name_ + ": VIDIOC_QUERYBUF " + std::to_string(i) + " failed", -e), -e);
             if (buf.length < uncompressedFrameBytes(format_))
                 return Status::error(name_ + ": driver buffer " + std::to_string(i) + " holds " +
@@ -311,7 +304,7 @@ private:
         buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         buf.memory = V4L2_MEMORY_MMAP;
         buf.index = index;
-        if (int e = xioctl(fd_, VIDIOC_QBUF, &buf); e < 0)
+        if (int e = retryIoctl(fd_, VIDIOC_QBUF, &buf); e < 0)
             return deviceError("VIDIOC_QBUF", -e);
         return Status::ok();
     }
@@ -332,7 +325,7 @@ private:
         v4l2_buffer buf{};
         buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         buf.memory = V4L2_MEMORY_MMAP;
-        const int e = xioctl(fd_, VIDIOC_DQBUF, &buf);
+        const int e = retryIoctl(fd_, VIDIOC_DQBUF, &buf);
         if (e == -EAGAIN)
             return Status::ok();  // poll woke us early: not ready yet
         if (e < 0)
@@ -375,7 +368,7 @@ private:
             v4l2_requestbuffers req{};
             req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
             req.memory = V4L2_MEMORY_MMAP;
-            xioctl(fd_, VIDIOC_REQBUFS, &req);  // count 0 frees the driver's buffers
+            retryIoctl(fd_, VIDIOC_REQBUFS, &req);  // count 0 frees the driver's buffers
             requested_ = false;
         }
         if (fd_ >= 0)
@@ -454,7 +447,7 @@ Status queryV4l2Device(const std::string& path, V4l2DeviceInfo& info)
         v4l2_fmtdesc desc{};
         desc.index = i;
         desc.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (xioctl(fd, VIDIOC_ENUM_FMT, &desc) < 0)
+        if (retryIoctl(fd, VIDIOC_ENUM_FMT, &desc) < 0)
             break;
         V4l2FormatInfo format;
         format.fourcc = desc.pixelformat;
@@ -464,7 +457,7 @@ Status queryV4l2Device(const std::string& path, V4l2DeviceInfo& info)
             v4l2_frmsizeenum size{};
             size.index = j;
             size.pixel_format = desc.pixelformat;
-            if (xioctl(fd, VIDIOC_ENUM_FRAMESIZES, &size) < 0)
+            if (retryIoctl(fd, VIDIOC_ENUM_FRAMESIZES, &size) < 0)
                 break;
             V4l2SizeInfo sizeInfo;
             if (size.type == V4L2_FRMSIZE_TYPE_DISCRETE) {
@@ -482,7 +475,7 @@ Status queryV4l2Device(const std::string& path, V4l2DeviceInfo& info)
                 ival.pixel_format = desc.pixelformat;
                 ival.width = sizeInfo.width;
                 ival.height = sizeInfo.height;
-                if (xioctl(fd, VIDIOC_ENUM_FRAMEINTERVALS, &ival) < 0)
+                if (retryIoctl(fd, VIDIOC_ENUM_FRAMEINTERVALS, &ival) < 0)
                     break;
                 const v4l2_fract& t = ival.type == V4L2_FRMIVAL_TYPE_DISCRETE ? ival.discrete : ival.stepwise.min;
                 if (t.numerator != 0)

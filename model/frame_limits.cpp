@@ -1,6 +1,6 @@
 #include "frame_limits.h"
 
-#include "renderer.h"
+#include "float_renderer.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 
 #include "error.h"
 #include "file_io.h"
-#include "raster.h"
+#include "triangle_raster.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
 #include "projection.h"
 
 #include "error.h"
-#include "raster.h"
-#include "renderer.h"
+#include "triangle_raster.h"
+#include "float_renderer.h"
 #include "texture.h"
 
 #include <algorithm>

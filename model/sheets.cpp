@@ -2,7 +2,7 @@
 
 #include "error.h"
 #include "image_io.h"
-#include "renderer.h"
+#include "float_renderer.h"
 #include "report.h"
 
 #include <filesystem>

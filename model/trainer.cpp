@@ -5,8 +5,8 @@
 #include "mesh.h"
 #include "pca.h"
 #include "procrustes.h"
-#include "raster.h"
-#include "renderer.h"
+#include "triangle_raster.h"
+#include "float_renderer.h"
 #include "texture.h"
 
 #include <chrono>

@@ -1,4 +1,4 @@
-# The annotator (tools/annotate/): server tests through cpp-httplib's client, template tests,
+# The annotator (tools/aam/annotate/): server tests through cpp-httplib's client, template tests,
 # and a real browser test (Playwright driving Debian's Chromium; tests/browser/).
 if(TARGET aam_annotate)
   aam_add_test(annotate_tests

@@ -1,4 +1,4 @@
-# Tests of the device player library (tools/player/) and aam-panel-fw.
+# Tests of the device player library (tools/play/) and aam-panel-fw.
 # liblo, when found, sends the OSC packets of the loopback test (an independent implementation).
 # (Not in cross builds unless pkg-config is pointed at the target: it would find the host's.)
 find_package(PkgConfig QUIET)
@@ -34,11 +34,11 @@ if(NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(player_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
 endif()
 
-# The avatar stream around aam-play (tools/stream/): stream files, --stream-file, the UDP source,
+# The avatar stream around aam-play (runtime/host/): stream files, --stream-file, the UDP source,
 # and the loopback call to aam-play --input stream:PORT (not in cross builds: it runs aam-play).
 aam_add_test(player_stream_tests
   SOURCES ${_player_test_dir}/test_stream.cpp
-  LIBS aam_stream aam_stream_sequence aam_runtime_testlib
+  LIBS aam_runtime_host aam_stream_sequence aam_runtime_testlib
   LABELS stream)
 target_include_directories(player_stream_tests PRIVATE ${_player_test_dir})
 target_compile_definitions(player_stream_tests PRIVATE AAM_RUNTIME_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/runtime/fixtures"
@@ -63,7 +63,7 @@ endif()
 # Replaces malloc/new to count allocations: not under ASan.
 aam_add_test(player_alloc_test
   SOURCES ${_player_test_dir}/alloc_test.cpp
-  LIBS aam_player aam_stream aam_stream_sequence aam_runtime_testlib
+  LIBS aam_player aam_runtime_host aam_stream_sequence aam_runtime_testlib
   LABELS no-sanitizer)
 target_compile_definitions(player_alloc_test PRIVATE AAM_RUNTIME_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/runtime/fixtures"
   AAM_STREAM_SEQUENCE="${_player_test_dir}/data/cootes-photos.params")

@@ -2,9 +2,10 @@
 
 #include "aamq_writer.h"
 #include "aamrt/model.h"
+#include "aamq_file.h"
 #include "aamrt/renderer.h"
 #include "error.h"
-#include "renderer.h"
+#include "float_renderer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,20 +37,6 @@ std::array<std::uint16_t, 3> q15(const std::array<double, 3>& w)
     }
     q[std::size_t(largest)] += 32768 - sum;
     return {std::uint16_t(q[0]), std::uint16_t(q[1]), std::uint16_t(q[2])};
-}
-
-struct AlignedFree {
-    void operator()(std::uint8_t* p) const { std::free(p); }
-};
-using AlignedBuffer = std::unique_ptr<std::uint8_t, AlignedFree>;
-
-AlignedBuffer alignedCopy(const void* data, std::size_t size)
-{
-    AlignedBuffer b(static_cast<std::uint8_t*>(std::aligned_alloc(16, (size + 15) / 16 * 16)));
-    if (!b)
-        fail("export: out of memory");
-    std::memcpy(b.get(), data, size);
-    return b;
 }
 
 // Pixels that differ between renders on two backgrounds are background, not face.
@@ -129,7 +116,8 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
         c.ref_shape.push_back(float(y));
         minx = std::min(minx, x), maxx = std::max(maxx, x), miny = std::min(miny, y), maxy = std::max(maxy, y);
     }
-    c.anchor_x = float((minx + maxx) / 2), c.anchor_y = float((miny + maxy) / 2);
+    const PoseAnchor anchor = poseAnchor(model);  // the float renderer's and the tracker's
+    c.anchor_x = float(anchor.x), c.anchor_y = float(anchor.y);
     c.box_width = float(maxx - minx), c.box_height = float(maxy - miny);
 
     for (const ReferencePixel& p : referenceRaster(model)) {
@@ -163,26 +151,21 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
     std::vector<std::uint8_t> bytes = aamq::write(c);
 
     // Proof that the runtime accepts what was written.
-    AlignedBuffer check = alignedCopy(bytes.data(), bytes.size());
-    aamrt::Model loaded;
-    aamrt::Diagnostic d;
-    if (loaded.load(check.get(), bytes.size(), &d) != aamrt::Status::Ok)
-        fail(std::string("export: the runtime refuses the exported model: ") + d.message);
+    aamrt::host::HostedModel loaded;
+    char why[320];
+    if (!aamrt::host::loadAamqBytes(bytes.data(), bytes.size(), aamrt::host::HostedUse::Decode, loaded, why, sizeof why))
+        fail(std::string("export: the runtime refuses the exported model: ") + why);
     return bytes;
 }
 
 QuantizationReport measureQuantization(const AamModel& model, const std::vector<std::uint8_t>& aamq, int width,
                                        int height, const std::vector<double>& sweep_sd, bool training_params)
 {
-    AlignedBuffer file = alignedCopy(aamq.data(), aamq.size());
-    aamrt::Model q;
-    aamrt::Diagnostic d;
-    if (q.load(file.get(), aamq.size(), &d) != aamrt::Status::Ok)
-        fail(std::string("quantization report: ") + d.message);
-    AlignedBuffer arena(static_cast<std::uint8_t*>(std::aligned_alloc(16, (aamrt::arenaBytes(q) + 15) / 16 * 16)));
-    aamrt::Renderer renderer;
-    if (!arena || renderer.init(q, arena.get(), aamrt::arenaBytes(q)) != aamrt::Status::Ok)
-        fail("quantization report: cannot set up the runtime renderer");
+    aamrt::host::HostedModel hosted;
+    char why[320];
+    if (!aamrt::host::loadAamqBytes(aamq.data(), aamq.size(), aamrt::host::HostedUse::Render, hosted, why, sizeof why))
+        fail(std::string("quantization report: ") + why);
+    aamrt::Renderer& renderer = hosted.renderer;
 
     const int m = model.appearanceModes(), ch = model.channels;
     std::vector<std::pair<std::string, Vec>> cases;
@@ -201,7 +184,7 @@ QuantizationReport measureQuantization(const AamModel& model, const std::vector<
             cases.push_back({"train " + p.name, p.c});
 
     const Pose pose = defaultPose(model, width, height);
-    const aamrt::Pose qpose = aamrt::defaultPose(q, width, height);
+    const aamrt::Pose qpose = aamrt::defaultPose(hosted.model, width, height);
     const aamrt::PixelFormat format = ch == 1 ? aamrt::PixelFormat::Gray8 : aamrt::PixelFormat::Rgb888;
     QuantizationReport report;
     report.min_psnr_db = std::numeric_limits<double>::infinity();

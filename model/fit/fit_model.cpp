@@ -1,8 +1,8 @@
 #include "fit_model.h"
 
 #include "error.h"
-#include "raster.h"
-#include "renderer.h"
+#include "triangle_raster.h"
+#include "float_renderer.h"
 
 #include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>

@@ -1,6 +1,6 @@
 // Checks a triangle mesh over 68-point shapes: which triangles fold over (change orientation) in
 // which training shapes. Without --mesh it checks the trainer's default, the Delaunay
-// triangulation of the mean shape (OpenCV Subdiv2D, as model/mesh.cpp), and can write it. Draws
+// triangulation of the mean shape (model/mesh.cpp's, which it links), and can write it. Draws
 // the mesh over the mean shape for a look. A tool around the product, not part of the build.
 //
 //   mesh_check [--mesh TRIANGLES.txt | --from SHAPE.pts] [--write OUT.txt] [--draw OUT.png] POINTS.pts...
@@ -8,6 +8,8 @@
 // --from triangulates that shape instead of the mean (an open-mouth frame gives the mouth a
 // topology that survives the mouth closing: outer lip to inner lip of the same lip, never across).
 #include "pts_reader.h"
+
+#include "mesh.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,39 +85,15 @@ double signedArea(const Shape& s, const Triangle& t)
     return 0.5 * (u.x * v.y - u.y * v.x);
 }
 
+// The trainer's own triangulation (model/mesh.cpp), on these points.
 std::vector<Triangle> delaunay(const Shape& shape)
 {
-    double minx = 1e300, miny = 1e300, maxx = -1e300, maxy = -1e300;
-    for (const auto& p : shape) {
-        minx = std::min(minx, p.x), miny = std::min(miny, p.y);
-        maxx = std::max(maxx, p.x), maxy = std::max(maxy, p.y);
-    }
-    cv::Subdiv2D subdiv(cv::Rect(int(std::floor(minx)) - 2, int(std::floor(miny)) - 2,
-                                 int(std::ceil(maxx - minx)) + 5, int(std::ceil(maxy - miny)) + 5));
-    std::map<std::pair<float, float>, int> index;
-    for (int k = 0; k < int(shape.size()); ++k) {
-        const cv::Point2f p(float(shape[k].x), float(shape[k].y));
-        index[{p.x, p.y}] = k;
-        subdiv.insert(p);
-    }
-    std::vector<cv::Vec6f> list;
-    subdiv.getTriangleList(list);
+    aam::Shape points(2 * Eigen::Index(shape.size()));
+    for (std::size_t k = 0; k < shape.size(); ++k)
+        points[2 * Eigen::Index(k)] = shape[k].x, points[2 * Eigen::Index(k) + 1] = shape[k].y;
     std::vector<Triangle> mesh;
-    for (const auto& v : list) {
-        Triangle t{};
-        bool inside = true;
-        for (int c = 0; c < 3 && inside; ++c) {
-            auto it = index.find({v[2 * c], v[2 * c + 1]});
-            inside = it != index.end();
-            if (inside)
-                t[c] = it->second;
-        }
-        if (inside && std::fabs(signedArea(shape, t)) > 1e-12) {
-            if (signedArea(shape, t) < 0)
-                std::swap(t[1], t[2]);
-            mesh.push_back(t);
-        }
-    }
+    for (const aam::Triangle& t : aam::delaunay(points))
+        mesh.push_back({t[0], t[1], t[2]});
     return mesh;
 }
 

@@ -11,17 +11,17 @@
 # fuzzers link with -fsanitize=fuzzer, the seed makers (make_seeds, make_stream_seeds) without
 # libFuzzer but with ASan and UBSan, so the seeds are made under the sanitizers too.
 # One include path serves every file: the folders' header names do not collide (but
-# image_header.h, which each of model/ and tools/annotate/ includes from its own folder).
+# image_header.h, which each of model/ and tools/aam/annotate/ includes from its own folder).
 set -euo pipefail
 root=${1:?usage: tests/fuzz/build.sh REPO_ROOT TARGET...}
 shift
 out=${AAM_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$out"
 
-includes="-I$root/model -I$root/tools/annotate -I$root/runtime/include -I$root/runtime/src -I$root/output"
+includes="-I$root/model -I$root/tools/aam/annotate -I$root/runtime/include -I$root/runtime/src -I$root/output"
 includes+=" -I$root/capture -I$root/model/export -I$root/tests/runtime -I/usr/include/eigen3 -I/usr/include/opencv4"
 runtime=$(cd "$root" && echo runtime/src/*.cpp)
-capture_rec="output/output_file.cpp $(cd "$root" && echo capture/{status,pixel_format,recording,file_write,log,convert}.cpp)"
+capture_rec="output/output_file.cpp $(cd "$root" && echo capture/{capture_status,pixel_format,recording,file_write,log,convert}.cpp)"
 model_io="model/file_io.cpp model/error.cpp output/output_file.cpp"
 
 # target  link (fuzzer or plain)  libraries  sources (relative to the root; a source with
@@ -33,7 +33,7 @@ targets=(
   "make_stream_seeds|plain||$runtime tests/fuzz/fuzz_avatar_stream.cpp@AAM_STREAM_MAKE_SEEDS"
   "fuzz_landmarks|fuzzer|-lopencv_core -lopencv_imgproc|tests/model/fuzz/fuzz_landmarks.cpp model/landmarks.cpp model/mesh.cpp $model_io"
   "fuzz_model|fuzzer||tests/model/fuzz/fuzz_model.cpp model/aam_model.cpp model/frame_limits.cpp $model_io runtime/src/crc32.cpp"
-  "fuzz_annotate|fuzzer|-lopencv_core|tests/annotate/fuzz_annotate.cpp tools/annotate/points_json.cpp tools/annotate/landmark_template.cpp tools/annotate/builtin_templates.cpp model/landmarks.cpp model/aam_model.cpp model/frame_limits.cpp $model_io runtime/src/crc32.cpp"
+  "fuzz_annotate|fuzzer|-lopencv_core|tests/annotate/fuzz_annotate.cpp tools/aam/annotate/points_json.cpp tools/aam/annotate/landmark_template.cpp tools/aam/annotate/builtin_templates.cpp model/landmarks.cpp model/aam_model.cpp model/frame_limits.cpp $model_io runtime/src/crc32.cpp"
   "fuzz_recording_repaired|fuzzer|-lz -lopencv_core -lopencv_imgproc|tests/fuzz/fuzz_recording_repaired.cpp $capture_rec"
   "fuzz_y4m|fuzzer|-lz -lopencv_core -lopencv_imgproc|capture/fuzz/fuzz_y4m.cpp capture/y4m_source.cpp capture/replay_source.cpp $capture_rec"
   "fuzz_recording|fuzzer|-lz -lopencv_core -lopencv_imgproc|capture/fuzz/fuzz_recording.cpp $capture_rec"

@@ -4,7 +4,7 @@
 #include "detect.h"
 #include "evaluation.h"
 #include "fitter.h"
-#include "renderer.h"
+#include "float_renderer.h"
 
 #include <Eigen/Core>
 #include <catch2/catch.hpp>

@@ -1,7 +1,7 @@
 // Procrustes alignment, meshes, subdivision, rasterisation and bilinear sampling.
 #include "mesh.h"
 #include "procrustes.h"
-#include "raster.h"
+#include "triangle_raster.h"
 #include "sampling.h"
 #include "test_support.h"
 

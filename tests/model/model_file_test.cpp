@@ -4,7 +4,7 @@
 #include "aamrt/crc32.h"
 #include "error.h"
 #include "file_io.h"
-#include "renderer.h"
+#include "float_renderer.h"
 #include "test_support.h"
 
 #include <algorithm>

@@ -2,7 +2,7 @@
 #include "error.h"
 #include "file_io.h"
 #include "projection.h"
-#include "renderer.h"
+#include "float_renderer.h"
 #include "report.h"
 #include "test_support.h"
 #include "texture.h"

@@ -165,7 +165,7 @@ TEST_CASE("avatar stream input: no allocation per frame")
     corrupted[2] ^= 0x40;
     const std::vector<uint8_t> not_stream = {'/', 'a', 'a', 'm', '/', 'c', 0, 0, ',', 0, 0, 0};
 
-    aam::stream::AvatarStreamSource source;
+    aamrt::host::AvatarStreamSource source;
     char message[256];
     REQUIRE(source.open(model, "127.0.0.1", 0, message, sizeof message) == 0);
     aam::player::test::UdpSender sender(source.port());
@@ -188,7 +188,7 @@ TEST_CASE("avatar stream input: no allocation per frame")
         if (source.poll(log) < 0)
             break;
         if (source.takeFrame(&c, &pose) || source.hasFrame()) {
-            const aamrt::Pose placed = aam::stream::mapPoseToDisplay(source.heldPose(), 640, 480, 240, 240);
+            const aamrt::Pose placed = aamrt::host::mapPoseToDisplay(source.heldPose(), 640, 480, 240, 240);
             if (renderer.render(source.heldParams(), model.modeCount(), placed, frame, {0, 0, 0}) == aamrt::Status::Ok)
                 ++rendered;
         }

@@ -208,7 +208,7 @@ TEST_CASE("osc input: the port is configurable and a taken port is a clear error
     CHECK(std::string(diag.text) ==
           "cannot listen for OSC on 127.0.0.1:" + std::to_string(port) + ": Address already in use");
     CHECK(second.open("localhost", 9000, diag) == -EINVAL);
-    CHECK(std::string(diag.text) == "osc-bind 'localhost' is not an IPv4 address");
+    CHECK(std::string(diag.text) == "'localhost' for OSC is not an IPv4 address");
     CHECK(second.open("127.0.0.1", 70000, diag) == -EINVAL);
 }
 

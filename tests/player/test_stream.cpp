@@ -82,7 +82,7 @@ aamrt::StreamSettings settingsFor(const Loaded& f, int frames_per_packet = 1)
 void writeStreamFile(const Loaded& f, const std::string& path, const std::vector<aam::stream::ParamFrame>& frames,
                      int frames_per_packet = 1, int packet_version = aamrt::stream::kVersion)
 {
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     INFO(sink.error());
     aamrt::StreamSettings settings = settingsFor(f, frames_per_packet);
     settings.packet_version = packet_version;
@@ -106,7 +106,7 @@ Run play(const std::string& args, const TempDir& dir)
 
 // The frames' bytes a receiver renders for the decoded stream: each frame's c and the sender's
 // pose mapped onto a width x height display (--stream-pose map).
-std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, aam::stream::StreamFileReader& reader, int width,
+std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, aamrt::host::StreamFileReader& reader, int width,
                                                       int height)
 {
     std::vector<std::vector<std::uint8_t>> frames;
@@ -115,7 +115,7 @@ std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, aam::stream::St
     aamrt::Pose sent;
     while (reader.next(&c, &sent)) {
         std::vector<std::uint8_t> pixels(std::size_t(width) * height * 3);
-        const aamrt::Pose pose = aam::stream::mapPoseToDisplay(sent, 640, 480, width, height);
+        const aamrt::Pose pose = aamrt::host::mapPoseToDisplay(sent, 640, 480, width, height);
         REQUIRE(f.renderer.render(c, f.model.modeCount(), pose,
                                   {pixels.data(), width, height, width * 3, aamrt::PixelFormat::Rgb888},
                                   {0, 0, 0}) == aamrt::Status::Ok);
@@ -156,7 +156,7 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
     for (int bundle : {1, 4}) {
         const std::string path = dir.file("talk.aams");
         writeStreamFile(f, path, frames, bundle);
-        aam::stream::StreamFileReader reader;
+        aamrt::host::StreamFileReader reader;
         INFO(reader.error());
         REQUIRE(reader.open(path.c_str(), f.model));
         REQUIRE(reader.frameCount() == int(frames.size()));
@@ -183,7 +183,7 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
     // A write that fails leaves the earlier file as it was.
     const auto before = readBytes(dir.file("talk.aams"));
     {
-        aam::stream::AvatarStreamSink sink;
+        aamrt::host::AvatarStreamSink sink;
         REQUIRE(sink.openFile(dir.file("talk.aams").c_str(), settingsFor(f), f.sd.data()));
         REQUIRE(sink.send(frames[0].c.data(), int(frames[0].c.size()), frames[0].pose));
     }  // destroyed without close(): abandoned
@@ -197,7 +197,7 @@ TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]"
     TempDir dir;
     const std::string stream = dir.file("talk.aams");
     writeStreamFile(f, stream, frames, 3);
-    aam::stream::StreamFileReader reader;
+    aamrt::host::StreamFileReader reader;
     REQUIRE(reader.open(stream.c_str(), f.model));
 
     Run r = play("--model " + kColour + " --stream-file " + stream + " --size 160x120 --stream-pose map --raw -o " +
@@ -470,7 +470,7 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
 {
     Loaded f(kColour), grey(kGrey);
     const auto frames = sequence(f.model.modeCount(), 1);
-    aam::stream::AvatarStreamSource source;
+    aamrt::host::AvatarStreamSource source;
     char error[256];
     REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
     REQUIRE(source.port() > 0);
@@ -480,7 +480,7 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
 
     // A sender for another model: refused, logged once with both fingerprints.
     {
-        aam::stream::AvatarStreamSink foreign;
+        aamrt::host::AvatarStreamSink foreign;
         aamrt::StreamSettings s = settingsFor(grey);
         REQUIRE(foreign.openUdp(target.c_str(), s, grey.sd.data()));
         for (int i = 0; i < 3; ++i)
@@ -499,7 +499,7 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
     corrupted[5] ^= 1;
     REQUIRE(raw.send(corrupted));
     // Then the real stream, a frame at a time as a player takes them.
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     REQUIRE(sink.openUdp(target.c_str(), settingsFor(f), f.sd.data()));
     std::vector<std::vector<float>> received;
     for (const auto& frame : frames) {
@@ -543,7 +543,7 @@ TEST_CASE("avatar stream over UDP: a sender the check refuses is ignored and cou
 {
     Loaded f(kColour);
     const auto frames = sequence(f.model.modeCount(), 1);
-    aam::stream::AvatarStreamSource source;
+    aamrt::host::AvatarStreamSource source;
     char error[256];
     REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
     std::FILE* log = std::tmpfile();
@@ -555,7 +555,7 @@ TEST_CASE("avatar stream over UDP: a sender the check refuses is ignored and cou
             return *static_cast<const bool*>(context) || ntohl(address) >> 24 != 127;
         },
         &hear_loopback, "--stream-allow 10.0.0.0/8");
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(source.port())).c_str(), settingsFor(f), f.sd.data()));
     for (int i = 0; i < 5; ++i)
         REQUIRE(sink.send(frames[std::size_t(i)].c.data(), int(frames[0].c.size()), frames[std::size_t(i)].pose));
@@ -597,7 +597,7 @@ TEST_CASE("avatar stream over UDP: a sender the check refuses is ignored and cou
 TEST_CASE("avatar stream sink: bad targets and settings are refused with a message", "[stream]")
 {
     Loaded f(kColour);
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     CHECK_FALSE(sink.openUdp("localhost", settingsFor(f), f.sd.data()));
     CHECK(std::string(sink.error()).find("localhost: not HOST:PORT") != std::string::npos);
     CHECK_FALSE(sink.openUdp("127.0.0.1:70000", settingsFor(f), f.sd.data()));
@@ -622,7 +622,7 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     // decoded frame of the stream (the same whichever loop of the sequence brought it).
     const std::string stream = dir.file("talk.aams");
     writeStreamFile(f, stream, frames);
-    aam::stream::StreamFileReader reader;
+    aamrt::host::StreamFileReader reader;
     REQUIRE(reader.open(stream.c_str(), f.model));
     const auto decoded = expectedFrames(f, reader, 160, 120);
     std::vector<std::uint8_t> mean(160 * 120 * 3);
@@ -648,7 +648,7 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
 
     // Send the sequence over and over at about 25 fps until the player has shown its frames
     // (no timing is asserted: 100 frames at 25 fps take 4 s, the limit is generous).
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(port)).c_str(), settingsFor(f), f.sd.data()));
     aam::player::test::UdpSender notAStream(port);
     const std::vector<std::uint8_t> osc = aam::player::test::OscBuilder().string("/aam/c").string(",f").float32(1).bytes();
@@ -717,7 +717,7 @@ TEST_CASE("avatar stream over UDP: after a silence the source waits for a key fr
 {
     Loaded f(kColour);
     const auto frames = sequence(f.model.modeCount(), 1);
-    aam::stream::AvatarStreamSource source;
+    aamrt::host::AvatarStreamSource source;
     char error[256];
     REQUIRE(source.open(f.model, "127.0.0.1", 0, error, sizeof error) == 0);
     source.setSilenceResync(0.2);

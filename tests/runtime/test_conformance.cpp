@@ -7,7 +7,7 @@
 #include "aamrt/renderer.h"
 #include "dataset.h"
 #include "exporter.h"
-#include "renderer.h"
+#include "float_renderer.h"
 #include "synthetic_model.h"
 #include "trainer.h"
 

@@ -7,7 +7,7 @@
 #pragma once
 
 #include "aam_model.h"
-#include "renderer.h"
+#include "float_renderer.h"
 
 #include <opencv2/core.hpp>
 

@@ -225,17 +225,11 @@ int main(int argc, char** argv)
     if (o.model.empty() || o.sequences.empty())
         return std::fprintf(stderr, "aam-stream-bench: --model and at least one sequence are required\n"), 2;
 
-    aam::stream::AlignedBuffer data;
-    std::size_t model_bytes = 0;
-    if (!aam::stream::readAamqFile("aam-stream-bench", o.model.c_str(), data, model_bytes))
+    aamrt::host::HostedModel hosted;
+    if (!aamrt::host::loadAamqFile("aam-stream-bench", o.model.c_str(), aamrt::host::HostedUse::Render, hosted))
         return 1;
-    aamrt::Model model;
-    aamrt::Diagnostic why;
-    if (model.load(data.get(), model_bytes, &why) != aamrt::Status::Ok)
-        return std::fprintf(stderr, "aam-stream-bench: %s: %s\n", o.model.c_str(), why.message), 1;
-    const aam::stream::AlignedBuffer arena = aam::stream::allocateAligned(aamrt::arenaBytes(model));
-    aamrt::Renderer renderer;
-    renderer.init(model, arena.get(), aamrt::arenaBytes(model));
+    const aamrt::Model& model = hosted.model;
+    aamrt::Renderer& renderer = hosted.renderer;
 
     std::printf("model %s: %d modes, fingerprint %08x; frames rendered %dx%d; key frame every %d frames; %.0f fps\n",
                 o.model.c_str(), model.modeCount(), unsigned(aamrt::modelFingerprint(model)), o.width, o.height,

@@ -81,14 +81,10 @@ int main(int argc, char** argv)
     if (model_path.empty() || params.empty() || output.empty() == udp.empty())
         return usage("--model, PARAMS and one of -o or --udp are required");
 
-    aam::stream::AlignedBuffer data;
-    std::size_t model_bytes = 0;
-    if (!aam::stream::readAamqFile("aam-stream-send", model_path.c_str(), data, model_bytes))
+    aamrt::host::HostedModel hosted;
+    if (!aamrt::host::loadAamqFile("aam-stream-send", model_path.c_str(), aamrt::host::HostedUse::Decode, hosted))
         return 1;
-    aamrt::Model model;
-    aamrt::Diagnostic why;
-    if (model.load(data.get(), model_bytes, &why) != aamrt::Status::Ok)
-        return std::fprintf(stderr, "aam-stream-send: %s: %s\n", model_path.c_str(), why.message), 1;
+    const aamrt::Model& model = hosted.model;
     std::vector<float> sd;
     for (int i = 0; i < model.modeCount(); ++i)
         sd.push_back(model.modeSd(i));
@@ -102,7 +98,7 @@ int main(int argc, char** argv)
     frames = aam::stream::interpolateSequence(frames, interpolate);
     const aamrt::Pose fill = aamrt::defaultPose(model, s.frame_width, s.frame_height);
 
-    aam::stream::AvatarStreamSink sink;
+    aamrt::host::AvatarStreamSink sink;
     if (!(udp.empty() ? sink.openFile(output.c_str(), s, sd.data()) : sink.openUdp(udp.c_str(), s, sd.data())))
         return std::fprintf(stderr, "aam-stream-send: %s\n", sink.error()), 1;
     const auto interval = std::chrono::duration<double>(1.0 / double(s.frame_rate));

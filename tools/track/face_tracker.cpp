@@ -18,16 +18,9 @@ const char* startName(StartKind kind)
     return "?";
 }
 
-FaceTracker::FaceTracker(const AamModel& model, cli::Fitting fitting) : model_(model), fitting_(std::move(fitting))
+FaceTracker::FaceTracker(const AamModel& model, fit::Fitting fitting) : model_(model), fitting_(std::move(fitting))
 {
-    // The runtime's anchor (the exporter's): the centre of the mean shape's bounding box.
-    const Shape& mean = model_.frame.mean_shape;
-    double minx = 1e300, maxx = -1e300, miny = 1e300, maxy = -1e300;
-    for (int k = 0; k < pointCount(mean); ++k) {
-        minx = std::min(minx, mean[2 * k]), maxx = std::max(maxx, mean[2 * k]);
-        miny = std::min(miny, mean[2 * k + 1]), maxy = std::max(maxy, mean[2 * k + 1]);
-    }
-    anchor_x_ = (minx + maxx) / 2, anchor_y_ = (miny + maxy) / 2;
+    anchor_ = poseAnchor(model_);  // the runtime's (the exporter writes it)
 }
 
 fit::FitResult FaceTracker::fitFromPrevious(const fit::ImagePyramid& pyramid, bool whole_pyramid) const
@@ -37,18 +30,10 @@ fit::FitResult FaceTracker::fitFromPrevious(const fit::ImagePyramid& pyramid, bo
     return fit::fitFrom(fitting_.fm, pyramid, previous_, options);
 }
 
-FramePose FaceTracker::poseOf(const fit::FittedParams& params) const
+Pose FaceTracker::poseOf(const fit::FittedParams& params) const
 {
-    // to_frame maps the frame onto the reference frame; its inverse places the model's shape:
-    // x = a u - b v + tx, y = b u + a v + ty. The runtime turns (u - anchor) by the rotation r
-    // counter-clockwise on screen: x = s cos r du + s sin r dv + tx', so s cos r = a, s sin r = -b.
-    const Similarity placed = inverseSimilarity(params.to_frame);
-    FramePose pose;
-    pose.scale = std::hypot(placed.a, placed.b);
-    pose.rotation = std::atan2(-placed.b, placed.a);
-    pose.tx = placed.a * anchor_x_ - placed.b * anchor_y_ + placed.tx;
-    pose.ty = placed.b * anchor_x_ + placed.a * anchor_y_ + placed.ty;
-    return pose;
+    // to_frame maps the frame onto the reference frame; its inverse places the model's shape.
+    return poseOfPlacement(inverseSimilarity(params.to_frame), anchor_);
 }
 
 TrackedFrame FaceTracker::track(const cv::Mat& frame)

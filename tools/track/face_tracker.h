@@ -5,7 +5,8 @@
 // and whenever the face is still lost.
 #pragma once
 
-#include "fit_common.h"
+#include "fit_setup.h"
+#include "float_renderer.h"
 
 #include "aam_model.h"
 #include "detect.h"
@@ -15,12 +16,6 @@
 
 namespace aam::track {
 
-// Where the model's rebuild of the face sits in the frame, as the runtime places a shape
-// (aamrt::Pose: scale and counter-clockwise rotation about the mean shape's box centre, then
-// the translation to that centre's place in frame pixels).
-struct FramePose {
-    double scale = 1, rotation = 0, tx = 0, ty = 0;
-};
 
 enum class StartKind { Previous, PreviousFullPyramid, Automatic };
 const char* startName(StartKind kind);
@@ -28,7 +23,7 @@ const char* startName(StartKind kind);
 struct TrackedFrame {
     fit::FitResult fit;
     fit::FittedParams params;  // c, the shape's pose: valid when fit.converged and asked for
-    FramePose pose;            // likewise
+    Pose pose;                 // likewise: where the rebuild sits in the frame, as the runtime places it
     ChannelLight light;        // likewise: the light the face was seen in (lightOf)
     StartKind start = StartKind::Previous;  // the start of the fit that was kept
     bool reinitialised = false;              // the automatic start was needed
@@ -37,7 +32,7 @@ struct TrackedFrame {
 
 class FaceTracker {
 public:
-    FaceTracker(const AamModel& model, cli::Fitting fitting);
+    FaceTracker(const AamModel& model, fit::Fitting fitting);
     // `frame`: 8-bit with the model's channel count (RGB for a colour model).
     TrackedFrame track(const cv::Mat& frame);
     bool locked() const { return locked_; }
@@ -54,11 +49,11 @@ public:
 
 private:
     fit::FitResult fitFromPrevious(const fit::ImagePyramid& pyramid, bool whole_pyramid) const;
-    FramePose poseOf(const fit::FittedParams& params) const;
+    Pose poseOf(const fit::FittedParams& params) const;
 
     const AamModel& model_;
-    cli::Fitting fitting_;
-    double anchor_x_ = 0, anchor_y_ = 0;  // the mean shape's box centre (reference pixels)
+    fit::Fitting fitting_;
+    PoseAnchor anchor_;  // the mean shape's box centre (reference pixels)
     bool locked_ = false;
     bool params_needed_ = true;
     Shape previous_;

@@ -6,7 +6,7 @@ namespace aam::track {
 
 bool FitDoubt::doubtful(const TrackedFrame& t)
 {
-    const FramePose& p = t.pose;
+    const Pose& p = t.pose;
     bool jump = false;
     if (have_previous_) {
         const double width = face_width_ * std::max(p.scale, previous_.scale);

@@ -36,7 +36,7 @@ private:
     DoubtLimits limits_;
     double face_width_, lost_residual_;
     bool have_previous_ = false;
-    FramePose previous_;
+    Pose previous_;
     long residual_count_ = 0, jump_count_ = 0;
 };
 

@@ -187,7 +187,7 @@ void OverlayWriter::write(const AamModel& model, const cv::Mat& frame, const Tra
     if (tracked.fit.converged) {
         // The texture was sampled for c already when an output sends it.
         const bool measured = tracked.params.c.size() > 0;
-        rgb = cli::fitOverlay(model, frame, tracked.fit.points, measured ? &tracked.params : nullptr);
+        rgb = fit::fitOverlay(model, frame, tracked.fit.points, measured ? &tracked.params : nullptr);
     } else {
         // No fit to rebuild: the frame as it is, marked, beside black (the same width as a fit's).
         rgb = cv::Mat(frame.rows, 2 * frame.cols, CV_8UC3, cv::Scalar(0, 0, 0));

@@ -1,0 +1,22 @@
+// aam-play's three ways to run: batch over a parameter file, batch over an avatar stream file,
+// and live (the player library paces frames from a script or live input onto a display and/or
+// into -o). Each allocates what it needs before the first frame and nothing in the frame loop.
+#pragma once
+
+#include "play_args.h"
+
+#include "aamrt/avatar_stream.h"
+
+namespace aam::player {
+
+int runBatch(const PlayArgs& o, int fps, Runtime& rt);
+int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt);
+int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt);
+
+// Shared by the modes: the -o writer for frames of that size and format.
+bool openWriter(const PlayArgs& o, int width, int height, aamrt::PixelFormat format, int fps, FrameWriter& writer);
+// Where a face from an avatar stream goes on a width x height frame (docs/player.md).
+aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& stream, const Runtime& rt,
+                       const PlayerOptions& play, int width, int height);
+
+}  // namespace aam::player

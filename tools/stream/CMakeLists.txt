@@ -1,0 +1,16 @@
+# The avatar stream without a tracker: aam-stream-send (a parameter sequence as a stream file or
+# over UDP, to try aam-play) and aam-stream-bench (rate and quality of the stream's coding). The
+# stream's codec is the runtime's (runtime/src/avatar_stream.cpp), its sinks and sources
+# runtime/host/; this room adds the parameter sequences (param_sequence.*, a text file of c,
+# written by make_sequence.py from real photos) that the two programs and the stream's tests read.
+add_library(aam_stream_sequence STATIC param_sequence.cpp)
+target_include_directories(aam_stream_sequence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aam_stream_sequence PUBLIC aam_runtime)
+
+add_executable(aam-stream-send stream_send.cpp)
+target_link_libraries(aam-stream-send PRIVATE aam_runtime_host aam_stream_sequence)
+install(TARGETS aam-stream-send RUNTIME DESTINATION bin)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(aam-stream-bench stream_bench.cpp)
+  target_link_libraries(aam-stream-bench PRIVATE aam_runtime_host aam_stream_sequence aam_runtime)
+endif()
