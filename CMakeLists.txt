@@ -28,6 +28,9 @@ endif()
 set(AAM_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
 
 add_subdirectory(runtime)
+# Every program parses its options with CLI11 (header-only); the desktop requires it, a device
+# build takes it when found (capture/ asks again for the board's sysroot).
+find_package(CLI11 QUIET)
 # The shared output-file writer (aam-play, aam-panel-fw, aam export, aam-capture).
 add_subdirectory(output)
 add_subdirectory(runtime/host)  # after output/, which it links

@@ -8,16 +8,21 @@
 add_library(aam_alloc_counter OBJECT alloc_counter.cpp)
 target_include_directories(aam_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(aam-bench aam_bench.cpp)
-target_link_libraries(aam-bench PRIVATE aam_runtime aam_runtime_host)
-if(NOT AAM_SANITIZE)
-  target_link_libraries(aam-bench PRIVATE aam_alloc_counter)
-  target_compile_definitions(aam-bench PRIVATE AAM_BENCH_COUNT_ALLOCATIONS)
-endif()
-if(AAM_BUILD_DESKTOP)
-  target_sources(aam-bench PRIVATE opencv_baseline.cpp)
-  target_link_libraries(aam-bench PRIVATE aam_export)
-  target_compile_definitions(aam-bench PRIVATE AAM_BENCH_FLOAT AAM_DATA_DIR="${AAM_DATA_DIR}")
+# Its options through CLI11 as every program's: a device build without CLI11 leaves it out.
+if(TARGET CLI11::CLI11)
+  add_executable(aam-bench aam_bench.cpp render_bench.cpp)
+  target_link_libraries(aam-bench PRIVATE aam_runtime aam_runtime_host CLI11::CLI11)
+  if(NOT AAM_SANITIZE)
+    target_link_libraries(aam-bench PRIVATE aam_alloc_counter)
+    target_compile_definitions(aam-bench PRIVATE AAM_BENCH_COUNT_ALLOCATIONS)
+  endif()
+  if(AAM_BUILD_DESKTOP)
+    target_sources(aam-bench PRIVATE render_bench_float.cpp opencv_baseline.cpp)
+    target_link_libraries(aam-bench PRIVATE aam_export)
+    target_compile_definitions(aam-bench PRIVATE AAM_BENCH_FLOAT AAM_DATA_DIR="${AAM_DATA_DIR}")
+  endif()
+else()
+  message(STATUS "aam-bench left out: CLI11 not found (libcli11-dev)")
 endif()
 
 if(AAM_BUILD_DESKTOP)
@@ -28,7 +33,7 @@ if(AAM_BUILD_DESKTOP)
 
   # aam-marks-consistency: how consistently a photo set is marked, the floor for measuring the
   # annotator's proposals against its marks (docs/annotate.md).
-  add_executable(aam-marks-consistency marks_consistency.cpp)
+  add_executable(aam-marks-consistency marks_consistency.cpp mark_tally.cpp)
   target_link_libraries(aam-marks-consistency PRIVATE aam_model CLI11::CLI11)
 endif()
 

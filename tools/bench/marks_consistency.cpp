@@ -24,6 +24,7 @@
 // A benchmark tool, not installed; tests/annotate/marks_consistency_test.sh checks it.
 #include "dataset.h"
 #include "error.h"
+#include "mark_tally.h"
 #include "procrustes.h"
 
 #include <CLI/CLI.hpp>
@@ -39,6 +40,9 @@
 namespace {
 
 using aam::Shape;
+using aam::bench::Feature;
+using aam::bench::kCootes58;
+using aam::bench::Tally;
 
 constexpr int kHalfPatch = 15, kSearch = 8;
 constexpr double kMinScore = 0.8;
@@ -48,14 +52,6 @@ struct Pair {
     int from, to;
 };
 
-struct Feature {
-    const char* name;
-    int first, end;
-};
-
-// data/README.md: the cootes58 scheme's features.
-const std::vector<Feature> kCootes58 = {{"brows", 0, 10}, {"eyes", 10, 26}, {"nose", 26, 37}, {"mouth", 37, 45},
-                                        {"jaw", 45, 58}};
 
 std::vector<Pair> mostAlike(const std::vector<Shape>& marks, int count)
 {
@@ -101,47 +97,7 @@ cv::Point2d carry(const cv::Mat& warped, const cv::Mat& to, cv::Point2d mapped)
             mapped.y + at.y - kSearch + peakOffset(s(0, -1), s(0, 0), s(0, 1))};
 }
 
-// Distances to the photos' own marks (of carried marks, or of second marks), by feature.
-class Tally {
-public:
-    explicit Tally(std::vector<Feature> features) : features_(std::move(features)), distances_(features_.size()) {}
-    // What is counted: "carried marks", or "points" marked twice.
-    void counting(const char* noun) { noun_ = noun; }
-    const std::vector<Feature>& features() const { return features_; }
-    void add(std::size_t feature, double d) { distances_[feature].push_back(d); }
-    void print() const;
 
-private:
-    std::vector<Feature> features_;
-    std::vector<std::vector<double>> distances_;
-    const char* noun_ = "carried marks";
-};
-
-void Tally::print() const
-{
-    double total = 0;
-    std::size_t count = 0, over2 = 0;
-    for (std::size_t f = 0; f < features_.size(); ++f) {
-        std::vector<double> d = distances_[f];
-        if (d.empty())
-            continue;
-        std::sort(d.begin(), d.end());
-        double sum = 0;
-        for (double v : d)
-            sum += v;
-        const auto beyond = std::size_t(std::count_if(d.begin(), d.end(), [](double v) { return v > 2; }));
-        std::printf("%s: mean %.2f px, median %.2f px over %zu %s, %.0f%% more than 2 px apart\n",
-                    features_[f].name, sum / double(d.size()), d[d.size() / 2], d.size(), noun_,
-                    100.0 * double(beyond) / double(d.size()));
-        total += sum;
-        count += d.size();
-        over2 += beyond;
-    }
-    if (count == 0)
-        aam::fail("no mark could be carried: the photos are too unlike");
-    std::printf("all: mean %.2f px over %zu %s, %.0f%% more than 2 px apart\n", total / double(count), count, noun_,
-                100.0 * double(over2) / double(count));
-}
 
 struct Photos {
     std::vector<std::string> names;

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <cstdint>
@@ -41,15 +42,6 @@ struct Options {
     float step_exponent = 0.0f;
     int width = 640, height = 480;
 };
-
-std::vector<float> parseList(const char* text)
-{
-    std::vector<float> values;
-    std::stringstream s(text);
-    for (std::string item; std::getline(s, item, ',');)
-        values.push_back(std::strtof(item.c_str(), nullptr));
-    return values;
-}
 
 double geometricMean(const aamrt::Model& model)
 {
@@ -186,44 +178,29 @@ bool run(const Options& o, const aamrt::Model& model, aamrt::Renderer& renderer,
 
 int main(int argc, char** argv)
 {
+    CLI::App app{"aam-stream-bench: the avatar stream's rate and quality on parameter sequences"};
     Options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-        if (a == "--model" && v)
-            o.model = argv[++i];
-        else if (a == "--q" && v)
-            o.qs = parseList(argv[++i]);
-        else if (a == "--frames-per-packet" && v) {
-            o.bundles.clear();
-            for (float b : parseList(argv[++i]))
-                o.bundles.push_back(int(b));
-        } else if (a == "--interpolate" && v)
-            o.interpolate = std::atoi(argv[++i]);
-        else if (a == "--key-interval" && v)
-            o.key_interval = std::atoi(argv[++i]);
-        else if (a == "--step-exponent" && v)
-            o.step_exponent = std::strtof(argv[++i], nullptr);
-        else if (a == "--pose-steps" && v) {
-            const auto steps = parseList(argv[++i]);
-            if (steps.size() != 3)
-                return std::fprintf(stderr, "aam-stream-bench: --pose-steps T,R,L\n"), 2;
-            o.translation_step = steps[0], o.rotation_step = steps[1], o.log_scale_step = steps[2];
-        } else if (a == "--fps" && v)
-            o.fps = std::strtof(argv[++i], nullptr);
-        else if (a == "--frame" && v) {
-            if (std::sscanf(argv[++i], "%dx%d", &o.width, &o.height) != 2)
-                return std::fprintf(stderr, "aam-stream-bench: --frame WxH\n"), 2;
-        } else if (a.rfind("--", 0) == 0) {
-            std::fprintf(stderr,
-                         "usage: aam-stream-bench --model M.aamq SEQUENCE... [--interpolate N] [--q LIST] "
-                         "[--frames-per-packet LIST] [--key-interval N] [--fps F] [--frame WxH]\n");
-            return 2;
-        } else
-            o.sequences.push_back(a);
-    }
-    if (o.model.empty() || o.sequences.empty())
-        return std::fprintf(stderr, "aam-stream-bench: --model and at least one sequence are required\n"), 2;
+    std::string frame = "640x480";
+    std::vector<float> pose_steps;
+    app.add_option("--model", o.model, "the exported model (.aamq)")->required();
+    app.add_option("sequence", o.sequences, "parameter sequences (aam-track --sequence-out)")->required();
+    app.add_option("--q", o.qs, "quantisers to try")->delimiter(',')->capture_default_str();
+    app.add_option("--frames-per-packet", o.bundles, "frames a packet to try")->delimiter(',')->capture_default_str()
+        ->check(CLI::Range(1, aamrt::stream::kMaxFramesPerPacket));
+    app.add_option("--interpolate", o.interpolate, "frames made between two of a sequence")->capture_default_str()
+        ->check(CLI::Range(1, 1000));
+    app.add_option("--key-interval", o.key_interval, "a key frame every N frames")->capture_default_str()
+        ->check(CLI::Range(1, 65535));
+    app.add_option("--step-exponent", o.step_exponent, "c_i's step grows as (sd_i / g)^E")->capture_default_str();
+    app.add_option("--pose-steps", pose_steps, "translation, rotation and ln-scale steps: T,R,L")->delimiter(',')
+        ->expected(3);
+    app.add_option("--fps", o.fps, "the stream's frame rate")->capture_default_str()->check(CLI::Range(0.1, 1000.0));
+    app.add_option("--frame", frame, "the sender's frame, WxH")->capture_default_str();
+    CLI11_PARSE(app, argc, argv);
+    if (std::sscanf(frame.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 1 || o.height < 1)
+        return std::fprintf(stderr, "aam-stream-bench: --frame WxH, got %s\n", frame.c_str()), 2;
+    if (!pose_steps.empty())
+        o.translation_step = pose_steps[0], o.rotation_step = pose_steps[1], o.log_scale_step = pose_steps[2];
 
     aamrt::host::HostedModel hosted;
     if (!aamrt::host::loadAamqFile("aam-stream-bench", o.model.c_str(), aamrt::host::HostedUse::Render, hosted))
