@@ -10,8 +10,7 @@
 # -fsanitize=fuzzer-no-link (coverage for libFuzzer, as -fsanitize=fuzzer gave them before); the
 # fuzzers link with -fsanitize=fuzzer, the seed makers (make_seeds, make_stream_seeds) without
 # libFuzzer but with ASan and UBSan, so the seeds are made under the sanitizers too.
-# One include path serves every file: the folders' header names do not collide (but
-# image_header.h, which each of model/ and tools/aam/annotate/ includes from its own folder).
+# One include path serves every file: the folders' header names do not collide.
 set -euo pipefail
 root=${1:?usage: tests/fuzz/build.sh REPO_ROOT TARGET...}
 shift

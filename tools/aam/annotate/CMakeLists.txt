@@ -9,7 +9,6 @@ add_library(aam_annotate STATIC
   annotate_server.cpp
   builtin_templates.cpp
   guarded_http_server.cpp
-  image_header.cpp
   image_folder.cpp
   landmark_template.cpp
   points_json.cpp

@@ -311,15 +311,21 @@ std::vector<MarkedPhoto> ImageFolder::markedPhotos() const
 
 namespace {
 
+// What the annotator takes: the browser, the pyramid and the fitter all hold the whole photo.
+constexpr long long kMaxImageSide = 16384;
+constexpr long long kMaxImagePixels = 50'000'000;
+
 // Refuses (422) a photo whose header claims more pixels than the annotator takes, before
 // anything decodes it (OpenCV's own limit is an assertion, a 500 quoting its source).
 void refuseHuge(const fs::path& path, const std::string& name)
 {
-    const auto size = readHeaderSize(path);
+    // The header's size (model/image_header.h, as the trainer reads it), without decoding.
+    const std::optional<cv::Size> size = imageSizeFromHeader(path.string());
     if (!size)
         return;
-    if (size->width > kMaxImageSide || size->height > kMaxImageSide || size->width * size->height > kMaxImagePixels)
-        refuse(422, "the photo '" + name + "' is " + std::to_string(size->width) + "x" + std::to_string(size->height) +
+    const long long width = size->width, height = size->height;
+    if (width > kMaxImageSide || height > kMaxImageSide || width * height > kMaxImagePixels)
+        refuse(422, "the photo '" + name + "' is " + std::to_string(width) + "x" + std::to_string(height) +
                         " pixels: the annotator takes photos up to " + std::to_string(kMaxImageSide) +
                         " pixels a side and " + std::to_string(kMaxImagePixels / 1'000'000) +
                         " megapixels; scale it down to annotate it");
