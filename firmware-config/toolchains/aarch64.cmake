@@ -12,7 +12,7 @@ set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 # Optional: -DAAM_SYSROOT=DIR, the board's own libraries unpacked from Debian packages (for DRM
 # output: libdrm-dev and libdrm2, tests/qemu/fetch-debs.sh; firmware-config/README.md). Searched
-# after the toolchain's own folder; pkg-config is pointed at it by tools/player/CMakeLists.txt.
+# after the toolchain's own folder; pkg-config is pointed at it by tools/play/CMakeLists.txt.
 set(AAM_SYSROOT "" CACHE PATH "Unpacked target packages (e.g. libdrm-dev), optional")
 list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES AAM_SYSROOT)
 set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu ${AAM_SYSROOT})

@@ -13,7 +13,7 @@ set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard")
 set(CMAKE_LIBRARY_ARCHITECTURE arm-linux-gnueabihf)
 # Optional: -DAAM_SYSROOT=DIR, the board's own libraries unpacked from Debian packages (for DRM
 # output: libdrm-dev and libdrm2, tests/qemu/fetch-debs.sh; firmware-config/README.md). Searched
-# after the toolchain's own folder; pkg-config is pointed at it by tools/player/CMakeLists.txt.
+# after the toolchain's own folder; pkg-config is pointed at it by tools/play/CMakeLists.txt.
 set(AAM_SYSROOT "" CACHE PATH "Unpacked target packages (e.g. libdrm-dev), optional")
 list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES AAM_SYSROOT)
 set(CMAKE_FIND_ROOT_PATH /usr/arm-linux-gnueabihf ${AAM_SYSROOT})

@@ -38,7 +38,7 @@ bool TriangleRaster::setup(const std::int64_t* x, const std::int64_t* y, int wid
         e.a = -(y[j] - y[i]);
         e.b = x[j] - x[i];
         e.c = -(e.a * x[i] + e.b * y[i]);
-        // Tie rule, the float renderer's (model/raster.h): a pixel centre exactly on the edge
+        // Tie rule, the float renderer's (model/triangle_raster.h): a pixel centre exactly on the edge
         // i->j belongs to this triangle when dy > 0, or dy == 0 and dx < 0. With positive
         // orientation and y down those are the bottom and right edges. The rule is antisymmetric
         // in the edge's direction, so the neighbour across the edge gets exactly the complement.

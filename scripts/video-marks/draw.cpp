@@ -25,7 +25,7 @@ struct Group {
     cv::Scalar colour;  // BGR
 };
 
-// The iBUG 68 groups, as tools/annotate/builtin_templates.cpp names them.
+// The iBUG 68 groups, as tools/aam/annotate/builtin_templates.cpp names them.
 const std::vector<Group> kGroups = {
     {0, 16, false, {0, 200, 255}},    // jaw: orange-yellow
     {17, 21, false, {255, 80, 80}},   // eyebrow (image left): blue

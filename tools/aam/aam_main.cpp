@@ -1,4 +1,4 @@
-// `aam`: the desktop trainer and tools. Each subcommand is in a tools/aam_cmd_*.cpp file.
+// `aam`: the desktop trainer and tools. Each subcommand is in an aam_cmd_*.cpp file beside it.
 #include "commands.h"
 
 #include "error.h"

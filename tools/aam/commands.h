@@ -1,4 +1,4 @@
-// Subcommands of the `aam` program. Each command lives in its own tools/aam_cmd_*.cpp and
+// Subcommands of the `aam` program. Each command lives in its own tools/aam/aam_cmd_*.cpp and
 // registers itself with a static AAM_COMMAND(...) object, so adding a command touches no other
 // file. A command's callback returns the process exit code; aam::Error thrown by the library
 // is caught in main and printed.
