@@ -81,12 +81,22 @@ Status convertFrame(const FrameFormat& format, const Frame& frame, ImageKind kin
             cv::cvtColor(planes, out, cv::COLOR_YUV2RGB_NV12);
     } else if (format.fourcc == kFourccYuv420 || format.fourcc == kFourccYuv444) {
         convertPlanar(format, data, grey, out);
+    } else if (format.fourcc == kFourccRgb24 || format.fourcc == kFourccBgr24) {
+        const cv::Mat packed(h, w, CV_8UC3, data, step);
+        const bool rgb = format.fourcc == kFourccRgb24;
+        if (grey)
+            cv::cvtColor(packed, out, rgb ? cv::COLOR_RGB2GRAY : cv::COLOR_BGR2GRAY);
+        else if (rgb)
+            packed.copyTo(out);
+        else
+            cv::cvtColor(packed, out, cv::COLOR_BGR2RGB);
     } else {
         return Status::error("no converter for " + fourccName(format.fourcc));
     }
     // Webcam luma runs 16..235 (limited range); a grey image wants 0..255. A GREY sensor's
-    // output is full range already.
-    if (grey && format.fourcc != kFourccGrey)
+    // output and RGB (from a camera's own ISP or libcamera) are full range already.
+    const bool fullRange = format.fourcc == kFourccGrey || format.fourcc == kFourccRgb24 || format.fourcc == kFourccBgr24;
+    if (grey && !fullRange)
         out.convertTo(out, CV_8U, 255.0 / 219.0, -16.0 * 255.0 / 219.0);
     if (!out.isContinuous())
         out = out.clone();

@@ -1,6 +1,7 @@
 // Conversion of raw frames to 8-bit images with OpenCV imgproc: YUYV, NV12 and planar YU12/YM24
-// (BT.601 limited range, as webcams send them and ffmpeg writes Y4M) to RGB, GREY as is; any of them to grey on request (the luma,
-// stretched from 16..235 to 0..255).
+// (BT.601 limited range, as webcams send them and ffmpeg writes Y4M) to RGB, GREY as is, packed
+// RGB24/BGR24 (full range) to RGB; any of them to grey on request (the luma, stretched from
+// 16..235 to 0..255 for the YUV formats; BT.601 weights of full-range RGB).
 // MJPEG payloads are JPEG files already and are not decoded here.
 #pragma once
 

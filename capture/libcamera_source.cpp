@@ -18,7 +18,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// libcamera names formats by DRM fourcc; they equal the V4L2 codes except for grey (R8).
+// libcamera names formats by DRM fourcc; they equal the V4L2 codes except for grey (R8) and the
+// 24-bit RGBs, whose DRM names give the order of a little-endian word: libcamera's BGR888 is
+// the bytes R, G, B (V4L2's RGB24), its RGB888 the bytes B, G, R (BGR24). vimc delivers only these.
 std::optional<libcamera::PixelFormat> toLibcamera(std::uint32_t fourcc)
 {
     switch (fourcc) {
@@ -27,6 +29,8 @@ std::optional<libcamera::PixelFormat> toLibcamera(std::uint32_t fourcc)
     case kFourccGrey: return libcamera::formats::R8;
     case kFourccMjpeg:
     case kFourccJpeg: return libcamera::formats::MJPEG;
+    case kFourccRgb24: return libcamera::formats::BGR888;
+    case kFourccBgr24: return libcamera::formats::RGB888;
     default: return std::nullopt;
     }
 }
@@ -41,6 +45,10 @@ std::uint32_t fromLibcamera(const libcamera::PixelFormat& format)
         return kFourccGrey;
     if (format == libcamera::formats::MJPEG)
         return kFourccMjpeg;
+    if (format == libcamera::formats::BGR888)
+        return kFourccRgb24;
+    if (format == libcamera::formats::RGB888)
+        return kFourccBgr24;
     return 0;
 }
 

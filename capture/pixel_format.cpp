@@ -38,13 +38,17 @@ std::optional<std::uint32_t> parseFormatName(const std::string& name)
         return kFourccYuv420;
     if (lower == "yuv444" || lower == "ym24")
         return kFourccYuv444;
+    if (lower == "rgb24" || lower == "rgb3")
+        return kFourccRgb24;
+    if (lower == "bgr24" || lower == "bgr3")
+        return kFourccBgr24;
     return std::nullopt;
 }
 
 bool isSupportedFourcc(std::uint32_t fourcc)
 {
     return fourcc == kFourccYuyv || fourcc == kFourccGrey || fourcc == kFourccNv12 || fourcc == kFourccYuv420 ||
-           fourcc == kFourccYuv444 || isCompressed(fourcc);
+           fourcc == kFourccYuv444 || fourcc == kFourccRgb24 || fourcc == kFourccBgr24 || isCompressed(fourcc);
 }
 
 bool isCompressed(std::uint32_t fourcc)
@@ -56,6 +60,8 @@ std::uint32_t minBytesPerLine(std::uint32_t fourcc, std::uint32_t width)
 {
     if (fourcc == kFourccYuyv)
         return 2 * width;
+    if (fourcc == kFourccRgb24 || fourcc == kFourccBgr24)
+        return 3 * width;
     if (fourcc == kFourccGrey || fourcc == kFourccNv12 || fourcc == kFourccYuv420 || fourcc == kFourccYuv444)
         return width;
     return 0;
@@ -79,7 +85,8 @@ std::size_t uncompressedFrameBytes(const FrameFormat& format)
         return plane + 2 * chromaPlaneBytes(format);
     if (format.fourcc == kFourccYuv444)
         return 3 * plane;
-    if (format.fourcc == kFourccYuyv || format.fourcc == kFourccGrey)
+    if (format.fourcc == kFourccYuyv || format.fourcc == kFourccGrey || format.fourcc == kFourccRgb24 ||
+        format.fourcc == kFourccBgr24)
         return plane;
     return 0;
 }
@@ -103,7 +110,7 @@ Status validate(const FrameFormat& format, const std::string& where)
 {
     if (!isSupportedFourcc(format.fourcc))
         return Status::error(where + ": unsupported pixel format " + fourccName(format.fourcc) +
-                             " (supported: YUYV, MJPG, JPEG, GREY, NV12, YU12, YM24)");
+                             " (supported: YUYV, MJPG, JPEG, GREY, NV12, YU12, YM24, RGB3, BGR3)");
     if (format.width == 0 || format.height == 0 || format.width > kMaxDimension || format.height > kMaxDimension)
         return Status::error(where + ": frame size " + std::to_string(format.width) + "x" +
                              std::to_string(format.height) + " is out of range (1 to " +

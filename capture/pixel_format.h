@@ -26,6 +26,11 @@ constexpr std::uint32_t kFourccJpeg = makeFourcc('J', 'P', 'E', 'G');   // the s
 // ceil(width/2) x ceil(height/2), or full size, each with its own tight rows after the luma.
 constexpr std::uint32_t kFourccYuv420 = makeFourcc('Y', 'U', '1', '2');
 constexpr std::uint32_t kFourccYuv444 = makeFourcc('Y', 'M', '2', '4');
+// Packed 24-bit RGB, full range (V4L2's RGB24 and BGR24): bytes R, G, B and B, G, R a pixel. What
+// libcamera's vimc and simple pipelines deliver (its BGR888 and RGB888: DRM names the order of a
+// little-endian word, so libcamera's BGR888 is the bytes R, G, B).
+constexpr std::uint32_t kFourccRgb24 = makeFourcc('R', 'G', 'B', '3');
+constexpr std::uint32_t kFourccBgr24 = makeFourcc('B', 'G', 'R', '3');
 
 // The layout of every frame of a stream.
 struct FrameFormat {
@@ -41,7 +46,7 @@ constexpr std::uint32_t kMaxDimension = 8192;
 // "YUYV", or "0x12345678" for codes that are not four printable characters.
 std::string fourccName(std::uint32_t fourcc);
 // Parses a user's name for a format: yuyv, mjpeg (or mjpg, jpeg), grey (or gray), nv12, yu12 (or
-// i420, yuv420), yuv444 (or ym24).
+// i420, yuv420), yuv444 (or ym24), rgb24 (or rgb3), bgr24 (or bgr3).
 std::optional<std::uint32_t> parseFormatName(const std::string& name);
 bool isSupportedFourcc(std::uint32_t fourcc);
 bool isCompressed(std::uint32_t fourcc);

@@ -109,6 +109,32 @@ TEST_CASE("GREY copies the pixels and drops line padding", "[capture][convert]")
     CHECK(pixels == std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6});
 }
 
+TEST_CASE("RGB24 and BGR24 come out as R, G, B, line padding dropped; grey is full-range luma", "[capture][convert]")
+{
+    // Two pixels a row, two rows, 7 bytes a line (one byte of padding): red, green / blue, white.
+    const std::vector<std::uint8_t> rgb = {255, 0, 0, 0, 255, 0, 99, 0, 0, 255, 255, 255, 255, 99};
+    const std::vector<std::uint8_t> bgr = {0, 0, 255, 0, 255, 0, 99, 255, 0, 0, 255, 255, 255, 99};
+    const std::vector<std::uint8_t> wanted = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+    for (const auto& [fourcc, payload] : {std::pair{kFourccRgb24, rgb}, std::pair{kFourccBgr24, bgr}}) {
+        INFO(fourccName(fourcc));
+        Frame frame;
+        frame.payload = payload;
+        cv::Mat out;
+        REQUIRE(convertFrame({fourcc, 2, 2, 7}, frame, ImageKind::Natural, out).isOk());
+        REQUIRE(out.type() == CV_8UC3);
+        REQUIRE(out.isContinuous());
+        CHECK(std::vector<std::uint8_t>(out.datastart, out.dataend) == wanted);
+        REQUIRE(convertFrame({fourcc, 2, 2, 7}, frame, ImageKind::Grey, out).isOk());
+        REQUIRE(out.type() == CV_8UC1);
+        // BT.601 weights (0.299, 0.587, 0.114) of full-range RGB, not stretched like YUV luma.
+        const std::vector<std::uint8_t> luma(out.datastart, out.dataend);
+        CHECK(std::abs(int(luma[0]) - 76) <= 1);
+        CHECK(std::abs(int(luma[1]) - 150) <= 1);
+        CHECK(std::abs(int(luma[2]) - 29) <= 1);
+        CHECK(int(luma[3]) == 255);
+    }
+}
+
 TEST_CASE("conversion refuses payloads of the wrong size and JPEG frames", "[capture][convert]")
 {
     cv::Mat out;
@@ -136,7 +162,13 @@ TEST_CASE("format names and validation", "[capture][format]")
     CHECK(validate({kFourccYuyv, 640, 480, 1000}, "x").isError());  // line shorter than its pixels
     CHECK(validate({kFourccGrey, 0, 480, 0}, "x").isError());
     CHECK(validate({kFourccNv12, 640, 481, 640}, "x").isError());
-    CHECK(validate({makeFourcc('R', 'G', 'B', '3'), 640, 480, 1920}, "cam").message().find("unsupported pixel format RGB3") !=
-          std::string::npos);
+    CHECK(validate({makeFourcc('R', 'G', 'B', 'P'), 640, 480, 1280}, "cam").message().find("unsupported pixel format RGBP") !=
+          std::string::npos);  // RGB565 (vivid offers it) has no converter
+    CHECK(parseFormatName("rgb24") == kFourccRgb24);
+    CHECK(parseFormatName("BGR3") == kFourccBgr24);
+    CHECK(fourccName(kFourccRgb24) == "RGB3");
+    CHECK(validate({kFourccRgb24, 641, 481, 1923}, "x").isOk());  // packed RGB has no parity rule
+    CHECK(validate({kFourccBgr24, 640, 480, 1280}, "x").isError());  // 2 bytes a pixel cannot hold it
+    CHECK(uncompressedFrameBytes({kFourccBgr24, 640, 480, 1920}) == 640 * 480 * 3);
     CHECK(uncompressedFrameBytes({kFourccNv12, 640, 480, 640}) == 640 * 480 * 3 / 2);
 }
