@@ -128,6 +128,10 @@ public:
     Status start() override
     {
         camera_->requestCompleted.connect(this, &LibcameraSource::onRequestCompleted);
+        // Unplugging is seen two ways: libcamera's hotplug (udev's remove event) disconnects the
+        // camera, or the kernel refuses the next buffer and the request comes back cancelled.
+        // Either wakes next() at once instead of after --timeout.
+        camera_->disconnected.connect(this, &LibcameraSource::onDisconnected);
         // A frame rate is a fixed frame duration: FrameDurationLimits {d, d} in microseconds, as
         // rpicam-apps asks for --framerate. Cameras without the control keep their own rate.
         libcamera::ControlList controls(libcamera::controls::controls);
@@ -158,6 +162,8 @@ public:
                 while (completed_.empty()) {
                     if (stopRequested())
                         return Status::interrupted();
+                    if (disconnected_)
+                        return vanished("libcamera says it was disconnected");
                     if (cond_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() + 100ms)) ==
                             std::cv_status::timeout &&
                         std::chrono::steady_clock::now() >= deadline)
@@ -166,14 +172,22 @@ public:
                 request = completed_.front();
                 completed_.pop_front();
             }
+            // libcamera cancels a request it cannot hand to the kernel (the device is gone: ENODEV
+            // on VIDIOC_QBUF) and, only at stop(), the ones still queued; this source stops
+            // after next() has returned, so a cancelled request here means the camera went away.
             if (request->status() == libcamera::Request::RequestCancelled)
-                return Status::error(name_ + ": camera stopped delivering (request cancelled; was it unplugged?)", ENODEV);
+                return vanished("its requests come back cancelled: unplugged, or its driver failed");
             const bool got = copyOut(request, frame);
             request->reuse(libcamera::Request::ReuseBuffers);
-            if (int e = camera_->queueRequest(request); e < 0)
-                return Status::error(withErrno(name_ + ": requeueing failed (camera vanished?)", -e), -e);
-            if (got)
+            if (int e = camera_->queueRequest(request); e < 0) {
+                if (e == -ENODEV)  // what libcamera gives once the camera is disconnected
+                    return vanished(withErrno("requeueing a request", -e));
+                return Status::error(withErrno(name_ + ": requeueing a request failed", -e), -e);
+            }
+            if (got) {
+                ++delivered_;
                 return Status::ok();
+            }
         }
     }
 
@@ -182,6 +196,7 @@ public:
         if (started_) {
             camera_->stop();
             camera_->requestCompleted.disconnect(this, &LibcameraSource::onRequestCompleted);
+            camera_->disconnected.disconnect(this, &LibcameraSource::onDisconnected);
             started_ = false;
         }
     }
@@ -222,6 +237,24 @@ private:
             completed_.push_back(request);
         }
         cond_.notify_one();
+    }
+
+    // Runs in libcamera's thread when its hotplug handling removes the camera.
+    void onDisconnected()
+    {
+        {
+            std::lock_guard lock(mutex_);
+            disconnected_ = true;
+        }
+        cond_.notify_one();
+    }
+
+    // The same words as the V4L2 source's, so a user (and a test) sees one message for both.
+    Status vanished(const std::string& how) const
+    {
+        return Status::error(name_ + ": camera vanished while streaming (" + how + ") after " +
+                                 std::to_string(delivered_) + " frames",
+                             ENODEV);
     }
 
     bool copyOut(libcamera::Request* request, Frame& frame)
@@ -289,6 +322,8 @@ private:
     std::condition_variable cond_;
     std::deque<libcamera::Request*> completed_;
     bool acquired_ = false, started_ = false;
+    bool disconnected_ = false;  // guarded by mutex_
+    std::uint64_t delivered_ = 0;
     double fps_ = 0;
 };
 

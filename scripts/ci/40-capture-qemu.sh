@@ -56,12 +56,13 @@ x86_64() {
     cmake --build "$work/build" --target aam-capture -j "$(nproc)"
     program=$work/build/tools/aam-capture
   fi
-  local kver
-  kver=$(bash "$qemu_dir/fetch-kernel.sh" amd64 "$work/kernel-amd64" drivers/media)
-  bash "$qemu_dir/make-initramfs.sh" --kernel-root "$work/kernel-amd64/root" \
+  # Kept in the qemu cache, where the libcamera stage (41-capture-libcamera-qemu.sh) finds it.
+  local kdir=${AAM_QEMU_CACHE:-${TMPDIR:-/tmp}/aam-qemu-cache}/capture-amd64 kver
+  kver=$(bash "$qemu_dir/fetch-kernel.sh" amd64 "$kdir" drivers/media)
+  bash "$qemu_dir/make-initramfs.sh" --kernel-root "$kdir/root" \
     --module "vivid n_devs=1 node_types=0x1" --bundle "$program:/usr/local/bin/aam-capture" \
     --run "$root/tests/capture/vivid_guest.sh" --out "$work/initrd-amd64.gz"
-  run_guest x86_64 "$work/kernel-amd64/root/boot/vmlinuz-$kver" "$work/initrd-amd64.gz" "$work/vm-x86_64.log"
+  run_guest x86_64 "$kdir/root/boot/vmlinuz-$kver" "$work/initrd-amd64.gz" "$work/vm-x86_64.log"
 }
 
 aarch64() {

@@ -5,6 +5,8 @@
 #     ->  /tmp/k/root/boot/vmlinuz-*, /tmp/k/root/lib/modules/*/{modules.*,kernel/...}
 # MODULE_DIRs (e.g. drivers/media) limit what is unpacked under kernel/ (all of it by default,
 # about 400 MB); the dependencies of the modules you load must lie inside them.
+# OUTDIR may be a cache kept between runs: when it already holds the kernel apt names now
+# (unpacked with the same MODULE_DIRs), nothing is downloaded.
 # A foreign ARCH uses a private apt state (OUTDIR/apt, or $AAM_QEMU_APT_DIR) so the host's dpkg
 # is untouched.
 set -euo pipefail
@@ -34,6 +36,16 @@ if [ -z "$pkg" ]; then
 fi
 [ -n "$pkg" ] || { echo "fetch-kernel: cannot find the package behind $meta" >&2; exit 1; }
 pkg=${pkg%%:*}
+# A folder kept between runs (a cache) that already holds this very package, unpacked with the
+# same module folders, is used as it is: apt names the package first, so a newer kernel in the
+# archive is still fetched.
+version=$(apt-cache "${apt_opts[@]}" show "$pkg:$arch" 2>/dev/null | awk '/^Version:/ {print $2; exit}')
+stamp="$pkg $version ${patterns[*]}"
+if [ -f "$out/root/.fetched" ] && [ "$(cat "$out/root/.fetched")" = "$stamp" ]; then
+  echo "fetch-kernel: $pkg $version already unpacked in $out" >&2
+  ls "$out/root/lib/modules"
+  exit 0
+fi
 # _apt cannot write into root-owned temporary folders; download in a folder it may use.
 chmod 0777 "$out"
 (cd "$out" && apt-get "${apt_opts[@]}" download -qq "$pkg:$arch" >&2 2> >(grep -v 'unsandboxed' >&2))
@@ -42,4 +54,5 @@ rm -rf "$out/root"
 mkdir -p "$out/root"
 dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$out/root" --wildcards "${patterns[@]}"
 rm -f "$deb"
+echo "$stamp" > "$out/root/.fetched"
 ls "$out/root/lib/modules"

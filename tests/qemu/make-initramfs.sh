@@ -11,12 +11,15 @@
 #                     [--lib-path DIR:DIR...]         resolve --bundle's libraries with readelf in these
 #                                                     folders instead of ldd (cross builds); they go to /lib
 #                     [--no-ldd]                      --bundle copies only the program (a static binary)
+#                     [--no-compress]                 a plain cpio: for big bundles (OpenCV's 190 MB of
+#                                                     libraries) gzip costs more time, here and in the
+#                                                     emulated guest's unpacking, than the bytes save
 #
 # The guest's /init (tests/qemu/init.sh) mounts proc, sys, devtmpfs and a tmpfs on /tmp,
 # insmods the modules, runs /test/run.sh and prints "AAM-QEMU-EXIT <status>" before powering off.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-kroot="" out="" run="" busybox=/bin/busybox use_ldd=1 lib_path=""
+kroot="" out="" run="" busybox=/bin/busybox use_ldd=1 lib_path="" compress=1
 modules=() module_files=() bundles=() files=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -29,6 +32,7 @@ while [ $# -gt 0 ]; do
     --file) files+=("$2"); shift 2 ;;
     --busybox) busybox=$2; shift 2 ;;
     --no-ldd) use_ldd=0; shift ;;
+    --no-compress) compress=0; shift ;;
     --lib-path) lib_path=$2; shift 2 ;;
     *) echo "make-initramfs: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -120,5 +124,9 @@ for spec in "${files[@]}"; do
   copy_to "${spec%%:*}" "${spec#*:}"
 done
 
-(cd "$stage" && find . | cpio -o -H newc --quiet) | gzip -1 > "$out"
+if [ "$compress" = 1 ]; then
+  (cd "$stage" && find . | cpio -o -H newc --quiet) | gzip -1 > "$out"
+else
+  (cd "$stage" && find . | cpio -o -H newc --quiet) > "$out"
+fi
 echo "make-initramfs: $out ($(du -h "$out" | cut -f1)), kernel $kver, modules: $(cut -d' ' -f1 "$stage/modules/load.list" | tr '\n' ' ')" >&2
