@@ -124,8 +124,17 @@ public:
             if (Status s = queue(i); !s.isOk())
                 return s;
         v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        if (int e = xioctl(fd_, VIDIOC_STREAMON, &type); e < 0)
+        if (int e = xioctl(fd_, VIDIOC_STREAMON, &type); e < 0) {
+            // A media-controller device (vimc, a board's ISP) checks at STREAMON that every
+            // link's two ends agree on the format; the capture node alone cannot set them.
+            if (e == -EPIPE)
+                return Status::error(withErrno(name_ + ": VIDIOC_STREAMON failed", -e) +
+                                         " (the formats along its media pipeline do not match this node's " +
+                                         describe(format_) +
+                                         ": set them with media-ctl, or capture through libcamera with --camera)",
+                                     -e);
             return Status::error(withErrno(name_ + ": VIDIOC_STREAMON failed", -e), -e);
+        }
         streaming_ = true;
         log::info(name_ + ": streaming " + describe(format_) + " with " + std::to_string(buffers_.size()) + " buffers");
         return Status::ok();

@@ -76,6 +76,14 @@ check "vimc registered its sensors, debayers, scaler and capture nodes" sh -c '
 ls /dev/media0 > /tmp/out.log 2>&1
 check "the media device node exists" logged /dev/media0
 
+# vimc's capture node straight through V4L2, before libcamera has configured the pipeline:
+# the formats vimc sets at load do not agree along its links, so STREAMON fails (EPIPE);
+# aam-capture names that and the way out.
+echo "== V4L2: /dev/video2 (RGB/YUV Capture) before the pipeline is configured"
+run aam-capture --device /dev/video2 --format rgb24 --width 318 --height 240 --count 3 --out /tmp/v4l2
+check "V4L2 capture fails" [ "$status" -eq 1 ]
+check "the error says the media pipeline's formats do not match" logged "VIDIOC_STREAMON failed: Broken pipe (the formats along its media pipeline do not match this node's 318x240 RGB3"
+
 echo "== aam-capture --list"
 run aam-capture --list
 check "--list names the libcamera camera" logged "^libcamera camera 0: platform/vimc.0 Sensor B"
@@ -89,6 +97,13 @@ cat /tmp/rgb/manifest.csv
 check "10 RGB3 frames of 318x240" manifest_ok /tmp/rgb 10 RGB3 318 240
 check "the first frame is vimc's colour bars in R, G, B order" bars_ok /tmp/rgb.aamrec RGB3 0
 check "the last frame is vimc's colour bars" bars_ok /tmp/rgb.aamrec RGB3 9
+
+# libcamera left the pipeline set for 318x240 BGR888 (V4L2's RGB24): the node now streams.
+echo "== V4L2: /dev/video2 after libcamera configured the pipeline"
+run aam-capture --device /dev/video2 --format rgb24 --width 318 --height 240 --count 3 --out /tmp/v4l2 --record /tmp/v4l2.aamrec
+check "V4L2 capture exits 0" [ "$status" -eq 0 ]
+check "3 RGB3 frames of 318x240 through V4L2" manifest_ok /tmp/v4l2 3 RGB3 318 240
+check "they are the colour bars" bars_ok /tmp/v4l2.aamrec RGB3 0
 
 echo "== replay of that recording"
 run aam-capture --replay /tmp/rgb.aamrec --out /tmp/replay
