@@ -10,8 +10,9 @@
 # lists only devices udev has initialised; the udev package is downloaded and unpacked, not
 # installed). Only x86_64: see docs/capture.md for why not aarch64.
 # Needs the Release build in build/ (aam-capture and aam-track with libcamera, aam).
-# Time on this 2-core machine: about 2 minutes on a fresh machine (vimc build 65 s, boot and
-# test 45 s), about 1 minute with the cache; the stage prints its own.
+# Time on this 2-core machine, busy: 131 s on a fresh machine after stage 40 fetched the kernel
+# (vimc build 44 s, udev, model and initramfs 22 s, boot and test 60 s), 55-70 s with the cache;
+# the stage prints its own.
 set -euo pipefail
 root=$(cd "${1:?usage: 41-capture-libcamera-qemu.sh REPO_ROOT}" && pwd)
 qemu_dir=$root/tests/qemu
