@@ -28,38 +28,19 @@ for p in "$fb_probe" "$drm_probe"; do
 done
 
 cache=${AAM_QEMU_CACHE:-${TMPDIR:-/tmp}/aam-qemu-cache}/player-amd64
-if ! ls "$cache"/root/boot/vmlinuz-* > /dev/null 2>&1; then
-  # Only the display drivers' part of the module tree (vfb, drm and their helpers).
-  bash "$harness/fetch-kernel.sh" amd64 "$cache" drivers/video drivers/gpu drivers/i2c > /dev/null
-fi
+# Only the display drivers' part of the module tree (vfb, drm and their helpers). A cache that
+# holds the kernel apt names now is used as it is; a newer kernel replaces it.
+bash "$harness/fetch-kernel.sh" amd64 "$cache" drivers/video drivers/gpu drivers/i2c > /dev/null
 kroot=$cache/root
 kernel=$(ls "$kroot"/boot/vmlinuz-* | head -n 1)
 kver=$(ls "$kroot/lib/modules" | head -n 1)  # e.g. 6.1.0-58-amd64
-series=${kver%%.0-*}                           # 6.1
 # -print -quit, not a pipe into grep -q: under pipefail a find still writing when grep exits fails.
 [ -n "$(find "$kroot/lib/modules/$kver" -name 'vfb.ko*' -print -quit)" ] ||
   { echo "50-player-qemu: no vfb module in $kver" >&2; exit 1; }
 
-# vkms, built once per kernel version against Debian's headers for it.
-vkms_ko=$cache/vkms-$kver.ko
-if [ ! -f "$vkms_ko" ]; then
-  src=$(mktemp -d "$cache/vkms-build.XXXXXX")
-  chmod 0777 "$src"  # apt-get download runs as _apt
-  echo "50-player-qemu: building vkms for $kver" >&2
-  (cd "$src" && apt-get download -qq "linux-source-$series" "linux-headers-$kver" \
-     "linux-headers-${kver%-*}-common" "linux-kbuild-$series" 2> >(grep -v unsandboxed >&2))
-  mkdir -p "$src/root"
-  for deb in "$src"/linux-headers-*.deb "$src"/linux-kbuild-*.deb; do dpkg-deb -x "$deb" "$src/root"; done
-  headers=$src/root/usr/src/linux-headers-$kver
-  # The headers' Makefile includes the common part by absolute path: point it into this tree.
-  sed -i "s#include /usr/src/#include $src/root/usr/src/#" "$headers/Makefile"
-  dpkg-deb --fsys-tarfile "$src"/linux-source-*.deb | tar -x -C "$src" --wildcards "./usr/src/linux-source-$series.tar.xz"
-  tar -xJf "$src/usr/src/linux-source-$series.tar.xz" -C "$src" "linux-source-$series/drivers/gpu/drm/vkms"
-  make -s -C "$headers" M="$src/linux-source-$series/drivers/gpu/drm/vkms" CONFIG_DRM_VKMS=m modules -j"$(nproc)" \
-    2>&1 | grep -v 'Skipping BTF' >&2 || true
-  cp "$src/linux-source-$series/drivers/gpu/drm/vkms/vkms.ko" "$vkms_ko"
-  rm -rf "$src"
-fi
+# vkms, built once per kernel version against Debian's headers for it (tests/qemu/build-module.sh,
+# shared with the libcamera stage's vimc: the source at the kernel package's own version).
+vkms_ko=$(bash "$harness/build-module.sh" "$kroot" drivers/gpu/drm/vkms CONFIG_DRM_VKMS "$cache")
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
