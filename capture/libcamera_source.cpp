@@ -129,8 +129,9 @@ public:
     {
         camera_->requestCompleted.connect(this, &LibcameraSource::onRequestCompleted);
         // Unplugging is seen two ways: libcamera's hotplug (udev's remove event) disconnects the
-        // camera, or the kernel refuses the next buffer and the request comes back cancelled.
-        // Either wakes next() at once instead of after --timeout.
+        // camera (libcamera 0.0.3 does so for UVC cameras only), or the kernel refuses the next
+        // buffer and the request comes back cancelled (vimc, seen in the qemu test). Either
+        // wakes next() at once instead of after --timeout.
         camera_->disconnected.connect(this, &LibcameraSource::onDisconnected);
         // A frame rate is a fixed frame duration: FrameDurationLimits {d, d} in microseconds, as
         // rpicam-apps asks for --framerate. Cameras without the control keep their own rate.

@@ -157,8 +157,11 @@ run aam-track /test/model.aam --camera 0 --frames 3
 check "aam-track exits 0" [ "$status" -eq 0 ]
 check "every frame lost and reported" logged "^aam-track: 3 frames from libcamera camera platform/vimc.0 Sensor B: 0 tracked, 3 lost"
 
+# (A udev "remove" event alone does not stop a vimc camera: libcamera 0.0.3 logs "Media device
+# for node /dev/media0 removed." but only its UVC pipeline handler turns that into the camera's
+# disconnected signal. Unbinding the driver is what a pulled cable does.)
 echo "== the camera unbound while streaming"
-aam-capture --camera 0 --width 318 --height 240 --out /tmp/gone --record /tmp/gone.aamrec > /tmp/gone.log 2>&1 &
+aam-capture --camera 0 --width 318 --height 240 --count 150 --out /tmp/gone --record /tmp/gone.aamrec > /tmp/gone.log 2>&1 &
 pid=$!
 n=0
 while [ "$(tail -n +2 /tmp/gone/manifest.csv 2> /tmp/ignored | wc -l)" -lt 5 ] && [ $n -lt 300 ]; do sleep 0.1; n=$((n + 1)); done
