@@ -33,13 +33,15 @@ manifest_ok() {  # dir count format width height
 logged() { grep -q "$1" /tmp/out.log; }
 
 # vimc's sensor draws 75% colour bars (its test pattern 0); the debayer and scaler keep them.
-# Reads the 8 bars' centres on rows 10 and 230 of frame INDEX of a 318x240 recording of FOURCC
+# Below its 16th row it writes text over them (colour order, controls, size, a stream clock:
+# vimc-sensor.c), which the scaler's factor 3 puts below row 48 of a 318x240 frame.
+# Reads the 8 bars' centres on rows 10 and 40 of frame INDEX of a 318x240 recording of FOURCC
 # (RGB3: bytes R, G, B; BGR3: B, G, R) and compares them with white, yellow, cyan, green,
 # magenta, red, blue and black (191 or 0 a channel, within 24 levels).
 bars_ok() {  # recording fourcc index
   frame_bytes=$((954 * 240))
   base=$((32 + $3 * (24 + frame_bytes) + 24))  # header, then 24-byte records before each payload
-  for y in 10 230; do
+  for y in 10 40; do
     line=""
     for i in 0 1 2 3 4 5 6 7; do
       x=$(((2 * i + 1) * 318 / 16))
@@ -117,8 +119,8 @@ run aam-capture --camera 0 --format bgr24 --width 318 --height 240 --count 2 --o
 check "capture exits 0" [ "$status" -eq 0 ]
 check "2 BGR3 frames of 318x240" manifest_ok /tmp/bgr 2 BGR3 318 240
 check "the frame is the colour bars in B, G, R order" bars_ok /tmp/bgr.aamrec BGR3 0
-# (Its PNG cannot be compared with the RGB24 capture's: vimc's sensor writes changing text over
-# the middle of the bars. capture_unit_test checks that both byte orders convert alike.)
+# (Its PNG cannot be compared with the RGB24 capture's: the sensor's text includes a clock
+# since the stream started. capture_unit_test checks that both byte orders convert alike.)
 
 echo "== a size the camera adjusts"
 run aam-capture --camera 0 --width 320 --height 241 --count 3 --out /tmp/adjusted
