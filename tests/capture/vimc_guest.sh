@@ -135,7 +135,8 @@ check "the warning says YUYV became BGR888" logged "camera adjusted 318x240-YUYV
 check "2 RGB3 frames" manifest_ok /tmp/yuyv 2 RGB3 318 240
 
 echo "== the default configuration"
-run aam-capture --camera 0 --count 2 --out /tmp/default
+# 1920x1080 frames come slowly from the emulated machine's software pipeline: a longer --timeout.
+run aam-capture --camera 0 --count 2 --timeout 20000 --out /tmp/default
 check "capture exits 0" [ "$status" -eq 0 ]
 check "2 frames of libcamera's vimc default, 1920x1080 BGR888" manifest_ok /tmp/default 2 RGB3 1920 1080
 
