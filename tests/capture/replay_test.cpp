@@ -182,9 +182,9 @@ TEST_CASE("bad command lines and inputs fail clearly", "[capture][replay][errors
     TempDir dir;
     SECTION("unknown format")
     {
-        const RunResult r = runCapture({"--device", "/dev/video0", "--format", "rgb24", "--out", dir.path()});
+        const RunResult r = runCapture({"--device", "/dev/video0", "--format", "rgb48", "--out", dir.path()});
         CHECK(r.exitCode == 1);
-        CHECK_THAT(r.err, Catch::Contains("unknown format 'rgb24'"));
+        CHECK_THAT(r.err, Catch::Contains("unknown format 'rgb48'"));
     }
     SECTION("missing device")
     {

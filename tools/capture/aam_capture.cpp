@@ -112,7 +112,7 @@ Status parseFormat(const Options& options, std::uint32_t& fourcc)
         return Status::ok();
     const auto parsed = parseFormatName(options.format);
     if (!parsed)
-        return Status::error("unknown format '" + options.format + "' (use yuyv, mjpeg, grey or nv12)");
+        return Status::error("unknown format '" + options.format + "' (use yuyv, mjpeg, grey, nv12, yu12, yuv444, rgb24 or bgr24)");
     fourcc = *parsed;
     return Status::ok();
 }
@@ -212,7 +212,7 @@ int main(int argc, char** argv)
     app.add_option("--width", options.width, "Frame width")->check(CLI::Range(1u, kMaxDimension));
     app.add_option("--height", options.height, "Frame height")->check(CLI::Range(1u, kMaxDimension));
     app.add_option("--fps,--framerate", options.fps, "Frame rate")->check(CLI::Range(0.1, 1000.0));
-    app.add_option("-f,--format,--pixelformat", options.format, "yuyv, mjpeg, grey or nv12");
+    app.add_option("-f,--format,--pixelformat", options.format, "yuyv, mjpeg, grey, nv12, yu12, yuv444, rgb24 or bgr24");
     app.add_option("-n,--count,--frames", options.count, "Frames to save (0: until the source ends or Ctrl-C)");
     app.add_option("--every", options.every, "Save every K-th frame")->check(CLI::PositiveNumber);
     app.add_option("--record", options.record, "Also record every frame received, raw, to FILE");

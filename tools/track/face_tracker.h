@@ -24,7 +24,7 @@ struct TrackedFrame {
     fit::FitResult fit;
     fit::FittedParams params;  // c, the shape's pose: valid when fit.converged and asked for
     Pose pose;                 // likewise: where the rebuild sits in the frame, as the runtime places it
-    ChannelLight light;        // likewise: the light the face was seen in (lightOf)
+    ChannelLight light;        // likewise, when asked for: the light the face was seen in (lightOf)
     StartKind start = StartKind::Previous;  // the start of the fit that was kept
     bool reinitialised = false;              // the automatic start was needed
     double milliseconds = 0;                 // the whole step: pyramid, fits, parameters
@@ -39,6 +39,9 @@ public:
     // Whether track() computes c and the pose (a texture sample of the frame: about a third of a
     // tracked frame's work), which only the outputs that send parameters need. On by default.
     void setParamsNeeded(bool needed) { params_needed_ = needed; }
+    // Whether it measures the light the face is seen in (lightOf, about a tenth of a tracked
+    // frame), which only the avatar stream sends. On by default.
+    void setLightNeeded(bool needed) { light_needed_ = needed; }
     // Forget the previous frames: the next one starts from the automatic start.
     void reset()
     {
@@ -56,6 +59,7 @@ private:
     PoseAnchor anchor_;  // the mean shape's box centre (reference pixels)
     bool locked_ = false;
     bool params_needed_ = true;
+    bool light_needed_ = true;
     Shape previous_;
 };
 

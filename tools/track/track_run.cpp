@@ -278,6 +278,7 @@ int runTrack(const TrackArgs& a)
     if (!a.plot.empty())
         plot.emplace(a.plot, lost_residual);
     tracker.setParamsNeeded(osc || stream || params || sequence);
+    tracker.setLightNeeded(stream && a.stream_light && a.stream_settings.packet_version >= 2);
 
     Totals totals;
     OutputLosses losses;
