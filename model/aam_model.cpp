@@ -6,6 +6,8 @@
 #include "file_io.h"
 #include "frame_limits.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -94,6 +96,12 @@ public:
         for (const auto& tri : t)
             for (int v : tri)
                 value(std::int32_t(v));
+    }
+    void pairs(const std::string& name, const std::vector<std::pair<int, int>>& p)
+    {
+        header(name, kI32, p.size(), 2);
+        for (const auto& [a, b] : p)
+            value(std::int32_t(a)), value(std::int32_t(b));
     }
     void text(const std::string& name, const std::string& s)
     {
@@ -187,22 +195,35 @@ public:
     }
     Vec vector(const std::string& name, Eigen::Index size = -1) const { return matrix(name, size, 1).col(0); }
     double scalar(const std::string& name) const { return matrix(name, 1, 1)(0, 0); }
-    std::vector<Triangle> triangles(const std::string& name, int vertex_count) const
+    // An i32 record of `cols` columns whose values index one of `count` things (`what`).
+    std::vector<std::int32_t> indices(const std::string& name, std::uint64_t cols, int count, const char* what) const
     {
         const Record& r = get(name, kI32);
-        if (r.cols != 3)
-            failAt(path_, 0, "record '" + name + "' must have 3 columns");
-        std::vector<Triangle> t(r.rows);
-        for (std::size_t i = 0; i < r.rows; ++i)
-            for (int c = 0; c < 3; ++c) {
-                std::int32_t v;
-                std::memcpy(&v, r.data + 4 * (3 * i + std::size_t(c)), 4);
-                if (v < 0 || v >= vertex_count)
-                    failAt(path_, 0, "record '" + name + "' refers to vertex " + std::to_string(v) + " of " +
-                                         std::to_string(vertex_count));
-                t[i][std::size_t(c)] = v;
-            }
+        if (r.cols != cols)
+            failAt(path_, 0, "record '" + name + "' must have " + std::to_string(cols) + " columns");
+        std::vector<std::int32_t> values(std::size_t(r.rows * r.cols));
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            std::memcpy(&values[i], r.data + 4 * i, 4);
+            if (values[i] < 0 || values[i] >= count)
+                failAt(path_, 0, "record '" + name + "' refers to " + what + " " + std::to_string(values[i]) + " of " +
+                                     std::to_string(count));
+        }
+        return values;
+    }
+    std::vector<Triangle> triangles(const std::string& name, int vertex_count) const
+    {
+        const std::vector<std::int32_t> v = indices(name, 3, vertex_count, "vertex");
+        std::vector<Triangle> t(v.size() / 3);
+        for (std::size_t i = 0; i < t.size(); ++i)
+            t[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
         return t;
+    }
+    bool has(const std::string& name) const { return records_.count(name) > 0; }
+    // Whether any record's name starts with `prefix` (a section of the file).
+    bool hasSection(const std::string& prefix) const
+    {
+        auto it = records_.lower_bound(prefix);
+        return it != records_.end() && it->first.rfind(prefix, 0) == 0;
     }
     std::string text(const std::string& name) const
     {
@@ -298,7 +319,125 @@ LinearModel readLinear(const Reader& in, const std::string& prefix, Eigen::Index
     return m;
 }
 
+// The 3D shape section (docs/model.md): written only when the model has one, after every 2D
+// record, so that a 2D model's file is byte for byte what it was before 3D existed.
+void writeShape3d(Writer& w, const Shape3dModel& s)
+{
+    w.scalar("shape3d.version", Shape3dModel::kVersion);
+    w.matrix("shape3d.mean", s.mean);
+    w.matrix("shape3d.modes", s.modes);
+    w.vector("shape3d.mode_sd", s.mode_sd);
+    w.pairs("shape3d.mirror", s.mirror);
+    w.matrix("shape3d.reference_rotation", s.reference_rotation);
+    w.vector("shape3d.reference_offset", s.reference_offset);
+    Mat fit(1, 4);
+    fit << s.rms_px, s.rigid_rms_px, s.depth_condition, s.symmetric ? 1 : 0;
+    w.matrix("shape3d.fit", fit);
+    std::string names;
+    Mat sources(Eigen::Index(s.sources.size()), 2);
+    for (std::size_t i = 0; i < s.sources.size(); ++i) {
+        names += s.sources[i].name + "\n";
+        sources.row(Eigen::Index(i)) << s.sources[i].views, s.sources[i].rms_px;
+    }
+    w.text("shape3d.sources.names", names);
+    w.matrix("shape3d.sources.fit", sources);
+}
+
+std::string number(double v)
+{
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+std::vector<std::pair<int, int>> readMirror(const Reader& in, int n)
+{
+    const std::vector<std::int32_t> v = in.indices("shape3d.mirror", 2, n, "point");
+    if (v.size() != 2 * std::size_t(n))
+        in.invalid("record 'shape3d.mirror' has " + std::to_string(v.size() / 2) + " pairs for " + std::to_string(n) +
+                   " points");
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < n; ++i) {
+        const int self = v[2 * std::size_t(i)], partner = v[2 * std::size_t(i) + 1];
+        // Every point once, in order, and its partner's partner itself: a swap of the numbering.
+        if (self != i || v[2 * std::size_t(partner) + 1] != i)
+            in.invalid("record 'shape3d.mirror' is not a left-right swap of the points (at point " + std::to_string(i) +
+                       ")");
+        pairs.emplace_back(self, partner);
+    }
+    return pairs;
+}
+
+std::vector<Shape3dSource> readSources(const Reader& in)
+{
+    std::istringstream names(in.text("shape3d.sources.names"));
+    std::vector<Shape3dSource> sources;
+    for (std::string name; std::getline(names, name);)
+        sources.push_back({name, 0, 0});
+    if (sources.empty())
+        in.invalid("the 3D shape section names no views it came from ('shape3d.sources.names')");
+    const Mat fit = in.matrix("shape3d.sources.fit", Eigen::Index(sources.size()), 2);
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+        const double views = fit(Eigen::Index(i), 0), rms = fit(Eigen::Index(i), 1);
+        if (!(views >= 1 && views <= 1e9 && views == std::floor(views)) || !(rms >= 0))
+            in.invalid("record 'shape3d.sources.fit' holds an implausible view count or error");
+        sources[i].views = int(views);
+        sources[i].rms_px = rms;
+    }
+    return sources;
+}
+
+// An empty Shape3dModel when the file has no 3D section; otherwise every record of it, checked.
+Shape3dModel readShape3d(const Reader& in, int n)
+{
+    Shape3dModel s;
+    if (!in.hasSection("shape3d."))
+        return s;
+    if (!in.has("shape3d.version"))
+        in.invalid("the 3D shape section has no 'shape3d.version' record");
+    const double version = in.scalar("shape3d.version");
+    if (version != Shape3dModel::kVersion)
+        in.invalid("the 3D shape section is version " + number(version) + "; this build reads version " +
+                   std::to_string(Shape3dModel::kVersion));
+    s.mean = in.matrix("shape3d.mean", 3, n);
+    s.modes = in.matrix("shape3d.modes", 3 * Eigen::Index(n));
+    s.mode_sd = in.vector("shape3d.mode_sd", s.modes.cols());
+    if ((s.mode_sd.array() < 0).any())
+        in.invalid("record 'shape3d.mode_sd' holds a negative sd");
+    s.mirror = readMirror(in, n);
+    s.reference_rotation = in.matrix("shape3d.reference_rotation", 3, 3);
+    const Eigen::Matrix3d& r = s.reference_rotation;
+    if (!((r * r.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0))
+        in.invalid("record 'shape3d.reference_rotation' is not a rotation");
+    s.reference_offset = in.vector("shape3d.reference_offset", 2);
+    const Mat fit = in.matrix("shape3d.fit", 1, 4);
+    if (!(fit(0, 0) >= 0 && fit(0, 1) >= 0 && fit(0, 2) >= 0 && fit(0, 2) <= 1 && (fit(0, 3) == 0 || fit(0, 3) == 1)))
+        in.invalid("record 'shape3d.fit' holds an implausible error, condition or flag");
+    s.rms_px = fit(0, 0);
+    s.rigid_rms_px = fit(0, 1);
+    s.depth_condition = fit(0, 2);
+    s.symmetric = fit(0, 3) == 1;
+    s.sources = readSources(in);
+    return s;
+}
+
 }  // namespace
+
+double Shape3dModel::depthOverWidth() const
+{
+    if (empty())
+        return 0;
+    const double width = mean.row(0).maxCoeff() - mean.row(0).minCoeff();
+    return width > 0 ? (mean.row(2).maxCoeff() - mean.row(2).minCoeff()) / width : 0;
+}
+
+int Shape3dModel::viewCount() const
+{
+    int views = 0;
+    for (const Shape3dSource& s : sources)
+        views += s.views;
+    return views;
+}
 
 void saveModel(const std::string& path, const AamModel& model)
 {
@@ -331,6 +470,8 @@ void saveModel(const std::string& path, const AamModel& model)
     w.matrix("training.c", stackParams(model.training_params, model.appearanceModes()));
     w.text("expressions.names", joinNames(model.expressions));
     w.matrix("expressions.c", stackParams(model.expressions, model.appearanceModes()));
+    if (!model.shape3d.empty())
+        writeShape3d(w, model.shape3d);
     std::memcpy(w.bytes.data() + count_at, &w.records, 4);
     std::uint32_t crc = aamrt::crc32(w.bytes.data(), w.bytes.size());
     w.value(crc);
@@ -396,6 +537,7 @@ AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& p
     m.beta = in.scalar("beta");
     m.training_params = unstackParams(in, "training", m.appearanceModes());
     m.expressions = unstackParams(in, "expressions", m.appearanceModes());
+    m.shape3d = readShape3d(in, n);
     return m;
 }
 

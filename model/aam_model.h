@@ -9,6 +9,7 @@
 #pragma once
 
 #include "landmarks.h"
+#include "shape3d_model.h"
 
 #include <Eigen/Core>
 #include <array>
@@ -75,6 +76,7 @@ struct AamModel {
     double alpha = 1.0, beta = 0.0;
     std::vector<NamedParams> training_params;  // c of every training photo, by file stem
     std::vector<NamedParams> expressions;      // named c vectors (aam expression add)
+    Shape3dModel shape3d;                      // the 3D shape (aam train --3d); empty without
 
     int pointCount() const { return int(frame.mean_shape.size() / 2); }
     int sampleCount() const { return int(frame.samples.size()); }

@@ -134,14 +134,16 @@ cv::Mat referenceImage(const AamModel& model, const Vec& texture_normalised, dou
     return image;
 }
 
-cv::Mat warpReferenceToShape(const AamModel& model, const cv::Mat& reference, const Shape& shape, cv::Mat& out)
+void warpReferenceTriangles(const AamModel& model, const cv::Mat& reference, const Shape& shape,
+                            const std::vector<int>& order, cv::Mat& out, cv::Mat& mask)
 {
     const ReferenceFrame& f = model.frame;
     const int channels = reference.channels();
     CV_Assert(out.depth() == CV_8U && out.channels() == channels);
-    cv::Mat mask(out.rows, out.cols, CV_8UC1, cv::Scalar(0));
+    CV_Assert(mask.type() == CV_8UC1 && mask.size() == out.size());
     double value[3];
-    for (const Triangle& t : f.triangles) {
+    for (int index : order) {
+        const Triangle& t = f.triangles[std::size_t(index)];
         const double rx[3] = {f.mean_shape[2 * t[0]], f.mean_shape[2 * t[1]], f.mean_shape[2 * t[2]]};
         const double ry[3] = {f.mean_shape[2 * t[0] + 1], f.mean_shape[2 * t[1] + 1], f.mean_shape[2 * t[2] + 1]};
         rasterTriangle(shape[2 * t[0]], shape[2 * t[0] + 1], shape[2 * t[1]], shape[2 * t[1] + 1], shape[2 * t[2]],
@@ -155,6 +157,15 @@ cv::Mat warpReferenceToShape(const AamModel& model, const cv::Mat& reference, co
                            mask.at<std::uint8_t>(y, x) = 255;
                        });
     }
+}
+
+cv::Mat warpReferenceToShape(const AamModel& model, const cv::Mat& reference, const Shape& shape, cv::Mat& out)
+{
+    cv::Mat mask(out.rows, out.cols, CV_8UC1, cv::Scalar(0));
+    std::vector<int> every(model.frame.triangles.size());
+    for (std::size_t i = 0; i < every.size(); ++i)
+        every[i] = int(i);
+    warpReferenceTriangles(model, reference, shape, every, out, mask);
     return mask;
 }
 

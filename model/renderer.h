@@ -65,4 +65,10 @@ cv::Mat renderFloat(const AamModel& model, const Vec& c, const Pose& pose, int w
 // covered pixels; returns the coverage mask (CV_8UC1, 255 where drawn).
 cv::Mat warpReferenceToShape(const AamModel& model, const cv::Mat& reference, const Shape& shape, cv::Mat& out);
 
+// The same warp for the mesh triangles `order` lists (indices into frame.triangles), drawn in
+// that order: where two overlap (a turned 3D shape), the later one is seen. Writes into `mask`
+// (CV_8UC1, out's size) 255 where drawn.
+void warpReferenceTriangles(const AamModel& model, const cv::Mat& reference, const Shape& shape,
+                            const std::vector<int>& order, cv::Mat& out, cv::Mat& mask);
+
 }  // namespace aam

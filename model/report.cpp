@@ -2,6 +2,7 @@
 
 #include "aamrt/avatar_stream.h"
 
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -82,6 +83,62 @@ std::string hex8(std::uint32_t value)
     return text;
 }
 
+// Below this the views barely turn and do not pin the depth (docs/pose3d.md: cap12_edit).
+constexpr double kLooseDepthCondition = 0.05;
+
+nlohmann::json shape3dJson(const Shape3dModel& s)
+{
+    if (s.empty())
+        return nullptr;
+    nlohmann::json sources = nlohmann::json::array();
+    for (const Shape3dSource& source : s.sources)
+        sources.push_back({{"name", source.name}, {"views", source.views}, {"reprojection_px", source.rms_px}});
+    return {{"version", Shape3dModel::kVersion},
+            {"points", s.pointCount()},
+            {"depth_over_width", s.depthOverWidth()},
+            {"modes", s.modeCount()},
+            {"mode_sd_px", toList(s.mode_sd)},  // of unit-norm modes' weights
+            {"reprojection_px", s.rms_px},
+            {"rigid_reprojection_px", s.rigid_rms_px},
+            {"depth_condition", s.depth_condition},
+            {"symmetric", s.symmetric},
+            {"views", s.viewCount()},
+            {"sources", sources}};
+}
+
+std::string shape3dSummary(const Shape3dModel& s)
+{
+    if (s.empty())
+        return "";
+    std::ostringstream out;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "  3D shape (section version %d): depth %.2f of the width, %d non-rigid modes",
+                  Shape3dModel::kVersion, s.depthOverWidth(), s.modeCount());
+    out << buf;
+    // A mode has unit norm over all the points: its sd over sqrt(n) is how far 1 sd moves a point.
+    if (s.modeCount() > 0) {
+        out << " (1 sd moves a point";
+        for (Eigen::Index k = 0; k < s.mode_sd.size(); ++k) {
+            std::snprintf(buf, sizeof buf, " %.2f", s.mode_sd[k] / std::sqrt(double(s.pointCount())));
+            out << buf;
+        }
+        out << " px rms)";
+    }
+    out << ", mean " << (s.symmetric ? "held left-right symmetric" : "not symmetric (the views did not take it)")
+        << "\n";
+    std::snprintf(buf, sizeof buf, "    reprojection %.2f px (rigid %.2f px; reference-frame pixels), depth condition %.3f%s\n",
+                  s.rms_px, s.rigid_rms_px, s.depth_condition,
+                  s.depth_condition < kLooseDepthCondition ? " (little turn in the views: the depth is loose)" : "");
+    out << buf << "    from " << s.viewCount() << " views:";
+    for (std::size_t i = 0; i < s.sources.size(); ++i) {
+        // The name apart: a landmark file's path may be longer than the buffer.
+        std::snprintf(buf, sizeof buf, " (%d, %.2f px)", s.sources[i].views, s.sources[i].rms_px);
+        out << (i ? ", " : " ") << s.sources[i].name << buf;
+    }
+    out << "\n";
+    return out.str();
+}
+
 nlohmann::json modelSummaryJson(const AamModel& model)
 {
     return {{"format_version", AamModel::kFormatVersion},
@@ -107,7 +164,8 @@ nlohmann::json modelSummaryJson(const AamModel& model)
                  for (const auto& e : model.expressions)
                      names.push_back(e.name);
                  return names;
-             }()}};
+             }()},
+            {"shape3d", shape3dJson(model.shape3d)}};
 }
 
 std::string modelSummary(const AamModel& model)
@@ -134,6 +192,7 @@ std::string modelSummary(const AamModel& model)
     for (Eigen::Index k = 0; k < sd.size(); ++k)
         out << " " << sd[k];
     out << "\n";
+    out << (model.shape3d.empty() ? "  no 3D shape (aam train --3d)\n" : shape3dSummary(model.shape3d));
     return out.str();
 }
 

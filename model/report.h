@@ -26,6 +26,11 @@ std::string hex8(std::uint32_t value);
 nlohmann::json modelSummaryJson(const AamModel& model);
 std::string modelSummary(const AamModel& model);
 
+// The 3D shape's lines of the summary (depth, modes, reprojection, the views it came from);
+// the JSON object, null without a 3D shape.
+std::string shape3dSummary(const Shape3dModel& shape);
+nlohmann::json shape3dJson(const Shape3dModel& shape);
+
 // Cumulative variance share after each mode of `all_variances` (1.0 at the end).
 Vec cumulativeShare(const Vec& all_variances);
 

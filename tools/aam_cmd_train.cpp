@@ -1,11 +1,14 @@
-// aam train DIR... -o MODEL [--report FILE.json] [--sheets DIR] [options]
+// aam train DIR... -o MODEL [--report FILE.json] [--sheets DIR] [--3d [--3d-from LANDMARKS.txt]...]
+// [options]
 #include "commands.h"
 
 #include "dataset.h"
 #include "error.h"
 #include "file_io.h"
+#include "model3d.h"
 #include "report.h"
 #include "sheets.h"
+#include "sheets3d.h"
 #include "trainer.h"
 
 #include <filesystem>
@@ -18,6 +21,9 @@ struct TrainArgs {
     std::string output, report_path, sheets_dir, sampling = "dense";
     aam::TrainOptions options;
     bool quiet = false;
+    bool with_3d = false;
+    std::vector<std::string> tracked_3d;  // aam-track --landmarks-out files
+    int modes_3d = 3;
 };
 
 aam::Sampling parseSampling(const std::string& text, int& rounds)
@@ -63,6 +69,29 @@ void checkOutputs(const TrainArgs& args)
     }
 }
 
+// The 3D shape from the training photos' marks and the tracked videos' points together
+// (docs/pose3d.md).
+aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
+                            const std::vector<aam::AnnotatedImage>& images)
+{
+    std::vector<aam::pose3d::ViewSource> sources{{"training photos", {}}};
+    for (const auto& image : images)
+        sources[0].views.push_back(image.points);
+    for (const std::string& path : args.tracked_3d)
+        sources.push_back(aam::pose3d::trackedSource(path, model.pointCount()));
+    if (!args.quiet) {
+        std::size_t views = 0;
+        for (const auto& s : sources)
+            views += s.views.size();
+        std::cerr << "  3D shape from " << views << " views...\n";
+    }
+    aam::pose3d::RecoveryOptions options;
+    options.modes = args.modes_3d;
+    aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(model, sources, options);
+    std::cout << aam::shape3dSummary(shape);
+    return shape;
+}
+
 int runTrain(const TrainArgs& args)
 {
     checkOutputs(args);
@@ -90,6 +119,8 @@ int runTrain(const TrainArgs& args)
     };
     aam::TrainReport report;
     aam::AamModel model = aam::train(images, options, report, progress);
+    if (args.with_3d)
+        model.shape3d = shape3dOf(args, model, images);
     aam::saveModel(args.output, model);
     std::cout << aam::reportTable(model, report);
     std::cout << "model written to " << args.output << "\n";
@@ -102,6 +133,12 @@ int runTrain(const TrainArgs& args)
             std::cerr << "  drawing mode sheets...\n";
         for (const auto& path : aam::writeSheets(model, args.sheets_dir))
             std::cout << "picture written to " << path << "\n";
+        if (!model.shape3d.empty()) {
+            if (!args.quiet)
+                std::cerr << "  drawing the 3D shape and the turntable...\n";
+            for (const auto& path : aam::pose3d::writeShape3dSheets(model, args.sheets_dir))
+                std::cout << "picture written to " << path << "\n";
+        }
     }
     return 0;
 }
@@ -130,6 +167,16 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
     app.add_option("--photometric-tolerance", args->options.photometric_tolerance,
                    "stop normalising when the mean texture changes less than this (RMS)")
         ->capture_default_str();
+    auto* with_3d = app.add_flag("--3d", args->with_3d,
+                                 "store a 3D shape of the face, recovered from the training photos' marks (docs/pose3d.md)");
+    app.add_option("--3d-from", args->tracked_3d,
+                   "add the tracked frames of a video as views of the 3D shape (aam-track --landmarks-out; repeatable)")
+        ->check(CLI::ExistingFile)
+        ->needs(with_3d);
+    app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
+        ->check(CLI::Range(0, 12))
+        ->capture_default_str()
+        ->needs(with_3d);
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runTrain(*args); };
 };

@@ -4,6 +4,7 @@
 #include "aamrt/crc32.h"
 #include "error.h"
 #include "file_io.h"
+#include "model_bytes.h"
 #include "renderer.h"
 #include "test_support.h"
 
@@ -15,72 +16,10 @@
 #include <stdexcept>
 
 using namespace aam;
+using aam::test::ModelBytes;
 using aam::test::TempDir;
 
 namespace {
-
-// A saved model's bytes with the position of every record's header, for editing in place.
-class ModelBytes {
-public:
-    explicit ModelBytes(std::vector<std::uint8_t> bytes) : bytes_(std::move(bytes))
-    {
-        std::size_t at = 16;
-        std::uint32_t count = get<std::uint32_t>(12);
-        for (std::uint32_t i = 0; i < count; ++i) {
-            const auto name_len = get<std::uint32_t>(at);
-            const std::string name(reinterpret_cast<const char*>(&bytes_[at + 4]), name_len);
-            Header h{at + 4 + name_len};
-            records_[name] = h;
-            const std::uint32_t kind = get<std::uint32_t>(h.kind_at);
-            const std::uint64_t element = kind == 1 ? 8 : kind == 2 ? 4 : 1;
-            at = h.kind_at + 20 + std::size_t(rows(name) * cols(name) * element);
-        }
-    }
-    std::uint64_t rows(const std::string& name) const { return get<std::uint64_t>(header(name).kind_at + 4); }
-    std::uint64_t cols(const std::string& name) const { return get<std::uint64_t>(header(name).kind_at + 12); }
-    void setRows(const std::string& name, std::uint64_t v) { set(header(name).kind_at + 4, v); }
-    void setCols(const std::string& name, std::uint64_t v) { set(header(name).kind_at + 12, v); }
-    // The k-th double of an f64 record.
-    void setValue(const std::string& name, std::size_t k, double v) { set(header(name).kind_at + 20 + 8 * k, v); }
-    double value(const std::string& name, std::size_t k) const { return get<double>(header(name).kind_at + 20 + 8 * k); }
-
-    // The bytes with the trailing CRC-32 recomputed.
-    std::vector<std::uint8_t> withCrc() const
-    {
-        std::vector<std::uint8_t> out = bytes_;
-        const std::uint32_t crc = aamrt::crc32(out.data(), out.size() - 4);
-        std::memcpy(out.data() + out.size() - 4, &crc, 4);
-        return out;
-    }
-
-private:
-    struct Header {
-        std::size_t kind_at;
-    };
-    const Header& header(const std::string& name) const { return records_.at(name); }
-    void inside(std::size_t at, std::size_t n) const
-    {
-        if (at + n > bytes_.size())
-            throw std::out_of_range("edit past the end of the model file");
-    }
-    template <class T>
-    T get(std::size_t at) const
-    {
-        inside(at, sizeof(T));
-        T v;
-        std::memcpy(&v, bytes_.data() + at, sizeof v);
-        return v;
-    }
-    template <class T>
-    void set(std::size_t at, T v)
-    {
-        inside(at, sizeof(T));
-        std::memcpy(bytes_.data() + at, &v, sizeof v);
-    }
-
-    std::vector<std::uint8_t> bytes_;
-    std::map<std::string, Header> records_;
-};
 
 // A small real model of the bundled training photos (58 samples, quick to train), saved.
 const std::vector<std::uint8_t>& smallModelFile()

@@ -1,0 +1,52 @@
+// The person's 3D shape as a model file keeps it (aam train --3d; docs/pose3d.md): the mean 3D
+// shape and its non-rigid modes in the face's own frame, the left-right point pairs, how the
+// 2D model's mean shape is posed against it, and where it came from. Recovered by aam_pose3d
+// (model/pose3d/); here only what the file holds, so that the loader needs no 3D code.
+//
+// Units are the reference frame's pixels: the mean projected with scale 1 at the reference
+// rotation, plus the reference offset, lies on the 2D mean shape (frame.mean_shape).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace aam {
+
+// One set of views the 3D shape was recovered from: the training photos' marks or a tracked
+// video's points (aam-track --landmarks-out).
+struct Shape3dSource {
+    std::string name;    // "training photos" or the landmark file's name
+    int views = 0;
+    double rms_px = 0;   // its views' reprojection error, reference-frame pixels
+};
+
+struct Shape3dModel {
+    // The 3D section's own layout version (the file's format version is unchanged: readers
+    // skip records they do not ask for, so a 2D-only reader loads a file with 3D).
+    static constexpr int kVersion = 1;
+
+    Eigen::Matrix3Xd mean;   // 3 x n; x to the image's right, y down, z away from the camera at yaw 0
+    Eigen::MatrixXd modes;   // 3n x K; column k = mode k, point j's x, y, z at rows 3j..3j+2; unit norm
+    Eigen::VectorXd mode_sd; // K: sd of each mode's weight over the views, reference-frame pixels
+    std::vector<std::pair<int, int>> mirror;  // (i, partner of i) for every point, in order
+    // Face frame -> reference frame: the 2D mean shape is about
+    // (reference_rotation * mean).topRows(2) + reference_offset.
+    Eigen::Matrix3d reference_rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector2d reference_offset = Eigen::Vector2d::Zero();
+    double rms_px = 0;          // reprojection over every view, reference-frame pixels
+    double rigid_rms_px = 0;    // with the rigid shape alone
+    double depth_condition = 0; // singular value 3 over 1 of the views: small = little turn, depth loose
+    bool symmetric = false;     // whether the mean was held left-right symmetric
+    std::vector<Shape3dSource> sources;
+
+    bool empty() const { return mean.cols() == 0; }
+    int pointCount() const { return int(mean.cols()); }
+    int modeCount() const { return int(modes.cols()); }
+    // Depth (z range) over width (x range) of the mean: a real face is about 0.7-0.8.
+    double depthOverWidth() const;
+    int viewCount() const;
+};
+
+}  // namespace aam
