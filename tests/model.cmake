@@ -37,7 +37,7 @@ if(AAM_BUILD_DESKTOP AND TARGET aam_pose3d)
                              AAM_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/model/fixtures")
 endif()
 if(AAM_BUILD_DESKTOP AND TARGET aam-track)
-  add_test(NAME "aam shape3d: a 3D shape and head pose from a tracked clip, broken landmark files refused"
+  add_test(NAME "aam shape3d and aam train --3d: a 3D shape and head pose from a tracked clip, kept in the model and drawn, broken landmark files refused"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/model/shape3d_cli_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
                    ${AAM_DATA_DIR})
 endif()

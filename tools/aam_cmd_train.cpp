@@ -69,16 +69,22 @@ void checkOutputs(const TrainArgs& args)
     }
 }
 
-// The 3D shape from the training photos' marks and the tracked videos' points together
-// (docs/pose3d.md).
-aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
-                            const std::vector<aam::AnnotatedImage>& images)
+// The 3D shape's views (docs/pose3d.md): the training photos' marks and the tracked videos'
+// points, read and checked before the training, so that a file that cannot be views is refused
+// at once.
+std::vector<aam::pose3d::ViewSource> viewsFor3d(const TrainArgs& args, const std::vector<aam::AnnotatedImage>& images)
 {
     std::vector<aam::pose3d::ViewSource> sources{{"training photos", {}}};
     for (const auto& image : images)
         sources[0].views.push_back(image.points);
     for (const std::string& path : args.tracked_3d)
-        sources.push_back(aam::pose3d::trackedSource(path, model.pointCount()));
+        sources.push_back(aam::pose3d::trackedSource(path, aam::pointCount(images.at(0).points)));
+    return sources;
+}
+
+aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
+                            const std::vector<aam::pose3d::ViewSource>& sources)
+{
     if (!args.quiet) {
         std::size_t views = 0;
         for (const auto& s : sources)
@@ -98,6 +104,8 @@ int runTrain(const TrainArgs& args)
     aam::TrainOptions options = args.options;
     options.sampling = parseSampling(args.sampling, options.subdivisions);
     auto images = aam::readDataset(args.folders, args.quiet);
+    const std::vector<aam::pose3d::ViewSource> views_3d = args.with_3d ? viewsFor3d(args, images)
+                                                                       : std::vector<aam::pose3d::ViewSource>{};
     if (!args.quiet)
         std::cerr << "training on " << images.size() << " annotated photos\n";
     int last_percent = -1;
@@ -120,7 +128,7 @@ int runTrain(const TrainArgs& args)
     aam::TrainReport report;
     aam::AamModel model = aam::train(images, options, report, progress);
     if (args.with_3d)
-        model.shape3d = shape3dOf(args, model, images);
+        model.shape3d = shape3dOf(args, model, views_3d);
     aam::saveModel(args.output, model);
     std::cout << aam::reportTable(model, report);
     std::cout << "model written to " << args.output << "\n";
@@ -172,6 +180,7 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
     app.add_option("--3d-from", args->tracked_3d,
                    "add the tracked frames of a video as views of the 3D shape (aam-track --landmarks-out; repeatable)")
         ->check(CLI::ExistingFile)
+        ->allow_extra_args(false)  // one file an occurrence: a folder after it stays a folder to train on
         ->needs(with_3d);
     app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
         ->check(CLI::Range(0, 12))

@@ -2,7 +2,10 @@
 # aam shape3d as a user runs it: the franck clip tracked by its man's model (aam-track
 # --landmarks-out), the tracked points made into a 3D shape with the head's angles, a plot and a
 # report; the held-out marked frames reached by its projections, mirrored ones turning the other
-# way; broken landmark files refused naming the file and the line.
+# way; broken landmark files refused naming the file and the line. Then aam train --3d with the
+# training photos' marks and the tracked clip as views: the 3D shape kept in the model, shown by
+# aam inspect, drawn by --sheets (front, side, above; a turntable as PNG and Y4M), the model still
+# exported; --3d-from files that cannot be views refused naming them, no model written.
 # Usage: shape3d_cli_test.sh AAM AAM_TRACK DATA_DIR
 set -euo pipefail
 aam=$1
@@ -47,4 +50,52 @@ for bad in bad-number:2 bad-count:2 empty:0; do
   [ ! -e "$tmp/$file.json" ] || fail "a report was written for $file.txt"
 done
 grep -q "bad-number.txt:3:" "$tmp/bad-number.err" || fail "the line is not named: $(cat "$tmp/bad-number.err")"
+
+# aam train --3d --3d-from: 20 photos and the 74 tracked frames.
+"$aam" train "$data/video/franck/train" --color --mesh "$data/video/franck/triangles.txt" --3d --3d-from "$tmp/points.txt" \
+  --sheets "$tmp/sheets" -o "$tmp/franck3d.aam" >"$tmp/train3d.txt" 2>"$tmp/train3d.err" ||
+  { cat "$tmp/train3d.err" >&2; fail "aam train --3d failed"; }
+grep -q "3D shape from 94 views" "$tmp/train3d.err" || fail "no progress line for the 3D shape: $(cat "$tmp/train3d.err")"
+"$aam" inspect "$tmp/franck3d.aam" >"$tmp/inspect3d.txt"
+cat "$tmp/inspect3d.txt"
+grep -q "3D shape (section version 1): depth" "$tmp/inspect3d.txt" || fail "aam inspect does not show the 3D shape"
+grep -qF "from 94 views: training photos (20, " "$tmp/inspect3d.txt" || fail "aam inspect does not name the photos as views"
+grep -qF "$tmp/points.txt (74, " "$tmp/inspect3d.txt" || fail "aam inspect does not name the tracked file as views"
+"$aam" inspect "$tmp/franck.aam" | grep -q "no 3D shape" || fail "aam inspect of a 2D model does not say it has no 3D shape"
+"$aam" inspect --json "$tmp/franck3d.aam" >"$tmp/inspect3d.json"
+python3 - "$tmp/inspect3d.json" <<'PY' || fail "aam inspect --json's 3D shape is not what it says"
+import json, sys
+s = json.load(open(sys.argv[1]))["shape3d"]
+assert s["views"] == 94 and [x["views"] for x in s["sources"]] == [20, 74], s
+assert s["points"] == 68 and s["modes"] == 3 and len(s["mode_sd_px"]) == 3, s
+assert 0.3 < s["depth_over_width"] < 2.0, s["depth_over_width"]
+assert s["reprojection_px"] < 2.0 and s["rigid_reprojection_px"] > s["reprojection_px"], s
+PY
+for png in shape3d turntable; do
+  head -c 8 "$tmp/sheets/$png.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "$png.png is not a PNG"
+done
+python3 - "$tmp/sheets/turntable.y4m" <<'PY' || fail "turntable.y4m is not a 48-frame 200x200 Y4M"
+import sys
+data = open(sys.argv[1], "rb").read()
+header, _, rest = data.partition(b"\n")
+assert header.startswith(b"YUV4MPEG2 W200 H200 F24:1"), header
+frame = 6 + 200 * 200 * 3 // 2
+assert len(rest) == 48 * frame and all(rest[k * frame:k * frame + 6] == b"FRAME\n" for k in range(48))
+PY
+"$aam" export "$tmp/franck3d.aam" -o "$tmp/franck3d.aamq" >/dev/null || fail "a model with a 3D shape does not export"
+
+# --3d-from files that cannot be views: named, and no model written.
+printf '0 1 0.2 1 2 3 4 5 6 7 8\n' >"$tmp/four-points.txt"
+for bad in bad-number:"bad-number.txt:3:" four-points:"four-points.txt: has 4 points a frame, the model 68"; do
+  file=${bad%%:*}
+  if "$aam" train "$data/video/franck/train" --3d --3d-from "$tmp/$file.txt" -o "$tmp/$file.aam" -q >/dev/null 2>"$tmp/$file.err"; then
+    fail "--3d-from $file.txt was taken"
+  fi
+  grep -qF "${bad#*:}" "$tmp/$file.err" || fail "the message does not say '${bad#*:}': $(cat "$tmp/$file.err")"
+  [ ! -e "$tmp/$file.aam" ] || fail "a model was written with --3d-from $file.txt"
+done
+if "$aam" train "$data/video/franck/train" --3d-from "$tmp/points.txt" -o "$tmp/no3d.aam" -q >/dev/null 2>"$tmp/no3d.err"; then
+  fail "--3d-from without --3d was taken"
+fi
+grep -q -- "--3d" "$tmp/no3d.err" || fail "the message does not name --3d: $(cat "$tmp/no3d.err")"
 echo "ok"
