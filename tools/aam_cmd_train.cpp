@@ -83,7 +83,7 @@ std::vector<aam::pose3d::ViewSource> viewsFor3d(const TrainArgs& args, const std
 }
 
 aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
-                            const std::vector<aam::pose3d::ViewSource>& sources)
+                            const std::vector<aam::pose3d::ViewSource>& sources, const aam::Progress& progress)
 {
     if (!args.quiet) {
         std::size_t views = 0;
@@ -93,6 +93,7 @@ aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
     }
     aam::pose3d::RecoveryOptions options;
     options.modes = args.modes_3d;
+    options.progress = progress;
     aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(model, sources, options);
     std::cout << aam::shape3dSummary(shape);
     return shape;
@@ -128,7 +129,7 @@ int runTrain(const TrainArgs& args)
     aam::TrainReport report;
     aam::AamModel model = aam::train(images, options, report, progress);
     if (args.with_3d)
-        model.shape3d = shape3dOf(args, model, views_3d);
+        model.shape3d = shape3dOf(args, model, views_3d, progress);
     aam::saveModel(args.output, model);
     std::cout << aam::reportTable(model, report);
     std::cout << "model written to " << args.output << "\n";

@@ -197,6 +197,8 @@ void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vect
         }
         for (int f = 0; f < F; ++f)
             solveView(shape, centred[std::size_t(f)], options.weight_prior, views[std::size_t(f)], 2);
+        if (options.progress)
+            options.progress(symmetric ? "3D shape, symmetric mean" : "3D shape", round + 1, options.rounds);
     }
 }
 

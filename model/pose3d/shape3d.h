@@ -10,6 +10,7 @@
 #include "landmarks.h"
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,6 +49,9 @@ struct RecoveryOptions {
     int modes = 3;             // non-rigid modes
     int rounds = 30;           // alternations
     double weight_prior = 0.01; // ridge on the weights, against the data (a unit mode moves a frame by its scale)
+    // Called after every alternation (thousands of views take tens of seconds): the stage, the
+    // rounds done and in all.
+    std::function<void(const std::string& stage, int done, int total)> progress;
 };
 
 struct Recovery {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # libFuzzer (clang, with AddressSanitizer and UndefinedBehaviorSanitizer) on the trainer's
 # parsers of untrusted files: landmark files (.pts, .asf), mesh files and float model files.
-# Seeds are the bundled real files and a small real model; each target runs for a bounded time.
+# Seeds are the bundled real files and two small real models (one with a 3D shape); each target runs
+# for a bounded time.
 # The targets come from the fuzz stages' shared build (tests/fuzz/build.sh); the two run at the
 # same time, one a core, each for its own time.
 set -euo pipefail
@@ -17,6 +18,10 @@ cp "$root"/data/cootes/train/107_0764.pts "$root"/data/imm-frontal/01_01.asf "$r
 # A small real model (no subdivision: 58 samples, few modes) keeps inputs short enough to mutate.
 "$root/build/tools/aam" train "$root/data/cootes/train" -o "$work/seeds-model/small.aam" -q \
   --sampling subdivide:0 --shape-modes 3 --texture-modes 3 --appearance-modes 3 >/dev/null
+# And one with the 3D shape section (aam train --3d: franck's marked frames, 68 points, 2 modes).
+"$root/build/tools/aam" train "$root/data/video/franck/train" -o "$work/seeds-model/small3d.aam" -q \
+  --mesh "$root/data/video/franck/triangles.txt" --sampling subdivide:0 --face-width 60 --shape-modes 3 \
+  --texture-modes 3 --appearance-modes 3 --3d --3d-modes 2 >/dev/null
 
 run() {
   local target=$1 corpus=$2
