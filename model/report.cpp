@@ -126,8 +126,9 @@ std::string shape3dSummary(const Shape3dModel& s)
     }
     out << ", mean " << (s.symmetric ? "held left-right symmetric" : "not symmetric (the views did not take it)")
         << "\n";
-    std::snprintf(buf, sizeof buf, "    reprojection %.2f px (rigid %.2f px; reference-frame pixels), depth condition %.3f%s\n",
-                  s.rms_px, s.rigid_rms_px, s.depth_condition,
+    std::snprintf(buf, sizeof buf,
+                  "    reprojection %.2f px (rigid %.2f px; reference-frame pixels), depth condition %.3f%s\n", s.rms_px,
+                  s.rigid_rms_px, s.depth_condition,
                   s.depth_condition < kLooseDepthCondition ? " (little turn in the views: the depth is loose)" : "");
     out << buf << "    from " << s.viewCount() << " views:";
     for (std::size_t i = 0; i < s.sources.size(); ++i) {

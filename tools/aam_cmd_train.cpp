@@ -177,7 +177,7 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
                    "stop normalising when the mean texture changes less than this (RMS)")
         ->capture_default_str();
     auto* with_3d = app.add_flag("--3d", args->with_3d,
-                                 "store a 3D shape of the face, recovered from the training photos' marks (docs/pose3d.md)");
+                                 "store a 3D shape of the face, from the training photos' marks (docs/pose3d.md)");
     app.add_option("--3d-from", args->tracked_3d,
                    "add the tracked frames of a video as views of the 3D shape (aam-track --landmarks-out; repeatable)")
         ->check(CLI::ExistingFile)

@@ -63,25 +63,22 @@ std::vector<int> visibleFarToNear(const AamModel& model, const Shape& projected,
             order.push_back(int(i));
     }
     culled = int(triangles.size() - order.size());
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return mean_depth[std::size_t(a)] > mean_depth[std::size_t(b)]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return mean_depth[std::size_t(a)] > mean_depth[std::size_t(b)]; });
     return order;
 }
 
 cv::Mat avatarFrom(const AamModel& model, const cv::Mat& reference, double yaw, int width, int height, Shape* points,
                    int* culled)
 {
-    const PosedShape posed = turnedMean(shapeOfModel(model), yaw);
-    // A wider margin than a still face's: a turned head's box moves about the frontal one's.
-    const Shape placed = placeShape(model, posed.points, defaultPose(model, width, height, 0.12));
-    int faced_away = 0;
-    const std::vector<int> order = visibleFarToNear(model, placed, posed.depth, faced_away);
+    const AvatarGeometry geometry = avatarGeometry(model, yaw, width, height);
     cv::Mat out(height, width, model.channels == 1 ? CV_8UC1 : CV_8UC3, cv::Scalar::all(255));
     cv::Mat mask(height, width, CV_8UC1, cv::Scalar(0));
-    warpReferenceTriangles(model, reference, placed, order, out, mask);
+    warpReferenceTriangles(model, reference, geometry.points, geometry.order, out, mask);
     if (points)
-        *points = placed;
+        *points = geometry.points;
     if (culled)
-        *culled = faced_away;
+        *culled = geometry.culled;
     return asRgb(out);
 }
 
@@ -120,7 +117,8 @@ void drawPanel(cv::Mat& panel, const AamModel& model, const Projection& p, doubl
         const double light = 0.35 + 0.65 * std::fabs(normal.dot(p.toward));
         const cv::Point corners[3] = {at(t[0]), at(t[1]), at(t[2])};
         cv::fillConvexPoly(panel, corners, 3, cv::Scalar(215 * light, 180 * light, 160 * light), cv::LINE_AA);
-        cv::polylines(panel, std::vector<cv::Point>(corners, corners + 3), true, cv::Scalar(90, 70, 60), 1, cv::LINE_AA);
+        cv::polylines(panel, std::vector<cv::Point>(corners, corners + 3), true, cv::Scalar(90, 70, 60), 1,
+                      cv::LINE_AA);
     }
     for (int j = 0; j < mean.cols(); ++j)
         cv::circle(panel, at(j), 2, cv::Scalar(200, 30, 30), cv::FILLED, cv::LINE_AA);
@@ -128,6 +126,17 @@ void drawPanel(cv::Mat& panel, const AamModel& model, const Projection& p, doubl
 }
 
 }  // namespace
+
+AvatarGeometry avatarGeometry(const AamModel& model, double yaw, int width, int height)
+{
+    const PosedShape posed = turnedMean(shapeOfModel(model), yaw);
+    AvatarGeometry g;
+    // A wider margin than a still face's: a turned head's box moves about the frontal one's.
+    g.points = placeShape(model, posed.points, defaultPose(model, width, height, 0.12));
+    g.depth = posed.depth;
+    g.order = visibleFarToNear(model, g.points, g.depth, g.culled);
+    return g;
+}
 
 cv::Mat shapeViews(const AamModel& model, int panel)
 {

@@ -15,6 +15,18 @@ namespace aam::pose3d {
 // The mean 3D shape in three shaded panels of `panel` pixels (front, side, above) at one scale.
 cv::Mat shapeViews(const AamModel& model, int panel = 300);
 
+// Where the avatar's landmarks go at `yaw` degrees of turn from the reference pose in a
+// width x height picture, each one's depth (larger = farther), and the mesh triangles to draw:
+// those facing the camera (their winding as in the 2D mean shape), far to near by their mean
+// depth, so that a nearer one is drawn over a farther one; `culled` counts the rest.
+struct AvatarGeometry {
+    Shape points;
+    Eigen::VectorXd depth;
+    std::vector<int> order;
+    int culled = 0;
+};
+AvatarGeometry avatarGeometry(const AamModel& model, double yaw, int width, int height);
+
 // The avatar (mean texture) at `yaw` degrees of turn from the reference pose, width x height
 // RGB on a light background. `points`, when given, receives where the landmarks were drawn,
 // `culled` how many triangles faced away.

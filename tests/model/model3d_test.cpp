@@ -266,13 +266,77 @@ TEST_CASE("3D model: the turntable turns the head the way yaw says, and its yaw 
     CHECK(psnr > 22);  // 25.3 dB measured
 }
 
+TEST_CASE("3D model: the turned avatar culls the triangles facing away and shows the nearer of two that overlap",
+          "[pose3d][model3d]")
+{
+    const AamModel& model = franckModel3d();
+    const int size = 160;
+    const pose3d::AvatarGeometry g = pose3d::avatarGeometry(model, 30, size, size);
+    const auto& triangles = model.frame.triangles;
+    auto area = [](const Shape& s, const Triangle& t) {
+        return (s[2 * t[1]] - s[2 * t[0]]) * (s[2 * t[2] + 1] - s[2 * t[0] + 1]) -
+               (s[2 * t[1] + 1] - s[2 * t[0] + 1]) * (s[2 * t[2]] - s[2 * t[0]]);
+    };
+    // Drawn: exactly the triangles wound as in the 2D mean shape, far to near.
+    std::vector<bool> drawn(triangles.size(), false);
+    double last_depth = 1e300;
+    for (int i : g.order) {
+        const Triangle& t = triangles[std::size_t(i)];
+        drawn[std::size_t(i)] = true;
+        CHECK(area(g.points, t) * area(model.frame.mean_shape, t) > 0);
+        const double depth = (g.depth[t[0]] + g.depth[t[1]] + g.depth[t[2]]) / 3;
+        CHECK(depth <= last_depth);
+        last_depth = depth;
+    }
+    int culled = 0;
+    for (std::size_t i = 0; i < triangles.size(); ++i)
+        if (!drawn[i]) {
+            ++culled;
+            CHECK(area(g.points, triangles[i]) * area(model.frame.mean_shape, triangles[i]) <= 0);
+        }
+    CHECK(culled == g.culled);
+    // Where two drawn triangles overlap (the turned nose over the cheek behind it), the avatar
+    // shows the nearer one's texture: each triangle warped alone says what it would put there.
+    const cv::Mat reference = referenceImage(model, model.texture.mean, model.alpha, model.beta);
+    const cv::Mat avatar = pose3d::avatarAtYaw(model, 30, size, size);
+    std::vector<int> nearest(std::size_t(size * size), -1), farthest(std::size_t(size * size), -1),
+        covers(std::size_t(size * size), 0);
+    std::vector<cv::Mat> alone(triangles.size());
+    for (int i : g.order) {  // far to near: the last to cover a pixel is the nearest
+        alone[std::size_t(i)] = cv::Mat(size, size, CV_8UC1, cv::Scalar(255));
+        cv::Mat mask(size, size, CV_8UC1, cv::Scalar(0));
+        warpReferenceTriangles(model, reference, g.points, std::vector<int>{i}, alone[std::size_t(i)], mask);
+        for (int p = 0; p < size * size; ++p)
+            if (mask.data[p]) {
+                if (covers[std::size_t(p)]++ == 0)
+                    farthest[std::size_t(p)] = i;
+                nearest[std::size_t(p)] = i;
+            }
+    }
+    int overlapping = 0, shown_nearest = 0, telling = 0;
+    for (int p = 0; p < size * size; ++p)
+        if (covers[std::size_t(p)] >= 2) {
+            ++overlapping;
+            const std::uint8_t want = alone[std::size_t(nearest[std::size_t(p)])].data[p];
+            shown_nearest += avatar.data[3 * p] == want;
+            // Pixels where the farther triangle would have shown something else: the ones
+            // that tell a right order from a wrong one.
+            telling += alone[std::size_t(farthest[std::size_t(p)])].data[p] != want;
+        }
+    INFO(overlapping << " pixels covered twice at yaw 30 (" << telling << " where the order shows), " << shown_nearest
+                     << " showing the nearer triangle");
+    CHECK(telling > 10);
+    CHECK(shown_nearest == overlapping);
+}
+
 TEST_CASE("3D model: the turntable clip is a Y4M of the frames asked for", "[pose3d][model3d]")
 {
     const std::vector<std::uint8_t> y4m = pose3d::turntableY4m(franckModel3d(), 6, 24, 64);
     const std::string header = "YUV4MPEG2 W64 H64 F24:1 Ip A1:1 C420jpeg\n";
     REQUIRE(y4m.size() == header.size() + 6 * (6 + 64 * 64 * 3 / 2));
     CHECK(std::string(y4m.begin(), y4m.begin() + std::ptrdiff_t(header.size())) == header);
-    CHECK(std::string(y4m.begin() + std::ptrdiff_t(header.size()), y4m.begin() + std::ptrdiff_t(header.size()) + 6) == "FRAME\n");
+    const auto first_frame = y4m.begin() + std::ptrdiff_t(header.size());
+    CHECK(std::string(first_frame, first_frame + 6) == "FRAME\n");
     const std::vector<double> yaws = pose3d::turntableYaws(48);
     CHECK(yaws[0] == 0);
     CHECK(*std::max_element(yaws.begin(), yaws.end()) == Approx(30));

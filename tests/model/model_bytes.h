@@ -80,7 +80,8 @@ private:
             Header h{at, at + 4 + name_len, 0};
             const std::uint32_t kind = get<std::uint32_t>(h.kind_at);
             const std::uint64_t element = kind == 1 ? 8 : kind == 2 ? 4 : 1;
-            h.end = h.kind_at + 20 + std::size_t(get<std::uint64_t>(h.kind_at + 4) * get<std::uint64_t>(h.kind_at + 12) * element);
+            const std::uint64_t values = get<std::uint64_t>(h.kind_at + 4) * get<std::uint64_t>(h.kind_at + 12);
+            h.end = h.kind_at + 20 + std::size_t(values * element);
             records_[name] = h;
             at = h.end;
         }
