@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -17,7 +18,6 @@ namespace aam::pose3d {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const cv::Scalar kBackground(235, 235, 235);
 const cv::Scalar kInk(30, 30, 30);
 
@@ -173,7 +173,7 @@ std::vector<double> turntableYaws(int frames, double max_yaw)
 {
     std::vector<double> yaws;
     for (int i = 0; i < frames; ++i)
-        yaws.push_back(max_yaw * std::sin(2 * kPi * i / frames));
+        yaws.push_back(max_yaw * std::sin(2 * std::numbers::pi * i / frames));
     return yaws;
 }
 
