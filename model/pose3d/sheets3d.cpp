@@ -68,10 +68,10 @@ std::vector<int> visibleFarToNear(const AamModel& model, const Shape& projected,
     return order;
 }
 
-cv::Mat avatarFrom(const AamModel& model, const cv::Mat& reference, double yaw, int width, int height, Shape* points,
-                   int* culled)
+cv::Mat avatarFrom(const AamModel& model, const cv::Mat& reference, double yaw, const Pose& placement, int width,
+                   int height, Shape* points, int* culled)
 {
-    const AvatarGeometry geometry = avatarGeometry(model, yaw, width, height);
+    const AvatarGeometry geometry = avatarGeometry(model, yaw, placement);
     cv::Mat out(height, width, model.channels == 1 ? CV_8UC1 : CV_8UC3, cv::Scalar::all(255));
     cv::Mat mask(height, width, CV_8UC1, cv::Scalar(0));
     warpReferenceTriangles(model, reference, geometry.points, geometry.order, out, mask);
@@ -127,12 +127,34 @@ void drawPanel(cv::Mat& panel, const AamModel& model, const Projection& p, doubl
 
 }  // namespace
 
-AvatarGeometry avatarGeometry(const AamModel& model, double yaw, int width, int height)
+Pose turntablePose(const AamModel& model, double max_yaw, int width, int height)
+{
+    // The box of every turned shape where placeShape puts it at scale 1 (about the 2D mean's
+    // box centre), yaw sampled every 2.5 degrees.
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    const Pose unit{1.0, 0.0, 0.0, 0.0};
+    const int steps = std::max(1, int(std::ceil(2 * std::fabs(max_yaw) / 2.5)));
+    for (int k = 0; k <= steps; ++k) {
+        const double yaw = -std::fabs(max_yaw) + 2 * std::fabs(max_yaw) * k / steps;
+        const Shape p = placeShape(model, turnedMean(shapeOfModel(model), yaw).points, unit);
+        for (int j = 0; j < pointCount(p); ++j)
+            for (int a = 0; a < 2; ++a)
+                lo[a] = std::min(lo[a], p[2 * j + a]), hi[a] = std::max(hi[a], p[2 * j + a]);
+    }
+    const double margin = kDefaultMargin * std::min(width, height);
+    Pose pose;
+    pose.scale = std::min((width - 2 * margin) / (hi[0] - lo[0]), (height - 2 * margin) / (hi[1] - lo[1]));
+    // Pixel centres are integer coordinates: the frame spans -0.5 .. width - 0.5.
+    pose.tx = (width - 1) / 2.0 - pose.scale * (lo[0] + hi[0]) / 2;
+    pose.ty = (height - 1) / 2.0 - pose.scale * (lo[1] + hi[1]) / 2;
+    return pose;
+}
+
+AvatarGeometry avatarGeometry(const AamModel& model, double yaw, const Pose& placement)
 {
     const PosedShape posed = turnedMean(shapeOfModel(model), yaw);
     AvatarGeometry g;
-    // A wider margin than a still face's: a turned head's box moves about the frontal one's.
-    g.points = placeShape(model, posed.points, defaultPose(model, width, height, 0.12));
+    g.points = placeShape(model, posed.points, placement);
     g.depth = posed.depth;
     g.order = visibleFarToNear(model, g.points, g.depth, g.culled);
     return g;
@@ -164,9 +186,10 @@ cv::Mat shapeViews(const AamModel& model, int panel)
     return sheet;
 }
 
-cv::Mat avatarAtYaw(const AamModel& model, double yaw, int width, int height, Shape* points, int* culled)
+cv::Mat avatarAtYaw(const AamModel& model, double yaw, const Pose& placement, int width, int height, Shape* points,
+                    int* culled)
 {
-    return avatarFrom(model, meanReference(model), yaw, width, height, points, culled);
+    return avatarFrom(model, meanReference(model), yaw, placement, width, height, points, culled);
 }
 
 std::vector<double> turntableYaws(int frames, double max_yaw)
@@ -185,10 +208,11 @@ cv::Mat turntableSheet(const AamModel& model, double max_yaw, int steps, int cel
     label(sheet, "Turntable: the mean texture on the mean 3D shape, turned (positive yaw: to the image's right)",
           {10, 22}, 0.5);
     label(sheet, "triangles facing away culled, the rest drawn far to near", {10, 44}, 0.45);
+    const Pose placement = turntablePose(model, max_yaw, cell, cell);
     for (int k = 0; k < steps; ++k) {
         const double yaw = steps > 1 ? -max_yaw + 2 * max_yaw * k / (steps - 1) : 0;
         int culled = 0;
-        const cv::Mat face = avatarFrom(model, reference, yaw, cell, cell, nullptr, &culled);
+        const cv::Mat face = avatarFrom(model, reference, yaw, placement, cell, cell, nullptr, &culled);
         const int x = gap + k * (cell + gap);
         face.copyTo(sheet(cv::Rect(x, top, cell, cell)));
         char text[64];
@@ -198,17 +222,19 @@ cv::Mat turntableSheet(const AamModel& model, double max_yaw, int steps, int cel
     return sheet;
 }
 
-std::vector<std::uint8_t> turntableY4m(const AamModel& model, int frames, int fps, int size)
+std::vector<std::uint8_t> turntableY4m(const AamModel& model, int frames, int fps, int size, double max_yaw)
 {
     size &= ~1;  // 4:2:0 wants even sides
     const cv::Mat reference = meanReference(model);
+    const Pose placement = turntablePose(model, max_yaw, size, size);
     char header[96];
     const int n = std::snprintf(header, sizeof header, "YUV4MPEG2 W%d H%d F%d:1 Ip A1:1 C420jpeg\n", size, size, fps);
     std::vector<std::uint8_t> bytes(header, header + n);
     cv::Mat yuv;
-    for (double yaw : turntableYaws(frames)) {
+    for (double yaw : turntableYaws(frames, max_yaw)) {
         // OpenCV's RGB -> I420 is BT.601 studio range, what the project's Y4M reader expects.
-        cv::cvtColor(avatarFrom(model, reference, yaw, size, size, nullptr, nullptr), yuv, cv::COLOR_RGB2YUV_I420);
+        cv::cvtColor(avatarFrom(model, reference, yaw, placement, size, size, nullptr, nullptr), yuv,
+                     cv::COLOR_RGB2YUV_I420);
         static const char kFrame[] = "FRAME\n";
         bytes.insert(bytes.end(), kFrame, kFrame + 6);
         bytes.insert(bytes.end(), yuv.data, yuv.data + yuv.total() * yuv.elemSize());

@@ -235,11 +235,15 @@ TEST_CASE("3D model: the turntable turns the head the way yaw says, and its yaw 
     // the face (docs/pose3d.md), on the drawn landmarks of the avatar.
     double last = -1e9;
     int culled_at_30 = 0;
+    const Pose placement = pose3d::turntablePose(model, 30, 160, 160);
     for (double yaw : {-30.0, -15.0, 0.0, 15.0, 30.0}) {
         Shape drawn;
         int culled = 0;
-        const cv::Mat image = pose3d::avatarAtYaw(model, yaw, 160, 160, &drawn, &culled);
+        const cv::Mat image = pose3d::avatarAtYaw(model, yaw, placement, 160, 160, &drawn, &culled);
         CHECK(image.type() == CV_8UC3);
+        // The whole head inside the picture at every turn.
+        for (int k = 0; k < pointCount(drawn); ++k)
+            CHECK((drawn[2 * k] >= 0 && drawn[2 * k] <= 159 && drawn[2 * k + 1] >= 0 && drawn[2 * k + 1] <= 159));
         const double across = noseAcross(drawn);
         INFO("yaw " << yaw << ": the nose tip " << across << " px across the face, " << culled << " triangles culled");
         CHECK(across > last + 2);
@@ -256,14 +260,14 @@ TEST_CASE("3D model: the turntable turns the head the way yaw says, and its yaw 
     // Yaw 0 is the mean face as the 2D renderer draws it on the 2D mean shape, within the
     // 3D mean's reprojection: most pixels agree closely.
     const int size = 160;
-    const cv::Mat turned = pose3d::avatarAtYaw(model, 0, size, size);
-    cv::Mat flat = renderShapeTexture(model, model.frame.mean_shape, model.texture.mean,
-                                      defaultPose(model, size, size, 0.12), size, size, cv::Scalar::all(255));
+    const cv::Mat turned = pose3d::avatarAtYaw(model, 0, placement, size, size);
+    cv::Mat flat = renderShapeTexture(model, model.frame.mean_shape, model.texture.mean, placement, size, size,
+                                      cv::Scalar::all(255));
     cv::Mat flat_rgb;
     cv::cvtColor(flat, flat_rgb, cv::COLOR_GRAY2RGB);
     const double psnr = cv::PSNR(turned, flat_rgb);
     INFO("yaw 0 against the 2D mean face: PSNR " << psnr << " dB");
-    CHECK(psnr > 22);  // 25.3 dB measured
+    CHECK(psnr > 22);  // 24.9 dB measured
 }
 
 TEST_CASE("3D model: the turned avatar culls the triangles facing away and shows the nearer of two that overlap",
@@ -271,7 +275,8 @@ TEST_CASE("3D model: the turned avatar culls the triangles facing away and shows
 {
     const AamModel& model = franckModel3d();
     const int size = 160;
-    const pose3d::AvatarGeometry g = pose3d::avatarGeometry(model, 30, size, size);
+    const Pose placement = pose3d::turntablePose(model, 30, size, size);
+    const pose3d::AvatarGeometry g = pose3d::avatarGeometry(model, 30, placement);
     const auto& triangles = model.frame.triangles;
     auto area = [](const Shape& s, const Triangle& t) {
         return (s[2 * t[1]] - s[2 * t[0]]) * (s[2 * t[2] + 1] - s[2 * t[0] + 1]) -
@@ -298,7 +303,7 @@ TEST_CASE("3D model: the turned avatar culls the triangles facing away and shows
     // Where two drawn triangles overlap (the turned nose over the cheek behind it), the avatar
     // shows the nearer one's texture: each triangle warped alone says what it would put there.
     const cv::Mat reference = referenceImage(model, model.texture.mean, model.alpha, model.beta);
-    const cv::Mat avatar = pose3d::avatarAtYaw(model, 30, size, size);
+    const cv::Mat avatar = pose3d::avatarAtYaw(model, 30, placement, size, size);
     std::vector<int> nearest(std::size_t(size * size), -1), farthest(std::size_t(size * size), -1),
         covers(std::size_t(size * size), 0);
     std::vector<cv::Mat> alone(triangles.size());
