@@ -7,6 +7,7 @@ option(AAM_BUILD_DESKTOP "Trainer, reports and desktop tools (needs Eigen and Op
 option(AAM_BUILD_CAPTURE "Capture frontends and aam-capture (V4L2; libcamera if found)" ON)
 option(AAM_BUILD_TESTS "Catch2 tests" ON)
 option(AAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AAM_FUZZ "The libFuzzer targets of tests/fuzz/ (clang; configured by tests/fuzz/build.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,6 +22,16 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 add_compile_options(-Wall -Wextra)
 if(AAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# The fuzz build instruments every object of the libraries for libFuzzer's coverage and with the
+# sanitizers; only the fuzzers link libFuzzer itself (-fsanitize=fuzzer, tests/fuzz/), so the
+# seed makers beside them keep their own main.
+if(AAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AAM_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -44,6 +55,9 @@ add_subdirectory(tools)
 if(AAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(AAM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(packaging)

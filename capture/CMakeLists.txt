@@ -25,24 +25,22 @@ if(PkgConfig_FOUND)
   pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
 endif()
 
-# A libFuzzer build instruments the capture libraries for coverage (build only the
-# fuzz_recording target then: other programs would need the sanitizers at link time too).
-option(AAM_FUZZ_CAPTURE "Build the libFuzzer target for recordings (clang)" OFF)
-if(AAM_FUZZ_CAPTURE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
-endif()
-
 # The part without OpenCV: pixel formats, the recording reader/writer, file writing, sources
-# that replay files. The LD_PRELOAD test shim and the fuzz target link only this.
+# that replay files. The LD_PRELOAD test shim links only this.
 add_library(aam_capture_format STATIC
   status.cpp pixel_format.cpp recording.cpp file_write.cpp replay_source.cpp y4m_source.cpp log.cpp)
 target_include_directories(aam_capture_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aam_capture_format PUBLIC ZLIB::ZLIB aam_output_file)  # recording.h holds an OutputFile
 
+# The frame converters (OpenCV core+imgproc) on their own: with aam_capture_format they are all
+# that the recording and Y4M fuzzers (tests/fuzz/) read and convert with.
+add_library(aam_capture_convert STATIC convert.cpp)
+target_link_libraries(aam_capture_convert PUBLIC aam_capture_format aam::opencv_core)
+
 add_library(aam_capture STATIC
-  v4l2_source.cpp convert.cpp frame_store.cpp capture_session.cpp)
+  v4l2_source.cpp frame_store.cpp capture_session.cpp)
 target_include_directories(aam_capture PRIVATE ${AAM_STB_INCLUDE_DIR})
-target_link_libraries(aam_capture PUBLIC aam_capture_format aam::opencv_core)
+target_link_libraries(aam_capture PUBLIC aam_capture_convert aam_capture_format aam::opencv_core)
 if(LIBCAMERA_FOUND)
   target_sources(aam_capture PRIVATE libcamera_source.cpp)
   target_link_libraries(aam_capture PRIVATE PkgConfig::LIBCAMERA)
@@ -54,21 +52,12 @@ else()
   set(AAM_CAPTURE_LIBCAMERA OFF CACHE INTERNAL "aam_capture has the libcamera backend")
 endif()
 
-# The recording reader's fuzz target. With clang and AAM_FUZZ_CAPTURE=ON it is a libFuzzer
-# binary (fuzz_recording); every build also has fuzz_recording_inputs, the same target with a
-# main that runs the files it is given (the tests feed it the fixtures and damaged copies).
+# The recording reader's fuzz target. The fuzz build (-DAAM_FUZZ=ON, tests/fuzz/build.sh) makes
+# it a libFuzzer binary (fuzz_recording, tests/fuzz/CMakeLists.txt); every build has
+# fuzz_recording_inputs, the same target with a main that runs the files it is given (the tests
+# feed it the fixtures and damaged copies).
 add_executable(fuzz_recording_inputs fuzz/fuzz_recording.cpp fuzz/run_inputs.cpp)
 target_link_libraries(fuzz_recording_inputs PRIVATE aam_capture)
 # The Y4M reader's, the same way (fuzz_y4m, fuzz_y4m_inputs).
 add_executable(fuzz_y4m_inputs fuzz/fuzz_y4m.cpp fuzz/run_inputs.cpp)
 target_link_libraries(fuzz_y4m_inputs PRIVATE aam_capture)
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND AAM_FUZZ_CAPTURE)
-  add_executable(fuzz_y4m fuzz/fuzz_y4m.cpp)
-  target_compile_options(fuzz_y4m PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_y4m PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_y4m PRIVATE aam_capture)
-  add_executable(fuzz_recording fuzz/fuzz_recording.cpp)
-  target_compile_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_recording PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_recording PRIVATE aam_capture)
-endif()

@@ -35,8 +35,8 @@ if(TARGET aam-capture AND TARGET aam::opencv_codecs)
   endif()
 endif()
 
-# The fuzz target run over the committed fixtures (a libFuzzer build, clang with
-# -DAAM_FUZZ_CAPTURE=ON, explores further; see docs/capture.md).
+# The fuzz target run over the committed fixtures (the libFuzzer build, tests/fuzz/build.sh,
+# explores further; see docs/capture.md).
 if(TARGET fuzz_recording_inputs)
   file(GLOB _cap_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/capture/fixtures/*.aamrec)
   add_test(NAME capture_fuzz_target_on_fixtures COMMAND fuzz_recording_inputs ${_cap_fixtures})

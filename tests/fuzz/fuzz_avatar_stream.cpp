@@ -27,7 +27,8 @@ constexpr float kSd[kModes] = {13.152562141418457f, 9.262845039367676f, 7.531936
                                5.626640796661377f,  4.728102207183838f, 4.523641109466553f,  3.908085346221924f,
                                3.43133544921875f,   3.2683558464050293f, 2.8723793029785156f};
 
-void checkFrames(const aamrt::StreamDecoder& decoder, const aamrt::StreamPacketResult& r)
+// The fuzzer's alone, as repair() (the seed maker, the same file, uses neither).
+[[maybe_unused]] void checkFrames(const aamrt::StreamDecoder& decoder, const aamrt::StreamPacketResult& r)
 {
     for (int i = 0; i < r.frames; ++i) {
         const float* c = nullptr;
@@ -59,7 +60,7 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t cr
     return crc;
 }
 
-void repair(std::uint8_t* p, std::size_t n, std::uint32_t id)
+[[maybe_unused]] void repair(std::uint8_t* p, std::size_t n, std::uint32_t id)
 {
     if (n < 4)
         return;
