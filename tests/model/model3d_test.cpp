@@ -26,6 +26,8 @@ using aam::test::TempDir;
 
 namespace {
 
+using aam::test::refusal;
+
 // A small grey model of franck's training frames (68 samples: quick) with the 3D shape of
 // their marks: the views `aam train --3d` takes without --3d-from.
 const AamModel& franckModel3d()
@@ -59,18 +61,6 @@ const std::vector<std::uint8_t>& franckFile3d()
     return bytes;
 }
 
-std::string refusal(const std::vector<std::uint8_t>& bytes)
-{
-    try {
-        parseModel(bytes, "edited.aam");
-    } catch (const aam::Error& e) {
-        const std::string what = e.what();
-        CHECK(what.rfind("edited.aam: ", 0) == 0);
-        return what;
-    }
-    FAIL("the edited model loaded");
-    return "";
-}
 
 // The landmarks' horizontal positions relative to their mean: where the nose tip sits across
 // the face.

@@ -3,7 +3,11 @@
 // behind the CRC (a file with a bad CRC is refused at the door). Tests only.
 #pragma once
 
+#include "aam_model.h"
 #include "aamrt/crc32.h"
+#include "error.h"
+
+#include <catch2/catch.hpp>
 
 #include <cstdint>
 #include <cstring>
@@ -110,5 +114,19 @@ private:
     std::vector<std::uint8_t> bytes_;
     std::map<std::string, Header> records_;
 };
+
+// The loader's message for `bytes`, which must be refused with an aam::Error naming the file.
+inline std::string refusal(const std::vector<std::uint8_t>& bytes)
+{
+    try {
+        aam::parseModel(bytes, "edited.aam");
+    } catch (const aam::Error& e) {
+        const std::string what = e.what();
+        CHECK(what.rfind("edited.aam: ", 0) == 0);
+        return what;
+    }
+    FAIL("the edited model loaded");
+    return "";
+}
 
 }  // namespace aam::test

@@ -21,6 +21,8 @@ using aam::test::TempDir;
 
 namespace {
 
+using aam::test::refusal;
+
 // A small real model of the bundled training photos (58 samples, quick to train), saved.
 const std::vector<std::uint8_t>& smallModelFile()
 {
@@ -39,19 +41,6 @@ const std::vector<std::uint8_t>& smallModelFile()
     return bytes;
 }
 
-// The loader's message for `bytes`, which must be refused with an aam::Error naming the file.
-std::string refusal(const std::vector<std::uint8_t>& bytes)
-{
-    try {
-        parseModel(bytes, "edited.aam");
-    } catch (const aam::Error& e) {
-        const std::string what = e.what();
-        CHECK(what.rfind("edited.aam: ", 0) == 0);
-        return what;
-    }
-    FAIL("the edited model loaded");
-    return "";
-}
 
 }  // namespace
 
