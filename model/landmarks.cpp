@@ -227,4 +227,49 @@ double rmsRadius(const Shape& s)
     return pointCount(s) > 0 ? std::sqrt(centred(s).squaredNorm() / pointCount(s)) : 0.0;
 }
 
+TrackedLandmarks parseTrackedLandmarks(const std::string& text, const std::string& path)
+{
+    std::istringstream in(text);
+    TrackedLandmarks t;
+    std::string line;
+    int points = -1;
+    for (int number = 1; std::getline(in, line); ++number) {
+        if (line.empty() || line[0] == '#')
+            continue;
+        std::istringstream s(line);
+        long frame = 0;
+        int tracked = 0;
+        double residual = 0;
+        if (!(s >> frame >> tracked >> residual) || (tracked != 0 && tracked != 1))
+            failAt(path, number, "is not 'FRAME TRACKED RESIDUAL x1 y1 ...' (aam-track --landmarks-out)");
+        std::vector<double> xy;
+        double v = 0;
+        while (s >> v)
+            xy.push_back(v);
+        if (!s.eof())
+            failAt(path, number, "has a coordinate that is not a number");
+        if (xy.size() < 8 || xy.size() % 2 != 0)
+            failAt(path, number, "has " + std::to_string(xy.size()) + " coordinates, not an even number of at least 8");
+        if (points >= 0 && int(xy.size() / 2) != points)
+            failAt(path, number, "has " + std::to_string(xy.size() / 2) + " points, the lines before " +
+                                     std::to_string(points));
+        points = int(xy.size() / 2);
+        for (double c : xy)
+            if (!std::isfinite(c))
+                failAt(path, number, "has a coordinate that is not finite");
+        if (!tracked)
+            continue;
+        t.frame.push_back(frame);
+        t.points.push_back(Eigen::Map<const Eigen::VectorXd>(xy.data(), Eigen::Index(xy.size())));
+    }
+    if (points < 0)
+        failAt(path, 0, "has no frame (aam-track --landmarks-out writes one line a frame)");
+    return t;
+}
+
+TrackedLandmarks readTrackedLandmarks(const std::string& path)
+{
+    return parseTrackedLandmarks(readFileText(path), path);
+}
+
 }  // namespace aam

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace aam {
 
@@ -25,6 +26,16 @@ Shape readAsf(const std::string& path, int image_width, int image_height);
 // The same from text already in memory; `path` names it in errors.
 Shape parsePts(const std::string& text, const std::string& path);
 Shape parseAsf(const std::string& text, const std::string& path, int image_width, int image_height);
+
+// The frames of an `aam-track --landmarks-out` file ("FRAME TRACKED RESIDUAL x1 y1 ... xn yn"
+// lines after a '#' header): the tracked frames' points, with their frame numbers. A line that
+// is not such is an aam::Error naming the file and the line.
+struct TrackedLandmarks {
+    std::vector<long> frame;
+    std::vector<Shape> points;
+};
+TrackedLandmarks readTrackedLandmarks(const std::string& path);
+TrackedLandmarks parseTrackedLandmarks(const std::string& text, const std::string& path);
 
 // Reads either kind by extension (.pts or .asf). image size is needed for .asf only.
 Shape readLandmarks(const std::string& path, int image_width, int image_height);

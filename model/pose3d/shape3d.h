@@ -91,13 +91,8 @@ Shape project(const Shape3d& shape, const View& view);
 
 namespace aam::pose3d {
 
-// The frames of an `aam-track --landmarks-out` file ("FRAME TRACKED RESIDUAL x1 y1 ... xn yn"
-// lines after a '#' header): the tracked frames' points, with their frame numbers. A line that
-// is not such is an aam::Error naming the file and the line.
-struct TrackedPoints {
-    std::vector<long> frame;
-    std::vector<Shape> points;
-};
-TrackedPoints readTrackedLandmarks(const std::string& path);
+// The frames of an `aam-track --landmarks-out` file (landmarks.h, where the fuzzer reaches it).
+using TrackedPoints = TrackedLandmarks;
+using aam::readTrackedLandmarks;
 
 }  // namespace aam::pose3d

@@ -109,7 +109,7 @@ TEST_CASE("GREY copies the pixels and drops line padding", "[capture][convert]")
     CHECK(pixels == std::vector<std::uint8_t>{1, 2, 3, 4, 5, 6});
 }
 
-TEST_CASE("RGB24 and BGR24 come out as R, G, B, line padding dropped; grey is full-range luma", "[capture][convert]")
+TEST_CASE("RGB24 and BGR24 come out as R, G, B, line padding dropped, and grey is full-range luma", "[capture][convert]")
 {
     // Two pixels a row, two rows, 7 bytes a line (one byte of padding): red, green / blue, white.
     const std::vector<std::uint8_t> rgb = {255, 0, 0, 0, 255, 0, 99, 0, 0, 255, 255, 255, 255, 99};

@@ -1,4 +1,5 @@
-// libFuzzer target: the landmark (.pts, .asf) and mesh file parsers on arbitrary bytes. They
+// libFuzzer target: the landmark (.pts, .asf), tracked landmark (aam-track --landmarks-out, read
+// by aam shape3d and aam train --3d-from) and mesh file parsers on arbitrary bytes. They
 // must either parse or throw aam::Error; anything else (a crash, a sanitizer report, another
 // exception) is a bug.
 #include "error.h"
@@ -18,6 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     try {
         aam::parseAsf(text, "fuzz.asf", 640, 480);
+    } catch (const aam::Error&) {
+    }
+    try {
+        aam::parseTrackedLandmarks(text, "fuzz-points.txt");
     } catch (const aam::Error&) {
     }
     try {
