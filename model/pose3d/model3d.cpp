@@ -108,4 +108,11 @@ PosedShape turnedMean(const Shape3dModel& model, double yaw_degrees)
     return p;
 }
 
+std::optional<Angles> headAngles(const AamModel& model, const Shape& points)
+{
+    if (model.shape3d.empty() || pointCount(points) != model.shape3d.pointCount())
+        return std::nullopt;
+    return anglesOf(fitView(shapeOf(model.shape3d), points).rotation);
+}
+
 }  // namespace aam::pose3d

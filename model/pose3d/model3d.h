@@ -7,6 +7,7 @@
 #include "aam_model.h"
 #include "shape3d.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,5 +40,10 @@ struct PosedShape {
     Eigen::Matrix3d rotation;  // face frame -> camera
 };
 PosedShape turnedMean(const Shape3dModel& model, double yaw_degrees);
+
+// The head's yaw, pitch and roll (degrees, docs/pose3d.md's convention) in a photo from its
+// fitted 2D points and the model's 3D shape: the weak-perspective view that best projects the
+// shape onto them. Nothing for a model without a 3D shape.
+std::optional<Angles> headAngles(const AamModel& model, const Shape& points);
 
 }  // namespace aam::pose3d

@@ -84,6 +84,23 @@ assert len(rest) == 48 * frame and all(rest[k * frame:k * frame + 6] == b"FRAME\
 PY
 "$aam" export "$tmp/franck3d.aam" -o "$tmp/franck3d.aamq" >/dev/null || fail "a model with a 3D shape does not export"
 
+# aam fit --json gives the head's angles from the 3D shape: a held-out frame turned to the
+# image's right (yaw > 0) and its mirror image turned the other way by as much; the roll too.
+# A lost fit still reports (exit 3), so the exit code is not the check here.
+ffmpeg -nostdin -loglevel error -i "$data/video/franck/heldout/frame_00504.png" -vf hflip "$tmp/mirrored.png"
+"$aam" fit "$tmp/franck3d.aam" "$data/video/franck/heldout/frame_00504.png" --json >"$tmp/fit.json" || true
+"$aam" fit "$tmp/franck3d.aam" "$tmp/mirrored.png" --json >"$tmp/fit-mirrored.json" || true
+"$aam" fit "$tmp/franck.aam" "$data/video/franck/heldout/frame_00504.png" --json >"$tmp/fit2d.json" || true
+python3 - "$tmp/fit.json" "$tmp/fit-mirrored.json" "$tmp/fit2d.json" <<'PY' || fail "aam fit's head angles are not what they should be"
+import json, sys
+a, b, flat = (json.load(open(p)) for p in sys.argv[1:])
+print(f"aam fit: yaw {a['yaw']:.1f}, pitch {a['pitch']:.1f}, roll {a['roll']:.1f}; "
+      f"mirrored: yaw {b['yaw']:.1f}, pitch {b['pitch']:.1f}, roll {b['roll']:.1f}")
+assert a["yaw"] > 5 and b["yaw"] < -5, "the frame turned right, its mirror left"
+assert abs(a["yaw"] + b["yaw"]) < 3 and abs(a["roll"] + b["roll"]) < 3, "the mirror turns and rolls by as much"
+assert "yaw" not in flat, "a model without a 3D shape reports no angles"
+PY
+
 # --3d-from files that cannot be views: named, and no model written.
 printf '0 1 0.2 1 2 3 4 5 6 7 8\n' >"$tmp/four-points.txt"
 for bad in bad-number:"bad-number.txt:3:" four-points:"four-points.txt: has 4 points a frame, the model 68"; do

@@ -10,6 +10,7 @@
 #include "evaluation.h"
 #include "image_io.h"
 #include "landmarks.h"
+#include "model3d.h"
 #include "params.h"
 
 #include <chrono>
@@ -119,6 +120,12 @@ int runFit(const Args& a)
         nlohmann::json j = aam::cli::fitJson(r, params, ms);
         j["image"] = path;
         j["refined"] = refiner.has_value();
+        // The head's angles from the model's 3D shape (aam train --3d), when it has one.
+        if (const std::optional<aam::pose3d::Angles> head = aam::pose3d::headAngles(model, r.points)) {
+            j["yaw"] = head->yaw;
+            j["pitch"] = head->pitch;
+            j["roll"] = head->roll;
+        }
         if (!pts.empty() && pts != "-")
             j["points"] = pts;
         all.push_back(j);
