@@ -38,7 +38,11 @@ AlignedBuffer allocateAligned(std::size_t bytes)
     return AlignedBuffer(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes + 15) / 16 * 16 + 16)));
 }
 
-// Reads the whole model file into a 16-byte-aligned buffer, after checking it is one.
+
+namespace {
+
+// Reads the whole model file into a 16-byte-aligned buffer, after checking it is one. False
+// after printing "PROGRAM: PATH: problem" on stderr.
 bool readAamqFile(const char* program, const char* path, AlignedBuffer& data, std::size_t& size)
 {
     errno = 0;
@@ -66,8 +70,6 @@ bool readAamqFile(const char* program, const char* path, AlignedBuffer& data, st
         std::fprintf(stderr, "%s: %s: read error\n", program, path);
     return ok;
 }
-
-namespace {
 
 // The model from out.bytes, and the renderer for Render. False after writing the problem.
 bool loadLoadedBytes(HostedUse use, HostedModel& out, char* error, std::size_t errorSize)

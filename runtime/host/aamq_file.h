@@ -23,9 +23,6 @@ using AlignedBuffer = std::unique_ptr<std::uint8_t, FreeBuffer>;
 // `bytes` rounded up to 16, and 16 more (the runtime reads whole 16-byte blocks); null when out of memory.
 AlignedBuffer allocateAligned(std::size_t bytes);
 
-// False after printing "PROGRAM: PATH: problem" on stderr.
-bool readAamqFile(const char* program, const char* path, AlignedBuffer& data, std::size_t& size);
-
 // A loaded .aamq: the file's bytes (the model points into them), the model, and the renderer
 // with its arena (sized at load; empty when only decoding). Neither copied nor moved: the model
 // and the renderer hold pointers into the buffers.
@@ -43,7 +40,8 @@ struct HostedModel {
 };
 enum class HostedUse { Decode, Render };
 
-// PATH read (readAamqFile's checks) and loaded, the renderer set up for Render. False after
+// PATH read whole into aligned memory, after its first bytes showed it is one .aamq of the
+// length its header records, and loaded, the renderer set up for Render. False after
 // printing "PROGRAM: PATH: problem" on stderr.
 bool loadAamqFile(const char* program, const char* path, HostedUse use, HostedModel& out);
 

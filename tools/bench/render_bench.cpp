@@ -7,8 +7,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <memory>
 
 #ifdef AAM_BENCH_COUNT_ALLOCATIONS
@@ -40,9 +38,6 @@ Stats summarise(std::vector<double>& us)
     s.fps = 1e6 / s.median_us;
     return s;
 }
-
-using aamrt::host::AlignedBuffer;
-AlignedBuffer aligned(std::size_t bytes) { return aamrt::host::allocateAligned(bytes); }
 
 // Parameter vectors the frames cycle through: every mode from -3 to +3 sd.
 std::vector<std::vector<float>> sweep(int modes, const float* sd)
@@ -84,7 +79,7 @@ Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
         sd[std::size_t(j)] = rt.model.modeSd(j);
     const auto params = sweep(rt.model.modeCount(), sd.data());
     const int stride = size * aamrt::bytesPerPixel(format);
-    AlignedBuffer pixels = aligned(std::size_t(stride) * size);
+    const aamrt::host::AlignedBuffer pixels = aamrt::host::allocateAligned(std::size_t(stride) * size);
     const aamrt::Frame frame{pixels.get(), size, size, stride, format};
     const aamrt::Pose pose = aamrt::defaultPose(rt.model, size, size);
     std::vector<double> us;
@@ -150,13 +145,11 @@ const aamrt::PixelFormat kFormats[2] = {aamrt::PixelFormat::Rgb565, aamrt::Pixel
 int benchAamq(const BenchOptions& o)
 {
     for (const std::string& path : o.aamq_models) {
-        std::ifstream in(path, std::ios::binary);
-        const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        // Read and checked as every device program reads a model (runtime/host/aamq_file.h).
         Runtime rt;
-        if (bytes.empty() || !openRuntime(bytes, rt, path)) {
-            std::fprintf(stderr, "aam-bench: %s: cannot load\n", path.c_str());
+        rt.renderer.setSimd(g_simd);
+        if (!aamrt::host::loadAamqFile("aam-bench", path.c_str(), aamrt::host::HostedUse::Render, rt))
             return 1;
-        }
         describe(path, rt, 0);
         printHeader();
         for (int size : kSizes)

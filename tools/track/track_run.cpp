@@ -8,12 +8,8 @@
 
 #include "convert.h"
 #include "error.h"
-#include "libcamera_source.h"
 #include "params.h"
-#include "replay_source.h"
 #include "source_choice.h"
-#include "v4l2_source.h"
-#include "y4m_source.h"
 #include "avatar_stream_io.h"
 
 #include <chrono>
@@ -22,7 +18,6 @@
 #include <sys/stat.h>
 #include <ctime>
 #include <cstdio>
-#include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -31,13 +26,20 @@
 #include <thread>
 #include <vector>
 
-
 namespace aam::track {
 
 namespace {
 
 namespace cap = aam::capture;
 using Clock = std::chrono::steady_clock;
+
+// SIGINT and SIGTERM end the run cleanly (outputs closed, the summary printed); a closed output
+// pipe is a write error with a message, not a signal.
+void installSignalHandlers()
+{
+    cap::stopOnSignals();
+    std::signal(SIGPIPE, SIG_IGN);  // a closed output pipe is a write error with a message
+}
 
 void check(const cap::Status& s)
 {
@@ -220,11 +222,6 @@ FrameRate chooseFrameRate(const TrackArgs& a, cap::FrameSource& source, std::deq
 
 }  // namespace
 
-void installSignalHandlers()
-{
-    cap::stopOnSignals();
-    std::signal(SIGPIPE, SIG_IGN);  // a closed output pipe is a write error with a message
-}
 
 int runTrack(const TrackArgs& a)
 {

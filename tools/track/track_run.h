@@ -6,10 +6,6 @@
 
 namespace aam::track {
 
-// SIGINT and SIGTERM end the run cleanly (outputs closed, the summary printed); a closed output
-// pipe is a write error with a message, not a signal.
-void installSignalHandlers();
-
 // The exit status; throws aam::Error (or another std::exception) with the problem.
 int runTrack(const TrackArgs& a);
 
