@@ -4,6 +4,7 @@
 add_library(aam_runtime STATIC
   src/avatar_stream.cpp
   src/crc32.cpp
+  src/head_pose.cpp
   src/model.cpp
   src/pixel_formats.cpp
   src/raster.cpp

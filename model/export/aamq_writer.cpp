@@ -186,9 +186,11 @@ std::vector<std::uint8_t> write(const Content& c)
     require(c.texture_mean.size() == length && c.texture_basis.size() == m * length, "texture arrays");
     for (const auto& e : c.expressions)
         require(!e.name.empty() && e.name.size() < fmt::kExpressionNameBytes && e.c.size() == m, "expression");
+    require(c.head3d.empty() || c.head3d.size() == fmt::kHead3dHeaderFloats + (m + 1) * std::size_t(c.points), "head3d");
+    const std::uint32_t section_count = c.head3d.empty() ? fmt::kRequiredSections : fmt::kSectionKinds;
 
     Bytes out;
-    out.data().resize(fmt::kHeaderBytes + fmt::kSectionKinds * fmt::kSectionEntryBytes, 0);
+    out.data().resize(fmt::kHeaderBytes + section_count * fmt::kSectionEntryBytes, 0);
     struct Entry {
         std::uint32_t id, offset, bytes;
     };
@@ -254,6 +256,8 @@ std::vector<std::uint8_t> write(const Content& c)
             else
                 putBlend<std::uint32_t>(out, blend, triangles);
         });
+    if (!c.head3d.empty())
+        section(fmt::SectionId::Head3d, [&] { out.putAll(c.head3d); });
     out.pad(fmt::kSectionAlign);
 
     std::vector<std::uint8_t>& b = out.data();
@@ -263,7 +267,7 @@ std::vector<std::uint8_t> write(const Content& c)
     putU32(b, h::kEndianOffset, fmt::kEndianTag);
     putU32(b, h::kHeaderBytesOffset, fmt::kHeaderBytes);
     putU32(b, h::kFileBytesOffset, std::uint32_t(b.size()));
-    putU32(b, h::kSectionCountOffset, fmt::kSectionKinds);
+    putU32(b, h::kSectionCountOffset, section_count);
     putU32(b, h::kChannels, std::uint32_t(c.channels));
     putU32(b, h::kPointCount, std::uint32_t(c.points));
     putU32(b, h::kTriangleCount, std::uint32_t(c.triangles.size()));
@@ -293,7 +297,7 @@ std::vector<std::uint8_t> write(const Content& c)
         putU32(b, at + 8, entries[i].bytes);
         putU32(b, at + 12, aamrt::crc32(b.data() + entries[i].offset, entries[i].bytes));
     }
-    putU32(b, h::kTableCrcOffset, aamrt::crc32(b.data() + fmt::kHeaderBytes, fmt::kSectionKinds * fmt::kSectionEntryBytes));
+    putU32(b, h::kTableCrcOffset, aamrt::crc32(b.data() + fmt::kHeaderBytes, section_count * fmt::kSectionEntryBytes));
     putU32(b, h::kHeaderCrcOffset, aamrt::crc32(b.data(), h::kHeaderCrcOffset));
     return b;
 }

@@ -48,6 +48,9 @@ struct Content {
     std::vector<CopyPixel> copy_pixels;
     std::vector<BlendPixel> blend_pixels;
     std::vector<Expression> expressions;
+    // HEAD_3D (format.h) when not empty: 16 header floats (rotation, pivot depth, zeros), the
+    // mean's depths [n], each mode's depth change at +1 sd [m][n].
+    std::vector<float> head3d;
 };
 
 // Throws std::invalid_argument when the content's vectors disagree with its dimensions.

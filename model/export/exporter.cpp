@@ -2,10 +2,12 @@
 
 #include "aamq_writer.h"
 #include "aamrt/model.h"
+#include "aamrt/format.h"
 #include "aamq_file.h"
 #include "aamrt/renderer.h"
 #include "error.h"
 #include "float_renderer.h"
+#include "head_depth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -54,6 +56,22 @@ cv::Mat faceMask(const cv::Mat& on_black, const cv::Mat& on_white)
             mask.at<std::uint8_t>(y, x) = background ? 0 : 255;
         }
     return mask;
+}
+
+// HEAD_3D's floats (format.h): the rotation row-major, the pivot, zeros, the depths.
+std::vector<float> head3dSection(const pose3d::HeadDepth& d)
+{
+    std::vector<float> v(aamrt::format::kHead3dHeaderFloats, 0.0f);
+    for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col)
+            v[std::size_t(3 * r + col)] = float(d.rotation(r, col));
+    v[9] = float(d.pivot);
+    for (Eigen::Index i = 0; i < d.mean.size(); ++i)
+        v.push_back(float(d.mean[i]));
+    for (Eigen::Index mode = 0; mode < d.per_sd.cols(); ++mode)
+        for (Eigen::Index i = 0; i < d.per_sd.rows(); ++i)
+            v.push_back(float(d.per_sd(i, mode)));
+    return v;
 }
 
 }  // namespace
@@ -148,6 +166,8 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
         }
         c.expressions.push_back(std::move(x));
     }
+    if (options.head3d && !model.shape3d.empty())
+        c.head3d = head3dSection(pose3d::headDepth(model));
     std::vector<std::uint8_t> bytes = aamq::write(c);
 
     // Proof that the runtime accepts what was written.

@@ -13,6 +13,9 @@ struct ExportOptions {
     int shape_bits = 32;    // shape basis codes: 8, 16 or 32 bits (small; decides the covered pixels)
     int texture_bits = 8;   // texture basis codes: 8 or 16 bits
     int mean_bits = 8;      // texture mean: 8 bits (grey levels) or 16 bits (1/256 grey level)
+    // The face's depths (HEAD_3D), so that the board can turn the head, when the model has a 3D
+    // shape. Runtimes before HEAD_3D refuse a file with it ("15 sections"): false for them.
+    bool head3d = true;
 };
 
 // Folds the model into the .aamq layout: bases in c (one scale per mode, at +1 sd), the

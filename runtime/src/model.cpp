@@ -136,6 +136,7 @@ std::uint64_t expectedSectionBytes(std::uint32_t id, const Dimensions& d)
     case SectionId::Expressions: return (kExpressionNameBytes + 4 * m) * d.expressions;
     case SectionId::BlendTriangles: return blendTriangleBytes(d.blend_index_bits) * d.blend_triangles;
     case SectionId::BlendEntries: return blendEntryBytes(d.blend_index_bits) * d.blend_entries;
+    case SectionId::Head3d: return 4 * (kHead3dHeaderFloats + d.points + m * d.points);
     }
     return 0;
 }
@@ -176,7 +177,7 @@ Status readSectionTable(const std::uint8_t* file, std::uint64_t file_bytes, std:
                           sectionName(id), unsigned(actual), unsigned(crc));
         entries[id] = {offset, bytes};
     }
-    for (std::uint32_t id = 1; id <= kSectionKinds; ++id)
+    for (std::uint32_t id = 1; id <= kRequiredSections; ++id)
         if (!seen[id])
             return report(diagnostic, Status::BadSectionTable, "section %s is missing", sectionName(id));
     for (std::uint32_t a = 1; a <= kSectionKinds; ++a)
@@ -260,6 +261,37 @@ Status checkBlendTables(const Model::Sections& s, const Dimensions& d, Diagnosti
     return Status::Ok;
 }
 
+// HEAD_3D: a rotation (orthonormal, not a mirror), depths within the reference frame's range,
+// zero reserved floats. Absent is fine.
+Status checkHead3d(const float* head, const Dimensions& d, Diagnostic* diagnostic)
+{
+    if (!head)
+        return Status::Ok;
+    const float big = kMaxReferenceCoordinate;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            double dot = 0;  // row r . row c of the rotation
+            for (int k = 0; k < 3; ++k)
+                dot += double(head[3 * r + k]) * double(head[3 * c + k]);
+            if (!(std::fabs(dot - (r == c ? 1.0 : 0.0)) < 1e-3))
+                return report(diagnostic, Status::BadContent, "HEAD_3D: the rotation is not orthonormal");
+        }
+    const float* R = head;
+    const double det = double(R[0]) * (double(R[4]) * R[8] - double(R[5]) * R[7]) -
+                       double(R[1]) * (double(R[3]) * R[8] - double(R[5]) * R[6]) +
+                       double(R[2]) * (double(R[3]) * R[7] - double(R[4]) * R[6]);
+    if (!(det > 0))
+        return report(diagnostic, Status::BadContent, "HEAD_3D: the rotation is a mirror image");
+    if (!allFinite(head + 9, 1, -big, big))
+        return report(diagnostic, Status::BadContent, "HEAD_3D: the pivot depth is not finite or beyond +-%g", double(big));
+    for (std::uint32_t i = 10; i < kHead3dHeaderFloats; ++i)
+        if (head[i] != 0.0f)
+            return report(diagnostic, Status::BadContent, "HEAD_3D: reserved value %u is not zero", unsigned(i));
+    if (!allFinite(head + kHead3dHeaderFloats, std::size_t(d.points) * (1 + d.modes), -big, big))
+        return report(diagnostic, Status::BadContent, "HEAD_3D: a depth is not finite or beyond +-%g", double(big));
+    return Status::Ok;
+}
+
 }  // namespace
 
 float Model::modeSd(int mode) const
@@ -335,16 +367,16 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
     if (Status st = readDimensions(file, d, diagnostic); st != Status::Ok)
         return st;
     const std::uint32_t count = readU32(file + header::kSectionCountOffset);
-    if (count != kSectionKinds)
-        return report(diagnostic, Status::BadSectionTable, "%u sections, version 2 has %u", unsigned(count),
-                      unsigned(kSectionKinds));
+    if (count < kRequiredSections || count > kSectionKinds)
+        return report(diagnostic, Status::BadSectionTable, "%u sections, version 2 has %u (or %u with HEAD_3D)",
+                      unsigned(count), unsigned(kRequiredSections), unsigned(kSectionKinds));
     if (kHeaderBytes + std::uint64_t(count) * kSectionEntryBytes > size)
         return report(diagnostic, Status::SizeMismatch, "file ends inside the section table");
     const std::uint32_t table_crc = crc32(file + kHeaderBytes, count * kSectionEntryBytes);
     if (table_crc != readU32(file + header::kTableCrcOffset))
         return report(diagnostic, Status::BadSectionTable, "section table CRC32 %08x, stored %08x", unsigned(table_crc),
                       unsigned(readU32(file + header::kTableCrcOffset)));
-    SectionEntry entries[kSectionKinds + 1];
+    SectionEntry entries[kSectionKinds + 1] = {};
     if (Status st = readSectionTable(file, file_bytes, count, d, entries, diagnostic); st != Status::Ok)
         return st;
 
@@ -364,6 +396,9 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
     s.blend_triangles = section(SectionId::BlendTriangles);
     s.blend_entries = section(SectionId::BlendEntries);
     s.expressions = section(SectionId::Expressions);
+    s.head3d = entries[std::uint32_t(SectionId::Head3d)].bytes
+                   ? reinterpret_cast<const float*>(section(SectionId::Head3d))
+                   : nullptr;
     s.copy_count = d.copy_count;
     s.blend_run_count = d.blend_runs;
     s.blend_triangle_count = d.blend_triangles;
@@ -391,6 +426,8 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
             return report(diagnostic, Status::BadContent, "TRIANGLES: triangle %u uses point %u of %u", unsigned(i / 3),
                           unsigned(s.triangles[i]), unsigned(d.points));
     if (Status st = checkBlendTables(s, d, diagnostic); st != Status::Ok)
+        return st;
+    if (Status st = checkHead3d(s.head3d, d, diagnostic); st != Status::Ok)
         return st;
     for (std::uint32_t i = 0; i < d.expressions; ++i) {
         const std::uint8_t* e = s.expressions + std::size_t(i) * (kExpressionNameBytes + 4u * d.modes);

@@ -1,6 +1,7 @@
 // What the renderer's stages share (runtime/src, not installed). A frame goes through four
 // stages, each in a file of its own with its per-ISA kernels beside it:
 //   shape_from_c.cpp     mode weights from c, the shape (integer dot products), its placement
+//   head_pose.cpp        (a head pose only) the shape lifted to 3D and turned, triangles ordered
 //   texture_from_c.cpp   the texture (multiply-high accumulation) and the reference image
 //   triangle_walk.cpp    the piecewise-affine warp: triangle rows, spans and bilinear samplers
 //   pixel_formats.cpp    the frame formats (pixel_formats.h: how a pixel is stored)
@@ -32,10 +33,13 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // False for NaN and the infinities, without <cmath>'s classification (-ffast-math safe).
 inline bool finite(float v) { return v - v == 0.0f; }
 
-// The frame in `background`, then every triangle of the placed shape warped from the reference
-// image (channels C = model.channels()); counts the pixels drawn in `covered`.
+// The frame in `background`, then the triangles of the placed shape warped from the reference
+// image (channels C = model.channels()): every triangle in the mesh's order when `order` is
+// null, else the `order_count` triangles `order` names, in that order (a turned head: far to
+// near); counts the pixels drawn in `covered`.
 void warpFrame(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-               Kernels kernels, const Frame& frame, Color background, std::uint32_t& covered);
+               Kernels kernels, const Frame& frame, Color background, const std::uint16_t* order, int order_count,
+               std::uint32_t& covered);
 
 // Every pixel of the frame in one colour.
 void fillBackground(const Frame& frame, Color background);

@@ -35,6 +35,7 @@ std::size_t alignUp(std::size_t v) { return (v + kAlign - 1) / kAlign * kAlign; 
 
 struct ArenaLayout {
     std::size_t shape_weights, texture_weights, shape, placed, far, texture, reference, total;
+    std::size_t unit_weights, depth, triangle_depth, order;  // with HEAD_3D only
 };
 
 ArenaLayout layout(const Model& model)
@@ -56,6 +57,13 @@ ArenaLayout layout(const Model& model)
     l.far = take(n);
     l.texture = take(2 * std::size_t(model.sections().texture_length));
     l.reference = take(ref);
+    if (model.hasHead3d()) {
+        const std::size_t t = std::size_t(model.triangleCount());
+        l.unit_weights = take(4 * m);
+        l.depth = take(4 * n);
+        l.triangle_depth = take(4 * t);
+        l.order = take(2 * t);
+    }
     l.total = at;
     return l;
 }
@@ -102,6 +110,11 @@ Status Renderer::init(const Model& model, void* arena, std::size_t arena_bytes)
     far_ = base + l.far;
     texture_ = reinterpret_cast<std::int16_t*>(base + l.texture);
     reference_ = base + l.reference;
+    const bool head = model.hasHead3d();
+    unit_weights_ = head ? reinterpret_cast<float*>(base + l.unit_weights) : nullptr;
+    depth_ = head ? reinterpret_cast<float*>(base + l.depth) : nullptr;
+    triangle_depth_ = head ? reinterpret_cast<float*>(base + l.triangle_depth) : nullptr;
+    order_ = head ? reinterpret_cast<std::uint16_t*>(base + l.order) : nullptr;
     used_ = l.total;
     model_ = &model;
     texture_fraction_ = textureFraction(model.sections().texture_scale, model.modeCount(), model.textureBasisBits(),
@@ -135,6 +148,12 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
 Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
                         const Light* light)
 {
+    return render(c, count, pose, frame, background, light, nullptr);
+}
+
+Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                        const Light* light, const HeadPose* head)
+{
     if (!model_)
         return Status::NotLoaded;
     if ((count > 0 && !c) || count < 0 || count > model_->modeCount())
@@ -148,16 +167,36 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
         return Status::BadPose;
     if (light && !validLight(*light))
         return Status::BadParams;
+    if (head && !model_->hasHead3d())
+        return Status::NoHead3d;
+    if (head && !(std::fabs(head->yaw) <= kMaxHeadAngle && std::fabs(head->pitch) <= kMaxHeadAngle &&
+                  std::fabs(head->roll) <= kMaxHeadAngle))  // also false for NaN
+        return Status::BadPose;
     computeWeights(c, count);
     computeShape();
+    if (head)
+        turnHead(*head);
     placeShape(pose);
+    culled_ = 0;
+    const int drawn = head ? orderTriangles() : 0;
     computeTexture();
     if (light)
         applyLight(*light);
     fillReference();
     covered_ = 0;
-    warpFrame(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background, covered_);
+    warpFrame(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background,
+              head ? order_ : nullptr, drawn, covered_);
     return Status::Ok;
+}
+
+bool Renderer::placedPoint(int i, float* x, float* y) const
+{
+    if (!model_ || i < 0 || i >= model_->pointCount() || far_[i] || !x || !y)
+        return false;
+    const float unit = 1.0f / float(1 << kSubpixelBits);
+    *x = float(placed_[2 * i]) * unit;
+    *y = float(placed_[2 * i + 1]) * unit;
+    return true;
 }
 
 }  // namespace aamrt

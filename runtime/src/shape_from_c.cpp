@@ -49,6 +49,8 @@ void Renderer::computeWeights(const float* c, int count)
                 ++non_finite_;
         }
         u = u < -clamp_sd_ ? -clamp_sd_ : (u > clamp_sd_ ? clamp_sd_ : u);
+        if (unit_weights_)
+            unit_weights_[j] = u;
         // The shifts guarantee |w| <= 32767 at the clamp; the clamp here only guards rounding.
         auto toWeight = [](float v) {
             const long r = std::lrint(v);

@@ -42,6 +42,7 @@ const char* statusText(Status status)
     case Status::BadParams: return "bad parameters (null, or more values than modes)";
     case Status::BadPose: return "bad pose (not finite or out of range)";
     case Status::BadOption: return "option out of range";
+    case Status::NoHead3d: return "the model has no 3D shape (export it from a model trained with --3d)";
     }
     return "unknown status";
 }
@@ -65,6 +66,7 @@ const char* sectionName(std::uint32_t id)
     case SectionId::Expressions: return "EXPRESSIONS";
     case SectionId::BlendTriangles: return "BLEND_TRIANGLES";
     case SectionId::BlendEntries: return "BLEND_ENTRIES";
+    case SectionId::Head3d: return "HEAD_3D";
     }
     return "unknown";
 }

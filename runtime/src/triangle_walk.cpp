@@ -297,11 +297,12 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 
 template <int C, PixelFormat F>
 void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-             Kernels kernels, const Frame& frame, std::uint32_t& covered)
+             Kernels kernels, const Frame& frame, const std::uint16_t* order, int order_count, std::uint32_t& covered)
 {
     const auto& s = model.sections();
-    for (int t = 0; t < model.triangleCount(); ++t) {
-        const std::uint16_t* tri = s.triangles + 3 * t;
+    const int count = order ? order_count : model.triangleCount();
+    for (int k = 0; k < count; ++k) {
+        const std::uint16_t* tri = s.triangles + 3 * (order ? int(order[k]) : k);
         if (far[tri[0]] | far[tri[1]] | far[tri[2]])
             continue;
         const std::int64_t xs[3] = {placed[2 * tri[0]], placed[2 * tri[1]], placed[2 * tri[2]]};
@@ -337,16 +338,16 @@ void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t*
 
 template <int C>
 void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-                Kernels kernels, const Frame& frame, std::uint32_t& covered)
+                Kernels kernels, const Frame& frame, const std::uint16_t* order, int order_count, std::uint32_t& covered)
 {
     switch (frame.format) {
-    case PixelFormat::Gray8: return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, kernels, frame, covered);
-    case PixelFormat::Rgb888: return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, kernels, frame, covered);
-    case PixelFormat::Rgb565: return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, kernels, frame, covered);
+    case PixelFormat::Gray8: return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, kernels, frame, order, order_count, covered);
+    case PixelFormat::Rgb888: return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, kernels, frame, order, order_count, covered);
+    case PixelFormat::Rgb565: return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, kernels, frame, order, order_count, covered);
     case PixelFormat::Rgb565Be:
-        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, kernels, frame, covered);
+        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, kernels, frame, order, order_count, covered);
     case PixelFormat::Xrgb8888:
-        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, kernels, frame, covered);
+        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, kernels, frame, order, order_count, covered);
     }
 }
 
@@ -355,13 +356,14 @@ void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8
 namespace detail {
 
 void warpFrame(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-               Kernels kernels, const Frame& frame, Color background, std::uint32_t& covered)
+               Kernels kernels, const Frame& frame, Color background, const std::uint16_t* order, int order_count,
+               std::uint32_t& covered)
 {
     fillBackground(frame, background);
     if (model.channels() == 1)
-        warpFormat<1>(model, placed, far, reference, kernels, frame, covered);
+        warpFormat<1>(model, placed, far, reference, kernels, frame, order, order_count, covered);
     else
-        warpFormat<3>(model, placed, far, reference, kernels, frame, covered);
+        warpFormat<3>(model, placed, far, reference, kernels, frame, order, order_count, covered);
 }
 
 }  // namespace detail

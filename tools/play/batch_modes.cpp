@@ -120,7 +120,9 @@ int runBatch(const PlayArgs& o, int fps, Runtime& rt)
         }
         int count = 0;
         bool non_finite = false;
-        const LineKind kind = parseLine(line, rt.model, c.get(), count, non_finite, message, sizeof message);
+        float head_degrees[3];
+        const LineKind kind =
+            parseLine(line, rt.model, c.get(), count, non_finite, message, sizeof message, head_degrees);
         if (non_finite && !warned_non_finite) {
             std::fprintf(stderr, "aam-play: %s:%ld: warning: a NaN or infinite value (or one beyond float range); "
                          "such a frame is the mean face (said once)\n", o.params, line_number);
@@ -133,7 +135,11 @@ int runBatch(const PlayArgs& o, int fps, Runtime& rt)
             status = 1;
             break;
         }
-        if (aamrt::Status st = rt.renderer.render(c.get(), count, pose, frame, o.background); st != aamrt::Status::Ok) {
+        // A model with a 3D shape is drawn at the line's head pose, straight at the camera without one.
+        const aamrt::HeadPose head = headPoseOf(head_degrees);
+        if (aamrt::Status st = rt.renderer.render(c.get(), count, pose, frame, o.background, nullptr,
+                                                  rt.model.hasHead3d() ? &head : nullptr);
+            st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s:%ld: render failed: %s\n", o.params, line_number, aamrt::statusText(st));
             status = 1;
             break;
@@ -169,6 +175,16 @@ int runBatch(const PlayArgs& o, int fps, Runtime& rt)
     return 0;
 }
 
+
+aamrt::HeadPose headPoseOf(const float* degrees)
+{
+    constexpr float kRadians = 3.14159265358979f / 180.0f;
+    aamrt::HeadPose head;
+    head.yaw = degrees[0] * kRadians;
+    head.pitch = degrees[1] * kRadians;
+    head.roll = degrees[2] * kRadians;
+    return head;
+}
 
 // Batch mode on an avatar stream file: the file is read and checked whole, then every frame is
 // decoded again and rendered at the stream's frame rate.

@@ -18,6 +18,8 @@ const char* faultName(Fault fault)
     case Fault::OscBadArguments: return "OSC arguments of the wrong type";
     case Fault::OscTooLarge: return "OSC packet too large";
     case Fault::OscSenderNotAllowed: return "OSC packet from a sender not allowed";
+    case Fault::NoHeadPose: return "a head pose for a model without a 3D shape (export one trained with --3d)";
+    case Fault::BadHeadPose: return "'head' takes yaw [pitch [roll]] in degrees";
     case Fault::Count: break;
     }
     return "?";

@@ -17,10 +17,12 @@ enum class Fault : uint8_t {
     LineTooLong,        // a stdin line longer than the line buffer
     EmptyValue,         // ",," or a leading comma: an empty value would shift the later ones
     OscMalformed,       // truncated packet, bad padding, missing type tags, bad bundle
-    OscUnknownAddress,  // an address other than /aam/c, /aam/expr and /aam/pose (ignored)
+    OscUnknownAddress,  // an address other than /aam/c, /aam/expr, /aam/head and /aam/pose (ignored)
     OscBadArguments,    // argument types that do not fit the address
     OscTooLarge,        // a datagram larger than the receive buffer
     OscSenderNotAllowed,  // from an address --osc-allow does not name (not parsed)
+    NoHeadPose,         // a head pose (`head YAW PITCH ROLL`, /aam/head) for a model without a 3D shape
+    BadHeadPose,        // `head` not followed by one to three numbers
     Count
 };
 

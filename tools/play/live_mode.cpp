@@ -20,6 +20,8 @@ namespace {
 using Buffer = aamrt::host::AlignedBuffer;
 using aamrt::host::allocateAligned;
 
+constexpr float kMaxHeadDegrees = 90.0f;  // a turn, nod or tilt past this shows no face
+
 // What the player library needs of the model: the dimension of c, its clamp limits and the
 // named expressions the trainer stored.
 class ModelParameters final : public ParameterSpace {
@@ -28,9 +30,11 @@ public:
         : model_(model), clamp_sd_(clamp_sd), hint_(expressionHintFor(model))
     {
     }
-    int dimension() const override { return model_.modeCount(); }
-    float limit(int i) const override { return clamp_sd_ * model_.modeSd(i); }
-    float sd(int i) const override { return model_.modeSd(i); }
+    // c, then (a model with a 3D shape) the head's yaw, pitch and roll in degrees.
+    int dimension() const override { return model_.modeCount() + headValues(); }
+    int headValues() const override { return model_.hasHead3d() ? 3 : 0; }
+    float limit(int i) const override { return i < model_.modeCount() ? clamp_sd_ * model_.modeSd(i) : kMaxHeadDegrees; }
+    float sd(int i) const override { return i < model_.modeCount() ? model_.modeSd(i) : 1.0f; }
     bool expression(const char* name, float* c) const override
     {
         const int e = model_.findExpression(name);
@@ -118,6 +122,11 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
     while ((r = player.beginFrame(&c, pd)) == 1) {
         aamrt::Pose frame_pose = pose;
         const aamrt::Light* light = nullptr;
+        aamrt::HeadPose head;
+        bool from_stream = false;
+        const bool turned = rt && space->headValues() == 3;  // the head at the script's or OSC's pose
+        if (turned)
+            head = headPoseOf(c + space->modeCount());
         if (stream) {
             if (int got = stream->poll(stderr); got < 0) {
                 std::fprintf(stderr, "aam-play: reading the avatar stream: %s\n", std::strerror(-got));
@@ -129,13 +138,16 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
             const bool taken = stream->takeFrame(&received, &sent);
             stream_frames_taken += taken ? 1 : 0;
             if (taken || stream->hasFrame()) {
+                // The sender's c holds the head's turn as the 2D face showed it: drawn in 2D.
+                from_stream = true;
                 c = stream->heldParams();
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
                 light = play.streamLight ? &stream->heldLight() : nullptr;
             }
         }
         if (rt) {
-            if (aamrt::Status st = rt->renderer.render(c, space->dimension(), frame_pose, frame, o.background, light);
+            if (aamrt::Status st = rt->renderer.render(c, space->modeCount(), frame_pose, frame, o.background, light,
+                                                       turned && !from_stream ? &head : nullptr);
                 st != aamrt::Status::Ok) {
                 std::fprintf(stderr, "aam-play: frame %lld: render failed: %s\n", (long long)player.frameIndex(),
                              aamrt::statusText(st));

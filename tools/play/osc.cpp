@@ -284,6 +284,13 @@ void OscInput::visit(void* self, const OscMessage& message)
     static_cast<OscInput*>(self)->handleMessage(message);
 }
 
+void OscInput::keepHead(float* c) const
+{
+    const ParameterSpace& space = target_.space();
+    for (int i = space.modeCount(); i < space.dimension(); ++i)
+        c[i] = target_.values()[i];
+}
+
 void OscInput::handleMessage(const OscMessage& message)
 {
     const ParameterSpace& space = target_.space();
@@ -313,8 +320,13 @@ void OscInput::handleMessage(const OscMessage& message)
             faults_.record(Fault::OscBadArguments, "OSC", "/aam/c without values");
             return;
         }
-        for (int i = count; i < space.dimension(); ++i)
+        if (count > space.modeCount()) {
+            faults_.record(Fault::TooManyValues, "OSC", "/aam/c");
+            return;
+        }
+        for (int i = count; i < space.modeCount(); ++i)
             c[i] = 0.0f;
+        keepHead(c);
     } else if (std::strcmp(message.address, "/aam/expr") == 0) {
         const char* name;
         float weight = 1.0f;
@@ -333,6 +345,35 @@ void OscInput::handleMessage(const OscMessage& message)
             faults_.record(Fault::UnknownExpression, "OSC", detail);
             return;
         }
+        keepHead(c);
+    } else if (std::strcmp(message.address, "/aam/head") == 0) {
+        // yaw [pitch [roll]] in degrees; the expression stays as it is.
+        if (space.headValues() != 3) {
+            faults_.record(Fault::NoHeadPose, "OSC", "/aam/head");
+            return;
+        }
+        float head[3] = {};
+        int count = 0;
+        while (!args.atEnd()) {
+            if (count == 3 || !args.takeNumber(&head[count])) {
+                std::snprintf(detail, sizeof detail, "/aam/head type tags ',%.32s'", message.types);
+                faults_.record(Fault::OscBadArguments, "OSC", detail);
+                return;
+            }
+            if (!std::isfinite(head[count])) {
+                faults_.record(Fault::NonFinite, "OSC", "/aam/head");
+                return;
+            }
+            ++count;
+        }
+        if (count == 0) {
+            faults_.record(Fault::OscBadArguments, "OSC", "/aam/head without values");
+            return;
+        }
+        for (int i = 0; i < space.dimension(); ++i)
+            c[i] = target_.values()[i];
+        for (int i = 0; i < 3; ++i)
+            c[space.modeCount() + i] = head[i];
     } else if (std::strcmp(message.address, "/aam/pose") == 0) {
         // aam-track sends where the face was in its frame; the player places the face itself.
         return;

@@ -79,6 +79,9 @@ public:
 private:
     static void visit(void* self, const OscMessage& message);
     void handleMessage(const OscMessage& message);
+    // The head's values of c (ParameterSpace::headValues) from the current target: /aam/c and
+    // /aam/expr change the expression, /aam/head the head.
+    void keepHead(float* c) const;
 
     LiveTarget& target_;
     FaultCounter& faults_;

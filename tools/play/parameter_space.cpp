@@ -55,7 +55,7 @@ int clampToSpace(const ParameterSpace& space, float* c)
 
 bool weightedExpression(const ParameterSpace& space, const char* name, float weight, float* c)
 {
-    const int n = space.dimension();
+    const int n = space.modeCount();
     if (!space.expression(name, c)) {
         if (std::strcmp(name, "neutral") != 0)
             return false;
@@ -64,6 +64,8 @@ bool weightedExpression(const ParameterSpace& space, const char* name, float wei
     }
     for (int i = 0; i < n; ++i)
         c[i] *= weight;
+    for (int i = n; i < space.dimension(); ++i)
+        c[i] = 0.0f;
     return true;
 }
 

@@ -24,6 +24,10 @@ public:
     // Copies the expression's c (dimension() values) into c; false when unknown. "neutral" need
     // not be stored: the player treats it as all zeros unless the model has its own.
     virtual bool expression(const char* name, float* c) const = 0;
+    // How many of the dimension()'s values, at its end, are the head's pose rather than c: 3
+    // (yaw, pitch, roll in degrees, rendered at a 3D pose) for a model with a 3D shape, else 0.
+    virtual int headValues() const { return 0; }
+    int modeCount() const { return dimension() - headValues(); }
     // What helps a person whose expression name is unknown (the names there are, how to get a new
     // one in), said after "unknown expression 'NAME'"; "" when there is nothing to add.
     virtual const char* unknownExpressionHint() const { return ""; }
@@ -52,7 +56,8 @@ private:
 int clampToSpace(const ParameterSpace& space, float* c);
 
 // Looks up `name` (with "neutral" as zeros when the space does not define it) and scales it by
-// weight into c. False when the name is unknown.
+// weight into c; the head's values (headValues()) are set to 0, straight at the camera. False
+// when the name is unknown.
 bool weightedExpression(const ParameterSpace& space, const char* name, float weight, float* c);
 
 }  // namespace aam::player

@@ -1,5 +1,7 @@
 #include "params_line.h"
 
+#include "target_text.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -67,13 +69,39 @@ std::string expressionHintFor(const aamrt::Model& model)
 }
 
 LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, bool& non_finite, char* message,
-                   std::size_t message_size)
+                   std::size_t message_size, float* head_degrees)
 {
     char* p = line;
     while (*p == ' ' || *p == '\t')
         ++p;
     if (*p == 0 || *p == '\n' || *p == '\r' || *p == '#')
         return LineKind::Skip;
+    if (head_degrees)
+        head_degrees[0] = head_degrees[1] = head_degrees[2] = 0.0f;
+    char* end_of_line = p + std::strcspn(p, "#\r\n");
+    if (const char* head = findHeadClause(p, end_of_line)) {
+        if (!model.hasHead3d() || !head_degrees) {
+            std::snprintf(message, message_size, "'head' needs a model with a 3D shape (trained with --3d, exported "
+                          "with its HEAD_3D)");
+            return LineKind::Error;
+        }
+        const TextParse parsed = parseHeadClause(head, end_of_line, head_degrees);
+        if (parsed.result != TextResult::Target) {
+            std::snprintf(message, message_size, "%s: %s", faultName(parsed.fault), parsed.detail);
+            non_finite |= parsed.fault == Fault::NonFinite;
+            return LineKind::Error;
+        }
+        line[head - line] = 0;  // the rest is c or a name, or nothing (the mean face, turned)
+        const char* q = p;
+        while (*q == ' ' || *q == '\t')
+            ++q;
+        if (*q == 0) {
+            for (int i = 0; i < model.modeCount(); ++i)
+                c[i] = 0.0f;
+            count = model.modeCount();
+            return LineKind::Params;
+        }
+    }
     const bool numeric = (*p >= '0' && *p <= '9') || *p == '-' || *p == '+' || *p == '.' || *p == ',' ||
                          !std::strncmp(p, "nan", 3) || !std::strncmp(p, "inf", 3);
     if (numeric)

@@ -14,8 +14,10 @@ namespace aam::player {
 enum class LineKind { Skip, Params, Error };
 
 // c[0..count) from `line` (modified); `non_finite` when a value is NaN or infinite (an Error).
+// A line may end with `head YAW [PITCH [ROLL]]` (degrees, target_text.h) for a model with a 3D
+// shape: `head_degrees` (3 values) gets it, 0 0 0 without one.
 LineKind parseLine(char* line, const aamrt::Model& model, float* c, int& count, bool& non_finite, char* message,
-                   std::size_t message_size);
+                   std::size_t message_size, float* head_degrees = nullptr);
 
 // "(the model's expressions: smile, blink)" or "(this model has no named expressions)".
 std::string expressionHintFor(const aamrt::Model& model);

@@ -19,4 +19,7 @@ bool openWriter(const PlayArgs& o, int width, int height, aamrt::PixelFormat for
 aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& stream, const Runtime& rt,
                        const PlayerOptions& play, int width, int height);
 
+// The runtime's head pose from the player's yaw, pitch and roll in degrees.
+aamrt::HeadPose headPoseOf(const float* degrees);
+
 }  // namespace aam::player

@@ -82,15 +82,81 @@ bool parseNumber(const char* begin, const char* end, float* value)
     return true;
 }
 
+const char* findHeadClause(const char* begin, const char* end)
+{
+    const char* pos = begin;
+    const char *tb, *te;
+    while (nextToken(&pos, end, &tb, &te))
+        if (te - tb == 4 && std::strncmp(tb, "head", 4) == 0)
+            return tb;
+    return nullptr;
+}
+
+TextParse parseHeadClause(const char* begin, const char* end, float* head)
+{
+    const char* pos = begin + 4;
+    const char *tb, *te;
+    int count = 0;
+    while (nextToken(&pos, end, &tb, &te)) {
+        float v;
+        if (count == 3 || !parseNumber(tb, te, &v))
+            return failed(Fault::BadHeadPose, begin, end);
+        if (!std::isfinite(v))
+            return failed(Fault::NonFinite, tb, te);
+        head[count++] = v;
+    }
+    if (count == 0)
+        return failed(Fault::BadHeadPose, begin, end);
+    for (int i = count; i < 3; ++i)
+        head[i] = 0.0f;
+    TextParse ok;
+    ok.result = TextResult::Target;
+    return ok;
+}
+
+namespace {
+
+// The text before any `head` clause: a c vector or `name [weight]`, into c[0..n).
+TextParse parseFaceText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit,
+                        bool head_follows);
+
+}  // namespace
+
 TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit)
 {
     if (const void* hash = std::memchr(begin, '#', size_t(end - begin)))
         end = static_cast<const char*>(hash);
-    const int n = space.dimension();
+    const char* head = findHeadClause(begin, end);
+    const int modes = space.modeCount();
+    if (head) {
+        if (space.headValues() != 3)
+            return failed(Fault::NoHeadPose, head, end);
+        if (TextParse parsed = parseHeadClause(head, end, c + modes); parsed.result != TextResult::Target)
+            return parsed;
+    } else {
+        for (int i = modes; i < space.dimension(); ++i)
+            c[i] = 0.0f;
+    }
+    return parseFaceText(begin, head ? head : end, space, c, unit, head != nullptr);
+}
+
+namespace {
+
+TextParse parseFaceText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit,
+                        bool head_follows)
+{
+    const int n = space.modeCount();
     const char* pos = begin;
     const char *tb, *te;
-    if (!nextToken(&pos, end, &tb, &te))
-        return TextParse{};
+    if (!nextToken(&pos, end, &tb, &te)) {
+        if (!head_follows)
+            return TextParse{};
+        for (int i = 0; i < n; ++i)  // `head ...` alone: the mean face, turned
+            c[i] = 0.0f;
+        TextParse ok;
+        ok.result = TextResult::Target;
+        return ok;
+    }
 
     TextParse ok;
     ok.result = TextResult::Target;
@@ -125,6 +191,9 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
         return failed(Fault::UnknownExpression, tb, te);
     std::memcpy(name, tb, size_t(te - tb));
     name[te - tb] = '\0';
+    float head[3] = {};  // the clause's values: looking the name up may overwrite them
+    for (int i = 0; i < space.headValues(); ++i)
+        head[i] = c[n + i];
     // The name first: "garbage here" is an unknown expression, not a bad weight.
     if (std::strcmp(name, "neutral") != 0 && !space.expression(name, c))
         return failed(Fault::UnknownExpression, name, name + std::strlen(name));
@@ -139,7 +208,11 @@ TextParse parseTargetText(const char* begin, const char* end, const ParameterSpa
     }
     if (!weightedExpression(space, name, weight, c))
         return failed(Fault::UnknownExpression, name, name + std::strlen(name));
+    for (int i = 0; i < space.headValues(); ++i)
+        c[n + i] = head[i];
     return ok;
 }
+
+}  // namespace
 
 }  // namespace aam::player

@@ -75,8 +75,14 @@ enum class SectionId : std::uint32_t {
     Expressions = 12,   // {char name[32], f32 c[m]}[expression count]
     BlendTriangles = 13,  // uN[blend triangle count][3]   sample indices of the source triangles
     BlendEntries = 14,    // {uN triangle, u16 w0, u16 w1}[blend entry count], w2 = 32768 - w0 - w1
+    // Optional: the face's depth, for rendering the head at a 3D pose (docs/aamq-format.md,
+    // "HEAD_3D"): f32 header[16] (rotation[9] face -> reference camera, row-major; pivot depth;
+    // 6 zeros), f32 depth_mean[n], f32 depth_basis[m][n] (depth change per mode at +1 sd).
+    Head3d = 15,
 };
-inline constexpr std::uint32_t kSectionKinds = 14;
+inline constexpr std::uint32_t kRequiredSections = 14;  // ids 1..14, in every file
+inline constexpr std::uint32_t kSectionKinds = 15;      // ids 1..15; 15 may be absent
+inline constexpr std::uint32_t kHead3dHeaderFloats = 16;
 
 inline constexpr std::size_t kCopyRunBytes = 12;
 inline constexpr std::size_t kBlendRunBytes = 12;

@@ -30,6 +30,9 @@ public:
     bool subdivided() const { return subdivided_; }
     std::size_t fileBytes() const { return file_bytes_; }
     float modeSd(int mode) const;
+    // Whether the file carries the face's depth (HEAD_3D), so that the renderer can draw the
+    // head at a 3D pose (Renderer::render with a HeadPose).
+    bool hasHead3d() const { return loaded_ && s_.head3d != nullptr; }
 
     int expressionCount() const { return expressions_; }
     const char* expressionName(int index) const;  // nullptr when out of range
@@ -53,6 +56,7 @@ public:
         const std::uint8_t* blend_triangles;
         const std::uint8_t* blend_entries;
         const std::uint8_t* expressions;
+        const float* head3d;  // HEAD_3D (format.h), or null when the file has none
         std::uint32_t copy_count;  // copy runs
         std::uint32_t blend_run_count, blend_triangle_count, blend_entry_count;
         int blend_index_bits;  // 16 or 32

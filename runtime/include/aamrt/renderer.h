@@ -55,6 +55,19 @@ struct Light {
 inline constexpr float kMaxLightGain = 16.0f;     // gains within [1/16, 16]
 inline constexpr float kMaxLightOffset = 512.0f;  // offsets within +-512 grey levels
 
+// The head's pose in 3D (radians; docs/pose3d.md's conventions, the face's own frame, rotation
+// = roll * pitch * yaw): yaw positive = the head turned to the image's right, pitch positive =
+// the chin down, roll positive = counter-clockwise on screen. All 0: the face looks straight at
+// the camera. Rendering at a head pose needs a model with HEAD_3D (Model::hasHead3d).
+struct HeadPose {
+    float yaw = 0.0f, pitch = 0.0f, roll = 0.0f;
+};
+inline constexpr float kMaxHeadAngle = 6.2832f;  // |angle| <= 2 pi
+
+// The head pose at which the model's training faces stand (its reference frame): rendering at
+// it draws what render() without a head pose draws. All 0 for a model without HEAD_3D.
+HeadPose referenceHeadPose(const Model& model);
+
 // The mean shape's bounding box scaled to fill width x height less margin*min(width,height) on
 // every side, centred.
 Pose defaultPose(const Model& model, int width, int height, float margin = 0.05f);
@@ -93,10 +106,22 @@ public:
     // value (the texture, not the frame: a few thousand values however large the frame).
     Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
                   const Light* light);
+    // The same with the head turned to `head` (null: as render() above, the 2D face). The 2D
+    // shape of c is lifted to 3D by the model's depths (HEAD_3D), turned from the reference
+    // pose to `head`, projected (weak perspective: `pose` still places and scales it), and its
+    // triangles drawn far to near, those facing away left out. Status::NoHead3d for a model
+    // without HEAD_3D, BadPose for an angle not finite or beyond +-kMaxHeadAngle. Costs n*m
+    // multiply-adds and a sort of the T triangles more than the 2D render.
+    Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                  const Light* light, const HeadPose* head);
 
     // Counts of the last render, for tests and the benchmark.
     std::uint32_t lastCoveredPixels() const { return covered_; }
     std::uint32_t lastNonFiniteParams() const { return non_finite_; }
+    // Triangles of the last render at a head pose left out because they faced away (0 in 2D).
+    std::uint32_t lastCulledTriangles() const { return culled_; }
+    // Where point i of the last render landed in the frame (pixels); false out of range or far.
+    bool placedPoint(int i, float* x, float* y) const;
 
     // Arena bytes the carved buffers actually use (equals arenaBytes(model)).
     std::size_t arenaUsed() const { return used_; }
@@ -105,6 +130,8 @@ private:
     void computeWeights(const float* c, int count);
     void computeShape();
     void placeShape(const Pose& pose);
+    void turnHead(const HeadPose& head);
+    int orderTriangles();
     void computeTexture();
     void applyLight(const Light& light);
     void fillReference();
@@ -114,7 +141,7 @@ private:
     Simd simd_ = Simd::Widest;
     bool avx512_ = false, avx2_ = false;  // set by setSimd from the choice and this CPU
     int texture_fraction_ = 0;  // fraction bits of the int16 texture accumulators
-    std::uint32_t covered_ = 0, non_finite_ = 0;
+    std::uint32_t covered_ = 0, non_finite_ = 0, culled_ = 0;
     std::size_t used_ = 0;
     // Buffers inside the arena.
     std::int32_t* shape_weights_ = nullptr;    // [m]
@@ -124,6 +151,11 @@ private:
     std::uint8_t* far_ = nullptr;              // [n] 1 when a placed point is too far out to draw
     std::int16_t* texture_ = nullptr;          // [L] grey levels per sample and channel, unclamped
     std::uint8_t* reference_ = nullptr;        // [(W+2)(H+2)ch] with a one-pixel zero border
+    // Only for a model with HEAD_3D (else null and not in the arena):
+    float* unit_weights_ = nullptr;            // [m] c / sd, clamped
+    float* depth_ = nullptr;                   // [n] each point's depth once turned (larger = farther)
+    float* triangle_depth_ = nullptr;          // [T] sort keys
+    std::uint16_t* order_ = nullptr;           // [T] triangles to draw, far to near
 };
 
 }  // namespace aamrt

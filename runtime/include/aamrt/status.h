@@ -26,6 +26,7 @@ enum class Status : int {
     BadParams,           // more parameters than modes, null pointer
     BadPose,             // non-finite or absurd pose
     BadOption,           // an option value out of its range
+    NoHead3d,            // a head pose asked of a model without the HEAD_3D section
 };
 
 // A short fixed description of a status ("section CRC mismatch").
