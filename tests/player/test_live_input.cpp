@@ -198,3 +198,49 @@ TEST_CASE("clamping: NaN becomes 0 and infinities the limits")
     float ok[3] = {0.5f, -2.0f, 3.0f};
     CHECK(clampToSpace(space, ok) == 0);
 }
+
+TEST_CASE("stdin: 'head YAW PITCH ROLL' turns the head of a model with a 3D shape, and only of one")
+{
+    // Three modes, then the head's yaw, pitch and roll (degrees, limit 90).
+    ExpressionTable space({1.0f, 2.0f, 3.0f, 90.0f, 90.0f, 90.0f}, {}, 3);
+    space.add("smile", {0.5f, 1.0f, -1.0f});
+    LiveTarget target(space);
+    FaultCounter faults(nullptr);
+    LineInput input(-1, "stdin", target, faults);
+    auto feed = [&](std::string line) { return input.feed(line.data(), line.size()); };
+
+    CHECK(feed("smile 0.5 head 20 -5 3\n") == 1);
+    CHECK(target.values()[1] == 0.5f);
+    CHECK(target.values()[3] == 20.0f);
+    CHECK(target.values()[4] == -5.0f);
+    CHECK(target.values()[5] == 3.0f);
+    CHECK(feed("0.25 -0.5 head -30\n") == 1);  // pitch and roll left out: 0
+    CHECK(target.values()[0] == 0.25f);
+    CHECK(target.values()[2] == 0.0f);
+    CHECK(target.values()[3] == -30.0f);
+    CHECK(target.values()[4] == 0.0f);
+    CHECK(feed("head 10 0 0\n") == 1);  // the mean face, turned
+    CHECK(target.values()[0] == 0.0f);
+    CHECK(target.values()[3] == 10.0f);
+    CHECK(feed("smile\n") == 1);  // without a clause: straight at the camera
+    CHECK(target.values()[3] == 0.0f);
+    CHECK(feed("head 200\n") == 1);  // clamped to the limit
+    CHECK(target.values()[3] == 90.0f);
+    CHECK(faults.total() == 0);
+
+    const uint64_t updates = target.updates();
+    CHECK(feed("smile head\n") == 0);
+    CHECK(feed("head 1 2 3 4\n") == 0);
+    CHECK(feed("head ten\n") == 0);
+    CHECK(feed("1 2 3 4\n") == 0);  // a c value where the head's values are: too many
+    CHECK(faults.count(Fault::BadHeadPose) == 3);
+    CHECK(faults.count(Fault::TooManyValues) == 1);
+    CHECK(target.updates() == updates);
+
+    ExpressionTable flat({1.0f, 2.0f, 3.0f});
+    LiveTarget flat_target(flat);
+    LineInput flat_input(-1, "stdin", flat_target, faults);
+    std::string turned = "0.5 head 20\n";
+    CHECK(flat_input.feed(turned.data(), turned.size()) == 0);
+    CHECK(faults.count(Fault::NoHeadPose) == 1);
+}

@@ -195,6 +195,59 @@ TEST_CASE("osc input over loopback UDP: hand-made packets set targets, bad ones 
     CHECK(target.values()[2] == -0.5f);
 }
 
+TEST_CASE("osc input: /aam/head turns the head and keeps the expression, /aam/c keeps the head")
+{
+    ExpressionTable space({1.0f, 2.0f, 3.0f, 90.0f, 90.0f, 90.0f}, {}, 3);
+    space.add("smile", {0.5f, 1.0f, -1.0f});
+    LiveTarget target(space);
+    FaultCounter faults(nullptr);
+    OscInput input(target, faults);
+    Diagnostic diag;
+    REQUIRE(input.open("127.0.0.1", 0, diag) == 0);
+    UdpSender sender(input.port());
+
+    REQUIRE(sender.send(OscBuilder().string("/aam/expr").string(",s").string("smile").bytes()));
+    REQUIRE(pollFor(input, 1) == 1);
+    REQUIRE(sender.send(OscBuilder().string("/aam/head").string(",fff").float32(25).float32(-10).float32(5).bytes()));
+    REQUIRE(pollFor(input, 1) == 1);
+    CHECK(target.values()[1] == 1.0f);  // still the smile
+    CHECK(target.values()[3] == 25.0f);
+    CHECK(target.values()[4] == -10.0f);
+    CHECK(target.values()[5] == 5.0f);
+    REQUIRE(sender.send(OscBuilder().string("/aam/c").string(",ff").float32(0.5f).float32(-1).bytes()));
+    REQUIRE(pollFor(input, 1) == 1);
+    CHECK(target.values()[0] == 0.5f);
+    CHECK(target.values()[2] == 0.0f);
+    CHECK(target.values()[3] == 25.0f);  // the head stays turned
+    REQUIRE(sender.send(OscBuilder().string("/aam/head").string(",i").int32(-15).bytes()));  // yaw alone
+    REQUIRE(pollFor(input, 1) == 1);
+    CHECK(target.values()[0] == 0.5f);
+    CHECK(target.values()[3] == -15.0f);
+    CHECK(target.values()[4] == 0.0f);
+
+    const uint64_t before = input.packets();
+    REQUIRE(sender.send(OscBuilder().string("/aam/head").string(",").bytes()));
+    REQUIRE(sender.send(OscBuilder().string("/aam/head").string(",ffff").float32(1).float32(1).float32(1).float32(1).bytes()));
+    REQUIRE(sender.send(OscBuilder().string("/aam/head").string(",f").float32(std::nanf("")).bytes()));
+    REQUIRE(sender.send(OscBuilder().string("/aam/c").string(",ffff").float32(1).float32(1).float32(1).float32(1).bytes()));
+    pollPackets(input, before + 4);
+    CHECK(faults.count(Fault::OscBadArguments) == 2);
+    CHECK(faults.count(Fault::NonFinite) == 1);
+    CHECK(faults.count(Fault::TooManyValues) == 1);
+    CHECK(target.values()[3] == -15.0f);
+
+    // A model without a 3D shape has no head to turn.
+    ExpressionTable flat = makeSpace();
+    LiveTarget flat_target(flat);
+    OscInput flat_input(flat_target, faults);
+    REQUIRE(flat_input.open("127.0.0.1", 0, diag) == 0);
+    UdpSender flat_sender(flat_input.port());
+    REQUIRE(flat_sender.send(OscBuilder().string("/aam/head").string(",f").float32(20).bytes()));
+    pollPackets(flat_input, 1);
+    CHECK(faults.count(Fault::NoHeadPose) == 1);
+    CHECK_FALSE(flat_target.hasTarget());
+}
+
 TEST_CASE("osc input: the port is configurable and a taken port is a clear error")
 {
     ExpressionTable space = makeSpace();

@@ -251,3 +251,33 @@ TEST_CASE("script: values in standard deviations, by suffix or by 'units sd'")
     const std::string badNumber = "0 1.5sdx\n";
     CHECK(script.parse(badNumber.data(), badNumber.size(), "n.script", space, Interpolation::Linear, diag) < 0);
 }
+
+TEST_CASE("script: a head pose in degrees moves between keyframes with the expression, whatever the units")
+{
+    ExpressionTable space({3.0f, 3.0f, 3.0f, 90.0f, 90.0f, 90.0f}, {}, 3);
+    space.add("smile", {1.0f, -0.5f, 0.25f});
+    std::string text =
+        "units sd\n"
+        "0 neutral\n"
+        "2 smile head 30 -10\n"
+        "4 1 0 0 head -30 0 6\n";
+    KeyframeScript script;
+    Diagnostic diag;
+    REQUIRE(script.parse(text.data(), text.size(), "turn.script", space, Interpolation::Linear, diag) == 0);
+    float c[6];
+    script.evaluate(1.0, c);  // half way from the mean, straight on, to the smile turned 30
+    CHECK(c[0] == Approx(0.5));
+    CHECK(c[3] == Approx(15.0));
+    CHECK(c[4] == Approx(-5.0));
+    script.evaluate(3.0, c);
+    CHECK(c[0] == Approx(1.0));  // 1 sd (the sd is a third of the limit) half way from 1
+    CHECK(c[3] == Approx(0.0));   // degrees, not sd
+    CHECK(c[5] == Approx(3.0));
+
+    ExpressionTable flat({3.0f, 3.0f, 3.0f});
+    KeyframeScript refused;
+    const std::string turned = "0 neutral\n1 smile head 20\n";
+    REQUIRE(refused.parse(turned.data(), turned.size(), "turn.script", flat, Interpolation::Linear, diag) == -EINVAL);
+    CHECK(std::string(diag.text).find("turn.script:2") != std::string::npos);
+    CHECK(std::string(diag.text).find("3D shape") != std::string::npos);
+}

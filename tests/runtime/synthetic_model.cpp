@@ -2,6 +2,9 @@
 
 #include "aamrt/renderer.h"
 
+#include "aamrt/format.h"
+
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -48,6 +51,20 @@ aam::aamq::Content syntheticContent(int channels, bool blend, int side)
         }
     c.expressions = {{"smile", {1.5f, 0.0f}}, {"bright", {0.0f, 3.0f}}};
     return c;
+}
+
+void addSyntheticHead(aam::aamq::Content& c, float nose, float reference_yaw)
+{
+    const float cy = std::cos(reference_yaw), sy = std::sin(reference_yaw);
+    // Face frame -> reference camera: the yaw matrix of docs/pose3d.md, row-major.
+    c.head3d = {cy, 0, -sy, 0, 1, 0, sy, 0, cy};
+    const float depths[5] = {0, 0, 0, 0, -nose};
+    c.head3d.push_back(-nose / 5);  // pivot: the mean depth
+    c.head3d.resize(aamrt::format::kHead3dHeaderFloats, 0.0f);
+    c.head3d.insert(c.head3d.end(), depths, depths + 5);
+    const float mode0[5] = {0, 0, 0, 0, -1.5f}, mode1[5] = {};  // per +1 sd (sd 1.5)
+    c.head3d.insert(c.head3d.end(), mode0, mode0 + 5);
+    c.head3d.insert(c.head3d.end(), mode1, mode1 + 5);
 }
 
 std::vector<std::uint8_t> readFile(const char* path)

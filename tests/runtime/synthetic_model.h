@@ -22,6 +22,11 @@ namespace aamtest {
 // (every pixel then averages two samples with weights 1/4 and 3/4).
 aam::aamq::Content syntheticContent(int channels, bool blend = false, int side = 16);
 
+// Gives the synthetic square face a depth (HEAD_3D): the centre point `nose` pixels nearer the
+// camera than the corners (a low pyramid), mode 0 bringing it a further pixel nearer per sd;
+// the reference pose turned by `reference_yaw` radians (0: straight at the camera).
+void addSyntheticHead(aam::aamq::Content& content, float nose = 4.0f, float reference_yaw = 0.0f);
+
 // 16-byte-aligned copy of a byte vector (the runtime requires aligned buffers).
 struct AlignedBytes {
     explicit AlignedBytes(const std::vector<std::uint8_t>& bytes) : size(bytes.size())

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 
@@ -29,17 +30,19 @@ void fixHeaderCrc(std::vector<std::uint8_t>& b)
     setU32(b, fmt::header::kHeaderCrcOffset, crc32(b.data(), fmt::header::kHeaderCrcOffset));
 }
 
+// The file's section count (14, or 15 with HEAD_3D).
+std::size_t sectionsIn(const std::vector<std::uint8_t>& b) { return getU32(b, fmt::header::kSectionCountOffset); }
+
 void fixTableCrc(std::vector<std::uint8_t>& b)
 {
-    setU32(b, fmt::header::kTableCrcOffset,
-           crc32(b.data() + fmt::kHeaderBytes, fmt::kSectionKinds * fmt::kSectionEntryBytes));
+    setU32(b, fmt::header::kTableCrcOffset, crc32(b.data() + fmt::kHeaderBytes, sectionsIn(b) * fmt::kSectionEntryBytes));
     fixHeaderCrc(b);
 }
 
 // Entry index of a section in the table.
 std::size_t entryOf(const std::vector<std::uint8_t>& b, fmt::SectionId id)
 {
-    for (std::size_t i = 0; i < fmt::kSectionKinds; ++i)
+    for (std::size_t i = 0; i < sectionsIn(b); ++i)
         if (getU32(b, fmt::kHeaderBytes + i * fmt::kSectionEntryBytes) == std::uint32_t(id))
             return fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
     FAIL("section missing");
@@ -65,9 +68,12 @@ Status load(const std::vector<std::uint8_t>& bytes, std::string* message = nullp
     return st;
 }
 
-std::vector<std::uint8_t> validFile(int channels = 3, bool blend = false)
+std::vector<std::uint8_t> validFile(int channels = 3, bool blend = false, bool head = false)
 {
-    return aam::aamq::write(aamtest::syntheticContent(channels, blend));
+    aam::aamq::Content content = aamtest::syntheticContent(channels, blend);
+    if (head)
+        aamtest::addSyntheticHead(content, 4.0f, 0.3f);
+    return aam::aamq::write(content);
 }
 
 }  // namespace
@@ -211,10 +217,10 @@ TEST_CASE("every header dimension out of range is refused with BadDimension", "[
 
 TEST_CASE("truncation at every byte, including every section boundary, is refused", "[runtime][loader]")
 {
-    for (bool blend : {false, true}) {
-        const auto good = validFile(3, blend);
+    for (int variant = 0; variant < 3; ++variant) {  // dense, subdivided, dense with HEAD_3D
+        const auto good = validFile(3, variant == 1, variant == 2);
         std::vector<std::size_t> boundaries;
-        for (std::size_t i = 0; i < fmt::kSectionKinds; ++i) {
+        for (std::size_t i = 0; i < sectionsIn(good); ++i) {
             const std::size_t e = fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
             boundaries.push_back(getU32(good, e + 4));
             boundaries.push_back(getU32(good, e + 4) + getU32(good, e + 8));
@@ -231,9 +237,11 @@ TEST_CASE("truncation at every byte, including every section boundary, is refuse
             INFO("cut at " << cut);
             CHECK(load(b) != Status::Ok);
         }
-        // Truncated files whose header was rewritten to the shorter length fail on the sections.
+        // Truncated files whose header was rewritten to the shorter length fail on the sections
+        // (a cut after the last section only drops the padding at the end: still a whole file).
+        const std::size_t sections_end = *std::max_element(boundaries.begin(), boundaries.end());
         for (std::size_t cut : boundaries) {
-            if (cut >= good.size() || cut < fmt::kHeaderBytes + fmt::kSectionKinds * fmt::kSectionEntryBytes)
+            if (cut >= sections_end || cut < fmt::kHeaderBytes + sectionsIn(good) * fmt::kSectionEntryBytes)
                 continue;
             std::vector<std::uint8_t> b(good.begin(), good.begin() + long(cut));
             setU32(b, fmt::header::kFileBytesOffset, std::uint32_t(cut));
@@ -249,9 +257,9 @@ TEST_CASE("a flipped bit anywhere in the header, table or a section is caught", 
     const auto good = validFile(3, true);
     // Bytes covered by a CRC: header, table, and every section's extent.
     std::vector<bool> covered(good.size(), false);
-    for (std::size_t i = 0; i < fmt::kHeaderBytes + fmt::kSectionKinds * fmt::kSectionEntryBytes; ++i)
+    for (std::size_t i = 0; i < fmt::kHeaderBytes + sectionsIn(good) * fmt::kSectionEntryBytes; ++i)
         covered[i] = true;
-    for (std::size_t i = 0; i < fmt::kSectionKinds; ++i) {
+    for (std::size_t i = 0; i < sectionsIn(good); ++i) {
         const std::size_t e = fmt::kHeaderBytes + i * fmt::kSectionEntryBytes;
         for (std::size_t k = getU32(good, e + 4); k < getU32(good, e + 4) + getU32(good, e + 8); ++k)
             covered[k] = true;
@@ -487,4 +495,81 @@ TEST_CASE("blend tables: runs per row, one triangle per distinct sample triple",
     content.blend_pixels.pop_back();
     content.blend_pixels.back().weight[2] = 1;
     CHECK_THROWS_WITH(aam::aamq::write(content), Catch::Contains("sum to 32768"));
+}
+
+TEST_CASE("HEAD_3D is optional: a file with it loads, a hostile one is refused naming the problem", "[runtime][loader][head]")
+{
+    const auto flat = validFile(3);
+    const auto good = validFile(3, false, true);
+    CHECK(sectionsIn(flat) == fmt::kRequiredSections);
+    CHECK(sectionsIn(good) == fmt::kSectionKinds);
+    {
+        aamtest::AlignedBytes aligned(good);
+        Model model;
+        REQUIRE(model.load(aligned.data.get(), aligned.size) == Status::Ok);
+        CHECK(model.hasHead3d());
+        aamtest::AlignedBytes flat_aligned(flat);
+        REQUIRE(model.load(flat_aligned.data.get(), flat_aligned.size) == Status::Ok);
+        CHECK_FALSE(model.hasHead3d());
+    }
+    const std::size_t e = entryOf(good, fmt::SectionId::Head3d);
+    const std::size_t at = getU32(good, e + 4);
+    auto setFloat = [&](std::vector<std::uint8_t>& b, std::size_t index, float v) {
+        std::memcpy(b.data() + at + 4 * index, &v, 4);
+        fixSectionCrc(b, fmt::SectionId::Head3d);
+    };
+    struct Hostile {
+        const char* what;
+        std::size_t index;
+        float value;
+        const char* message;
+    };
+    const Hostile cases[] = {
+        {"a rotation that is no rotation", 0, 2.0f, "HEAD_3D: the rotation is not orthonormal"},
+        {"a mirror", 4, -1.0f, "HEAD_3D: the rotation is a mirror image"},
+        {"a pivot not a number", 9, std::nanf(""), "HEAD_3D: the pivot depth"},
+        {"a reserved value set", 12, 1.0f, "HEAD_3D: reserved value 12 is not zero"},
+        {"a depth not a number", fmt::kHead3dHeaderFloats + 2, std::nanf(""), "HEAD_3D: a depth is not finite"},
+        {"a mode's depth far off", fmt::kHead3dHeaderFloats + 5 + 7, 1e9f, "HEAD_3D: a depth is not finite"},
+    };
+    for (const Hostile& h : cases) {
+        INFO(h.what);
+        auto b = good;
+        setFloat(b, h.index, h.value);
+        std::string message;
+        CHECK(load(b, &message) == Status::BadContent);
+        CHECK(message.find(h.message) != std::string::npos);
+    }
+    {
+        // A mirror that is still orthonormal: the x axis flipped.
+        auto b = good;
+        for (std::size_t k : {0, 1, 2}) {
+            float v;
+            std::memcpy(&v, b.data() + at + 4 * k, 4);
+            v = -v;
+            std::memcpy(b.data() + at + 4 * k, &v, 4);
+        }
+        fixSectionCrc(b, fmt::SectionId::Head3d);
+        std::string message;
+        CHECK(load(b, &message) == Status::BadContent);
+        CHECK(message.find("mirror") != std::string::npos);
+    }
+    {
+        // One float short: the section's size no longer matches the dimensions.
+        auto b = good;
+        setU32(b, e + 8, getU32(b, e + 8) - 4);
+        fixSectionCrc(b, fmt::SectionId::Head3d);
+        std::string message;
+        CHECK(load(b, &message) == Status::SectionSize);
+        CHECK(message.find("HEAD_3D") != std::string::npos);
+    }
+    {
+        // More sections than there are kinds.
+        auto b = good;
+        setU32(b, fmt::header::kSectionCountOffset, fmt::kSectionKinds + 1);
+        fixHeaderCrc(b);
+        std::string message;
+        CHECK(load(b, &message) == Status::BadSectionTable);
+        CHECK(message.find("or 15 with HEAD_3D") != std::string::npos);
+    }
 }

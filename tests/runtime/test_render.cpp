@@ -285,3 +285,132 @@ TEST_CASE("bad arguments get their status", "[runtime][render]")
     CHECK(f == PixelFormat::Rgb565Be);
     CHECK_FALSE(parseFormat("rgb", &f));
 }
+
+// ---- the head at a 3D pose (HEAD_3D) ----------------------------------------------------------
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+struct Placed {
+    float x = 0, y = 0;
+};
+
+Placed placed(const Renderer& renderer, int point)
+{
+    Placed p;
+    REQUIRE(renderer.placedPoint(point, &p.x, &p.y));
+    return p;
+}
+
+}  // namespace
+
+TEST_CASE("head pose: straight on, the turned render of a face at the reference pose is the 2D render", "[runtime][render][head]")
+{
+    for (int channels : {1, 3}) {
+        aam::aamq::Content content = aamtest::syntheticContent(channels, channels == 3, 24);
+        aamtest::addSyntheticHead(content);
+        Loaded l(content);
+        REQUIRE(l.model.hasHead3d());
+        const float c[2] = {1.5f, -1.0f};
+        Image flat(40, 36, PixelFormat::Rgb888), turned(40, 36, PixelFormat::Rgb888);
+        const Pose pose = defaultPose(l.model, 40, 36);
+        const HeadPose straight;
+        REQUIRE(l.renderer.render(c, 2, pose, flat.frame, {9, 9, 9}) == Status::Ok);
+        REQUIRE(l.renderer.render(c, 2, pose, turned.frame, {9, 9, 9}, nullptr, &straight) == Status::Ok);
+        CHECK(l.renderer.lastCulledTriangles() == 0);
+        CHECK(flat.pixels == turned.pixels);
+    }
+}
+
+TEST_CASE("head pose: yaw, pitch and roll move the nearer centre the way docs/pose3d.md says", "[runtime][render][head]")
+{
+    aam::aamq::Content content = aamtest::syntheticContent(1, false, 24);
+    aamtest::addSyntheticHead(content, 4.0f);
+    Loaded l(content);
+    Image image(64, 64, PixelFormat::Gray8);
+    const Pose pose = defaultPose(l.model, 64, 64);
+    const float c[2] = {0.0f, 0.0f};
+    auto centreAt = [&](HeadPose head) {
+        REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &head) == Status::Ok);
+        return placed(l.renderer, 4);
+    };
+    const Placed front = centreAt({});
+    // The centre stands 4 - 0.8 pixels in front of the pivot (the mean depth), so a turn by a
+    // moves it by 3.2 sin(a) reference pixels: to the image's right for a positive yaw, down for
+    // a positive pitch (the chin down); a roll turns the face about it.
+    const float a = 30.0f * kPi / 180.0f, lever = 3.2f * std::sin(a) * pose.scale;
+    const Placed yawed = centreAt({a, 0, 0});
+    CHECK(yawed.x - front.x == Approx(lever).margin(1.0 / 128));
+    CHECK(yawed.y == Approx(front.y).margin(1.0 / 128));
+    const Placed pitched = centreAt({0, a, 0});
+    CHECK(pitched.y - front.y == Approx(lever).margin(1.0 / 128));
+    CHECK(pitched.x == Approx(front.x).margin(1.0 / 128));
+    // Roll: the top-right corner (point 1) goes to where the top-left one (point 0) was, a
+    // quarter turn counter-clockwise on screen.
+    const HeadPose quarter{0, 0, kPi / 2}, straight{};
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &straight) == Status::Ok);
+    const Placed top_left = placed(l.renderer, 0);
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &quarter) == Status::Ok);
+    const Placed turned = placed(l.renderer, 1);
+    CHECK(turned.x == Approx(top_left.x).margin(1.0 / 128));
+    CHECK(turned.y == Approx(top_left.y).margin(1.0 / 128));
+    // Mode 0 brings the centre 1.5 pixels nearer at c0 = 1.5 (1 sd) and moves it (+2, +1) in 2D.
+    const float nearer[2] = {1.5f, 0.0f};
+    HeadPose yaw{a, 0, 0};
+    REQUIRE(l.renderer.render(nearer, 2, pose, image.frame, {}, nullptr, &yaw) == Status::Ok);
+    const Placed deeper = placed(l.renderer, 4);
+    // x = cos(a) dx - sin(a) (z - pivot): dx = 2, z - pivot = -4 - 1.5 + 0.8.
+    const float expected_x = front.x + pose.scale * (std::cos(a) * 2.0f + std::sin(a) * 4.7f);
+    CHECK(deeper.x == Approx(expected_x).margin(1.0 / 64));
+}
+
+TEST_CASE("head pose: a side turned away is culled, the reference pose is undone, bad poses are refused", "[runtime][render][head]")
+{
+    aam::aamq::Content content = aamtest::syntheticContent(3, false, 24);
+    aamtest::addSyntheticHead(content, 4.0f, 20.0f * kPi / 180.0f);
+    Loaded l(content);
+    Image image(64, 64, PixelFormat::Rgb888);
+    const Pose pose = defaultPose(l.model, 64, 64);
+    const float c[2] = {0.0f, 0.0f};
+
+    const HeadPose reference = referenceHeadPose(l.model);
+    CHECK(reference.yaw == Approx(20.0f * kPi / 180.0f).margin(1e-5));
+    CHECK(reference.pitch == Approx(0.0f).margin(1e-5));
+    CHECK(reference.roll == Approx(0.0f).margin(1e-5));
+    // At its reference pose the face is drawn as the 2D render draws it (all but rounding).
+    Image flat(64, 64, PixelFormat::Rgb888);
+    REQUIRE(l.renderer.render(c, 2, pose, flat.frame, {}) == Status::Ok);
+    const Placed flat_centre = placed(l.renderer, 4);
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &reference) == Status::Ok);
+    const Placed same = placed(l.renderer, 4);
+    CHECK(same.x == Approx(flat_centre.x).margin(1.0 / 128));
+    // Straight at the camera, the centre swings back left by 3.2 sin(20 degrees).
+    const HeadPose straight{};
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &straight) == Status::Ok);
+    CHECK(flat_centre.x - placed(l.renderer, 4).x == Approx(3.2f * std::sin(20.0f * kPi / 180.0f) * pose.scale).margin(1.0 / 64));
+
+    // A steep pyramid turned far to the image's right: its right side (points 1, 2, 4) faces
+    // away (the centre passes the right corners past atan(11.5 / 12), 44 degrees), the others not.
+    aam::aamq::Content steep = aamtest::syntheticContent(3, false, 24);
+    aamtest::addSyntheticHead(steep, 12.0f);
+    Loaded s(steep);
+    const HeadPose far_right{70.0f * kPi / 180.0f, 0, 0};
+    REQUIRE(s.renderer.render(c, 2, pose, image.frame, {}, nullptr, &far_right) == Status::Ok);
+    CHECK(s.renderer.lastCulledTriangles() == 1);
+    const std::uint32_t covered = s.renderer.lastCoveredPixels();
+    REQUIRE(s.renderer.render(c, 2, pose, image.frame, {}, nullptr, &straight) == Status::Ok);
+    CHECK(s.renderer.lastCulledTriangles() == 0);
+    CHECK(covered < s.renderer.lastCoveredPixels());
+
+    for (HeadPose bad : {HeadPose{std::nanf(""), 0, 0}, HeadPose{0, INFINITY, 0}, HeadPose{0, 0, 7.0f}}) {
+        CHECK(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &bad) == Status::BadPose);
+    }
+    // A model without HEAD_3D has no head to turn; its 2D render is as always.
+    Loaded flat_model(aamtest::syntheticContent(3, false, 24));
+    CHECK_FALSE(flat_model.model.hasHead3d());
+    CHECK(flat_model.renderer.render(c, 2, pose, image.frame, {}, nullptr, &far_right) == Status::NoHead3d);
+    CHECK(flat_model.renderer.render(c, 2, pose, image.frame, {}, nullptr, nullptr) == Status::Ok);
+    CHECK(arenaBytes(l.model) > arenaBytes(flat_model.model));
+    CHECK(l.renderer.arenaUsed() == arenaBytes(l.model));
+}

@@ -1,12 +1,14 @@
-// aam export MODEL -o MODEL.aamq [--texture-bits 8|16] [--shape-bits 8|16] [--mean-bits 8|16]
+// aam export MODEL -o MODEL.aamq [--texture-bits 8|16] [--shape-bits 8|16] [--mean-bits 8|16] [--no-3d]
 // Quantizes a float model for the device runtime and reports what it costs: file size against
 // the float model, and PSNR of runtime renders against the float renderer over the +-3 sd sweep
-// and the training set's c.
+// and the training set's c. A model with a 3D shape carries its depths (HEAD_3D), so that the
+// board can turn the head.
 #include "commands.h"
 
 #include "aam_model.h"
 #include "error.h"
 #include "exporter.h"
+#include "head_depth.h"
 #include "output_file.h"
 
 #include <cstdio>
@@ -19,7 +21,7 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
     struct Args {
         std::string model, output, size = "240x240";
         aam::ExportOptions options;
-        bool no_report = false, verbose = false;
+        bool no_report = false, verbose = false, no_3d = false;
     };
     auto args = std::make_shared<Args>();
     app.add_option("model", args->model, "float model file (aam train)")->required();
@@ -35,6 +37,8 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
         ->capture_default_str();
     app.add_option("--size", args->size, "frame size WxH for the quantization report")->capture_default_str();
     app.add_flag("--no-report", args->no_report, "skip the quantization-error report");
+    app.add_flag("--no-3d", args->no_3d, "leave the 3D shape's depths (HEAD_3D) out: for runtimes before HEAD_3D, "
+                 "which refuse a file with it");
     app.add_flag("-v,--verbose", args->verbose, "print the PSNR of every rendered case");
     return [args] {
         int width = 0, height = 0, used = 0;
@@ -42,6 +46,7 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
             width < 1 || height < 1 || width > 4096 || height > 4096)
             aam::fail("--size must be WxH (e.g. 240x240), got '" + args->size + "'");
         const aam::AamModel model = aam::loadModel(args->model);
+        args->options.head3d = !args->no_3d;
         const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options);
         // A regular file or a symlink's target is replaced atomically; -o /dev/stdout or a FIFO
         // is written through (never replaced by a regular file).
@@ -56,6 +61,14 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
                     model.sampleCount(), model.channels, model.channels == 1 ? "" : "s");
         std::printf("quantization: shape basis %d bits, texture basis %d bits, texture mean %d bits\n",
                     args->options.shape_bits, args->options.texture_bits, args->options.mean_bits);
+        if (model.shape3d.empty())
+            std::printf("head pose: none (a 2D model; aam train --3d gives one the board can turn)\n");
+        else if (args->no_3d)
+            std::printf("head pose: left out (--no-3d); the board draws the face in 2D\n");
+        else
+            std::printf("head pose: HEAD_3D, the face's depths (%d points x %d modes); they account for %.1f%% of "
+                        "the modes' 2D shape change\n",
+                        model.pointCount(), model.appearanceModes(), 100.0 * aam::pose3d::headDepth(model).explained);
         if (args->no_report)
             return 0;
         const aam::QuantizationReport r = aam::measureQuantization(model, bytes, width, height);

@@ -4,11 +4,13 @@
 #include "aamrt/avatar_stream.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
+#include "aamrt/renderer.h"
 #include "error.h"
 #include "file_io.h"
 #include "report.h"
 #include "aamq_file.h"
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -40,6 +42,17 @@ std::vector<float> modeSds(const aamrt::Model& model)
     return sd;
 }
 
+// The head pose the training faces stand at (degrees), for a file with HEAD_3D; null without.
+nlohmann::json headJson(const aamrt::Model& m)
+{
+    if (!m.hasHead3d())
+        return nullptr;
+    const aamrt::HeadPose head = aamrt::referenceHeadPose(m);
+    constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+    return {{"reference_yaw", head.yaw * kDegrees}, {"reference_pitch", head.pitch * kDegrees},
+            {"reference_roll", head.roll * kDegrees}};
+}
+
 nlohmann::json exportedSummaryJson(const aamrt::Model& m)
 {
     return {{"kind", "aamq"},
@@ -56,7 +69,8 @@ nlohmann::json exportedSummaryJson(const aamrt::Model& m)
             {"file_bytes", m.fileBytes()},
             {"appearance_sd", modeSds(m)},
             {"fingerprint", aam::hex8(aamrt::modelFingerprint(m))},
-            {"expressions", expressionNames(m)}};
+            {"expressions", expressionNames(m)},
+            {"head3d", headJson(m)}};
 }
 
 std::string exportedSummary(const aamrt::Model& m)
@@ -73,6 +87,17 @@ std::string exportedSummary(const aamrt::Model& m)
         << "  " << m.expressionCount() << " named expressions";
     for (const std::string& name : expressionNames(m))
         out << " " << name;
+    if (const nlohmann::json head = headJson(m); !head.is_null()) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "\n  head pose: HEAD_3D (the board turns the head); the training faces stand at yaw %.1f, "
+                      "pitch %.1f, roll %.1f degrees",
+                      head["reference_yaw"].get<double>(), head["reference_pitch"].get<double>(),
+                      head["reference_roll"].get<double>());
+        out << line;
+    } else {
+        out << "\n  head pose: none (drawn in 2D)";
+    }
     out << "\n  fingerprint " << aam::hex8(aamrt::modelFingerprint(m)) << "\n  appearance sd:";
     for (float sd : modeSds(m))
         out << " " << sd;

@@ -5,8 +5,8 @@
 
 namespace aam::player {
 
-ExpressionTable::ExpressionTable(std::vector<float> limits, std::vector<float> sds)
-    : limits_(std::move(limits)), sds_(std::move(sds))
+ExpressionTable::ExpressionTable(std::vector<float> limits, std::vector<float> sds, int head_values)
+    : limits_(std::move(limits)), sds_(std::move(sds)), head_values_(head_values)
 {
     if (sds_.size() != limits_.size()) {
         sds_.clear();

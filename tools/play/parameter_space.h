@@ -36,8 +36,8 @@ public:
 class ExpressionTable final : public ParameterSpace {
 public:
     // limits.size() is the dimension. Without sds, each mode's sd is a third of its limit (the
-    // runtime clamps to +-3 sd).
-    explicit ExpressionTable(std::vector<float> limits, std::vector<float> sds = {});
+    // runtime clamps to +-3 sd). `head_values` (0 or 3) of them, at the end, are the head's.
+    explicit ExpressionTable(std::vector<float> limits, std::vector<float> sds = {}, int head_values = 0);
     // c is padded with zeros or must not be longer than the dimension; false otherwise.
     bool add(const std::string& name, const std::vector<float>& c);
 
@@ -45,9 +45,11 @@ public:
     float limit(int i) const override { return limits_[size_t(i)]; }
     float sd(int i) const override { return sds_[size_t(i)]; }
     bool expression(const char* name, float* c) const override;
+    int headValues() const override { return head_values_; }
 
 private:
     std::vector<float> limits_, sds_;
+    int head_values_ = 0;
     std::vector<std::string> names_;
     std::vector<std::vector<float>> values_;
 };
