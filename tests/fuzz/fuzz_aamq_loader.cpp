@@ -1,7 +1,8 @@
 // libFuzzer target for the .aamq loader (scripts/ci/30-runtime-fuzz.sh builds it with clang,
 // ASan and UBSan). Each input is tried as it is, and again with its header, table and section
 // CRCs recomputed, so mutations also reach the checks behind the CRCs. Whatever loads is
-// rendered once into a small frame with a pose and parameters taken from the input.
+// rendered once into a small frame with a pose and parameters taken from the input (and, with
+// HEAD_3D, at a head pose).
 #include "aamrt/crc32.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
@@ -62,6 +63,17 @@ void tryModel(const std::uint8_t* data, std::size_t size, const std::uint8_t* ra
         for (int f = 0; f < 5; ++f) {
             const aamrt::Frame frame{pixels.data(), 48, 40, 48 * 4, aamrt::PixelFormat(f)};
             renderer.render(c.data(), int(c.size()), pose, frame, {1, 2, 3});
+        }
+        if (model.hasHead3d() && raw_size >= 12) {  // turned by angles taken from the input
+            aamrt::HeadPose head;
+            std::memcpy(&head.yaw, raw, 4);
+            std::memcpy(&head.pitch, raw + 4, 4);
+            std::memcpy(&head.roll, raw + 8, 4);
+            renderer.render(c.data(), int(c.size()), pose, {pixels.data(), 48, 40, 48 * 3, aamrt::PixelFormat::Rgb888},
+                            {}, nullptr, &head);
+            const aamrt::HeadPose turned{0.6f, -0.3f, 0.2f};
+            renderer.render(c.data(), int(c.size()), pose, {pixels.data(), 48, 40, 48 * 3, aamrt::PixelFormat::Rgb888},
+                            {}, nullptr, &turned);
         }
         for (int e = 0; e < model.expressionCount(); ++e)
             if (model.expressionParams(e, c.data()))

@@ -40,8 +40,11 @@ long renderManyAndCount(const std::vector<std::uint8_t>& file, int frames)
         Light light;
         light.gain[i % 3] = 0.8f + 0.01f * float(i % 40);
         light.offset[(i + 1) % 3] = float(i % 30) - 15.0f;
-        if (renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, i % 2 ? &light : nullptr) !=
-            Status::Ok)
+        // A model with HEAD_3D turns its head every third frame (culling and the far-to-near sort).
+        const HeadPose head{0.02f * float(i % 40) - 0.4f, 0.01f * float(i % 30) - 0.15f, 0.005f * float(i % 20)};
+        const bool turned = model.hasHead3d() && i % 3 != 0;
+        if (renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, i % 2 ? &light : nullptr,
+                            turned ? &head : nullptr) != Status::Ok)
             FAIL("render failed");
     }
     return aam::alloc::count() - before;
@@ -71,7 +74,7 @@ TEST_CASE("1,000 renders after load allocate nothing", "[runtime][allocations]")
     }
     SECTION("the committed Cootes fixtures")
     {
-        for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq"}) {
+        for (const char* name : {"cootes-grey.aamq", "cootes-colour.aamq", "cootes-colour-dense.aamq", "franck-head3d.aamq"}) {
             const auto file = aamtest::readFile((std::string(AAM_RUNTIME_FIXTURES) + "/" + name).c_str());
             INFO(name);
             REQUIRE_FALSE(file.empty());

@@ -1,0 +1,186 @@
+// The head at a pose on the board (docs/pose3d.md, "The avatar at a pose"), closing the loop on
+// real data: franck's marked frames give a model with a 3D shape; its export carries HEAD_3D;
+// the device runtime turns the face to an asked yaw, pitch and roll; and the desktop's own pose
+// recovery (pose3d::fitView, what `aam fit --json` reports) reads the asked angles back from
+// the points the runtime drew, while the expression, measured in the face's own frame, stays.
+#include "aam_model.h"
+#include "aamrt/model.h"
+#include "aamrt/renderer.h"
+#include "exporter.h"
+#include "head_depth.h"
+#include "model3d.h"
+#include "test_support.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <initializer_list>
+#include <memory>
+#include <vector>
+
+using namespace aam;
+
+namespace {
+
+constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+
+const AamModel& franckWithShape3d()
+{
+    static const AamModel model = [] {
+        const std::vector<AnnotatedImage> images = readDataset({aam::test::dataPath("video/franck/train")}, true);
+        TrainOptions options;
+        options.face_width = 60;
+        options.mesh_path = aam::test::dataPath("video/franck/triangles.txt");
+        TrainReport report;
+        AamModel m = train(images, options, report);
+        pose3d::ViewSource photos{"training photos", {}};
+        for (const AnnotatedImage& image : images)
+            photos.views.push_back(image.points);
+        m.shape3d = pose3d::buildShape3dModel(m, {photos});
+        return m;
+    }();
+    return model;
+}
+
+// The exported model loaded by the runtime, with its renderer.
+struct Board {
+    explicit Board(const AamModel& model) : bytes(exportAamq(model))
+    {
+        data.reset(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes.size() + 15) / 16 * 16)));
+        std::copy(bytes.begin(), bytes.end(), data.get());
+        REQUIRE(runtime_model.load(data.get(), bytes.size()) == aamrt::Status::Ok);
+        arena.reset(static_cast<std::uint8_t*>(std::aligned_alloc(16, (aamrt::arenaBytes(runtime_model) + 15) / 16 * 16)));
+        REQUIRE(renderer.init(runtime_model, arena.get(), aamrt::arenaBytes(runtime_model)) == aamrt::Status::Ok);
+    }
+    // The points the runtime draws c at `head` (degrees) on a 240 x 240 frame.
+    Shape drawn(const Vec& c, const pose3d::Angles& head)
+    {
+        std::vector<float> cf(c.data(), c.data() + c.size());
+        std::vector<std::uint8_t> pixels(240 * 240 * 3);
+        const aamrt::Frame frame{pixels.data(), 240, 240, 240 * 3, aamrt::PixelFormat::Rgb888};
+        const aamrt::HeadPose pose{float(head.yaw / kDegrees), float(head.pitch / kDegrees), float(head.roll / kDegrees)};
+        REQUIRE(renderer.render(cf.data(), int(cf.size()), aamrt::defaultPose(runtime_model, 240, 240), frame, {}, nullptr,
+                                &pose) == aamrt::Status::Ok);
+        Shape points(2 * runtime_model.pointCount());
+        for (int i = 0; i < runtime_model.pointCount(); ++i) {
+            float x = 0, y = 0;
+            REQUIRE(renderer.placedPoint(i, &x, &y));
+            points[2 * i] = x, points[2 * i + 1] = y;
+        }
+        return points;
+    }
+    struct Free {
+        void operator()(std::uint8_t* p) const { std::free(p); }
+    };
+    std::vector<std::uint8_t> bytes;
+    std::unique_ptr<std::uint8_t, Free> data, arena;
+    aamrt::Model runtime_model;
+    aamrt::Renderer renderer;
+};
+
+// The drawn points brought back into the face's own frame by the view read from them: each
+// point keeps the place it was drawn at and takes its depth from the view's 3D shape, then the
+// view's turn is undone (what a tracker that frontalises a face does).
+pose3d::Points3 frontal(const pose3d::Shape3d& shape, const pose3d::View& view, const Shape& drawn)
+{
+    const pose3d::Points3 camera = view.rotation * shape.shapeFor(view.weights);  // face -> camera, unscaled
+    pose3d::Points3 face(3, camera.cols());
+    for (Eigen::Index j = 0; j < camera.cols(); ++j) {
+        const Eigen::Vector3d seen((drawn[2 * j] - view.translation.x()) / view.scale,
+                                   (drawn[2 * j + 1] - view.translation.y()) / view.scale, camera(2, j));
+        face.col(j) = view.rotation.transpose() * seen;
+    }
+    return face;
+}
+
+// An opening: the mean height (the face's own vertical) between pairs of points, over the
+// height from the inner eye corners to the nose tip (iBUG-68 numbering, from 0). Heights, not
+// distances: a turn about the face's vertical axis leaves them alone, so what changes them is
+// the expression or an error in the pose.
+double opening(const pose3d::Points3& face, std::initializer_list<std::pair<int, int>> pairs)
+{
+    double sum = 0;
+    for (auto [a, b] : pairs)
+        sum += std::fabs(face(1, a) - face(1, b)) / double(pairs.size());
+    return sum / std::fabs(face(1, 33) - (face(1, 39) + face(1, 42)) / 2);
+}
+
+struct Openings {
+    double mouth, left_eye, right_eye;
+};
+
+Openings openingsOf(const pose3d::Points3& face)
+{
+    return {opening(face, {{62, 66}}), opening(face, {{37, 41}, {38, 40}}), opening(face, {{43, 47}, {44, 46}})};
+}
+
+}  // namespace
+
+TEST_CASE("head pose on the board: the angles the runtime turns the head to are read back from the points it draws")
+{
+    const AamModel& model = franckWithShape3d();
+    REQUIRE_FALSE(model.shape3d.empty());
+    Board board(model);
+    REQUIRE(board.runtime_model.hasHead3d());
+    const Vec mean = Vec::Zero(model.appearanceModes());
+    double worst = 0, sum = 0;
+    int count = 0;
+    for (const pose3d::Angles asked : {pose3d::Angles{0, 0, 0}, pose3d::Angles{25, 0, 0}, pose3d::Angles{-25, 0, 0},
+                                       pose3d::Angles{10, 15, 0}, pose3d::Angles{-10, -15, 0},
+                                       pose3d::Angles{0, 0, 20}, pose3d::Angles{20, -10, -15}}) {
+        const std::optional<pose3d::Angles> seen = pose3d::headAngles(model, board.drawn(mean, asked));
+        REQUIRE(seen);
+        INFO("asked yaw " << asked.yaw << " pitch " << asked.pitch << " roll " << asked.roll << "; read back "
+                          << seen->yaw << " " << seen->pitch << " " << seen->roll);
+        for (double error : {seen->yaw - asked.yaw, seen->pitch - asked.pitch, seen->roll - asked.roll}) {
+            CHECK(std::fabs(error) < 2.0);
+            worst = std::max(worst, std::fabs(error));
+            sum += std::fabs(error);
+            ++count;
+        }
+    }
+    // What is left is the 3D shape's own error: its mean projects onto the 2D mean shape, which
+    // the runtime draws, within 0.8 px (docs/pose3d.md), so straight on reads back about 1 degree off.
+    CHECK(sum / count < 1.0);
+    WARN("angles read back from the runtime's points: " << sum / count << " degrees off on average, " << worst
+                                                          << " at worst");
+}
+
+TEST_CASE("head pose on the board: an expression held while the yaw sweeps +-25 degrees keeps its mouth and eyes")
+{
+    const AamModel& model = franckWithShape3d();
+    Board board(model);
+    const pose3d::Shape3d shape = pose3d::shapeOf(model.shape3d);
+    // The training frame with the mouth most open (inner lips 62 and 66), as the face holds it.
+    const NamedParams* widest = nullptr;
+    double widest_gap = 0;
+    for (const NamedParams& p : model.training_params) {
+        const Vec s = model.shapeFor(p.c);
+        const double gap = std::hypot(s[2 * 62] - s[2 * 66], s[2 * 62 + 1] - s[2 * 66 + 1]);
+        if (gap > widest_gap)
+            widest = &p, widest_gap = gap;
+    }
+    REQUIRE(widest);
+    auto openingsAt = [&](double yaw) {
+        const Shape drawn = board.drawn(widest->c, {yaw, 0, 0});
+        const pose3d::View view = pose3d::fitView(shape, drawn);
+        INFO(widest->name << " at yaw " << yaw << ": read back at " << pose3d::anglesOf(view.rotation).yaw);
+        CHECK(std::fabs(pose3d::anglesOf(view.rotation).yaw - yaw) < 2.0);
+        return openingsOf(frontal(shape, view, drawn));
+    };
+    const Openings front = openingsAt(0);
+    REQUIRE(front.mouth > 0.2);  // a mouth that is open: a share of it means something
+    double worst = 0;
+    for (double yaw = -25; yaw <= 25; yaw += 5) {
+        const Openings seen = openingsAt(yaw);
+        for (auto [now, then] : {std::pair{seen.mouth, front.mouth}, std::pair{seen.left_eye, front.left_eye},
+                                 std::pair{seen.right_eye, front.right_eye}}) {
+            INFO("yaw " << yaw << ": " << now << " against " << then << " straight on");
+            CHECK(std::fabs(now / then - 1) < 0.05);
+            worst = std::max(worst, std::fabs(now / then - 1));
+        }
+    }
+    WARN("mouth and eye openings over the sweep: within " << 100 * worst << "% of straight on (" << widest->name
+                                                             << ", mouth " << front.mouth << " eye widths)");
+}
