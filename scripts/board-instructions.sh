@@ -4,6 +4,7 @@
 # with a tiny instruction-counting plugin (tests/qemu/insn_count.c); (count for 101 frames -
 # count for 1 frame) / 100 is the cost of one frame, parsing and writing included.
 #   scripts/board-instructions.sh [MODEL.aamq] [WxH] [FORMAT]
+#   HEAD="20 5 0" scripts/board-instructions.sh franck-head3d.aamq   (a HEAD_3D model turned so)
 # The figures feed the Cortex-A53 estimate in docs/runtime.md. qemu proves correctness and
 # counts instructions; it says nothing about the board's time per instruction.
 set -euo pipefail
@@ -15,7 +16,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 gcc -shared -fPIC -O2 -o "$work/insn_count.so" "$root/tests/qemu/insn_count.c"
 for n in 1 101; do
-  bash "$root/scripts/sweep-params.sh" "$model" "$n" > "$work/c$n.txt"
+  bash "$root/scripts/sweep-params.sh" "$model" "$n" | sed "${HEAD:+s/\$/ head $HEAD/}" > "$work/c$n.txt"
 done
 count() {  # EMULATOR SYSROOT PLAYER FRAMES
   "$1" -L "$2" -plugin "$work/insn_count.so" "$3" --model "$model" --params-file "$work/c$4.txt" --raw \
@@ -28,5 +29,5 @@ for arch in aarch64 armhf; do
   [ "$arch" = armhf ] && emulator=qemu-arm sysroot=/usr/arm-linux-gnueabihf
   one=$(count "$emulator" "$sysroot" "$player" 1)
   many=$(count "$emulator" "$sysroot" "$player" 101)
-  echo "$arch: $(( (many - one) / 100 )) instructions a frame ($(basename "$model"), $size $format)"
+  echo "$arch: $(( (many - one) / 100 )) instructions a frame ($(basename "$model"), $size $format${HEAD:+, head $HEAD})"
 done

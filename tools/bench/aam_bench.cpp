@@ -9,7 +9,7 @@
 //   aam-bench --aamq a.aamq ...        quantized models only, no float ratio (also on the board)
 //   --frames N (runtime frames per case, default 400), --float-frames N (default 15)
 //   --no-avx512 (x86-64: stop at AVX2), --no-avx2 (the SSE2 kernels even on a CPU with AVX2),
-//   --no-simd (the portable code)
+//   --no-simd (the portable code), --light (another light), --head (HEAD_3D models: the head turned too)
 #include "render_bench.h"
 
 #include <CLI/CLI.hpp>
@@ -35,6 +35,7 @@ int main(int argc, char** argv)
     avx512->excludes(avx2)->excludes(simd);
     avx2->excludes(simd);
     app.add_flag("--light", g_light, "every frame drawn in another light (an avatar stream's)");
+    app.add_flag("--head", g_head, "a model with HEAD_3D: the same frames with the head turned too, and the ratio");
     CLI11_PARSE(app, argc, argv);
     g_simd = no_simd     ? aamrt::Renderer::Simd::None
              : no_avx2   ? aamrt::Renderer::Simd::NoAvx2

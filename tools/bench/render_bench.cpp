@@ -72,7 +72,17 @@ bool openRuntime(const std::vector<std::uint8_t>& bytes, Runtime& rt, const std:
 bool g_light = false;
 const aamrt::Light kBenchLight = {{0.9f, 1.05f, 0.95f}, {-12.0f, 4.0f, 9.0f}};
 
-Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
+bool g_head = false;
+
+// The head's pose of frame i of a turned run: a slow sweep of yaw and pitch (radians).
+aamrt::HeadPose benchHead(int i)
+{
+    constexpr float kRadians = 3.14159265f / 180.0f;
+    const float phase = float(i % 60) / 60.0f;  // 0..1
+    return {(-30.0f + 60.0f * phase) * kRadians, (10.0f - 20.0f * float(i % 7) / 6.0f) * kRadians, 0.0f};
+}
+
+Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames, bool turned)
 {
     std::vector<float> sd(std::size_t(rt.model.modeCount()));
     for (int j = 0; j < rt.model.modeCount(); ++j)
@@ -87,9 +97,11 @@ Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames)
     long allocations = 0;
     for (int i = -frames / 10; i < frames; ++i) {  // the first tenth warms caches, not counted
         const auto& c = params[std::size_t(i + frames) % params.size()];
+        const aamrt::HeadPose head = benchHead(i + frames);
         const long before = allocationsSoFar();
         const auto t0 = Clock::now();
-        rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0}, g_light ? &kBenchLight : nullptr);
+        rt.renderer.render(c.data(), int(c.size()), pose, frame, {0, 0, 0}, g_light ? &kBenchLight : nullptr,
+                           turned ? &head : nullptr);
         const auto t1 = Clock::now();
         allocations += allocationsSoFar() - before;
         if (i >= 0)
@@ -152,9 +164,20 @@ int benchAamq(const BenchOptions& o)
             return 1;
         describe(path, rt, 0);
         printHeader();
+        const bool turned = g_head && rt.model.hasHead3d();
+        if (g_head && !turned)
+            std::printf("(%s has no HEAD_3D: --head times nothing more)\n", path.c_str());
         for (int size : kSizes)
-            for (aamrt::PixelFormat f : kFormats)
-                printRow(path, size, f, timeRuntime(rt, size, f, o.frames), 0);
+            for (aamrt::PixelFormat f : kFormats) {
+                const Stats flat = timeRuntime(rt, size, f, o.frames);
+                printRow(path, size, f, flat, 0);
+                if (!turned)
+                    continue;
+                const Stats head = timeRuntime(rt, size, f, o.frames, true);
+                printRow(path + " turned", size, f, head, 0);
+                std::printf("%-22s %7s %-7s %8.2fx the 2D render's median time (same run)\n", "  head turned", "",
+                            aamrt::formatName(f), head.median_us / flat.median_us);
+            }
     }
     return 0;
 }

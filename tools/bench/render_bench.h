@@ -21,6 +21,9 @@ struct BenchOptions {
 extern aamrt::Renderer::Simd g_simd;
 // --light: every frame drawn in another light (an avatar stream's, docs/avatar-stream.md "Light").
 extern bool g_light;
+// --head: for a model with HEAD_3D, the same frames again with the head turned (yaw -30..30,
+// pitch -10..10 degrees), and the ratio to the 2D render of the same run.
+extern bool g_head;
 
 struct Stats {
     double median_us = 0, p99_us = 0, fps = 0;
@@ -34,7 +37,7 @@ Stats summarise(std::vector<double>& us);
 // Parameter vectors the frames cycle through: every mode from -3 to +3 sd.
 std::vector<std::vector<float>> sweep(int modes, const float* sd);
 bool openRuntime(const std::vector<std::uint8_t>& bytes, Runtime& rt, const std::string& name);
-Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames);
+Stats timeRuntime(Runtime& rt, int size, aamrt::PixelFormat format, int frames, bool turned = false);
 void printHeader();
 void printRow(const std::string& name, int size, aamrt::PixelFormat format, const Stats& s, double float_us,
               const Stats* opencv = nullptr);
