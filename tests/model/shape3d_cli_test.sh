@@ -5,7 +5,9 @@
 # way; broken landmark files refused naming the file and the line. Then aam train --3d with the
 # training photos' marks and the tracked clip as views: the 3D shape kept in the model, shown by
 # aam inspect, drawn by --sheets (front, side, above; a turntable as PNG and Y4M), the model still
-# exported; --3d-from files that cannot be views refused naming them, no model written.
+# exported with its depths (HEAD_3D), which README's lines turn on the board, mirror-like at
+# -25 and +25 degrees, and which --no-3d leaves out; --3d-from files that cannot be views
+# refused naming them, no model written.
 # Usage: shape3d_cli_test.sh AAM AAM_TRACK DATA_DIR
 set -euo pipefail
 aam=$1
@@ -82,7 +84,46 @@ assert header.startswith(b"YUV4MPEG2 W200 H200 F24:1"), header
 frame = 6 + 200 * 200 * 3 // 2
 assert len(rest) == 48 * frame and all(rest[k * frame:k * frame + 6] == b"FRAME\n" for k in range(48))
 PY
-"$aam" export "$tmp/franck3d.aam" -o "$tmp/franck3d.aamq" >/dev/null || fail "a model with a 3D shape does not export"
+"$aam" export "$tmp/franck3d.aam" -o "$tmp/franck3d.aamq" >"$tmp/export.txt" || fail "a model with a 3D shape does not export"
+grep -q "head pose: HEAD_3D" "$tmp/export.txt" || fail "the export does not say it carries the head: $(cat "$tmp/export.txt")"
+"$aam" inspect "$tmp/franck3d.aamq" | grep -q "head pose: HEAD_3D" || fail "aam inspect does not show HEAD_3D"
+
+# The board turns the head: README's lines, as written there (the model trained there is grey,
+# from the 20 photos' marks). Frames at yaw -25 and +25 are mirror images of each other more than
+# they are alike; straight on is neither; a 2D export refuses a 'head' line naming it.
+play=$(dirname "$aam")/aam-play
+(cd "$tmp" && ln -s "$data" data && mkdir -p build/tools && ln -s "$aam" build/tools/aam && ln -s "$play" build/tools/aam-play &&
+  build/tools/aam train data/video/franck/train -o franck3d.aam --3d >/dev/null 2>&1 &&
+  build/tools/aam export franck3d.aam -o franck3d.aamq >/dev/null &&
+  printf 'head -25\nhead 0\nhead 25\nhead 0 15\nhead 0 0 20\n' | build/tools/aam-play --model franck3d.aamq --params-file - -o turned/) ||
+  fail "README's turned-head lines fail"
+[ "$(ls "$tmp/turned" | wc -l)" = 5 ] || fail "README's turned-head lines do not write 5 frames"
+printf 'head -25\nhead 25\n' | "$play" --model "$tmp/franck3d.aamq" --params-file - --image ppm -o "$tmp/ppm/" -q
+python3 - "$tmp/ppm/000001.ppm" "$tmp/ppm/000002.ppm" <<'PY' || fail "yaw -25 and +25 are not each other's mirror"
+import sys
+def grey(path):
+    data = open(path, "rb").read()
+    fields = data.split(maxsplit=4)
+    w, h = int(fields[1]), int(fields[2])
+    pix = fields[4]
+    return w, h, [[pix[3 * (y * w + x)] for x in range(w)] for y in range(h)]
+w, h, left = grey(sys.argv[1])
+_, _, right = grey(sys.argv[2])
+def diff(a, b):
+    return sum(abs(p - q) for ra, rb in zip(a, b) for p, q in zip(ra, rb)) / (w * h)
+mirrored = [row[::-1] for row in right]
+alike, mirror = diff(left, right), diff(left, mirrored)
+print(f"yaw -25 against +25: {alike:.1f} grey levels apart, against +25 mirrored {mirror:.1f}")
+assert mirror < 0.75 * alike, "turned the same way, or not turned"
+PY
+"$aam" export "$tmp/franck3d.aam" -o "$tmp/flat.aamq" --no-3d --no-report | grep -q "head pose: left out" || fail "--no-3d does not say so"
+"$aam" inspect "$tmp/flat.aamq" | grep -q "head pose: none" || fail "a --no-3d export still shows a head"
+printf '0\nhead 20\n' >"$tmp/turn.txt"
+if "$play" --model "$tmp/flat.aamq" --params-file "$tmp/turn.txt" -o "$tmp/flat.y4m" 2>"$tmp/flat.err"; then
+  fail "a model without HEAD_3D took a head pose"
+fi
+grep -q "turn.txt:2: 'head' needs a model with a 3D shape" "$tmp/flat.err" || fail "the refusal does not name the line: $(cat "$tmp/flat.err")"
+[ ! -e "$tmp/flat.y4m" ] || fail "a refused run left a file"
 
 # aam fit --json gives the head's angles from the 3D shape: a held-out frame turned to the
 # image's right (yaw > 0) and its mirror image turned the other way by as much; the roll too.

@@ -24,6 +24,8 @@ const char* const kUsage =
     "A script played only into -o (no display, no live input) plays once to its last keyframe and\n"
     "ends, unpaced (--loop repeats it, --frames/--timeout set the length); on a display it loops if\n"
     "it says 'loop'. Script values may be in standard deviations: '1.5sd', or a 'units sd' line.\n"
+    "A model with a 3D shape (HEAD_3D) turns its head: a line, keyframe or stdin target may end\n"
+    "with 'head YAW [PITCH [ROLL]]' (degrees; without it straight at the camera), OSC /aam/head.\n"
     "Every long option takes its value as the next argument or after '=' (--size=64x48).\n"
     "  -o OUT               x.y4m or - (stdout): a Y4M stream (pipe into mpv - or ffmpeg -i -)\n"
     "                       x.png, x.ppm or x.pgm: one image (an error if there is more than one frame)\n"
