@@ -33,13 +33,22 @@ constexpr int kRefBytes = C == 1 ? 1 : 4;
 // False for NaN and the infinities, without <cmath>'s classification (-ffast-math safe).
 inline bool finite(float v) { return v - v == 0.0f; }
 
-// The frame in `background`, then the triangles of the placed shape warped from the reference
-// image (channels C = model.channels()): every triangle in the mesh's order when `order` is
-// null, else the `order_count` triangles `order` names, in that order (a turned head: far to
-// near); counts the pixels drawn in `covered`.
-void warpFrame(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-               Kernels kernels, const Frame& frame, Color background, const std::uint16_t* order, int order_count,
-               std::uint32_t& covered);
+// What the warp draws: the placed shape (1/256 pixel; `far` marks points too far out to draw),
+// the reference image (channels of the model, the texture stage's layout) and the kernels;
+// every triangle in the mesh's order when `order` is null, else the `order_count` triangles it
+// names, in that order (a turned head: far to near).
+struct WarpInput {
+    const std::int64_t* placed = nullptr;
+    const std::uint8_t* far = nullptr;
+    const std::uint8_t* reference = nullptr;
+    Kernels kernels;
+    const std::uint16_t* order = nullptr;
+    int order_count = 0;
+};
+
+// The frame in `background`, then the triangles warped from the reference image; counts the
+// pixels drawn in `covered`.
+void warpFrame(const Model& model, const WarpInput& in, const Frame& frame, Color background, std::uint32_t& covered);
 
 // Every pixel of the frame in one colour.
 void fillBackground(const Frame& frame, Color background);

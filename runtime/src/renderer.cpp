@@ -184,8 +184,8 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
         applyLight(*light);
     fillReference();
     covered_ = 0;
-    warpFrame(*model_, placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), frame, background,
-              head ? order_ : nullptr, drawn, covered_);
+    const WarpInput warp{placed_, far_, reference_, kernelsOf(avx512_, avx2_, simd_), head ? order_ : nullptr, drawn};
+    warpFrame(*model_, warp, frame, background, covered_);
     return Status::Ok;
 }
 

@@ -296,14 +296,16 @@ void drawTriangle(const TriangleRaster& raster, const Affine& map, bool fixed, c
 }
 
 template <int C, PixelFormat F>
-void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-             Kernels kernels, const Frame& frame, const std::uint16_t* order, int order_count, std::uint32_t& covered)
+void warpAll(const Model& model, const WarpInput& in, const Frame& frame, std::uint32_t& covered)
 {
     const auto& s = model.sections();
-    const int count = order ? order_count : model.triangleCount();
+    const std::int64_t* placed = in.placed;
+    const std::uint8_t* reference = in.reference;
+    const Kernels kernels = in.kernels;
+    const int count = in.order ? in.order_count : model.triangleCount();
     for (int k = 0; k < count; ++k) {
-        const std::uint16_t* tri = s.triangles + 3 * (order ? int(order[k]) : k);
-        if (far[tri[0]] | far[tri[1]] | far[tri[2]])
+        const std::uint16_t* tri = s.triangles + 3 * (in.order ? int(in.order[k]) : k);
+        if (in.far[tri[0]] | in.far[tri[1]] | in.far[tri[2]])
             continue;
         const std::int64_t xs[3] = {placed[2 * tri[0]], placed[2 * tri[1]], placed[2 * tri[2]]};
         const std::int64_t ys[3] = {placed[2 * tri[0] + 1], placed[2 * tri[1] + 1], placed[2 * tri[2] + 1]};
@@ -337,17 +339,14 @@ void warpAll(const Model& model, const std::int64_t* placed, const std::uint8_t*
 }
 
 template <int C>
-void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-                Kernels kernels, const Frame& frame, const std::uint16_t* order, int order_count, std::uint32_t& covered)
+void warpFormat(const Model& model, const WarpInput& in, const Frame& frame, std::uint32_t& covered)
 {
     switch (frame.format) {
-    case PixelFormat::Gray8: return warpAll<C, PixelFormat::Gray8>(model, placed, far, reference, kernels, frame, order, order_count, covered);
-    case PixelFormat::Rgb888: return warpAll<C, PixelFormat::Rgb888>(model, placed, far, reference, kernels, frame, order, order_count, covered);
-    case PixelFormat::Rgb565: return warpAll<C, PixelFormat::Rgb565>(model, placed, far, reference, kernels, frame, order, order_count, covered);
-    case PixelFormat::Rgb565Be:
-        return warpAll<C, PixelFormat::Rgb565Be>(model, placed, far, reference, kernels, frame, order, order_count, covered);
-    case PixelFormat::Xrgb8888:
-        return warpAll<C, PixelFormat::Xrgb8888>(model, placed, far, reference, kernels, frame, order, order_count, covered);
+    case PixelFormat::Gray8: return warpAll<C, PixelFormat::Gray8>(model, in, frame, covered);
+    case PixelFormat::Rgb888: return warpAll<C, PixelFormat::Rgb888>(model, in, frame, covered);
+    case PixelFormat::Rgb565: return warpAll<C, PixelFormat::Rgb565>(model, in, frame, covered);
+    case PixelFormat::Rgb565Be: return warpAll<C, PixelFormat::Rgb565Be>(model, in, frame, covered);
+    case PixelFormat::Xrgb8888: return warpAll<C, PixelFormat::Xrgb8888>(model, in, frame, covered);
     }
 }
 
@@ -355,15 +354,13 @@ void warpFormat(const Model& model, const std::int64_t* placed, const std::uint8
 
 namespace detail {
 
-void warpFrame(const Model& model, const std::int64_t* placed, const std::uint8_t* far, const std::uint8_t* reference,
-               Kernels kernels, const Frame& frame, Color background, const std::uint16_t* order, int order_count,
-               std::uint32_t& covered)
+void warpFrame(const Model& model, const WarpInput& in, const Frame& frame, Color background, std::uint32_t& covered)
 {
     fillBackground(frame, background);
     if (model.channels() == 1)
-        warpFormat<1>(model, placed, far, reference, kernels, frame, order, order_count, covered);
+        warpFormat<1>(model, in, frame, covered);
     else
-        warpFormat<3>(model, placed, far, reference, kernels, frame, order, order_count, covered);
+        warpFormat<3>(model, in, frame, covered);
 }
 
 }  // namespace detail
