@@ -227,13 +227,47 @@ double rmsRadius(const Shape& s)
     return pointCount(s) > 0 ? std::sqrt(centred(s).squaredNorm() / pointCount(s)) : 0.0;
 }
 
+namespace {
+
+// "#pose FRAME YAW PITCH ROLL" (degrees), which must follow the line of its frame.
+Eigen::Vector3d parsePoseLine(const std::string& line, const std::string& path, int number,
+                              const std::optional<long>& frame_before)
+{
+    std::istringstream s(line.substr(5));
+    long frame = 0;
+    Eigen::Vector3d angles;
+    std::string rest;
+    if (!(s >> frame >> angles[0] >> angles[1] >> angles[2]) || (s >> rest))
+        failAt(path, number, "is not '#pose FRAME YAW PITCH ROLL' (degrees)");
+    if (!frame_before || *frame_before != frame)
+        failAt(path, number, "gives the pose of frame " + std::to_string(frame) +
+                                 (frame_before ? ", not of the frame on the line before it (" + std::to_string(*frame_before) + ")"
+                                               : ", but follows no frame's line (or another #pose line)"));
+    for (int i = 0; i < 3; ++i)
+        if (!(std::fabs(angles[i]) <= 180))
+            failAt(path, number, "has an angle that is not a number of degrees within +-180");
+    return angles;
+}
+
+}  // namespace
+
 TrackedLandmarks parseTrackedLandmarks(const std::string& text, const std::string& path)
 {
     std::istringstream in(text);
     TrackedLandmarks t;
     std::string line;
     int points = -1;
+    // The frame line a "#pose" line may follow: its frame number, and whether it was tracked.
+    std::optional<long> pose_frame;
+    bool pose_frame_tracked = false;
     for (int number = 1; std::getline(in, line); ++number) {
+        if (line.rfind("#pose ", 0) == 0 || line.rfind("#pose\t", 0) == 0 || line == "#pose") {
+            const Eigen::Vector3d angles = parsePoseLine(line, path, number, pose_frame);
+            if (pose_frame_tracked)
+                t.angles.back() = angles;
+            pose_frame.reset();  // one a frame
+            continue;
+        }
         if (line.empty() || line[0] == '#')
             continue;
         std::istringstream s(line);
@@ -257,10 +291,13 @@ TrackedLandmarks parseTrackedLandmarks(const std::string& text, const std::strin
         for (double c : xy)
             if (!std::isfinite(c))
                 failAt(path, number, "has a coordinate that is not finite");
+        pose_frame = frame;
+        pose_frame_tracked = tracked != 0;
         if (!tracked)
             continue;
         t.frame.push_back(frame);
         t.points.push_back(Eigen::Map<const Eigen::VectorXd>(xy.data(), Eigen::Index(xy.size())));
+        t.angles.emplace_back();
     }
     if (points < 0)
         failAt(path, 0, "has no frame (aam-track --landmarks-out writes one line a frame)");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,11 +29,16 @@ Shape parsePts(const std::string& text, const std::string& path);
 Shape parseAsf(const std::string& text, const std::string& path, int image_width, int image_height);
 
 // The frames of an `aam-track --landmarks-out` file ("FRAME TRACKED RESIDUAL x1 y1 ... xn yn"
-// lines after a '#' header): the tracked frames' points, with their frame numbers. A line that
-// is not such is an aam::Error naming the file and the line.
+// lines after a '#' header): the tracked frames' points, with their frame numbers. For a model
+// with a 3D shape a frame's line may be followed by "#pose FRAME YAW PITCH ROLL" (degrees): a
+// comment to older readers, here the frame's head angles. A line that is not such (a "#pose"
+// line naming another frame than the line before it, a second one, angles that are not numbers
+// within +-180) is an aam::Error naming the file and the line.
 struct TrackedLandmarks {
     std::vector<long> frame;
     std::vector<Shape> points;
+    // yaw, pitch, roll (degrees) of each tracked frame, when its "#pose" line was there.
+    std::vector<std::optional<Eigen::Vector3d>> angles;
 };
 TrackedLandmarks readTrackedLandmarks(const std::string& path);
 TrackedLandmarks parseTrackedLandmarks(const std::string& text, const std::string& path);

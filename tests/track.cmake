@@ -22,3 +22,14 @@ if(TARGET aam-track AND TARGET aam AND TARGET aam-play AND TARGET aam-face-psnr)
   set_tests_properties("avatar call in another light: the light travels with the face, every frame keeps its slot"
                        PROPERTIES LABELS "stream")
 endif()
+
+# A model with a 3D shape: the head's angles in --landmarks-out, over OSC and in the stream.
+if(TARGET aam-track AND TARGET aam AND TARGET aam-play)
+  add_executable(stream_angles_dump ${CMAKE_CURRENT_SOURCE_DIR}/track/stream_angles_dump.cpp)
+  target_link_libraries(stream_angles_dump PRIVATE aam_runtime_host)
+  add_test(NAME "aam-track with a 3D model: the head's angles in the landmarks, over OSC and in the stream"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/track_pose3d_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   $<TARGET_FILE:aam-play> $<TARGET_FILE:stream_angles_dump> ${AAM_DATA_DIR})
+  set_tests_properties("aam-track with a 3D model: the head's angles in the landmarks, over OSC and in the stream"
+                       PROPERTIES LABELS "stream")
+endif()

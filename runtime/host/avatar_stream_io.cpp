@@ -170,13 +170,14 @@ bool AvatarStreamSink::emit(const std::uint8_t* packet, std::size_t size)
     }
 }
 
-bool AvatarStreamSink::send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light)
+bool AvatarStreamSink::send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light,
+                            const aamrt::HeadAngles* head)
 {
     if (!encoder_.isOpen() || (fd_ < 0 && !file_.isOpen()))
         return fail("stream not open");
     const std::uint8_t* packet = nullptr;
     std::size_t size = 0;
-    if (aamrt::Status st = encoder_.addFrame(c, count, pose, light ? *light : aamrt::Light{}, &packet, &size);
+    if (aamrt::Status st = encoder_.addFrame(c, count, pose, light ? *light : aamrt::Light{}, head, &packet, &size);
         st != aamrt::Status::Ok)
         return fail("frame %llu: %s", (unsigned long long)encoder_.framesAdded(), aamrt::statusText(st));
     return emit(packet, size);
@@ -258,7 +259,7 @@ int AvatarStreamSource::open(const aamrt::Model& model, const char* bindAddress,
     return 0;
 }
 
-void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose, const aamrt::Light& light)
+void AvatarStreamSource::push(const aamrt::StreamFrame& frame)
 {
     if (queue_size_ == kQueueFrames) {
         queue_head_ = (queue_head_ + 1) % kQueueFrames;
@@ -266,9 +267,11 @@ void AvatarStreamSource::push(const float* c, const aamrt::Pose& pose, const aam
         ++dropped_;
     }
     const int slot = (queue_head_ + queue_size_) % kQueueFrames;
-    std::memcpy(queue_c_[slot], c, sizeof(float) * std::size_t(decoder_.modeCount()));
-    queue_pose_[slot] = pose;
-    queue_light_[slot] = light;
+    std::memcpy(queue_c_[slot], frame.c, sizeof(float) * std::size_t(decoder_.modeCount()));
+    queue_pose_[slot] = frame.pose;
+    queue_light_[slot] = frame.light;
+    queue_head_angles_[slot] = frame.head;
+    queue_has_head_[slot] = frame.has_head_angles;
     ++queue_size_;
     ++received_;
 }
@@ -280,6 +283,8 @@ bool AvatarStreamSource::takeFrame(const float** c, aamrt::Pose* pose, aamrt::Li
     std::memcpy(held_c_, queue_c_[queue_head_], sizeof(float) * std::size_t(decoder_.modeCount()));
     held_pose_ = queue_pose_[queue_head_];
     held_light_ = queue_light_[queue_head_];
+    held_head_ = queue_head_angles_[queue_head_];
+    held_has_head_ = queue_has_head_[queue_head_];
     queue_head_ = (queue_head_ + 1) % kQueueFrames;
     --queue_size_;
     has_frame_ = true;
@@ -305,15 +310,12 @@ int AvatarStreamSource::handlePacket(const std::uint8_t* data, std::size_t size,
         return 0;
     }
     for (int i = 0; i < result.frames; ++i) {
-        const float* c = nullptr;
-        aamrt::Pose pose;
-        aamrt::Light light;
-        bool held = false;
+        aamrt::StreamFrame frame;
         // A held frame before any face was seen has no face to show again: the player goes on
         // showing what it shows before the first frame.
-        if (decoder_.frame(i, &c, &pose, &light, &held) && (!held || seen_face_)) {
-            push(c, pose, light);
-            seen_face_ = seen_face_ || !held;
+        if (decoder_.frame(i, &frame) && (!frame.held || seen_face_)) {
+            push(frame);
+            seen_face_ = seen_face_ || !frame.held;
         }
     }
     return result.frames;
@@ -423,6 +425,22 @@ void StreamFileReader::rewind()
 
 bool StreamFileReader::next(const float** c, aamrt::Pose* pose, aamrt::Light* light, bool* held)
 {
+    aamrt::StreamFrame frame;
+    if (!next(&frame))
+        return false;
+    if (c)
+        *c = frame.c;
+    if (pose)
+        *pose = frame.pose;
+    if (light)
+        *light = frame.light;
+    if (held)
+        *held = frame.held;
+    return true;
+}
+
+bool StreamFileReader::next(aamrt::StreamFrame* out)
+{
     if (packet_next_ == packet_frames_) {
         if (cursor_ + 2 > packets_.size())
             return false;
@@ -435,7 +453,7 @@ bool StreamFileReader::next(const float** c, aamrt::Pose* pose, aamrt::Light* li
         packet_frames_ = result.frames;
         packet_next_ = 0;
     }
-    return playback_.frame(packet_next_++, c, pose, light, held);
+    return playback_.frame(packet_next_++, out);
 }
 
 // The header first (a file that is not a stream is refused after its first 40 bytes, however

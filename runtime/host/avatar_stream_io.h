@@ -49,8 +49,10 @@ public:
     // Codes one frame; sends (or writes) a packet when one is complete. A UDP send that the
     // network refuses (ECONNREFUSED: no receiver yet, ENOBUFS) is counted, not an error: the
     // receiver heals at the next key frame.
-    // `light`: the light the face was seen in (null: the model's own).
-    bool send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light = nullptr);
+    // `light`: the light the face was seen in (null: the model's own); `head`: the head's angles
+    // (null: none; sent in packet version 3 only).
+    bool send(const float* c, int count, const aamrt::Pose& pose, const aamrt::Light* light = nullptr,
+              const aamrt::HeadAngles* head = nullptr);
     // A frame whose face was not seen: its slot is kept, flagged held (the receiver shows the
     // frame before it again), so a recorded call stays as long as its source.
     bool sendHeld();
@@ -120,6 +122,8 @@ public:
     const float* heldParams() const { return held_c_; }   // the last frame taken
     const aamrt::Pose& heldPose() const { return held_pose_; }
     const aamrt::Light& heldLight() const { return held_light_; }
+    // The head's angles of the last frame taken (degrees), null when the sender sent none.
+    const aamrt::HeadAngles* heldHeadAngles() const { return held_has_head_ ? &held_head_ : nullptr; }
     std::uint64_t framesReceived() const { return received_; }
     std::uint64_t framesDropped() const { return dropped_; }
     // Seconds without a packet after which the decoder waits for a key frame again (a sender
@@ -129,7 +133,7 @@ public:
     aamrt::StreamDecoder& decoder() { return decoder_; }
 
 private:
-    void push(const float* c, const aamrt::Pose& pose, const aamrt::Light& light);
+    void push(const aamrt::StreamFrame& frame);
 
     aamrt::StreamDecoder decoder_;
     int fd_ = -1;
@@ -140,10 +144,14 @@ private:
     float queue_c_[kQueueFrames][aamrt::stream::kMaxModes] = {};
     aamrt::Pose queue_pose_[kQueueFrames] = {};
     aamrt::Light queue_light_[kQueueFrames] = {};
+    aamrt::HeadAngles queue_head_angles_[kQueueFrames] = {};
+    bool queue_has_head_[kQueueFrames] = {};
     int queue_head_ = 0, queue_size_ = 0;
     float held_c_[aamrt::stream::kMaxModes] = {};
     aamrt::Pose held_pose_{};
     aamrt::Light held_light_{};
+    aamrt::HeadAngles held_head_{};
+    bool held_has_head_ = false;
     std::uint64_t received_ = 0, dropped_ = 0;
     SenderCheck sender_check_ = nullptr;
     const void* sender_context_ = nullptr;
@@ -176,6 +184,8 @@ public:
     // and pose (sender's pixels); false after the last. rewind() starts again at the first.
     // `light` and `held` (may be null): the frame's light and whether the sender held it.
     bool next(const float** c, aamrt::Pose* pose, aamrt::Light* light = nullptr, bool* held = nullptr);
+    // The same, all of the frame at once: its head's angles too (has_head_angles).
+    bool next(aamrt::StreamFrame* frame);
     void rewind();
     const aamrt::StreamSettings& settings() const { return decoder_.settings(); }
     const aamrt::StreamDecoder& decoder() const { return decoder_; }

@@ -25,13 +25,17 @@ constexpr std::size_t kCrcBytes = 2;
 constexpr std::size_t kMinPacketBytes = 2 + kCrcBytes;  // kind, sequence, (no values), CRC
 
 // Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
-// light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B.
+// light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B; from version 3 the
+// head's yaw, pitch and roll (coded only in frames that carry them).
 constexpr int kPoseSlots = 4;
 constexpr int kLightSlots = 6;
+constexpr int kHeadSlots = 3;
 // Steps measured on the bundled videos (docs, "Light"): finer ones cost bits for no PSNR.
 constexpr double kLogGainStep = 1.0 / 128;  // 0.8% of gain a level
 constexpr double kOffsetStep = 1.0;         // grey levels
 constexpr double kLightDeadBand = 1.0;      // levels (the encoder's choice: docs, "Light")
+constexpr double kHeadAngleDeadBand = 1.0;  // levels (the encoder's choice: docs, "Head angles")
+constexpr double kMaxHeadAngle = 180.0;     // degrees
 constexpr float kMaxSd = 8.0f;            // c beyond +-8 sd is clamped
 constexpr double kMinScale = 1e-4, kMaxScale = 1e4;  // the renderer refuses |scale| > 1e4
 constexpr double kMaxTranslation = 65536.0;          // pixels; frames are at most 65535 wide
@@ -43,17 +47,25 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kBinsPerValue = 32;
 constexpr int kMaxPrefix = 30;  // magnitudes below 2^30: every limit is at most 2^28, a difference 2^29
 constexpr std::int32_t kMaxLevel = 1 << 28;
-constexpr int kDeltaContexts = (kMaxModes + kPoseSlots + kLightSlots) * kBinsPerValue;
-constexpr int kAbsoluteContexts = (1 + kPoseSlots + kLightSlots) * kBinsPerValue;
+constexpr int kDeltaContexts = (kMaxModes + kPoseSlots + kLightSlots + kHeadSlots) * kBinsPerValue;
+constexpr int kAbsoluteContexts = (1 + kPoseSlots + kLightSlots + kHeadSlots) * kBinsPerValue;
 constexpr int kHeldContext = kDeltaContexts + kAbsoluteContexts;  // one bit a frame (version 2)
-constexpr int kContexts = kHeldContext + 1;
+constexpr int kHasHeadContext = kHeldContext + 1;                 // one bit a frame (version 3)
+constexpr int kContexts = kHasHeadContext + 1;
 static_assert(kContexts <= kContextCount, "kContextCount in the header is too small");
-static_assert(kMaxSlots == kMaxModes + kPoseSlots + kLightSlots, "kMaxSlots in the header disagrees");
+static_assert(kMaxSlots == kMaxModes + kPoseSlots + kLightSlots + kHeadSlots, "kMaxSlots in the header disagrees");
 
-// Level slots a frame of a packet of this version carries.
-int slotsOf(int version, int modes) { return modes + kPoseSlots + (version >= 2 ? kLightSlots : 0); }
-// The packets a stream file of this version holds.
-int packetVersionOfFile(int file_version) { return file_version >= 3 ? 2 : 1; }
+// Level slots a frame of a packet of this version may carry (version 3: the head's angles last,
+// coded only when the frame has them).
+int slotsOf(int version, int modes)
+{
+    return modes + kPoseSlots + (version >= 2 ? kLightSlots : 0) + (version >= 3 ? kHeadSlots : 0);
+}
+// The first head angle slot.
+int headSlot(int modes) { return modes + kPoseSlots + kLightSlots; }
+// The packets a stream file of this version holds, and the newest file that holds them.
+int packetVersionOfFile(int file_version) { return file_version >= 4 ? 3 : file_version == 3 ? 2 : 1; }
+int fileVersionOfPackets(int packet_version) { return packet_version >= 3 ? 4 : packet_version == 2 ? 3 : 2; }
 
 constexpr int kProbabilityBits = 11;
 constexpr std::uint16_t kProbabilityHalf = 1u << (kProbabilityBits - 1);
@@ -214,6 +226,8 @@ void deriveSteps(const StreamSettings& s, const float* sd, float* step, std::int
         limit[m + kPoseSlots + ch] = levelLimit(std::floor(std::log(double(kMaxLightGain)) / kLogGainStep));
         limit[m + kPoseSlots + 3 + ch] = levelLimit(std::floor(double(kMaxLightOffset) / kOffsetStep));
     }
+    for (int a = 0; a < kHeadSlots; ++a)
+        limit[headSlot(m) + a] = levelLimit(std::floor(kMaxHeadAngle / double(kHeadAngleStep)));
 }
 
 void dequantise(const StreamSettings& s, const float* step, const std::int32_t* level, float* c, Pose* pose)
@@ -233,6 +247,14 @@ void dequantiseLight(int modes, const std::int32_t* level, Light* light)
         light->gain[ch] = float(std::exp(double(level[modes + kPoseSlots + ch]) * kLogGainStep));
         light->offset[ch] = float(double(level[modes + kPoseSlots + 3 + ch]) * kOffsetStep);
     }
+}
+
+void dequantiseHead(int modes, const std::int32_t* level, HeadAngles* head)
+{
+    const std::int32_t* at = level + headSlot(modes);
+    head->yaw = float(double(at[0]) * double(kHeadAngleStep));
+    head->pitch = float(double(at[1]) * double(kHeadAngleStep));
+    head->roll = float(double(at[2]) * double(kHeadAngleStep));
 }
 
 std::int32_t clampLevel(double value, std::int32_t limit)
@@ -524,6 +546,7 @@ Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd,
     settings_.packet_version = settings.packet_version;
     deriveSteps(settings_, mode_sd, step_, limit_);
     std::memset(previous_, 0, sizeof previous_);
+    previous_has_head_ = last_has_head_ = false;
     pending_frames_ = 0;
     frame_in_key_ = 0;
     sequence_ = 0;
@@ -557,6 +580,12 @@ const std::int32_t* StreamEncoder::levelsBefore() const
 }
 
 Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const Light& light,
+                               const std::uint8_t** packet, std::size_t* size)
+{
+    return addFrame(c, count, pose, light, nullptr, packet, size);
+}
+
+Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, const Light& light, const HeadAngles* head,
                                const std::uint8_t** packet, std::size_t* size)
 {
     if (Status s = beginCall(packet, size); s != Status::Ok)
@@ -599,6 +628,23 @@ Status StreamEncoder::addFrame(const float* c, int count, const Pose& pose, cons
         level[m + kPoseSlots + ch] = sticky(std::log(gain) / kLogGainStep, m + kPoseSlots + ch);
         level[m + kPoseSlots + 3 + ch] = sticky(offset / kOffsetStep, m + kPoseSlots + 3 + ch);
     }
+    // The head's angles jitter with the fit by a fraction of a degree from frame to frame: the
+    // same dead band keeps a steady head's levels, from the last frame that had angles.
+    const bool has_head = settings_.packet_version >= 3 && head && std::isfinite(head->yaw) &&
+                          std::isfinite(head->pitch) && std::isfinite(head->roll);
+    const bool had_head = pending_frames_ > 0 ? pending_has_head_[pending_frames_ - 1] : previous_has_head_;
+    pending_has_head_[pending_frames_] = has_head;
+    for (int a = 0; a < kHeadSlots; ++a)  // without angles: not coded, kept for the next frame with them
+        level[headSlot(m) + a] = before[headSlot(m) + a];
+    if (has_head) {
+        const float angles[kHeadSlots] = {head->yaw, head->pitch, head->roll};
+        for (int a = 0; a < kHeadSlots; ++a) {
+            const int slot = headSlot(m) + a;
+            const double units = std::remainder(double(angles[a]), 2.0 * kMaxHeadAngle) / double(kHeadAngleStep);
+            const bool within_band = had_head && std::fabs(units - double(before[slot])) < kHeadAngleDeadBand;
+            level[slot] = within_band ? before[slot] : clampLevel(units, limit_[slot]);
+        }
+    }
     return endFrame(packet, size);
 }
 
@@ -619,7 +665,8 @@ Status StreamEncoder::addHeldFrame(const std::uint8_t** packet, std::size_t* siz
         return s;
     startFrame();
     pending_held_[pending_frames_] = true;
-    // The values of the frame before (a key frame codes them again, absolutely).
+    // The values of the frame before (a key frame codes them again, absolutely), its angles too.
+    pending_has_head_[pending_frames_] = pending_frames_ > 0 ? pending_has_head_[pending_frames_ - 1] : previous_has_head_;
     std::memcpy(pending_[pending_frames_], levelsBefore(), sizeof(std::int32_t) * std::size_t(kMaxSlots));
     ++held_;
     return endFrame(packet, size);
@@ -627,12 +674,21 @@ Status StreamEncoder::addHeldFrame(const std::uint8_t** packet, std::size_t* siz
 
 Status StreamEncoder::endFrame(const std::uint8_t** packet, std::size_t* size)
 {
-    const std::int32_t* level = pending_[pending_frames_];
+    std::int32_t* level = pending_[pending_frames_];
+    // A key frame without angles holds 0 in their slots, as its decoder does: the decoder may
+    // have missed what came before.
+    if (pending_frames_ == 0 && pending_key_ && !pending_has_head_[0])
+        for (int a = 0; a < kHeadSlots; ++a)
+            level[headSlot(settings_.mode_count) + a] = 0;
     dequantise(settings_, step_, level, last_c_, &last_pose_);
     if (settings_.packet_version >= 2)
         dequantiseLight(settings_.mode_count, level, &last_light_);
     else
         last_light_ = Light{};  // version 1 carries no light
+    last_has_head_ = pending_has_head_[pending_frames_];
+    last_head_ = HeadAngles{};
+    if (last_has_head_)
+        dequantiseHead(settings_.mode_count, level, &last_head_);
     ++pending_frames_;
     ++frame_in_key_;
     ++frames_;
@@ -664,20 +720,29 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
     for (int f = 0; f < frames; ++f) {
         const std::int32_t* level = pending_[f];
-        if (f == 0 && pending_key_)
+        const bool absolute = f == 0 && pending_key_;
+        if (absolute)
             resetContexts(contexts_, kContexts);
         // Version 1 has no held flag: a held frame is coded as no change.
         const bool held = version >= 2 && pending_held_[f];
         if (version >= 2)
             coder.bit(&contexts_[kHeldContext], held ? 1 : 0);
-        if (f == 0 && pending_key_) {
-            for (int v = 0; v < slots; ++v)
+        // Version 3: whether the frame has the head's angles (a held frame: as the one before).
+        const bool has_head = version >= 3 && pending_has_head_[f];
+        if (version >= 3 && (absolute || !held))
+            coder.bit(&contexts_[kHasHeadContext], has_head ? 1 : 0);
+        // Slots coded: the angles only when the frame has them (endFrame zeroed them in a key
+        // frame that has none).
+        const int coded = has_head ? slots : slotsOf(version < 3 ? version : 2, m);
+        if (absolute) {
+            for (int v = 0; v < coded; ++v)
                 encodeValue(coder, absoluteBins(contexts_, v, m), level[v]);
         } else if (!held) {
-            for (int v = 0; v < slots; ++v)
+            for (int v = 0; v < coded; ++v)
                 encodeValue(coder, deltaBins(contexts_, v), std::int64_t(level[v]) - previous_[v]);
         }
         std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
+        previous_has_head_ = has_head;
     }
     at += coder.finish();
     if (coder.overflowed())
@@ -696,7 +761,7 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
 {
     std::memset(out, 0, kFileHeaderBytes);
     std::memcpy(out, kFileMagic, 8);
-    putU32(out + 8, std::uint32_t(settings_.packet_version >= 2 ? 3 : 2));  // the newest file of these packets
+    putU32(out + 8, std::uint32_t(fileVersionOfPackets(settings_.packet_version)));  // the newest file of these packets
     writeSettings(out + 12, toStored(settings_));
     putU32(out + 36, crc32(out, 36));  // byte 35 is reserved (0)
 }
@@ -742,6 +807,7 @@ Status StreamDecoder::open(std::uint32_t model_id, const float* mode_sd, int mod
     synced_ = has_settings_ = settings_locked_ = seen_sequence_ = false;
     file_version_ = 0;
     frames_in_packet_ = 0;
+    previous_has_head_ = false;
     frames_ = lost_ = packets_ = refused_total_ = held_total_ = restarts_ = 0;
     version_ = kVersion;
     std::memset(refusals_, 0, sizeof refusals_);
@@ -921,7 +987,13 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         const bool repeat = held_[f] && !absolute;
         if (repeat)
             std::memcpy(level, previous_, sizeof(std::int32_t) * std::size_t(slots));
-        for (int v = 0; v < slots && !repeat; ++v) {
+        has_head_[f] = repeat ? previous_has_head_ : version_ >= 3 && coder.bit(&contexts_[kHasHeadContext]) != 0;
+        // Without angles the frame codes none: a key frame holds 0 there, any other the levels before.
+        const int coded = has_head_[f] ? slots : slotsOf(version_ < 3 ? version_ : 2, m);
+        if (!repeat && version_ >= 3 && !has_head_[f])
+            for (int a = 0; a < kHeadSlots; ++a)
+                level[headSlot(m) + a] = absolute ? 0 : previous_[headSlot(m) + a];
+        for (int v = 0; v < coded && !repeat; ++v) {
             std::int64_t value;
             if (!decodeValue(coder, absolute ? absoluteBins(contexts_, v, m) : deltaBins(contexts_, v), &value))
                 value = std::int64_t(1) << 40;  // refused below
@@ -935,11 +1007,15 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
             level[v] = std::int32_t(value);
         }
         std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
+        previous_has_head_ = has_head_[f];
         dequantise(settings_, step_, level, c_[f], &pose_[f]);
         if (version_ >= 2)
             dequantiseLight(m, level, &light_[f]);
         else
             light_[f] = Light{};
+        head_[f] = HeadAngles{};
+        if (has_head_[f])
+            dequantiseHead(m, level, &head_[f]);
     }
     // Taken: now its sequence number counts. A key frame after a gap of 1..127 packets counts
     // those packets' frames as lost, unless it is a sender's new start: sequence 0 after a gap
@@ -979,6 +1055,15 @@ bool StreamDecoder::frame(int i, const float** c, Pose* pose, Light* light, bool
         *light = light_[i];
     if (held)
         *held = held_[i];
+    return true;
+}
+
+bool StreamDecoder::frame(int i, StreamFrame* out) const
+{
+    if (!out || !frame(i, &out->c, &out->pose, &out->light, &out->held))
+        return false;
+    out->has_head_angles = has_head_[i];
+    out->head = head_[i];
     return true;
 }
 

@@ -31,10 +31,17 @@ constexpr float kSd[kModes] = {13.152562141418457f, 9.262845039367676f, 7.531936
 [[maybe_unused]] void checkFrames(const aamrt::StreamDecoder& decoder, const aamrt::StreamPacketResult& r)
 {
     for (int i = 0; i < r.frames; ++i) {
-        const float* c = nullptr;
-        aamrt::Pose pose;
-        aamrt::Light light;
-        if (!decoder.frame(i, &c, &pose, &light))
+        aamrt::StreamFrame frame;
+        if (!decoder.frame(i, &frame))
+            std::abort();
+        const float* c = frame.c;
+        const aamrt::Pose& pose = frame.pose;
+        const aamrt::Light& light = frame.light;
+        // The head's angles: within +-180 degrees, and none at all (0) when the frame has none.
+        const aamrt::HeadAngles& head = frame.head;
+        if (!(std::fabs(head.yaw) <= 180.0f && std::fabs(head.pitch) <= 180.0f && std::fabs(head.roll) <= 180.0f))
+            std::abort();
+        if (!frame.has_head_angles && (head.yaw != 0.0f || head.pitch != 0.0f || head.roll != 0.0f))
             std::abort();
         // Whatever arrives, the renderer takes the light it decodes to.
         for (int ch = 0; ch < 3; ++ch)
@@ -138,10 +145,12 @@ int main(int argc, char** argv)
             frames.push_back(values);
     }
     std::fclose(in);
+    // Half the variants carry the head's angles (packet version 3), every fifth frame without.
     const struct {
         float q;
         int bundle, key;
-    } variants[] = {{0.05f, 1, 25}, {0.02f, 3, 4}, {0.3f, 8, 10}, {1.0f, 2, 1}};
+        bool angles;
+    } variants[] = {{0.05f, 1, 25, true}, {0.02f, 3, 4, false}, {0.3f, 8, 10, true}, {1.0f, 2, 1, false}};
     int written = 0;
     for (const auto& v : variants) {
         aamrt::StreamSettings s;
@@ -164,11 +173,15 @@ int main(int argc, char** argv)
             file.push_back(std::uint8_t(n >> 8));
             file.insert(file.end(), p, p + n);
         };
-        for (const auto& f : frames) {
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const auto& f = frames[i];
             const std::uint8_t* p = nullptr;
             std::size_t n = 0;
             const aamrt::Pose pose{f[kModes], f[kModes + 1], f[kModes + 2], f[kModes + 3]};
-            encoder.addFrame(f.data(), kModes, pose, &p, &n);
+            // A head turning with the face's in-plane rotation, nodding slowly.
+            const aamrt::HeadAngles head{float(25.0 * std::sin(0.2 * double(i))), float(10.0 * std::cos(0.1 * double(i))),
+                                         float(f[kModes + 1] * 57.29578f)};
+            encoder.addFrame(f.data(), kModes, pose, aamrt::Light{}, v.angles && i % 5 != 4 ? &head : nullptr, &p, &n);
             put(p, n);
         }
         const std::uint8_t* p = nullptr;

@@ -425,19 +425,22 @@ TEST_CASE("avatar stream: the file end record carries the packet and frame count
         CHECK(decoder.readFileEndRecord(bad, sizeof bad, &packets, &counted) != Status::Ok);
     }
     CHECK(decoder.readFileEndRecord(record, sizeof record - 1, &packets, &counted) != Status::Ok);
-    // The header of a file with an end record and version 2 packets says version 3; one of
-    // version 1 packets (for older players) version 2; version 1 files are still read.
+    // The header of a file with an end record and version 3 packets says version 4; one of
+    // version 2 packets (for players older than the head angles) 3, of version 1 packets (older
+    // than the light) 2; version 1 files are still read.
     std::uint8_t header[stream::kFileHeaderBytes];
     encoder.fileHeader(header);
     REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
-    CHECK(decoder.fileVersion() == 3);
-    StreamSettings old = settingsFor(f, 0.05f, 3);
-    old.packet_version = 1;
-    StreamEncoder old_encoder;
-    REQUIRE(old_encoder.open(old, f.sd.data()) == Status::Ok);
-    old_encoder.fileHeader(header);
-    REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
-    CHECK(decoder.fileVersion() == 2);
+    CHECK(decoder.fileVersion() == 4);
+    for (const int packets_version : {2, 1}) {
+        StreamSettings old = settingsFor(f, 0.05f, 3);
+        old.packet_version = packets_version;
+        StreamEncoder old_encoder;
+        REQUIRE(old_encoder.open(old, f.sd.data()) == Status::Ok);
+        old_encoder.fileHeader(header);
+        REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
+        CHECK(decoder.fileVersion() == packets_version + 1);
+    }
 }
 
 TEST_CASE("avatar stream: packets with a valid CRC and hostile contents are refused or stay in range",
@@ -654,7 +657,7 @@ TEST_CASE("avatar stream: the light and held frames travel with the face", "[run
         REQUIRE(got.size() == frames.size());  // every slot kept, held ones too
         CHECK(decoder.framesHeld() == std::uint64_t(std::count(held.begin(), held.end(), true)));
         CHECK(encoder.framesHeld() == decoder.framesHeld());
-        CHECK(decoder.packetVersion() == 2);
+        CHECK(decoder.packetVersion() == 3);
         for (std::size_t i = 0; i < got.size(); ++i) {
             INFO("frame " << i);
             CHECK(got_held[i] == held[i]);
@@ -687,6 +690,147 @@ TEST_CASE("avatar stream: the light and held frames travel with the face", "[run
         INFO("steady light: " << plain.payloadBytes() << " bytes, version 1: " << old.payloadBytes());
         CHECK(plain.payloadBytes() <= old.payloadBytes() + frames.size() / 8 + 16 * (frames.size() / 10 + 1));
     }
+}
+
+// A head turning and nodding slowly, with the fit's frame-to-frame jitter (a fraction of a
+// degree), as aam-track measures it on a tracked video.
+HeadAngles movingHead(std::size_t frame)
+{
+    const double t = double(frame) / 25.0;
+    const double jitter = 0.3 * std::sin(12.9898 * double(frame)) * std::cos(78.233 * double(frame));
+    return {float(20.0 * std::sin(0.8 * t) + jitter), float(-6.0 + 5.0 * std::cos(0.5 * t) - jitter),
+            float(3.0 * std::sin(0.3 * t) + 0.5 * jitter)};
+}
+
+TEST_CASE("avatar stream: the head's angles travel with the face, frame by frame optional", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    const auto frames = photoSequence(m, 4);
+    for (const int bundle : {1, 3}) {
+        INFO(bundle << " frames a packet");
+        StreamEncoder encoder;
+        REQUIRE(encoder.open(settingsFor(f, 0.05f, bundle, 10), f.sd.data()) == Status::Ok);
+        StreamDecoder decoder;
+        REQUIRE(decoder.open(f.model) == Status::Ok);
+        std::vector<StreamFrame> got;
+        std::vector<std::vector<float>> got_c;
+        std::vector<HeadAngles> sent;
+        std::vector<bool> sent_has, held, encoder_has;
+        std::vector<HeadAngles> encoder_head;
+        auto take = [&](const std::uint8_t* p, std::size_t n) {
+            if (!n)
+                return;
+            StreamPacketResult r;
+            Diagnostic why;
+            INFO(why.message);
+            REQUIRE(decoder.decodePacket(p, n, &r, &why) == Status::Ok);
+            for (int i = 0; i < r.frames; ++i) {
+                StreamFrame frame;
+                REQUIRE(decoder.frame(i, &frame));
+                got.push_back(frame);
+                got_c.emplace_back(frame.c, frame.c + m);
+            }
+        };
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const std::uint8_t* p = nullptr;
+            std::size_t n = 0;
+            // Every 7th frame lost (frame 10, a key frame, too); every 5th without angles (frame
+            // 20, a key frame, too); frames 30-33 without angles, then angles again.
+            const bool lost = i % 7 == 3 || i == 10;
+            const bool angles = !(i % 5 == 2 || i == 20 || (i >= 30 && i <= 33));
+            held.push_back(lost);
+            sent.push_back(movingHead(i));
+            sent_has.push_back(angles);
+            if (lost)
+                REQUIRE(encoder.addHeldFrame(&p, &n) == Status::Ok);
+            else
+                REQUIRE(encoder.addFrame(frames[i].c.data(), m, frames[i].pose, Light{}, angles ? &sent.back() : nullptr,
+                                         &p, &n) == Status::Ok);
+            const HeadAngles* mine = encoder.lastDecodedHeadAngles();
+            encoder_has.push_back(mine != nullptr);
+            encoder_head.push_back(mine ? *mine : HeadAngles{});
+            take(p, n);
+        }
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        REQUIRE(encoder.flush(&p, &n) == Status::Ok);
+        take(p, n);
+        REQUIRE(got.size() == frames.size());
+        CHECK(decoder.packetVersion() == 3);
+        int with_angles = 0;
+        for (std::size_t i = 0; i < got.size(); ++i) {
+            INFO("frame " << i);
+            CHECK(got[i].held == held[i]);
+            // What the encoder says the receiver gets is what it gets, bit for bit.
+            REQUIRE(got[i].has_head_angles == encoder_has[i]);
+            CHECK(std::memcmp(&got[i].head, &encoder_head[i], sizeof(HeadAngles)) == 0);
+            if (held[i]) {
+                // A held frame shows the frame before again, its angles (or none) too.
+                if (i > 0) {
+                    CHECK(got[i].has_head_angles == got[i - 1].has_head_angles);
+                    CHECK(std::memcmp(&got[i].head, &got[i - 1].head, sizeof(HeadAngles)) == 0);
+                    CHECK(got_c[i] == got_c[i - 1]);
+                }
+                continue;
+            }
+            REQUIRE(got[i].has_head_angles == sent_has[i]);
+            if (!sent_has[i]) {
+                CHECK((got[i].head.yaw == 0 && got[i].head.pitch == 0 && got[i].head.roll == 0));
+                continue;
+            }
+            ++with_angles;
+            // Within a step (the dead band keeps a level until the angle leaves it by one).
+            CHECK(std::fabs(got[i].head.yaw - sent[i].yaw) <= stream::kHeadAngleStep + 1e-4f);
+            CHECK(std::fabs(got[i].head.pitch - sent[i].pitch) <= stream::kHeadAngleStep + 1e-4f);
+            CHECK(std::fabs(got[i].head.roll - sent[i].roll) <= stream::kHeadAngleStep + 1e-4f);
+        }
+        CHECK(with_angles > int(frames.size()) / 2);
+    }
+}
+
+TEST_CASE("avatar stream: a steady head costs almost nothing, version 2 sends no angles", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const int m = f.model.modeCount();
+    const auto frames = photoSequence(m, 4);
+    auto payload = [&](int version, bool angles, bool steady) {
+        StreamSettings s = settingsFor(f, 0.05f, 1, 25);
+        s.packet_version = version;
+        StreamEncoder encoder;
+        REQUIRE(encoder.open(s, f.sd.data()) == Status::Ok);
+        StreamDecoder decoder;
+        REQUIRE(decoder.open(f.model) == Status::Ok);
+        const std::uint8_t* p = nullptr;
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            HeadAngles head = movingHead(i);
+            if (steady)  // a still head whose yaw jitters within the dead band
+                head = {float(12.3 + 0.2 * std::sin(double(i))), -4.0f, 1.5f};
+            REQUIRE(encoder.addFrame(frames[i].c.data(), m, frames[i].pose, Light{}, angles ? &head : nullptr, &p, &n) ==
+                    Status::Ok);
+            StreamPacketResult r;
+            REQUIRE(decoder.decodePacket(p, n, &r) == Status::Ok);
+            StreamFrame frame;
+            REQUIRE(decoder.frame(0, &frame));
+            CHECK(frame.has_head_angles == (angles && version >= 3));
+        }
+        return encoder.payloadBytes();
+    };
+    const std::uint64_t without = payload(3, false, false), v2 = payload(2, true, false);
+    const std::uint64_t steady = payload(3, true, true), moving = payload(3, true, false);
+    const std::uint64_t key_frames = frames.size() / 25 + 1;
+    INFO("bytes: no angles " << without << ", version 2 " << v2 << ", steady head " << steady << ", moving head "
+                             << moving << " over " << frames.size() << " frames");
+    // Version 2 is the stream without the angles' flag: at most that bit a frame less.
+    CHECK(v2 <= without);
+    CHECK(without <= v2 + frames.size() / 8 + key_frames);
+    // A still head: at each key frame its absolute angles (about 4 bytes) and the adaptive bits
+    // learning again that the angles do not move (about 3 bytes), and little else.
+    CHECK(steady <= without + 8 * key_frames + frames.size() / 8);
+    // A moving one costs more, but a few bits a frame (1.5 bytes at most).
+    CHECK(moving > steady);
+    CHECK(moving <= without + 3 * frames.size() / 2);
 }
 
 TEST_CASE("avatar stream: a version 1 stream is still decoded, in the model's own light", "[runtime][stream]")

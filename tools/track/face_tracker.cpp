@@ -1,5 +1,6 @@
 #include "face_tracker.h"
 
+#include "model3d.h"
 #include "procrustes.h"
 
 #include <algorithm>
@@ -70,6 +71,8 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
                 out.light = lightOf(model_, out.params);
         }
     }
+    if (head_needed_ && out.fit.points.size() > 0)
+        out.head = pose3d::headAngles(model_, out.fit.points);
     out.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
     return out;
 }

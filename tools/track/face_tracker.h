@@ -12,10 +12,12 @@
 #include "detect.h"
 #include "fitter.h"
 
+#include "shape3d.h"
+
 #include <opencv2/core.hpp>
+#include <optional>
 
 namespace aam::track {
-
 
 enum class StartKind { Previous, PreviousFullPyramid, Automatic };
 const char* startName(StartKind kind);
@@ -25,6 +27,9 @@ struct TrackedFrame {
     fit::FittedParams params;  // c, the shape's pose: valid when fit.converged and asked for
     Pose pose;                 // likewise: where the rebuild sits in the frame, as the runtime places it
     ChannelLight light;        // likewise, when asked for: the light the face was seen in (lightOf)
+    // The head's yaw, pitch and roll (degrees, docs/pose3d.md) from the fitted points, for a
+    // model with a 3D shape when asked for; also for a fit judged lost (its points are kept too).
+    std::optional<pose3d::Angles> head;
     StartKind start = StartKind::Previous;  // the start of the fit that was kept
     bool reinitialised = false;              // the automatic start was needed
     double milliseconds = 0;                 // the whole step: pyramid, fits, parameters
@@ -42,6 +47,10 @@ public:
     // Whether it measures the light the face is seen in (lightOf, about a tenth of a tracked
     // frame), which only the avatar stream sends. On by default.
     void setLightNeeded(bool needed) { light_needed_ = needed; }
+    // Whether it gives the head's angles (pose3d::headAngles: a small least-squares view fit),
+    // which only --landmarks-out, OSC and the stream send; a 2D model has none. Off by default.
+    void setHeadNeeded(bool needed) { head_needed_ = needed; }
+    bool hasHeadAngles() const { return !model_.shape3d.empty(); }
     // Forget the previous frames: the next one starts from the automatic start.
     void reset()
     {
@@ -60,6 +69,7 @@ private:
     bool locked_ = false;
     bool params_needed_ = true;
     bool light_needed_ = true;
+    bool head_needed_ = false;
     Shape previous_;
 };
 

@@ -7,8 +7,14 @@
 
 namespace aam::track {
 
+int streamPacketVersion(const TrackArgs& a, const AamModel& model)
+{
+    return a.stream_version > 0 ? a.stream_version : model.shape3d.empty() ? 2 : 3;
+}
+
 StreamOutput::StreamOutput(const TrackArgs& a, const AamModel& model, double fps, double lost_residual)
-    : args_(a), doubt_(a.doubt, fit::boundingBox(model.frame.mean_shape).width, lost_residual), fps_(fps)
+    : args_(a), doubt_(a.doubt, fit::boundingBox(model.frame.mean_shape).width, lost_residual), fps_(fps),
+      packet_version_(streamPacketVersion(a, model)), sends_head_(!model.shape3d.empty() && packet_version_ >= 3)
 {
     const Vec sd = model.appearanceSd();
     for (Eigen::Index i = 0; i < sd.size(); ++i)
@@ -40,7 +46,11 @@ void StreamOutput::send(const TrackedFrame& t, int width, int height)
     pose.scale = float(t.pose.scale), pose.rotation = float(t.pose.rotation);
     pose.tx = float(t.pose.tx), pose.ty = float(t.pose.ty);
     const aamrt::Light light = smoothLight(t.light);
-    if (!sink_.send(c_.data(), int(c_.size()), pose, args_.stream_light ? &light : nullptr))
+    aamrt::HeadAngles head;
+    if (t.head)
+        head.yaw = float(t.head->yaw), head.pitch = float(t.head->pitch), head.roll = float(t.head->roll);
+    if (!sink_.send(c_.data(), int(c_.size()), pose, args_.stream_light ? &light : nullptr,
+                    sends_head_ && t.head ? &head : nullptr))
         fail(sink_.error());
 }
 
@@ -78,7 +88,7 @@ void StreamOutput::open(int width, int height)
     s.q = args_.stream_settings.q;
     s.key_interval = args_.stream_settings.key_interval;
     s.frames_per_packet = args_.stream_settings.frames_per_packet;
-    s.packet_version = args_.stream_settings.packet_version;
+    s.packet_version = packet_version_;
     s.translation_step = args_.stream_settings.translation_step;
     s.rotation_step = args_.stream_settings.rotation_step;
     s.log_scale_step = args_.stream_settings.log_scale_step;

@@ -15,10 +15,17 @@
 
 namespace aam::track {
 
+// The packet version sent: --stream-version, else 3 (the head's angles) for a model with a 3D
+// shape and 2 for one without, which has no angles to send and stays playable by players older
+// than version 3.
+int streamPacketVersion(const TrackArgs& a, const AamModel& model);
+
 class StreamOutput {
 public:
     StreamOutput(const TrackArgs& a, const AamModel& model, double fps, double lost_residual);
-    // Sends the frame's c, pose and light, or a held frame when it was lost or is doubtful.
+    // Whether the head's angles are sent (a model with a 3D shape, packet version 3).
+    bool sendsHeadAngles() const { return sends_head_; }
+    // Sends the frame's c, pose, light and head angles, or a held frame when it was lost or is doubtful.
     // Throws aam::Error when the stream cannot be written.
     void send(const TrackedFrame& t, int width, int height);
     void finish();
@@ -34,6 +41,8 @@ private:
     bool have_light_ = false;
     FitDoubt doubt_;
     double fps_;
+    int packet_version_;
+    bool sends_head_;
     std::vector<float> sd_, c_;
     aamrt::host::AvatarStreamSink sink_;
     bool opened_ = false;

@@ -12,7 +12,9 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
     app.add_option("--camera", a.camera, "a libcamera camera: its index or id");
     app.add_option("--replay", a.replay, "a recording made by aam-capture --record");
     app.add_option("--input", a.input, "a Y4M video file, or - for a Y4M stream on stdin (ffmpeg -f yuv4mpegpipe)");
-    app.add_option("--osc", a.osc, "send /aam/c and /aam/pose to HOST:PORT over UDP");
+    app.add_option("--osc", a.osc,
+                   "send /aam/c and /aam/pose (the placement; and the head's yaw, pitch, roll for a 3D model) to "
+                   "HOST:PORT over UDP");
     app.add_option("--stream", a.stream, "send the avatar stream to HOST:PORT over UDP (aam-play --input stream:PORT)");
     app.add_option("--stream-file", a.stream_file, "write the avatar stream to a file (.aams; - for stdout)");
     app.add_option("--stream-q", a.stream_settings.q, "the stream's quantiser (docs/avatar-stream.md)")
@@ -45,10 +47,11 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
     app.add_option("--scale-step", a.stream_settings.log_scale_step, "the stream's step of ln(scale)")
         ->capture_default_str()
         ->check(CLI::Range(0.00001, 0.65));
-    app.add_option("--stream-version", a.stream_settings.packet_version,
-                   "the stream's packet version: 1 for players older than the light (no light, no held frames)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 2));
+    app.add_option("--stream-version", a.stream_version,
+                   "the stream's packet version (default: 3, with the head's angles, for a model with a 3D shape, "
+                   "else 2): 2 for players older than the angles, 1 for players older than the light (no light, no "
+                   "held frames)")
+        ->check(CLI::Range(1, 3));
     app.add_option("--frames-per-packet", a.stream_settings.frames_per_packet,
                    "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
         ->capture_default_str()

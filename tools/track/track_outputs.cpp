@@ -56,10 +56,19 @@ void OscSender::send(const TrackedFrame& frame, int width, int height)
     lo_message_add_int32(pose, width);
     lo_message_add_int32(pose, height);
     // UDP: a receiver that is not there yet is not an error; count what could not be sent.
-    const bool ok = lo_send_message(address_, "/aam/c", c) >= 0 && lo_send_message(address_, "/aam/pose", pose) >= 0;
-    ++(ok ? sent_ : failed_);
+    bool ok = lo_send_message(address_, "/aam/c", c) >= 0 && lo_send_message(address_, "/aam/pose", pose) >= 0;
     lo_message_free(c);
     lo_message_free(pose);
+    if (frame.head) {
+        // The same address as the placement, told apart by its three floats (",fff").
+        lo_message angles = lo_message_new();
+        lo_message_add_float(angles, float(frame.head->yaw));
+        lo_message_add_float(angles, float(frame.head->pitch));
+        lo_message_add_float(angles, float(frame.head->roll));
+        ok = lo_send_message(address_, "/aam/pose", angles) >= 0 && ok;
+        lo_message_free(angles);
+    }
+    ++(ok ? sent_ : failed_);
 }
 
 // ---- parameter file
@@ -97,7 +106,7 @@ void ParamsWriter::finish()
 
 // ---- landmarks
 
-LandmarksWriter::LandmarksWriter(const std::string& path)
+LandmarksWriter::LandmarksWriter(const std::string& path, bool head_angles) : head_angles_(head_angles)
 {
     checked(file_.open(path.c_str()), file_);
 }
@@ -108,10 +117,11 @@ void LandmarksWriter::write(long frame, const TrackedFrame& tracked)
     if (!header_) {
         header_ = true;
         const std::string names = "# frame tracked residual x1 y1 ... x" + std::to_string(pointCount(p)) + " y" +
-                                  std::to_string(pointCount(p)) + " (frame pixels)\n";
+                                  std::to_string(pointCount(p)) + " (frame pixels)\n" +
+                                  (head_angles_ ? "# #pose frame yaw pitch roll (degrees; after its frame's line)\n" : "");
         checked(file_.write(names.data(), names.size()), file_);
     }
-    char value[48];
+    char value[96];
     std::snprintf(value, sizeof value, "%ld %d %.4f", frame, tracked.fit.converged ? 1 : 0, tracked.fit.residual);
     line_ = value;
     for (Eigen::Index i = 0; i < p.size(); ++i) {
@@ -119,6 +129,11 @@ void LandmarksWriter::write(long frame, const TrackedFrame& tracked)
         line_ += value;
     }
     line_ += '\n';
+    if (head_angles_ && tracked.head) {
+        std::snprintf(value, sizeof value, "#pose %ld %.3f %.3f %.3f\n", frame, tracked.head->yaw, tracked.head->pitch,
+                      tracked.head->roll);
+        line_ += value;
+    }
     checked(file_.write(line_.data(), line_.size()), file_);
 }
 

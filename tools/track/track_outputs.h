@@ -13,8 +13,10 @@
 namespace aam::track {
 
 // `/aam/c` with one float a mode and `/aam/pose` (scale, rotation in radians counter-clockwise,
-// tx, ty in frame pixels, then the frame's width and height as int32), per tracked frame; nothing
-// while the face is lost (the receiver holds its last face). UDP through liblo.
+// tx, ty in frame pixels, then the frame's width and height as int32: type tags ",ffffii"), per
+// tracked frame; nothing while the face is lost (the receiver holds its last face). For a model
+// with a 3D shape also `/aam/pose` with the head's yaw, pitch and roll (degrees; type tags ",fff":
+// what aam-play takes as a head pose), after the placement. UDP through liblo.
 class OscSender {
 public:
     explicit OscSender(const std::string& host_port);  // "HOST:PORT"
@@ -50,10 +52,12 @@ private:
 
 // One line a frame: "FRAME TRACKED RESIDUAL x1 y1 ... xn yn" (TRACKED 1 or 0; the points are the
 // fit's also when it was judged lost), after a '#' line naming the columns. For measuring the
-// tracking against marked frames and for plots.
+// tracking against marked frames and for plots. With `head_angles` (a model with a 3D shape),
+// each frame's line is followed by "#pose FRAME YAW PITCH ROLL" (degrees): a comment to readers
+// older than it, which skip '#' lines (parseTrackedLandmarks reads it).
 class LandmarksWriter {
 public:
-    explicit LandmarksWriter(const std::string& path);
+    LandmarksWriter(const std::string& path, bool head_angles);
     void write(long frame, const TrackedFrame& tracked);
     void finish();
 
@@ -61,6 +65,7 @@ private:
     output::OutputFile file_;
     std::string line_;
     bool header_ = false;
+    bool head_angles_;
 };
 
 // The residual of every frame over time as a PNG: tracked frames in green, lost ones in red at

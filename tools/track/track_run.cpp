@@ -271,11 +271,12 @@ int runTrack(const TrackArgs& a)
     if (!a.overlay.empty())
         overlay.emplace(a.overlay, fps);
     if (!a.landmarks_out.empty())
-        landmarks.emplace(a.landmarks_out);
+        landmarks.emplace(a.landmarks_out, tracker.hasHeadAngles());
     if (!a.plot.empty())
         plot.emplace(a.plot, lost_residual);
     tracker.setParamsNeeded(osc || stream || params || sequence);
-    tracker.setLightNeeded(stream && a.stream_light && a.stream_settings.packet_version >= 2);
+    tracker.setLightNeeded(stream && a.stream_light && streamPacketVersion(a, model) >= 2);
+    tracker.setHeadNeeded(tracker.hasHeadAngles() && (osc || landmarks || (stream && stream->sendsHeadAngles())));
 
     Totals totals;
     OutputLosses losses;

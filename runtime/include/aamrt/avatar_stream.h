@@ -29,22 +29,25 @@
 namespace aamrt {
 
 namespace stream {
-// Packet versions: 2 adds the light (Light: a gain and an offset per colour channel) and a held
-// flag to every frame; 1 (c and pose only) is still decoded, as the model's own light.
-inline constexpr int kVersion = 2;
+// Packet versions: 3 adds the head's angles (HeadAngles, optional frame by frame); 2 adds the
+// light (Light: a gain and an offset per colour channel) and a held flag to every frame; 1 (c
+// and pose only) and 2 are still decoded, 1 as the model's own light, both without angles.
+inline constexpr int kVersion = 3;
 inline constexpr int kOldestVersion = 1;
 inline constexpr int kMaxModes = 128;
-inline constexpr int kMaxSlots = kMaxModes + 4 + 6;  // c, pose, light: the levels of one frame
-inline constexpr int kContextCount = 4800;            // the range coder's adaptive bits
+inline constexpr int kMaxSlots = kMaxModes + 4 + 6 + 3;  // c, pose, light, head angles: the levels of one frame
+inline constexpr int kContextCount = 5000;                // the range coder's adaptive bits
+// The head angles' quantisation (degrees a level) and dead band (levels): docs/avatar-stream.md.
+inline constexpr float kHeadAngleStep = 0.5f;
 inline constexpr int kMaxFramesPerPacket = 8;
 // Upper bound of one packet's bytes (a key frame of 8 frames of 128 modes at the finest steps);
 // far below a 1,500-byte Ethernet MTU in practice (tens of bytes).
 inline constexpr std::size_t kMaxPacketBytes = 8192;
 inline constexpr std::size_t kFileHeaderBytes = 40;
-// Stream files: version 2 ends with an end record (below), version 3 holds version 2 packets;
-// version 1 files, written before the end record existed, are still read (docs/avatar-stream.md
-// says how). Files of versions 1 and 2 hold version 1 packets.
-inline constexpr int kFileVersion = 3;
+// Stream files: version 2 ends with an end record (below), version 3 holds version 2 packets,
+// version 4 version 3 packets; version 1 files, written before the end record existed, are
+// still read (docs/avatar-stream.md says how). Files of versions 1 and 2 hold version 1 packets.
+inline constexpr int kFileVersion = 4;
 inline constexpr int kOldestFileVersion = 1;
 // The end record: a u16 length of 0 (no packet is that short), the file's packet count and
 // frame count (u32 each) and a CRC-32 of those 10 bytes. A file that lacks it was cut short.
@@ -59,6 +62,24 @@ inline constexpr std::uint8_t kFileMagic[8] = {0x89, 'A', 'A', 'M', 'S', '\r', '
 // from it, whatever the bit depths; different for any other training.
 std::uint32_t modelFingerprint(const float* mode_sd, int mode_count);
 std::uint32_t modelFingerprint(const Model& model);
+
+// The head's rotation seen from the camera, in degrees (docs/pose3d.md's convention, as
+// `aam fit --json` and aam-track give it): yaw positive = the head turned to the image's right,
+// pitch positive = the chin down, roll positive = counter-clockwise on screen; all 0 = the face
+// straight at the camera (its model's frontal 3D frame). Packet version 3 carries it.
+struct HeadAngles {
+    float yaw = 0, pitch = 0, roll = 0;
+};
+
+// One decoded frame (StreamDecoder::frame).
+struct StreamFrame {
+    const float* c = nullptr;    // modeCount() values, valid until the next decodePacket
+    Pose pose{};                 // in the sender's frame pixels
+    Light light{};               // the identity from a version 1 stream
+    bool held = false;           // the sender did not see the face: the values are the frame before's
+    bool has_head_angles = false;  // the sender sent the head's angles (packet version 3, a 3D model)
+    HeadAngles head{};           // degrees; all 0 when has_head_angles is false
+};
 
 struct StreamSettings {
     std::uint32_t model_id = 0;     // modelFingerprint() of the sender's model
@@ -78,7 +99,8 @@ struct StreamSettings {
                                     //   about 35 bytes (its header and absolute values)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
-    int packet_version = stream::kVersion;  // 1 for a player older than the light (no light
+    int packet_version = stream::kVersion;  // 2 for a player older than the head angles (none
+                                            //   is sent), 1 for one older than the light (no light
                                             //   is sent; a held frame repeats the one before)
 };
 
@@ -103,6 +125,11 @@ public:
     // offsets beyond +-512 are clamped, values that are not numbers taken as the identity.
     Status addFrame(const float* c, int count, const Pose& pose, const Light& light, const std::uint8_t** packet,
                     std::size_t* size);
+    // The same with the head's angles (packet version 3; null, or a version below 3: none sent).
+    // Angles that are not numbers send none; each is wrapped to +-180 degrees. A level moves only
+    // when the angle leaves it by a whole step (a dead band), so a steady head costs almost nothing.
+    Status addFrame(const float* c, int count, const Pose& pose, const Light& light, const HeadAngles* head,
+                    const std::uint8_t** packet, std::size_t* size);
     // A frame whose face was not seen (a lost or doubtful fit): it keeps its slot in the
     // stream, flagged held, and the receiver shows the frame before it again. Costs a bit or so.
     Status addHeldFrame(const std::uint8_t** packet, std::size_t* size);
@@ -121,6 +148,8 @@ public:
     const float* lastDecodedParams() const { return last_c_; }
     const Pose& lastDecodedPose() const { return last_pose_; }
     const Light& lastDecodedLight() const { return last_light_; }
+    // The head angles the receiver decodes for the last frame added; null when it has none.
+    const HeadAngles* lastDecodedHeadAngles() const { return last_has_head_ ? &last_head_ : nullptr; }
     std::uint64_t framesAdded() const { return frames_; }  // held ones included
     std::uint64_t framesHeld() const { return held_; }
     std::uint64_t packetsMade() const { return packets_; }
@@ -141,6 +170,8 @@ private:
     std::int32_t previous_[stream::kMaxSlots] = {};
     std::int32_t pending_[stream::kMaxFramesPerPacket][stream::kMaxSlots] = {};
     bool pending_held_[stream::kMaxFramesPerPacket] = {};
+    bool pending_has_head_[stream::kMaxFramesPerPacket] = {};
+    bool previous_has_head_ = false;  // the last frame coded
     bool pending_key_ = false;
     int pending_frames_ = 0;
     std::uint32_t frame_in_key_ = 0;  // frames since the last key frame
@@ -148,6 +179,8 @@ private:
     float last_c_[stream::kMaxModes] = {};
     Pose last_pose_{};
     Light last_light_{};
+    HeadAngles last_head_{};
+    bool last_has_head_ = false;
     std::uint64_t frames_ = 0, packets_ = 0, bytes_ = 0, held_ = 0;
     std::uint16_t contexts_[stream::kContextCount] = {};
     alignas(8) std::uint8_t packet_[stream::kMaxPacketBytes] = {};
@@ -196,6 +229,8 @@ public:
     // (the identity from a version 1 stream) and whether the frame is held (the sender did not
     // see the face: its values are the frame before's). Any pointer may be null.
     bool frame(int i, const float** c, Pose* pose, Light* light = nullptr, bool* held = nullptr) const;
+    // All of frame i at once, the head's angles included (a version 3 stream that sends them).
+    bool frame(int i, StreamFrame* out) const;
     // The packet version of the stream's last key frame (kOldestVersion..kVersion).
     int packetVersion() const { return version_; }
 
@@ -257,6 +292,9 @@ private:
     Pose pose_[stream::kMaxFramesPerPacket] = {};
     Light light_[stream::kMaxFramesPerPacket] = {};
     bool held_[stream::kMaxFramesPerPacket] = {};
+    bool has_head_[stream::kMaxFramesPerPacket] = {};
+    HeadAngles head_[stream::kMaxFramesPerPacket] = {};
+    bool previous_has_head_ = false;
     int frames_in_packet_ = 0;
     std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0, held_total_ = 0, restarts_ = 0;
     std::uint64_t refusals_[int(StreamRefusal::Count)] = {};

@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# aam-track with a model that has a 3D shape (aam train --3d) reports the head's yaw, pitch and
+# roll: in --landmarks-out as a "#pose" line after each frame's (which readers before it skip),
+# over OSC as /aam/pose with three floats beside the placement, and in the avatar stream (packet
+# version 3), where the player's reader decodes them within the format's step. On the committed
+# franck clip and its mirror image (which must turn and roll the other way); the stream's angles
+# change nothing else (the player draws version 3 and version 2 streams byte for byte alike); a
+# 2D model sends none and streams version 2 by default.
+# Usage: track_pose3d_test.sh AAM AAM_TRACK AAM_PLAY STREAM_ANGLES_DUMP DATA_DIR
+set -euo pipefail
+aam=$1
+track=$2
+play=$3
+dump=$4
+data=$5
+tmp=$(mktemp -d)
+listener=
+trap '[ -z "$listener" ] || kill "$listener" 2>/dev/null; rm -rf "$tmp"' EXIT
+# shellcheck source=tests/cli_helpers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
+export OMP_NUM_THREADS=1
+franck=$data/video/franck
+"$aam" train "$franck/train" --color --mesh "$franck/triangles.txt" --3d -o "$tmp/f3d.aam" -q >/dev/null 2>&1
+"$aam" train "$franck/train" --color --mesh "$franck/triangles.txt" -o "$tmp/f2d.aam" -q >/dev/null 2>&1
+"$aam" export "$tmp/f3d.aam" -o "$tmp/f3d.aamq" >/dev/null
+ffmpeg -nostdin -loglevel error -i "$franck/clip.mp4" -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/clip.y4m"
+ffmpeg -nostdin -loglevel error -i "$franck/clip.mp4" -vf hflip -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/mirror.y4m"
+frames=74
+
+# An OSC receiver on a free loopback port: every message's address, type tags and values.
+python3 - "$tmp/osc.txt" "$tmp/osc.port" <<'PY' &
+import socket, struct, sys
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+s.bind(("127.0.0.1", 0))
+open(sys.argv[2] + ".tmp", "w").write(str(s.getsockname()[1]))
+import os; os.rename(sys.argv[2] + ".tmp", sys.argv[2])
+s.settimeout(20)
+def string(b, at):
+    end = b.index(b"\0", at)
+    return b[at:end].decode(), (end + 4) & ~3
+with open(sys.argv[1], "w") as out:
+    while True:
+        try:
+            b = s.recv(65536)
+        except socket.timeout:
+            break
+        address, at = string(b, 0)
+        tags, at = string(b, at)
+        values = []
+        for t in tags[1:]:
+            values.append(repr(struct.unpack(">f" if t == "f" else ">i", b[at:at + 4])[0]))
+            at += 4
+        out.write(" ".join([address, tags] + values) + "\n")
+        out.flush()
+PY
+listener=$!
+for _ in $(seq 100); do [ -s "$tmp/osc.port" ] && break; sleep 0.05; done
+[ -s "$tmp/osc.port" ] || fail "the OSC receiver did not start"
+port=$(cat "$tmp/osc.port")
+
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v3.aams" \
+  --osc "127.0.0.1:$port" 2>"$tmp/track.log" || { cat "$tmp/track.log" >&2; fail "aam-track failed"; }
+"$track" "$tmp/f3d.aam" --input "$tmp/mirror.y4m" --landmarks-out "$tmp/mirror.txt" 2>/dev/null
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v2.aams" --stream-version 2 2>/dev/null
+"$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frames 5 --landmarks-out "$tmp/points2d.txt" --stream-file "$tmp/2d.aams" 2>/dev/null
+
+# --landmarks-out: each frame's line, then its "#pose FRAME YAW PITCH ROLL"; readers that skip
+# '#' lines see one line a frame as before.
+[ "$(grep -vc '^#' "$tmp/points.txt")" -eq "$frames" ] || fail "points.txt has not one frame line a frame"
+awk -v n="$frames" '/^[0-9]/ { f = $1; next } /^#pose / { if ($2 != f || NF != 5) bad = 1; f = ""; poses++ }
+  END { exit bad || poses != n }' "$tmp/points.txt" || fail "not one #pose line after each frame's line"
+grep -q '^#pose' "$tmp/points2d.txt" && fail "a 2D model's points have angles"
+# The clip turns: the yaw spans several degrees, so the mirror check below can fail.
+span=$(awk '/^#pose/ { if (n++ == 0 || $3 < lo) lo = $3; if (n == 1 || $3 > hi) hi = $3 } END { print hi - lo }' "$tmp/points.txt")
+awk -v s="$span" 'BEGIN { exit !(s > 8) }' || fail "the clip's yaw spans $span degrees only"
+# The mirrored clip turns and rolls the other way (within 3 degrees on average, the issue's goal;
+# its pitch, which nothing in the shape pins, is only printed: 3 degrees apart here).
+paste <(grep '^#pose' "$tmp/points.txt") <(grep '^#pose' "$tmp/mirror.txt") | awk '
+  { y += ($3 + $8 < 0 ? -1 : 1) * ($3 + $8); p += ($4 - $9 < 0 ? -1 : 1) * ($4 - $9); r += ($5 + $10 < 0 ? -1 : 1) * ($5 + $10); n++ }
+  END { printf "mirrored clip: yaw %.2f, pitch %.2f, roll %.2f degrees from the opposite (mean over %d frames)\n", y / n, p / n, r / n, n
+        exit !(n == 74 && y / n < 3 && r / n < 3) }' || fail "the mirrored clip does not turn the other way"
+# The file still makes a 3D shape (aam shape3d reads it).
+"$aam" shape3d "$tmp/points.txt" --model "$tmp/f3d.aam" >/dev/null 2>"$tmp/shape3d.err" ||
+  { cat "$tmp/shape3d.err" >&2; fail "aam shape3d does not read the points with angles"; }
+
+# OSC: per frame /aam/c, the placement /aam/pose (ffffii) and the angles /aam/pose (fff), equal
+# to the landmarks' (written to 0.001 degrees).
+for _ in $(seq 100); do [ "$(grep -c ',fff ' "$tmp/osc.txt" 2>/dev/null)" -ge "$frames" ] && break; sleep 0.05; done
+[ "$(grep -c '^/aam/pose ,ffffii ' "$tmp/osc.txt")" -eq "$frames" ] || fail "not one placement a frame over OSC"
+[ "$(grep -c '^/aam/c ' "$tmp/osc.txt")" -eq "$frames" ] || fail "not one /aam/c a frame over OSC"
+paste <(grep '^/aam/pose ,fff ' "$tmp/osc.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
+  { for (i = 0; i < 3; i++) { d = $(3 + i) - $(8 + i); if (d < 0) d = -d; if (d > 0.002) bad = 1 } n++ }
+  END { exit bad || n != 74 }' || fail "the OSC angles are not the landmarks' ($(grep -c ',fff ' "$tmp/osc.txt") messages)"
+
+# The stream: version 3 packets in a version 4 file, every frame with its angles, each within
+# the step (0.5 degrees; the dead band keeps a level until the angle leaves it by a step).
+"$dump" "$tmp/f3d.aamq" "$tmp/v3.aams" >"$tmp/v3.txt"
+grep -q '^# packet version 3, file version 4' "$tmp/v3.txt" || fail "not a version 3 stream: $(tail -1 "$tmp/v3.txt")"
+paste <(grep -v '^#' "$tmp/v3.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
+  { if ($2 != 0 || $3 != 1) bad = 1
+    for (i = 0; i < 3; i++) { d = $(4 + i) - $(9 + i); if (d < 0) d = -d; if (d > worst) worst = d } n++ }
+  END { printf "stream: the angles received within %.3f degrees of the tracked ones\n", worst; exit bad || n != 74 || worst > 0.501 }' ||
+  fail "the stream's angles are not the tracked ones"
+"$dump" "$tmp/f3d.aamq" "$tmp/v2.aams" >"$tmp/v2.txt"
+grep -q '^# packet version 2, file version 3' "$tmp/v2.txt" || fail "--stream-version 2 is not version 2"
+awk '!/^#/ && $3 != 0 { exit 1 }' "$tmp/v2.txt" || fail "a version 2 stream has angles"
+# (The 3D shape leaves the 2D model, and so the stream's model fingerprint, as it was.)
+"$dump" "$tmp/f3d.aamq" "$tmp/2d.aams" >"$tmp/2d.txt"
+grep -q '^# packet version 2, file version 3' "$tmp/2d.txt" || fail "a 2D model does not stream version 2 by default"
+# The angles change nothing else: the player draws both streams byte for byte alike.
+for v in v2 v3; do
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/$v.aams" -o "$tmp/$v.y4m" -q 2>"$tmp/$v.play" ||
+    { cat "$tmp/$v.play" >&2; fail "aam-play does not play the $v stream"; }
+done
+drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/v3.y4m")
+[ "$drawn" -eq "$frames" ] || fail "aam-play drew $drawn frames of the version 3 stream's $frames"
+distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v3.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
+[ "$distinct" -gt 30 ] || fail "the version 3 stream draws only $distinct distinct frames"
+cmp -s "$tmp/v2.y4m" "$tmp/v3.y4m" || fail "the version 3 stream draws other frames than version 2"
+grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"
+sed -n 's/^aam-track: avatar stream: /stream with the angles: /p' "$tmp/track.log"
+echo "aam-track head angles: OK"
