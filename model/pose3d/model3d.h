@@ -46,4 +46,14 @@ PosedShape turnedMean(const Shape3dModel& model, double yaw_degrees);
 // shape onto them. Nothing for a model without a 3D shape.
 std::optional<Angles> headAngles(const AamModel& model, const Shape& points);
 
+// The same view, and the expression it wore seen straight on: the 3D shape with the view's
+// non-rigid weights, unturned, in the reference frame (where the textures are sampled),
+// (reference_rotation * (mean + B w)).topRows(2) + reference_offset. What c would describe if the
+// head's turn were carried apart by its angles. Nothing for a model without a 3D shape.
+struct HeadView {
+    Angles angles;
+    Shape frontal;  // reference-frame pixels
+};
+std::optional<HeadView> headView(const AamModel& model, const Shape& points);
+
 }  // namespace aam::pose3d

@@ -5,7 +5,7 @@
 # version 3), where the player's reader decodes them within the format's step. On the committed
 # franck clip and its mirror image (which must turn and roll the other way); the stream's angles
 # change nothing else (the player draws version 3 and version 2 streams byte for byte alike); a
-# 2D model sends none and streams version 2 by default.
+# 2D model sends none and streams version 2 by default. --frontal-c changes c, not the angles.
 # Usage: track_pose3d_test.sh AAM AAM_TRACK AAM_PLAY STREAM_ANGLES_DUMP DATA_DIR
 set -euo pipefail
 aam=$1
@@ -118,6 +118,14 @@ drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of c
 distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v3.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
 [ "$distinct" -gt 30 ] || fail "the version 3 stream draws only $distinct distinct frames"
 cmp -s "$tmp/v2.y4m" "$tmp/v3.y4m" || fail "the version 3 stream draws other frames than version 2"
+# --frontal-c (c of the expression seen straight on): the same angles, other c; a 2D model refused.
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
+  --landmarks-out "$tmp/frontal.txt" 2>/dev/null
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frames 20 --params-out "$tmp/seen.c" 2>/dev/null
+cmp -s <(grep '^#pose' "$tmp/points.txt") <(grep '^#pose' "$tmp/frontal.txt") || fail "--frontal-c changed the angles"
+paste -d' ' <(head -20 "$tmp/seen.c") <(head -20 "$tmp/frontal.c") | awk '{ h = NF / 2; for (i = 1; i <= h; i++) {
+  d = $i - $(i + h); s += d * d } } END { exit !(s > 1) }' || fail "--frontal-c did not change c"
+expect_error "needs a model with a 3D shape" "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/x.c"
 grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"
 sed -n 's/^aam-track: avatar stream: /stream with the angles: /p' "$tmp/track.log"
 echo "aam-track head angles: OK"

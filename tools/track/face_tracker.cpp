@@ -37,6 +37,16 @@ Pose FaceTracker::poseOf(const fit::FittedParams& params) const
     return poseOfPlacement(inverseSimilarity(params.to_frame), anchor_);
 }
 
+// c of the expression seen straight on: the frame's texture as sampled, the shape the 3D
+// shape's frontal view with this frame's non-rigid weights; the angles from the same view.
+void FaceTracker::frontalise(TrackedFrame& out) const
+{
+    if (const auto view = pose3d::headView(model_, out.fit.points)) {
+        out.head = view->angles;
+        out.params = withShape(model_, out.params, view->frontal);
+    }
+}
+
 TrackedFrame FaceTracker::track(const cv::Mat& frame)
 {
     using Clock = std::chrono::steady_clock;
@@ -66,12 +76,14 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
         previous_ = out.fit.points;
         if (params_needed_) {
             out.params = fit::paramsFor(model_, frame, out.fit.points);
-            out.pose = poseOf(out.params);
-            if (light_needed_)
+            out.pose = poseOf(out.params);  // where the face was seen, whatever c describes
+            if (frontal_params_)
+                frontalise(out);
+            if (light_needed_)  // against the rebuild the receiver draws
                 out.light = lightOf(model_, out.params);
         }
     }
-    if (head_needed_ && out.fit.points.size() > 0)
+    if (head_needed_ && !out.head && out.fit.points.size() > 0)
         out.head = pose3d::headAngles(model_, out.fit.points);
     out.milliseconds = std::chrono::duration<double, std::milli>(Clock::now() - begin).count();
     return out;

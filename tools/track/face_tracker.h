@@ -50,6 +50,11 @@ public:
     // Whether it gives the head's angles (pose3d::headAngles: a small least-squares view fit),
     // which only --landmarks-out, OSC and the stream send; a 2D model has none. Off by default.
     void setHeadNeeded(bool needed) { head_needed_ = needed; }
+    // Whether c describes the expression seen straight on (the 3D shape's frontal view,
+    // pose3d::headView) rather than as the camera saw it, the turn left to the head's angles:
+    // for a receiver that renders the face at the angles (it would turn it twice otherwise).
+    // Needs a 3D shape; off by default (today's player draws c as it is).
+    void setFrontalParams(bool frontal) { frontal_params_ = frontal; }
     bool hasHeadAngles() const { return !model_.shape3d.empty(); }
     // Forget the previous frames: the next one starts from the automatic start.
     void reset()
@@ -62,6 +67,7 @@ public:
 private:
     fit::FitResult fitFromPrevious(const fit::ImagePyramid& pyramid, bool whole_pyramid) const;
     Pose poseOf(const fit::FittedParams& params) const;
+    void frontalise(TrackedFrame& out) const;
 
     const AamModel& model_;
     fit::Fitting fitting_;
@@ -70,6 +76,7 @@ private:
     bool params_needed_ = true;
     bool light_needed_ = true;
     bool head_needed_ = false;
+    bool frontal_params_ = false;
     Shape previous_;
 };
 

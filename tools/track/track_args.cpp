@@ -56,6 +56,9 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
                    "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
         ->capture_default_str()
         ->check(CLI::Range(1, 8));
+    app.add_flag("--frontal-c", a.frontal_c,
+                 "a model with a 3D shape: send c of the expression seen straight on, the head's turn in its angles "
+                 "only (for a receiver that renders the angles; today's aam-play draws c as it is)");
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
     app.add_option("--sequence-out", a.sequence_out, "write c and the pose of each tracked frame (aam-stream-bench's input)");

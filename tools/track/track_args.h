@@ -17,6 +17,7 @@ struct TrackArgs {
     int stream_version = 0;                 // packet version; 0: 3 for a model with a 3D shape, else 2
     bool stream_light = true;               // send the light the face is seen in
     double light_smoothing = 0;             // seconds: time constant of the light sent
+    bool frontal_c = false;                 // c of the expression seen straight on (a 3D model)
     DoubtLimits doubt;          // fits held, not sent, although converged
     std::string solver = "project-out", channels = "luminance";
     double fps = -1;         // -1: not given; > 0: the stream's rate, files paced at it, asked of a camera; 0: no pacing

@@ -277,6 +277,9 @@ int runTrack(const TrackArgs& a)
     tracker.setParamsNeeded(osc || stream || params || sequence);
     tracker.setLightNeeded(stream && a.stream_light && streamPacketVersion(a, model) >= 2);
     tracker.setHeadNeeded(tracker.hasHeadAngles() && (osc || landmarks || (stream && stream->sendsHeadAngles())));
+    if (a.frontal_c && !tracker.hasHeadAngles())
+        aam::fail(a.model + ": --frontal-c needs a model with a 3D shape (aam train --3d)");
+    tracker.setFrontalParams(a.frontal_c);
 
     Totals totals;
     OutputLosses losses;
