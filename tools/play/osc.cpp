@@ -374,8 +374,10 @@ void OscInput::handleMessage(const OscMessage& message)
             c[i] = target_.values()[i];
         for (int i = 0; i < 3; ++i)
             c[space.modeCount() + i] = head[i];
-    } else if (std::strcmp(message.address, "/aam/pose") == 0) {
-        // aam-track sends where the face was in its frame; the player places the face itself.
+    } else if (std::strcmp(message.address, "/aam/pose") == 0 || std::strcmp(message.address, "/aam/angles") == 0) {
+        // aam-track sends where the face was in its frame, and (a 3D model) the head's angles as
+        // it saw them; the player places the face itself, and the tracked c already holds the
+        // turn, so drawing those angles too would turn the face twice.
         return;
     } else {
         std::snprintf(detail, sizeof detail, "'%.40s'", message.address);
