@@ -44,7 +44,8 @@ struct Shape3dModel {
     bool empty() const { return mean.cols() == 0; }
     int pointCount() const { return int(mean.cols()); }
     int modeCount() const { return int(modes.cols()); }
-    // Depth (z range) over width (x range) of the mean: a real face is about 0.7-0.8.
+    // Depth (z range) over width (x range) of the mean: a mean face's is 0.57 (the depth prior's,
+    // pose3d::kMeanFaceDepthRatio).
     double depthOverWidth() const;
     int viewCount() const;
 };

@@ -42,7 +42,7 @@ ViewSource trackedSource(const std::string& path, int point_count)
 }
 
 Shape3dModel buildShape3dModel(const AamModel& model, const std::vector<ViewSource>& sources,
-                               const RecoveryOptions& options)
+                               const RecoveryOptions& options, Recovery* recovery)
 {
     std::vector<Shape> views;
     for (const ViewSource& s : sources) {
@@ -80,6 +80,8 @@ Shape3dModel buildShape3dModel(const AamModel& model, const std::vector<ViewSour
         m.sources.push_back({s.name, int(s.views.size()), sourceError(r.views, first, s.views.size(), to_reference)});
         first += s.views.size();
     }
+    if (recovery)
+        *recovery = r;
     return m;
 }
 

@@ -21,8 +21,9 @@ struct ViewSource {
 
 // Recovers the 3D shape from every source's views together (throws aam::Error naming the
 // source whose point count is not the model's, or when the views cannot give a shape).
+// `recovery`, when given, receives the recovery (the depth prior's effect, the views' poses).
 Shape3dModel buildShape3dModel(const AamModel& model, const std::vector<ViewSource>& sources,
-                               const RecoveryOptions& options = {});
+                               const RecoveryOptions& options = {}, Recovery* recovery = nullptr);
 
 // The views of an `aam-track --landmarks-out` file as a source, checked against the model's
 // point count (an aam::Error naming the file otherwise, or when it has no tracked frame).

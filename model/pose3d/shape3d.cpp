@@ -6,6 +6,8 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <set>
 #include <tuple>
 
 namespace aam::pose3d {
@@ -254,6 +256,135 @@ void toFaceFrame(Shape3d& shape, std::vector<View>& views)
     }
 }
 
+// The bas-relief family (docs/pose3d.md, "Depth prior"): under weak perspective a face lambda
+// times as deep, turning about 1 / lambda as far, looks almost the same, so views that turn
+// little do not pin lambda. The shape's depth (z in the face's own frame, the modes' too) scaled.
+void scaleDepth(Shape3d& shape, double lambda)
+{
+    shape.mean.row(2) *= lambda;
+    for (Points3& m : shape.modes)
+        m.row(2) *= lambda;
+}
+
+// The mean squared reprojection error over every frame and point with the depth scaled by
+// lambda; `views` are refitted from where they were (the cameras' rotations follow the depth).
+double errorAtDepthScale(const Shape3d& shape, const std::vector<Points2>& centred, std::vector<View>& views,
+                         double lambda, double weight_prior)
+{
+    Shape3d scaled = shape;
+    scaleDepth(scaled, lambda);
+    double sum = 0;
+    for (std::size_t f = 0; f < centred.size(); ++f) {
+        solveView(scaled, centred[f], weight_prior, views[f], 2);
+        sum += std::pow(viewError(scaled, centred[f], views[f]), 2);
+    }
+    return sum / double(centred.size());
+}
+
+double depthOverWidth(const Points3& mean)
+{
+    const double width = mean.row(0).maxCoeff() - mean.row(0).minCoeff();
+    return width > 0 ? (mean.row(2).maxCoeff() - mean.row(2).minCoeff()) / width : 0;
+}
+
+// How many views see the face from distinct directions (yaw and pitch cells of 2 degrees, about
+// the turn that moves a nose a tracker's error): a video's neighbouring frames repeat a view, and
+// their errors are the model's more than independent noise, so only distinct views are evidence
+// about the depth.
+int distinctViews(const std::vector<View>& views)
+{
+    std::set<std::pair<long, long>> cells;
+    for (const View& v : views) {
+        const Angles a = anglesOf(v.rotation);
+        cells.emplace(std::lround(std::floor(a.yaw / 2.0)), std::lround(std::floor(a.pitch / 2.0)));
+    }
+    return int(cells.size());
+}
+
+// The depth prior's cost at depth scale lambda: the views' evidence (the profile log-likelihood
+// of the mean squared error, each distinct view one observation) plus a log-normal prior on
+// depth / width about a mean face's.
+struct DepthCost {
+    const Shape3d& shape;
+    const std::vector<Points2>& centred;
+    const std::vector<View>& views;
+    const RecoveryOptions& options;
+    double data_ratio;  // depth / width before the prior
+    double evidence;    // distinct views / 2
+    double operator()(double log_lambda) const
+    {
+        std::vector<View> refitted = views;
+        const double error = errorAtDepthScale(shape, centred, refitted, std::exp(log_lambda), options.weight_prior);
+        const double off = (log_lambda + std::log(data_ratio / kMeanFaceDepthRatio)) / kDepthRatioLogSd;
+        return evidence * std::log(error) + options.depth_prior * 0.5 * off * off;
+    }
+};
+
+// The depth scale the prior chooses: a scan of log lambda from below the views' depth and the
+// mean face's to above both, then a golden section about the best step.
+double chooseDepthScale(const DepthCost& cost)
+{
+    const double toward_prior = std::log(kMeanFaceDepthRatio / cost.data_ratio);
+    const double lo = std::min(0.0, toward_prior) - 0.7, hi = std::max(0.0, toward_prior) + 0.7;
+    const int steps = 20;
+    const double step = (hi - lo) / steps;
+    double best = 0, best_cost = cost(0.0);
+    for (int i = 0; i <= steps; ++i) {
+        const double u = lo + i * step, c = cost(u);
+        if (c < best_cost)
+            best = u, best_cost = c;
+    }
+    const double golden = 0.5 * (std::sqrt(5.0) - 1);
+    double a = best - step, b = best + step;
+    double x1 = b - golden * (b - a), x2 = a + golden * (b - a), c1 = cost(x1), c2 = cost(x2);
+    for (int it = 0; it < 10; ++it) {
+        if (c1 < c2)
+            b = x2, x2 = x1, c2 = c1, x1 = b - golden * (b - a), c1 = cost(x1);
+        else
+            a = x1, x1 = x2, c1 = c2, x2 = a + golden * (b - a), c2 = cost(x2);
+    }
+    const double refined = c1 < c2 ? x1 : x2;
+    return std::exp(std::min(c1, c2) < best_cost ? refined : best);
+}
+
+// The modes back to unit Frobenius norm after their depth was scaled (the weights follow).
+void renormaliseModes(Shape3d& shape, std::vector<View>& views)
+{
+    for (std::size_t k = 0; k < shape.modes.size(); ++k) {
+        const double norm = shape.modes[k].norm();
+        if (!(norm > 0))
+            continue;
+        shape.modes[k] /= norm;
+        for (View& v : views)
+            v.weights[Eigen::Index(k)] *= norm;
+    }
+}
+
+// The shape's depth scaled by lambda, the views' cameras and weights refitted to it.
+void rescaleDepth(Shape3d& shape, std::vector<View>& views, const std::vector<Points2>& centred, double lambda,
+                  double weight_prior)
+{
+    scaleDepth(shape, lambda);
+    for (std::size_t f = 0; f < centred.size(); ++f)
+        solveView(shape, centred[f], weight_prior, views[f], 4);
+    renormaliseModes(shape, views);
+}
+
+// Moves the shape along the bas-relief family to the depth the prior and the views together
+// choose (docs/pose3d.md, "Depth prior"). Only the depth moves: the modes and views are not
+// settled again (a few more rounds gained 0.01 px on the photos and drifted their face frame,
+// the mirrored frames' yaw 0.4 degrees further from opposite on franck's).
+void applyDepthPrior(Recovery& r, const std::vector<Points2>& centred, const RecoveryOptions& options)
+{
+    r.data_depth_ratio = depthOverWidth(r.shape.mean);
+    r.distinct_views = distinctViews(r.views);
+    if (!(options.depth_prior > 0) || !(r.data_depth_ratio > 0))
+        return;
+    const DepthCost cost{r.shape, centred, r.views, options, r.data_depth_ratio, 0.5 * r.distinct_views};
+    r.depth_scale = chooseDepthScale(cost);
+    rescaleDepth(r.shape, r.views, centred, r.depth_scale, options.weight_prior);
+}
+
 }  // namespace
 
 Points3 Shape3d::shapeFor(const Eigen::VectorXd& weights) const { return deformed(*this, weights); }
@@ -384,6 +515,8 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
             r.views = loose_views;
         }
     }
+    if (!mirror.empty())
+        applyDepthPrior(r, centred, options);  // the depth is z in the face's own frame
     double total = 0;
     r.shape.mode_sd = Eigen::VectorXd::Zero(K);
     for (int f = 0; f < F; ++f) {
@@ -397,6 +530,21 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
     r.shape.mode_sd = r.shape.mode_sd.cwiseSqrt();
     r.rms_px = std::sqrt(total / F);
     return r;
+}
+
+std::string depthPriorSummary(const Recovery& r, double strength)
+{
+    char line[256];
+    if (!(r.data_depth_ratio > 0))
+        return "depth prior not applied: no left-right point pairs give the face's depth axis";
+    if (strength > 0)
+        std::snprintf(line, sizeof line,
+                      "depth prior %g: the views alone gave %.2f (%d distinct views), scaled by %.2f toward a mean "
+                      "face's %.2f",
+                      strength, r.data_depth_ratio, r.distinct_views, r.depth_scale, kMeanFaceDepthRatio);
+    else
+        std::snprintf(line, sizeof line, "depth prior off: the views alone (%d distinct views)", r.distinct_views);
+    return line;
 }
 
 View fitView(const Shape3d& shape, const Shape& points, double weight_prior)

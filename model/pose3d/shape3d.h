@@ -45,10 +45,22 @@ struct Shape3d {
     Points3 shapeFor(const Eigen::VectorXd& weights) const;
 };
 
+// The depth prior (docs/pose3d.md, "Depth prior"): a face's depth over its width (the mean
+// shape's z range over its x range; for iBUG 68 points, the nose tip to the jaw's ends over the
+// jaw's ends apart) is about 0.57, that of the mean 68-point face (Multi-PIE mark-up) that
+// hysts/pytorch_mpiigaze_demo ships, whose outer eye corners over its width (0.63) match this
+// project's marks (0.60 franck, 0.64 cap12_edit); faces vary about it by some 15% (the sd of
+// the log-normal prior).
+constexpr double kMeanFaceDepthRatio = 0.57;
+constexpr double kDepthRatioLogSd = 0.15;
+
 struct RecoveryOptions {
     int modes = 3;             // non-rigid modes
     int rounds = 30;           // alternations
     double weight_prior = 0.01; // ridge on the weights, against the data (a unit mode moves a frame by its scale)
+    // Strength of the prior on the face's depth / width (kMeanFaceDepthRatio), against the views'
+    // evidence along the bas-relief family (docs/pose3d.md, "Depth prior"); 0: the views alone.
+    double depth_prior = 1.0;
     // Called after every alternation (thousands of views take tens of seconds): the stage, the
     // rounds done and in all.
     std::function<void(const std::string& stage, int done, int total)> progress;
@@ -64,6 +76,11 @@ struct Recovery {
     double depth_condition = 0;
     // Whether the mean was held left-right symmetric (the views took it without a worse fit).
     bool symmetric = false;
+    // The depth prior: depth / width as the views alone gave it, the scale the prior then put on
+    // the depth (1: none), and the distinct views (2-degree yaw and pitch cells) weighed against it.
+    double data_depth_ratio = 0;
+    double depth_scale = 1;
+    int distinct_views = 0;
 };
 
 // The left-right point pairs of a 2D shape that is nearly symmetric about a vertical line (a
@@ -76,6 +93,10 @@ std::vector<std::pair<int, int>> ibug68MirrorPairs();
 // 3 frames). Throws aam::Error when the views cannot give a shape (too few, all alike).
 Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std::pair<int, int>>& mirror,
                         const RecoveryOptions& options = {});
+
+// What the depth prior did, one line ("depth prior 1: the views alone gave 1.11 (89 distinct
+// views), scaled by 0.75 toward a mean face's 0.57"), or, with the prior off, what the views gave.
+std::string depthPriorSummary(const Recovery& recovery, double strength);
 
 // The pose and weights that best project the shape onto a frame's 2D points.
 View fitView(const Shape3d& shape, const Shape& points, double weight_prior = 0.01);

@@ -257,7 +257,7 @@ TEST_CASE("3D model: the turntable turns the head the way yaw says, and its yaw 
     cv::cvtColor(flat, flat_rgb, cv::COLOR_GRAY2RGB);
     const double psnr = cv::PSNR(turned, flat_rgb);
     INFO("yaw 0 against the 2D mean face: PSNR " << psnr << " dB");
-    CHECK(psnr > 22);  // 24.9 dB measured
+    CHECK(psnr > 22);  // 23.9 dB measured (24.9 before the depth prior made the face shallower)
 }
 
 TEST_CASE("3D model: the turned avatar culls the triangles facing away and shows the nearer of two that overlap",

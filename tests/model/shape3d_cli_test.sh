@@ -2,7 +2,9 @@
 # aam shape3d as a user runs it: the franck clip tracked by its man's model (aam-track
 # --landmarks-out), the tracked points made into a 3D shape with the head's angles, a plot and a
 # report; the held-out marked frames reached by its projections, mirrored ones turning the other
-# way; broken landmark files refused naming the file and the line. Then aam train --3d with the
+# way; the depth prior putting the depth of the face the 20 training photos' marks give in a real
+# face's range, off leaving the views' own; broken landmark files refused naming the file and the
+# line. Then aam train --3d with the
 # training photos' marks and the tracked clip as views: the 3D shape kept in the model, shown by
 # aam inspect, drawn by --sheets (front, side, above; a turntable as PNG and Y4M), the model still
 # exported; --3d-from files that cannot be views refused naming them, no model written.
@@ -28,6 +30,23 @@ rms=$(sed -n 's/.*modes: reprojection \([0-9.]*\) px.*/\1/p' "$tmp/out.txt")
 awk -v r="$rms" 'BEGIN { exit !(r < 1.0) }' || fail "the 3D shape does not reproject the tracked points: $rms px"
 held=$(sed -n 's/.*nearest projection is \([0-9.]*\) px.*/\1/p' "$tmp/out.txt")
 awk -v r="$held" 'BEGIN { exit !(r < 4.0) }' || fail "the 3D shape's projections are $held px from the held-out marks"
+# The depth prior (docs/pose3d.md): franck's 20 marked photos, as views, turn too little to pin
+# the face's depth (alone they give 0.83 of its width, deeper than a real face); the prior puts
+# it within a real face's range (a mean face 0.57, faces some 15% about it), and --depth-prior off
+# leaves it as the views gave it.
+for pts in "$data"/video/franck/train/*.pts; do
+  printf '0 1 0 %s\n' "$(sed -n '/{/,/}/p' "$pts" | grep -v '[{}]' | tr '\n' ' ')"
+done >"$tmp/photos.txt"
+"$aam" shape3d "$tmp/photos.txt" >"$tmp/photos-out.txt" 2>/dev/null || fail "aam shape3d of the photos' marks failed"
+depth=$(sed -n "s/^depth \([0-9.]*\) of the face's width.*/\1/p" "$tmp/photos-out.txt")
+alone=$(sed -n 's/^depth prior 1: the views alone gave \([0-9.]*\) .*/\1/p' "$tmp/photos-out.txt")
+[ -n "$depth" ] && [ -n "$alone" ] || fail "no depth or depth prior line: $(cat "$tmp/photos-out.txt")"
+echo "franck's photos: depth / width $depth with the prior, $alone the views alone"
+awk -v d="$depth" 'BEGIN { exit !(d > 0.45 && d < 0.75) }' || fail "the face's depth is $depth of its width, no face's"
+"$aam" shape3d "$tmp/photos.txt" --depth-prior off >"$tmp/photos-off.txt" 2>/dev/null ||
+  fail "aam shape3d --depth-prior off failed"
+grep -q "^depth prior off" "$tmp/photos-off.txt" || fail "--depth-prior off does not say so"
+grep -q "^depth $alone of the face's width" "$tmp/photos-off.txt" || fail "--depth-prior off is not the views alone ($alone)"
 head -c 8 "$tmp/angles.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "angles.png is not a PNG"
 python3 - "$tmp/shape3d.json" <<'PY' || fail "the report is not what it says"
 import json, sys
@@ -35,6 +54,8 @@ r = json.load(open(sys.argv[1]))
 assert r["views"] == 74 and len(r["frames"]) == 74, r["views"]
 assert len(r["mean"]) == 68 and all(len(p) == 3 for p in r["mean"])
 assert len(r["modes"]) == 3 and len(r["mirror"]) == 68
+p = r["depth_prior"]
+assert p["strength"] == 1 and p["distinct_views"] > 0 and p["views_alone_depth_over_width"] > 0, p
 PY
 
 # Broken landmark files: the file and the line named, a non-zero exit, no report written.

@@ -83,11 +83,16 @@ struct Seen {
     std::vector<Eigen::Vector3d> weights;
 };
 
-Seen look(const Truth& t, int count, double noise_px, unsigned seed)
+// Turns, nods and rolls up to these (degrees).
+struct Spread {
+    double yaw = 40, pitch = 25, roll = 20;
+};
+
+Seen look(const Truth& t, int count, double noise_px, unsigned seed, Spread spread = {})
 {
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> yaw(-40, 40), pitch(-25, 25), roll(-20, 20), scale(0.8, 1.3), weight(-1, 1),
-        shift(-40, 40);
+    std::uniform_real_distribution<double> yaw(-spread.yaw, spread.yaw), pitch(-spread.pitch, spread.pitch),
+        roll(-spread.roll, spread.roll), scale(0.8, 1.3), weight(-1, 1), shift(-40, 40);
     std::normal_distribution<double> jitter(0, noise_px);
     Seen s;
     for (int f = 0; f < count; ++f) {
@@ -106,6 +111,21 @@ Seen look(const Truth& t, int count, double noise_px, unsigned seed)
     return s;
 }
 
+double depthOverWidth(const Points3& s)
+{
+    return (s.row(2).maxCoeff() - s.row(2).minCoeff()) / (s.row(0).maxCoeff() - s.row(0).minCoeff());
+}
+
+// The truth with its depth (the mean's and the modes') scaled to a given depth / width.
+Truth withDepth(Truth t, double ratio)
+{
+    const double lambda = ratio / depthOverWidth(t.mean);
+    t.mean.row(2) *= lambda;
+    for (Points3& m : t.modes)
+        m.row(2) *= lambda;
+    return t;
+}
+
 double angleGap(double a, double b) { return std::fabs(std::remainder(a - b, 360.0)); }
 
 }  // namespace
@@ -117,9 +137,13 @@ TEST_CASE("3D shape: a face seen turning, nodding and rolling gives back its rot
     const Truth truth = faceOf(marks);
     const Seen seen = look(truth, 120, 0.5, 7);
     const Recovery r = recoverShape3d(seen.frames, mirrorPairs(marks));
-    INFO("reprojection " << r.rms_px << " px (rigid " << r.rigid_rms_px << "), depth condition " << r.depth_condition);
+    INFO("reprojection " << r.rms_px << " px (rigid " << r.rigid_rms_px << "), depth condition " << r.depth_condition
+                          << ", depth scaled by the prior " << r.depth_scale);
     CHECK(r.rms_px < 0.8);
     CHECK(r.rigid_rms_px > 2 * r.rms_px);  // the modes are needed and found
+    // Turns of +-40 degrees pin the depth: the depth prior leaves this face, deeper than its
+    // mean face (0.73 of the width against 0.57), as the views have it.
+    CHECK(std::fabs(r.depth_scale - 1) < 0.01);
     // The recovered face's own frame against the truth's: the rotation between them (the truth
     // is symmetric about x = 0 too, so it is near the identity; the pitch's zero is the frames'
     // mean nod by convention, so it is taken out) and the scale.
@@ -188,4 +212,31 @@ TEST_CASE("3D shape: views that cannot give a shape are refused", "[pose3d]")
     CHECK_THROWS_WITH(recoverShape3d({marks, marks}, mirrorPairs(marks)), Catch::Contains("at least 3 frames"));
     CHECK_THROWS_WITH(recoverShape3d({marks, marks, marks, marks}, mirrorPairs(marks)),
                       Catch::Contains("same view"));
+}
+
+TEST_CASE("3D shape: views that barely turn take a face's depth from the prior",
+          "[pose3d]")
+{
+    const Shape marks = readPts(test::dataPath("video/franck/heldout/frame_00030.pts"));
+    const auto mirror = mirrorPairs(marks);
+    RecoveryOptions alone;
+    alone.depth_prior = 0;
+    // A face a little deeper than the prior's mean face (0.57), as a real one may be, turning
+    // and nodding at most 5 degrees: the views alone leave its depth loose (the bas-relief
+    // ambiguity), the prior brings it near.
+    const Truth shallow_turns = withDepth(faceOf(marks), 0.65);
+    for (unsigned seed = 21; seed < 24; ++seed) {
+        const Seen seen = look(shallow_turns, 60, 0.5, seed, {5, 5, 20});
+        const Recovery loose = recoverShape3d(seen.frames, mirror, alone);
+        const Recovery held = recoverShape3d(seen.frames, mirror);
+        const double truth = depthOverWidth(shallow_turns.mean), views_alone = depthOverWidth(loose.shape.mean),
+                     with_prior = depthOverWidth(held.shape.mean);
+        INFO("seed " << seed << ": depth / width: truth " << truth << ", the views alone " << views_alone
+                     << " (condition " << loose.depth_condition << ", " << loose.rms_px << " px), with the prior "
+                     << with_prior << " (scaled by " << held.depth_scale << ", " << held.distinct_views
+                     << " distinct views, " << held.rms_px << " px)");
+        CHECK(std::fabs(std::log(views_alone / truth)) > 0.3);
+        CHECK(std::fabs(std::log(with_prior / truth)) < 0.15);
+        CHECK(held.rms_px < 1.1 * loose.rms_px);  // the data hardly tell the two depths apart
+    }
 }

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 namespace {
 
@@ -66,6 +67,7 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
         std::vector<std::string> landmarks;
         std::string model, report, plot, heldout;
         int modes = 3;
+        double depth_prior = aam::pose3d::RecoveryOptions{}.depth_prior;
     };
     auto args = std::make_shared<Args>();
     app.add_option("landmarks", args->landmarks, "aam-track --landmarks-out files (their tracked frames are the views)")
@@ -73,6 +75,12 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
         ->check(CLI::ExistingFile);
     app.add_option("--model", args->model, "the 2D model whose mean shape gives the left-right point pairs");
     app.add_option("--modes", args->modes, "non-rigid modes of the 3D shape")->capture_default_str()->check(CLI::Range(0, 12));
+    app.add_option("--depth-prior", args->depth_prior,
+                   "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
+                   "the views alone)")
+        ->capture_default_str()
+        ->transform(CLI::Transformer(std::map<std::string, std::string>{{"off", "0"}}))
+        ->check(CLI::Range(0.0, 100.0));
     app.add_option("--report", args->report, "JSON: the 3D mean shape, modes, point pairs and every frame's angles");
     app.add_option("--plot", args->plot, "PNG: yaw, pitch and roll over the frames");
     app.add_option("--heldout", args->heldout, "a folder of marked frames (.pts): the 3D shape's projections against them")
@@ -94,6 +102,7 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
         std::cerr << "recovering a 3D shape from " << views.size() << " views...\n";
         p3::RecoveryOptions options;
         options.modes = args->modes;
+        options.depth_prior = args->depth_prior;
         const p3::Recovery r = p3::recoverShape3d(views, p3::mirrorPairs(symmetric), options);
         std::vector<p3::Angles> angles;
         double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
@@ -112,6 +121,7 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
                                                   : "not symmetric (the views did not take a symmetric one)");
         std::printf("depth %.2f of the face's width; depth condition %.3f%s\n", depth / width, r.depth_condition,
                     r.depth_condition < 0.05 ? " (little turn in these views: the depth is not pinned by them)" : "");
+        std::printf("%s\n", p3::depthPriorSummary(r, args->depth_prior).c_str());
         std::printf("yaw %.1f..%.1f, pitch %.1f..%.1f, roll %.1f..%.1f degrees\n", lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]);
         if (!args->heldout.empty()) {
             double sum = 0, mirror_yaw = 0, mirror_roll = 0, yaw_sum = 0;
@@ -150,6 +160,10 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
             j["reprojection_px"] = r.rms_px;
             j["rigid_reprojection_px"] = r.rigid_rms_px;
             j["depth_condition"] = r.depth_condition;
+            j["depth_prior"] = {{"strength", args->depth_prior},
+                                {"views_alone_depth_over_width", r.data_depth_ratio},
+                                {"depth_scale", r.depth_scale},
+                                {"distinct_views", r.distinct_views}};
             j["mean"] = points3(r.shape.mean);
             j["modes"] = nlohmann::json::array();
             for (std::size_t k = 0; k < r.shape.modes.size(); ++k)

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 namespace {
 
@@ -24,6 +25,7 @@ struct TrainArgs {
     bool with_3d = false;
     std::vector<std::string> tracked_3d;  // aam-track --landmarks-out files
     int modes_3d = 3;
+    double depth_prior_3d = aam::pose3d::RecoveryOptions{}.depth_prior;
 };
 
 aam::Sampling parseSampling(const std::string& text, int& rounds)
@@ -94,8 +96,11 @@ aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
     aam::pose3d::RecoveryOptions options;
     options.modes = args.modes_3d;
     options.progress = progress;
-    aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(model, sources, options);
-    std::cout << aam::shape3dSummary(shape);
+    options.depth_prior = args.depth_prior_3d;
+    aam::pose3d::Recovery recovery;
+    aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(model, sources, options, &recovery);
+    std::cout << aam::shape3dSummary(shape) << "    " << aam::pose3d::depthPriorSummary(recovery, options.depth_prior)
+              << "\n";
     return shape;
 }
 
@@ -186,6 +191,13 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
     app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
         ->check(CLI::Range(0, 12))
         ->capture_default_str()
+        ->needs(with_3d);
+    app.add_option("--3d-depth-prior", args->depth_prior_3d,
+                   "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
+                   "the views alone)")
+        ->capture_default_str()
+        ->transform(CLI::Transformer(std::map<std::string, std::string>{{"off", "0"}}))
+        ->check(CLI::Range(0.0, 100.0))
         ->needs(with_3d);
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runTrain(*args); };
