@@ -372,8 +372,8 @@ void rescaleDepth(Shape3d& shape, std::vector<View>& views, const std::vector<Po
 
 // Moves the shape along the bas-relief family to the depth the prior and the views together
 // choose (docs/pose3d.md, "Depth prior"). Only the depth moves: the modes and views are not
-// settled again (a few more rounds gained 0.01 px on the photos and drifted their face frame,
-// the mirrored frames' yaw 0.4 degrees further from opposite on franck's).
+// settled again (5 more rounds moved the photos' reprojection by 0.01-0.02 px, either way, and
+// drifted their face frame: franck's mirrored frames' yaw 0.4 degrees further from opposite).
 void applyDepthPrior(Recovery& r, const std::vector<Points2>& centred, const RecoveryOptions& options)
 {
     r.data_depth_ratio = depthOverWidth(r.shape.mean);
