@@ -60,10 +60,24 @@ for name in "${clips[@]}"; do
 done
 
 # 2. Only 12 of the franck clip's 74 frames may be kept: the eyes-closed frames are among them.
+#    With --3d the model keeps a 3D shape whose views are every frame the face was found in (the
+#    12 trained frames' marks, the others' landmarks), its depth a face's (docs/pose3d.md).
 if [ "$light" = 1 ]; then
   ffmpeg -nostdin -loglevel error -i "$data/video/franck/clip.mp4" -frames:v 30 -f yuv4mpegpipe -pix_fmt yuv420p "$tmp/franck.y4m"
 fi
-"$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --report "$tmp/few.json" -q -v >"$tmp/few.txt"
+"$aam" build "$tmp/franck.y4m" -o "$tmp/few.aam" --frames 12 --3d --report "$tmp/few.json" -q -v >"$tmp/few.txt"
+candidates=$(sed -n 's/^[0-9]* frames read, \([0-9]*\) kept as candidates.*/\1/p' "$tmp/few.txt")
+grep -qF "from $candidates views: the trained frames' marks (12, " "$tmp/few.txt" ||
+  fail "the 3D shape's views are not the $candidates frames the face was found in: $(grep -A3 '3D shape' "$tmp/few.txt")"
+grep -q "^    depth prior 1: the views alone gave" "$tmp/few.txt" || fail "aam build --3d does not say what the depth prior did"
+"$aam" inspect --json "$tmp/few.aam" >"$tmp/few-inspect.json"
+python3 - "$tmp/few-inspect.json" "$candidates" <<'PY' || fail "aam build --3d's 3D shape is not what it says"
+import json, sys
+s = json.load(open(sys.argv[1]))["shape3d"]
+print(f"aam build --3d: depth {s['depth_over_width']:.2f} of the width from {s['views']} views")
+assert s["views"] == int(sys.argv[2]) and s["points"] == 68, s
+assert 0.45 < s["depth_over_width"] < 0.85, s["depth_over_width"]
+PY
 [ "$(sed -n 's/^  chosen frames://p' "$tmp/few.txt" | wc -w)" -eq 12 ] || fail "-v does not list the 12 chosen frames"
 python3 - "$tmp/few.json" <<'PY' || fail "the frame choice missed the eyes closed: $(cat "$tmp/few.txt")"
 import json, sys

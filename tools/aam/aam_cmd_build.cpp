@@ -1,5 +1,6 @@
 // aam build VIDEO.y4m|- | RECORDING.aamrec | FRAMES_DIR -o ME.aam [--frames N] [--marks-out DIR]
-//           [--sheets DIR] [--report FILE.json] [--template ibug68] [-v]
+//           [--sheets DIR] [--report FILE.json] [--template ibug68] [--3d [--3d-modes K]
+//           [--3d-depth-prior S|off]] [-v]
 // A person's model from a video, a recording or a folder of photos with no marks: generic
 // landmarks, frame choice, refinement by the person's own model (model/builder/, docs/build.md).
 #include "commands.h"
@@ -9,16 +10,19 @@
 #include "error.h"
 #include "file_io.h"
 #include "image_io.h"
+#include "model3d.h"
 #include "model_builder.h"
 #include "replay_source.h"
 #include "report.h"
 #include "sheets.h"
+#include "sheets3d.h"
 #include "y4m_source.h"
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -34,6 +38,9 @@ struct BuildArgs {
     aam::build::BuildOptions options;
     bool grey = false;
     bool verbose = false, quiet = false;
+    bool with_3d = false;
+    int modes_3d = 3;
+    double depth_prior_3d = aam::pose3d::RecoveryOptions{}.depth_prior;
 };
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -252,6 +259,29 @@ nlohmann::json buildReport(const BuildArgs& args, const std::string& landmarker,
                        {"appearance", built.model.appearance.modes()}}},
             {"seconds", seconds}};
 }
+// The 3D shape of the person (docs/pose3d.md) from the frames the build found the face in: the
+// trained frames' final marks and every other candidate's landmarks, each frame a view.
+aam::Shape3dModel shape3dOf(const BuildArgs& args, const std::vector<aam::build::Candidate>& candidates,
+                            const aam::build::BuildResult& built, ProgressLine& progress)
+{
+    std::vector<bool> trained(candidates.size(), false);
+    for (int i : built.trained)
+        trained[std::size_t(i)] = true;
+    std::vector<aam::pose3d::ViewSource> sources{{"the trained frames' marks", built.marks},
+                                                 {"the other frames' landmarks", {}}};
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (!trained[i])
+            sources[1].views.push_back(candidates[i].generic);
+    aam::pose3d::RecoveryOptions options;
+    options.modes = args.modes_3d;
+    options.depth_prior = args.depth_prior_3d;
+    options.progress = std::ref(progress);
+    aam::pose3d::Recovery recovery;
+    aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(built.model, sources, options, &recovery);
+    std::cout << aam::shape3dSummary(shape) << "    " << aam::pose3d::depthPriorSummary(recovery, options.depth_prior)
+              << "\n";
+    return shape;
+}
 
 int runBuild(const BuildArgs& args)
 {
@@ -289,17 +319,24 @@ int runBuild(const BuildArgs& args)
                   << " candidates (" << secondsSince(start) << " s)\n";
     const aam::build::FrameChoice choice = aam::build::chooseFrames(analyser.candidates(), options);
     refuseUnusable(args.input, analyser, choice);
-    const aam::build::BuildResult built = aam::build::buildModel(analyser.candidates(), choice, options, std::ref(progress));
-    aam::saveModel(args.output, built.model);
+    aam::build::BuildResult built = aam::build::buildModel(analyser.candidates(), choice, options, std::ref(progress));
     printSummary(analyser, choice, built, args.verbose);
+    if (args.with_3d)
+        built.model.shape3d = shape3dOf(args, analyser.candidates(), built, progress);
+    aam::saveModel(args.output, built.model);
     std::cout << "model written to " << args.output << "\n";
     if (!args.marks_out.empty()) {
         writeMarks(args.marks_out, analyser.candidates(), built);
         std::cout << built.trained.size() << " frames and their marks written to " << args.marks_out << "\n";
     }
     if (!args.sheets_dir.empty())
+    {
         for (const auto& path : aam::writeSheets(built.model, args.sheets_dir))
             std::cout << "picture written to " << path << "\n";
+        if (!built.model.shape3d.empty())
+            for (const auto& path : aam::pose3d::writeShape3dSheets(built.model, args.sheets_dir))
+                std::cout << "picture written to " << path << "\n";
+    }
     const double seconds = secondsSince(start);
     if (!args.report_path.empty()) {
         aam::writeFileAtomic(args.report_path,
@@ -343,6 +380,19 @@ aam::cli::CommandSetup buildSetup = [](CLI::App& app) {
     app.add_option("--appearance-modes", args->options.train.appearance_modes.count,
                    "keep this many appearance modes (the avatar stream's rate grows with them)")
         ->check(CLI::PositiveNumber);
+    auto* with_3d = app.add_flag("--3d", args->with_3d,
+                                 "store a 3D shape of the face, from the frames the face was found in (docs/pose3d.md)");
+    app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
+        ->check(CLI::Range(0, 12))
+        ->capture_default_str()
+        ->needs(with_3d);
+    app.add_option("--3d-depth-prior", args->depth_prior_3d,
+                   "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
+                   "the views alone)")
+        ->capture_default_str()
+        ->transform(CLI::Transformer(std::map<std::string, std::string>{{"off", "0"}}))
+        ->check(CLI::Range(0.0, 100.0))
+        ->needs(with_3d);
     app.add_flag("-v,--verbose", args->verbose, "list the chosen frames and those judging the refinement");
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runBuild(*args); };
