@@ -3,4 +3,4 @@
 # Desktop only, as the trainer: Eigen, OpenCV core and imgproc. docs/fitting.md.
 add_library(aam_fit STATIC fit_model.cpp fitter.cpp detect.cpp evaluation.cpp point_regressor.cpp fit_setup.cpp)
 target_include_directories(aam_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(aam_fit PUBLIC aam_model)
+target_link_libraries(aam_fit PUBLIC aam_model aam_pose3d)

@@ -121,6 +121,7 @@ FitResult fitAutomatic(const FitModel& fm, const ImagePyramid& pyramid, const Fi
         spent.error += r.times.error;
         spent.solve += r.times.solve;
         spent.update += r.times.update;
+        spent.shape3d += r.times.shape3d;
         spent.total += r.times.total;
         c.score = r.residual;
         if (r.residual < best.residual)
@@ -138,6 +139,7 @@ FitResult fitAutomatic(const FitModel& fm, const ImagePyramid& pyramid, const Fi
     result.times.error += spent.error;
     result.times.solve += spent.solve;
     result.times.update += spent.update;
+    result.times.shape3d += spent.shape3d;
     result.times.total += spent.total;
     return result;
 }

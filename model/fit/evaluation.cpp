@@ -202,6 +202,7 @@ void addTimes(FitTimes& sum, const FitTimes& t)
     sum.error += t.error;
     sum.solve += t.solve;
     sum.update += t.update;
+    sum.shape3d += t.shape3d;
     sum.total += t.total;
 }
 

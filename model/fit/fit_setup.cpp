@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 namespace aam::fit {
@@ -21,6 +22,15 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
     Fitting f{buildFitModel(model, build), {}};
     f.options.solver = parseSolver(solver);
     return f;
+}
+
+void setShape3dWeight(Fitting& fitting, const AamModel& model, const std::string& model_path, double weight)
+{
+    if (!(weight >= 0) || !std::isfinite(weight))
+        fail("--shape3d-weight wants a number of 0 or more, got " + std::to_string(weight));
+    if (weight > 0 && model.shape3d.empty())
+        fail(model_path + ": the model has no 3D shape, which --shape3d-weight needs (aam train --3d)");
+    fitting.options.shape3d_weight = weight;
 }
 
 PointRegressor trainRefiner(const std::vector<AnnotatedImage>& marked, const AamModel& model)

@@ -21,6 +21,14 @@ struct Fitting {
 // solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models).
 Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels);
 
+// `--shape3d-weight K` (FitOptions::shape3d_weight): the 2D+3D constraint's weight, checked
+// against the model: a weight above 0 for a model without a 3D shape is refused naming the file.
+void setShape3dWeight(Fitting& fitting, const AamModel& model, const std::string& model_path, double weight);
+inline constexpr const char* kShape3dWeightHelp =
+    "the 2D+3D constraint's weight: 1/sd^2 of the 2D shape's departure from the projection of the model's "
+    "3D shape (reference-frame pixels; aam train --3d); 0: off (the default); at most 100 (beyond, the fit "
+    "follows the 3D shape off the face)";
+
 // `--refine DIR`: a point regressor trained on the person's marked photos (readDataset of those
 // folders; docs/fitting.md), to move fitted points off the model's shapes towards where such
 // marks sit. Says on stderr how many photos it learnt from and how long it took. Fails naming

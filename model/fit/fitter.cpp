@@ -1,13 +1,16 @@
 #include "fitter.h"
 
 #include "error.h"
+#include "model3d.h"
 #include "texture.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace aam::fit {
 
@@ -63,6 +66,91 @@ struct Affine {
         outx = ox + m00 * (x - vx) + m01 * (y - vy);
         outy = oy + m10 * (x - vx) + m11 * (y - vy);
     }
+};
+
+// The 2D+3D constraint's terms for one iteration's solve: added to the Hessian and to the
+// right-hand side of the shape parameters' normal equations.
+struct ShapePull {
+    Eigen::MatrixXd hessian;
+    Eigen::VectorXd rhs;
+};
+
+// The 2D+3D constraint (Xiao, Baker, Matthews and Kanade, CVPR 2004): the model's 3D shape seen
+// by a weak-perspective view that follows the fit. Its 9 parameters (translation 2, scale,
+// rotation 3, the non-rigid weights) are the 3D half of the joint optimisation: fitted to the
+// start (pose3d::fitView), then one Gauss-Newton step after each 2D update; the non-rigid
+// weights are held within 3 sd, as the 2D modes are.
+class Shape3dConstraint {
+public:
+    static constexpr int kRigid = 6;
+
+    Shape3dConstraint(const Shape3dModel& model, const Shape& points) : shape_(pose3d::shapeOf(model))
+    {
+        view_ = pose3d::fitView(shape_, points);
+        clampWeights();
+    }
+
+    int parameters() const { return kRigid + int(shape_.modes.size()); }
+
+    // The projection (photo pixels) and its derivatives by the view's parameters (2n x 9).
+    void linearise(Shape& projection, Eigen::MatrixXd& jacobian) const
+    {
+        const Eigen::Matrix3Xd camera = view_.rotation * shape_.shapeFor(view_.weights);
+        const int n = int(camera.cols());
+        const double s = view_.scale;
+        projection = Shape(2 * n);
+        jacobian = Eigen::MatrixXd::Zero(2 * n, parameters());
+        for (int j = 0; j < n; ++j) {
+            const double cx = camera(0, j), cy = camera(1, j), cz = camera(2, j);
+            projection[2 * j] = s * cx + view_.translation.x();
+            projection[2 * j + 1] = s * cy + view_.translation.y();
+            auto x = jacobian.row(2 * j), y = jacobian.row(2 * j + 1);
+            x[0] = 1, y[1] = 1;                 // translation
+            x[2] = cx, y[2] = cy;               // scale
+            x[3] = 0, y[3] = -s * cz;           // a small turn about the camera's x (a nod),
+            x[4] = s * cz, y[4] = 0;            // its y (a turn) and
+            x[5] = -s * cy, y[5] = s * cx;      // its z (a roll): the depth is what 2D lacks
+        }
+        for (std::size_t k = 0; k < shape_.modes.size(); ++k) {
+            const Eigen::Matrix2Xd moved = s * view_.rotation.topRows<2>() * shape_.modes[k];
+            jacobian.col(kRigid + Eigen::Index(k)) = Eigen::Map<const Eigen::VectorXd>(moved.data(), moved.size());
+        }
+    }
+
+    // One Gauss-Newton step of the view towards `points` (photo pixels), with fitView's light
+    // ridge on the non-rigid weights.
+    void follow(const Shape& points)
+    {
+        Shape projection;
+        Eigen::MatrixXd jacobian;
+        linearise(projection, jacobian);
+        Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
+        normal.diagonal().tail(Eigen::Index(shape_.modes.size())).array() += 0.01 * view_.scale * view_.scale;
+        const Eigen::VectorXd step = normal.ldlt().solve(jacobian.transpose() * (points - projection));
+        if (!step.allFinite())
+            return;
+        view_.translation += step.head<2>();
+        view_.scale += step[2];
+        const Eigen::Vector3d turn = step.segment<3>(3);
+        if (turn.norm() > 0)
+            view_.rotation = Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix() * view_.rotation;
+        view_.weights += step.tail(Eigen::Index(shape_.modes.size()));
+        clampWeights();
+    }
+
+    // How far a shape is from the 3D shape's best projection onto it (RMS over points, pixels).
+    double distance(const Shape& points) const
+    {
+        pose3d::View view = pose3d::fitView(shape_, points);
+        view.weights = view.weights.cwiseMax(-3 * shape_.mode_sd).cwiseMin(3 * shape_.mode_sd);
+        return std::sqrt((points - pose3d::project(shape_, view)).squaredNorm() / double(pointCount(points)));
+    }
+
+private:
+    void clampWeights() { view_.weights = view_.weights.cwiseMax(-3 * shape_.mode_sd).cwiseMin(3 * shape_.mode_sd); }
+
+    pose3d::Shape3d shape_;
+    pose3d::View view_;
 };
 
 // The state of one level's iterations.
@@ -160,16 +248,18 @@ public:
     // The shape prior turns Gauss-Newton into (H + s2 D) dp = SD^T E + s2 D p: D the modes'
     // precisions, p the current shape's mode coordinates, s2 the error's variance (the residual
     // squared), so weakly seen modes stay near the training shapes instead of running away.
-    Eigen::VectorXd solveProjectOut(const Eigen::VectorXd& current, double error_variance) const
+    Eigen::VectorXd solveProjectOut(const Eigen::VectorXd& current, double error_variance,
+                                    const ShapePull* pull) const
     {
         return withPrior(level_.project_out_hessian, (level_.project_out_sd_t * error_).cast<double>(), current,
-                         error_variance);
+                         error_variance, pull);
     }
 
     // The simultaneous solve: the appearance of this iteration (lambda = A^T E) shapes the
     // template whose gradient gives the steepest-descent images; the appearance is then taken out
     // of them exactly (the Schur complement of the joint shape-and-appearance Gauss-Newton step).
-    Eigen::VectorXd solveSimultaneous(const Eigen::VectorXd& current, double error_variance) const
+    Eigen::VectorXd solveSimultaneous(const Eigen::VectorXd& current, double error_variance,
+                                      const ShapePull* pull) const
     {
         const VecF lambda = level_.modes.transpose() * error_;
         const VecF gx = level_.mean_gradient_x + level_.modes_gradient_x * lambda;
@@ -179,15 +269,50 @@ public:
         const MatF along = level_.projected.transpose() * sd;
         sd.noalias() -= level_.projected * along;
         return withPrior((sd.transpose() * sd).cast<double>(), (sd.transpose() * error_).cast<double>(), current,
-                         error_variance);
+                         error_variance, pull);
     }
 
-    // The current shape's coordinates in this level's basis (the similarity's are unused).
-    Eigen::VectorXd coordinates(const Shape& points) const
+    // The similarity that aligns a photo shape with the reference frame's mean shape.
+    Similarity toFrame(const Shape& points) const
     {
         const AamModel& m = *fm_.model;
-        const Similarity to_frame = alignSimilarity(points, m.frame.mean_shape, m.point_weights);
+        return alignSimilarity(points, m.frame.mean_shape, m.point_weights);
+    }
+
+    // A photo shape's coordinates in this level's basis, brought to the reference frame by
+    // `to_frame` (the current shape's: a second shape so placed keeps its pose against it).
+    Eigen::VectorXd coordinatesIn(const Similarity& to_frame, const Shape& points) const
+    {
+        const AamModel& m = *fm_.model;
         return level_.shape_basis.transpose() * ((applySimilarity(to_frame, points) - m.shape.mean) * level_.scale);
+    }
+
+    // The 2D+3D penalty c |x(p - dp) - (projection + J dq)|^2, the 3D view's step dq taken out
+    // (its Schur complement): c |Q (r - B dp)|^2, with r the current shape less the projection,
+    // B the level's shape basis, J the projection's derivatives by the view and Q the projector
+    // away from them. So the 2D shape moves freely wherever the 3D shape can follow (pose, turns,
+    // its own modes) and pays only for what no view of it makes. Everything in this level's
+    // pixels, brought from the photo by `to_frame`; c = weight (reference pixels^-2) over the
+    // level's scale squared.
+    ShapePull shape3dPull(const Similarity& to_frame, const Shape& points, const Shape& projection,
+                          const Eigen::MatrixXd& jacobian, double c_reference) const
+    {
+        const double sc = level_.scale;
+        const Eigen::VectorXd r = sc * (applySimilarity(to_frame, points) - applySimilarity(to_frame, projection));
+        const Similarity turn{to_frame.a, to_frame.b, 0, 0};
+        Eigen::MatrixXd j(jacobian.rows(), jacobian.cols());
+        for (Eigen::Index k = 0; k < jacobian.cols(); ++k)
+            j.col(k) = sc * applySimilarity(turn, Shape(jacobian.col(k)));
+        const Eigen::MatrixXd m = level_.shape_basis.transpose() * j;
+        Eigen::MatrixXd jtj = j.transpose() * j;
+        jtj.diagonal().array() += 1e-9 * jtj.diagonal().maxCoeff();
+        const Eigen::LDLT<Eigen::MatrixXd> n(jtj);
+        const double c = c_reference / (sc * sc);
+        ShapePull pull;
+        pull.hessian = -c * (m * n.solve(m.transpose()));
+        pull.hessian.diagonal().array() += c;
+        pull.rhs = c * (level_.shape_basis.transpose() * r - m * n.solve(j.transpose() * r));
+        return pull;
     }
 
     // The inverse-compositional update: the reference mesh moved by -dp, mapped through the
@@ -214,12 +339,19 @@ public:
     }
 
 private:
+    // The update dp leaves the shape at about p - dp: the shape prior's Gaussian term
+    // |p - dp|^2_D adds D to the Hessian's diagonal and D p to the right-hand side; the 2D+3D
+    // pull (shape3dPull) adds its own.
     Eigen::VectorXd withPrior(Eigen::MatrixXd hessian, Eigen::VectorXd rhs, const Eigen::VectorXd& current,
-                              double error_variance) const
+                              double error_variance, const ShapePull* pull) const
     {
         const Eigen::VectorXd d = level_.parameter_precision * error_variance;
         hessian.diagonal() += d;
         rhs += d.cwiseProduct(current);
+        if (pull) {
+            hessian += pull->hessian;
+            rhs += pull->rhs;
+        }
         return hessian.ldlt().solve(rhs);
     }
 
@@ -350,6 +482,15 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
     FitResult result;
     Shape points = nearestModelShape(fm, start);
     double residual = 0;
+    // The 2D+3D constraint, for a model with a 3D shape only.
+    std::optional<Shape3dConstraint> constraint;
+    Shape projection;
+    Eigen::MatrixXd projection_jacobian;
+    if (options.shape3d_weight > 0 && !fm.model->shape3d.empty()) {
+        const auto t3 = Clock::now();
+        constraint.emplace(fm.model->shape3d, points);
+        result.times.shape3d += msSince(t3);
+    }
     const std::size_t end = options.last_level < 0 ? fm.levels.size()
                                                    : std::min(fm.levels.size(), std::size_t(options.last_level) + 1);
     for (std::size_t l = std::size_t(std::max(0, options.first_level)); l < end; ++l) {
@@ -376,15 +517,32 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
             }
             t0 = Clock::now();
             residual = fit.residual();
+            const Similarity to_frame = fit.toFrame(points);
+            const Eigen::VectorXd current = fit.coordinatesIn(to_frame, points);
+            ShapePull pull;
+            if (constraint) {
+                const auto t3 = Clock::now();
+                constraint->linearise(projection, projection_jacobian);
+                // Weighted by the error's variance, as the shape prior is (not by prior_weight:
+                // the two are set apart).
+                pull = fit.shape3dPull(to_frame, points, projection, projection_jacobian,
+                                       options.shape3d_weight * residual * residual);
+                result.times.shape3d += msSince(t3);
+            }
             const double error_variance = options.prior_weight * residual * residual;
-            const Eigen::VectorXd current = fit.coordinates(points);
+            const ShapePull* with_pull = constraint ? &pull : nullptr;
             const Eigen::VectorXd dp = options.solver == Solver::ProjectOut
-                                           ? fit.solveProjectOut(current, error_variance)
-                                           : fit.solveSimultaneous(current, error_variance);
+                                           ? fit.solveProjectOut(current, error_variance, with_pull)
+                                           : fit.solveSimultaneous(current, error_variance, with_pull);
             result.times.solve += msSince(t0);
             t0 = Clock::now();
             const Shape next = nearestModelShape(fm, fit.compose(dp));
             result.times.update += msSince(t0);
+            if (constraint) {
+                const auto t3 = Clock::now();
+                constraint->follow(next);
+                result.times.shape3d += msSince(t3);
+            }
             ++result.iterations;
             const double moved = maxMove(points, next);
             points = next;
@@ -403,6 +561,8 @@ FitResult fitFrom(const FitModel& fm, const ImagePyramid& pyramid, const Shape& 
     }
     result.points = points;
     result.residual = residual;
+    if (constraint)
+        result.shape3d_rms_px = constraint->distance(points);
     result.converged = residual <= options.lost_residual;
     if (!result.converged) {
         char why[200];

@@ -42,11 +42,19 @@ struct FitOptions {
     // texture's variance where the face should be. Measured on the bundled man (docs/fitting.md):
     // held-out photos of him end at 0.13-0.17, other people and backgrounds at 0.67 and beyond.
     double lost_residual = 0.35;
+    // The 2D+3D constraint (Xiao, Baker, Matthews and Kanade, CVPR 2004), for a model with a 3D
+    // shape (aam train --3d; ignored without one): each iteration, the 3D view that best projects
+    // the shape onto the current points, and a Gaussian pull of the 2D shape towards that
+    // projection, weighted like the shape prior (by the error's variance): the weight is
+    // 1 / sd^2, sd the departure from the projection (reference-frame pixels, a coordinate) that
+    // costs as much as one sd of a shape mode. 0: off. docs/fitting.md, docs/pose3d.md.
+    double shape3d_weight = 0;
 };
 
 // Where the time of a fit went (milliseconds).
 struct FitTimes {
     double pyramid = 0, warp = 0, error = 0, solve = 0, update = 0, total = 0;
+    double shape3d = 0;  // of solve: fitting the 3D view and projecting it (the 2D+3D constraint)
 };
 
 struct FitResult {
@@ -57,6 +65,9 @@ struct FitResult {
     int iterations = 0;      // over every level
     bool settled = false;    // the last level's update fell below the tolerance
     bool converged = false;  // the verdict: a face of the model was found (residual not lost)
+    // With the 2D+3D constraint: RMS distance (photo pixels) of the final points from the 3D
+    // shape's projection fitted to them (-1 when the constraint was off).
+    double shape3d_rms_px = -1;
     std::string reason;      // why it was judged lost (empty when converged)
     FitTimes times;
 };

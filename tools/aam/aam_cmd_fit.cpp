@@ -49,6 +49,7 @@ struct Args {
     bool automatic = false, json = false;
     bool init_given = false, box_given = false;  // also when given empty: that is no start, not "automatic"
     double lost_residual = 0;  // 0: the fitter's default
+    double shape3d_weight = -1;  // < 0: the fitter's default
 };
 
 std::string ptsPathFor(const Args& a, const std::string& image)
@@ -83,6 +84,8 @@ int runFit(const Args& a)
     aam::fit::Fitting fitting = aam::fit::makeFitting(model, a.solver, a.channels);
     if (a.lost_residual > 0)
         fitting.options.lost_residual = a.lost_residual;
+    if (a.shape3d_weight >= 0)
+        aam::fit::setShape3dWeight(fitting, model, a.model, a.shape3d_weight);
     std::optional<aam::fit::PointRegressor> refiner;
     if (!a.refine.empty())
         refiner = aam::fit::trainRefiner(aam::readDataset(a.refine, true), model);
@@ -157,6 +160,7 @@ aam::cli::CommandSetup fitSetup = [](CLI::App& app) {
         ->check(CLI::IsMember({"project-out", "simultaneous"}));
     app.add_option("--lost-residual", args->lost_residual, "judge a fit lost beyond this residual (default 0.35)")
         ->check(CLI::Range(0.0, 10.0));
+    app.add_option("--shape3d-weight", args->shape3d_weight, aam::fit::kShape3dWeightHelp)->check(CLI::Range(0.0, 100.0));
     app.add_option("--channels", args->channels, "a colour model fits on its luminance or on all three channels")
         ->check(CLI::IsMember({"luminance", "all"}));
     app.add_option("--refine", args->refine,

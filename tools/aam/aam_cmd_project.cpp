@@ -83,6 +83,8 @@ struct FitEvaluation {
     int trials = 0;  // 0: 10 with --perturb, else 1
     unsigned seed = 42;
     double lost_residual = 0;  // 0: the fitter's default
+    double shape3d_weight = -1;  // < 0: the fitter's default
+    std::string model_path;      // for errors about the model
     std::vector<std::string> refine;  // folders of marked photos for a point regressor (none: no refinement)
 };
 
@@ -113,7 +115,9 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
     if (!out_dir.empty())
         aam::cli::makeOutputFolder(out_dir);
     const auto built = std::chrono::steady_clock::now();
-    const aam::fit::Fitting fitting = aam::fit::makeFitting(model, e.solver, e.channels);
+    aam::fit::Fitting fitting = aam::fit::makeFitting(model, e.solver, e.channels);
+    if (e.shape3d_weight >= 0)
+        aam::fit::setShape3dWeight(fitting, model, e.model_path, e.shape3d_weight);
     const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();
     protocol.options = fitting.options;
     if (e.lost_residual > 0)
@@ -161,7 +165,8 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         {"fit_model_build_ms", build_ms},
         {"step_ms_per_fit",
          {{"warp", ev.steps.warp / n}, {"error", ev.steps.error / n}, {"solve", ev.steps.solve / n},
-          {"update", ev.steps.update / n}}},
+          {"update", ev.steps.update / n}, {"shape3d", ev.steps.shape3d / n}}},
+        {"shape3d_weight", protocol.options.shape3d_weight},
         {"solver", e.solver},
         {"channels", e.channels},
         {"init", e.init},
@@ -194,6 +199,9 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
     std::printf("time a fit: warp %.2f, error image %.2f, solve %.2f, update %.2f ms; the rest is the pyramid%s\n",
                 ev.steps.warp / n, ev.steps.error / n, ev.steps.solve / n, ev.steps.update / n,
                 e.init == "auto" ? " and the search" : "");
+    if (protocol.options.shape3d_weight > 0 && !model.shape3d.empty())
+        std::printf("2D+3D constraint: weight %g, %.3f ms a fit of the solve's time\n", protocol.options.shape3d_weight,
+                    ev.steps.shape3d / n);
     return 0;
 }
 
@@ -229,6 +237,9 @@ aam::cli::CommandSetup evaluateSetup = [](CLI::App& app) {
                    "folder (repeatable; e.g. the model's training photos)")
         ->expected(1)
         ->check(CLI::ExistingDirectory);
+    app.add_option("--shape3d-weight", args->fitting.shape3d_weight,
+                   std::string("with --fit: ") + aam::fit::kShape3dWeightHelp)
+        ->check(CLI::Range(0.0, 100.0));
     app.add_option("--eyes", args->fitting.eyes,
                    "with --fit: the eyes' points A-B,C-D (0-based) for the normalised error (default by scheme)");
     app.add_option("folders", args->folders, "folders of annotated photos (e.g. held out of training)")
@@ -238,6 +249,7 @@ aam::cli::CommandSetup evaluateSetup = [](CLI::App& app) {
     app.add_flag("--json", args->json, "print one JSON object");
     return [args] {
         aam::AamModel model = aam::loadModel(args->model);
+        args->fitting.model_path = args->model;
         auto set = aam::readDataset(args->folders, true);
         if (args->fit)
             return evaluateFits(model, set, args->fitting, args->out_dir, args->json);

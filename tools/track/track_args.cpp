@@ -1,5 +1,7 @@
 #include "track_args.h"
 
+#include "fit_setup.h"
+
 #include <CLI/CLI.hpp>
 
 namespace aam::track {
@@ -70,6 +72,7 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
         ->check(CLI::IsMember({"luminance", "all"}));
     app.add_option("--lost-residual", a.lost_residual, "residual beyond which a fit is lost (default 0.35)")
         ->check(CLI::PositiveNumber);
+    app.add_option("--shape3d-weight", a.shape3d_weight, fit::kShape3dWeightHelp)->check(CLI::Range(0.0, 100.0));
     app.add_flag("-v,--verbose", a.verbose, "print every frame: tracked or lost, residual, time, start");
     try {
         app.parse(argc, argv);

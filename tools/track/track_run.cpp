@@ -229,6 +229,8 @@ int runTrack(const TrackArgs& a)
     aam::fit::Fitting fitting = aam::fit::makeFitting(model, a.solver, a.channels);
     if (a.lost_residual > 0)
         fitting.options.lost_residual = a.lost_residual;
+    if (a.shape3d_weight >= 0)
+        aam::fit::setShape3dWeight(fitting, model, a.model, a.shape3d_weight);
     std::unique_ptr<cap::FrameSource> source = openSource(a);
     const double lost_residual = fitting.options.lost_residual;
     FaceTracker tracker(model, std::move(fitting));
