@@ -73,6 +73,20 @@ assert s["points"] == 68 and s["modes"] == 3 and len(s["mode_sd_px"]) == 3, s
 assert 0.3 < s["depth_over_width"] < 2.0, s["depth_over_width"]
 assert s["reprojection_px"] < 2.0 and s["rigid_reprojection_px"] > s["reprojection_px"], s
 PY
+# The 2D+3D constraint (docs/fitting.md): aam fit and aam-track take its weight for a model with a
+# 3D shape, the fit reports how far its points end from the 3D shape's projection; a model
+# without one is refused, the file named.
+heldout=$data/video/franck/heldout/frame_00504.png
+"$aam" fit "$tmp/franck3d.aam" "$heldout" --json --shape3d-weight 3 >"$tmp/fit3d.json" || fail "aam fit --shape3d-weight failed"
+python3 - "$tmp/fit3d.json" <<'PY' || fail "aam fit --shape3d-weight's JSON is not what it says"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["converged"] and 0 <= j["shape3d_rms_px"] < 3 and j["times_ms"]["shape3d"] > 0, j
+PY
+"$track" "$tmp/franck3d.aam" --input "$tmp/clip.y4m" --shape3d-weight 3 --landmarks-out "$tmp/points3d.txt" 2>/dev/null
+[ "$(awk '!/^#/ && $2 == 1' "$tmp/points3d.txt" | wc -l)" -eq 74 ] || fail "the constrained tracker lost frames of the clip"
+expect_error "$tmp/franck.aam: the model has no 3D shape" "$aam" fit "$tmp/franck.aam" "$heldout" --shape3d-weight 3
+expect_error "$tmp/franck.aam: the model has no 3D shape" "$track" "$tmp/franck.aam" --input "$tmp/clip.y4m" --shape3d-weight 3
 for png in shape3d turntable; do
   head -c 8 "$tmp/sheets/$png.png" | od -An -tx1 | grep -q "89 50 4e 47" || fail "$png.png is not a PNG"
 done
