@@ -1,6 +1,7 @@
 // The 2D+3D constraint in the fit (FitOptions::shape3d_weight; docs/fitting.md, docs/pose3d.md):
 // franck's 20 marked frames give a model with the 3D shape of their marks; his 10 held-out marked
 // frames, which neither saw, are fitted from perturbed starts with and without it.
+#include "franck_model3d.h"
 #include "test_support.h"
 
 #include "evaluation.h"
@@ -19,17 +20,9 @@ namespace {
 const AamModel& franckWithShape3d()
 {
     static const AamModel model = [] {
-        const std::vector<AnnotatedImage> images = readDataset({test::dataPath("video/franck/train")}, true);
         TrainOptions options;
         options.face_width = 60;  // half the default: the test's fits cost a quarter
-        options.mesh_path = test::dataPath("video/franck/triangles.txt");
-        TrainReport report;
-        AamModel m = train(images, options, report);
-        pose3d::ViewSource photos{"training photos", {}};
-        for (const AnnotatedImage& image : images)
-            photos.views.push_back(image.points);
-        m.shape3d = pose3d::buildShape3dModel(m, {photos});
-        return m;
+        return test::franckWithShape3d(options);
     }();
     return model;
 }

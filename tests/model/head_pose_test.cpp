@@ -9,6 +9,7 @@
 #include "exporter.h"
 #include "head_depth.h"
 #include "model3d.h"
+#include "franck_model3d.h"
 #include "test_support.h"
 
 #include <catch2/catch.hpp>
@@ -28,17 +29,9 @@ constexpr double kDegrees = 180.0 / 3.14159265358979323846;
 const AamModel& franckWithShape3d()
 {
     static const AamModel model = [] {
-        const std::vector<AnnotatedImage> images = readDataset({aam::test::dataPath("video/franck/train")}, true);
         TrainOptions options;
         options.face_width = 60;
-        options.mesh_path = aam::test::dataPath("video/franck/triangles.txt");
-        TrainReport report;
-        AamModel m = train(images, options, report);
-        pose3d::ViewSource photos{"training photos", {}};
-        for (const AnnotatedImage& image : images)
-            photos.views.push_back(image.points);
-        m.shape3d = pose3d::buildShape3dModel(m, {photos});
-        return m;
+        return aam::test::franckWithShape3d(options);
     }();
     return model;
 }

@@ -10,6 +10,7 @@
 #include "model_bytes.h"
 #include "float_renderer.h"
 #include "sheets3d.h"
+#include "franck_model3d.h"
 #include "test_support.h"
 
 #include <catch2/catch.hpp>
@@ -33,20 +34,12 @@ using aam::test::refusal;
 const AamModel& franckModel3d()
 {
     static const AamModel model = [] {
-        const std::vector<AnnotatedImage> images = readDataset({aam::test::dataPath("video/franck/train")}, true);
         TrainOptions options;
         options.sampling = Sampling::Subdivide;
         options.subdivisions = 0;
         options.face_width = 60;
-        options.mesh_path = aam::test::dataPath("video/franck/triangles.txt");
         options.shape_modes.count = options.texture_modes.count = options.appearance_modes.count = 3;
-        TrainReport report;
-        AamModel m = train(images, options, report);
-        pose3d::ViewSource photos{"training photos", {}};
-        for (const AnnotatedImage& image : images)
-            photos.views.push_back(image.points);
-        m.shape3d = pose3d::buildShape3dModel(m, {photos});
-        return m;
+        return aam::test::franckWithShape3d(options);
     }();
     return model;
 }

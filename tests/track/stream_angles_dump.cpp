@@ -25,7 +25,7 @@ int main(int argc, char** argv)
     for (int i = 0; reader.next(&frame); ++i)
         std::printf("%d %d %d %.3f %.3f %.3f\n", i, frame.held ? 1 : 0, frame.has_head_angles ? 1 : 0,
                     double(frame.head.yaw), double(frame.head.pitch), double(frame.head.roll));
-    std::printf("# packet version %d, file version %d\n", reader.decoder().packetVersion(),
-                reader.decoder().fileVersion());
+    std::printf("# packet version %d, file version %d, q %.3f\n", reader.decoder().packetVersion(),
+                reader.decoder().fileVersion(), double(reader.settings().q));
     return 0;
 }

@@ -62,7 +62,8 @@ port=$(cat "$tmp/osc.port")
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v3.aams" \
   --osc "127.0.0.1:$port" 2>"$tmp/track.log" || { cat "$tmp/track.log" >&2; fail "aam-track failed"; }
 "$track" "$tmp/f3d.aam" --input "$tmp/mirror.y4m" --landmarks-out "$tmp/mirror.txt" 2>/dev/null
-"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v2.aams" --stream-version 2 2>/dev/null
+# (at the q a stream with the angles takes by default, so that only the angles differ)
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v2.aams" --stream-version 2 --stream-q 0.2 2>/dev/null
 "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frames 5 --landmarks-out "$tmp/points2d.txt" --stream-file "$tmp/2d.aams" 2>/dev/null
 
 # --landmarks-out: each frame's line, then its "#pose FRAME YAW PITCH ROLL"; readers that skip
@@ -96,7 +97,8 @@ paste <(grep '^/aam/angles ,fff ' "$tmp/osc.txt") <(grep '^#pose' "$tmp/points.t
 # The stream: version 3 packets in a version 4 file, every frame with its angles, each within
 # the step (0.5 degrees; the dead band keeps a level until the angle leaves it by a step).
 "$dump" "$tmp/f3d.aamq" "$tmp/v3.aams" >"$tmp/v3.txt"
-grep -q '^# packet version 3, file version 4' "$tmp/v3.txt" || fail "not a version 3 stream: $(tail -1 "$tmp/v3.txt")"
+grep -q '^# packet version 3, file version 4, q 0.200' "$tmp/v3.txt" ||
+  fail "not a version 3 stream at the angles' q 0.2: $(tail -1 "$tmp/v3.txt")"
 paste <(grep -v '^#' "$tmp/v3.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
   { if ($2 != 0 || $3 != 1) bad = 1
     for (i = 0; i < 3; i++) { d = $(4 + i) - $(9 + i); if (d < 0) d = -d; if (d > worst) worst = d } n++ }
@@ -107,7 +109,8 @@ grep -q '^# packet version 2, file version 3' "$tmp/v2.txt" || fail "--stream-ve
 awk '!/^#/ && $3 != 0 { exit 1 }' "$tmp/v2.txt" || fail "a version 2 stream has angles"
 # (The 3D shape leaves the 2D model, and so the stream's model fingerprint, as it was.)
 "$dump" "$tmp/f3d.aamq" "$tmp/2d.aams" >"$tmp/2d.txt"
-grep -q '^# packet version 2, file version 3' "$tmp/2d.txt" || fail "a 2D model does not stream version 2 by default"
+grep -q '^# packet version 2, file version 3, q 0.080' "$tmp/2d.txt" ||
+  fail "a 2D model does not stream version 2 at q 0.08 by default: $(tail -1 "$tmp/2d.txt")"
 # The angles change nothing else: the player draws both streams byte for byte alike.
 for v in v2 v3; do
   "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/$v.aams" -o "$tmp/$v.y4m" -q 2>"$tmp/$v.play" ||

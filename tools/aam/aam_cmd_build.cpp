@@ -4,6 +4,7 @@
 // A person's model from a video, a recording or a folder of photos with no marks: generic
 // landmarks, frame choice, refinement by the person's own model (model/builder/, docs/build.md).
 #include "commands.h"
+#include "shape3d_options.h"
 
 #include "convert.h"
 #include "dataset.h"
@@ -382,17 +383,7 @@ aam::cli::CommandSetup buildSetup = [](CLI::App& app) {
         ->check(CLI::PositiveNumber);
     auto* with_3d = app.add_flag("--3d", args->with_3d,
                                  "store a 3D shape of the face, from the frames the face was found in (docs/pose3d.md)");
-    app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
-        ->check(CLI::Range(0, 12))
-        ->capture_default_str()
-        ->needs(with_3d);
-    app.add_option("--3d-depth-prior", args->depth_prior_3d,
-                   "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
-                   "the views alone)")
-        ->capture_default_str()
-        ->transform(CLI::Transformer(std::map<std::string, std::string>{{"off", "0"}}))
-        ->check(CLI::Range(0.0, 100.0))
-        ->needs(with_3d);
+    aam::cli::addShape3dTuning(app, with_3d, args->modes_3d, args->depth_prior_3d);
     app.add_flag("-v,--verbose", args->verbose, "list the chosen frames and those judging the refinement");
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runBuild(*args); };

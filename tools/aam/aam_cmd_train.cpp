@@ -1,6 +1,7 @@
 // aam train DIR... -o MODEL [--report FILE.json] [--sheets DIR] [--3d [--3d-from LANDMARKS.txt]...]
 // [options]
 #include "commands.h"
+#include "shape3d_options.h"
 
 #include "dataset.h"
 #include "error.h"
@@ -188,17 +189,7 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
         ->check(CLI::ExistingFile)
         ->allow_extra_args(false)  // one file an occurrence: a folder after it stays a folder to train on
         ->needs(with_3d);
-    app.add_option("--3d-modes", args->modes_3d, "non-rigid modes of the 3D shape")
-        ->check(CLI::Range(0, 12))
-        ->capture_default_str()
-        ->needs(with_3d);
-    app.add_option("--3d-depth-prior", args->depth_prior_3d,
-                   "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
-                   "the views alone)")
-        ->capture_default_str()
-        ->transform(CLI::Transformer(std::map<std::string, std::string>{{"off", "0"}}))
-        ->check(CLI::Range(0.0, 100.0))
-        ->needs(with_3d);
+    aam::cli::addShape3dTuning(app, with_3d, args->modes_3d, args->depth_prior_3d);
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runTrain(*args); };
 };

@@ -7,6 +7,12 @@
 
 namespace aam::track {
 
+namespace {
+
+constexpr float kHeadStreamQ = 0.2f;  // the default quantiser of a stream that sends the angles
+
+}  // namespace
+
 int streamPacketVersion(const TrackArgs& a, const AamModel& model)
 {
     return a.stream_version > 0 ? a.stream_version : model.shape3d.empty() ? 2 : 3;
@@ -85,7 +91,9 @@ void StreamOutput::open(int width, int height)
     s.mode_count = int(sd_.size());
     s.frame_rate = float(fps_);
     s.frame_width = width, s.frame_height = height;
-    s.q = args_.stream_settings.q;
+    // The head's angles cost 4-7 bits a frame; a coarser c pays for them, so that the call stays
+    // within 2 kbit/s at 25 fps (cap12_edit: 34.66 dB against 34.70 at q 0.08; docs/avatar-stream.md).
+    s.q = sends_head_ && !args_.stream_q_given ? kHeadStreamQ : args_.stream_settings.q;
     s.key_interval = args_.stream_settings.key_interval;
     s.frames_per_packet = args_.stream_settings.frames_per_packet;
     s.packet_version = packet_version_;

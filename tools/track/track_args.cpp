@@ -15,11 +15,12 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
     app.add_option("--replay", a.replay, "a recording made by aam-capture --record");
     app.add_option("--input", a.input, "a Y4M video file, or - for a Y4M stream on stdin (ffmpeg -f yuv4mpegpipe)");
     app.add_option("--osc", a.osc,
-                   "send /aam/c and /aam/pose (the placement; and the head's yaw, pitch, roll for a 3D model) to "
-                   "HOST:PORT over UDP");
+                   "send /aam/c, /aam/pose (the placement) and, for a 3D model, /aam/angles (the head's yaw, pitch, "
+                   "roll) to HOST:PORT over UDP");
     app.add_option("--stream", a.stream, "send the avatar stream to HOST:PORT over UDP (aam-play --input stream:PORT)");
     app.add_option("--stream-file", a.stream_file, "write the avatar stream to a file (.aams; - for stdout)");
-    app.add_option("--stream-q", a.stream_settings.q, "the stream's quantiser (docs/avatar-stream.md)")
+    app.add_option("--stream-q", a.stream_settings.q,
+                   "the stream's quantiser (docs/avatar-stream.md; default 0.2 when the head's angles are sent)")
         ->capture_default_str()
         ->check(CLI::Range(0.001, 8.0));
     app.add_option("--key-interval", a.stream_settings.key_interval, "a key frame every N frames: a lost packet heals then")
@@ -85,6 +86,7 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     }
+    a.stream_q_given = app.count("--stream-q") > 0;
     return -1;
 }
 
