@@ -4,6 +4,7 @@
 #include "image_io.h"
 #include "float_renderer.h"
 #include "report.h"
+#include "sheet_style.h"
 
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -12,22 +13,10 @@ namespace aam {
 
 namespace {
 
-const cv::Scalar kBackground(235, 235, 235);
-const cv::Scalar kInk(30, 30, 30);
-
-cv::Mat asRgb(const cv::Mat& m)
-{
-    if (m.channels() == 3)
-        return m;
-    cv::Mat rgb;
-    cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-    return rgb;
-}
-
-void label(cv::Mat& img, const std::string& text, cv::Point at, double size = 0.5)
-{
-    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, size, kInk, 1, cv::LINE_AA);
-}
+using sheet::asRgb;
+using sheet::kBackground;
+using sheet::kInk;
+using sheet::label;
 
 // The face for one cell of a sheet: mode k of `kind` moved by `amount` standard deviations.
 cv::Mat modeCell(const AamModel& model, ModeKind kind, int k, double amount, int cell)

@@ -33,7 +33,7 @@ endif()
 # the 3D shape in the model file and its turntable, on franck's marked frames.
 if(AAM_BUILD_DESKTOP AND TARGET aam_pose3d)
   aam_add_test(aam_pose3d_tests SOURCES model/shape3d_test.cpp model/model3d_test.cpp model/head_pose_test.cpp
-               LIBS aam_pose3d aam_export aam_model_test_support)
+               LIBS aam_pose3d aam_export aam_runtime_host aam_model_test_support)
   target_compile_definitions(aam_pose3d_tests PRIVATE AAM_DATA_DIR="${AAM_DATA_DIR}"
                              AAM_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/model/fixtures")
 endif()

@@ -142,12 +142,17 @@ public:
     double distance(const Shape& points) const
     {
         pose3d::View view = pose3d::fitView(shape_, points);
-        view.weights = view.weights.cwiseMax(-3 * shape_.mode_sd).cwiseMin(3 * shape_.mode_sd);
+        view.weights = withinBounds(view.weights);
         return std::sqrt((points - pose3d::project(shape_, view)).squaredNorm() / double(pointCount(points)));
     }
 
 private:
-    void clampWeights() { view_.weights = view_.weights.cwiseMax(-3 * shape_.mode_sd).cwiseMin(3 * shape_.mode_sd); }
+    // The non-rigid weights held within 3 sd, as the 2D modes are.
+    Eigen::VectorXd withinBounds(const Eigen::VectorXd& weights) const
+    {
+        return weights.cwiseMax(-3 * shape_.mode_sd).cwiseMin(3 * shape_.mode_sd);
+    }
+    void clampWeights() { view_.weights = withinBounds(view_.weights); }
 
     pose3d::Shape3d shape_;
     pose3d::View view_;

@@ -5,6 +5,7 @@
 #include "image_io.h"
 #include "model3d.h"
 #include "float_renderer.h"
+#include "sheet_style.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -18,22 +19,9 @@ namespace aam::pose3d {
 
 namespace {
 
-const cv::Scalar kBackground(235, 235, 235);
-const cv::Scalar kInk(30, 30, 30);
-
-void label(cv::Mat& img, const std::string& text, cv::Point at, double size = 0.5)
-{
-    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, size, kInk, 1, cv::LINE_AA);
-}
-
-cv::Mat asRgb(const cv::Mat& m)
-{
-    if (m.channels() == 3)
-        return m;
-    cv::Mat rgb;
-    cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-    return rgb;
-}
+using sheet::asRgb;
+using sheet::kBackground;
+using sheet::label;
 
 const Shape3dModel& shapeOfModel(const AamModel& model)
 {

@@ -4,6 +4,7 @@
 // recovery (pose3d::fitView, what `aam fit --json` reports) reads the asked angles back from
 // the points the runtime drew, while the expression, measured in the face's own frame, stays.
 #include "aam_model.h"
+#include "aamq_file.h"
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
 #include "exporter.h"
@@ -15,9 +16,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <cstdlib>
 #include <initializer_list>
-#include <memory>
 #include <vector>
 
 using namespace aam;
@@ -36,16 +35,17 @@ const AamModel& franckWithShape3d()
     return model;
 }
 
-// The exported model loaded by the runtime, with its renderer.
+// The exported model loaded by the runtime, with its renderer, as the board's programs load it.
 struct Board {
-    explicit Board(const AamModel& model) : bytes(exportAamq(model))
+    explicit Board(const AamModel& model)
     {
-        data.reset(static_cast<std::uint8_t*>(std::aligned_alloc(16, (bytes.size() + 15) / 16 * 16)));
-        std::copy(bytes.begin(), bytes.end(), data.get());
-        REQUIRE(runtime_model.load(data.get(), bytes.size()) == aamrt::Status::Ok);
-        arena.reset(static_cast<std::uint8_t*>(std::aligned_alloc(16, (aamrt::arenaBytes(runtime_model) + 15) / 16 * 16)));
-        REQUIRE(renderer.init(runtime_model, arena.get(), aamrt::arenaBytes(runtime_model)) == aamrt::Status::Ok);
+        const std::vector<std::uint8_t> bytes = exportAamq(model);
+        char why[320] = {};
+        if (!aamrt::host::loadAamqBytes(bytes.data(), bytes.size(), aamrt::host::HostedUse::Render, hosted, why,
+                                        sizeof why))
+            FAIL("the runtime refuses the export: " << why);
     }
+
     // The points the runtime draws c at `head` (degrees) on a 240 x 240 frame.
     Shape drawn(const Vec& c, const pose3d::Angles& head)
     {
@@ -53,23 +53,17 @@ struct Board {
         std::vector<std::uint8_t> pixels(240 * 240 * 3);
         const aamrt::Frame frame{pixels.data(), 240, 240, 240 * 3, aamrt::PixelFormat::Rgb888};
         const aamrt::HeadPose pose{float(head.yaw / kDegrees), float(head.pitch / kDegrees), float(head.roll / kDegrees)};
-        REQUIRE(renderer.render(cf.data(), int(cf.size()), aamrt::defaultPose(runtime_model, 240, 240), frame, {}, nullptr,
-                                &pose) == aamrt::Status::Ok);
-        Shape points(2 * runtime_model.pointCount());
-        for (int i = 0; i < runtime_model.pointCount(); ++i) {
+        REQUIRE(hosted.renderer.render(cf.data(), int(cf.size()), aamrt::defaultPose(hosted.model, 240, 240), frame, {},
+                                       nullptr, &pose) == aamrt::Status::Ok);
+        Shape points(2 * hosted.model.pointCount());
+        for (int i = 0; i < hosted.model.pointCount(); ++i) {
             float x = 0, y = 0;
-            REQUIRE(renderer.placedPoint(i, &x, &y));
+            REQUIRE(hosted.renderer.placedPoint(i, &x, &y));
             points[2 * i] = x, points[2 * i + 1] = y;
         }
         return points;
     }
-    struct Free {
-        void operator()(std::uint8_t* p) const { std::free(p); }
-    };
-    std::vector<std::uint8_t> bytes;
-    std::unique_ptr<std::uint8_t, Free> data, arena;
-    aamrt::Model runtime_model;
-    aamrt::Renderer renderer;
+    aamrt::host::HostedModel hosted;
 };
 
 // The drawn points brought back into the face's own frame by the view read from them: each
@@ -115,7 +109,7 @@ TEST_CASE("head pose on the board: the angles the runtime turns the head to are 
     const AamModel& model = franckWithShape3d();
     REQUIRE_FALSE(model.shape3d.empty());
     Board board(model);
-    REQUIRE(board.runtime_model.hasHead3d());
+    REQUIRE(board.hosted.model.hasHead3d());
     const Vec mean = Vec::Zero(model.appearanceModes());
     double worst = 0, sum = 0;
     int count = 0;

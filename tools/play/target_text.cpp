@@ -118,31 +118,6 @@ namespace {
 
 // The text before any `head` clause: a c vector or `name [weight]`, into c[0..n).
 TextParse parseFaceText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit,
-                        bool head_follows);
-
-}  // namespace
-
-TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit)
-{
-    if (const void* hash = std::memchr(begin, '#', size_t(end - begin)))
-        end = static_cast<const char*>(hash);
-    const char* head = findHeadClause(begin, end);
-    const int modes = space.modeCount();
-    if (head) {
-        if (space.headValues() != 3)
-            return failed(Fault::NoHeadPose, head, end);
-        if (TextParse parsed = parseHeadClause(head, end, c + modes); parsed.result != TextResult::Target)
-            return parsed;
-    } else {
-        for (int i = modes; i < space.dimension(); ++i)
-            c[i] = 0.0f;
-    }
-    return parseFaceText(begin, head ? head : end, space, c, unit, head != nullptr);
-}
-
-namespace {
-
-TextParse parseFaceText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit,
                         bool head_follows)
 {
     const int n = space.modeCount();
@@ -214,5 +189,23 @@ TextParse parseFaceText(const char* begin, const char* end, const ParameterSpace
 }
 
 }  // namespace
+
+TextParse parseTargetText(const char* begin, const char* end, const ParameterSpace& space, float* c, NumberUnit unit)
+{
+    if (const void* hash = std::memchr(begin, '#', size_t(end - begin)))
+        end = static_cast<const char*>(hash);
+    const char* head = findHeadClause(begin, end);
+    const int modes = space.modeCount();
+    if (head) {
+        if (space.headValues() != 3)
+            return failed(Fault::NoHeadPose, head, end);
+        if (TextParse parsed = parseHeadClause(head, end, c + modes); parsed.result != TextResult::Target)
+            return parsed;
+    } else {
+        for (int i = modes; i < space.dimension(); ++i)
+            c[i] = 0.0f;
+    }
+    return parseFaceText(begin, head ? head : end, space, c, unit, head != nullptr);
+}
 
 }  // namespace aam::player
