@@ -20,8 +20,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
 {
     if (size == 0)
         return 0;
+    // Four modes and a head's yaw, pitch and roll (a model with a 3D shape), so that `head`
+    // clauses and /aam/head are parsed, not refused at once.
     static ExpressionTable* space = [] {
-        auto* s = new ExpressionTable({3.0f, 3.0f, 3.0f, 3.0f});
+        auto* s = new ExpressionTable({3.0f, 3.0f, 3.0f, 3.0f, 90.0f, 90.0f, 90.0f}, {}, 3);
         s->add("smile", {1.0f, -1.0f});
         return s;
     }();

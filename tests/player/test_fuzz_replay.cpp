@@ -31,11 +31,15 @@ TEST_CASE("fuzz replay: parsers survive seeds and their mutations")
     using aam::player::test::OscBuilder;
     auto message = OscBuilder().string("/aam/c").string(",fidh").float32(0.5f).int32(2).float64(1.0).word(0).word(7).bytes();
     auto expr = OscBuilder().string("/aam/expr").string(",sf").string("smile").float32(0.5f).bytes();
+    auto head = OscBuilder().string("/aam/head").string(",fif").float32(20.0f).int32(-5).float32(3.0f).bytes();
     auto blob = OscBuilder().string("/x").string(",bsTN").word(3).word(0x01020300).string("hi").bytes();
     std::vector<std::vector<uint8_t>> seeds = {
         withKind(0, message),
         withKind(0, expr),
         withKind(0, blob),
+        withKind(0, head),
+        withKind(1, bytesOf("smile 0.5 head 20 -5 3\nhead -30\n0.1 0.2 head 1 2\nhead\n")),
+        withKind(2, bytesOf("units sd\n0 neutral head 0\n2 smile head 25 -5 linear\n3 1 0 head -20 0 6\n")),
         withKind(0, aam::player::test::bundleOf({message, aam::player::test::bundleOf({expr})})),
         withKind(1, bytesOf("0.5 -1, 2\nsmile 0.3\nfrown\n1 2 3 4 5\nnan\n")),
         withKind(2, bytesOf("interpolation linear\nloop\n0 neutral\n1.5 smile 0.8 smooth\n3 0.1 0.2\n")),
