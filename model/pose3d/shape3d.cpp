@@ -30,12 +30,31 @@ Points2 asPoints(const Shape& s)
 }
 
 // The nearest 2 x 3 matrix with orthonormal rows times a scale: the weak-perspective camera
-// closest to an unconstrained affine one.
+// closest to an unconstrained affine one. That is the polar factor (A A^T)^(-1/2) A with the scale
+// the mean of A's two singular values, in closed form for the 2 x 2 square root (an SVD of A,
+// called once a frame and iteration, gives the same and cost this file half its compile time).
 void nearestCamera(const Mat23& affine, double& scale, Eigen::Matrix3d& rotation)
 {
-    Eigen::JacobiSVD<Mat23> svd(affine, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Mat23 top = svd.matrixU() * Eigen::Matrix<double, 2, 3>::Identity() * svd.matrixV().transpose();
-    scale = 0.5 * (svd.singularValues()[0] + svd.singularValues()[1]);
+    const Eigen::Matrix2d m = affine * affine.transpose();
+    const double root_det = std::sqrt(std::max(m.determinant(), 0.0)), trace = m.trace();
+    Mat23 top;
+    if (root_det > 1e-12 * trace) {
+        // sqrt(M) = (M + sqrt(det M) I) / t with t = sqrt(tr M + 2 sqrt(det M)); det sqrt(M) = sqrt(det M).
+        const double t = std::sqrt(trace + 2 * root_det);
+        const Eigen::Matrix2d root = (m + root_det * Eigen::Matrix2d::Identity()) / t;
+        Eigen::Matrix2d inverse_root;
+        inverse_root << root(1, 1), -root(0, 1), -root(1, 0), root(0, 0);
+        top = inverse_root / root_det * affine;
+        scale = 0.5 * t;  // tr sqrt(M) / 2
+    } else {
+        // Rank one or zero (every point on a line): any orthonormal completion of the one row.
+        Eigen::Vector3d r0 = affine.row(0).norm() >= affine.row(1).norm() ? affine.row(0).transpose()
+                                                                           : affine.row(1).transpose();
+        r0 = r0.norm() > 0 ? r0.normalized() : Eigen::Vector3d::UnitX();
+        Eigen::Vector3d r1 = r0.unitOrthogonal();
+        top.row(0) = r0.transpose(), top.row(1) = r1.transpose();
+        scale = 0.5 * std::sqrt(trace);
+    }
     rotation.row(0) = top.row(0);
     rotation.row(1) = top.row(1);
     rotation.row(2) = top.row(0).cross(top.row(1));
@@ -98,7 +117,7 @@ double overallError(const Shape3d& shape, const std::vector<Points2>& centred, c
 // the orthogonality of each frame's two rows.
 Points3 rigidShape(const Eigen::MatrixXd& w, double& depth_condition)
 {
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(w, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(w, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd sigma = svd.singularValues();
     if (sigma.size() < 3 || !(sigma[2] > 1e-9 * sigma[0]))
         fail("the frames' points do not span three dimensions: every frame shows the same view");
@@ -190,7 +209,7 @@ void refineShapes(const std::vector<Points2>& centred, Shape3d& shape, std::vect
                 d.colwise() -= d.rowwise().mean();
                 deformations.col(f) = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
             }
-            Eigen::BDCSVD<Eigen::MatrixXd> svd(deformations, Eigen::ComputeThinU | Eigen::ComputeThinV);
+            Eigen::JacobiSVD<Eigen::MatrixXd> svd(deformations, Eigen::ComputeThinU | Eigen::ComputeThinV);
             for (int k = 0; k < K; ++k) {
                 shape.modes[std::size_t(k)] = Eigen::Map<const Points3>(svd.matrixU().col(k).data(), 3, n);
                 for (int f = 0; f < F; ++f)
@@ -482,7 +501,7 @@ Recovery recoverShape3d(const std::vector<Shape>& frames, const std::vector<std:
             const Points3 d = v.rotation.topRows<2>().transpose() * residual / v.scale;
             back.col(f) = Eigen::Map<const Eigen::VectorXd>(d.data(), d.size());
         }
-        Eigen::BDCSVD<Eigen::MatrixXd> svd(back, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        Eigen::JacobiSVD<Eigen::MatrixXd> svd(back, Eigen::ComputeThinU | Eigen::ComputeThinV);
         for (int k = 0; k < K; ++k)
             r.shape.modes.push_back(Eigen::Map<const Points3>(svd.matrixU().col(k).data(), 3, n));
         for (int f = 0; f < F; ++f) {
