@@ -13,6 +13,16 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Unity builds (each library's or program's files compiled as one, 8 at a time) by default: the
+# headers of OpenCV, Eigen, CLI11 and JSON parsed once per batch instead of once per file took the
+# Release build from 952 to 559 CPU-seconds on the 2-core machine. The runtime and the tests stay
+# file by file (their files reuse local names); the fuzz build (tests/fuzz/build.sh) compiles
+# every file on its own, so a file missing an include still fails there.
+# -DCMAKE_UNITY_BUILD=OFF for file-by-file incremental work.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's files in batches (unity build)")
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

@@ -3,14 +3,12 @@
 set -euo pipefail
 root=$1
 # -g1 (line tables) keeps reports readable at a fraction of full debug info's compile time.
-# A unity build (each library's or program's files compiled as one; the runtime and the tests
-# stay file by file, their files reuse local names) parses and compiles OpenCV's, Eigen's, CLI11's
-# and JSON's headers once per target instead of once per file: 970 CPU-seconds for this whole
-# build on the 2-core machine at -O2. The Release build stays file by file, so that a file
-# missing an include still fails there.
+# A unity build (the project's default, CMakeLists.txt; the runtime and the tests stay file by
+# file) parses and compiles OpenCV's, Eigen's, CLI11's and JSON's headers once per batch instead
+# of once per file.
 # -O1, as AddressSanitizer's documentation suggests, not -O2: the optimiser is much of what these
 # files cost (model/builder's unity file 76 -> 61 CPU-seconds, model/fit's 65 -> 44; the whole
-# build 762 CPU-seconds against the 970 above), while the tests' CPU time grew by about 8%
+# build 762 CPU-seconds against 970 at -O2), while the tests' CPU time grew by about 8%
 # (fitting, conformance, model tests, aam build on a clip, run A/B with the -O2 binaries).
 BUILD_DIR="$root/build-asan" bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAM_SANITIZE=ON -DCMAKE_UNITY_BUILD=ON \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"

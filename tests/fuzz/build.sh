@@ -17,11 +17,14 @@ shift
 out=${AAM_FUZZ_BUILD:-$root/build-fuzz}
 
 # -O1 -g without NDEBUG (the project's asserts stay on), as the fuzzers were always built. The
-# tests are configured (not built) because make_seeds links the runtime tests' library.
+# tests are configured (not built) because make_seeds links the runtime tests' library. File by
+# file, not the project's default unity build: the only build where each of these libraries'
+# files must compile with its own includes.
 args=(-S "$root" -B "$out" -G Ninja -Wno-dev
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
   -DCMAKE_BUILD_TYPE=Fuzz "-DCMAKE_CXX_FLAGS_FUZZ=-O1 -g" "-DCMAKE_C_FLAGS_FUZZ=-O1 -g"
-  -DAAM_FUZZ=ON -DAAM_BUILD_DESKTOP=ON -DAAM_BUILD_CAPTURE=ON -DAAM_BUILD_TESTS=ON)
+  -DAAM_FUZZ=ON -DAAM_BUILD_DESKTOP=ON -DAAM_BUILD_CAPTURE=ON -DAAM_BUILD_TESTS=ON
+  -DCMAKE_UNITY_BUILD=OFF)
 # Configured once per folder (the first stage's run; the later stages only build), and again
 # when these arguments change: ninja itself re-runs CMake when a CMakeLists.txt or a globbed
 # folder changes.
