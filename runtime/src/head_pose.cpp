@@ -76,15 +76,17 @@ HeadPose referenceHeadPose(const Model& model)
     return head;
 }
 
-void Renderer::turnHead(const HeadPose& head)
+void Renderer::turnHead(const HeadPose& head, const HeadPose* seen)
 {
     const auto& s = model_->sections();
     const int n = model_->pointCount(), m = model_->modeCount();
     const float* depth_mean = s.head3d + format::kHead3dHeaderFloats;
     const float* depth_basis = depth_mean + n;
     const float pivot = s.head3d[9];
-    // Reference camera -> face frame -> the asked camera.
-    const Matrix3 turn = multiply(rotationOf(head), transposed(referenceRotation(*model_)));
+    // The camera c's shape is seen from (the reference camera unless told) -> face frame -> the
+    // asked camera.
+    const Matrix3 from = seen ? rotationOf(*seen) : referenceRotation(*model_);
+    const Matrix3 turn = multiply(rotationOf(head), transposed(from));
     for (int i = 0; i < n; ++i) {
         float z = depth_mean[i];
         for (int j = 0; j < m; ++j)

@@ -22,6 +22,12 @@ using namespace detail;
 constexpr std::size_t kAlign = 16;
 constexpr int kMaxFrameSide = 8192;
 
+bool validHead(const HeadPose& head)
+{
+    return std::fabs(head.yaw) <= kMaxHeadAngle && std::fabs(head.pitch) <= kMaxHeadAngle &&
+           std::fabs(head.roll) <= kMaxHeadAngle;  // also false for NaN
+}
+
 bool validLight(const Light& light)
 {
     for (int ch = 0; ch < 3; ++ch)
@@ -154,6 +160,18 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
 Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
                         const Light* light, const HeadPose* head)
 {
+    return draw(c, count, pose, frame, background, light, head, nullptr);
+}
+
+Status Renderer::render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                        const Light* light, const HeadPose& head, const HeadPose& seen)
+{
+    return draw(c, count, pose, frame, background, light, &head, &seen);
+}
+
+Status Renderer::draw(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                      const Light* light, const HeadPose* head, const HeadPose* seen)
+{
     if (!model_)
         return Status::NotLoaded;
     if ((count > 0 && !c) || count < 0 || count > model_->modeCount())
@@ -169,13 +187,12 @@ Status Renderer::render(const float* c, int count, const Pose& pose, const Frame
         return Status::BadParams;
     if (head && !model_->hasHead3d())
         return Status::NoHead3d;
-    if (head && !(std::fabs(head->yaw) <= kMaxHeadAngle && std::fabs(head->pitch) <= kMaxHeadAngle &&
-                  std::fabs(head->roll) <= kMaxHeadAngle))  // also false for NaN
+    if ((head && !validHead(*head)) || (seen && !validHead(*seen)))
         return Status::BadPose;
     computeWeights(c, count);
     computeShape();
     if (head)
-        turnHead(*head);
+        turnHead(*head, seen);
     placeShape(pose);
     culled_ = 0;
     const int drawn = head ? orderTriangles() : 0;

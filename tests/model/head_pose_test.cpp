@@ -46,15 +46,27 @@ struct Board {
             FAIL("the runtime refuses the export: " << why);
     }
 
-    // The points the runtime draws c at `head` (degrees) on a 240 x 240 frame.
-    Shape drawn(const Vec& c, const pose3d::Angles& head)
+    // The points the runtime draws c at `head` (degrees) on a 240 x 240 frame: c's shape taken
+    // as the reference pose shows it, or as `seen` (degrees) when given; `head` null: in 2D.
+    Shape drawn(const Vec& c, const pose3d::Angles* head, const pose3d::Angles* seen = nullptr)
     {
         std::vector<float> cf(c.data(), c.data() + c.size());
         std::vector<std::uint8_t> pixels(240 * 240 * 3);
         const aamrt::Frame frame{pixels.data(), 240, 240, 240 * 3, aamrt::PixelFormat::Rgb888};
-        const aamrt::HeadPose pose{float(head.yaw / kDegrees), float(head.pitch / kDegrees), float(head.roll / kDegrees)};
-        REQUIRE(hosted.renderer.render(cf.data(), int(cf.size()), aamrt::defaultPose(hosted.model, 240, 240), frame, {},
-                                       nullptr, &pose) == aamrt::Status::Ok);
+        auto radians = [](const pose3d::Angles& a) {
+            return aamrt::HeadPose{float(a.yaw / kDegrees), float(a.pitch / kDegrees), float(a.roll / kDegrees)};
+        };
+        const aamrt::Pose place = aamrt::defaultPose(hosted.model, 240, 240);
+        const int m = int(cf.size());
+        const aamrt::HeadPose to = head ? radians(*head) : aamrt::HeadPose{};
+        aamrt::Status st = aamrt::Status::Ok;
+        if (!head)
+            st = hosted.renderer.render(cf.data(), m, place, frame, {}, nullptr);
+        else if (!seen)
+            st = hosted.renderer.render(cf.data(), m, place, frame, {}, nullptr, &to);
+        else
+            st = hosted.renderer.render(cf.data(), m, place, frame, {}, nullptr, to, radians(*seen));
+        REQUIRE(st == aamrt::Status::Ok);
         Shape points(2 * hosted.model.pointCount());
         for (int i = 0; i < hosted.model.pointCount(); ++i) {
             float x = 0, y = 0;
@@ -63,6 +75,7 @@ struct Board {
         }
         return points;
     }
+    Shape drawn(const Vec& c, const pose3d::Angles& head) { return drawn(c, &head); }
     aamrt::host::HostedModel hosted;
 };
 
@@ -171,4 +184,48 @@ TEST_CASE("head pose on the board: an expression held while the yaw sweeps +-25 
     }
     WARN("mouth and eye openings over the sweep: within " << 100 * worst << "% of straight on (" << widest->name
                                                              << ", mouth " << front.mouth << " eye widths)");
+}
+
+// The avatar stream's c holds the head's turn as the tracked face showed it, and its angles say
+// which turn that is (docs/avatar-stream.md): the receiver may show the face at another yaw and
+// pitch (aam-play --stream-head). Each training photo's c, seen at the angles read from its 2D
+// render, shown straight on and at 15 degrees of yaw, reads back at those.
+TEST_CASE("head pose on the board: a face seen turned is shown at another yaw and pitch")
+{
+    const AamModel& model = franckWithShape3d();
+    Board board(model);
+    double sum_front = 0, worst_front = 0, sum_as_seen = 0;
+    int count = 0;
+    for (const NamedParams& p : model.training_params) {
+        const Shape flat = board.drawn(p.c, nullptr);
+        const std::optional<pose3d::Angles> seen = pose3d::headAngles(model, flat);
+        REQUIRE(seen);
+        // Shown as seen: the 2D face, whatever the depths.
+        const Shape same = board.drawn(p.c, &*seen, &*seen);
+        double moved = 0;
+        for (std::size_t i = 0; i < flat.size(); ++i)
+            moved = std::max(moved, std::fabs(same[i] - flat[i]));
+        CHECK(moved < 0.05);
+        for (const double yaw : {0.0, 15.0}) {
+            const pose3d::Angles asked{yaw, 0, seen->roll};
+            const std::optional<pose3d::Angles> back = pose3d::headAngles(model, board.drawn(p.c, &asked, &*seen));
+            REQUIRE(back);
+            INFO(p.name << " seen at yaw " << seen->yaw << " pitch " << seen->pitch << ", shown at yaw " << yaw
+                        << ": read back at " << back->yaw << " " << back->pitch);
+            CHECK(std::fabs(back->yaw - yaw) < 3.5);
+            CHECK(std::fabs(back->pitch) < 3.5);
+            if (yaw == 0) {
+                sum_front += std::fabs(back->yaw) + std::fabs(back->pitch);
+                worst_front = std::max({worst_front, std::fabs(back->yaw), std::fabs(back->pitch)});
+                sum_as_seen += std::fabs(seen->yaw) + std::fabs(seen->pitch);
+                ++count;
+            }
+        }
+    }
+    // Straight on means something only if the photos were not: their turns, against what is left.
+    CHECK(sum_front < 0.5 * sum_as_seen);
+    WARN("training photos shown straight on: yaw and pitch read back " << sum_front / (2 * count)
+                                                                       << " degrees off on average, " << worst_front
+                                                                       << " at worst (seen at " << sum_as_seen / (2 * count)
+                                                                       << " on average)");
 }

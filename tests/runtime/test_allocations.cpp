@@ -42,9 +42,15 @@ long renderManyAndCount(const std::vector<std::uint8_t>& file, int frames)
         light.offset[(i + 1) % 3] = float(i % 30) - 15.0f;
         // A model with HEAD_3D turns its head every third frame (culling and the far-to-near sort).
         const HeadPose head{0.02f * float(i % 40) - 0.4f, 0.01f * float(i % 30) - 0.15f, 0.005f * float(i % 20)};
+        // and every sixth from a pose c was seen at (the avatar stream's angles).
         const bool turned = model.hasHead3d() && i % 3 != 0;
-        if (renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, i % 2 ? &light : nullptr,
-                            turned ? &head : nullptr) != Status::Ok)
+        const HeadPose seen{0.1f, 0.05f, 0.0f};
+        const Light* lit = i % 2 ? &light : nullptr;
+        const Status st = turned && i % 6 == 1
+                              ? renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, lit, head, seen)
+                              : renderer.render(c.data(), model.modeCount(), pose, frame, {20, 30, 40}, lit,
+                                                turned ? &head : nullptr);
+        if (st != Status::Ok)
             FAIL("render failed");
     }
     return aam::alloc::count() - before;

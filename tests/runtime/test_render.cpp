@@ -388,7 +388,19 @@ TEST_CASE("head pose: a side turned away is culled, the reference pose is undone
     // Straight at the camera, the centre swings back left by 3.2 sin(20 degrees).
     const HeadPose straight{};
     REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &straight) == Status::Ok);
-    CHECK(flat_centre.x - placed(l.renderer, 4).x == Approx(3.2f * std::sin(20.0f * kPi / 180.0f) * pose.scale).margin(1.0 / 64));
+    const float swing = flat_centre.x - placed(l.renderer, 4).x;
+    CHECK(swing == Approx(3.2f * std::sin(20.0f * kPi / 180.0f) * pose.scale).margin(1.0 / 64));
+    // c seen at another pose than the reference (an avatar stream's angles): shown as seen, the
+    // 2D face; seen at the reference, the same as above; seen straight on and shown at the
+    // reference, the centre swings the other way.
+    const HeadPose turned{0.3f, -0.1f, 0.05f};
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, turned, turned) == Status::Ok);
+    CHECK(placed(l.renderer, 4).x == Approx(flat_centre.x).margin(1.0 / 128));
+    CHECK(placed(l.renderer, 4).y == Approx(flat_centre.y).margin(1.0 / 128));
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, straight, reference) == Status::Ok);
+    CHECK(flat_centre.x - placed(l.renderer, 4).x == Approx(swing).margin(1.0 / 128));
+    REQUIRE(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, reference, straight) == Status::Ok);
+    CHECK(placed(l.renderer, 4).x - flat_centre.x == Approx(swing).margin(1.0 / 64));
 
     // A steep pyramid turned far to the image's right: its right side (points 1, 2, 4) faces
     // away (the centre passes the right corners past atan(11.5 / 12), 44 degrees), the others not.
@@ -405,11 +417,13 @@ TEST_CASE("head pose: a side turned away is culled, the reference pose is undone
 
     for (HeadPose bad : {HeadPose{std::nanf(""), 0, 0}, HeadPose{0, INFINITY, 0}, HeadPose{0, 0, 7.0f}}) {
         CHECK(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, &bad) == Status::BadPose);
+        CHECK(l.renderer.render(c, 2, pose, image.frame, {}, nullptr, straight, bad) == Status::BadPose);
     }
     // A model without HEAD_3D has no head to turn; its 2D render is as always.
     Loaded flat_model(aamtest::syntheticContent(3, false, 24));
     CHECK_FALSE(flat_model.model.hasHead3d());
     CHECK(flat_model.renderer.render(c, 2, pose, image.frame, {}, nullptr, &far_right) == Status::NoHead3d);
+    CHECK(flat_model.renderer.render(c, 2, pose, image.frame, {}, nullptr, far_right, straight) == Status::NoHead3d);
     CHECK(flat_model.renderer.render(c, 2, pose, image.frame, {}, nullptr, nullptr) == Status::Ok);
     CHECK(arenaBytes(l.model) > arenaBytes(flat_model.model));
     CHECK(l.renderer.arenaUsed() == arenaBytes(l.model));

@@ -5,7 +5,8 @@
 # version 3), where the player's reader decodes them within the format's step. On the committed
 # franck clip and its mirror image (which must turn and roll the other way); the stream's angles
 # change nothing else (the player draws version 3 and version 2 streams byte for byte alike); a
-# 2D model sends none and streams version 2 by default. --frontal-c changes c, not the angles.
+# 2D model sends none and streams version 2 by default. aam-play --stream-head shows the face at
+# another yaw and pitch. --frontal-c changes c, not the angles.
 # Usage: track_pose3d_test.sh AAM AAM_TRACK AAM_PLAY STREAM_ANGLES_DUMP DATA_DIR
 set -euo pipefail
 aam=$1
@@ -121,6 +122,33 @@ drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of c
 distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v3.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
 [ "$distinct" -gt 30 ] || fail "the version 3 stream draws only $distinct distinct frames"
 cmp -s "$tmp/v2.y4m" "$tmp/v3.y4m" || fail "the version 3 stream draws other frames than version 2"
+# aam-play --stream-head YAW,PITCH shows the sender's face at that yaw and pitch, whatever way it
+# was seen: the stream's angles say how c's shape is turned, the model's depths (HEAD_3D) turn it.
+# Read back by tracking the drawn avatar again (on a background like the clip's wall): as seen,
+# it turns as the clip did; at 0,0 it looks at the camera; at 12,0 (within the 20 photos' turns,
+# which the tracker needs) it turns 12 degrees.
+for head in off 0,0 12,0; do
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head "$head" --background 3c78dc \
+    -o "$tmp/head-$head.y4m" -q 2>"$tmp/head.err" || { cat "$tmp/head.err" >&2; fail "--stream-head $head failed"; }
+  "$track" "$tmp/f3d.aam" --input "$tmp/head-$head.y4m" --landmarks-out "$tmp/head-$head.txt" 2>/dev/null
+done
+cmp -s "$tmp/head-off.y4m" "$tmp/head-0,0.y4m" && fail "--stream-head 0,0 draws the frames as seen"
+readback() { # POINTS: the mean yaw, the mean |yaw|, and the mean |yaw - the clip's tracked yaw|
+  paste <(grep '^#pose' "$tmp/points.txt") <(grep '^#pose' "$1") | awk '
+    { d = $8 - $3; a = $8; y += $8; s += (d < 0 ? -d : d); m += (a < 0 ? -a : a); n++ }
+    END { if (n != 74) exit 1; printf "%.2f %.2f %.2f\n", y / n, m / n, s / n }'
+}
+read -r _ _ off_apart < <(readback "$tmp/head-off.txt") || fail "the avatar as seen was not tracked again"
+read -r _ front_abs _ < <(readback "$tmp/head-0,0.txt") || fail "the avatar at 0,0 was not tracked again"
+read -r turned_mean _ _ < <(readback "$tmp/head-12,0.txt") || fail "the avatar at 12,0 was not tracked again"
+clip_abs=$(awk '/^#pose/ { a = $3 < 0 ? -$3 : $3; s += a; n++ } END { printf "%.2f", s / n }' "$tmp/points.txt")
+echo "--stream-head: as seen the yaw reads back $off_apart degrees from the clip's; at 0,0 |yaw| $front_abs (the clip $clip_abs); at 12,0 yaw $turned_mean"
+awk -v a="$off_apart" -v f="$front_abs" -v c="$clip_abs" -v t="$turned_mean" \
+  'BEGIN { exit !(a < 1.5 && f < 2 && f < 0.4 * c && t > 9 && t < 15) }' || fail "--stream-head does not turn the head as asked"
+"$aam" export "$tmp/f3d.aam" --no-3d -o "$tmp/flat.aamq" >/dev/null
+expect_error "flat.aamq: --stream-head needs a model exported with its 3D shape" \
+  "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v3.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
+expect_error "off or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head left -o "$tmp/x.y4m" -q
 # --frontal-c (c of the expression seen straight on): the same angles, other c; a 2D model refused.
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
   --landmarks-out "$tmp/frontal.txt" 2>/dev/null

@@ -20,12 +20,18 @@ namespace {
 
 using namespace aam::player;
 
-bool loadRuntime(const PlayArgs& o, Runtime& rt)
+bool loadRuntime(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
 {
     if (!aamrt::host::loadAamqFile("aam-play", o.model, aamrt::host::HostedUse::Render, rt))
         return false;
     if (rt.renderer.setClampSd(o.clamp_sd) != aamrt::Status::Ok) {
         std::fprintf(stderr, "aam-play: cannot clamp the parameters at %g sd\n", double(o.clamp_sd));
+        return false;
+    }
+    if (play.streamHead && !rt.model.hasHead3d()) {
+        // Shown as seen would be a silent no-op: the option asks for what the file cannot do.
+        std::fprintf(stderr, "aam-play: %s: --stream-head needs a model exported with its 3D shape (aam train --3d)\n",
+                     o.model);
         return false;
     }
     return true;
@@ -53,7 +59,7 @@ int main(int argc, char** argv)
     // --config (which may not be installed yet) is not loaded.
     const bool use_model = o.model && !play.testPattern;
     Runtime rt;
-    if (use_model && !loadRuntime(o, rt))
+    if (use_model && !loadRuntime(o, play, rt))
         return 1;
     if (liveMode(play))
         return runLive(o, play, use_model ? &rt : nullptr);

@@ -186,6 +186,23 @@ aamrt::HeadPose headPoseOf(const float* degrees)
     return head;
 }
 
+bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
+                    aamrt::HeadPose& head, aamrt::HeadPose& seen)
+{
+    if (!play.streamHead || !sent.has_head_angles || !rt.model.hasHead3d())
+        return false;
+    constexpr float kRadians = 3.14159265358979f / 180.0f;
+    seen.yaw = sent.head.yaw * kRadians;
+    seen.pitch = sent.head.pitch * kRadians;
+    // c's shape stands in the reference frame: the tilt on screen the sent angles hold, less the
+    // 2D pose's rotation, which places it. The roll is kept, the yaw and pitch are the asked ones.
+    seen.roll = sent.head.roll * kRadians - sent.pose.rotation;
+    head.yaw = play.streamHeadYaw * kRadians;
+    head.pitch = play.streamHeadPitch * kRadians;
+    head.roll = seen.roll;
+    return std::fabs(seen.roll) <= aamrt::kMaxHeadAngle;
+}
+
 // Batch mode on an avatar stream file: the file is read and checked whole, then every frame is
 // decoded again and rendered at the stream's frame rate.
 int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
@@ -204,19 +221,21 @@ int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
     FrameWriter writer;
     if (!openWriter(o, o.width, o.height, o.format, fps, writer))
         return 1;
-    const float* c = nullptr;
-    aamrt::Pose sent;
-    aamrt::Light light;
-    bool held = false, seen_face = false;
-    for (int i = 0; reader.next(&c, &sent, &light, &held); ++i) {
+    aamrt::StreamFrame sent;
+    bool seen_face = false;
+    for (int i = 0; reader.next(&sent); ++i) {
         // Frames held before the sender first saw the face carry no place: the mean face
         // where a live player shows it before the first frame.
-        seen_face = seen_face || !held;
-        const aamrt::Pose pose = seen_face ? streamPose(sent, reader.settings(), rt, play, o.width, o.height)
+        seen_face = seen_face || !sent.held;
+        const aamrt::Pose pose = seen_face ? streamPose(sent.pose, reader.settings(), rt, play, o.width, o.height)
                                            : aamrt::defaultPose(rt.model, o.width, o.height, float(play.margin));
-        if (aamrt::Status st = rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background,
-                                                  play.streamLight ? &light : nullptr);
-            st != aamrt::Status::Ok) {
+        const aamrt::Light* light = play.streamLight ? &sent.light : nullptr;
+        aamrt::HeadPose head, seen;
+        const aamrt::Status st =
+            streamHeadPose(play, rt, sent, head, seen)
+                ? rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light, head, seen)
+                : rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light);
+        if (st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
                          aamrt::statusText(st));
             writer.abandon();

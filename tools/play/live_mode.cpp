@@ -122,8 +122,8 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
     while ((r = player.beginFrame(&c, pd)) == 1) {
         aamrt::Pose frame_pose = pose;
         const aamrt::Light* light = nullptr;
-        aamrt::HeadPose head;
-        bool from_stream = false;
+        aamrt::HeadPose head, seen;
+        bool from_stream = false, stream_turned = false;
         const bool turned = rt && space->headValues() == 3;  // the head at the script's or OSC's pose
         if (turned)
             head = headPoseOf(c + space->modeCount());
@@ -138,17 +138,25 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
             const bool taken = stream->takeFrame(&received, &sent);
             stream_frames_taken += taken ? 1 : 0;
             if (taken || stream->hasFrame()) {
-                // The sender's c holds the head's turn as the 2D face showed it: drawn in 2D.
+                // As the sender saw it, unless --stream-head asks for another yaw and pitch.
                 from_stream = true;
                 c = stream->heldParams();
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
                 light = play.streamLight ? &stream->heldLight() : nullptr;
+                aamrt::StreamFrame held;
+                held.pose = stream->heldPose();
+                if (const aamrt::HeadAngles* angles = stream->heldHeadAngles())
+                    held.has_head_angles = true, held.head = *angles;
+                stream_turned = streamHeadPose(play, *rt, held, head, seen);
             }
         }
         if (rt) {
-            if (aamrt::Status st = rt->renderer.render(c, space->modeCount(), frame_pose, frame, o.background, light,
-                                                       turned && !from_stream ? &head : nullptr);
-                st != aamrt::Status::Ok) {
+            const int m = space->modeCount();
+            const aamrt::Status st =
+                from_stream && stream_turned ? rt->renderer.render(c, m, frame_pose, frame, o.background, light, head, seen)
+                                             : rt->renderer.render(c, m, frame_pose, frame, o.background, light,
+                                                                   turned && !from_stream ? &head : nullptr);
+            if (st != aamrt::Status::Ok) {
                 std::fprintf(stderr, "aam-play: frame %lld: render failed: %s\n", (long long)player.frameIndex(),
                              aamrt::statusText(st));
                 status = 1;

@@ -22,4 +22,10 @@ aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& str
 // The runtime's head pose from the player's yaw, pitch and roll in degrees.
 aamrt::HeadPose headPoseOf(const float* degrees);
 
+// With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's
+// angles: the pose the frame's c shows (`seen`) and the asked one (`head`), true; else false,
+// and the frame is drawn as it is.
+bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
+                    aamrt::HeadPose& head, aamrt::HeadPose& seen);
+
 }  // namespace aam::player

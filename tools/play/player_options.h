@@ -55,6 +55,11 @@ struct PlayerOptions {
     SenderAllow streamAllow;
     StreamPose streamPose = StreamPose::Auto;
     bool streamLight = true;  // render in the stream's light (packet version 2), or the model's own
+    // Show the stream's face turned to this yaw and pitch (degrees) instead of as it was seen:
+    // a model with the head's depth (HEAD_3D) and a stream with the head's angles (packet
+    // version 3). Off: c drawn as it is.
+    bool streamHead = false;
+    float streamHeadYaw = 0, streamHeadPitch = 0;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file

@@ -114,6 +114,12 @@ public:
     // multiply-adds and a sort of the T triangles more than the 2D render.
     Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
                   const Light* light, const HeadPose* head);
+    // The same for c whose 2D shape shows the head at `seen`, not at the reference pose: c
+    // tracked from a turned face (its angles sent beside it, the avatar stream's), shown at
+    // `head` instead. At head == seen it draws about the 2D face (the triangles facing away
+    // still left out). The same checks and cost.
+    Status render(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                  const Light* light, const HeadPose& head, const HeadPose& seen);
 
     // Counts of the last render, for tests and the benchmark.
     std::uint32_t lastCoveredPixels() const { return covered_; }
@@ -130,7 +136,9 @@ private:
     void computeWeights(const float* c, int count);
     void computeShape();
     void placeShape(const Pose& pose);
-    void turnHead(const HeadPose& head);
+    void turnHead(const HeadPose& head, const HeadPose* seen);
+    Status draw(const float* c, int count, const Pose& pose, const Frame& frame, Color background,
+                const Light* light, const HeadPose* head, const HeadPose* seen);
     int orderTriangles();
     void computeTexture();
     void applyLight(const Light& light);
