@@ -76,7 +76,7 @@ std::vector<float> head3dSection(const pose3d::HeadDepth& d)
 
 }  // namespace
 
-std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions& options)
+std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions& options, ExportSummary* summary)
 {
     if (options.shape_bits != 8 && options.shape_bits != 16 && options.shape_bits != 32)
         fail("export: --shape-bits must be 8, 16 or 32, not " + std::to_string(options.shape_bits));
@@ -166,8 +166,13 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
         }
         c.expressions.push_back(std::move(x));
     }
-    if (options.head3d && !model.shape3d.empty())
-        c.head3d = head3dSection(pose3d::headDepth(model));
+    ExportSummary written;
+    if (options.head3d && !model.shape3d.empty()) {
+        const pose3d::HeadDepth depth = pose3d::headDepth(model);
+        c.head3d = head3dSection(depth);
+        written.head3d = true;
+        written.head3d_explained = depth.explained;
+    }
     std::vector<std::uint8_t> bytes = aamq::write(c);
 
     // Proof that the runtime accepts what was written.
@@ -175,6 +180,8 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
     char why[320];
     if (!aamrt::host::loadAamqBytes(bytes.data(), bytes.size(), aamrt::host::HostedUse::Decode, loaded, why, sizeof why))
         fail(std::string("export: the runtime refuses the exported model: ") + why);
+    if (summary)
+        *summary = written;
     return bytes;
 }
 

@@ -18,10 +18,17 @@ struct ExportOptions {
     bool head3d = true;
 };
 
+// What an export wrote beyond the bytes, for its report.
+struct ExportSummary {
+    bool head3d = false;          // HEAD_3D was written
+    double head3d_explained = 0;  // the share of the modes' 2D shape change its depths explain
+};
+
 // Folds the model into the .aamq layout: bases in c (one scale per mode, at +1 sd), the
 // de-normalisation folded into the texture, the reference raster as copy/blend tables.
 // Throws aam::Error when the model cannot be represented (non-positive sd, names too long, ...).
-std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions& options = {});
+std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions& options = {},
+                                     ExportSummary* summary = nullptr);
 
 // PSNR of the runtime's render of an .aamq against renderFloat() of the same c, over the face
 // (pixels either renderer covers), at width x height with the default pose.

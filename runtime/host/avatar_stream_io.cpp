@@ -423,22 +423,6 @@ void StreamFileReader::rewind()
     }
 }
 
-bool StreamFileReader::next(const float** c, aamrt::Pose* pose, aamrt::Light* light, bool* held)
-{
-    aamrt::StreamFrame frame;
-    if (!next(&frame))
-        return false;
-    if (c)
-        *c = frame.c;
-    if (pose)
-        *pose = frame.pose;
-    if (light)
-        *light = frame.light;
-    if (held)
-        *held = frame.held;
-    return true;
-}
-
 bool StreamFileReader::next(aamrt::StreamFrame* out)
 {
     if (packet_next_ == packet_frames_) {

@@ -180,11 +180,9 @@ public:
     // record: whether it is complete cannot be told).
     const char* warning() const { return warning_; }
     int frameCount() const { return frames_; }
-    // The frames in order: the next frame's modeCount() values of c (valid until the next call)
-    // and pose (sender's pixels); false after the last. rewind() starts again at the first.
-    // `light` and `held` (may be null): the frame's light and whether the sender held it.
-    bool next(const float** c, aamrt::Pose* pose, aamrt::Light* light = nullptr, bool* held = nullptr);
-    // The same, all of the frame at once: its head's angles too (has_head_angles).
+    // The frames in order: the next frame (its c valid until the next call; its pose in the
+    // sender's pixels, its light, whether the sender held it, its head's angles when sent);
+    // false after the last. rewind() starts again at the first.
     bool next(aamrt::StreamFrame* frame);
     void rewind();
     const aamrt::StreamSettings& settings() const { return decoder_.settings(); }

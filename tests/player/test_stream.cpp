@@ -111,12 +111,11 @@ std::vector<std::vector<std::uint8_t>> expectedFrames(Loaded& f, aamrt::host::St
 {
     std::vector<std::vector<std::uint8_t>> frames;
     reader.rewind();
-    const float* c = nullptr;
-    aamrt::Pose sent;
-    while (reader.next(&c, &sent)) {
+    aamrt::StreamFrame sent;
+    while (reader.next(&sent)) {
         std::vector<std::uint8_t> pixels(std::size_t(width) * height * 3);
-        const aamrt::Pose pose = aamrt::host::mapPoseToDisplay(sent, 640, 480, width, height);
-        REQUIRE(f.renderer.render(c, f.model.modeCount(), pose,
+        const aamrt::Pose pose = aamrt::host::mapPoseToDisplay(sent.pose, 640, 480, width, height);
+        REQUIRE(f.renderer.render(sent.c, f.model.modeCount(), pose,
                                   {pixels.data(), width, height, width * 3, aamrt::PixelFormat::Rgb888},
                                   {0, 0, 0}) == aamrt::Status::Ok);
         frames.push_back(std::move(pixels));
@@ -161,15 +160,14 @@ TEST_CASE("stream file: the sink writes it atomically, the reader gives back the
         REQUIRE(reader.open(path.c_str(), f.model));
         REQUIRE(reader.frameCount() == int(frames.size()));
         CHECK(reader.settings().frames_per_packet == bundle);
-        const float* c = nullptr;
-        aamrt::Pose pose;
+        aamrt::StreamFrame got;
         for (int i = 0; i < reader.frameCount(); ++i) {
-            REQUIRE(reader.next(&c, &pose));
+            REQUIRE(reader.next(&got));
             for (int j = 0; j < f.model.modeCount(); ++j)
-                REQUIRE(std::fabs(c[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
+                REQUIRE(std::fabs(got.c[j] - frames[std::size_t(i)].c[std::size_t(j)]) <=
                         0.5f * reader.decoder().step(j) * 1.0001f);
         }
-        CHECK_FALSE(reader.next(&c, &pose));
+        CHECK_FALSE(reader.next(&got));
         // Header, then u16 length + packet each, then the end record: the whole file accounted for.
         const auto bytes = readBytes(path);
         std::size_t at = aamrt::stream::kFileHeaderBytes, packets = 0;
@@ -229,12 +227,11 @@ TEST_CASE("aam-play --stream-file renders every frame of the stream", "[stream]"
     REQUIRE(r.exit_code == 0);
     const auto filled = splitFrames(readBytes(dir.file("fill.rgb")), 160 * 120 * 3);
     std::vector<std::uint8_t> pixels(160 * 120 * 3);
-    const float* c5 = nullptr;
-    aamrt::Pose pose5;
+    aamrt::StreamFrame frame5;
     reader.rewind();
     for (int i = 0; i <= 5; ++i)
-        REQUIRE(reader.next(&c5, &pose5));
-    REQUIRE(f.renderer.render(c5, f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
+        REQUIRE(reader.next(&frame5));
+    REQUIRE(f.renderer.render(frame5.c, f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120), {pixels.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888},
                               {0, 0, 0}) == aamrt::Status::Ok);
     CHECK(filled.at(5) == pixels);
 

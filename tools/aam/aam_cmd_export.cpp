@@ -8,7 +8,6 @@
 #include "aam_model.h"
 #include "error.h"
 #include "exporter.h"
-#include "head_depth.h"
 #include "output_file.h"
 
 #include <cstdio>
@@ -47,7 +46,8 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
             aam::fail("--size must be WxH (e.g. 240x240), got '" + args->size + "'");
         const aam::AamModel model = aam::loadModel(args->model);
         args->options.head3d = !args->no_3d;
-        const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options);
+        aam::ExportSummary summary;
+        const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options, &summary);
         // A regular file or a symlink's target is replaced atomically; -o /dev/stdout or a FIFO
         // is written through (never replaced by a regular file).
         char error[8600];
@@ -68,7 +68,7 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
         else
             std::printf("head pose: HEAD_3D, the face's depths (%d points x %d modes); they account for %.1f%% of "
                         "the modes' 2D shape change\n",
-                        model.pointCount(), model.appearanceModes(), 100.0 * aam::pose3d::headDepth(model).explained);
+                        model.pointCount(), model.appearanceModes(), 100.0 * summary.head3d_explained);
         if (args->no_report)
             return 0;
         const aam::QuantizationReport r = aam::measureQuantization(model, bytes, width, height);
