@@ -52,6 +52,13 @@ else()
   set(AAM_CAPTURE_LIBCAMERA OFF CACHE INTERNAL "aam_capture has the libcamera backend")
 endif()
 
+# A frame as the image a model reads, MJPEG decoded (imgcodecs): the desktop's aam build and
+# aam-track only.
+if(TARGET aam::opencv_codecs)
+  add_library(aam_capture_image STATIC frame_image.cpp)
+  target_link_libraries(aam_capture_image PUBLIC aam_capture aam::opencv_codecs)
+endif()
+
 # The recording reader's fuzz target. The fuzz build (-DAAM_FUZZ=ON, tests/fuzz/build.sh) makes
 # it a libFuzzer binary (fuzz_recording, tests/fuzz/CMakeLists.txt); every build has
 # fuzz_recording_inputs, the same target with a main that runs the files it is given (the tests

@@ -11,6 +11,6 @@ target_include_directories(aam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aam PRIVATE aam_model aam_fit aam_export aam_output_file aam_runtime_host aam_annotate
                                   aam_build aam_pose3d CLI11::CLI11)
 if(TARGET aam_capture)
-  target_link_libraries(aam PRIVATE aam_capture)
+  target_link_libraries(aam PRIVATE aam_capture aam_capture_image)
 endif()
 install(TARGETS aam RUNTIME DESTINATION bin)

@@ -6,7 +6,7 @@
 #include "commands.h"
 #include "shape3d_options.h"
 
-#include "convert.h"
+#include "frame_image.h"
 #include "dataset.h"
 #include "error.h"
 #include "file_io.h"
@@ -52,23 +52,6 @@ void check(const cap::Status& s)
         aam::fail(s.message());
 }
 
-// A frame as RGB, whatever the source's format (a camera's MJPEG frames are JPEG images).
-cv::Mat rgbOf(const cap::FrameSource& source, const cap::Frame& frame)
-{
-    cv::Mat rgb;
-    if (cap::isCompressed(source.format().fourcc)) {
-        rgb = cv::imdecode(frame.payload, cv::IMREAD_COLOR);
-        if (rgb.empty())
-            aam::fail(source.name() + ": frame " + std::to_string(frame.sequence) + " is not a readable JPEG");
-        cv::cvtColor(rgb, rgb, cv::COLOR_BGR2RGB);
-        return rgb;
-    }
-    check(cap::convertFrame(source.format(), frame, cap::ImageKind::Natural, rgb));
-    if (rgb.channels() == 1)
-        cv::cvtColor(rgb, rgb, cv::COLOR_GRAY2RGB);
-    return rgb;
-}
-
 // Every frame of the input through `visit`: a Y4M video (a file or "-"), a recording, or a
 // folder of photos in name order.
 void readFrames(const std::string& input, const std::function<void(long, const cv::Mat&)>& visit)
@@ -98,7 +81,9 @@ void readFrames(const std::string& input, const std::function<void(long, const c
         if (s.isEnd())
             break;
         check(s);
-        visit(index, rgbOf(*source, frame));
+        cv::Mat rgb;  // a new image a frame: `visit` may keep it
+        check(cap::modelImage(*source, frame, 3, rgb));
+        visit(index, rgb);
     }
     source->stop();
 }

@@ -6,7 +6,7 @@
 #include "stream_output.h"
 #include "track_outputs.h"
 
-#include "convert.h"
+#include "frame_image.h"
 #include "error.h"
 #include "params.h"
 #include "source_choice.h"
@@ -19,7 +19,6 @@
 #include <ctime>
 #include <cstdio>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
@@ -76,24 +75,6 @@ std::unique_ptr<cap::FrameSource> openSource(const TrackArgs& a)
     std::unique_ptr<cap::FrameSource> source;
     check(cap::openChosenSource(choice, source));
     return source;
-}
-
-// The frame as the model wants it: RGB for a colour model, grey for a grey one.
-cv::Mat toModelImage(const cap::FrameSource& source, const cap::Frame& frame, int channels, cv::Mat& scratch)
-{
-    const cap::FrameFormat& format = source.format();
-    if (cap::isCompressed(format.fourcc)) {
-        scratch = cv::imdecode(frame.payload, channels == 1 ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-        if (scratch.empty())
-            aam::fail(source.name() + ": frame " + std::to_string(frame.sequence) + " is not a readable JPEG");
-        if (channels == 3)
-            cv::cvtColor(scratch, scratch, cv::COLOR_BGR2RGB);
-        return scratch;
-    }
-    check(cap::convertFrame(format, frame, channels == 1 ? cap::ImageKind::Grey : cap::ImageKind::Natural, scratch));
-    if (channels == 3 && scratch.channels() == 1)
-        cv::cvtColor(scratch, scratch, cv::COLOR_GRAY2RGB);  // a mono video fits a colour model's luminance
-    return scratch;
 }
 
 // One line a frame for latency measurements: the frame's index, whether it was tracked (and so
@@ -311,7 +292,8 @@ int runTrack(const TrackArgs& a)
         }
         if (totals.frames == 0)
             first_arrival = Clock::now();
-        const cv::Mat& rgb = toModelImage(*source, frame, model.channels, image);
+        check(cap::modelImage(*source, frame, model.channels, image));
+        const cv::Mat& rgb = image;
         const TrackedFrame t = tracker.track(rgb);
         ++totals.frames;
         totals.milliseconds += t.milliseconds;
