@@ -16,13 +16,35 @@ namespace aam::build {
 
 namespace {
 
+// The candidates' crops as a model reads them: RGB as they are, grey made once for each frame
+// the build uses (every round trains on, fits and judges the same frames again).
+class CropImages {
+public:
+    CropImages(const std::vector<Candidate>& c, const FrameChoice& choice) : c_(c), grey_(c.size())
+    {
+        for (const std::vector<int>* frames : {&choice.chosen, &choice.validation})
+            for (int i : *frames)
+                if (grey_[std::size_t(i)].empty())
+                    cv::cvtColor(c[std::size_t(i)].crop, grey_[std::size_t(i)], cv::COLOR_RGB2GRAY);
+    }
+    const Candidate& candidate(int i) const { return c_[std::size_t(i)]; }
+    // Frame i's crop with `channels` values a pixel (a frame the choice named).
+    const cv::Mat& image(int i, int channels) const
+    {
+        return channels == 3 ? c_[std::size_t(i)].crop : grey_[std::size_t(i)];
+    }
 
-AamModel trainOn(const std::vector<Candidate>& c, const std::vector<int>& frames, const std::vector<Shape>& marks,
+private:
+    const std::vector<Candidate>& c_;
+    std::vector<cv::Mat> grey_;
+};
+
+AamModel trainOn(const CropImages& c, const std::vector<int>& frames, const std::vector<Shape>& marks,
                  const BuildOptions& options, TrainReport& report)
 {
     std::vector<AnnotatedImage> images;
     for (std::size_t k = 0; k < frames.size(); ++k) {
-        const Candidate& x = c[std::size_t(frames[k])];
+        const Candidate& x = c.candidate(frames[k]);
         AnnotatedImage a;
         a.name = frameName(x.frame);
         a.image_path = std::to_string(k);  // the index into `frames`: the source below reads it
@@ -32,33 +54,12 @@ AamModel trainOn(const std::vector<Candidate>& c, const std::vector<int>& frames
         images.push_back(std::move(a));
     }
     ImageSource crops = [&](const AnnotatedImage& a, int channels) {
-        const cv::Mat& rgb = c[std::size_t(frames[std::stoul(a.image_path)])].crop;
-        if (channels == 3)
-            return rgb;
-        cv::Mat grey;
-        cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
-        return grey;
+        return c.image(frames[std::stoul(a.image_path)], channels);
     };
     TrainOptions train_options = options.train;
     train_options.mesh = ibug68Mesh();
     report = TrainReport();
     return train(images, train_options, report, {}, crops);
-}
-
-cv::Mat modelImage(const Candidate& c, int channels)
-{
-    if (channels == 3)
-        return c.crop;
-    cv::Mat grey;
-    cv::cvtColor(c.crop, grey, cv::COLOR_RGB2GRAY);
-    return grey;
-}
-
-cv::Mat greyOf(const Candidate& c)
-{
-    cv::Mat grey;
-    cv::cvtColor(c.crop, grey, cv::COLOR_RGB2GRAY);
-    return grey;
 }
 
 double meanMove(const Shape& a, const Shape& b)
@@ -71,15 +72,14 @@ double meanMove(const Shape& a, const Shape& b)
 
 // How well a model explains frames it was not trained on: each validation frame fitted as a new
 // frame is met, from the automatic start; the mean residual and the count of lost fits.
-void judge(const AamModel& model, const std::vector<Candidate>& c, const std::vector<int>& validation, double& residual,
-           int& lost)
+void judge(const AamModel& model, const CropImages& c, const std::vector<int>& validation, double& residual, int& lost)
 {
     const fit::FitModel fm = fit::buildFitModel(model);
     residual = 0;
     lost = 0;
     for (int i : validation) {
-        const Candidate& x = c[std::size_t(i)];
-        const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, model.channels), frameName(x.frame));
+        const fit::ImagePyramid pyramid =
+            fit::buildPyramid(fm, c.image(i, model.channels), frameName(c.candidate(i).frame));
         const fit::FitResult r = fit::fitAutomatic(fm, pyramid);
         residual += r.residual;
         lost += r.converged ? 0 : 1;
@@ -90,7 +90,7 @@ void judge(const AamModel& model, const std::vector<Candidate>& c, const std::ve
 
 // The trained frames that show the person's extremes, stored as named expressions so that a
 // player's script can say "open 0.8" for any person built this way (docs/build.md).
-void nameExpressions(const std::vector<Candidate>& c, BuildResult& result)
+void nameExpressions(const CropImages& c, BuildResult& result)
 {
     struct Extreme {
         const char* name;
@@ -108,9 +108,10 @@ void nameExpressions(const std::vector<Candidate>& c, BuildResult& result)
         for (std::size_t k = 1; k < result.marks.size(); ++k)
             if (e.value(measureFace(result.marks[k])) > e.value(measureFace(result.marks[best])))
                 best = k;
-        const Candidate& x = c[std::size_t(result.trained[best])];
-        result.model.expressions.push_back({e.name, project(result.model, modelImage(x, result.model.channels), result.marks[best]).c});
-        result.expression_frames.push_back(x.frame);
+        const int frame = result.trained[best];
+        result.model.expressions.push_back(
+            {e.name, project(result.model, c.image(frame, result.model.channels), result.marks[best]).c});
+        result.expression_frames.push_back(c.candidate(frame).frame);
     }
 }
 
@@ -127,8 +128,8 @@ TrainOptions refiningOptions(const BuildOptions& options)
     return rich;
 }
 
-BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choice, const BuildOptions& options,
-                       const BuildProgress& progress)
+BuildResult buildModel(const std::vector<Candidate>& candidates, const FrameChoice& choice,
+                       const BuildOptions& options, const BuildProgress& progress)
 {
     auto tell = [&](const std::string& stage, int done, int total) {
         if (progress)
@@ -136,10 +137,11 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
     };
     if (choice.chosen.size() < 2)
         fail("too few usable frames to build a model from");
+    const CropImages c(candidates, choice);
     BuildResult result;
     result.trained = choice.chosen;
     for (int i : result.trained)
-        result.marks.push_back(c[std::size_t(i)].generic);
+        result.marks.push_back(candidates[std::size_t(i)].generic);
     BuildOptions refining = options;
     refining.train = refiningOptions(options);
     tell("training on the generic marks", 0, 0);
@@ -162,7 +164,7 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
         if (options.point_regressor) {
             std::vector<cv::Mat> greys;
             for (int i : result.trained)
-                greys.push_back(greyOf(c[std::size_t(i)]));
+                greys.push_back(c.image(i, 1));
             regressor = fit::trainPointRegressor(greys, result.marks);
         }
         RoundReport report;
@@ -171,14 +173,15 @@ BuildResult buildModel(const std::vector<Candidate>& c, const FrameChoice& choic
         double moved = 0;
         for (std::size_t k = 0; k < result.trained.size(); ++k) {
             tell(stage, int(k), int(result.trained.size()));
-            const Candidate& x = c[std::size_t(result.trained[k])];
-            const fit::ImagePyramid pyramid = fit::buildPyramid(fm, modelImage(x, current.channels), frameName(x.frame));
+            const int frame = result.trained[k];
+            const fit::ImagePyramid pyramid =
+                fit::buildPyramid(fm, c.image(frame, current.channels), frameName(c.candidate(frame).frame));
             const fit::FitResult r = fit::fitFrom(fm, pyramid, result.marks[k]);
             if (!r.converged) {
                 ++report.dropped;  // the person's model does not see his face there: a bad generic fit
                 continue;
             }
-            Shape refined = regressor.empty() ? r.points : fit::applyPointRegressor(regressor, greyOf(x), r.points);
+            Shape refined = regressor.empty() ? r.points : fit::applyPointRegressor(regressor, c.image(frame, 1), r.points);
             moved += meanMove(refined, result.marks[k]);
             trained.push_back(result.trained[k]);
             marks.push_back(refined);
