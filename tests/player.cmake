@@ -29,8 +29,10 @@ if(AAM_TEST_LIBLO_FOUND)
 endif()
 # The tool test runs the built aam-panel-fw (not in cross builds: the emulator runs the test
 # program, not the programs it starts).
-add_dependencies(player_tests aam-panel-fw)
-if(NOT CMAKE_CROSSCOMPILING)
+if(TARGET aam-panel-fw)
+  add_dependencies(player_tests aam-panel-fw)
+endif()
+if(NOT CMAKE_CROSSCOMPILING AND TARGET aam-panel-fw)
   target_compile_definitions(player_tests PRIVATE AAM_TEST_RUNS_TOOLS=1)
 endif()
 

@@ -41,7 +41,7 @@ endif()
 # comparison with H.264 (scripts/avatar-vs-h264.sh).
 if(AAM_BUILD_DESKTOP AND TARGET aam_capture AND TARGET aam_model)
   add_executable(aam-face-psnr face_psnr.cpp)
-  target_link_libraries(aam-face-psnr PRIVATE aam_capture aam_model)
+  target_link_libraries(aam-face-psnr PRIVATE aam_capture aam_model CLI11::CLI11)
 endif()
 
 # aam-fit-baseline: OpenCV contrib's FacemarkAAM on our fitting protocol, to compare with

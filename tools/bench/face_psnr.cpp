@@ -19,6 +19,7 @@
 #include "image_io.h"
 #include "y4m_source.h"
 
+#include <CLI/CLI.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -219,27 +220,31 @@ int plot(const std::string& out, const std::string& title, const std::string& cs
 
 int main(int argc, char** argv)
 {
+    CLI::App app{"aam-face-psnr: PSNR (RGB) of a video against the real frames inside the tracked face, or --plot: "
+                 "rate-distortion curves"};
+    std::string real, test, landmarks, cover;
+    bool tracked_only = false;
+    std::vector<std::string> plot_args;
+    auto* plot_option = app.add_option("--plot", plot_args,
+                                       "OUT.png TITLE FILE.csv: draw the curves of FILE.csv's \"series,kbit/s,dB\" lines")
+                            ->expected(3);
+    auto* real_option = app.add_option("real", real, "the real frames (Y4M)");
+    auto* test_option = app.add_option("test", test, "the frames scored against them (Y4M; - for stdin)");
+    auto* points_option = app.add_option("landmarks", landmarks, "the real frames' tracked points (aam-track --landmarks-out)");
+    app.add_flag("--tracked-only-test", tracked_only, "TEST holds one frame per tracked frame only, not one per real frame");
+    app.add_option("--cover", cover, "only the pixels this avatar render (background 00ff00, one frame per real frame) covers");
+    for (CLI::Option* o : {real_option, test_option, points_option})
+        plot_option->excludes(o);
+    CLI11_PARSE(app, argc, argv);
     try {
-        const std::vector<std::string> args(argv + 1, argv + argc);
-        if (args.size() == 4 && args[0] == "--plot")
-            return plot(args[1], args[2], args[3]);
-        if (args.size() >= 3 && args[0] != "--plot") {
-            bool tracked_only = false;
-            std::string cover;
-            for (std::size_t i = 3; i < args.size(); ++i) {
-                if (args[i] == "--tracked-only-test")
-                    tracked_only = true;
-                else if (args[i] == "--cover" && i + 1 < args.size())
-                    cover = args[++i];
-                else
-                    aam::fail("unknown argument '" + args[i] + "'");
-            }
-            return measure(args[0], args[1], args[2], tracked_only, cover);
+        if (!plot_args.empty())
+            return plot(plot_args[0], plot_args[1], plot_args[2]);
+        if (real.empty() || test.empty() || landmarks.empty()) {
+            std::fprintf(stderr, "aam-face-psnr: REAL.y4m TEST.y4m LANDMARKS.txt, or --plot OUT.png TITLE FILE.csv\n%s",
+                         app.help().c_str());
+            return 2;
         }
-        std::fprintf(stderr,
-                     "usage: aam-face-psnr REAL.y4m TEST.y4m LANDMARKS.txt [--tracked-only-test] [--cover AVATAR.y4m]\n"
-                     "       aam-face-psnr --plot OUT.png TITLE FILE.csv\n");
-        return 2;
+        return measure(real, test, landmarks, tracked_only, cover);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "aam-face-psnr: %s\n", e.what());
         return 1;

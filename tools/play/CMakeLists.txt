@@ -81,7 +81,12 @@ install(TARGETS aam-play RUNTIME DESTINATION bin)
 
 # aam-panel-fw: a panel init sequence (firmware-config/panels/*.txt) compiled into the firmware
 # file of the kernel's panel-mipi-dbi driver. Part of the device build too, so a board can
-# compile its own panel file.
-add_executable(aam-panel-fw aam_panel_fw.cpp)
-target_link_libraries(aam-panel-fw PRIVATE aam_player aam_output_file)
-install(TARGETS aam-panel-fw RUNTIME DESTINATION bin)
+# compile its own panel file. Its options are CLI11's (header-only); a device build without it
+# leaves the tool out and says so.
+if(TARGET CLI11::CLI11)
+  add_executable(aam-panel-fw aam_panel_fw.cpp)
+  target_link_libraries(aam-panel-fw PRIVATE aam_player aam_output_file CLI11::CLI11)
+  install(TARGETS aam-panel-fw RUNTIME DESTINATION bin)
+else()
+  message(STATUS "aam-panel-fw left out: CLI11 not found (libcli11-dev)")
+endif()

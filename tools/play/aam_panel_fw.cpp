@@ -5,6 +5,7 @@
 #include "output_file.h"
 #include "panel_firmware.h"
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -15,11 +16,6 @@
 #include <vector>
 
 namespace {
-
-const char* kUsage =
-    "usage: aam-panel-fw INPUT.txt -o OUTPUT.bin   compile an init sequence (-o, --output, --output=FILE)\n"
-    "       aam-panel-fw --decode FIRMWARE.bin     print a firmware file as text\n"
-    "Input lines: 'command CMD [PARAM...]' or 'delay MS', numbers decimal or 0x hex, '#' comments.\n";
 
 bool readFile(const std::string& path, std::string& out)
 {
@@ -48,29 +44,15 @@ int main(int argc, char** argv)
 {
     std::string input, output;
     bool decode = false;
-    for (int i = 1; i < argc; ++i) {
-        std::string arg = argv[i];
-        if (arg == "-h" || arg == "--help") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (arg == "--decode") {
-            decode = true;
-        } else if ((arg == "-o" || arg == "--output") && i + 1 < argc) {
-            output = argv[++i];
-        } else if (arg.rfind("--output=", 0) == 0) {  // CLI11 style, as the other programs take it
-            output = arg.substr(9);
-        } else if (arg.rfind("-", 0) == 0 && arg != "-") {
-            std::fprintf(stderr, "aam-panel-fw: unknown option '%s'\n%s", arg.c_str(), kUsage);
-            return 2;
-        } else if (input.empty()) {
-            input = arg;
-        } else {
-            std::fprintf(stderr, "aam-panel-fw: more than one input\n%s", kUsage);
-            return 2;
-        }
-    }
-    if (input.empty() || (!decode && output.empty())) {
-        std::fputs(kUsage, stderr);
+    CLI::App app{"aam-panel-fw: a MIPI DBI panel's init sequence (text) to the firmware file the kernel's "
+                 "panel-mipi-dbi driver loads, or back (--decode). Input lines: 'command CMD [PARAM...]' or "
+                 "'delay MS', numbers decimal or 0x hex, '#' comments."};
+    app.add_option("input", input, "the init sequence (.txt), or with --decode a firmware file")->required();
+    app.add_option("-o,--output", output, "the firmware file to write (replaced whole, or written through a device)");
+    app.add_flag("--decode", decode, "print a firmware file as text");
+    CLI11_PARSE(app, argc, argv);
+    if (!decode && output.empty()) {
+        std::fprintf(stderr, "aam-panel-fw: -o OUTPUT.bin is needed to compile (or --decode)\n");
         return 2;
     }
     std::string text;

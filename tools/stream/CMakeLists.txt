@@ -7,9 +7,13 @@ add_library(aam_stream_sequence STATIC param_sequence.cpp)
 target_include_directories(aam_stream_sequence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aam_stream_sequence PUBLIC aam_runtime)
 
-add_executable(aam-stream-send stream_send.cpp)
-target_link_libraries(aam-stream-send PRIVATE aam_runtime_host aam_stream_sequence)
-install(TARGETS aam-stream-send RUNTIME DESTINATION bin)
+# Parses its options with CLI11 (header-only), which the desktop always has; a device build
+# without it leaves this sender out (the board receives streams, it need not make them).
+if(TARGET CLI11::CLI11)
+  add_executable(aam-stream-send stream_send.cpp)
+  target_link_libraries(aam-stream-send PRIVATE aam_runtime_host aam_stream_sequence CLI11::CLI11)
+  install(TARGETS aam-stream-send RUNTIME DESTINATION bin)
+endif()
 if(NOT CMAKE_CROSSCOMPILING AND TARGET CLI11::CLI11)
   add_executable(aam-stream-bench stream_bench.cpp)
   target_link_libraries(aam-stream-bench PRIVATE aam_runtime_host aam_stream_sequence aam_runtime CLI11::CLI11)

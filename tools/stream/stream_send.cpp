@@ -2,7 +2,7 @@
 // pose, one frame a line) as an avatar stream, into a stream file or over UDP at the frame rate.
 // For trying aam-play's stream inputs without a tracker, and for checks across machines.
 //
-//   aam-stream-send --model M.aamq PARAMS (-o F.aams | --udp HOST:PORT) [--fps 25] [--q 0.05]
+//   aam-stream-send --model M.aamq PARAMS (-o F.aams | --udp HOST:PORT) [--fps 25] [--q 0.08]
 //                   [--frames-per-packet N] [--key-interval N] [--frame WxH] [--interpolate N] [--loop]
 #include "aamrt/avatar_stream.h"
 #include "aamrt/model.h"
@@ -10,76 +10,49 @@
 #include "avatar_stream_io.h"
 #include "param_sequence.h"
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>
 
-namespace {
-
-const char* const kUsage =
-    "usage: aam-stream-send --model M.aamq PARAMS (-o F.aams | --udp HOST:PORT) [--fps F] [--q Q]\n"
-    "                       [--frames-per-packet N] [--key-interval N] [--frame WxH] [--interpolate N] [--loop]\n"
-    "PARAMS: one frame a line, c_1..c_m and optionally scale rotation tx ty (the sender's pixels;\n"
-    "without them the face fills --frame). -o writes a stream file (- for stdout); --udp sends at\n"
-    "--fps (default 25), --loop until interrupted. docs/avatar-stream.md has the format.\n";
-
-int usage(const char* problem)
-{
-    std::fprintf(stderr, "aam-stream-send: %s\n%s", problem, kUsage);
-    return 2;
-}
-
-}  // namespace
-
 int main(int argc, char** argv)
 {
-    std::string model_path, params, output, udp;
+    std::string model_path, params, output, udp, frame_size = "640x480";
     aamrt::StreamSettings s;
-    s.frame_width = 640;
-    s.frame_height = 480;
     int interpolate = 1;
     bool loop = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-        auto number = [&](float& out) { return v && (out = std::strtof(argv[++i], nullptr), true); };
-        float f = 0;
-        if (a == "-h" || a == "--help")
-            return std::fputs(kUsage, stdout), 0;
-        else if (a == "--model" && v)
-            model_path = argv[++i];
-        else if (a == "-o" && v)
-            output = argv[++i];
-        else if (a == "--udp" && v)
-            udp = argv[++i];
-        else if (a == "--fps" && number(f))
-            s.frame_rate = f;
-        else if (a == "--q" && number(f))
-            s.q = f;
-        else if (a == "--frames-per-packet" && number(f))
-            s.frames_per_packet = int(f);
-        else if (a == "--key-interval" && number(f))
-            s.key_interval = int(f);
-        else if (a == "--interpolate" && number(f))
-            interpolate = int(f);
-        else if (a == "--loop")
-            loop = true;
-        else if (a == "--frame" && v) {
-            if (std::sscanf(argv[++i], "%dx%d", &s.frame_width, &s.frame_height) != 2)
-                return usage("--frame takes WxH");
-        } else if (a[0] == '-' && a != "-")
-            return usage(("unknown or incomplete option " + a).c_str());
-        else if (params.empty())
-            params = a;
-        else
-            return usage("one parameter file");
+    CLI::App app{"aam-stream-send: a parameter sequence as an avatar stream, into a file or over UDP at --fps. "
+                 "PARAMS: one frame a line, c_1..c_m and optionally scale rotation tx ty (the sender's pixels; "
+                 "without them the face fills --frame). docs/avatar-stream.md has the format."};
+    app.add_option("--model", model_path, "the exported model (.aamq)")->required();
+    app.add_option("params", params, "the parameter sequence")->required();
+    auto* file = app.add_option("-o", output, "write a stream file (- for stdout)");
+    auto* net = app.add_option("--udp", udp, "send to HOST:PORT at --fps");
+    file->excludes(net);
+    app.add_option("--fps", s.frame_rate, "frames a second")->capture_default_str()->check(CLI::Range(0.01f, 655.0f));
+    app.add_option("--q", s.q, "the quantiser")->capture_default_str()->check(CLI::Range(0.001f, 8.0f));
+    app.add_option("--frames-per-packet", s.frames_per_packet, "frames bundled into a packet")
+        ->capture_default_str()->check(CLI::Range(1, 8));
+    app.add_option("--key-interval", s.key_interval, "a key frame every N frames")
+        ->capture_default_str()->check(CLI::Range(1, 65535));
+    app.add_option("--frame", frame_size, "the sender's frame WxH, which the pose is in")->capture_default_str();
+    app.add_option("--interpolate", interpolate, "frames made between two lines, the first included")
+        ->capture_default_str()->check(CLI::Range(1, 1000));
+    app.add_flag("--loop", loop, "with --udp: send the sequence again and again until interrupted");
+    CLI11_PARSE(app, argc, argv);
+    char tail = 0;
+    if (std::sscanf(frame_size.c_str(), "%dx%d%c", &s.frame_width, &s.frame_height, &tail) != 2 || s.frame_width < 1 ||
+        s.frame_height < 1 || s.frame_width > 65535 || s.frame_height > 65535) {
+        std::fprintf(stderr, "aam-stream-send: --frame takes WxH (1..65535 each), not '%s'\n", frame_size.c_str());
+        return 2;
     }
-    if (model_path.empty() || params.empty() || output.empty() == udp.empty())
-        return usage("--model, PARAMS and one of -o or --udp are required");
+    if (output.empty() == udp.empty()) {
+        std::fprintf(stderr, "aam-stream-send: one of -o or --udp is required\n");
+        return 2;
+    }
 
     aamrt::host::HostedModel hosted;
     if (!aamrt::host::loadAamqFile("aam-stream-send", model_path.c_str(), aamrt::host::HostedUse::Decode, hosted))
