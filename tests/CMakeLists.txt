@@ -15,8 +15,8 @@ target_compile_options(aam_catch_main PRIVATE -O1 $<$<BOOL:${AAM_SANITIZE}>:-fno
 function(aam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:aam_catch_main>)
-  # Test files keep helpers of the same names in their anonymous namespaces: one file each.
-  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
+  # Built as the project is, in unity batches when it is (CMakeLists.txt): a test set's files
+  # give their file-local helpers names of their own (a shared one lives in a header).
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     AAM_DATA_DIR="${AAM_DATA_DIR}" AAM_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 
 inline fs::path dataDir() { return fs::path(AAM_DATA_DIR); }
 
+inline constexpr const char* kJson = "application/json";  // the API's content type
+
 inline std::string fileText(const fs::path& p)
 {
     std::ifstream in(p, std::ios::binary);

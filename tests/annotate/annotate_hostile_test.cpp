@@ -23,7 +23,6 @@ extern char** environ;
 
 namespace {
 
-const char* kJson = "application/json";
 
 std::string bundledPointsBody(const std::string& stem)
 {

@@ -23,7 +23,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-const char* kJson = "application/json";
 
 int connectTo(int port)
 {

@@ -19,7 +19,6 @@ using nlohmann::json;
 
 namespace {
 
-const char* kJson = "application/json";
 
 aam::Shape truthOf(const std::string& part, const std::string& stem)
 {
@@ -40,11 +39,11 @@ double meanError(const aam::Shape& a, const aam::Shape& b, const std::vector<int
 }
 
 // A server on `dir` (optionally with a model file), run on a thread.
-struct Server {
+struct ProposalServer {
     std::unique_ptr<aam::annotate::AnnotateServer> server;
     std::thread thread;
     int port = 0;
-    Server(const fs::path& dir, const std::string& model_path, int bootstrap = 5)
+    ProposalServer(const fs::path& dir, const std::string& model_path, int bootstrap = 5)
     {
         aam::annotate::ServerOptions o;
         o.dir = dir;
@@ -58,7 +57,7 @@ struct Server {
         for (int i = 0; i < 500 && !server->running(); ++i)
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    ~Server()
+    ~ProposalServer()
     {
         server->stop();
         thread.join();
@@ -101,7 +100,7 @@ TEST_CASE("annotate --model proposes points by fitting: automatic, from a box, f
     fs::create_directories(photos);
     fs::copy_file(dataDir() / "cootes" / "test" / "107_0782.png", photos / "107_0782.png");
     const aam::Shape truth = truthOf("test", "107_0782");
-    Server s(photos, model);
+    ProposalServer s(photos, model);
     auto c = s.client();
 
     const json m = bodyOf(c.Get("/api/model"));
@@ -196,7 +195,7 @@ TEST_CASE("annotate trains as you go: no model until K photos are marked, then o
     const std::vector<std::string> stems = {"107_0764", "107_0766", "107_0779", "107_0780"};
     for (const auto& stem : stems)
         fs::copy_file(dataDir() / "cootes" / "train" / (stem + ".png"), photos / (stem + ".png"));
-    Server s(photos, "", 3);
+    ProposalServer s(photos, "", 3);
     auto c = s.client();
     CHECK(bodyOf(c.Get("/api/model"))["has_model"] == false);
     CHECK(bodyOf(c.Post("/api/fit/107_0780.png", "{}", kJson), 409)["error"].get<std::string>().find("3 photos") !=

@@ -16,7 +16,6 @@ using nlohmann::json;
 
 namespace {
 
-const char* kJson = "application/json";
 
 // The bundled points of a Cootes photo as a request body, shifted by (dx, dy).
 json shiftedPoints(const std::string& stem, double dx, double dy)

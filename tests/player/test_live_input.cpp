@@ -14,7 +14,7 @@ using namespace aam::player;
 
 namespace {
 
-ExpressionTable makeSpace()
+ExpressionTable liveSpace()
 {
     ExpressionTable space({1.0f, 2.0f, 3.0f});
     space.add("smile", {0.5f, 1.0f, -1.0f});
@@ -53,7 +53,7 @@ int countLines(std::FILE* log)
 
 TEST_CASE("stdin: lines of numbers and named expressions become targets")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = liveSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     Pipe pipe;
@@ -94,7 +94,7 @@ TEST_CASE("stdin: lines of numbers and named expressions become targets")
 
 TEST_CASE("stdin: values are clamped to the model's limits")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = liveSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     LineInput input(-1, "stdin", target, faults);
@@ -113,7 +113,7 @@ TEST_CASE("stdin: values are clamped to the model's limits")
 
 TEST_CASE("stdin: malformed lines are counted, logged once per kind and skipped")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = liveSpace();
     LiveTarget target(space);
     std::FILE* log = std::tmpfile();
     REQUIRE(log);
@@ -189,7 +189,7 @@ TEST_CASE("smoothing: exponential approach with the configured time constant")
 
 TEST_CASE("clamping: NaN becomes 0 and infinities the limits")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = liveSpace();
     float c[3] = {std::nanf(""), INFINITY, -INFINITY};
     CHECK(clampToSpace(space, c) == 3);
     CHECK(c[0] == 0.0f);

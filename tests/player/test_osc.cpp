@@ -22,7 +22,7 @@ using aam::player::test::bundleOf;
 
 namespace {
 
-ExpressionTable makeSpace()
+ExpressionTable oscSpace()
 {
     ExpressionTable space({3.0f, 3.0f, 3.0f, 3.0f});
     space.add("smile", {1.0f, 0.5f, -0.5f, 0.0f});
@@ -145,7 +145,7 @@ TEST_CASE("osc parser: malformed packets are rejected with a reason and visit no
 
 TEST_CASE("osc input over loopback UDP: hand-made packets set targets, bad ones are counted")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = oscSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     OscInput input(target, faults);
@@ -237,7 +237,7 @@ TEST_CASE("osc input: /aam/head turns the head and keeps the expression, /aam/c 
     CHECK(target.values()[3] == -15.0f);
 
     // A model without a 3D shape has no head to turn.
-    ExpressionTable flat = makeSpace();
+    ExpressionTable flat = oscSpace();
     LiveTarget flat_target(flat);
     OscInput flat_input(flat_target, faults);
     REQUIRE(flat_input.open("127.0.0.1", 0, diag) == 0);
@@ -250,7 +250,7 @@ TEST_CASE("osc input: /aam/head turns the head and keeps the expression, /aam/c 
 
 TEST_CASE("osc input: the port is configurable and a taken port is a clear error")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = oscSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     OscInput first(target, faults), second(target, faults);
@@ -267,7 +267,7 @@ TEST_CASE("osc input: the port is configurable and a taken port is a clear error
 
 TEST_CASE("osc input: a sender --osc-allow does not name is counted and not parsed")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = oscSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     OscInput input(target, faults);
@@ -302,7 +302,7 @@ TEST_CASE("osc input: a sender --osc-allow does not name is counted and not pars
 #ifdef AAM_TEST_HAVE_LIBLO
 TEST_CASE("osc input over loopback UDP: packets sent by liblo")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = oscSpace();
     LiveTarget target(space);
     FaultCounter faults(nullptr);
     OscInput input(target, faults);

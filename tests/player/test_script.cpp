@@ -14,7 +14,7 @@ using namespace aam::player;
 namespace {
 
 // Three parameters limited to +-3, with two expressions.
-ExpressionTable makeSpace()
+ExpressionTable scriptSpace()
 {
     ExpressionTable space({3.0f, 3.0f, 3.0f});
     space.add("smile", {1.0f, -0.5f, 0.25f});
@@ -24,7 +24,7 @@ ExpressionTable makeSpace()
 
 std::string parseError(const std::string& text)
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = scriptSpace();
     KeyframeScript script;
     Diagnostic diag;
     int r = script.parse(text.data(), text.size(), "face.script", space, Interpolation::Linear, diag);
@@ -36,7 +36,7 @@ std::string parseError(const std::string& text)
 
 TEST_CASE("script: c vectors and expressions with weights become keyframes")
 {
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = scriptSpace();
     std::string text =
         "# greeting\n"
         "0.0 neutral\n"
@@ -170,7 +170,7 @@ TEST_CASE("script: errors name the file and the line")
 TEST_CASE("script: load reads a file and reports a missing one")
 {
     aam::player::test::TempDir dir;
-    ExpressionTable space = makeSpace();
+    ExpressionTable space = scriptSpace();
     KeyframeScript script;
     Diagnostic diag;
     std::string path = dir.file("wave.script");
