@@ -145,10 +145,30 @@ clip_abs=$(awk '/^#pose/ { a = $3 < 0 ? -$3 : $3; s += a; n++ } END { printf "%.
 echo "--stream-head: as seen the yaw reads back $off_apart degrees from the clip's; at 0,0 |yaw| $front_abs (the clip $clip_abs); at 12,0 yaw $turned_mean"
 awk -v a="$off_apart" -v f="$front_abs" -v c="$clip_abs" -v t="$turned_mean" \
   'BEGIN { exit !(a < 1.5 && f < 2 && f < 0.4 * c && t > 9 && t < 15) }' || fail "--stream-head does not turn the head as asked"
+# Live, `--stream-head live`: the stream's face turned to the head another input asks for (here
+# stdin's "head 12" while the clip streams in over loopback UDP at its rate).
+port=$(python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# (150 frames at 24 fps: room for a slow start under the sanitizers; the sender starts once the
+# player says it listens.)
+(sleep 0.3; printf 'head 12\n'; sleep 7) | "$play" --model "$tmp/f3d.aamq" --input "stream:$port,stdin" \
+  --stream-bind 127.0.0.1 --stream-allow localhost --stream-head live --size 360x288 --background 3c78dc --fps 24 \
+  --frames 150 -v -o "$tmp/live.y4m" 2>"$tmp/live.err" &
+live_player=$!
+for _ in $(seq 200); do grep -q "avatar stream on" "$tmp/live.err" 2>/dev/null && break; sleep 0.05; done
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --fps 24 --stream "127.0.0.1:$port" 2>/dev/null
+wait "$live_player" || { cat "$tmp/live.err" >&2; fail "aam-play --stream-head live failed"; }
+received=$(sed -n 's/.*avatar stream: \([0-9]*\) frames received.*/\1/p' "$tmp/live.err")
+[ "${received:-0}" -gt 30 ] || fail "the live player received ${received:-no} stream frames: $(cat "$tmp/live.err")"
+"$track" "$tmp/f3d.aam" --input "$tmp/live.y4m" --landmarks-out "$tmp/live.txt" 2>/dev/null
+live_yaw=$(awk '/^#pose/ { if (++n > 45) { s += $3; k++ } } END { printf "%.2f", s / k }' "$tmp/live.txt")
+echo "--stream-head live, stdin asking for yaw 12: the drawn face's yaw reads back $live_yaw (frames 46 on)"
+awk -v y="$live_yaw" 'BEGIN { exit !(y > 9 && y < 15) }' || fail "--stream-head live does not turn the head as stdin asks"
+expect_error "--stream-head live takes the head from live inputs" \
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head live -o "$tmp/x.y4m" -q
 "$aam" export "$tmp/f3d.aam" --no-3d -o "$tmp/flat.aamq" >/dev/null
 expect_error "flat.aamq: --stream-head needs a model exported with its 3D shape" \
   "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v3.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
-expect_error "off or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head left -o "$tmp/x.y4m" -q
+expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head left -o "$tmp/x.y4m" -q
 # --frontal-c (c of the expression seen straight on): the same angles, other c; a 2D model refused.
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
   --landmarks-out "$tmp/frontal.txt" 2>/dev/null

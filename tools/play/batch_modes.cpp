@@ -187,7 +187,7 @@ aamrt::HeadPose headPoseOf(const float* degrees)
 }
 
 bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
-                    aamrt::HeadPose& head, aamrt::HeadPose& seen)
+                    aamrt::HeadPose& head, aamrt::HeadPose& seen, const aamrt::HeadPose* asked)
 {
     if (!play.streamHead || !sent.has_head_angles || !rt.model.hasHead3d())
         return false;
@@ -197,8 +197,8 @@ bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::S
     // c's shape stands in the reference frame: the tilt on screen the sent angles hold, less the
     // 2D pose's rotation, which places it. The roll is kept, the yaw and pitch are the asked ones.
     seen.roll = sent.head.roll * kRadians - sent.pose.rotation;
-    head.yaw = play.streamHeadYaw * kRadians;
-    head.pitch = play.streamHeadPitch * kRadians;
+    head.yaw = asked ? asked->yaw : play.streamHeadYaw * kRadians;
+    head.pitch = asked ? asked->pitch : play.streamHeadPitch * kRadians;
     head.roll = seen.roll;
     return std::fabs(seen.roll) <= aamrt::kMaxHeadAngle;
 }
@@ -207,6 +207,11 @@ bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::S
 // decoded again and rendered at the stream's frame rate.
 int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
 {
+    if (play.streamHeadLive) {
+        std::fprintf(stderr, "aam-play: --stream-head live takes the head from live inputs (--input osc, stdin); "
+                             "a stream file is played with --stream-head YAW,PITCH\n");
+        return 2;
+    }
     aamrt::host::StreamFileReader reader;
     if (!reader.open(o.stream_file, rt.model)) {
         std::fprintf(stderr, "aam-play: %s\n", reader.error());

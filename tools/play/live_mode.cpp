@@ -147,7 +147,11 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
                 held.pose = stream->heldPose();
                 if (const aamrt::HeadAngles* angles = stream->heldHeadAngles())
                     held.has_head_angles = true, held.head = *angles;
-                stream_turned = streamHeadPose(play, *rt, held, head, seen);
+                // `live`: the head the other inputs ask for (the player's head values), else
+                // the option's.
+                const aamrt::HeadPose asked = head;
+                stream_turned = streamHeadPose(play, *rt, held, head, seen,
+                                               play.streamHeadLive && turned ? &asked : nullptr);
             }
         }
         if (rt) {

@@ -25,7 +25,9 @@ aamrt::HeadPose headPoseOf(const float* degrees);
 // With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's
 // angles: the pose the frame's c shows (`seen`) and the asked one (`head`), true; else false,
 // and the frame is drawn as it is.
+// `asked` (live mode with --stream-head live): the yaw and pitch, radians, the other inputs ask
+// for, instead of the option's.
 bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
-                    aamrt::HeadPose& head, aamrt::HeadPose& seen);
+                    aamrt::HeadPose& head, aamrt::HeadPose& seen, const aamrt::HeadPose* asked = nullptr);
 
 }  // namespace aam::player

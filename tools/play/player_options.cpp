@@ -142,7 +142,8 @@ constexpr OptionSpec kOptions[] = {
     {"background", true, "RRGGBB background colour (default 000000)"},
     {"margin", true, "F      fraction of the display kept free around the face (default 0.05)"},
     {"stream-light", true, "B      draw the face in the light the stream carries (default true; false: the model's own)"},
-    {"stream-head", true, "Y,P    show the stream's face turned to yaw Y and pitch P degrees, whatever way it was seen\n"
+    {"stream-head", true, "Y,P    show the stream's face turned to yaw Y and pitch P degrees, whatever way it was seen,\n"
+                          "                          or live: to the head OSC /aam/head, stdin or a script asks for\n"
                           "                          (a model exported with its 3D shape; off, the default: as seen)"},
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
@@ -267,14 +268,17 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
         double yaw = 0, pitch = 0;
         char tail = 0;
         if (value == "off") {
-            o.streamHead = false;
+            o.streamHead = o.streamHeadLive = false;
+        } else if (value == "live") {
+            o.streamHead = o.streamHeadLive = true;
         } else if (std::sscanf(value.c_str(), "%lf,%lf%c", &yaw, &pitch, &tail) == 2 && std::fabs(yaw) <= 90 &&
                    std::fabs(pitch) <= 90) {
             o.streamHead = true;
+            o.streamHeadLive = false;
             o.streamHeadYaw = float(yaw);
             o.streamHeadPitch = float(pitch);
         } else {
-            return bad("off or YAW,PITCH in degrees within +-90");
+            return bad("off, live or YAW,PITCH in degrees within +-90");
         }
     } else if (key == "test-pattern") {
         if (!parseBool(value, &o.testPattern)) return bad("true or false");

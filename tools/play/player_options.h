@@ -60,6 +60,9 @@ struct PlayerOptions {
     // version 3). Off: c drawn as it is.
     bool streamHead = false;
     float streamHeadYaw = 0, streamHeadPitch = 0;
+    // `--stream-head live`: the yaw and pitch the other live inputs ask for (OSC /aam/head,
+    // stdin's `head` clause, a script), straight on until they do.
+    bool streamHeadLive = false;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file
