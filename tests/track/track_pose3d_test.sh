@@ -16,7 +16,7 @@ dump=$4
 data=$5
 tmp=$(mktemp -d)
 listener=
-trap '[ -z "$listener" ] || kill "$listener" 2>/dev/null; rm -rf "$tmp"' EXIT
+trap '[ -z "$listener" ] || kill "$listener" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 # shellcheck source=tests/cli_helpers.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
 export OMP_NUM_THREADS=1
