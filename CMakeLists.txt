@@ -15,9 +15,9 @@ endif()
 
 # Unity builds (each library's or program's files compiled as one, 8 at a time) by default: the
 # headers of OpenCV, Eigen, CLI11 and JSON parsed once per batch instead of once per file took the
-# Release build from 952 to 559 CPU-seconds on the 2-core machine. The runtime and the tests stay
-# file by file (their files reuse local names); the fuzz build (tests/fuzz/build.sh) compiles
-# every file on its own, so a file missing an include still fails there.
+# Release build from 952 to 559 CPU-seconds on the 2-core machine. The runtime library stays file
+# by file (its files reuse local names); the fuzz build (tests/fuzz/build.sh) compiles every file
+# on its own, so a file missing an include still fails there.
 # -DCMAKE_UNITY_BUILD=OFF for file-by-file incremental work.
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's files in batches (unity build)")

@@ -170,7 +170,6 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
     if (options.head3d && !model.shape3d.empty()) {
         const pose3d::HeadDepth depth = pose3d::headDepth(model);
         c.head3d = head3dSection(depth);
-        written.head3d = true;
         written.head3d_explained = depth.explained;
     }
     std::vector<std::uint8_t> bytes = aamq::write(c);

@@ -20,8 +20,7 @@ struct ExportOptions {
 
 // What an export wrote beyond the bytes, for its report.
 struct ExportSummary {
-    bool head3d = false;          // HEAD_3D was written
-    double head3d_explained = 0;  // the share of the modes' 2D shape change its depths explain
+    double head3d_explained = 0;  // HEAD_3D: the share of the modes' 2D shape change its depths explain
 };
 
 // Folds the model into the .aamq layout: bases in c (one scale per mode, at +1 sd), the

@@ -203,7 +203,7 @@ TEST_CASE("head pose on the board: a face seen turned is shown at another yaw an
         // Shown as seen: the 2D face, whatever the depths.
         const Shape same = board.drawn(p.c, &*seen, &*seen);
         double moved = 0;
-        for (std::size_t i = 0; i < flat.size(); ++i)
+        for (Eigen::Index i = 0; i < flat.size(); ++i)
             moved = std::max(moved, std::fabs(same[i] - flat[i]));
         CHECK(moved < 0.05);
         for (const double yaw : {0.0, 15.0}) {

@@ -176,9 +176,14 @@ int runBatch(const PlayArgs& o, int fps, Runtime& rt)
 }
 
 
+namespace {
+
+constexpr float kRadians = 3.14159265358979f / 180.0f;  // a degree
+
+}  // namespace
+
 aamrt::HeadPose headPoseOf(const float* degrees)
 {
-    constexpr float kRadians = 3.14159265358979f / 180.0f;
     aamrt::HeadPose head;
     head.yaw = degrees[0] * kRadians;
     head.pitch = degrees[1] * kRadians;
@@ -186,17 +191,17 @@ aamrt::HeadPose headPoseOf(const float* degrees)
     return head;
 }
 
-bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
-                    aamrt::HeadPose& head, aamrt::HeadPose& seen, const aamrt::HeadPose* asked)
+bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::HeadAngles* sent,
+                    const aamrt::Pose& sent_pose, aamrt::HeadPose& head, aamrt::HeadPose& seen,
+                    const aamrt::HeadPose* asked)
 {
-    if (!play.streamHead || !sent.has_head_angles || !rt.model.hasHead3d())
+    if (!play.streamHead || !sent || !rt.model.hasHead3d())
         return false;
-    constexpr float kRadians = 3.14159265358979f / 180.0f;
-    seen.yaw = sent.head.yaw * kRadians;
-    seen.pitch = sent.head.pitch * kRadians;
+    seen.yaw = sent->yaw * kRadians;
+    seen.pitch = sent->pitch * kRadians;
     // c's shape stands in the reference frame: the tilt on screen the sent angles hold, less the
     // 2D pose's rotation, which places it. The roll is kept, the yaw and pitch are the asked ones.
-    seen.roll = sent.head.roll * kRadians - sent.pose.rotation;
+    seen.roll = sent->roll * kRadians - sent_pose.rotation;
     head.yaw = asked ? asked->yaw : play.streamHeadYaw * kRadians;
     head.pitch = asked ? asked->pitch : play.streamHeadPitch * kRadians;
     head.roll = seen.roll;
@@ -237,7 +242,7 @@ int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
         const aamrt::Light* light = play.streamLight ? &sent.light : nullptr;
         aamrt::HeadPose head, seen;
         const aamrt::Status st =
-            streamHeadPose(play, rt, sent, head, seen)
+            streamHeadPose(play, rt, sent.has_head_angles ? &sent.head : nullptr, sent.pose, head, seen)
                 ? rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light, head, seen)
                 : rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light);
         if (st != aamrt::Status::Ok) {

@@ -143,14 +143,10 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
                 c = stream->heldParams();
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
                 light = play.streamLight ? &stream->heldLight() : nullptr;
-                aamrt::StreamFrame held;
-                held.pose = stream->heldPose();
-                if (const aamrt::HeadAngles* angles = stream->heldHeadAngles())
-                    held.has_head_angles = true, held.head = *angles;
                 // `live`: the head the other inputs ask for (the player's head values), else
                 // the option's.
                 const aamrt::HeadPose asked = head;
-                stream_turned = streamHeadPose(play, *rt, held, head, seen,
+                stream_turned = streamHeadPose(play, *rt, stream->heldHeadAngles(), stream->heldPose(), head, seen,
                                                play.streamHeadLive && turned ? &asked : nullptr);
             }
         }

@@ -22,12 +22,13 @@ aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& str
 // The runtime's head pose from the player's yaw, pitch and roll in degrees.
 aamrt::HeadPose headPoseOf(const float* degrees);
 
-// With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's
-// angles: the pose the frame's c shows (`seen`) and the asked one (`head`), true; else false,
-// and the frame is drawn as it is.
+// With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's angles
+// (`sent`, degrees; null: none; `sent_pose` the frame's 2D pose): the pose the frame's c shows
+// (`seen`) and the asked one (`head`), true; else false, and the frame is drawn as it is.
 // `asked` (live mode with --stream-head live): the yaw and pitch, radians, the other inputs ask
 // for, instead of the option's.
-bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::StreamFrame& sent,
-                    aamrt::HeadPose& head, aamrt::HeadPose& seen, const aamrt::HeadPose* asked = nullptr);
+bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::HeadAngles* sent,
+                    const aamrt::Pose& sent_pose, aamrt::HeadPose& head, aamrt::HeadPose& seen,
+                    const aamrt::HeadPose* asked = nullptr);
 
 }  // namespace aam::player

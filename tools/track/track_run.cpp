@@ -267,7 +267,7 @@ int runTrack(const TrackArgs& a)
     Totals totals;
     OutputLosses losses;
     cap::Frame frame;
-    cv::Mat image;
+    cv::Mat rgb;  // the frame as the model reads it (grey for a grey model), reused frame to frame
     const auto begin = Clock::now();
     Clock::time_point first_arrival;
     while (a.max_frames == 0 || totals.frames < a.max_frames) {
@@ -292,8 +292,7 @@ int runTrack(const TrackArgs& a)
         }
         if (totals.frames == 0)
             first_arrival = Clock::now();
-        check(cap::modelImage(*source, frame, model.channels, image));
-        const cv::Mat& rgb = image;
+        check(cap::modelImage(*source, frame, model.channels, rgb));
         const TrackedFrame t = tracker.track(rgb);
         ++totals.frames;
         totals.milliseconds += t.milliseconds;
