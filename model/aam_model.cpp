@@ -333,6 +333,7 @@ void writeShape3d(Writer& w, const Shape3dModel& s)
     Mat fit(1, 4);
     fit << s.rms_px, s.rigid_rms_px, s.depth_condition, s.symmetric ? 1 : 0;
     w.matrix("shape3d.fit", fit);
+    w.scalar("shape3d.fit_weight", s.fit_weight);
     std::string names;
     Mat sources(Eigen::Index(s.sources.size()), 2);
     for (std::size_t i = 0; i < s.sources.size(); ++i) {
@@ -417,6 +418,12 @@ Shape3dModel readShape3d(const Reader& in, int n)
     s.rigid_rms_px = fit(0, 1);
     s.depth_condition = fit(0, 2);
     s.symmetric = fit(0, 3) == 1;
+    // Files written before the record existed: their fits had the constraint off.
+    if (in.has("shape3d.fit_weight")) {
+        s.fit_weight = in.scalar("shape3d.fit_weight");
+        if (!(s.fit_weight >= 0 && s.fit_weight <= Shape3dModel::kMaxFitWeight))
+            in.invalid("record 'shape3d.fit_weight' is not a weight from 0 to " + number(Shape3dModel::kMaxFitWeight));
+    }
     s.sources = readSources(in);
     return s;
 }

@@ -103,6 +103,7 @@ nlohmann::json shape3dJson(const Shape3dModel& s)
             {"depth_condition", s.depth_condition},
             {"symmetric", s.symmetric},
             {"views", s.viewCount()},
+            {"fit_weight", s.fit_weight},
             {"sources", sources}};
 }
 
@@ -137,6 +138,11 @@ std::string shape3dSummary(const Shape3dModel& s)
         out << (i ? ", " : " ") << s.sources[i].name << buf;
     }
     out << "\n";
+    if (s.fit_weight > 0)
+        out << "    its fits keep the 2D shape near the 3D shape's projections (the 2D+3D constraint, weight "
+            << s.fit_weight << "; --shape3d-weight 0 turns it off)\n";
+    else
+        out << "    its fits leave the 2D+3D constraint off unless asked (--shape3d-weight K)\n";
     return out.str();
 }
 

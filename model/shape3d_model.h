@@ -39,6 +39,12 @@ struct Shape3dModel {
     double rigid_rms_px = 0;    // with the rigid shape alone
     double depth_condition = 0; // singular value 3 over 1 of the views: small = little turn, depth loose
     bool symmetric = false;     // whether the mean was held left-right symmetric
+    // The 2D+3D constraint's weight the model's fits take unless told otherwise (aam fit, aam
+    // evaluate --fit, aam-track; their --shape3d-weight overrides it): chosen where the model is
+    // made, since whether the constraint helps depends on how much of the person the 2D model saw
+    // (docs/fitting.md: it helps aam build's many-frame models, not 20 photos'). 0: off.
+    double fit_weight = 0;
+    static constexpr double kMaxFitWeight = 100;
     std::vector<Shape3dSource> sources;
 
     bool empty() const { return mean.cols() == 0; }

@@ -21,18 +21,19 @@ mkdir -p "$out"
 export OMP_NUM_THREADS=1
 read -r -a build_opts <<<"${BUILD_OPTS:-}"  # NAMES: the videos (default both)
 
-# fit_heldout MODEL DIR: "mean error, converged share" of the automatic-start fits.
+# fit_heldout MODEL DIR [OPTIONS]: "mean error, converged share" of the automatic-start fits.
 fit_heldout() {
-  "$tools/aam" evaluate "$1" "$2" --fit --init auto | sed -n -E 's/.*mean error ([0-9.]+) px.*, ([0-9.]+)% judged converged.*/\1 px, \2% converged/p'
+  "$tools/aam" evaluate "$1" "$2" --fit --init auto "${@:3}" | sed -n -E 's/.*mean error ([0-9.]+) px.*, ([0-9.]+)% judged converged.*/\1 px, \2% converged/p'
 }
 
-# avatar MODEL.aam NAME REAL.y4m FPS_SECONDS: tracks the video, streams at the default step, plays
-# the stream at the sender's size, prints "lost L of N frames, K kbit/s, D dB".
+# avatar MODEL.aam NAME REAL.y4m FPS_SECONDS [AAM-TRACK OPTIONS]: tracks the video, streams at the
+# default step, plays the stream at the sender's size, prints "lost L of N frames, K kbit/s, D dB".
 avatar() {
   local model=$1 name=$2 real=$3 seconds=$4 work=$out/$2
+  shift 4
   mkdir -p "$work"
   "$tools/aam" export "$model" -o "$work/model.aamq" >/dev/null
-  "$tools/aam-track" "$model" --input "$real" --stream-file "$work/call.aams" --landmarks-out "$work/points.txt" \
+  "$tools/aam-track" "$model" --input "$real" --stream-file "$work/call.aams" --landmarks-out "$work/points.txt" "$@" \
     2>"$work/track.log"
   local bytes summary size kbps db
   bytes=$(sed -n 's/.* \([0-9]*\) payload bytes.*/\1/p' "$work/track.log")
@@ -71,4 +72,9 @@ for name in ${NAMES:-cap12_edit franck}; do
     label=$([ "$model" = 20 ] && echo "20 checked frames" || echo "built, no marks  ")
     echo "  $label: held-out $(fit_heldout "$out/$name-$model.aam" "$data/heldout"); video $(avatar "$out/$name-$model.aam" "$name-$model" "$real" "$seconds")"
   done
+  # A built model with a 3D shape (BUILD_OPTS=--3d) fits with the 2D+3D constraint it carries
+  # (aam inspect); the same model with the constraint off, for comparison.
+  if "$tools/aam" inspect --json "$out/$name-built.aam" | grep -q '"fit_weight": [1-9]'; then
+    echo "  built, 2D+3D off : held-out $(fit_heldout "$out/$name-built.aam" "$data/heldout" --shape3d-weight 0); video $(avatar "$out/$name-built.aam" "$name-built-2d" "$real" "$seconds" --shape3d-weight 0)"
+  fi
 done

@@ -2,6 +2,7 @@
 
 #include "detect.h"
 #include "error.h"
+#include "model3d.h"
 
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
@@ -206,11 +207,42 @@ void addTimes(FitTimes& sum, const FitTimes& t)
     sum.total += t.total;
 }
 
+// The marks against the 3D shape: how near its projections come, and whether the marks' mirror
+// image turns and rolls the other way (FitTrial's fields of the same names).
+struct Shape3dCheck {
+    double limit_px = -1, mirror_yaw_deg = -1, mirror_roll_deg = -1;
+};
+
+Shape3dCheck checkShape3d(const pose3d::Shape3d& shape, const Shape& marks)
+{
+    const pose3d::View view = pose3d::fitView(shape, marks);
+    Shape mirrored(marks.size());
+    for (const auto& [i, j] : shape.mirror) {
+        mirrored[2 * std::size_t(j)] = -marks[2 * std::size_t(i)];
+        mirrored[2 * std::size_t(j) + 1] = marks[2 * std::size_t(i) + 1];
+    }
+    const pose3d::Angles a = pose3d::anglesOf(view.rotation);
+    const pose3d::Angles b = pose3d::anglesOf(pose3d::fitView(shape, mirrored).rotation);
+    return {meanPointError(pose3d::project(shape, view), marks), std::fabs(a.yaw + b.yaw), std::fabs(a.roll + b.roll)};
+}
+
 }  // namespace
 
 double Evaluation::meanErrorPx() const { return mean(fits, &FitTrial::error_px); }
 double Evaluation::meanErrorNormalised() const { return mean(fits, &FitTrial::error_normalised); }
 double Evaluation::meanModelLimitPx() const { return mean(fits, &FitTrial::model_limit_px); }
+double Evaluation::meanShape3dLimitPx() const
+{
+    return fits.empty() || fits.front().shape3d_limit_px < 0 ? -1 : mean(fits, &FitTrial::shape3d_limit_px);
+}
+double Evaluation::meanMirrorYawDeg() const
+{
+    return fits.empty() || fits.front().mirror_yaw_deg < 0 ? -1 : mean(fits, &FitTrial::mirror_yaw_deg);
+}
+double Evaluation::meanMirrorRollDeg() const
+{
+    return fits.empty() || fits.front().mirror_roll_deg < 0 ? -1 : mean(fits, &FitTrial::mirror_roll_deg);
+}
 
 double Evaluation::shareWithin(double normalised_error) const
 {
@@ -271,12 +303,14 @@ Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& s
     std::mt19937 rng(protocol.seed);
     Evaluation ev;
     int done = 0;
+    const pose3d::Shape3d shape3d = model.shape3d.empty() ? pose3d::Shape3d{} : pose3d::shapeOf(model.shape3d);
     for (const AnnotatedImage& a : set) {
         const cv::Mat photo = loadImage(a.image_path, model.channels);
         const double eye = eyeDistance(a.points, protocol.eyes);
         if (!(eye > 0))
             fail(a.landmark_path + ": the eyes' centres coincide; cannot normalise the error");
         const double limit = meanPointError(nearestModelShape(fm, a.points), a.points);
+        const Shape3dCheck check3d = model.shape3d.empty() ? Shape3dCheck{} : checkShape3d(shape3d, a.points);
         const cv::Mat grey = protocol.regressor ? greyOf(photo) : cv::Mat();  // what the regressor reads
         // The tracking case starts from where a fit of this photo ended (the previous frame).
         Shape previous;
@@ -304,6 +338,9 @@ Evaluation evaluateFits(const FitModel& fm, const std::vector<AnnotatedImage>& s
             f.error_px = meanPointError(points, a.points);
             f.error_normalised = f.error_px / eye;
             f.model_limit_px = limit;
+            f.shape3d_limit_px = check3d.limit_px;
+            f.mirror_yaw_deg = check3d.mirror_yaw_deg;
+            f.mirror_roll_deg = check3d.mirror_roll_deg;
             f.residual = r.residual;
             f.iterations = r.iterations;
             f.converged = r.converged;

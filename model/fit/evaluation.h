@@ -70,6 +70,13 @@ struct FitTrial {
     int trial = 0;
     double error_px = 0, error_normalised = 0;
     double model_limit_px = 0;  // the marks' own distance to the nearest shape the model makes
+    // The same for the model's 3D shape: the marks' distance to its nearest weak-perspective
+    // projection (docs/pose3d.md); -1 for a model without one.
+    double shape3d_limit_px = -1;
+    // The marks mirrored left-right (renumbered by the 3D shape's point pairs) must turn and roll
+    // the other way: |yaw + mirrored yaw| and the same for roll of the nearest projections, in
+    // degrees; a check of the 3D shape's face frame that needs no truth (-1 without a 3D shape).
+    double mirror_yaw_deg = -1, mirror_roll_deg = -1;
     double milliseconds = 0;    // pyramid and fit (and, automatic, the search)
     double residual = 0;
     int iterations = 0;
@@ -82,6 +89,9 @@ struct Evaluation {
     double meanErrorPx() const;
     double meanErrorNormalised() const;
     double meanModelLimitPx() const;
+    double meanShape3dLimitPx() const;  // -1 without a 3D shape
+    double meanMirrorYawDeg() const;    // -1 without a 3D shape
+    double meanMirrorRollDeg() const;   // -1 without a 3D shape
     double shareWithin(double normalised_error) const;  // "converged" in the protocol's sense
     double shareJudgedConverged() const;
     double medianMs() const;

@@ -21,6 +21,7 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
     build.channels = channels == "all" ? FitChannels::All : FitChannels::Luminance;
     Fitting f{buildFitModel(model, build), {}};
     f.options.solver = parseSolver(solver);
+    f.options.shape3d_weight = model.shape3d.empty() ? 0 : model.shape3d.fit_weight;
     return f;
 }
 

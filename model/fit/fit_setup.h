@@ -18,7 +18,8 @@ struct Fitting {
     FitModel fm;
     FitOptions options;
 };
-// solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models).
+// solver: "project-out" | "simultaneous"; channels: "luminance" | "all" (colour models). The
+// 2D+3D constraint's weight is the model's own (Shape3dModel::fit_weight; 0 without a 3D shape).
 Fitting makeFitting(const AamModel& model, const std::string& solver, const std::string& channels);
 
 // `--shape3d-weight K` (FitOptions::shape3d_weight): the 2D+3D constraint's weight, checked
@@ -26,8 +27,8 @@ Fitting makeFitting(const AamModel& model, const std::string& solver, const std:
 void setShape3dWeight(Fitting& fitting, const AamModel& model, const std::string& model_path, double weight);
 inline constexpr const char* kShape3dWeightHelp =
     "the 2D+3D constraint's weight: 1/sd^2 of the 2D shape's departure from the projection of the model's "
-    "3D shape (reference-frame pixels; aam train --3d); 0: off (the default); at most 100 (beyond, the fit "
-    "follows the 3D shape off the face)";
+    "3D shape (reference-frame pixels; aam train --3d); 0: off; default: the model's own (aam inspect shows it; "
+    "aam build --3d sets 20, aam train --3d 0); at most 100 (beyond, the fit follows the 3D shape off the face)";
 
 // `--refine DIR`: a point regressor trained on the person's marked photos (readDataset of those
 // folders; docs/fitting.md), to move fitted points off the model's shapes towards where such

@@ -77,7 +77,14 @@ s = json.load(open(sys.argv[1]))["shape3d"]
 print(f"aam build --3d: depth {s['depth_over_width']:.2f} of the width from {s['views']} views")
 assert s["views"] == int(sys.argv[2]) and s["points"] == 68, s
 assert 0.45 < s["depth_over_width"] < 0.85, s["depth_over_width"]
+assert s["fit_weight"] == 20 and s["modes"] == 7, s  # a built model's 3D shape (docs/pose3d.md)
 PY
+#    Its fits take that constraint unless told otherwise.
+"$track" "$tmp/few.aam" --input "$tmp/franck.y4m" -v 2>"$tmp/few-track.log" >"$tmp/few-track.out"
+grep -qF "the 2D+3D constraint at weight 20 (the model's own" "$tmp/few-track.log" ||
+  fail "aam-track does not take the built model's 2D+3D constraint: $(head -3 "$tmp/few-track.log")"
+"$track" "$tmp/few.aam" --input "$tmp/franck.y4m" -v --shape3d-weight 0 2>"$tmp/few-track.log" >"$tmp/few-track.out"
+! grep -q "2D+3D constraint" "$tmp/few-track.log" || fail "--shape3d-weight 0 does not turn the model's constraint off"
 [ "$(sed -n 's/^  chosen frames://p' "$tmp/few.txt" | wc -w)" -eq 12 ] || fail "-v does not list the 12 chosen frames"
 python3 - "$tmp/few.json" <<'PY' || fail "the frame choice missed the eyes closed: $(cat "$tmp/few.txt")"
 import json, sys

@@ -109,3 +109,17 @@ TEST_CASE("the 2D+3D constraint's weight is refused for a model without a 3D sha
     CHECK(r1.points == r0.points);
     CHECK(r1.shape3d_rms_px < 0);
 }
+
+TEST_CASE("the fits take the 2D+3D constraint's weight the model carries unless told otherwise", "[fit][shape3d]")
+{
+    AamModel model = franckWithShape3d();
+    CHECK(fit::makeFitting(model, "project-out", "luminance").options.shape3d_weight == 0);
+    model.shape3d.fit_weight = 20;  // as aam build --3d stores it
+    fit::Fitting fitting = fit::makeFitting(model, "project-out", "luminance");
+    CHECK(fitting.options.shape3d_weight == 20);
+    fit::setShape3dWeight(fitting, model, "built.aam", 0);  // --shape3d-weight 0
+    CHECK(fitting.options.shape3d_weight == 0);
+    // Without a 3D shape a stray weight would mean nothing: none is taken.
+    model.shape3d = {};
+    CHECK(fit::makeFitting(model, "project-out", "luminance").options.shape3d_weight == 0);
+}

@@ -92,7 +92,8 @@ TEST_CASE("3D model: the training photos' marks give a face-like 3D shape in the
 
 TEST_CASE("3D model: the stored 3D shape comes back from the file exactly", "[pose3d][model3d]")
 {
-    const AamModel& model = franckModel3d();
+    AamModel model = franckModel3d();
+    model.shape3d.fit_weight = 20;  // as aam build --3d stores it
     TempDir dir;
     saveModel(dir.path("f.aam"), model);
     const AamModel back = loadModel(dir.path("f.aam"));
@@ -107,6 +108,7 @@ TEST_CASE("3D model: the stored 3D shape comes back from the file exactly", "[po
     CHECK(b.rigid_rms_px == a.rigid_rms_px);
     CHECK(b.depth_condition == a.depth_condition);
     CHECK(b.symmetric == a.symmetric);
+    CHECK(b.fit_weight == 20);
     REQUIRE(b.sources.size() == a.sources.size());
     CHECK(b.sources[0].name == a.sources[0].name);
     CHECK(b.sources[0].views == a.sources[0].views);
@@ -139,6 +141,18 @@ TEST_CASE("3D model: a record the loader does not ask for is skipped (how a 2D-o
     ModelBytes file(franckFile3d());
     file.appendScalar("later.section", 1);
     const AamModel m = parseModel(file.withCrc(), "later.aam");
+    CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
+}
+
+TEST_CASE("3D model: a 3D section written before its fit weight existed loads with the constraint off",
+          "[pose3d][model3d]")
+{
+    ModelBytes file(franckFile3d());
+    file.setValue("shape3d.fit_weight", 0, 5);
+    CHECK(parseModel(file.withCrc(), "weighted.aam").shape3d.fit_weight == 5);
+    file.remove("shape3d.fit_weight");
+    const AamModel m = parseModel(file.withCrc(), "older.aam");
+    CHECK(m.shape3d.fit_weight == 0);
     CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
 }
 
@@ -191,6 +205,10 @@ TEST_CASE("3D model: a 3D section from a later layout, cut short or hostile is r
                    Catch::Contains("'shape3d.sources.fit' holds an implausible view count"));
         CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.fit", 3, 7); }),
                    Catch::Contains("'shape3d.fit' holds an implausible"));
+        CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.fit_weight", 0, 1000); }),
+                   Catch::Contains("record 'shape3d.fit_weight' is not a weight from 0 to 100"));
+        CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.fit_weight", 0, -1); }),
+                   Catch::Contains("record 'shape3d.fit_weight' is not a weight from 0 to 100"));
     }
     SECTION("a mean of another point count, its file otherwise consistent")
     {

@@ -93,6 +93,17 @@ assert s["views"] == 94 and [x["views"] for x in s["sources"]] == [20, 74], s
 assert s["points"] == 68 and s["modes"] == 3 and len(s["mode_sd_px"]) == 3, s
 assert 0.3 < s["depth_over_width"] < 2.0, s["depth_over_width"]
 assert s["reprojection_px"] < 2.0 and s["rigid_reprojection_px"] > s["reprojection_px"], s
+assert s["fit_weight"] == 0, s  # aam train leaves the 2D+3D constraint off (docs/fitting.md)
+PY
+# aam evaluate measures the 3D shape's projections against held-out marks beside the 2D shapes'.
+"$aam" evaluate "$tmp/franck3d.aam" "$data/video/franck/heldout" --fit --init auto --json >"$tmp/eval3d.json"
+"$aam" evaluate "$tmp/franck.aam" "$data/video/franck/heldout" --fit --init auto --json >"$tmp/eval2d.json"
+python3 - "$tmp/eval3d.json" "$tmp/eval2d.json" <<'PY' || fail "aam evaluate's 3D limit is not what it says"
+import json, sys
+with3d, flat = (json.load(open(f))["summary"] for f in sys.argv[1:3])
+print(f"held-out limits: 2D shapes {with3d['model_limit_px']:.3f} px, 3D projections {with3d['shape3d_limit_px']:.3f} px")
+assert 0.5 * with3d["model_limit_px"] < with3d["shape3d_limit_px"] < 3, with3d
+assert flat["shape3d_limit_px"] is None, flat
 PY
 # The 2D+3D constraint (docs/fitting.md): aam fit and aam-track take its weight for a model with a
 # 3D shape, the fit reports how far its points end from the 3D shape's projection; a model

@@ -49,7 +49,7 @@ struct Args {
     bool automatic = false, json = false;
     bool init_given = false, box_given = false;  // also when given empty: that is no start, not "automatic"
     double lost_residual = 0;  // 0: the fitter's default
-    double shape3d_weight = -1;  // < 0: the fitter's default
+    double shape3d_weight = -1;  // < 0: the model's own (Shape3dModel::fit_weight)
 };
 
 std::string ptsPathFor(const Args& a, const std::string& image)

@@ -83,7 +83,7 @@ struct FitEvaluation {
     int trials = 0;  // 0: 10 with --perturb, else 1
     unsigned seed = 42;
     double lost_residual = 0;  // 0: the fitter's default
-    double shape3d_weight = -1;  // < 0: the fitter's default
+    double shape3d_weight = -1;  // < 0: the model's own (Shape3dModel::fit_weight)
     std::string model_path;      // for errors about the model
     std::vector<std::string> refine;  // folders of marked photos for a point regressor (none: no refinement)
 };
@@ -154,6 +154,9 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
         {"fits", ev.fits.size()},
         {"mean_error_px", ev.meanErrorPx()},
         {"model_limit_px", ev.meanModelLimitPx()},
+        {"shape3d_limit_px", ev.meanShape3dLimitPx() < 0 ? nlohmann::json() : nlohmann::json(ev.meanShape3dLimitPx())},
+        {"mirror_yaw_deg", ev.meanMirrorYawDeg() < 0 ? nlohmann::json() : nlohmann::json(ev.meanMirrorYawDeg())},
+        {"mirror_roll_deg", ev.meanMirrorRollDeg() < 0 ? nlohmann::json() : nlohmann::json(ev.meanMirrorRollDeg())},
         {"mean_error_normalised", ev.meanErrorNormalised()},
         {"converged_share", ev.shareWithin(0.05)},
         {"verdict_converged_share", ev.shareJudgedConverged()},
@@ -194,6 +197,11 @@ int evaluateFits(const aam::AamModel& model, const std::vector<aam::AnnotatedIma
                 ev.meanErrorPx(), ev.meanModelLimitPx(),
                 ev.meanErrorNormalised(), 100 * ev.shareWithin(0.05), 100 * ev.shareJudgedConverged(), ev.medianMs(),
                 ev.worstMs());
+    if (ev.meanShape3dLimitPx() >= 0)
+        std::printf("its 3D shape's projections reach the marks within %.3f px (%+.3f px from the 2D shapes'); the "
+                    "marks mirrored turn and roll the other way within %.2f and %.2f degrees\n",
+                    ev.meanShape3dLimitPx(), ev.meanShape3dLimitPx() - ev.meanModelLimitPx(), ev.meanMirrorYawDeg(),
+                    ev.meanMirrorRollDeg());
     std::printf("residual: median %.3f, worst %.3f (lost beyond %.3f)\n", ev.medianResidual(), ev.worstResidual(),
                 protocol.options.lost_residual);
     std::printf("time a fit: warp %.2f, error image %.2f, solve %.2f, update %.2f ms; the rest is the pyramid%s\n",

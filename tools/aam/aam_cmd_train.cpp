@@ -25,8 +25,7 @@ struct TrainArgs {
     bool quiet = false;
     bool with_3d = false;
     std::vector<std::string> tracked_3d;  // aam-track --landmarks-out files
-    int modes_3d = 3;
-    double depth_prior_3d = aam::pose3d::RecoveryOptions{}.depth_prior;
+    aam::cli::Shape3dTuning tuning_3d;
 };
 
 aam::Sampling parseSampling(const std::string& text, int& rounds)
@@ -95,11 +94,12 @@ aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
         std::cerr << "  3D shape from " << views << " views...\n";
     }
     aam::pose3d::RecoveryOptions options;
-    options.modes = args.modes_3d;
+    options.modes = args.tuning_3d.modes;
     options.progress = progress;
-    options.depth_prior = args.depth_prior_3d;
+    options.depth_prior = args.tuning_3d.depth_prior;
     aam::pose3d::Recovery recovery;
     aam::Shape3dModel shape = aam::pose3d::buildShape3dModel(model, sources, options, &recovery);
+    shape.fit_weight = args.tuning_3d.fit_weight;
     std::cout << aam::shape3dSummary(shape) << "    " << aam::pose3d::depthPriorSummary(recovery, options.depth_prior)
               << "\n";
     return shape;
@@ -189,7 +189,8 @@ aam::cli::CommandSetup trainSetup = [](CLI::App& app) {
         ->check(CLI::ExistingFile)
         ->allow_extra_args(false)  // one file an occurrence: a folder after it stays a folder to train on
         ->needs(with_3d);
-    aam::cli::addShape3dTuning(app, with_3d, args->modes_3d, args->depth_prior_3d);
+    aam::cli::addShape3dTuning(app, with_3d, args->tuning_3d,
+                               "off by default: with a few photos' texture it loses frames, docs/fitting.md");
     app.add_flag("-q,--quiet", args->quiet, "no progress on stderr");
     return [args] { return runTrain(*args); };
 };

@@ -24,7 +24,7 @@ struct TrackArgs {
     double fps = -1;         // -1: not given; > 0: the stream's rate, files paced at it, asked of a camera; 0: no pacing
     long max_frames = 0;     // 0: every frame
     double lost_residual = 0;
-    double shape3d_weight = -1;  // < 0: the fitter's default (the 2D+3D constraint)
+    double shape3d_weight = -1;  // < 0: the model's own (Shape3dModel::fit_weight)
     int verbose = 0;
 };
 

@@ -214,6 +214,9 @@ int runTrack(const TrackArgs& a)
         aam::fit::setShape3dWeight(fitting, model, a.model, a.shape3d_weight);
     std::unique_ptr<cap::FrameSource> source = openSource(a);
     const double lost_residual = fitting.options.lost_residual;
+    if (a.verbose > 0 && fitting.options.shape3d_weight > 0)
+        std::fprintf(stderr, "aam-track: the 2D+3D constraint at weight %g (%s)\n", fitting.options.shape3d_weight,
+                     a.shape3d_weight >= 0 ? "--shape3d-weight" : "the model's own; --shape3d-weight 0 turns it off");
     FaceTracker tracker(model, std::move(fitting));
     check(source->start());
     installSignalHandlers();
