@@ -334,6 +334,11 @@ void writeShape3d(Writer& w, const Shape3dModel& s)
     fit << s.rms_px, s.rigid_rms_px, s.depth_condition, s.symmetric ? 1 : 0;
     w.matrix("shape3d.fit", fit);
     w.scalar("shape3d.fit_weight", s.fit_weight);
+    if (s.mirror_yaw_deg >= 0) {
+        Mat mirror_check(1, 2);
+        mirror_check << s.mirror_yaw_deg, s.mirror_roll_deg;
+        w.matrix("shape3d.mirror_check", mirror_check);
+    }
     std::string names;
     Mat sources(Eigen::Index(s.sources.size()), 2);
     for (std::size_t i = 0; i < s.sources.size(); ++i) {
@@ -423,6 +428,14 @@ Shape3dModel readShape3d(const Reader& in, int n)
         s.fit_weight = in.scalar("shape3d.fit_weight");
         if (!(s.fit_weight >= 0 && s.fit_weight <= Shape3dModel::kMaxFitWeight))
             in.invalid("record 'shape3d.fit_weight' is not a weight from 0 to " + number(Shape3dModel::kMaxFitWeight));
+    }
+    if (in.has("shape3d.mirror_check")) {
+        const Mat mirror_check = in.matrix("shape3d.mirror_check", 1, 2);
+        if (!(mirror_check(0, 0) >= 0 && mirror_check(0, 0) <= 360 && mirror_check(0, 1) >= 0 &&
+              mirror_check(0, 1) <= 360))
+            in.invalid("record 'shape3d.mirror_check' holds angles outside 0-360 degrees");
+        s.mirror_yaw_deg = mirror_check(0, 0);
+        s.mirror_roll_deg = mirror_check(0, 1);
     }
     s.sources = readSources(in);
     return s;

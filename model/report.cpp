@@ -104,6 +104,8 @@ nlohmann::json shape3dJson(const Shape3dModel& s)
             {"symmetric", s.symmetric},
             {"views", s.viewCount()},
             {"fit_weight", s.fit_weight},
+            {"mirror_yaw_deg", s.mirror_yaw_deg < 0 ? nlohmann::json() : nlohmann::json(s.mirror_yaw_deg)},
+            {"mirror_roll_deg", s.mirror_roll_deg < 0 ? nlohmann::json() : nlohmann::json(s.mirror_roll_deg)},
             {"sources", sources}};
 }
 
@@ -138,6 +140,15 @@ std::string shape3dSummary(const Shape3dModel& s)
         out << (i ? ", " : " ") << s.sources[i].name << buf;
     }
     out << "\n";
+    if (s.mirror_yaw_deg >= 0) {
+        std::snprintf(buf, sizeof buf, "    its views mirrored turn and roll the other way within %.2f and %.2f degrees%s\n",
+                      s.mirror_yaw_deg, s.mirror_roll_deg,
+                      s.mirror_yaw_deg > Shape3dModel::kLooseMirrorDegrees
+                          ? " (more than 3: the face frame is loose, its yaw 0 not quite straight on; views that turn "
+                            "more pin it, e.g. --3d-from a tracked video)"
+                          : "");
+        out << buf;
+    }
     if (s.fit_weight > 0)
         out << "    its fits keep the 2D shape near the 3D shape's projections (the 2D+3D constraint, weight "
             << s.fit_weight << "; --shape3d-weight 0 turns it off)\n";

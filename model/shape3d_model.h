@@ -44,6 +44,13 @@ struct Shape3dModel {
     // made, since whether the constraint helps depends on how much of the person the 2D model saw
     // (docs/fitting.md: it helps aam build's many-frame models, not 20 photos'). 0: off.
     double fit_weight = 0;
+    // The mirror check over the views (pose3d::mirrorCheck): their mirror images turn and roll
+    // the other way within these degrees on average; beyond 3 the face frame is loose. -1: not
+    // measured (files written before it).
+    double mirror_yaw_deg = -1, mirror_roll_deg = -1;
+    // Beyond this the face frame is loose (yaw 0 is not quite where the face looks at the
+    // camera): the bound, which views that turn little fail (docs/pose3d.md).
+    static constexpr double kLooseMirrorDegrees = 3;
     static constexpr double kMaxFitWeight = 100;
     std::vector<Shape3dSource> sources;
 

@@ -215,15 +215,9 @@ struct Shape3dCheck {
 
 Shape3dCheck checkShape3d(const pose3d::Shape3d& shape, const Shape& marks)
 {
-    const pose3d::View view = pose3d::fitView(shape, marks);
-    Shape mirrored(marks.size());
-    for (const auto& [i, j] : shape.mirror) {
-        mirrored[2 * std::size_t(j)] = -marks[2 * std::size_t(i)];
-        mirrored[2 * std::size_t(j) + 1] = marks[2 * std::size_t(i) + 1];
-    }
-    const pose3d::Angles a = pose3d::anglesOf(view.rotation);
-    const pose3d::Angles b = pose3d::anglesOf(pose3d::fitView(shape, mirrored).rotation);
-    return {meanPointError(pose3d::project(shape, view), marks), std::fabs(a.yaw + b.yaw), std::fabs(a.roll + b.roll)};
+    const pose3d::MirrorCheck mirror = pose3d::mirrorCheck(shape, marks);
+    return {meanPointError(pose3d::project(shape, pose3d::fitView(shape, marks)), marks), mirror.yaw_deg,
+            mirror.roll_deg};
 }
 
 }  // namespace

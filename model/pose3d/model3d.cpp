@@ -28,6 +28,20 @@ double toReferenceError(double error_px, const std::vector<View>& views, double 
     return error_px * to_reference / mean_scale;
 }
 
+// The mirror check over at most this many views, evenly spread: two view fits each, and a
+// video gives thousands of views that say no more about the face frame than a few hundred.
+constexpr std::size_t kMirrorCheckViews = 400;
+
+std::vector<Shape> everyNth(const std::vector<Shape>& views, std::size_t at_most)
+{
+    if (views.size() <= at_most)
+        return views;
+    std::vector<Shape> some;
+    for (std::size_t k = 0; k < at_most; ++k)
+        some.push_back(views[k * views.size() / at_most]);
+    return some;
+}
+
 }  // namespace
 
 ViewSource trackedSource(const std::string& path, int point_count)
@@ -73,6 +87,9 @@ Shape3dModel buildShape3dModel(const AamModel& model, const std::vector<ViewSour
     m.rigid_rms_px = toReferenceError(r.rigid_rms_px, r.views, to_reference);
     m.depth_condition = r.depth_condition;
     m.symmetric = r.symmetric;
+    const MirrorCheck mirror = mirrorCheck(r.shape, everyNth(views, kMirrorCheckViews));
+    m.mirror_yaw_deg = mirror.yaw_deg;
+    m.mirror_roll_deg = mirror.roll_deg;
     std::size_t first = 0;
     for (const ViewSource& s : sources) {
         if (s.views.empty())

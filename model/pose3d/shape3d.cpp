@@ -601,6 +601,34 @@ Eigen::Matrix3d rotationOf(const Angles& a)
     return roll * pitch * yaw;
 }
 
+Shape mirrored(const Shape& points, const std::vector<std::pair<int, int>>& mirror)
+{
+    Shape m(points.size());
+    for (const auto& [i, j] : mirror) {
+        m[2 * std::size_t(j)] = -points[2 * std::size_t(i)];
+        m[2 * std::size_t(j) + 1] = points[2 * std::size_t(i) + 1];
+    }
+    return m;
+}
+
+MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points)
+{
+    const Angles a = anglesOf(fitView(shape, points).rotation);
+    const Angles b = anglesOf(fitView(shape, mirrored(points, shape.mirror)).rotation);
+    return {std::fabs(a.yaw + b.yaw), std::fabs(a.roll + b.roll)};
+}
+
+MirrorCheck mirrorCheck(const Shape3d& shape, const std::vector<Shape>& frames)
+{
+    MirrorCheck sum;
+    for (const Shape& f : frames) {
+        const MirrorCheck c = mirrorCheck(shape, f);
+        sum.yaw_deg += c.yaw_deg / double(frames.size());
+        sum.roll_deg += c.roll_deg / double(frames.size());
+    }
+    return sum;
+}
+
 Angles anglesOf(const Eigen::Matrix3d& rotation)
 {
     Angles a;

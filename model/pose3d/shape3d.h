@@ -108,6 +108,19 @@ Eigen::Matrix3d rotationOf(const Angles& angles);
 // The points a view projects the shape to (2D, the frames' pixels).
 Shape project(const Shape3d& shape, const View& view);
 
+// A frame's points mirrored left-right (x negated) and renumbered by the shape's point pairs:
+// what the same face would give in the mirror image of the frame.
+Shape mirrored(const Shape& points, const std::vector<std::pair<int, int>>& mirror);
+
+// The mirror check, a test of the shape's face frame that needs no truth: a frame and its
+// mirror image, each fitted as a view, must turn and roll the other way. |yaw + mirrored yaw|
+// and |roll + mirrored roll|, degrees, for one frame; averaged over frames.
+struct MirrorCheck {
+    double yaw_deg = 0, roll_deg = 0;
+};
+MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points);
+MirrorCheck mirrorCheck(const Shape3d& shape, const std::vector<Shape>& frames);
+
 }  // namespace aam::pose3d
 
 namespace aam::pose3d {

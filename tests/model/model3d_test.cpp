@@ -88,6 +88,12 @@ TEST_CASE("3D model: the training photos' marks give a face-like 3D shape in the
     CHECK(s.depthOverWidth() > 0.3);
     CHECK(s.mean(2, 30) < s.mean(2, 36));
     CHECK(s.mean(2, 30) < s.mean(2, 45));
+    // Its face frame: the photos' marks mirrored turn and roll the other way within 3 degrees
+    // (1.65 and 1.35 measured), as the held-out frames' do (docs/pose3d.md).
+    INFO("mirror check: yaw " << s.mirror_yaw_deg << ", roll " << s.mirror_roll_deg << " degrees");
+    CHECK(s.mirror_yaw_deg >= 0);
+    CHECK(s.mirror_yaw_deg < Shape3dModel::kLooseMirrorDegrees);
+    CHECK(s.mirror_roll_deg < Shape3dModel::kLooseMirrorDegrees);
 }
 
 TEST_CASE("3D model: the stored 3D shape comes back from the file exactly", "[pose3d][model3d]")
@@ -109,6 +115,8 @@ TEST_CASE("3D model: the stored 3D shape comes back from the file exactly", "[po
     CHECK(b.depth_condition == a.depth_condition);
     CHECK(b.symmetric == a.symmetric);
     CHECK(b.fit_weight == 20);
+    CHECK(b.mirror_yaw_deg == a.mirror_yaw_deg);
+    CHECK(b.mirror_roll_deg == a.mirror_roll_deg);
     REQUIRE(b.sources.size() == a.sources.size());
     CHECK(b.sources[0].name == a.sources[0].name);
     CHECK(b.sources[0].views == a.sources[0].views);
@@ -144,15 +152,17 @@ TEST_CASE("3D model: a record the loader does not ask for is skipped (how a 2D-o
     CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
 }
 
-TEST_CASE("3D model: a 3D section written before its fit weight existed loads with the constraint off",
+TEST_CASE("3D model: a 3D section written before its fit weight and mirror check loads with the constraint off",
           "[pose3d][model3d]")
 {
     ModelBytes file(franckFile3d());
     file.setValue("shape3d.fit_weight", 0, 5);
     CHECK(parseModel(file.withCrc(), "weighted.aam").shape3d.fit_weight == 5);
     file.remove("shape3d.fit_weight");
+    file.remove("shape3d.mirror_check");
     const AamModel m = parseModel(file.withCrc(), "older.aam");
     CHECK(m.shape3d.fit_weight == 0);
+    CHECK(m.shape3d.mirror_yaw_deg == -1);  // not measured
     CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
 }
 
@@ -209,6 +219,8 @@ TEST_CASE("3D model: a 3D section from a later layout, cut short or hostile is r
                    Catch::Contains("record 'shape3d.fit_weight' is not a weight from 0 to 100"));
         CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.fit_weight", 0, -1); }),
                    Catch::Contains("record 'shape3d.fit_weight' is not a weight from 0 to 100"));
+        CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.mirror_check", 1, -2); }),
+                   Catch::Contains("record 'shape3d.mirror_check' holds angles outside 0-360 degrees"));
     }
     SECTION("a mean of another point count, its file otherwise consistent")
     {

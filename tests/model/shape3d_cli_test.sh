@@ -95,6 +95,12 @@ assert 0.3 < s["depth_over_width"] < 2.0, s["depth_over_width"]
 assert s["reprojection_px"] < 2.0 and s["rigid_reprojection_px"] > s["reprojection_px"], s
 assert s["fit_weight"] == 0, s  # aam train leaves the 2D+3D constraint off (docs/fitting.md)
 PY
+# cap12_edit's 20 photos turn too little to pin his face frame (docs/pose3d.md): training says so.
+"$aam" train "$data/video/cap12_edit/train" --3d -o "$tmp/cap12-3d.aam" -q >"$tmp/cap12-3d.txt"
+grep -q "its views mirrored turn and roll the other way within [3-9]\.[0-9]* and .*the face frame is loose" \
+  "$tmp/cap12-3d.txt" || fail "aam train --3d does not warn of cap12_edit's loose face frame: $(cat "$tmp/cap12-3d.txt")"
+grep -q "its views mirrored turn and roll the other way within [0-2]\.[0-9]* and [0-9.]* degrees$" "$tmp/inspect3d.txt" ||
+  fail "aam inspect does not show franck's mirror check within 3 degrees"
 # aam evaluate measures the 3D shape's projections against held-out marks beside the 2D shapes'.
 "$aam" evaluate "$tmp/franck3d.aam" "$data/video/franck/heldout" --fit --init auto --json >"$tmp/eval3d.json"
 "$aam" evaluate "$tmp/franck.aam" "$data/video/franck/heldout" --fit --init auto --json >"$tmp/eval2d.json"

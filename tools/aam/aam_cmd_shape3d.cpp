@@ -133,16 +133,9 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
                 const p3::View v = p3::fitView(r.shape, marks);
                 sum += v.rms_px * v.rms_px;
                 ++count;
-                // The frame mirrored left-right (its points renumbered as the mirror's) must turn
-                // and roll the other way: a check of the face's own frame that needs no truth.
-                aam::Shape flipped(marks.size());
-                for (const auto& [i, j] : r.shape.mirror) {
-                    flipped[2 * j] = -marks[2 * i];
-                    flipped[2 * j + 1] = marks[2 * i + 1];
-                }
-                const p3::Angles a = p3::anglesOf(v.rotation), b = p3::anglesOf(p3::fitView(r.shape, flipped).rotation);
-                mirror_yaw += std::fabs(a.yaw + b.yaw), mirror_roll += std::fabs(a.roll + b.roll);
-                yaw_sum += a.yaw;
+                const p3::MirrorCheck mirror = p3::mirrorCheck(r.shape, marks);
+                mirror_yaw += mirror.yaw_deg, mirror_roll += mirror.roll_deg;
+                yaw_sum += p3::anglesOf(v.rotation).yaw;
             }
             if (count == 0)
                 aam::fail(args->heldout + ": no .pts file");
