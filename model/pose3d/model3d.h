@@ -53,7 +53,12 @@ std::optional<Angles> headAngles(const AamModel& model, const Shape& points);
 // head's turn were carried apart by its angles. Nothing for a model without a 3D shape.
 struct HeadView {
     Angles angles;
-    Shape frontal;  // reference-frame pixels
+    double scale = 1;                 // photo pixels per reference-frame pixel
+    Eigen::Vector2d translation;      // where the face frame's origin lands, photo pixels
+    // The 3D shape's non-rigid weights, in sd of each mode. Not free of the pose: on the bundled
+    // men's marked photos they predict the yaw with R^2 0.90-1.00 (docs/pose3d.md).
+    Eigen::VectorXd weights_sd;
+    Shape frontal;                    // reference-frame pixels
 };
 std::optional<HeadView> headView(const AamModel& model, const Shape& points);
 

@@ -77,7 +77,8 @@ s = json.load(open(sys.argv[1]))["shape3d"]
 print(f"aam build --3d: depth {s['depth_over_width']:.2f} of the width from {s['views']} views")
 assert s["views"] == int(sys.argv[2]) and s["points"] == 68, s
 assert 0.45 < s["depth_over_width"] < 0.85, s["depth_over_width"]
-assert s["fit_weight"] == 20 and s["modes"] == 7, s  # a built model's 3D shape (docs/pose3d.md)
+# A built model's 3D shape (docs/pose3d.md): 7 modes, one for every 10 views when they are fewer.
+assert s["fit_weight"] == 20 and s["modes"] == min(7, s["views"] // 10), s
 PY
 #    Its fits take that constraint unless told otherwise.
 "$track" "$tmp/few.aam" --input "$tmp/franck.y4m" -v 2>"$tmp/few-track.log" >"$tmp/few-track.out"

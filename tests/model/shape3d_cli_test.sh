@@ -120,6 +120,10 @@ python3 - "$tmp/fit3d.json" <<'PY' || fail "aam fit --shape3d-weight's JSON is n
 import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["converged"] and 0 <= j["shape3d_rms_px"] < 3 and j["times_ms"]["shape3d"] > 0, j
+# The head's place and size in the photo (the 3D view's), and its non-rigid weights.
+x, y = j["head_translation"]
+assert 0 < x < 360 and 0 < y < 288 and 0.5 < j["head_scale"] < 3, j
+assert len(j["shape3d_weights_sd"]) == 3 and all(abs(w) < 5 for w in j["shape3d_weights_sd"]), j
 PY
 "$track" "$tmp/franck3d.aam" --input "$tmp/clip.y4m" --shape3d-weight 3 --landmarks-out "$tmp/points3d.txt" 2>/dev/null
 [ "$(awk '!/^#/ && $2 == 1' "$tmp/points3d.txt" | wc -l)" -eq 74 ] || fail "the constrained tracker lost frames of the clip"

@@ -244,6 +244,8 @@ nlohmann::json buildReport(const BuildArgs& args, const std::string& landmarker,
                        {"appearance", built.model.appearance.modes()}}},
             {"seconds", seconds}};
 }
+constexpr int kViewsPerMode3d = 10;
+
 // The 3D shape of the person (docs/pose3d.md) from the frames the build found the face in: the
 // trained frames' final marks and every other candidate's landmarks, each frame a view.
 aam::Shape3dModel shape3dOf(const BuildArgs& args, const std::vector<aam::build::Candidate>& candidates,
@@ -259,6 +261,15 @@ aam::Shape3dModel shape3dOf(const BuildArgs& args, const std::vector<aam::build:
             sources[1].views.push_back(candidates[i].generic);
     aam::pose3d::RecoveryOptions options;
     options.modes = args.tuning_3d.modes;
+    // Few views do not pin many modes: from 30, 7 modes flattened franck's clip to 0.40 of its
+    // width (3 to 5: 0.61-0.63); so unless asked, one mode for every 10 views.
+    const int views = int(candidates.size());
+    if (!args.tuning_3d.modes_given && options.modes > views / kViewsPerMode3d) {
+        options.modes = std::max(1, views / kViewsPerMode3d);
+        std::cout << views << " views: " << options.modes << " non-rigid modes of the 3D shape, not "
+                  << args.tuning_3d.modes << " (one for every " << kViewsPerMode3d
+                  << " views; --3d-modes K chooses)\n";
+    }
     options.depth_prior = args.tuning_3d.depth_prior;
     options.progress = std::ref(progress);
     aam::pose3d::Recovery recovery;

@@ -123,11 +123,16 @@ int runFit(const Args& a)
         nlohmann::json j = aam::cli::fitJson(r, params, ms);
         j["image"] = path;
         j["refined"] = refiner.has_value();
-        // The head's angles from the model's 3D shape (aam train --3d), when it has one.
-        if (const std::optional<aam::pose3d::Angles> head = aam::pose3d::headAngles(model, r.points)) {
-            j["yaw"] = head->yaw;
-            j["pitch"] = head->pitch;
-            j["roll"] = head->roll;
+        // The head's pose from the model's 3D shape (aam train --3d), when it has one: the view
+        // that best projects the shape onto the fitted points, and that view's non-rigid weights.
+        if (const std::optional<aam::pose3d::HeadView> head = aam::pose3d::headView(model, r.points)) {
+            j["yaw"] = head->angles.yaw;
+            j["pitch"] = head->angles.pitch;
+            j["roll"] = head->angles.roll;
+            j["head_scale"] = head->scale;
+            j["head_translation"] = {head->translation.x(), head->translation.y()};
+            j["shape3d_weights_sd"] = std::vector<double>(head->weights_sd.data(),
+                                                          head->weights_sd.data() + head->weights_sd.size());
         }
         if (!pts.empty() && pts != "-")
             j["points"] = pts;

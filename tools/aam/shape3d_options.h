@@ -12,6 +12,7 @@ namespace aam::cli {
 
 struct Shape3dTuning {
     int modes = 3;
+    bool modes_given = false;  // --3d-modes on the command line (else a command may take fewer)
     double depth_prior = aam::pose3d::RecoveryOptions{}.depth_prior;
     double fit_weight = 0;  // stored as Shape3dModel::fit_weight; each command has its own default
 };
@@ -21,9 +22,10 @@ struct Shape3dTuning {
 inline void addShape3dTuning(CLI::App& app, CLI::Option* with_3d, Shape3dTuning& tuning,
                              const std::string& fit_weight_why)
 {
-    app.add_option("--3d-modes", tuning.modes, "non-rigid modes of the 3D shape")
+    app.add_option_function<int>(
+           "--3d-modes", [&tuning](int k) { tuning.modes = k, tuning.modes_given = true; },
+           "non-rigid modes of the 3D shape (default " + std::to_string(tuning.modes) + ")")
         ->check(CLI::Range(0, 12))
-        ->capture_default_str()
         ->needs(with_3d);
     app.add_option("--3d-depth-prior", tuning.depth_prior,
                    "strength of the prior on the face's depth against the views' evidence (docs/pose3d.md; off or 0: "
