@@ -197,6 +197,12 @@ double mean(const std::vector<FitTrial>& fits, double FitTrial::*field)
     return fits.empty() ? 0 : sum / double(fits.size());
 }
 
+// The 3D shape's measures are -1 in every fit of a model without one: then -1, not a mean.
+double meanIfMeasured(const std::vector<FitTrial>& fits, double FitTrial::*field)
+{
+    return fits.empty() || fits.front().*field < 0 ? -1 : mean(fits, field);
+}
+
 void addTimes(FitTimes& sum, const FitTimes& t)
 {
     sum.warp += t.warp;
@@ -215,9 +221,9 @@ struct Shape3dCheck {
 
 Shape3dCheck checkShape3d(const pose3d::Shape3d& shape, const Shape& marks)
 {
-    const pose3d::MirrorCheck mirror = pose3d::mirrorCheck(shape, marks);
-    return {meanPointError(pose3d::project(shape, pose3d::fitView(shape, marks)), marks), mirror.yaw_deg,
-            mirror.roll_deg};
+    const pose3d::View view = pose3d::fitView(shape, marks);
+    const pose3d::MirrorCheck mirror = pose3d::mirrorCheck(shape, marks, view);
+    return {meanPointError(pose3d::project(shape, view), marks), mirror.yaw_deg, mirror.roll_deg};
 }
 
 }  // namespace
@@ -225,18 +231,9 @@ Shape3dCheck checkShape3d(const pose3d::Shape3d& shape, const Shape& marks)
 double Evaluation::meanErrorPx() const { return mean(fits, &FitTrial::error_px); }
 double Evaluation::meanErrorNormalised() const { return mean(fits, &FitTrial::error_normalised); }
 double Evaluation::meanModelLimitPx() const { return mean(fits, &FitTrial::model_limit_px); }
-double Evaluation::meanShape3dLimitPx() const
-{
-    return fits.empty() || fits.front().shape3d_limit_px < 0 ? -1 : mean(fits, &FitTrial::shape3d_limit_px);
-}
-double Evaluation::meanMirrorYawDeg() const
-{
-    return fits.empty() || fits.front().mirror_yaw_deg < 0 ? -1 : mean(fits, &FitTrial::mirror_yaw_deg);
-}
-double Evaluation::meanMirrorRollDeg() const
-{
-    return fits.empty() || fits.front().mirror_roll_deg < 0 ? -1 : mean(fits, &FitTrial::mirror_roll_deg);
-}
+double Evaluation::meanShape3dLimitPx() const { return meanIfMeasured(fits, &FitTrial::shape3d_limit_px); }
+double Evaluation::meanMirrorYawDeg() const { return meanIfMeasured(fits, &FitTrial::mirror_yaw_deg); }
+double Evaluation::meanMirrorRollDeg() const { return meanIfMeasured(fits, &FitTrial::mirror_roll_deg); }
 
 double Evaluation::shareWithin(double normalised_error) const
 {

@@ -613,7 +613,12 @@ Shape mirrored(const Shape& points, const std::vector<std::pair<int, int>>& mirr
 
 MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points)
 {
-    const Angles a = anglesOf(fitView(shape, points).rotation);
+    return mirrorCheck(shape, points, fitView(shape, points));
+}
+
+MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points, const View& view)
+{
+    const Angles a = anglesOf(view.rotation);
     const Angles b = anglesOf(fitView(shape, mirrored(points, shape.mirror)).rotation);
     return {std::fabs(a.yaw + b.yaw), std::fabs(a.roll + b.roll)};
 }

@@ -119,6 +119,8 @@ struct MirrorCheck {
     double yaw_deg = 0, roll_deg = 0;
 };
 MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points);
+// The same, with the frame's own view already fitted (fitView(shape, points)).
+MirrorCheck mirrorCheck(const Shape3d& shape, const Shape& points, const View& view);
 MirrorCheck mirrorCheck(const Shape3d& shape, const std::vector<Shape>& frames);
 
 }  // namespace aam::pose3d

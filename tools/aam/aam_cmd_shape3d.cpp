@@ -133,7 +133,7 @@ aam::cli::CommandSetup shape3dSetup = [](CLI::App& app) {
                 const p3::View v = p3::fitView(r.shape, marks);
                 sum += v.rms_px * v.rms_px;
                 ++count;
-                const p3::MirrorCheck mirror = p3::mirrorCheck(r.shape, marks);
+                const p3::MirrorCheck mirror = p3::mirrorCheck(r.shape, marks, v);
                 mirror_yaw += mirror.yaw_deg, mirror_roll += mirror.roll_deg;
                 yaw_sum += p3::anglesOf(v.rotation).yaw;
             }
