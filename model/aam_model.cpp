@@ -339,6 +339,8 @@ void writeShape3d(Writer& w, const Shape3dModel& s)
         mirror_check << s.mirror_yaw_deg, s.mirror_roll_deg;
         w.matrix("shape3d.mirror_check", mirror_check);
     }
+    if (s.c_per_degree.size() > 0)
+        w.matrix("shape3d.c_per_degree", s.c_per_degree);
     std::string names;
     Mat sources(Eigen::Index(s.sources.size()), 2);
     for (std::size_t i = 0; i < s.sources.size(); ++i) {
@@ -394,7 +396,7 @@ std::vector<Shape3dSource> readSources(const Reader& in)
 }
 
 // An empty Shape3dModel when the file has no 3D section; otherwise every record of it, checked.
-Shape3dModel readShape3d(const Reader& in, int n)
+Shape3dModel readShape3d(const Reader& in, int n, Eigen::Index appearance_modes)
 {
     Shape3dModel s;
     if (!in.hasSection("shape3d."))
@@ -436,6 +438,13 @@ Shape3dModel readShape3d(const Reader& in, int n)
             in.invalid("record 'shape3d.mirror_check' holds angles outside 0-360 degrees");
         s.mirror_yaw_deg = mirror_check(0, 0);
         s.mirror_roll_deg = mirror_check(0, 1);
+    }
+    // Files written before it: the expression is not learnt apart (pose3d::hasCByAngles).
+    if (in.has("shape3d.c_per_degree")) {
+        s.c_per_degree = in.matrix("shape3d.c_per_degree", appearance_modes, 3);
+        if (!(s.c_per_degree.array().abs() <= Shape3dModel::kMaxCPerDegree).all())
+            in.invalid("record 'shape3d.c_per_degree' holds a slope beyond " +
+                       number(Shape3dModel::kMaxCPerDegree));
     }
     s.sources = readSources(in);
     return s;
@@ -557,7 +566,7 @@ AamModel parseModel(const std::vector<std::uint8_t>& bytes, const std::string& p
     m.beta = in.scalar("beta");
     m.training_params = unstackParams(in, "training", m.appearanceModes());
     m.expressions = unstackParams(in, "expressions", m.appearanceModes());
-    m.shape3d = readShape3d(in, n);
+    m.shape3d = readShape3d(in, n, m.appearanceModes());
     return m;
 }
 

@@ -60,16 +60,6 @@ FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& po
     return p;
 }
 
-FaceParams withShape(const AamModel& model, FaceParams params, const Shape& shape)
-{
-    const Similarity to_reference = alignSimilarity(shape, model.frame.mean_shape, model.point_weights);
-    params.b_shape = model.shape.basis.transpose() * (applySimilarity(to_reference, shape) - model.shape.mean);
-    Vec b(params.b_shape.size() + params.b_texture.size());
-    b << model.shape_weight * params.b_shape, params.b_texture;
-    params.c = model.appearance.basis.transpose() * b;
-    return params;
-}
-
 ChannelLight lightOf(const AamModel& model, const FaceParams& params, double clamp_sd)
 {
     ChannelLight light;

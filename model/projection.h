@@ -34,11 +34,6 @@ ChannelLight lightOf(const AamModel& model, const FaceParams& params, double cla
 // (a tracker's lost frame must still give parameters), taken as the mean texture.
 FaceParams paramsOf(const AamModel& model, const cv::Mat& photo, const Shape& points, bool uncorrelated_as_mean = false);
 
-// The parameters of the same face with another shape, in any pixels (the texture kept as
-// sampled): its shape parameters from `shape` aligned to the reference frame, c recombined. For c
-// of the frontal expression (pose3d::headView) with the frame's own texture.
-FaceParams withShape(const AamModel& model, FaceParams params, const Shape& shape);
-
 struct Projection : FaceParams {
     Shape rebuilt_points;  // photo pixels
     cv::Mat rebuilt;       // the photo with the rebuild drawn over the face (same type as the photo)

@@ -26,6 +26,14 @@ std::vector<double> toList(const Vec& v)
     return std::vector<double>(v.data(), v.data() + v.size());
 }
 
+std::vector<std::vector<double>> toRows(const Mat& m)
+{
+    std::vector<std::vector<double>> rows;
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+        rows.push_back(toList(m.row(r).transpose()));
+    return rows;
+}
+
 nlohmann::json modesJson(const LinearModel& m)
 {
     Vec sd = m.all_variances.array().sqrt();
@@ -106,6 +114,7 @@ nlohmann::json shape3dJson(const Shape3dModel& s)
             {"fit_weight", s.fit_weight},
             {"mirror_yaw_deg", s.mirror_yaw_deg < 0 ? nlohmann::json() : nlohmann::json(s.mirror_yaw_deg)},
             {"mirror_roll_deg", s.mirror_roll_deg < 0 ? nlohmann::json() : nlohmann::json(s.mirror_roll_deg)},
+            {"c_per_degree", s.c_per_degree.size() ? nlohmann::json(toRows(s.c_per_degree)) : nlohmann::json()},
             {"sources", sources}};
 }
 
@@ -154,6 +163,16 @@ std::string shape3dSummary(const Shape3dModel& s)
             << s.fit_weight << "; --shape3d-weight 0 turns it off)\n";
     else
         out << "    its fits leave the 2D+3D constraint off unless asked (--shape3d-weight K)\n";
+    if (s.c_per_degree.size() > 0) {
+        // How far c moves with a 10-degree turn: what leaves it as the turn.
+        std::snprintf(buf, sizeof buf,
+                      "    the expression apart from the pose: c's change with the head's angles learnt (10 degrees of "
+                      "yaw, pitch, roll move c by %.1f, %.1f, %.1f in c's units)\n",
+                      10 * s.c_per_degree.col(0).norm(), 10 * s.c_per_degree.col(1).norm(), 10 * s.c_per_degree.col(2).norm());
+        out << buf;
+    } else {
+        out << "    c's change with the head's angles not learnt (trained before it was: aam-track --frontal-c refuses)\n";
+    }
     return out.str();
 }
 

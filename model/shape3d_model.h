@@ -52,6 +52,12 @@ struct Shape3dModel {
     // camera): the bound, which views that turn little fail (docs/pose3d.md).
     static constexpr double kLooseMirrorDegrees = 3;
     static constexpr double kMaxFitWeight = 100;
+    // c's change per degree of the head's yaw, pitch and roll over the training frames (m x 3,
+    // m the appearance modes; pose3d::fitCByAngles), so that the expression is c less the turn:
+    // e = c - J (angles - the reference pose's). Empty: not learnt (files written before it).
+    Eigen::MatrixXd c_per_degree;
+    // Beyond this a slope is not a face's (c's sd are tens; a degree moves them by a few).
+    static constexpr double kMaxCPerDegree = 1e4;
     std::vector<Shape3dSource> sources;
 
     bool empty() const { return mean.cols() == 0; }

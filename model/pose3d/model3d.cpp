@@ -140,17 +140,11 @@ std::optional<HeadView> headView(const AamModel& model, const Shape& points)
         return std::nullopt;
     const Shape3d shape = shapeOf(model.shape3d);
     const View view = fitView(shape, points);
-    const Points3 frontal3 = model.shape3d.reference_rotation * shape.shapeFor(view.weights);
     HeadView out;
     out.angles = anglesOf(view.rotation);
     out.scale = view.scale;
     out.translation = view.translation;
     out.weights_sd = view.weights.cwiseQuotient(shape.mode_sd.cwiseMax(1e-12));
-    out.frontal.resize(2 * frontal3.cols());
-    for (Eigen::Index j = 0; j < frontal3.cols(); ++j) {
-        out.frontal[2 * j] = frontal3(0, j) + model.shape3d.reference_offset.x();
-        out.frontal[2 * j + 1] = frontal3(1, j) + model.shape3d.reference_offset.y();
-    }
     return out;
 }
 

@@ -47,10 +47,8 @@ PosedShape turnedMean(const Shape3dModel& model, double yaw_degrees);
 // shape onto them. Nothing for a model without a 3D shape.
 std::optional<Angles> headAngles(const AamModel& model, const Shape& points);
 
-// The same view, and the expression it wore seen straight on: the 3D shape with the view's
-// non-rigid weights, unturned, in the reference frame (where the textures are sampled),
-// (reference_rotation * (mean + B w)).topRows(2) + reference_offset. What c would describe if the
-// head's turn were carried apart by its angles. Nothing for a model without a 3D shape.
+// The same view in full: the angles, where it places the face, and its non-rigid weights.
+// Nothing for a model without a 3D shape.
 struct HeadView {
     Angles angles;
     double scale = 1;                 // photo pixels per reference-frame pixel
@@ -58,7 +56,6 @@ struct HeadView {
     // The 3D shape's non-rigid weights, in sd of each mode. Not free of the pose: on the bundled
     // men's marked photos they predict the yaw with R^2 0.90-1.00 (docs/pose3d.md).
     Eigen::VectorXd weights_sd;
-    Shape frontal;                    // reference-frame pixels
 };
 std::optional<HeadView> headView(const AamModel& model, const Shape& points);
 

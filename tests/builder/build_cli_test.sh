@@ -70,6 +70,9 @@ candidates=$(sed -n 's/^[0-9]* frames read, \([0-9]*\) kept as candidates.*/\1/p
 grep -qF "from $candidates views: the trained frames' marks (12, " "$tmp/few.txt" ||
   fail "the 3D shape's views are not the $candidates frames the face was found in: $(grep -A3 '3D shape' "$tmp/few.txt")"
 grep -q "^    depth prior 1: the views alone gave" "$tmp/few.txt" || fail "aam build --3d does not say what the depth prior did"
+# c's change with the head's angles, learnt over every frame the face was found in (up to 400).
+grep -q "^the expression apart from the pose: the head's angles explain [0-9]*% of c's variance over $candidates frames" \
+  "$tmp/few.txt" || fail "aam build --3d does not learn the expression apart from the pose: $(grep 'apart' "$tmp/few.txt")"
 "$aam" inspect --json "$tmp/few.aam" >"$tmp/few-inspect.json"
 python3 - "$tmp/few-inspect.json" "$candidates" <<'PY' || fail "aam build --3d's 3D shape is not what it says"
 import json, sys
@@ -79,6 +82,7 @@ assert s["views"] == int(sys.argv[2]) and s["points"] == 68, s
 assert 0.45 < s["depth_over_width"] < 0.85, s["depth_over_width"]
 # A built model's 3D shape (docs/pose3d.md): 7 modes, one for every 10 views when they are fewer.
 assert s["fit_weight"] == 20 and s["modes"] == min(7, s["views"] // 10), s
+assert len(s["c_per_degree"]) > 0 and all(len(row) == 3 for row in s["c_per_degree"]), s
 PY
 #    Its fits take that constraint unless told otherwise.
 "$track" "$tmp/few.aam" --input "$tmp/franck.y4m" -v 2>"$tmp/few-track.log" >"$tmp/few-track.out"

@@ -8,11 +8,15 @@
 #include "aamrt/model.h"
 #include "aamrt/renderer.h"
 #include "exporter.h"
+#include "dataset.h"
+#include "expression_apart.h"
 #include "head_depth.h"
+#include "projection.h"
 #include "model3d.h"
 #include "franck_model3d.h"
 #include "test_support.h"
 
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -228,4 +232,55 @@ TEST_CASE("head pose on the board: a face seen turned is shown at another yaw an
                                                                        << " degrees off on average, " << worst_front
                                                                        << " at worst (seen at " << sum_as_seen / (2 * count)
                                                                        << " on average)");
+}
+
+// The share of the variance of the columns' values over the frames (rows) that a linear function
+// of the angles (and a constant) explains.
+double shareExplainedByAngles(const Mat& values, const Mat& angles)
+{
+    Mat x(angles.rows(), angles.cols() + 1);
+    x << Mat::Ones(angles.rows(), 1), angles;
+    const Mat centred = values.rowwise() - values.colwise().mean();
+    const Mat residual = values - x * x.colPivHouseholderQr().solve(values);
+    return 1 - residual.squaredNorm() / centred.squaredNorm();
+}
+
+// The expression apart from the pose (pose3d::expressionOf, docs/pose3d.md): e, c less the turn
+// the training frames showed with the head's angles. On franck's 10 held-out photos, never
+// trained on, the angles the photos show explain most of c and little of e; and e, drawn by
+// the runtime at those angles (a receiver that renders the angles: aam-track --frontal-c), reads
+// back at them (within 1.5 degrees; aam-play draws the avatar stream's e so with --stream-c).
+TEST_CASE("the expression apart from the pose: the head's angles explain little of e on held-out photos")
+{
+    const AamModel& model = franckWithShape3d();
+    REQUIRE(pose3d::hasCByAngles(model));
+    Board board(model);
+    const pose3d::Shape3d shape = pose3d::shapeOf(model.shape3d);
+    const std::vector<AnnotatedImage> photos = readDataset({test::dataPath("video/franck/heldout")}, true);
+    REQUIRE(photos.size() == 10);
+    const Eigen::Index m = model.appearanceModes();
+    Mat c(10, m), e(10, m), angles(10, 3);
+    double worst_read_back = 0;
+    for (Eigen::Index i = 0; i < 10; ++i) {
+        const AnnotatedImage& a = photos[std::size_t(i)];
+        const Vec ci = paramsOf(model, loadImage(a.image_path, model.channels), a.points).c;
+        const pose3d::Angles shown = pose3d::anglesShown(model, ci);
+        c.row(i) = ci.transpose();
+        e.row(i) = pose3d::expressionOf(model, ci).transpose();
+        angles.row(i) << shown.yaw, shown.pitch, shown.roll;
+        const pose3d::Angles read = pose3d::anglesOf(pose3d::fitView(shape, board.drawn(e.row(i).transpose(), shown)).rotation);
+        INFO(a.name << " shows yaw " << shown.yaw << ", pitch " << shown.pitch << "; e drawn so reads " << read.yaw
+                    << ", " << read.pitch);
+        const double off = std::max(std::fabs(read.yaw - shown.yaw), std::fabs(read.pitch - shown.pitch));
+        CHECK(off < 3);
+        worst_read_back = std::max(worst_read_back, off);
+    }
+    const double of_c = shareExplainedByAngles(c, angles), of_e = shareExplainedByAngles(e, angles);
+    // Values unrelated to the angles would give 3/9 = 33% on average over 10 frames (3 slopes and
+    // a constant fitted to them): e is at that, c far above (e = c would give c's share).
+    CHECK(of_c > 0.7);
+    CHECK(of_e < 0.5);
+    WARN("held-out photos: the angles explain " << 100 * of_c << "% of c's variance, " << 100 * of_e
+                                                << "% of e's; e drawn at their angles reads back within "
+                                                << worst_read_back << " degrees");
 }

@@ -5,6 +5,7 @@
 // the turntable must turn the head the way the angles say.
 #include "aam_model.h"
 #include "error.h"
+#include "expression_apart.h"
 #include "file_io.h"
 #include "model3d.h"
 #include "model_bytes.h"
@@ -14,6 +15,7 @@
 #include "test_support.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -117,6 +119,8 @@ TEST_CASE("3D model: the stored 3D shape comes back from the file exactly", "[po
     CHECK(b.fit_weight == 20);
     CHECK(b.mirror_yaw_deg == a.mirror_yaw_deg);
     CHECK(b.mirror_roll_deg == a.mirror_roll_deg);
+    REQUIRE(a.c_per_degree.rows() == model.appearanceModes());
+    CHECK(b.c_per_degree == a.c_per_degree);
     REQUIRE(b.sources.size() == a.sources.size());
     CHECK(b.sources[0].name == a.sources[0].name);
     CHECK(b.sources[0].views == a.sources[0].views);
@@ -152,7 +156,7 @@ TEST_CASE("3D model: a record the loader does not ask for is skipped (how a 2D-o
     CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
 }
 
-TEST_CASE("3D model: a 3D section written before its fit weight and mirror check loads with the constraint off",
+TEST_CASE("3D model: a 3D section written before its fit weight, mirror check and c's slopes loads with the constraint off",
           "[pose3d][model3d]")
 {
     ModelBytes file(franckFile3d());
@@ -160,8 +164,11 @@ TEST_CASE("3D model: a 3D section written before its fit weight and mirror check
     CHECK(parseModel(file.withCrc(), "weighted.aam").shape3d.fit_weight == 5);
     file.remove("shape3d.fit_weight");
     file.remove("shape3d.mirror_check");
+    file.remove("shape3d.c_per_degree");
     const AamModel m = parseModel(file.withCrc(), "older.aam");
     CHECK(m.shape3d.fit_weight == 0);
+    CHECK(m.shape3d.c_per_degree.size() == 0);  // the expression not learnt apart
+    CHECK_FALSE(pose3d::hasCByAngles(m));
     CHECK(m.shape3d.mirror_yaw_deg == -1);  // not measured
     CHECK(m.shape3d.mean == franckModel3d().shape3d.mean);
 }
@@ -221,6 +228,12 @@ TEST_CASE("3D model: a 3D section from a later layout, cut short or hostile is r
                    Catch::Contains("record 'shape3d.fit_weight' is not a weight from 0 to 100"));
         CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.mirror_check", 1, -2); }),
                    Catch::Contains("record 'shape3d.mirror_check' holds angles outside 0-360 degrees"));
+        CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.c_per_degree", 4, 1e6); }),
+                   Catch::Contains("record 'shape3d.c_per_degree' holds a slope beyond"));
+        CHECK_THAT(edited([](ModelBytes& f) { f.setValue("shape3d.c_per_degree", 0, std::nan("")); }),
+                   Catch::Contains("record 'shape3d.c_per_degree' holds a value that is not finite"));
+        // Slopes for another mode count than the appearance model's.
+        CHECK_THAT(edited([](ModelBytes& f) { f.setCols("shape3d.c_per_degree", 2); }), Catch::StartsWith("edited.aam: "));
     }
     SECTION("a mean of another point count, its file otherwise consistent")
     {

@@ -124,7 +124,19 @@ assert j["converged"] and 0 <= j["shape3d_rms_px"] < 3 and j["times_ms"]["shape3
 x, y = j["head_translation"]
 assert 0 < x < 360 and 0 < y < 288 and 0.5 < j["head_scale"] < 3, j
 assert len(j["shape3d_weights_sd"]) == 3 and all(abs(w) < 5 for w in j["shape3d_weights_sd"]), j
+# The expression apart from the pose: c less its learnt change with the angles, as many values.
+assert len(j["expression_c"]) == len(j["c"]) and j["expression_c"] != j["c"], j
 PY
+# aam expression add on a model that learnt it stores the expression at the reference pose (the
+# photo's turn taken out), --as-seen the photo's c; either way the c is saved in the model.
+cp "$tmp/franck3d.aam" "$tmp/expr3d.aam"
+"$aam" expression add "$tmp/expr3d.aam" open "$heldout" "${heldout%.png}.pts" >"$tmp/expr.txt"
+grep -q "at the reference pose: the photo's head turn (yaw .*) taken out" "$tmp/expr.txt" ||
+  fail "aam expression add does not take the photo's turn out: $(cat "$tmp/expr.txt")"
+"$aam" expression add "$tmp/expr3d.aam" open-seen "$heldout" "${heldout%.png}.pts" --as-seen >"$tmp/expr-seen.txt"
+! grep -q "taken out" "$tmp/expr-seen.txt" || fail "aam expression add --as-seen took the turn out"
+[ "$("$aam" expression list "$tmp/expr3d.aam" | awk '$1 == "open" || $1 == "open-seen"' | sort -u -k2 | wc -l)" -eq 2 ] ||
+  fail "the expression at the reference pose is the same c as seen"
 "$track" "$tmp/franck3d.aam" --input "$tmp/clip.y4m" --shape3d-weight 3 --landmarks-out "$tmp/points3d.txt" 2>/dev/null
 [ "$(awk '!/^#/ && $2 == 1' "$tmp/points3d.txt" | wc -l)" -eq 74 ] || fail "the constrained tracker lost frames of the clip"
 expect_error "$tmp/franck.aam: the model has no 3D shape" "$aam" fit "$tmp/franck.aam" "$heldout" --shape3d-weight 3

@@ -6,7 +6,7 @@
 # franck clip and its mirror image (which must turn and roll the other way); the stream's angles
 # change nothing else (the player draws version 3 and version 2 streams byte for byte alike); a
 # 2D model sends none and streams version 2 by default. aam-play --stream-head shows the face at
-# another yaw and pitch. --frontal-c changes c, not the angles.
+# another yaw and pitch. --frontal-c changes c, not the angles, and takes the turn out of c.
 # Usage: track_pose3d_test.sh AAM AAM_TRACK AAM_PLAY STREAM_ANGLES_DUMP DATA_DIR
 set -euo pipefail
 aam=$1
@@ -169,13 +169,44 @@ expect_error "--stream-head live takes the head from live inputs" \
 expect_error "flat.aamq: --stream-head needs a model exported with its 3D shape" \
   "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v3.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
 expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head left -o "$tmp/x.y4m" -q
-# --frontal-c (c of the expression seen straight on): the same angles, other c; a 2D model refused.
+# --frontal-c (e, the expression at the reference pose: c less its learnt change with the angles):
+# the same angles, other c, the turn gone from it; a 2D model refused.
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
   --landmarks-out "$tmp/frontal.txt" 2>/dev/null
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --params-out "$tmp/seen_all.c" 2>/dev/null
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frames 20 --params-out "$tmp/seen.c" 2>/dev/null
 cmp -s <(grep '^#pose' "$tmp/points.txt") <(grep '^#pose' "$tmp/frontal.txt") || fail "--frontal-c changed the angles"
 paste -d' ' <(head -20 "$tmp/seen.c") <(head -20 "$tmp/frontal.c") | awk '{ h = NF / 2; for (i = 1; i <= h; i++) {
   d = $i - $(i + h); s += d * d } } END { exit !(s > 1) }' || fail "--frontal-c did not change c"
+# The turn leaves c: how much of c's motion over the clip a linear function of the angles explains,
+# against how much of e's (absolute, c's units squared).
+python3 - "$tmp/points.txt" "$tmp/seen_all.c" "$tmp/frontal.c" > "$tmp/apart.txt" <<'PY'
+import sys
+angles = [list(map(float, l.split()[2:5])) for l in open(sys.argv[1]) if l.startswith('#pose')]
+def explained(path):
+    rows = [list(map(float, l.split())) for l in open(path)]
+    x = [[1.0] + a for a in angles]
+    xtx = [[sum(r[i] * r[j] for r in x) for j in range(4)] for i in range(4)]
+    total = 0.0
+    for k in range(len(rows[0])):
+        y = [r[k] for r in rows]
+        b = [sum(r[i] * v for r, v in zip(x, y)) for i in range(4)]
+        m = [row[:] + [b[i]] for i, row in enumerate(xtx)]
+        for i in range(4):
+            for r in range(4):
+                if r != i:
+                    f = m[r][i] / m[i][i]
+                    m[r] = [u - f * v for u, v in zip(m[r], m[i])]
+        w = [m[i][4] / m[i][i] for i in range(4)]
+        mean = sum(y) / len(y)
+        fit = [sum(a * b for a, b in zip(r, w)) for r in x]
+        total += sum((f - mean) ** 2 for f in fit) / len(y)
+    return total
+print("%.1f %.1f" % (explained(sys.argv[2]), explained(sys.argv[3])))
+PY
+read -r of_c of_e < "$tmp/apart.txt"
+echo "the angles explain $of_c of c's variance over the clip, $of_e of e's (--frontal-c)"
+awk -v c="$of_c" -v e="$of_e" 'BEGIN { exit !(c > 100 && e < 0.4 * c) }' || fail "--frontal-c leaves the turn in c"
 expect_error "needs a model with a 3D shape" "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/x.c"
 grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"
 sed -n 's/^aam-track: avatar stream: /stream with the angles: /p' "$tmp/track.log"

@@ -11,8 +11,10 @@
 #include "error.h"
 #include "file_io.h"
 #include "image_io.h"
+#include "expression_apart.h"
 #include "model3d.h"
 #include "model_builder.h"
+#include "projection.h"
 #include "replay_source.h"
 #include "report.h"
 #include "sheets.h"
@@ -280,6 +282,39 @@ aam::Shape3dModel shape3dOf(const BuildArgs& args, const std::vector<aam::build:
     return shape;
 }
 
+// At most this many frames, evenly spread over the video, learn c's change with the head's
+// angles: the trained frames were chosen for their extremes, whose expressions go with their
+// turns by chance (pose3d::fitCByAngles). A projection each, a few seconds for 400.
+constexpr std::size_t kExpressionApartFrames = 400;
+
+std::vector<const aam::build::Candidate*> everyNthCandidate(const std::vector<aam::build::Candidate>& all,
+                                                            std::size_t at_most)
+{
+    std::vector<const aam::build::Candidate*> some;
+    const std::size_t n = std::min(all.size(), at_most);
+    for (std::size_t k = 0; k < n; ++k)
+        some.push_back(&all[k * all.size() / n]);
+    return some;
+}
+
+// c's slopes with the head's angles over frames spread over the video; the named expressions that are not
+// turns (open, blink, brows) then become the expression at the reference pose, so that a script's
+// "open head 20" turns an open mouth seen straight on rather than the turn its frame happened to
+// have (turn-left and turn-right are the turns themselves, kept as seen).
+void learnExpressionApart(const std::vector<aam::build::Candidate>& candidates, aam::AamModel& model)
+{
+    std::vector<aam::Vec> c;
+    for (const auto& candidate : everyNthCandidate(candidates, kExpressionApartFrames))
+        c.push_back(aam::paramsOf(model, model.channels == 3 ? candidate->crop : aam::greyOf(candidate->crop),
+                                  candidate->generic).c);
+    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model, c);
+    model.shape3d.c_per_degree = apart.per_degree;
+    std::cout << aam::pose3d::describe(apart) << "\n";
+    for (aam::NamedParams& expression : model.expressions)
+        if (expression.name.rfind("turn-", 0) != 0)
+            expression.c = aam::pose3d::expressionOf(model, expression.c);
+}
+
 int runBuild(const BuildArgs& args)
 {
     const auto start = Clock::now();
@@ -318,8 +353,10 @@ int runBuild(const BuildArgs& args)
     refuseUnusable(args.input, analyser, choice);
     aam::build::BuildResult built = aam::build::buildModel(analyser.candidates(), choice, options, std::ref(progress));
     printSummary(analyser, choice, built, args.verbose);
-    if (args.with_3d)
+    if (args.with_3d) {
         built.model.shape3d = shape3dOf(args, analyser.candidates(), built, progress);
+        learnExpressionApart(analyser.candidates(), built.model);
+    }
     aam::saveModel(args.output, built.model);
     std::cout << "model written to " << args.output << "\n";
     if (!args.marks_out.empty()) {

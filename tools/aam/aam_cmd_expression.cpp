@@ -5,6 +5,8 @@
 
 #include "dataset.h"
 #include "error.h"
+#include "expression_apart.h"
+#include "model3d.h"
 #include "params.h"
 #include "projection.h"
 
@@ -23,6 +25,7 @@ void checkName(const std::string& name)
 aam::cli::CommandSetup expressionSetup = [](CLI::App& app) {
     struct Args {
         std::string model, name, image, points;
+        bool as_seen = false;
     };
     auto args = std::make_shared<Args>();
     app.require_subcommand(1);
@@ -31,6 +34,9 @@ aam::cli::CommandSetup expressionSetup = [](CLI::App& app) {
     add->add_option("name", args->name, "expression name, e.g. smile")->required();
     add->add_option("image", args->image, "photo showing the expression")->required();
     add->add_option("points", args->points, "its landmarks")->required();
+    add->add_flag("--as-seen", args->as_seen,
+                  "a model that learnt the expression apart from the pose (aam train/build --3d): keep the photo's head "
+                  "turn in c (default: the expression at the model's reference pose, which a script's 'head' turns)");
     auto* list = app.add_subcommand("list", "list the model's named expressions");
     list->add_option("model", args->model, "model file")->required();
     auto* remove = app.add_subcommand("remove", "delete a named expression");
@@ -45,13 +51,24 @@ aam::cli::CommandSetup expressionSetup = [](CLI::App& app) {
             cv::Mat photo;  // decoded once for the landmark check and the projection
             const aam::AnnotatedImage a = aam::readAnnotatedImage(args->image, args->points, &photo, model.channels);
             aam::Projection p = aam::project(model, photo, a.points);
+            aam::Vec c = p.c;
+            std::string turn_taken;
+            if (!args->as_seen && aam::pose3d::hasCByAngles(model))
+            {
+                c = aam::pose3d::expressionOf(model, p.c);
+                const aam::pose3d::Angles seen = aam::pose3d::anglesShown(model, p.c);
+                char said[160];
+                std::snprintf(said, sizeof said, ", at the reference pose: the photo's head turn (yaw %.1f, pitch "
+                              "%.1f, roll %.1f degrees) taken out", seen.yaw, seen.pitch, seen.roll);
+                turn_taken = said;
+            }
             if (found != list.end())
-                found->c = p.c;
+                found->c = c;
             else
-                list.push_back({args->name, p.c});
+                list.push_back({args->name, c});
             aam::saveModel(args->model, model);
-            std::cout << "expression '" << args->name << "' = " << aam::formatParams(p.c) << " (rebuild PSNR "
-                      << p.psnr_db << " dB)\n";
+            std::cout << "expression '" << args->name << "' = " << aam::formatParams(c) << " (rebuild PSNR "
+                      << p.psnr_db << " dB" << turn_taken << ")\n";
         } else if (remove->parsed()) {
             if (found == list.end())
                 aam::failAt(args->model, 0, "has no expression named '" + args->name + "'");

@@ -10,6 +10,7 @@
 #include "evaluation.h"
 #include "image_io.h"
 #include "landmarks.h"
+#include "expression_apart.h"
 #include "model3d.h"
 #include "params.h"
 
@@ -133,6 +134,11 @@ int runFit(const Args& a)
             j["head_translation"] = {head->translation.x(), head->translation.y()};
             j["shape3d_weights_sd"] = std::vector<double>(head->weights_sd.data(),
                                                           head->weights_sd.data() + head->weights_sd.size());
+            // The expression apart from the turn: c at the model's reference pose.
+            if (aam::pose3d::hasCByAngles(model)) {
+                const aam::Vec e = aam::pose3d::expressionOf(model, params.c);
+                j["expression_c"] = std::vector<double>(e.data(), e.data() + e.size());
+            }
         }
         if (!pts.empty() && pts != "-")
             j["points"] = pts;

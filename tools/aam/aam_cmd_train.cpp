@@ -6,6 +6,7 @@
 #include "dataset.h"
 #include "error.h"
 #include "file_io.h"
+#include "expression_apart.h"
 #include "model3d.h"
 #include "report.h"
 #include "sheets.h"
@@ -105,6 +106,14 @@ aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
     return shape;
 }
 
+// c's slopes with the head's angles over the training photos.
+void learnExpressionApart(aam::AamModel& model)
+{
+    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model);
+    model.shape3d.c_per_degree = apart.per_degree;
+    std::cout << "    " << aam::pose3d::describe(apart) << "\n";
+}
+
 int runTrain(const TrainArgs& args)
 {
     checkOutputs(args);
@@ -134,8 +143,10 @@ int runTrain(const TrainArgs& args)
     };
     aam::TrainReport report;
     aam::AamModel model = aam::train(images, options, report, progress);
-    if (args.with_3d)
+    if (args.with_3d) {
         model.shape3d = shape3dOf(args, model, views_3d, progress);
+        learnExpressionApart(model);
+    }
     aam::saveModel(args.output, model);
     std::cout << aam::reportTable(model, report);
     std::cout << "model written to " << args.output << "\n";

@@ -1,5 +1,6 @@
 #include "face_tracker.h"
 
+#include "expression_apart.h"
 #include "model3d.h"
 #include "procrustes.h"
 
@@ -37,14 +38,12 @@ Pose FaceTracker::poseOf(const fit::FittedParams& params) const
     return poseOfPlacement(inverseSimilarity(params.to_frame), anchor_);
 }
 
-// c of the expression seen straight on: the frame's texture as sampled, the shape the 3D
-// shape's frontal view with this frame's non-rigid weights; the angles from the same view.
+// c of the expression at the model's reference pose (pose3d::expressionOf): the turn the
+// training frames showed with the angles, shape and texture alike, taken out of c.
 void FaceTracker::frontalise(TrackedFrame& out) const
 {
-    if (const auto view = pose3d::headView(model_, out.fit.points)) {
-        out.head = view->angles;
-        out.params = withShape(model_, out.params, view->frontal);
-    }
+    out.head = pose3d::headAngles(model_, out.fit.points);
+    out.params.c = pose3d::expressionOf(model_, out.params.c);
 }
 
 TrackedFrame FaceTracker::track(const cv::Mat& frame)
@@ -77,10 +76,10 @@ TrackedFrame FaceTracker::track(const cv::Mat& frame)
         if (params_needed_) {
             out.params = fit::paramsFor(model_, frame, out.fit.points);
             out.pose = poseOf(out.params);  // where the face was seen, whatever c describes
+            if (light_needed_)  // against the rebuild of c as seen: the scene's light, whatever c then says
+                out.light = lightOf(model_, out.params);
             if (frontal_params_)
                 frontalise(out);
-            if (light_needed_)  // against the rebuild the receiver draws
-                out.light = lightOf(model_, out.params);
         }
     }
     if (head_needed_ && !out.head && out.fit.points.size() > 0)

@@ -50,10 +50,11 @@ public:
     // Whether it gives the head's angles (pose3d::headAngles: a small least-squares view fit),
     // which only --landmarks-out, OSC and the stream send; a 2D model has none. Off by default.
     void setHeadNeeded(bool needed) { head_needed_ = needed; }
-    // Whether c describes the expression seen straight on (the 3D shape's frontal view,
-    // pose3d::headView) rather than as the camera saw it, the turn left to the head's angles:
-    // for a receiver that renders the face at the angles (it would turn it twice otherwise).
-    // Needs a 3D shape; off by default (today's player draws c as it is).
+    // Whether c describes the expression at the model's reference pose (pose3d::expressionOf:
+    // c less its learnt change with the head's angles) rather than as the camera saw it, the
+    // turn left to the angles: for a receiver that renders the face at the angles (it would
+    // turn it twice otherwise). Needs a model that learnt it (aam train/build --3d); off by
+    // default (aam-play draws a stream's c as it is unless told, --stream-c expression).
     void setFrontalParams(bool frontal) { frontal_params_ = frontal; }
     bool hasHeadAngles() const { return !model_.shape3d.empty(); }
     // Forget the previous frames: the next one starts from the automatic start.

@@ -1,5 +1,6 @@
 #include "track_run.h"
 
+#include "expression_apart.h"
 #include "face_tracker.h"
 #include "fit_doubt.h"
 #include "fit_model.h"
@@ -265,6 +266,9 @@ int runTrack(const TrackArgs& a)
     tracker.setHeadNeeded(tracker.hasHeadAngles() && (osc || landmarks || (stream && stream->sendsHeadAngles())));
     if (a.frontal_c && !tracker.hasHeadAngles())
         aam::fail(a.model + ": --frontal-c needs a model with a 3D shape (aam train --3d)");
+    if (a.frontal_c && !aam::pose3d::hasCByAngles(model))
+        aam::fail(a.model + ": --frontal-c needs a model that learnt c's change with the head's angles, which this "
+                            "one, trained before it did, has not: train or build it again with --3d");
     tracker.setFrontalParams(a.frontal_c);
 
     Totals totals;
