@@ -23,31 +23,29 @@ Angles referenceAngles(const AamModel& model)
     return anglesOf(model.shape3d.reference_rotation);
 }
 
-Angles anglesShown(const AamModel& model, const Vec& c)
-{
-    return headAngles(model, model.shapeFor(c)).value_or(referenceAngles(model));
-}
-
-CByAngles fitCByAngles(const AamModel& model)
+CByAngles fitCByAngles(const AamModel& model, const std::vector<Shape>& points)
 {
     std::vector<Vec> c;
     for (const NamedParams& p : model.training_params)
         c.push_back(p.c);
-    return fitCByAngles(model, c);
+    return fitCByAngles(model, c, points);
 }
 
-CByAngles fitCByAngles(const AamModel& model, const std::vector<Vec>& seen_c)
+CByAngles fitCByAngles(const AamModel& model, const std::vector<Vec>& seen_c, const std::vector<Shape>& points)
 {
     if (model.shape3d.empty())
         fail("c by the head's angles needs the model's 3D shape");
     const std::size_t n = seen_c.size();
+    if (points.size() != n)
+        fail("c by the head's angles: " + std::to_string(points.size()) + " sets of points for " + std::to_string(n) +
+             " frames");
     const Eigen::Index m = model.appearance.modes();
     Eigen::MatrixXd angles(Eigen::Index(n), 3), c(Eigen::Index(n), m);
     for (std::size_t i = 0; i < n; ++i) {
-        if (seen_c[i].size() != m)
-            fail("c by the head's angles: frame " + std::to_string(i) + " has " + std::to_string(seen_c[i].size()) +
-                 " values of c, the model " + std::to_string(m));
-        angles.row(Eigen::Index(i)) = asVector(anglesShown(model, seen_c[i])).transpose();
+        const std::optional<Angles> seen = headAngles(model, points[i]);
+        if (!seen || seen_c[i].size() != m)
+            fail("c by the head's angles: frame " + std::to_string(i) + " has not the model's point or mode count");
+        angles.row(Eigen::Index(i)) = asVector(*seen).transpose();
         c.row(Eigen::Index(i)) = seen_c[i].transpose();
     }
     CByAngles out;
@@ -86,9 +84,9 @@ std::string describe(const CByAngles& fit)
     return line;
 }
 
-Vec expressionOf(const AamModel& model, const Vec& c)
+Vec expressionOf(const AamModel& model, const Vec& c, const Angles& seen)
 {
-    const Eigen::Vector3d turn = asVector(anglesShown(model, c)) - asVector(referenceAngles(model));
+    const Eigen::Vector3d turn = asVector(seen) - asVector(referenceAngles(model));
     return c - model.shape3d.c_per_degree * turn;
 }
 

@@ -4,7 +4,7 @@
 // Cootes, Walker and Taylor ("View-based active appearance models", 2000) regresses c on the
 // angle; here c on yaw, pitch and roll together:
 //
-//     c ~ e + J (a - a_ref),     a = the head's angles in degrees c's own shape shows,
+//     c ~ e + J (a - a_ref),     a = the head's angles in degrees (pose3d::headAngles),
 //                                a_ref = the reference pose's (the 2D mean's),
 //
 // J the least-squares slope over the training frames. The expression e = c - J (a - a_ref) is
@@ -32,20 +32,19 @@ struct CByAngles {
     int frames = 0;
 };
 
-// The head's angles c's own 2D shape shows: the view of the 3D shape that best projects onto
-// model.shapeFor(c), in the reference frame. So a photo's in-plane tilt, which the 2D pose
-// carries and c does not, is not among them (a photo's own angles, pose3d::headAngles, have it).
-Angles anglesShown(const AamModel& model, const Vec& c);
-
-// Fits J over frames of the person, c[i] each frame's c. The frames should be spread over the
+// Fits J over frames of the person, c[i] each frame's c and points[i] its points (its own
+// pixels), whose view gives the angles: the head's pose in the picture, its tilt in the picture
+// included (the texture follows a tilt under a lamp above, though the 2D pose takes the tilt out
+// of the shape: learnt against the angles c's own shape shows, franck's e still told the tilt
+// with R^2 0.71 over his video, against 0.01 so). The frames should be spread over the
 // person's poses as they come, not chosen for extremes: the extremes' expressions go with their
 // turns by chance (franck's 120 frames aam build trains on left the yaw predictable from e with
 // R^2 0.25, 120 frames evenly spread over his video 0.04). Needs the model's 3D shape
 // (aam::Error otherwise, or when a c has not the model's mode count).
-CByAngles fitCByAngles(const AamModel& model, const std::vector<Vec>& c);
+CByAngles fitCByAngles(const AamModel& model, const std::vector<Vec>& c, const std::vector<Shape>& points);
 
-// Over the model's training frames (training_params).
-CByAngles fitCByAngles(const AamModel& model);
+// Over the model's training frames: points[i] the marks of training_params[i].
+CByAngles fitCByAngles(const AamModel& model, const std::vector<Shape>& points);
 
 // "the expression apart from the pose: the head's angles explain 41% of c's variance over 120
 // frames (their sd: yaw 7.9, pitch 4.1, roll 3.0 degrees)"
@@ -54,9 +53,9 @@ std::string describe(const CByAngles& fit);
 // The reference pose's angles (where the 2D mean shape looks), degrees.
 Angles referenceAngles(const AamModel& model);
 
-// e = c - J (anglesShown(c) - a_ref): the expression at the reference pose. The model must carry
-// J (shape3d.c_per_degree non-empty).
-Vec expressionOf(const AamModel& model, const Vec& c);
+// e = c - J (seen - a_ref), `seen` the angles of the points c was seen with (headAngles): the
+// expression at the reference pose. The model must carry J (shape3d.c_per_degree non-empty).
+Vec expressionOf(const AamModel& model, const Vec& c, const Angles& seen);
 
 // c = e + J (at - a_ref): the expression as the 2D model sees it at those angles.
 Vec cAtAngles(const AamModel& model, const Vec& expression, const Angles& at);

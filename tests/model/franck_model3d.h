@@ -25,7 +25,7 @@ inline AamModel franckWithShape3d(TrainOptions options)
     for (const AnnotatedImage& image : images)
         photos.views.push_back(image.points);
     model.shape3d = pose3d::buildShape3dModel(model, {photos});
-    model.shape3d.c_per_degree = pose3d::fitCByAngles(model).per_degree;  // as aam train --3d
+    model.shape3d.c_per_degree = pose3d::fitCByAngles(model, photos.views).per_degree;  // as aam train --3d
     return model;
 }
 

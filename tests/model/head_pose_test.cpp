@@ -264,12 +264,14 @@ TEST_CASE("the expression apart from the pose: the head's angles explain little 
     for (Eigen::Index i = 0; i < 10; ++i) {
         const AnnotatedImage& a = photos[std::size_t(i)];
         const Vec ci = paramsOf(model, loadImage(a.image_path, model.channels), a.points).c;
-        const pose3d::Angles shown = pose3d::anglesShown(model, ci);
+        const pose3d::Angles seen = *pose3d::headAngles(model, a.points);
         c.row(i) = ci.transpose();
-        e.row(i) = pose3d::expressionOf(model, ci).transpose();
-        angles.row(i) << shown.yaw, shown.pitch, shown.roll;
+        e.row(i) = pose3d::expressionOf(model, ci, seen).transpose();
+        angles.row(i) << seen.yaw, seen.pitch, seen.roll;
+        // Drawn upright (the photo's tilt is the 2D pose's): at the yaw and pitch it was seen at.
+        const pose3d::Angles shown = *pose3d::headAngles(model, board.drawn(ci, nullptr));
         const pose3d::Angles read = pose3d::anglesOf(pose3d::fitView(shape, board.drawn(e.row(i).transpose(), shown)).rotation);
-        INFO(a.name << " shows yaw " << shown.yaw << ", pitch " << shown.pitch << "; e drawn so reads " << read.yaw
+        INFO(a.name << " drawn as c shows yaw " << shown.yaw << ", pitch " << shown.pitch << "; e drawn so reads " << read.yaw
                     << ", " << read.pitch);
         const double off = std::max(std::fabs(read.yaw - shown.yaw), std::fabs(read.pitch - shown.pitch));
         CHECK(off < 3);
@@ -277,9 +279,9 @@ TEST_CASE("the expression apart from the pose: the head's angles explain little 
     }
     const double of_c = shareExplainedByAngles(c, angles), of_e = shareExplainedByAngles(e, angles);
     // Values unrelated to the angles would give 3/9 = 33% on average over 10 frames (3 slopes and
-    // a constant fitted to them): e is at that, c far above (e = c would give c's share).
-    CHECK(of_c > 0.7);
-    CHECK(of_e < 0.5);
+    // a constant fitted to them): e is below that (11%), c far above (67%; e = c would give c's).
+    CHECK(of_c > 0.5);
+    CHECK(of_e < 0.25);
     WARN("held-out photos: the angles explain " << 100 * of_c << "% of c's variance, " << 100 * of_e
                                                 << "% of e's; e drawn at their angles reads back within "
                                                 << worst_read_back << " degrees");

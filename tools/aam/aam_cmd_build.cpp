@@ -301,18 +301,27 @@ std::vector<const aam::build::Candidate*> everyNthCandidate(const std::vector<aa
 // turns (open, blink, brows) then become the expression at the reference pose, so that a script's
 // "open head 20" turns an open mouth seen straight on rather than the turn its frame happened to
 // have (turn-left and turn-right are the turns themselves, kept as seen).
-void learnExpressionApart(const std::vector<aam::build::Candidate>& candidates, aam::AamModel& model)
+void learnExpressionApart(const std::vector<aam::build::Candidate>& candidates, aam::build::BuildResult& built)
 {
+    aam::AamModel& model = built.model;
     std::vector<aam::Vec> c;
-    for (const auto& candidate : everyNthCandidate(candidates, kExpressionApartFrames))
+    std::vector<aam::Shape> points;
+    for (const auto& candidate : everyNthCandidate(candidates, kExpressionApartFrames)) {
         c.push_back(aam::paramsOf(model, model.channels == 3 ? candidate->crop : aam::greyOf(candidate->crop),
                                   candidate->generic).c);
-    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model, c);
+        points.push_back(candidate->generic);
+    }
+    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model, c, points);
     model.shape3d.c_per_degree = apart.per_degree;
     std::cout << aam::pose3d::describe(apart) << "\n";
-    for (aam::NamedParams& expression : model.expressions)
-        if (expression.name.rfind("turn-", 0) != 0)
-            expression.c = aam::pose3d::expressionOf(model, expression.c);
+    for (std::size_t e = 0; e < model.expressions.size() && e < built.expression_frames.size(); ++e) {
+        if (model.expressions[e].name.rfind("turn-", 0) == 0)
+            continue;
+        for (std::size_t k = 0; k < built.trained.size(); ++k)
+            if (candidates[std::size_t(built.trained[k])].frame == built.expression_frames[e])
+                if (const auto seen = aam::pose3d::headAngles(model, built.marks[k]))
+                    model.expressions[e].c = aam::pose3d::expressionOf(model, model.expressions[e].c, *seen);
+    }
 }
 
 int runBuild(const BuildArgs& args)
@@ -355,7 +364,7 @@ int runBuild(const BuildArgs& args)
     printSummary(analyser, choice, built, args.verbose);
     if (args.with_3d) {
         built.model.shape3d = shape3dOf(args, analyser.candidates(), built, progress);
-        learnExpressionApart(analyser.candidates(), built.model);
+        learnExpressionApart(analyser.candidates(), built);
     }
     aam::saveModel(args.output, built.model);
     std::cout << "model written to " << args.output << "\n";

@@ -54,14 +54,13 @@ aam::cli::CommandSetup expressionSetup = [](CLI::App& app) {
             aam::Vec c = p.c;
             std::string turn_taken;
             if (!args->as_seen && aam::pose3d::hasCByAngles(model))
-            {
-                c = aam::pose3d::expressionOf(model, p.c);
-                const aam::pose3d::Angles seen = aam::pose3d::anglesShown(model, p.c);
-                char said[160];
-                std::snprintf(said, sizeof said, ", at the reference pose: the photo's head turn (yaw %.1f, pitch "
-                              "%.1f, roll %.1f degrees) taken out", seen.yaw, seen.pitch, seen.roll);
-                turn_taken = said;
-            }
+                if (const auto seen = aam::pose3d::headAngles(model, a.points)) {
+                    c = aam::pose3d::expressionOf(model, p.c, *seen);
+                    char said[160];
+                    std::snprintf(said, sizeof said, ", at the reference pose: the photo's head turn (yaw %.1f, pitch "
+                                  "%.1f, roll %.1f degrees) taken out", seen->yaw, seen->pitch, seen->roll);
+                    turn_taken = said;
+                }
             if (found != list.end())
                 found->c = c;
             else

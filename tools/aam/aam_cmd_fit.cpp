@@ -136,7 +136,7 @@ int runFit(const Args& a)
                                                           head->weights_sd.data() + head->weights_sd.size());
             // The expression apart from the turn: c at the model's reference pose.
             if (aam::pose3d::hasCByAngles(model)) {
-                const aam::Vec e = aam::pose3d::expressionOf(model, params.c);
+                const aam::Vec e = aam::pose3d::expressionOf(model, params.c, head->angles);
                 j["expression_c"] = std::vector<double>(e.data(), e.data() + e.size());
             }
         }

@@ -106,10 +106,10 @@ aam::Shape3dModel shape3dOf(const TrainArgs& args, const aam::AamModel& model,
     return shape;
 }
 
-// c's slopes with the head's angles over the training photos.
-void learnExpressionApart(aam::AamModel& model)
+// c's slopes with the head's angles over the training photos (their marks in training order).
+void learnExpressionApart(aam::AamModel& model, const std::vector<aam::Shape>& marks)
 {
-    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model);
+    const aam::pose3d::CByAngles apart = aam::pose3d::fitCByAngles(model, marks);
     model.shape3d.c_per_degree = apart.per_degree;
     std::cout << "    " << aam::pose3d::describe(apart) << "\n";
 }
@@ -145,7 +145,7 @@ int runTrain(const TrainArgs& args)
     aam::AamModel model = aam::train(images, options, report, progress);
     if (args.with_3d) {
         model.shape3d = shape3dOf(args, model, views_3d, progress);
-        learnExpressionApart(model);
+        learnExpressionApart(model, views_3d.at(0).views);
     }
     aam::saveModel(args.output, model);
     std::cout << aam::reportTable(model, report);

@@ -42,8 +42,10 @@ Pose FaceTracker::poseOf(const fit::FittedParams& params) const
 // training frames showed with the angles, shape and texture alike, taken out of c.
 void FaceTracker::frontalise(TrackedFrame& out) const
 {
-    out.head = pose3d::headAngles(model_, out.fit.points);
-    out.params.c = pose3d::expressionOf(model_, out.params.c);
+    if (const auto seen = pose3d::headAngles(model_, out.fit.points)) {
+        out.head = seen;
+        out.params.c = pose3d::expressionOf(model_, out.params.c, *seen);
+    }
 }
 
 TrackedFrame FaceTracker::track(const cv::Mat& frame)
