@@ -187,7 +187,9 @@ std::vector<std::uint8_t> write(const Content& c)
     for (const auto& e : c.expressions)
         require(!e.name.empty() && e.name.size() < fmt::kExpressionNameBytes && e.c.size() == m, "expression");
     require(c.head3d.empty() || c.head3d.size() == fmt::kHead3dHeaderFloats + (m + 1) * std::size_t(c.points), "head3d");
-    const std::uint32_t section_count = c.head3d.empty() ? fmt::kRequiredSections : fmt::kSectionKinds;
+    require(c.c_by_angles.empty() || (!c.head3d.empty() && c.c_by_angles.size() == 3 * m), "c_by_angles");
+    const std::uint32_t section_count =
+        fmt::kRequiredSections + (c.head3d.empty() ? 0 : 1) + (c.c_by_angles.empty() ? 0 : 1);
 
     Bytes out;
     out.data().resize(fmt::kHeaderBytes + section_count * fmt::kSectionEntryBytes, 0);
@@ -258,6 +260,8 @@ std::vector<std::uint8_t> write(const Content& c)
         });
     if (!c.head3d.empty())
         section(fmt::SectionId::Head3d, [&] { out.putAll(c.head3d); });
+    if (!c.c_by_angles.empty())
+        section(fmt::SectionId::CByAngles, [&] { out.putAll(c.c_by_angles); });
     out.pad(fmt::kSectionAlign);
 
     std::vector<std::uint8_t>& b = out.data();

@@ -51,6 +51,9 @@ struct Content {
     // HEAD_3D (format.h) when not empty: 16 header floats (rotation, pivot depth, zeros), the
     // mean's depths [n], each mode's depth change at +1 sd [m][n].
     std::vector<float> head3d;
+    // C_BY_ANGLES (format.h) when not empty (and HEAD_3D is there): [m][3], c's change per radian
+    // of yaw, pitch and roll from the reference pose.
+    std::vector<float> c_by_angles;
 };
 
 // Throws std::invalid_argument when the content's vectors disagree with its dimensions.

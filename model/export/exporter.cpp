@@ -7,6 +7,7 @@
 #include "aamrt/renderer.h"
 #include "error.h"
 #include "float_renderer.h"
+#include "expression_apart.h"
 #include "head_depth.h"
 
 #include <algorithm>
@@ -59,6 +60,18 @@ cv::Mat faceMask(const cv::Mat& on_black, const cv::Mat& on_white)
 }
 
 // HEAD_3D's floats (format.h): the rotation row-major, the pivot, zeros, the depths.
+// J per radian, mode-major (the float model keeps it per degree).
+std::vector<float> cByAnglesSection(const AamModel& model)
+{
+    constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
+    const Mat& j = model.shape3d.c_per_degree;
+    std::vector<float> out;
+    for (Eigen::Index mode = 0; mode < j.rows(); ++mode)
+        for (Eigen::Index angle = 0; angle < 3; ++angle)
+            out.push_back(float(j(mode, angle) * kDegreesPerRadian));
+    return out;
+}
+
 std::vector<float> head3dSection(const pose3d::HeadDepth& d)
 {
     std::vector<float> v(aamrt::format::kHead3dHeaderFloats, 0.0f);
@@ -171,6 +184,8 @@ std::vector<std::uint8_t> exportAamq(const AamModel& model, const ExportOptions&
         const pose3d::HeadDepth depth = pose3d::headDepth(model);
         c.head3d = head3dSection(depth);
         written.head3d_explained = depth.explained;
+        if (options.c_by_angles && pose3d::hasCByAngles(model))
+            c.c_by_angles = cByAnglesSection(model);
     }
     std::vector<std::uint8_t> bytes = aamq::write(c);
 

@@ -16,6 +16,10 @@ struct ExportOptions {
     // The face's depths (HEAD_3D), so that the board can turn the head, when the model has a 3D
     // shape. Runtimes before HEAD_3D refuse a file with it ("15 sections"): false for them.
     bool head3d = true;
+    // c's change with the head's angles (C_BY_ANGLES), with HEAD_3D, when the model learnt it
+    // (docs/pose3d.md, "The expression apart from the pose"). Runtimes before it refuse a file
+    // with it ("16 sections"): false for them.
+    bool c_by_angles = true;
 };
 
 // What an export wrote beyond the bytes, for its report.

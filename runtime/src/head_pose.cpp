@@ -76,6 +76,23 @@ HeadPose referenceHeadPose(const Model& model)
     return head;
 }
 
+Status cAtHead(const Model& model, const float* expression, int m, const HeadPose& head, float* c)
+{
+    if (!model.hasCByAngles())
+        return model.isLoaded() ? Status::NoCByAngles : Status::NotLoaded;
+    if (!expression || !c || m != model.modeCount())
+        return Status::BadParams;
+    for (float angle : {head.yaw, head.pitch, head.roll})
+        if (!(std::fabs(angle) <= kMaxHeadAngle))
+            return Status::BadPose;
+    const HeadPose ref = referenceHeadPose(model);
+    const float turn[3] = {head.yaw - ref.yaw, head.pitch - ref.pitch, head.roll - ref.roll};
+    const float* slopes = model.sections().c_by_angles;
+    for (int j = 0; j < m; ++j)
+        c[j] = expression[j] + slopes[3 * j] * turn[0] + slopes[3 * j + 1] * turn[1] + slopes[3 * j + 2] * turn[2];
+    return Status::Ok;
+}
+
 void Renderer::turnHead(const HeadPose& head, const HeadPose* seen)
 {
     const auto& s = model_->sections();

@@ -137,6 +137,7 @@ std::uint64_t expectedSectionBytes(std::uint32_t id, const Dimensions& d)
     case SectionId::BlendTriangles: return blendTriangleBytes(d.blend_index_bits) * d.blend_triangles;
     case SectionId::BlendEntries: return blendEntryBytes(d.blend_index_bits) * d.blend_entries;
     case SectionId::Head3d: return 4 * (kHead3dHeaderFloats + d.points + m * d.points);
+    case SectionId::CByAngles: return 4 * 3 * m;
     }
     return 0;
 }
@@ -368,8 +369,9 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
         return st;
     const std::uint32_t count = readU32(file + header::kSectionCountOffset);
     if (count < kRequiredSections || count > kSectionKinds)
-        return report(diagnostic, Status::BadSectionTable, "%u sections, version 2 has %u (or %u with HEAD_3D)",
-                      unsigned(count), unsigned(kRequiredSections), unsigned(kSectionKinds));
+        return report(diagnostic, Status::BadSectionTable,
+                      "%u sections, version 2 has %u (or up to %u with HEAD_3D and C_BY_ANGLES)", unsigned(count),
+                      unsigned(kRequiredSections), unsigned(kSectionKinds));
     if (kHeaderBytes + std::uint64_t(count) * kSectionEntryBytes > size)
         return report(diagnostic, Status::SizeMismatch, "file ends inside the section table");
     const std::uint32_t table_crc = crc32(file + kHeaderBytes, count * kSectionEntryBytes);
@@ -399,6 +401,9 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
     s.head3d = entries[std::uint32_t(SectionId::Head3d)].bytes
                    ? reinterpret_cast<const float*>(section(SectionId::Head3d))
                    : nullptr;
+    s.c_by_angles = entries[std::uint32_t(SectionId::CByAngles)].bytes
+                        ? reinterpret_cast<const float*>(section(SectionId::CByAngles))
+                        : nullptr;
     s.copy_count = d.copy_count;
     s.blend_run_count = d.blend_runs;
     s.blend_triangle_count = d.blend_triangles;
@@ -429,6 +434,11 @@ Status Model::load(const void* data, std::size_t size, Diagnostic* diagnostic)
         return st;
     if (Status st = checkHead3d(s.head3d, d, diagnostic); st != Status::Ok)
         return st;
+    if (s.c_by_angles && !s.head3d)
+        return report(diagnostic, Status::BadContent, "C_BY_ANGLES without HEAD_3D, whose rotation is its reference pose");
+    if (s.c_by_angles && !allFinite(s.c_by_angles, 3ull * d.modes, -kMaxCPerRadian, kMaxCPerRadian))
+        return report(diagnostic, Status::BadContent, "C_BY_ANGLES: a slope is not finite or beyond +-%g",
+                      double(kMaxCPerRadian));
     for (std::uint32_t i = 0; i < d.expressions; ++i) {
         const std::uint8_t* e = s.expressions + std::size_t(i) * (kExpressionNameBytes + 4u * d.modes);
         if (e[kExpressionNameBytes - 1] != 0 || e[0] == 0)

@@ -43,6 +43,8 @@ const char* statusText(Status status)
     case Status::BadPose: return "bad pose (not finite or out of range)";
     case Status::BadOption: return "option out of range";
     case Status::NoHead3d: return "the model has no 3D shape (export it from a model trained with --3d)";
+    case Status::NoCByAngles:
+        return "the model has not c's change with the head's angles (export it from a model trained with --3d)";
     }
     return "unknown status";
 }
@@ -67,6 +69,7 @@ const char* sectionName(std::uint32_t id)
     case SectionId::BlendTriangles: return "BLEND_TRIANGLES";
     case SectionId::BlendEntries: return "BLEND_ENTRIES";
     case SectionId::Head3d: return "HEAD_3D";
+    case SectionId::CByAngles: return "C_BY_ANGLES";
     }
     return "unknown";
 }

@@ -2,7 +2,7 @@
 // ASan and UBSan). Each input is tried as it is, and again with its header, table and section
 // CRCs recomputed, so mutations also reach the checks behind the CRCs. Whatever loads is
 // rendered once into a small frame with a pose and parameters taken from the input (and, with
-// HEAD_3D, at a head pose).
+// HEAD_3D, at a head pose; with C_BY_ANGLES, an expression put at a pose).
 #include "aamrt/crc32.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
@@ -74,6 +74,12 @@ void tryModel(const std::uint8_t* data, std::size_t size, const std::uint8_t* ra
             const aamrt::HeadPose turned{0.6f, -0.3f, 0.2f};
             renderer.render(c.data(), int(c.size()), pose, {pixels.data(), 48, 40, 48 * 3, aamrt::PixelFormat::Rgb888},
                             {}, nullptr, &turned);
+            // The expression put at the input's angles and at a fixed pose (C_BY_ANGLES), then drawn.
+            std::vector<float> seen(c.size());
+            for (const aamrt::HeadPose& at : {head, turned})
+                if (aamrt::cAtHead(model, c.data(), int(c.size()), at, seen.data()) == aamrt::Status::Ok)
+                    renderer.render(seen.data(), int(seen.size()), pose,
+                                    {pixels.data(), 48, 40, 48 * 3, aamrt::PixelFormat::Rgb888}, {});
         }
         for (int e = 0; e < model.expressionCount(); ++e)
             if (model.expressionParams(e, c.data()))

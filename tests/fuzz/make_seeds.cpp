@@ -20,8 +20,11 @@ int main(int argc, char** argv)
                 content.mean_bits = blend ? 16 : 8;
                 // Both blend index sizes (the 9x9 blend models with 32-bit indices).
                 content.blend_index_bits = blend && side == 9 ? 32 : 0;
-                if (side == 9)  // half the seeds carry HEAD_3D
+                if (side == 9) {  // half the seeds carry HEAD_3D, half of those C_BY_ANGLES
                     aamtest::addSyntheticHead(content, 3.0f, 0.2f);
+                    if (blend)
+                        content.c_by_angles = {2.0f, 0.5f, 0.0f, -1.0f, 0.0f, 0.25f};
+                }
                 const auto bytes = aam::aamq::write(content);
                 const std::string path = std::string(argv[1]) + "/seed-" + std::to_string(written++) + ".aamq";
                 std::FILE* f = std::fopen(path.c_str(), "wb");

@@ -3,11 +3,14 @@
 #include "aamrt/crc32.h"
 #include "aamrt/format.h"
 #include "aamrt/model.h"
+#include "aamrt/renderer.h"
 #include "synthetic_model.h"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <string>
 
@@ -30,7 +33,7 @@ void fixHeaderCrc(std::vector<std::uint8_t>& b)
     setU32(b, fmt::header::kHeaderCrcOffset, crc32(b.data(), fmt::header::kHeaderCrcOffset));
 }
 
-// The file's section count (14, or 15 with HEAD_3D).
+// The file's section count (14, one more with HEAD_3D, another with C_BY_ANGLES).
 std::size_t sectionsIn(const std::vector<std::uint8_t>& b) { return getU32(b, fmt::header::kSectionCountOffset); }
 
 void fixTableCrc(std::vector<std::uint8_t>& b)
@@ -502,7 +505,7 @@ TEST_CASE("HEAD_3D is optional: a file with it loads, a hostile one is refused n
     const auto flat = validFile(3);
     const auto good = validFile(3, false, true);
     CHECK(sectionsIn(flat) == fmt::kRequiredSections);
-    CHECK(sectionsIn(good) == fmt::kSectionKinds);
+    CHECK(sectionsIn(good) == fmt::kRequiredSections + 1);
     {
         aamtest::AlignedBytes aligned(good);
         Model model;
@@ -570,6 +573,68 @@ TEST_CASE("HEAD_3D is optional: a file with it loads, a hostile one is refused n
         fixHeaderCrc(b);
         std::string message;
         CHECK(load(b, &message) == Status::BadSectionTable);
-        CHECK(message.find("or 15 with HEAD_3D") != std::string::npos);
+        CHECK(message.find("or up to 16 with HEAD_3D and C_BY_ANGLES") != std::string::npos);
     }
+}
+
+// C_BY_ANGLES: c's change with the head's angles (docs/pose3d.md, "The expression apart from the
+// pose"), which cAtHead adds to an expression sent apart from the pose.
+TEST_CASE("C_BY_ANGLES is optional: an expression put at a head pose, a hostile section refused", "[runtime][loader][head]")
+{
+    aam::aamq::Content content = aamtest::syntheticContent(3);
+    aamtest::addSyntheticHead(content, 4.0f, 0.3f);
+    // Per radian of yaw, pitch, roll: mode 0, then mode 1.
+    content.c_by_angles = {2.0f, 0.5f, 0.0f, -1.0f, 0.0f, 0.25f};
+    const auto good = aam::aamq::write(content);
+    CHECK(sectionsIn(good) == fmt::kSectionKinds);
+    aamtest::AlignedBytes aligned(good);
+    Model model;
+    REQUIRE(model.load(aligned.data.get(), aligned.size) == Status::Ok);
+    REQUIRE(model.hasCByAngles());
+    const HeadPose ref = referenceHeadPose(model);
+    CHECK(ref.yaw == Approx(0.3f));
+    const float e[2] = {0.5f, -1.0f};
+    float c[2] = {};
+    REQUIRE(cAtHead(model, e, 2, {ref.yaw + 0.1f, ref.pitch - 0.2f, ref.roll + 0.4f}, c) == Status::Ok);
+    CHECK(c[0] == Approx(0.5f + 2.0f * 0.1f + 0.5f * -0.2f));
+    CHECK(c[1] == Approx(-1.0f - 1.0f * 0.1f + 0.25f * 0.4f));
+    REQUIRE(cAtHead(model, e, 2, ref, c) == Status::Ok);  // at the reference pose: the expression itself
+    CHECK(c[0] == Approx(e[0]));
+    CHECK(c[1] == Approx(e[1]));
+    CHECK(cAtHead(model, e, 1, ref, c) == Status::BadParams);
+    CHECK(cAtHead(model, nullptr, 2, ref, c) == Status::BadParams);
+    CHECK(cAtHead(model, e, 2, {std::nanf(""), 0, 0}, c) == Status::BadPose);
+    CHECK(cAtHead(model, e, 2, {0, 0, 7.0f}, c) == Status::BadPose);
+    {
+        // HEAD_3D alone (a file exported --no-expression-apart, or before it): nothing to add.
+        aamtest::AlignedBytes head_only(validFile(3, false, true));
+        Model m;
+        REQUIRE(m.load(head_only.data.get(), head_only.size) == Status::Ok);
+        CHECK_FALSE(m.hasCByAngles());
+        CHECK(cAtHead(m, e, 2, ref, c) == Status::NoCByAngles);
+        CHECK(cAtHead(Model{}, e, 2, ref, c) == Status::NotLoaded);
+    }
+    const std::size_t entry = entryOf(good, fmt::SectionId::CByAngles);
+    const std::size_t at = getU32(good, entry + 4);
+    for (float hostile : {std::nanf(""), 2e6f, -std::numeric_limits<float>::infinity()}) {
+        auto b = good;
+        std::memcpy(b.data() + at + 4 * 4, &hostile, 4);
+        fixSectionCrc(b, fmt::SectionId::CByAngles);
+        std::string message;
+        INFO("slope " << hostile);
+        CHECK(load(b, &message) == Status::BadContent);
+        CHECK(message.find("C_BY_ANGLES: a slope is not finite or beyond") != std::string::npos);
+    }
+    {
+        auto b = good;  // one slope short
+        setU32(b, entry + 8, getU32(b, entry + 8) - 4);
+        fixSectionCrc(b, fmt::SectionId::CByAngles);
+        std::string message;
+        CHECK(load(b, &message) == Status::SectionSize);
+        CHECK(message.find("C_BY_ANGLES") != std::string::npos);
+    }
+    // The writer keeps the section to files with HEAD_3D, whose rotation is its reference pose.
+    aam::aamq::Content no_head = aamtest::syntheticContent(3);
+    no_head.c_by_angles = content.c_by_angles;
+    CHECK_THROWS_WITH(aam::aamq::write(no_head), Catch::Contains("c_by_angles"));
 }

@@ -208,6 +208,27 @@ read -r of_c of_e < "$tmp/apart.txt"
 echo "the angles explain $of_c of c's variance over the clip, $of_e of e's (--frontal-c)"
 awk -v c="$of_c" -v e="$of_e" 'BEGIN { exit !(c > 100 && e < 0.4 * c) }' || fail "--frontal-c leaves the turn in c"
 expect_error "needs a model with a 3D shape" "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/x.c"
+# The board puts the turn back (aam-play --stream-c expression, the .aamq's C_BY_ANGLES): the e
+# stream drawn so is the c stream's drawing within the steps both are sent at; drawn as it is, the
+# face looks straight on wherever the head turned.
+"$aam" inspect "$tmp/f3d.aamq" | grep -q "the expression apart from the pose: C_BY_ANGLES" ||
+  fail "the .aamq does not carry c's change with the angles"
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --stream-file "$tmp/e.aams" 2>/dev/null
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" -o "$tmp/drawn-c.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" -o "$tmp/drawn-e.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/drawn-e-put.y4m" -q
+psnr_y() { ffmpeg -nostdin -i "$1" -i "$2" -lavfi psnr -f null - 2>&1 | sed -n 's/.*PSNR y:\([0-9.inf]*\).*/\1/p' | tail -1; }
+put_db=$(psnr_y "$tmp/drawn-c.y4m" "$tmp/drawn-e-put.y4m")
+plain_db=$(psnr_y "$tmp/drawn-c.y4m" "$tmp/drawn-e.y4m")
+echo "the e stream against the c stream, as drawn: $put_db dB with --stream-c expression, $plain_db dB without"
+awk -v p="$put_db" -v q="$plain_db" 'BEGIN { exit !(p > 28 && q < 22) }' ||
+  fail "--stream-c expression does not put the turn back into the e stream"
+"$aam" export "$tmp/f3d.aam" --no-expression-apart -o "$tmp/noapart.aamq" >"$tmp/noapart.txt"
+grep -q "the expression apart from the pose: left out (--no-expression-apart)" "$tmp/noapart.txt" ||
+  fail "aam export --no-expression-apart does not say so"
+expect_error "--stream-c expression needs a model exported with c's change with the head's angles" \
+  "$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/x.y4m" -q
+expect_error "seen or expression" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c frontal -o "$tmp/x.y4m" -q
 grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"
 sed -n 's/^aam-track: avatar stream: /stream with the angles: /p' "$tmp/track.log"
 echo "aam-track head angles: OK"

@@ -8,6 +8,7 @@
 #include "aam_model.h"
 #include "error.h"
 #include "exporter.h"
+#include "expression_apart.h"
 #include "output_file.h"
 
 #include <cstdio>
@@ -20,7 +21,7 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
     struct Args {
         std::string model, output, size = "240x240";
         aam::ExportOptions options;
-        bool no_report = false, verbose = false, no_3d = false;
+        bool no_report = false, verbose = false, no_3d = false, no_expression_apart = false;
     };
     auto args = std::make_shared<Args>();
     app.add_option("model", args->model, "float model file (aam train)")->required();
@@ -36,8 +37,11 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
         ->capture_default_str();
     app.add_option("--size", args->size, "frame size WxH for the quantization report")->capture_default_str();
     app.add_flag("--no-report", args->no_report, "skip the quantization-error report");
-    app.add_flag("--no-3d", args->no_3d, "leave the 3D shape's depths (HEAD_3D) out: for runtimes before HEAD_3D, "
-                 "which refuse a file with it");
+    app.add_flag("--no-3d", args->no_3d, "leave the 3D shape's depths (HEAD_3D) out, and C_BY_ANGLES with them: for "
+                 "runtimes before HEAD_3D, which refuse a file with it");
+    app.add_flag("--no-expression-apart", args->no_expression_apart,
+                 "leave c's change with the head's angles (C_BY_ANGLES) out: for runtimes before it, which refuse a "
+                 "file with it (HEAD_3D stays)");
     app.add_flag("-v,--verbose", args->verbose, "print the PSNR of every rendered case");
     return [args] {
         int width = 0, height = 0, used = 0;
@@ -46,6 +50,7 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
             aam::fail("--size must be WxH (e.g. 240x240), got '" + args->size + "'");
         const aam::AamModel model = aam::loadModel(args->model);
         args->options.head3d = !args->no_3d;
+        args->options.c_by_angles = !args->no_expression_apart;
         aam::ExportSummary summary;
         const std::vector<std::uint8_t> bytes = aam::exportAamq(model, args->options, &summary);
         // A regular file or a symlink's target is replaced atomically; -o /dev/stdout or a FIFO
@@ -69,6 +74,11 @@ aam::cli::CommandSetup exportSetup = [](CLI::App& app) {
             std::printf("head pose: HEAD_3D, the face's depths (%d points x %d modes); they account for %.1f%% of "
                         "the modes' 2D shape change\n",
                         model.pointCount(), model.appearanceModes(), 100.0 * summary.head3d_explained);
+        if (!model.shape3d.empty() && !args->no_3d)
+            std::printf("the expression apart from the pose: %s\n",
+                        !aam::pose3d::hasCByAngles(model) ? "not learnt (trained before it was), not in the file"
+                        : args->no_expression_apart       ? "left out (--no-expression-apart)"
+                                                          : "C_BY_ANGLES, c's change with the head's angles");
         if (args->no_report)
             return 0;
         const aam::QuantizationReport r = aam::measureQuantization(model, bytes, width, height);

@@ -70,7 +70,8 @@ nlohmann::json exportedSummaryJson(const aamrt::Model& m)
             {"appearance_sd", modeSds(m)},
             {"fingerprint", aam::hex8(aamrt::modelFingerprint(m))},
             {"expressions", expressionNames(m)},
-            {"head3d", headJson(m)}};
+            {"head3d", headJson(m)},
+            {"c_by_angles", m.hasCByAngles()}};
 }
 
 std::string exportedSummary(const aamrt::Model& m)
@@ -95,6 +96,9 @@ std::string exportedSummary(const aamrt::Model& m)
                       head["reference_yaw"].get<double>(), head["reference_pitch"].get<double>(),
                       head["reference_roll"].get<double>());
         out << line;
+        out << (m.hasCByAngles() ? "\n  the expression apart from the pose: C_BY_ANGLES (c's change with the head's angles: "
+                                   "the board puts the turn back into an expression sent apart)"
+                                 : "\n  the expression apart from the pose: not in the file");
     } else {
         out << "\n  head pose: none (drawn in 2D)";
     }

@@ -191,6 +191,15 @@ aamrt::HeadPose headPoseOf(const float* degrees)
     return head;
 }
 
+const float* streamParams(const PlayerOptions& play, const Runtime& rt, const float* sent_c,
+                          const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes])
+{
+    if (!play.streamCExpression || !sent || !rt.model.hasCByAngles() || rt.model.modeCount() > aamrt::stream::kMaxModes)
+        return sent_c;
+    const aamrt::HeadPose at{sent->yaw * kRadians, sent->pitch * kRadians, sent->roll * kRadians};
+    return aamrt::cAtHead(rt.model, sent_c, rt.model.modeCount(), at, seen_c) == aamrt::Status::Ok ? seen_c : sent_c;
+}
+
 bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::HeadAngles* sent,
                     const aamrt::Pose& sent_pose, aamrt::HeadPose& head, aamrt::HeadPose& seen,
                     const aamrt::HeadPose* asked)
@@ -241,10 +250,13 @@ int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
                                            : aamrt::defaultPose(rt.model, o.width, o.height, float(play.margin));
         const aamrt::Light* light = play.streamLight ? &sent.light : nullptr;
         aamrt::HeadPose head, seen;
+        const aamrt::HeadAngles* angles = sent.has_head_angles ? &sent.head : nullptr;
+        float seen_c[aamrt::stream::kMaxModes];
+        const float* c = streamParams(play, rt, sent.c, angles, seen_c);
         const aamrt::Status st =
-            streamHeadPose(play, rt, sent.has_head_angles ? &sent.head : nullptr, sent.pose, head, seen)
-                ? rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light, head, seen)
-                : rt.renderer.render(sent.c, rt.model.modeCount(), pose, frame, o.background, light);
+            streamHeadPose(play, rt, angles, sent.pose, head, seen)
+                ? rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background, light, head, seen)
+                : rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background, light);
         if (st != aamrt::Status::Ok) {
             std::fprintf(stderr, "aam-play: %s: frame %d: render failed: %s\n", o.stream_file, i + 1,
                          aamrt::statusText(st));

@@ -124,6 +124,7 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
         const aamrt::Light* light = nullptr;
         aamrt::HeadPose head, seen;
         bool from_stream = false, stream_turned = false;
+        float seen_c[aamrt::stream::kMaxModes];
         const bool turned = rt && space->headValues() == 3;  // the head at the script's or OSC's pose
         if (turned)
             head = headPoseOf(c + space->modeCount());
@@ -140,7 +141,7 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
             if (taken || stream->hasFrame()) {
                 // As the sender saw it, unless --stream-head asks for another yaw and pitch.
                 from_stream = true;
-                c = stream->heldParams();
+                c = streamParams(play, *rt, stream->heldParams(), stream->heldHeadAngles(), seen_c);
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
                 light = play.streamLight ? &stream->heldLight() : nullptr;
                 // `live`: the head the other inputs ask for (the player's head values), else

@@ -27,6 +27,11 @@ aamrt::HeadPose headPoseOf(const float* degrees);
 // (`seen`) and the asked one (`head`), true; else false, and the frame is drawn as it is.
 // `asked` (live mode with --stream-head live): the yaw and pitch, radians, the other inputs ask
 // for, instead of the option's.
+// The c to draw a stream frame with: the sent c, or with `--stream-c expression` the sent
+// expression put at the sent angles (into `seen_c`, when the frame has angles).
+const float* streamParams(const PlayerOptions& play, const Runtime& rt, const float* sent_c,
+                          const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes]);
+
 bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::HeadAngles* sent,
                     const aamrt::Pose& sent_pose, aamrt::HeadPose& head, aamrt::HeadPose& seen,
                     const aamrt::HeadPose* asked = nullptr);

@@ -63,6 +63,10 @@ struct PlayerOptions {
     // `--stream-head live`: the yaw and pitch the other live inputs ask for (OSC /aam/head,
     // stdin's `head` clause, a script), straight on until they do.
     bool streamHeadLive = false;
+    // `--stream-c expression`: the stream's c is the expression apart from the pose (aam-track
+    // --frontal-c): the turn the sent angles say is put back first (aamrt::cAtHead, a model with
+    // C_BY_ANGLES), then the frame is drawn as any other. Off (`seen`): c drawn as it is.
+    bool streamCExpression = false;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file

@@ -79,9 +79,14 @@ enum class SectionId : std::uint32_t {
     // "HEAD_3D"): f32 header[16] (rotation[9] face -> reference camera, row-major; pivot depth;
     // 6 zeros), f32 depth_mean[n], f32 depth_basis[m][n] (depth change per mode at +1 sd).
     Head3d = 15,
+    // Optional: c's change with the head's angles (docs/aamq-format.md, "C_BY_ANGLES"): f32
+    // per_radian[m][3], mode j's change per radian of yaw, pitch and roll, in c's units, from
+    // the reference pose (referenceHeadPose). The expression apart from the pose, put back.
+    CByAngles = 16,
 };
 inline constexpr std::uint32_t kRequiredSections = 14;  // ids 1..14, in every file
-inline constexpr std::uint32_t kSectionKinds = 15;      // ids 1..15; 15 may be absent
+inline constexpr std::uint32_t kSectionKinds = 16;      // ids 1..16; 15 and 16 may be absent
+inline constexpr float kMaxCPerRadian = 1e6f;
 inline constexpr std::uint32_t kHead3dHeaderFloats = 16;
 
 inline constexpr std::size_t kCopyRunBytes = 12;

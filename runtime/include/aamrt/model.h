@@ -33,6 +33,9 @@ public:
     // Whether the file carries the face's depth (HEAD_3D), so that the renderer can draw the
     // head at a 3D pose (Renderer::render with a HeadPose).
     bool hasHead3d() const { return loaded_ && s_.head3d != nullptr; }
+    // Whether it carries c's change with the head's angles (C_BY_ANGLES), so that an expression
+    // apart from the pose can be put at a pose (cAtHead, renderer.h).
+    bool hasCByAngles() const { return loaded_ && s_.c_by_angles != nullptr; }
 
     int expressionCount() const { return expressions_; }
     const char* expressionName(int index) const;  // nullptr when out of range
@@ -57,6 +60,7 @@ public:
         const std::uint8_t* blend_entries;
         const std::uint8_t* expressions;
         const float* head3d;  // HEAD_3D (format.h), or null when the file has none
+        const float* c_by_angles;  // C_BY_ANGLES (format.h), or null when the file has none
         std::uint32_t copy_count;  // copy runs
         std::uint32_t blend_run_count, blend_triangle_count, blend_entry_count;
         int blend_index_bits;  // 16 or 32

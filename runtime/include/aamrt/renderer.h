@@ -68,6 +68,14 @@ inline constexpr float kMaxHeadAngle = 6.2832f;  // |angle| <= 2 pi
 // it draws what render() without a head pose draws. All 0 for a model without HEAD_3D.
 HeadPose referenceHeadPose(const Model& model);
 
+// c of an expression seen at a head pose: `expression` the expression at the reference pose
+// (aam-track --frontal-c's c, docs/pose3d.md), c = expression + J (head - referenceHeadPose), J
+// the model's C_BY_ANGLES, m = modeCount() values each (c may be the expression itself). Drawn
+// in 2D, c shows the face as the 2D model saw it at that pose, its texture included. NoCByAngles
+// for a model without the section, BadParams for null pointers or m != modeCount(), BadPose
+// for an angle not finite or beyond +-kMaxHeadAngle. m*3 multiply-adds, no allocation.
+Status cAtHead(const Model& model, const float* expression, int m, const HeadPose& head, float* c);
+
 // The mean shape's bounding box scaled to fill width x height less margin*min(width,height) on
 // every side, centred.
 Pose defaultPose(const Model& model, int width, int height, float margin = 0.05f);

@@ -27,6 +27,7 @@ enum class Status : int {
     BadPose,             // non-finite or absurd pose
     BadOption,           // an option value out of its range
     NoHead3d,            // a head pose asked of a model without the HEAD_3D section
+    NoCByAngles,         // the expression put at a head pose by a model without C_BY_ANGLES
 };
 
 // A short fixed description of a status ("section CRC mismatch").
