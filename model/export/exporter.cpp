@@ -59,8 +59,7 @@ cv::Mat faceMask(const cv::Mat& on_black, const cv::Mat& on_white)
     return mask;
 }
 
-// HEAD_3D's floats (format.h): the rotation row-major, the pivot, zeros, the depths.
-// J per radian, mode-major (the float model keeps it per degree).
+// C_BY_ANGLES's floats (format.h): J per radian, mode-major (the float model keeps it per degree).
 std::vector<float> cByAnglesSection(const AamModel& model)
 {
     constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
@@ -72,6 +71,7 @@ std::vector<float> cByAnglesSection(const AamModel& model)
     return out;
 }
 
+// HEAD_3D's floats (format.h): the rotation row-major, the pivot, zeros, the depths.
 std::vector<float> head3dSection(const pose3d::HeadDepth& d)
 {
     std::vector<float> v(aamrt::format::kHead3dHeaderFloats, 0.0f);

@@ -90,10 +90,4 @@ Vec expressionOf(const AamModel& model, const Vec& c, const Angles& seen)
     return c - model.shape3d.c_per_degree * turn;
 }
 
-Vec cAtAngles(const AamModel& model, const Vec& expression, const Angles& at)
-{
-    const Eigen::Vector3d turn = asVector(at) - asVector(referenceAngles(model));
-    return expression + model.shape3d.c_per_degree * turn;
-}
-
 }  // namespace aam::pose3d

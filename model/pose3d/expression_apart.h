@@ -7,10 +7,11 @@
 //     c ~ e + J (a - a_ref),     a = the head's angles in degrees (pose3d::headAngles),
 //                                a_ref = the reference pose's (the 2D mean's),
 //
-// J the least-squares slope over the training frames. The expression e = c - J (a - a_ref) is
+// J the least-squares slope over frames of the person. The expression e = c - J (a - a_ref) is
 // what c would be at the reference pose, which is also the pose the runtime assumes for c when it
 // turns the head (Renderer::render with a HeadPose): both the shape and the texture's share of
-// the turn leave it, which the frontal shape alone (pose3d::headView) could not do for the texture.
+// the turn leave it, which the 3D shape's frontal view alone could not do for the texture. The
+// board puts the turn back with the same J (aam export's C_BY_ANGLES, aamrt::cAtHead).
 #pragma once
 
 #include "aam_model.h"
@@ -56,9 +57,6 @@ Angles referenceAngles(const AamModel& model);
 // e = c - J (seen - a_ref), `seen` the angles of the points c was seen with (headAngles): the
 // expression at the reference pose. The model must carry J (shape3d.c_per_degree non-empty).
 Vec expressionOf(const AamModel& model, const Vec& c, const Angles& seen);
-
-// c = e + J (at - a_ref): the expression as the 2D model sees it at those angles.
-Vec cAtAngles(const AamModel& model, const Vec& expression, const Angles& at);
 
 // Whether the model carries J (a model trained with --3d before it did does not).
 inline bool hasCByAngles(const AamModel& model)

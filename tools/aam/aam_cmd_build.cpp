@@ -246,6 +246,7 @@ nlohmann::json buildReport(const BuildArgs& args, const std::string& landmarker,
                        {"appearance", built.model.appearance.modes()}}},
             {"seconds", seconds}};
 }
+
 constexpr int kViewsPerMode3d = 10;
 
 // The 3D shape of the person (docs/pose3d.md) from the frames the build found the face in: the

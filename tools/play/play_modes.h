@@ -22,16 +22,16 @@ aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& str
 // The runtime's head pose from the player's yaw, pitch and roll in degrees.
 aamrt::HeadPose headPoseOf(const float* degrees);
 
-// With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's angles
-// (`sent`, degrees; null: none; `sent_pose` the frame's 2D pose): the pose the frame's c shows
-// (`seen`) and the asked one (`head`), true; else false, and the frame is drawn as it is.
-// `asked` (live mode with --stream-head live): the yaw and pitch, radians, the other inputs ask
-// for, instead of the option's.
 // The c to draw a stream frame with: the sent c, or with `--stream-c expression` the sent
 // expression put at the sent angles (into `seen_c`, when the frame has angles).
 const float* streamParams(const PlayerOptions& play, const Runtime& rt, const float* sent_c,
                           const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes]);
 
+// With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's angles
+// (`sent`, degrees; null: none; `sent_pose` the frame's 2D pose): the pose the frame's c shows
+// (`seen`) and the asked one (`head`), true; else false, and the frame is drawn as it is.
+// `asked` (live mode with --stream-head live): the yaw and pitch, radians, the other inputs ask
+// for, instead of the option's.
 bool streamHeadPose(const PlayerOptions& play, const Runtime& rt, const aamrt::HeadAngles* sent,
                     const aamrt::Pose& sent_pose, aamrt::HeadPose& head, aamrt::HeadPose& seen,
                     const aamrt::HeadPose* asked = nullptr);
