@@ -482,13 +482,15 @@ bool StreamFileReader::readPackets(std::FILE* f, const char* path)
                         aamrt::refusalText(result.reason), why.message);
         // A file has no losses: the decoder takes a key frame whatever its number (a UDP sender
         // may restart), so a packet missing before one, or a key packet twice, shows only here.
+        // (A version 4 delta packet carries its number in its CRC only: the decoder has already
+        // refused one out of sequence.)
         if (index == 0)
-            first_sequence = packet[1];
+            first_sequence = result.sequence;
         const std::uint8_t expected = std::uint8_t(first_sequence + index);
-        if (packet[1] != expected || result.lost_frames > 0)
+        if (result.sequence != expected || result.lost_frames > 0)
             return fail("%s: offset %zu: packet %llu has sequence number %u, expected %u: a packet is %s", path, at,
-                        (unsigned long long)index, unsigned(packet[1]), unsigned(expected),
-                        std::uint8_t(packet[1] - expected) < 128 ? "missing before it" : "duplicated or out of order");
+                        (unsigned long long)index, unsigned(result.sequence), unsigned(expected),
+                        std::uint8_t(result.sequence - expected) < 128 ? "missing before it" : "duplicated or out of order");
         packets_.insert(packets_.end(), length_bytes, length_bytes + 2);
         packets_.insert(packets_.end(), packet, packet + length);
         frames_ += result.frames;

@@ -20,9 +20,24 @@ using namespace stream;
 // Packet kinds: 0xA0 | key << 3 | (frames - 1). Anything else is not a packet of this format.
 constexpr std::uint8_t kKindMask = 0xF0, kKindTag = 0xA0, kKeyBit = 0x08;
 constexpr std::size_t kSettingsBytes = 23;             // the settings block (docs: "Settings")
-constexpr std::size_t kKeyHeaderBytes = 1 + kSettingsBytes;  // version + settings
 constexpr std::size_t kCrcBytes = 2;
-constexpr std::size_t kMinPacketBytes = 2 + kCrcBytes;  // kind, sequence, (no values), CRC
+constexpr std::size_t kMinPacketBytes = 1 + kCrcBytes;  // a version 4 delta packet: kind, (no values), CRC
+// The settings' flags (packet version 4: a byte after the settings block in a key packet, byte
+// 35 of a version 5 file's header). Bits this program does not know are refused: each changes
+// what the values mean.
+constexpr std::uint32_t kFlagExpressionApart = 1;  // c is the expression apart from the head's turn
+constexpr std::uint32_t kKnownFlags = kFlagExpressionApart;
+constexpr int kFirstFlagsVersion = 4;
+// Packet version 4 leaves a delta packet's sequence number to the CRC.
+constexpr int kFirstImplicitSequenceVersion = 4;
+
+// A key packet's bytes after kind and sequence: version, settings and, from version 4, flags.
+std::size_t keyHeaderBytes(int version) { return 1 + kSettingsBytes + (version >= kFirstFlagsVersion ? 1 : 0); }
+// Bytes before a packet's coded values.
+std::size_t packetHeaderBytes(int version, bool key)
+{
+    return key ? 2 + keyHeaderBytes(version) : version >= kFirstImplicitSequenceVersion ? 1 : 2;
+}
 
 // Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
 // light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B; from version 3 the
@@ -64,8 +79,8 @@ int slotsOf(int version, int modes)
 // The first head angle slot.
 int headSlot(int modes) { return modes + kPoseSlots + kLightSlots; }
 // The packets a stream file of this version holds, and the newest file that holds them.
-int packetVersionOfFile(int file_version) { return file_version >= 4 ? 3 : file_version == 3 ? 2 : 1; }
-int fileVersionOfPackets(int packet_version) { return packet_version >= 3 ? 4 : packet_version == 2 ? 3 : 2; }
+int packetVersionOfFile(int file_version) { return file_version >= 3 ? file_version - 1 : 1; }
+int fileVersionOfPackets(int packet_version) { return packet_version + 1; }
 
 constexpr int kProbabilityBits = 11;
 constexpr std::uint16_t kProbabilityHalf = 1u << (kProbabilityBits - 1);
@@ -103,12 +118,15 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t cr
 }
 
 // A packet's CRC covers the receiver's model fingerprint too: a delta packet of another model's
-// stream never passes, though it names no model.
-std::uint16_t packetCrc(std::uint32_t model_id, const std::uint8_t* data, std::size_t size)
+// stream never passes, though it names no model. A version 4 delta packet's CRC covers its
+// sequence number too, which it does not carry (implicit_sequence, else -1): the receiver
+// checks it against the number it expects, so a packet out of sequence never passes either.
+std::uint16_t packetCrc(std::uint32_t model_id, const std::uint8_t* data, std::size_t size, int implicit_sequence = -1)
 {
-    std::uint8_t id[4];
+    std::uint8_t id[5];
     putU32(id, model_id);
-    return crc16(data, size, crc16(id, 4, 0xFFFF));
+    id[4] = std::uint8_t(implicit_sequence);
+    return crc16(data, size, crc16(id, implicit_sequence < 0 ? 4 : 5, 0xFFFF));
 }
 
 // The settings as stored: steps in integer units (docs: "Settings").
@@ -116,6 +134,7 @@ struct StoredSettings {
     std::uint32_t model_id, modes, centi_fps, width, height;
     std::uint32_t q_milli, translation_milli, rotation_e5, log_scale_e5, key_interval, frames_per_packet;
     std::uint32_t step_exponent_centi;
+    std::uint32_t flags;  // packet version 4 (0 before)
 };
 
 StoredSettings toStored(const StreamSettings& s)
@@ -132,7 +151,8 @@ StoredSettings toStored(const StreamSettings& s)
             units(s.log_scale_step, 1e-5),
             std::uint32_t(s.key_interval),
             std::uint32_t(s.frames_per_packet),
-            units(s.step_exponent, 0.01)};
+            units(s.step_exponent, 0.01),
+            s.expression_apart ? kFlagExpressionApart : 0};
 }
 
 StreamSettings fromStored(const StoredSettings& t)
@@ -150,6 +170,7 @@ StreamSettings fromStored(const StoredSettings& t)
     s.key_interval = int(t.key_interval);
     s.frames_per_packet = int(t.frames_per_packet);
     s.step_exponent = float(t.step_exponent_centi * 0.01);
+    s.expression_apart = (t.flags & kFlagExpressionApart) != 0;
     return s;
 }
 
@@ -176,6 +197,8 @@ const char* checkStored(const StoredSettings& t)
         return "frames per packet (1..8)";
     if (t.step_exponent_centi > 100)
         return "step exponent (0..1)";
+    if (t.flags & ~kKnownFlags)
+        return "flags (this program knows bit 0, the expression apart from the pose)";
     return nullptr;
 }
 
@@ -195,10 +218,11 @@ void writeSettings(std::uint8_t* p, const StoredSettings& t)
     p[22] = std::uint8_t(t.step_exponent_centi);
 }
 
-StoredSettings readSettings(const std::uint8_t* p)
+// The settings block and the flags stored apart from it (0 before version 4).
+StoredSettings readSettings(const std::uint8_t* p, std::uint32_t flags)
 {
     return {getU32(p),      p[4],           getU16(p + 5),  getU16(p + 7),  getU16(p + 9), getU16(p + 11),
-            getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21],          p[22]};
+            getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21],          p[22], flags};
 }
 
 bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
@@ -533,6 +557,11 @@ Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd,
     if (settings.packet_version < kOldestVersion || settings.packet_version > kVersion)
         return report(why, Status::BadOption, "avatar stream: packet version %d (this program writes %d..%d)",
                       settings.packet_version, kOldestVersion, kVersion);
+    if (settings.expression_apart && settings.packet_version < kFirstFlagsVersion)
+        return report(why, Status::BadOption,
+                      "avatar stream: the expression apart from the pose needs packet version %d (version %d cannot "
+                      "say so, and its player would draw the face straight on)",
+                      kFirstFlagsVersion, settings.packet_version);
     for (int i = 0; i < settings.mode_count; ++i)
         if (!(mode_sd[i] > 1e-30f && mode_sd[i] < 1e30f))
             return report(why, Status::BadOption, "avatar stream: standard deviation of mode %d is %g", i,
@@ -711,11 +740,17 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     pending_frames_ = 0;
     std::size_t at = 0;
     packet_[at++] = std::uint8_t(kKindTag | (pending_key_ ? kKeyBit : 0) | (frames - 1));
-    packet_[at++] = sequence_;
+    // From version 4 a delta packet's sequence number is only in its CRC (below).
+    const bool implicit_sequence = !pending_key_ && version >= kFirstImplicitSequenceVersion;
+    if (!implicit_sequence)
+        packet_[at++] = sequence_;
     if (pending_key_) {
         packet_[at++] = std::uint8_t(version);
-        writeSettings(packet_ + at, toStored(settings_));
+        const StoredSettings stored = toStored(settings_);
+        writeSettings(packet_ + at, stored);
         at += kSettingsBytes;
+        if (version >= kFirstFlagsVersion)
+            packet_[at++] = std::uint8_t(stored.flags);
     }
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
     for (int f = 0; f < frames; ++f) {
@@ -747,7 +782,7 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     at += coder.finish();
     if (coder.overflowed())
         return Status::BadParams;  // cannot happen within kMaxPacketBytes (docs: sizes)
-    putU16(packet_ + at, packetCrc(settings_.model_id, packet_, at));
+    putU16(packet_ + at, packetCrc(settings_.model_id, packet_, at, implicit_sequence ? sequence_ : -1));
     at += kCrcBytes;
     ++sequence_;
     ++packets_;
@@ -762,8 +797,10 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
     std::memset(out, 0, kFileHeaderBytes);
     std::memcpy(out, kFileMagic, 8);
     putU32(out + 8, std::uint32_t(fileVersionOfPackets(settings_.packet_version)));  // the newest file of these packets
-    writeSettings(out + 12, toStored(settings_));
-    putU32(out + 36, crc32(out, 36));  // byte 35 is reserved (0)
+    const StoredSettings stored = toStored(settings_);
+    writeSettings(out + 12, stored);
+    out[35] = std::uint8_t(stored.flags);  // the flags from version 5 (0 in older files: reserved)
+    putU32(out + 36, crc32(out, 36));
 }
 
 void StreamEncoder::fileEndRecord(std::uint8_t out[kEndRecordBytes]) const
@@ -840,9 +877,10 @@ Status StreamDecoder::refuse(StreamRefusal reason, StreamPacketResult* result, D
     return Status::BadContent;
 }
 
-Status StreamDecoder::adoptSettings(const std::uint8_t* block, StreamPacketResult* result, Diagnostic* why)
+Status StreamDecoder::adoptSettings(const std::uint8_t* block, std::uint32_t flags, StreamPacketResult* result,
+                                    Diagnostic* why)
 {
-    const StoredSettings stored = readSettings(block);
+    const StoredSettings stored = readSettings(block, flags);
     if (stored.model_id != model_id_ || stored.modes != std::uint32_t(mode_count_))
         return refuse(StreamRefusal::ForeignModel, result, why,
                       "stream is for model %08x with %u modes, this model is %08x with %d modes",
@@ -870,13 +908,15 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
     if (version < std::uint32_t(kOldestFileVersion) || version > std::uint32_t(kFileVersion))
         return report(why, Status::UnsupportedVersion, "avatar stream file format version %u, this program reads %d..%d",
                       unsigned(version), kOldestFileVersion, kFileVersion);
-    if (crc32(data, 36) != getU32(data + 36) || data[35] != 0)
+    // Byte 35: the settings' flags from version 5 (version 4 packets), reserved (0) before.
+    const bool has_flags = packetVersionOfFile(int(version)) >= kFirstFlagsVersion;
+    if (crc32(data, 36) != getU32(data + 36) || (!has_flags && data[35] != 0))
         return report(why, Status::BadHeader, "header CRC32 %08x, stored %08x (corrupted)", unsigned(crc32(data, 36)),
                       unsigned(getU32(data + 36)));
     settings_locked_ = false;
     StreamPacketResult result;
     Diagnostic inner;
-    if (adoptSettings(data + 12, &result, &inner) != Status::Ok) {
+    if (adoptSettings(data + 12, has_flags ? data[35] : 0, &result, &inner) != Status::Ok) {
         // Not a packet's refusal: undo its count.
         --refusals_[int(result.reason)];
         --refused_total_;
@@ -904,6 +944,57 @@ Status StreamDecoder::readFileEndRecord(const std::uint8_t* data, std::size_t si
     return Status::Ok;
 }
 
+// A packet that spells out its sequence number (a key packet; a delta packet before version 4):
+// its length and CRC. A key packet whose CRC verifies under the model it names is another
+// model's stream, and says so.
+Status StreamDecoder::checkSpelledPacket(const std::uint8_t* data, std::size_t size, bool key,
+                                         StreamPacketResult* result, Diagnostic* why)
+{
+    if (size < 2 + kCrcBytes || (key && size < 3 + kCrcBytes))
+        return refuse(StreamRefusal::TooShort, result, why, "%s packet of %zu bytes has no room for its header",
+                      key ? "key" : "delta", size);
+    const std::size_t body = size - kCrcBytes;
+    const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
+    if (packetCrc(model_id_, data, body) == stored_crc)
+        return Status::Ok;
+    if (key && data[2] >= kOldestVersion && data[2] <= kVersion && size >= 2 + keyHeaderBytes(data[2]) + kCrcBytes) {
+        const std::uint32_t other = getU32(data + 3);
+        if (other != model_id_ && packetCrc(other, data, body) == stored_crc)
+            return refuse(StreamRefusal::ForeignModel, result, why,
+                          "stream is for model %08x with %u modes, this model is %08x with %d modes", unsigned(other),
+                          unsigned(data[7]), unsigned(model_id_), mode_count_);
+    }
+    return refuse(StreamRefusal::BadCrc, result, why, "packet CRC-16 %04x, stored %04x (corrupted, or not this model's stream)",
+                  unsigned(packetCrc(model_id_, data, body)), unsigned(stored_crc));
+}
+
+// A version 4 delta packet whose CRC fails at the sequence number expected. Which number it
+// passes at says what it is, for the count of refusals only (nothing is taken from it): a later
+// one follows a loss, an earlier one is a duplicate or came late; at none, it is corrupted or
+// another model's. (Trying 255 numbers, a corrupted packet passes at one of them by chance once
+// in 257 times: it is then refused under the wrong reason, never taken.)
+Status StreamDecoder::refuseUnexpected(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
+                                       Diagnostic* why)
+{
+    const std::size_t body = size - kCrcBytes;
+    const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
+    for (int ahead = 1; ahead < 256; ++ahead) {
+        const std::uint8_t sequence = std::uint8_t(next_sequence_ + ahead);
+        if (packetCrc(model_id_, data, body, sequence) != stored_crc)
+            continue;
+        if (ahead < 128)
+            return refuse(StreamRefusal::NoKeyFrame, result, why, "packet %u follows a loss: waiting for a key frame",
+                          unsigned(sequence));
+        return refuse(StreamRefusal::Stale, result, why, "packet %u is older than the expected %u", unsigned(sequence),
+                      unsigned(next_sequence_));
+    }
+    return refuse(StreamRefusal::BadCrc, result, why,
+                  "packet CRC-16 %04x at the expected sequence number %u, stored %04x (corrupted, or not this model's "
+                  "stream)",
+                  unsigned(packetCrc(model_id_, data, body, next_sequence_)), unsigned(next_sequence_),
+                  unsigned(stored_crc));
+}
+
 Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
                                    Diagnostic* why)
 {
@@ -928,19 +1019,20 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
     const int frames = (kind & 7) + 1;
     const std::size_t body = size - kCrcBytes;
     const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
-    if (packetCrc(model_id_, data, body) != stored_crc) {
-        // A key frame names its model: say so when that is why the CRC differs.
-        if (key && size >= 2 + kKeyHeaderBytes + kCrcBytes && data[2] >= kOldestVersion && data[2] <= kVersion) {
-            const std::uint32_t other = getU32(data + 3);
-            if (other != model_id_ && packetCrc(other, data, body) == stored_crc)
-                return refuse(StreamRefusal::ForeignModel, result, why,
-                              "stream is for model %08x with %u modes, this model is %08x with %d modes",
-                              unsigned(other), unsigned(data[7]), unsigned(model_id_), mode_count_);
-        }
-        return refuse(StreamRefusal::BadCrc, result, why, "packet CRC-16 %04x, stored %04x (corrupted, or not this model's stream)",
-                      unsigned(packetCrc(model_id_, data, body)), unsigned(stored_crc));
+    std::uint8_t sequence = 0;
+    if (key || version_ < kFirstImplicitSequenceVersion) {
+        if (Status s = checkSpelledPacket(data, size, key, result, why); s != Status::Ok)
+            return s;
+        sequence = data[1];
+    } else {
+        // Version 4: a delta packet's sequence number is the one the decoder expects, or its
+        // CRC fails. Waiting for a key frame, no number is expected.
+        if (!synced_)
+            return refuse(StreamRefusal::NoKeyFrame, result, why, "delta packet while waiting for a key frame");
+        if (packetCrc(model_id_, data, body, next_sequence_) != stored_crc)
+            return refuseUnexpected(data, size, result, why);
+        sequence = next_sequence_;
     }
-    const std::uint8_t sequence = data[1];
     // Packets since the last one taken (0: the next one), as far as the 8-bit counter tells.
     const std::uint8_t gap = std::uint8_t(sequence - next_sequence_);
     // A key frame is taken whatever its number (a sender that restarted counts from 0 again).
@@ -949,21 +1041,24 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
                       unsigned(next_sequence_));
     std::size_t at = 2;
     if (key) {
-        if (size < 2 + kKeyHeaderBytes + kCrcBytes)
-            return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes has no room for its header",
-                          size);
         if (data[2] < kOldestVersion || data[2] > kVersion)
             return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d..%d",
                           unsigned(data[2]), kOldestVersion, kVersion);
+        if (size < 2 + keyHeaderBytes(data[2]) + kCrcBytes)
+            return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes has no room for its header",
+                          size);
         if (settings_locked_ && data[2] != packetVersionOfFile(file_version_))
             return refuse(StreamRefusal::HeaderChanged, result, why,
                           "a version %u packet in a file of version %d (whose packets are version %d)",
                           unsigned(data[2]), file_version_, packetVersionOfFile(file_version_));
-        if (Status s = adoptSettings(data + 3, result, why); s != Status::Ok)
+        const std::uint32_t flags = data[2] >= kFirstFlagsVersion ? data[3 + kSettingsBytes] : 0;
+        if (Status s = adoptSettings(data + 3, flags, result, why); s != Status::Ok)
             return s;
         version_ = data[2];
         settings_.packet_version = version_;
-        at += kKeyHeaderBytes;
+        at += keyHeaderBytes(version_);
+    } else {
+        at = packetHeaderBytes(version_, false);
     }
     // A delta packet out of sequence changes nothing: its sequence number is believed only once
     // a packet is taken (a corrupted or hostile packet whose CRC passes carries any number), and
@@ -1040,6 +1135,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
     ++packets_;
     result->frames = frames;
     result->key = key;
+    result->sequence = sequence;
     return Status::Ok;
 }
 

@@ -67,17 +67,22 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t cr
     return crc;
 }
 
-[[maybe_unused]] void repair(std::uint8_t* p, std::size_t n, std::uint32_t id)
+// A version 4 delta packet's CRC covers the sequence number the decoder expects (`decoder`'s,
+// when its stream is of version 4), which the packet does not carry.
+[[maybe_unused]] void repair(std::uint8_t* p, std::size_t n, std::uint32_t id, const aamrt::StreamDecoder& decoder)
 {
-    if (n < 4)
+    if (n < 3)
         return;
-    if ((p[0] & 0xF8) == 0xA8 && n >= 2 + 24 + 2)  // a key frame: kind, sequence, version, settings, CRC
+    const bool key = (p[0] & 0xF8) == 0xA8;
+    if (key && n >= 2 + 24 + 2)  // a key frame: kind, sequence, version, settings, (flags,) CRC
         for (int i = 0; i < 4; ++i)
             p[3 + i] = std::uint8_t(id >> (8 * i));
-    std::uint8_t ids[4];
+    std::uint8_t ids[5];
     for (int i = 0; i < 4; ++i)
         ids[i] = std::uint8_t(id >> (8 * i));
-    const std::uint16_t crc = crc16(p, n - 2, crc16(ids, 4, 0xFFFF));
+    ids[4] = decoder.expectedSequence();
+    const bool implicit = !key && decoder.packetVersion() >= 4;
+    const std::uint16_t crc = crc16(p, n - 2, crc16(ids, implicit ? 5 : 4, 0xFFFF));
     p[n - 2] = std::uint8_t(crc);
     p[n - 1] = std::uint8_t(crc >> 8);
 }
@@ -113,7 +118,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             checkFrames(udp, r);
         if (take <= aamrt::stream::kMaxPacketBytes) {
             std::memcpy(copy, packet, take);
-            repair(copy, take, id);
+            repair(copy, take, id, repaired);
             if (repaired.decodePacket(copy, take, &r) == aamrt::Status::Ok)
                 checkFrames(repaired, r);
         }
@@ -145,12 +150,20 @@ int main(int argc, char** argv)
             frames.push_back(values);
     }
     std::fclose(in);
-    // Half the variants carry the head's angles (packet version 3), every fifth frame without.
+    // Half the variants carry the head's angles (packet version 3 on), every fifth frame without;
+    // the newest version's with and without its flag (the expression apart from the pose), and
+    // version 3, whose delta packets spell their sequence numbers out.
     const struct {
         float q;
         int bundle, key;
         bool angles;
-    } variants[] = {{0.05f, 1, 25, true}, {0.02f, 3, 4, false}, {0.3f, 8, 10, true}, {1.0f, 2, 1, false}};
+        int version;
+        bool apart;
+    } variants[] = {{0.05f, 1, 25, true, 4, true},
+                    {0.02f, 3, 4, false, 4, false},
+                    {0.3f, 8, 10, true, 3, false},
+                    {1.0f, 2, 1, false, 4, false},
+                    {0.08f, 1, 50, true, 3, false}};
     int written = 0;
     for (const auto& v : variants) {
         aamrt::StreamSettings s;
@@ -161,6 +174,8 @@ int main(int argc, char** argv)
         s.q = v.q;
         s.frames_per_packet = v.bundle;
         s.key_interval = v.key;
+        s.packet_version = v.version;
+        s.expression_apart = v.apart;
         aamrt::StreamEncoder encoder;
         if (encoder.open(s, kSd) != aamrt::Status::Ok)
             return 1;

@@ -521,7 +521,8 @@ TEST_CASE("avatar stream over UDP: the source decodes real packets and counts re
             REQUIRE(std::fabs(received[i][j] - frames[i].c[j]) <= 0.5f * source.decoder().step(int(j)) * 1.0001f);
     const aamrt::StreamDecoder& d = source.decoder();
     CHECK(d.refusals(aamrt::StreamRefusal::ForeignModel) == 1);  // the foreign key frame
-    CHECK(d.refusals(aamrt::StreamRefusal::BadCrc) == 3);         // its two deltas, the corrupted packet
+    CHECK(d.refusals(aamrt::StreamRefusal::BadCrc) == 1);      // the corrupted packet
+    CHECK(d.refusals(aamrt::StreamRefusal::NoKeyFrame) == 2);  // the foreign deltas: no key frame was taken yet
     CHECK(d.refusals(aamrt::StreamRefusal::NotAStream) == 1);
     CHECK(d.framesLost() == 0);
     std::fflush(log);

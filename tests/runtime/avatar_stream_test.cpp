@@ -3,6 +3,7 @@
 // `aam project` with the model the committed fixture was exported from), in photo order (a
 // worst case for delta coding) and interpolated (a face moving at video rate).
 #include "aamrt/avatar_stream.h"
+#include "aamrt/crc32.h"
 #include "aamrt/renderer.h"
 #include "param_sequence.h"
 #include "synthetic_model.h"
@@ -121,8 +122,9 @@ Decoded decodeAll(const Fixture& f, const std::vector<Packet>& packets)
 }
 
 // The packet CRC as docs/avatar-stream.md specifies it, written again here: CRC-16/CCITT-FALSE
-// over the model fingerprint (u32 little-endian) and the packet without its last two bytes.
-void repairCrc(Packet& p, std::uint32_t model_id)
+// over the model fingerprint (u32 little-endian), for a version 4 delta packet its implicit
+// sequence number, and the first `size` bytes of the packet without their last two.
+std::uint16_t crcOf(const Packet& p, std::size_t size, std::uint32_t model_id, int implicit_sequence = -1)
 {
     std::uint16_t crc = 0xFFFF;
     auto feed = [&](std::uint8_t b) {
@@ -132,8 +134,18 @@ void repairCrc(Packet& p, std::uint32_t model_id)
     };
     for (int i = 0; i < 4; ++i)
         feed(std::uint8_t(model_id >> (8 * i)));
-    for (std::size_t i = 0; i + 2 < p.size(); ++i)
+    if (implicit_sequence >= 0)
+        feed(std::uint8_t(implicit_sequence));
+    for (std::size_t i = 0; i + 2 < size; ++i)
         feed(p[i]);
+    return crc;
+}
+
+bool isKey(const Packet& p) { return (p[0] & 0x08) != 0; }
+
+void repairCrc(Packet& p, std::uint32_t model_id, int implicit_sequence = -1)
+{
+    const std::uint16_t crc = crcOf(p, p.size(), model_id, implicit_sequence);
     p[p.size() - 2] = std::uint8_t(crc);
     p[p.size() - 1] = std::uint8_t(crc >> 8);
 }
@@ -322,16 +334,32 @@ TEST_CASE("avatar stream: corrupted, truncated and foreign packets are refused w
         StreamDecoder decoder;
         REQUIRE(decoder.open(f.model) == Status::Ok);
         std::size_t frame = 0;
+        const std::uint32_t id = modelFingerprint(f.model);
+        int coincidences = 0;
         for (const Packet& good : packets) {
             for (std::size_t bit = 0; bit < good.size() * 8; ++bit) {
                 Packet bad = good;
                 bad[bit / 8] ^= std::uint8_t(1u << (bit % 8));
                 StreamPacketResult r;
                 REQUIRE(decoder.decodePacket(bad.data(), bad.size(), &r) == Status::BadContent);
-                CHECK((r.reason == StreamRefusal::BadCrc || r.reason == StreamRefusal::NotAStream));
+                INFO("bit " << bit << " of a packet of " << good.size() << " bytes");
+                // A version 4 delta packet fails at the number expected; which other number its
+                // CRC passes at only labels the refusal (and a key packet whose key bit flipped is
+                // a delta packet that is not expected).
+                CHECK((r.reason == StreamRefusal::BadCrc || r.reason == StreamRefusal::NotAStream ||
+                       r.reason == StreamRefusal::NoKeyFrame || r.reason == StreamRefusal::Stale));
             }
+            // Every truncation is refused, but for the one in 65,536 whose last two bytes happen to
+            // be its CRC: a 16-bit CRC cannot tell those (UDP does not cut datagrams; a file's
+            // packet lengths are checked against the file's end).
             for (std::size_t size = 0; size < good.size(); ++size) {
+                const int implicit = isKey(good) ? -1 : int(decoder.expectedSequence());
+                if (size >= 3 && crcOf(good, size, id, implicit) == (good[size - 2] | good[size - 1] << 8)) {
+                    ++coincidences;
+                    continue;
+                }
                 StreamPacketResult r;
+                INFO("a packet of " << good.size() << " bytes cut to " << size);
                 REQUIRE(decoder.decodePacket(good.data(), size, &r) == Status::BadContent);
             }
             StreamPacketResult r;
@@ -343,8 +371,9 @@ TEST_CASE("avatar stream: corrupted, truncated and foreign packets are refused w
             }
         }
         CHECK(frame == frames.size());
+        CHECK(coincidences <= 1);
 
-        // Another model's receiver: the key frame names both models, delta packets fail the CRC.
+        // Another model's receiver: the key frame names both models, delta packets are never taken.
         StreamDecoder other;
         REQUIRE(other.open(grey.model) == Status::Ok);
         StreamPacketResult r;
@@ -355,7 +384,7 @@ TEST_CASE("avatar stream: corrupted, truncated and foreign packets are refused w
         std::snprintf(expected, sizeof expected, "stream is for model %08x", unsigned(modelFingerprint(f.model)));
         CHECK(std::string(why.message).find(expected) != std::string::npos);
         REQUIRE(other.decodePacket(packets[1].data(), packets[1].size(), &r, &why) == Status::BadContent);
-        CHECK(r.reason == StreamRefusal::BadCrc);
+        CHECK(r.reason == StreamRefusal::NoKeyFrame);  // version 4: no number is expected yet
         CHECK(other.framesDecoded() == 0);
         CHECK(other.refused() == 2);
     }
@@ -425,14 +454,15 @@ TEST_CASE("avatar stream: the file end record carries the packet and frame count
         CHECK(decoder.readFileEndRecord(bad, sizeof bad, &packets, &counted) != Status::Ok);
     }
     CHECK(decoder.readFileEndRecord(record, sizeof record - 1, &packets, &counted) != Status::Ok);
-    // The header of a file with an end record and version 3 packets says version 4; one of
-    // version 2 packets (for players older than the head angles) 3, of version 1 packets (older
-    // than the light) 2; version 1 files are still read.
+    // The header of a file with an end record and version 4 packets says version 5; one of
+    // version 3 packets (for players older than version 4) 4, of version 2 packets (older than
+    // the head angles) 3, of version 1 packets (older than the light) 2; version 1 files are
+    // still read.
     std::uint8_t header[stream::kFileHeaderBytes];
     encoder.fileHeader(header);
     REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
-    CHECK(decoder.fileVersion() == 4);
-    for (const int packets_version : {2, 1}) {
+    CHECK(decoder.fileVersion() == 5);
+    for (const int packets_version : {3, 2, 1}) {
         StreamSettings old = settingsFor(f, 0.05f, 3);
         old.packet_version = packets_version;
         StreamEncoder old_encoder;
@@ -471,7 +501,9 @@ TEST_CASE("avatar stream: packets with a valid CRC and hostile contents are refu
             else
                 p[0] = std::uint8_t(0xA0 | (next() & 0x0F));
         }
-        repairCrc(p, id);
+        // A version 4 delta packet's CRC covers the number the decoder expects: repaired so, the
+        // mutation reaches the values.
+        repairCrc(p, id, isKey(p) ? -1 : int(decoder.expectedSequence()));
         StreamPacketResult r;
         if (decoder.decodePacket(p.data(), p.size(), &r) != Status::Ok) {
             ++refused;
@@ -657,7 +689,7 @@ TEST_CASE("avatar stream: the light and held frames travel with the face", "[run
         REQUIRE(got.size() == frames.size());  // every slot kept, held ones too
         CHECK(decoder.framesHeld() == std::uint64_t(std::count(held.begin(), held.end(), true)));
         CHECK(encoder.framesHeld() == decoder.framesHeld());
-        CHECK(decoder.packetVersion() == 3);
+        CHECK(decoder.packetVersion() == stream::kVersion);
         for (std::size_t i = 0; i < got.size(); ++i) {
             INFO("frame " << i);
             CHECK(got_held[i] == held[i]);
@@ -757,7 +789,7 @@ TEST_CASE("avatar stream: the head's angles travel with the face, frame by frame
         REQUIRE(encoder.flush(&p, &n) == Status::Ok);
         take(p, n);
         REQUIRE(got.size() == frames.size());
-        CHECK(decoder.packetVersion() == 3);
+        CHECK(decoder.packetVersion() == stream::kVersion);
         int with_angles = 0;
         for (std::size_t i = 0; i < got.size(); ++i) {
             INFO("frame " << i);
@@ -988,37 +1020,44 @@ TEST_CASE("avatar stream: the lost-frame count is true among garbage packets wit
     const Fixture f("cootes-colour-dense.aamq");
     auto frames = photoSequence(f.model.modeCount(), 6);  // 127 frames
     frames.resize(122);
-    const auto packets = encode(f, settingsFor(f, 0.05f, 1, 25), frames);
-    REQUIRE(packets.size() == 122);
     const std::uint32_t id = modelFingerprint(f.model);
-    std::uint32_t state = 2024;
-    auto next = [&] { return state = state * 1664525u + 1013904223u; };
-    for (const int dropped : {-1, 40}) {  // none; the delta packet 40 (the next key frame is 50)
-        StreamDecoder decoder;
-        REQUIRE(decoder.open(f.model) == Status::Ok);
-        int garbage = 0, real_taken = 0, garbage_taken = 0;
-        for (std::size_t i = 0; i < packets.size(); ++i) {
-            while (garbage < 100 && next() % 2 == 0) {
-                Packet p(6 + next() % 40);
-                for (auto& b : p)
-                    b = std::uint8_t(next() >> 13);
-                p[0] = std::uint8_t(0xA0 | (next() % 16));  // a stream packet's kind: delta or key, 1..8 frames
-                repairCrc(p, id);
-                ++garbage;
-                garbage_taken += decoder.decodePacket(p.data(), p.size(), nullptr) == Status::Ok ? 1 : 0;
+    // Version 3 spells every packet's number out; version 4 a key packet's only (a delta
+    // packet's CRC covers it, so garbage deltas, repaired without it, fail).
+    for (const int version : {3, 4}) {
+        StreamSettings s = settingsFor(f, 0.05f, 1, 25);
+        s.packet_version = version;
+        const auto packets = encode(f, s, frames);
+        REQUIRE(packets.size() == 122);
+        for (const int dropped : {-1, 40}) {  // none; the delta packet 40 (the next key frame is 50)
+            std::uint32_t state = 2024;
+            auto next = [&] { return state = state * 1664525u + 1013904223u; };
+            StreamDecoder decoder;
+            REQUIRE(decoder.open(f.model) == Status::Ok);
+            int garbage = 0, real_taken = 0, garbage_taken = 0;
+            for (std::size_t i = 0; i < packets.size(); ++i) {
+                while (garbage < 100 && next() % 2 == 0) {
+                    Packet p(6 + next() % 40);
+                    for (auto& b : p)
+                        b = std::uint8_t(next() >> 13);
+                    p[0] = std::uint8_t(0xA0 | (next() % 16));  // a stream packet's kind: delta or key, 1..8 frames
+                    repairCrc(p, id);
+                    ++garbage;
+                    garbage_taken += decoder.decodePacket(p.data(), p.size(), nullptr) == Status::Ok ? 1 : 0;
+                }
+                if (int(i) == dropped)
+                    continue;
+                StreamPacketResult r;
+                real_taken += decoder.decodePacket(packets[i].data(), packets[i].size(), &r) == Status::Ok ? 1 : 0;
             }
-            if (int(i) == dropped)
-                continue;
-            StreamPacketResult r;
-            real_taken += decoder.decodePacket(packets[i].data(), packets[i].size(), &r) == Status::Ok ? 1 : 0;
+            INFO("version " << version << ", dropped " << dropped << ": " << garbage << " garbage packets, "
+                            << garbage_taken << " of them taken");
+            REQUIRE(garbage == 100);
+            CHECK(garbage_taken == 0);
+            CHECK(decoder.refused() == std::uint64_t(100 + (dropped < 0 ? 0 : 9)));  // and 41..49 wait for key 50
+            CHECK(decoder.framesLost() == (dropped < 0 ? 0u : 10u));                 // 40..49
+            CHECK(real_taken == (dropped < 0 ? 122 : 122 - 10));
+            CHECK(decoder.restarts() == 0);
         }
-        INFO("dropped " << dropped << ": " << garbage << " garbage packets, " << garbage_taken << " of them taken");
-        REQUIRE(garbage == 100);
-        CHECK(garbage_taken == 0);
-        CHECK(decoder.refused() == std::uint64_t(100 + (dropped < 0 ? 0 : 9)));  // and 41..49 wait for key 50
-        CHECK(decoder.framesLost() == (dropped < 0 ? 0u : 10u));                 // 40..49
-        CHECK(real_taken == (dropped < 0 ? 122 : 122 - 10));
-        CHECK(decoder.restarts() == 0);
     }
 }
 
@@ -1058,4 +1097,128 @@ TEST_CASE("avatar stream: a delta packet after a gap leaves the decoder waiting 
         expected.push_back(i);
     CHECK(refused == expected);
     CHECK(decoder.framesLost() == 14);
+}
+
+// Version 4 leaves the sequence number out of delta packets: the CRC covers the number the
+// receiver expects, so each delta packet is a byte shorter (at 25 packets a second, 0.2 kbit/s
+// of a call's 2) and decodes to the same values as version 3's.
+TEST_CASE("avatar stream: version 4 delta packets carry their number in the CRC only, a byte shorter",
+          "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const auto frames = photoSequence(f.model.modeCount(), 2);  // 43 frames
+    for (int bundle : {1, 3}) {
+        INFO(bundle << " frames a packet");
+        StreamSettings s3 = settingsFor(f, 0.05f, bundle, 12), s4 = s3;
+        s3.packet_version = 3;
+        s4.packet_version = 4;
+        const auto v3 = encode(f, s3, frames), v4 = encode(f, s4, frames);
+        REQUIRE(v3.size() == v4.size());
+        int keys = 0;
+        for (std::size_t i = 0; i < v3.size(); ++i) {
+            INFO("packet " << i);
+            REQUIRE(isKey(v3[i]) == isKey(v4[i]));
+            keys += isKey(v4[i]) ? 1 : 0;
+            // A key packet keeps its number and gains the flags byte; a delta packet loses its number.
+            CHECK(v4[i].size() == v3[i].size() + (isKey(v4[i]) ? 1 : -1));
+        }
+        CHECK(keys == 4);  // frames 0, 12, 24, 36
+        const Decoded a = decodeAll(f, v3), b = decodeAll(f, v4);
+        CHECK(a.c == b.c);
+        REQUIRE(a.pose.size() == b.pose.size());
+        for (std::size_t i = 0; i < a.pose.size(); ++i)
+            CHECK(std::memcmp(&a.pose[i], &b.pose[i], sizeof(Pose)) == 0);
+    }
+
+    // Out of sequence, without a number to read: a duplicate is refused as one, a packet after
+    // a loss waits for the key frame, which counts the loss; the number expected moves on only
+    // with a packet taken.
+    const auto packets = encode(f, settingsFor(f, 0.05f, 1, 12), frames);
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    StreamPacketResult r;
+    Diagnostic why;
+    for (int i = 0; i < 5; ++i)
+        REQUIRE(decoder.decodePacket(packets[std::size_t(i)].data(), packets[std::size_t(i)].size(), &r) == Status::Ok);
+    CHECK(decoder.expectedSequence() == 5);
+    CHECK(decoder.decodePacket(packets[4].data(), packets[4].size(), &r, &why) == Status::BadContent);
+    CHECK(r.reason == StreamRefusal::Stale);
+    CHECK(std::string(why.message) == "packet 4 is older than the expected 5");
+    // Packet 5 lost: 6..11 follow a loss and are refused, untaken.
+    for (int i = 6; i < 12; ++i) {
+        CHECK(decoder.decodePacket(packets[std::size_t(i)].data(), packets[std::size_t(i)].size(), &r, &why) ==
+              Status::BadContent);
+        CHECK(r.reason == StreamRefusal::NoKeyFrame);
+        CHECK(std::string(why.message) == "packet " + std::to_string(i) + " follows a loss: waiting for a key frame");
+    }
+    CHECK(decoder.expectedSequence() == 5);
+    REQUIRE(decoder.decodePacket(packets[12].data(), packets[12].size(), &r) == Status::Ok);
+    CHECK(r.key);
+    CHECK(r.lost_frames == 7);  // 5..11
+    CHECK(decoder.expectedSequence() == 13);
+    REQUIRE(decoder.decodePacket(packets[13].data(), packets[13].size(), &r) == Status::Ok);
+    CHECK(r.sequence == 13);
+}
+
+// Version 4's settings say whether c is the expression apart from the head's turn (aam-track
+// --frontal-c): a receiver must put the turn back, and one that cannot must not draw it. Older
+// versions cannot say it, so the encoder refuses it for them; flags this program does not know
+// are refused, in key packets and file headers alike.
+TEST_CASE("avatar stream: the expression apart from the pose is said in the settings, from version 4",
+          "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const auto frames = photoSequence(f.model.modeCount(), 1);
+    StreamSettings s = settingsFor(f, 0.05f, 1, 10);
+    s.expression_apart = true;
+    const auto packets = encode(f, s, frames);
+    StreamDecoder decoder;
+    REQUIRE(decoder.open(f.model) == Status::Ok);
+    REQUIRE(decoder.decodePacket(packets[0].data(), packets[0].size(), nullptr) == Status::Ok);
+    CHECK(decoder.settings().expression_apart);
+    StreamEncoder encoder;
+    REQUIRE(encoder.open(s, f.sd.data()) == Status::Ok);
+    CHECK(encoder.settings().expression_apart);
+    std::uint8_t header[stream::kFileHeaderBytes];
+    encoder.fileHeader(header);
+    CHECK(header[35] == 1);
+    StreamDecoder reader;
+    REQUIRE(reader.open(f.model) == Status::Ok);
+    REQUIRE(reader.readFileHeader(header, sizeof header) == Status::Ok);
+    CHECK(reader.settings().expression_apart);
+    // Without the flag: c as seen.
+    StreamDecoder plain;
+    REQUIRE(plain.open(f.model) == Status::Ok);
+    const auto seen = encode(f, settingsFor(f, 0.05f, 1, 10), frames);
+    REQUIRE(plain.decodePacket(seen[0].data(), seen[0].size(), nullptr) == Status::Ok);
+    CHECK_FALSE(plain.settings().expression_apart);
+
+    Diagnostic why;
+    for (const int version : {3, 2, 1}) {
+        StreamSettings old = s;
+        old.packet_version = version;
+        StreamEncoder e;
+        CHECK(e.open(old, f.sd.data(), &why) == Status::BadOption);
+        CHECK(std::string(why.message).find("the expression apart from the pose needs packet version 4") !=
+              std::string::npos);
+    }
+
+    // A flag of a later version: refused, in a key packet (CRC repaired) and in a file header.
+    Packet later = packets[0];
+    later[2 + 1 + 23] |= 0x02;
+    repairCrc(later, modelFingerprint(f.model));
+    StreamDecoder d;
+    REQUIRE(d.open(f.model) == Status::Ok);
+    StreamPacketResult r;
+    CHECK(d.decodePacket(later.data(), later.size(), &r, &why) == Status::BadContent);
+    CHECK(r.reason == StreamRefusal::BadHeader);
+    CHECK(std::string(why.message).find("flags") != std::string::npos);
+    std::uint8_t bad_header[stream::kFileHeaderBytes];
+    std::memcpy(bad_header, header, sizeof header);
+    bad_header[35] = 0x03;
+    const std::uint32_t crc = crc32(bad_header, 36);
+    for (int i = 0; i < 4; ++i)
+        bad_header[36 + i] = std::uint8_t(crc >> (8 * i));
+    CHECK(reader.readFileHeader(bad_header, sizeof bad_header, &why) == Status::BadHeader);
+    CHECK(std::string(why.message).find("flags") != std::string::npos);
 }

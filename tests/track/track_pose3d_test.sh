@@ -60,11 +60,12 @@ for _ in $(seq 100); do [ -s "$tmp/osc.port" ] && break; sleep 0.05; done
 [ -s "$tmp/osc.port" ] || fail "the OSC receiver did not start"
 port=$(cat "$tmp/osc.port")
 
-"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v3.aams" \
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v4.aams" \
   --osc "127.0.0.1:$port" 2>"$tmp/track.log" || { cat "$tmp/track.log" >&2; fail "aam-track failed"; }
 "$track" "$tmp/f3d.aam" --input "$tmp/mirror.y4m" --landmarks-out "$tmp/mirror.txt" 2>/dev/null
 # (at the q a stream with the angles takes by default, so that only the angles differ)
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v2.aams" --stream-version 2 --stream-q 0.2 2>/dev/null
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v3.aams" --stream-version 3 2>/dev/null
 "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frames 5 --landmarks-out "$tmp/points2d.txt" --stream-file "$tmp/2d.aams" 2>/dev/null
 
 # --landmarks-out: each frame's line, then its "#pose FRAME YAW PITCH ROLL"; readers that skip
@@ -95,12 +96,20 @@ paste <(grep '^/aam/angles ,fff ' "$tmp/osc.txt") <(grep '^#pose' "$tmp/points.t
   { for (i = 0; i < 3; i++) { d = $(3 + i) - $(8 + i); if (d < 0) d = -d; if (d > 0.002) bad = 1 } n++ }
   END { exit bad || n != 74 }' || fail "the OSC angles are not the landmarks' ($(grep -c ',fff ' "$tmp/osc.txt") messages)"
 
-# The stream: version 3 packets in a version 4 file, every frame with its angles, each within
+# The stream: version 4 packets in a version 5 file, every frame with its angles, each within
 # the step (0.5 degrees; the dead band keeps a level until the angle leaves it by a step).
+"$dump" "$tmp/f3d.aamq" "$tmp/v4.aams" >"$tmp/v4.txt"
+grep -q '^# packet version 4, file version 5, q 0.200' "$tmp/v4.txt" ||
+  fail "not a version 4 stream at the angles' q 0.2: $(tail -1 "$tmp/v4.txt")"
 "$dump" "$tmp/f3d.aamq" "$tmp/v3.aams" >"$tmp/v3.txt"
-grep -q '^# packet version 3, file version 4, q 0.200' "$tmp/v3.txt" ||
-  fail "not a version 3 stream at the angles' q 0.2: $(tail -1 "$tmp/v3.txt")"
-paste <(grep -v '^#' "$tmp/v3.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
+grep -q '^# packet version 3, file version 4, q 0.200' "$tmp/v3.txt" || fail "--stream-version 3 is not version 3"
+# Version 4's delta packets leave their sequence number to the CRC: a byte each less, against
+# the key packets' (one every 50 frames) byte more for the flags.
+keys=$(( (frames + 49) / 50 ))
+saved=$(( $(stat -c %s "$tmp/v3.aams") - $(stat -c %s "$tmp/v4.aams") ))
+echo "version 4 against version 3: $saved bytes less over $frames frames ($keys key packets)"
+[ "$saved" -eq $(( frames - 2 * keys )) ] || fail "version 4 saves $saved bytes, not a byte a delta packet"
+paste <(grep -v '^#' "$tmp/v4.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
   { if ($2 != 0 || $3 != 1) bad = 1
     for (i = 0; i < 3; i++) { d = $(4 + i) - $(9 + i); if (d < 0) d = -d; if (d > worst) worst = d } n++ }
   END { printf "stream: the angles received within %.3f degrees of the tracked ones\n", worst; exit bad || n != 74 || worst > 0.501 }' ||
@@ -110,25 +119,26 @@ grep -q '^# packet version 2, file version 3' "$tmp/v2.txt" || fail "--stream-ve
 awk '!/^#/ && $3 != 0 { exit 1 }' "$tmp/v2.txt" || fail "a version 2 stream has angles"
 # (The 3D shape leaves the 2D model, and so the stream's model fingerprint, as it was.)
 "$dump" "$tmp/f3d.aamq" "$tmp/2d.aams" >"$tmp/2d.txt"
-grep -q '^# packet version 2, file version 3, q 0.080' "$tmp/2d.txt" ||
-  fail "a 2D model does not stream version 2 at q 0.08 by default: $(tail -1 "$tmp/2d.txt")"
+grep -q '^# packet version 4, file version 5, q 0.080' "$tmp/2d.txt" ||
+  fail "a 2D model does not stream version 4 at q 0.08 by default: $(tail -1 "$tmp/2d.txt")"
 # The angles change nothing else: the player draws both streams byte for byte alike.
-for v in v2 v3; do
+for v in v2 v3 v4; do
   "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/$v.aams" -o "$tmp/$v.y4m" -q 2>"$tmp/$v.play" ||
     { cat "$tmp/$v.play" >&2; fail "aam-play does not play the $v stream"; }
 done
-drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/v3.y4m")
-[ "$drawn" -eq "$frames" ] || fail "aam-play drew $drawn frames of the version 3 stream's $frames"
-distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v3.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
-[ "$distinct" -gt 30 ] || fail "the version 3 stream draws only $distinct distinct frames"
-cmp -s "$tmp/v2.y4m" "$tmp/v3.y4m" || fail "the version 3 stream draws other frames than version 2"
+drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/v4.y4m")
+[ "$drawn" -eq "$frames" ] || fail "aam-play drew $drawn frames of the version 4 stream's $frames"
+distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v4.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
+[ "$distinct" -gt 30 ] || fail "the version 4 stream draws only $distinct distinct frames"
+cmp -s "$tmp/v2.y4m" "$tmp/v4.y4m" || fail "the version 4 stream draws other frames than version 2"
+cmp -s "$tmp/v3.y4m" "$tmp/v4.y4m" || fail "the version 4 stream draws other frames than version 3"
 # aam-play --stream-head YAW,PITCH shows the sender's face at that yaw and pitch, whatever way it
 # was seen: the stream's angles say how c's shape is turned, the model's depths (HEAD_3D) turn it.
 # Read back by tracking the drawn avatar again (on a background like the clip's wall): as seen,
 # it turns as the clip did; at 0,0 it looks at the camera; at 12,0 (within the 20 photos' turns,
 # which the tracker needs) it turns 12 degrees.
 for head in off 0,0 12,0; do
-  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head "$head" --background 3c78dc \
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head "$head" --background 3c78dc \
     -o "$tmp/head-$head.y4m" -q 2>"$tmp/head.err" || { cat "$tmp/head.err" >&2; fail "--stream-head $head failed"; }
   "$track" "$tmp/f3d.aam" --input "$tmp/head-$head.y4m" --landmarks-out "$tmp/head-$head.txt" 2>/dev/null
 done
@@ -164,11 +174,11 @@ live_yaw=$(awk '/^#pose/ { if (++n > 45) { s += $3; k++ } } END { printf "%.2f",
 echo "--stream-head live, stdin asking for yaw 12: the drawn face's yaw reads back $live_yaw (frames 46 on)"
 awk -v y="$live_yaw" 'BEGIN { exit !(y > 9 && y < 15) }' || fail "--stream-head live does not turn the head as stdin asks"
 expect_error "--stream-head live takes the head from live inputs" \
-  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head live -o "$tmp/x.y4m" -q
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head live -o "$tmp/x.y4m" -q
 "$aam" export "$tmp/f3d.aam" --no-3d -o "$tmp/flat.aamq" >/dev/null
 expect_error "flat.aamq: --stream-head needs a model exported with its 3D shape" \
-  "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v3.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
-expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" --stream-head left -o "$tmp/x.y4m" -q
+  "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v4.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
+expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head left -o "$tmp/x.y4m" -q
 # --frontal-c (e, the expression at the reference pose: c less its learnt change with the angles):
 # the same angles, other c, the turn gone from it; a 2D model refused.
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
@@ -208,27 +218,36 @@ read -r of_c of_e < "$tmp/apart.txt"
 echo "the angles explain $of_c of c's variance over the clip, $of_e of e's (--frontal-c)"
 awk -v c="$of_c" -v e="$of_e" 'BEGIN { exit !(c > 100 && e < 0.4 * c) }' || fail "--frontal-c leaves the turn in c"
 expect_error "needs a model with a 3D shape" "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/x.c"
-# The board puts the turn back (aam-play --stream-c expression, the .aamq's C_BY_ANGLES): the e
-# stream drawn so is the c stream's drawing within the steps both are sent at; drawn as it is, the
-# face looks straight on wherever the head turned.
+# The board puts the turn back (the .aamq's C_BY_ANGLES), told by the stream (version 4's flag):
+# the e stream drawn so is the c stream's drawing within the steps both are sent at; drawn as it
+# is (--stream-c seen), the face looks straight on wherever the head turned.
 "$aam" inspect "$tmp/f3d.aamq" | grep -q "the expression apart from the pose: C_BY_ANGLES" ||
   fail "the .aamq does not carry c's change with the angles"
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --stream-file "$tmp/e.aams" 2>/dev/null
-"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v3.aams" -o "$tmp/drawn-c.y4m" -q
-"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" -o "$tmp/drawn-e.y4m" -q
-"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/drawn-e-put.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" -o "$tmp/drawn-c.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c seen -o "$tmp/drawn-e.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" -o "$tmp/drawn-e-put.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/drawn-e-asked.y4m" -q
+cmp -s "$tmp/drawn-e-put.y4m" "$tmp/drawn-e-asked.y4m" || fail "the stream's flag does not draw as --stream-c expression"
 psnr_y() { ffmpeg -nostdin -i "$1" -i "$2" -lavfi psnr -f null - 2>&1 | sed -n 's/.*PSNR y:\([0-9.inf]*\).*/\1/p' | tail -1; }
 put_db=$(psnr_y "$tmp/drawn-c.y4m" "$tmp/drawn-e-put.y4m")
 plain_db=$(psnr_y "$tmp/drawn-c.y4m" "$tmp/drawn-e.y4m")
-echo "the e stream against the c stream, as drawn: $put_db dB with --stream-c expression, $plain_db dB without"
+echo "the e stream against the c stream, as drawn: $put_db dB as the stream says, $plain_db dB with --stream-c seen"
 awk -v p="$put_db" -v q="$plain_db" 'BEGIN { exit !(p > 28 && q < 22) }' ||
-  fail "--stream-c expression does not put the turn back into the e stream"
+  fail "the player does not put the turn back into the e stream"
 "$aam" export "$tmp/f3d.aam" --no-expression-apart -o "$tmp/noapart.aamq" >"$tmp/noapart.txt"
 grep -q "the expression apart from the pose: left out (--no-expression-apart)" "$tmp/noapart.txt" ||
   fail "aam export --no-expression-apart does not say so"
 expect_error "--stream-c expression needs a model exported with c's change with the head's angles" \
   "$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/x.y4m" -q
-expect_error "seen or expression" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c frontal -o "$tmp/x.y4m" -q
+# A model that cannot put the turn back refuses the e stream rather than draw it straight on.
+expect_error "e.aams: the stream sends the expression apart from the head's pose (aam-track --frontal-c), and this model has no C_BY_ANGLES" \
+  "$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" -o "$tmp/x.y4m" -q
+"$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" --stream-c seen -o "$tmp/x.y4m" -q ||
+  fail "--stream-c seen does not draw the e stream as sent"
+expect_error "--frontal-c sends the expression apart from the pose, which only packet version 4 can say" \
+  "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --stream-file "$tmp/x.aams" --stream-version 3
+expect_error "auto, seen or expression" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c frontal -o "$tmp/x.y4m" -q
 grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"
 sed -n 's/^aam-track: avatar stream: /stream with the angles: /p' "$tmp/track.log"
 echo "aam-track head angles: OK"

@@ -34,7 +34,7 @@ bool loadRuntime(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
                      o.model);
         return false;
     }
-    if (play.streamCExpression && !rt.model.hasCByAngles()) {
+    if (play.streamC == aam::player::StreamC::Expression && !rt.model.hasCByAngles()) {
         std::fprintf(stderr, "aam-play: %s: --stream-c expression needs a model exported with c's change with the head's "
                              "angles (C_BY_ANGLES: aam train or build --3d, then aam export)\n",
                      o.model);

@@ -191,10 +191,26 @@ aamrt::HeadPose headPoseOf(const float* degrees)
     return head;
 }
 
-const float* streamParams(const PlayerOptions& play, const Runtime& rt, const float* sent_c,
-                          const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes])
+bool streamSendsExpression(const PlayerOptions& play, const aamrt::StreamSettings& stream)
 {
-    if (!play.streamCExpression || !sent || !rt.model.hasCByAngles() || rt.model.modeCount() > aamrt::stream::kMaxModes)
+    return play.streamC == StreamC::Expression || (play.streamC == StreamC::Auto && stream.expression_apart);
+}
+
+const char* expressionRefusal(const PlayerOptions& play, const aamrt::StreamSettings& stream, const Runtime& rt)
+{
+    if (!streamSendsExpression(play, stream) || rt.model.hasCByAngles())
+        return nullptr;
+    // Drawn as sent, the face would look straight on whatever way the sender turned.
+    return "the stream sends the expression apart from the head's pose (aam-track --frontal-c), and this model has "
+           "no C_BY_ANGLES section to put the turn back (export it again without --no-expression-apart; "
+           "--stream-c seen draws c as sent)";
+}
+
+const float* streamParams(const PlayerOptions& play, const aamrt::StreamSettings& stream, const Runtime& rt,
+                          const float* sent_c, const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes])
+{
+    if (!streamSendsExpression(play, stream) || !sent || !rt.model.hasCByAngles() ||
+        rt.model.modeCount() > aamrt::stream::kMaxModes)
         return sent_c;
     const aamrt::HeadPose at{sent->yaw * kRadians, sent->pitch * kRadians, sent->roll * kRadians};
     return aamrt::cAtHead(rt.model, sent_c, rt.model.modeCount(), at, seen_c) == aamrt::Status::Ok ? seen_c : sent_c;
@@ -233,6 +249,10 @@ int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
     }
     if (reader.warning()[0])
         std::fprintf(stderr, "aam-play: %s\n", reader.warning());
+    if (const char* why = expressionRefusal(play, reader.settings(), rt)) {
+        std::fprintf(stderr, "aam-play: %s: %s\n", o.stream_file, why);
+        return 1;
+    }
     const int stride = o.width * aamrt::bytesPerPixel(o.format);
     Buffer pixels = allocateAligned(std::size_t(stride) * o.height);
     const aamrt::Frame frame{pixels.get(), o.width, o.height, stride, o.format};
@@ -252,7 +272,7 @@ int runStreamFile(const PlayArgs& o, const PlayerOptions& play, Runtime& rt)
         aamrt::HeadPose head, seen;
         const aamrt::HeadAngles* angles = sent.has_head_angles ? &sent.head : nullptr;
         float seen_c[aamrt::stream::kMaxModes];
-        const float* c = streamParams(play, rt, sent.c, angles, seen_c);
+        const float* c = streamParams(play, reader.settings(), rt, sent.c, angles, seen_c);
         const aamrt::Status st =
             streamHeadPose(play, rt, angles, sent.pose, head, seen)
                 ? rt.renderer.render(c, rt.model.modeCount(), pose, frame, o.background, light, head, seen)

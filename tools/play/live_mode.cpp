@@ -116,6 +116,7 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
         return 1;
     }
     unsigned long long stream_frames_taken = 0;
+    bool refusal_told = false;  // that the stream cannot be drawn with this model, said once
 
     const float* c = nullptr;
     int r = 0, status = 0;
@@ -138,10 +139,17 @@ int runLive(const PlayArgs& o, PlayerOptions play, Runtime* rt)
             const float* received = nullptr;
             const bool taken = stream->takeFrame(&received, &sent);
             stream_frames_taken += taken ? 1 : 0;
-            if (taken || stream->hasFrame()) {
+            const char* refusal = stream->hasFrame() ? expressionRefusal(play, stream->decoder().settings(), *rt) : nullptr;
+            if (refusal && !refusal_told) {
+                // Not drawn: the face would look straight on whatever way the sender turned.
+                std::fprintf(stderr, "aam-play: avatar stream not drawn: %s\n", refusal);
+                refusal_told = true;
+            }
+            if ((taken || stream->hasFrame()) && !refusal) {
                 // As the sender saw it, unless --stream-head asks for another yaw and pitch.
                 from_stream = true;
-                c = streamParams(play, *rt, stream->heldParams(), stream->heldHeadAngles(), seen_c);
+                c = streamParams(play, stream->decoder().settings(), *rt, stream->heldParams(),
+                                 stream->heldHeadAngles(), seen_c);
                 frame_pose = streamPose(stream->heldPose(), stream->decoder().settings(), *rt, play, width, height);
                 light = play.streamLight ? &stream->heldLight() : nullptr;
                 // `live`: the head the other inputs ask for (the player's head values), else

@@ -22,10 +22,18 @@ aamrt::Pose streamPose(const aamrt::Pose& sent, const aamrt::StreamSettings& str
 // The runtime's head pose from the player's yaw, pitch and roll in degrees.
 aamrt::HeadPose headPoseOf(const float* degrees);
 
-// The c to draw a stream frame with: the sent c, or with `--stream-c expression` the sent
-// expression put at the sent angles (into `seen_c`, when the frame has angles).
-const float* streamParams(const PlayerOptions& play, const Runtime& rt, const float* sent_c,
-                          const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes]);
+// Whether a stream of these settings sends the expression apart from the pose, as --stream-c
+// takes it (auto: as the settings say).
+bool streamSendsExpression(const PlayerOptions& play, const aamrt::StreamSettings& stream);
+// The sentence why a stream of the expression apart cannot be drawn with this model (no
+// C_BY_ANGLES to put the turn back), or null when it can (or the stream sends c as seen).
+const char* expressionRefusal(const PlayerOptions& play, const aamrt::StreamSettings& stream, const Runtime& rt);
+
+// The c to draw a stream frame with: the sent c, or for a stream of the expression apart
+// (streamSendsExpression) the sent expression put at the sent angles (into `seen_c`, when the
+// frame has angles).
+const float* streamParams(const PlayerOptions& play, const aamrt::StreamSettings& stream, const Runtime& rt,
+                          const float* sent_c, const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes]);
 
 // With --stream-head, a model with the head's depth (HEAD_3D) and a frame with the head's angles
 // (`sent`, degrees; null: none; `sent_pose` the frame's 2D pose): the pose the frame's c shows

@@ -145,9 +145,10 @@ constexpr OptionSpec kOptions[] = {
     {"stream-head", true, "Y,P    show the stream's face turned to yaw Y and pitch P degrees, whatever way it was seen,\n"
                           "                          or live: to the head OSC /aam/head, stdin or a script asks for\n"
                           "                          (a model exported with its 3D shape; off, the default: as seen)"},
-    {"stream-c", true, "K      seen (the default): the stream's c as seen; expression: the stream's c is the expression\n"
+    {"stream-c", true, "K      auto (the default): as the stream says; expression: the stream's c is the expression\n"
                        "                          apart from the pose (aam-track --frontal-c), its sent angles' turn put\n"
-                       "                          back (a model exported with it: aam inspect says C_BY_ANGLES)"},
+                       "                          back (a model exported with it: aam inspect says C_BY_ANGLES); seen:\n"
+                       "                          c drawn as sent"},
     {"test-pattern", false, "       show colour bars driven by c instead of the face (panel bring-up)"},
     {"verbose", false, "       -v: print fps, frame time p50/p99 and dropped frames each second"},
     {"pace", true, "B      sleep to the frame rate (default: true with a display or live input; false when only\n"
@@ -284,9 +285,10 @@ int applyOption(PlayerOptions& o, const std::string& key, const std::string& val
             return bad("off, live or YAW,PITCH in degrees within +-90");
         }
     } else if (key == "stream-c") {
-        if (value == "seen") o.streamCExpression = false;
-        else if (value == "expression") o.streamCExpression = true;
-        else return bad("seen or expression");
+        if (value == "auto") o.streamC = StreamC::Auto;
+        else if (value == "seen") o.streamC = StreamC::Seen;
+        else if (value == "expression") o.streamC = StreamC::Expression;
+        else return bad("auto, seen or expression");
     } else if (key == "test-pattern") {
         if (!parseBool(value, &o.testPattern)) return bad("true or false");
     } else if (key == "verbose") {

@@ -26,6 +26,9 @@ enum class StopAction : uint8_t { Blank, Keep };
 // with the whole frame (a 640x480 sender's face is about 60 px on a 240x240 panel), else Map.
 enum class StreamPose : uint8_t { Auto, Map, Fill };
 
+// What an avatar stream's c is (`--stream-c`).
+enum class StreamC { Auto, Seen, Expression };
+
 struct PlayerOptions {
     double fps = 30.0;
     int64_t frames = 0;    // 0: no limit
@@ -63,10 +66,12 @@ struct PlayerOptions {
     // `--stream-head live`: the yaw and pitch the other live inputs ask for (OSC /aam/head,
     // stdin's `head` clause, a script), straight on until they do.
     bool streamHeadLive = false;
-    // `--stream-c expression`: the stream's c is the expression apart from the pose (aam-track
-    // --frontal-c): the turn the sent angles say is put back first (aamrt::cAtHead, a model with
-    // C_BY_ANGLES), then the frame is drawn as any other. Off (`seen`): c drawn as it is.
-    bool streamCExpression = false;
+    // What the stream's c is. `auto` (the default): what the stream's settings say (packet
+    // version 4: aam-track --frontal-c says it sends the expression apart from the pose; older
+    // streams cannot say so, and send c as seen). `expression`: the expression apart from the
+    // pose whatever they say, the turn the sent angles say put back first (aamrt::cAtHead, a
+    // model with C_BY_ANGLES), then the frame is drawn as any other. `seen`: c drawn as it is.
+    StreamC streamC = StreamC::Auto;
 
     DisplayKind display = DisplayKind::None;
     std::string displayPath;  // /dev/fb0, /dev/dri/card0, or a fake framebuffer file

@@ -13,9 +13,10 @@ constexpr float kHeadStreamQ = 0.2f;  // the default quantiser of a stream that 
 
 }  // namespace
 
-int streamPacketVersion(const TrackArgs& a, const AamModel& model)
+int streamPacketVersion(const TrackArgs& a, const AamModel& /*model*/)
 {
-    return a.stream_version > 0 ? a.stream_version : model.shape3d.empty() ? 2 : 3;
+    // Every model's stream is the newest unless asked: version 4 is a byte a packet cheaper.
+    return a.stream_version > 0 ? a.stream_version : aamrt::stream::kVersion;
 }
 
 StreamOutput::StreamOutput(const TrackArgs& a, const AamModel& model, double fps, double lost_residual)
@@ -100,6 +101,7 @@ void StreamOutput::open(int width, int height)
     s.translation_step = args_.stream_settings.translation_step;
     s.rotation_step = args_.stream_settings.rotation_step;
     s.log_scale_step = args_.stream_settings.log_scale_step;
+    s.expression_apart = args_.frontal_c;  // the player puts the turn back (docs/avatar-stream.md, "Flags")
     const bool ok = args_.stream.empty() ? sink_.openFile(args_.stream_file.c_str(), s, sd_.data())
                                          : sink_.openUdp(args_.stream.c_str(), s, sd_.data());
     if (!ok)

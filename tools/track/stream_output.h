@@ -15,9 +15,8 @@
 
 namespace aam::track {
 
-// The packet version sent: --stream-version, else 3 (the head's angles) for a model with a 3D
-// shape and 2 for one without, which has no angles to send and stays playable by players older
-// than version 3.
+// The packet version sent: --stream-version, else the newest (4) for every model; older players
+// need --stream-version (3 for players older than version 4, 2 for those older than the angles).
 int streamPacketVersion(const TrackArgs& a, const AamModel& model);
 
 class StreamOutput {

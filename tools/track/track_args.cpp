@@ -51,17 +51,17 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
         ->capture_default_str()
         ->check(CLI::Range(0.00001, 0.65));
     app.add_option("--stream-version", a.stream_version,
-                   "the stream's packet version (default: 3, with the head's angles, for a model with a 3D shape, "
-                   "else 2): 2 for players older than the angles, 1 for players older than the light (no light, no "
-                   "held frames)")
-        ->check(CLI::Range(1, 3));
+                   "the stream's packet version (default: 4): 3 for players older than version 4 (a byte a packet "
+                   "more), 2 for players older than the head's angles (none sent), 1 for players older than the "
+                   "light (no light, no held frames)")
+        ->check(CLI::Range(1, 4));
     app.add_option("--frames-per-packet", a.stream_settings.frames_per_packet,
                    "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
         ->capture_default_str()
         ->check(CLI::Range(1, 8));
     app.add_flag("--frontal-c", a.frontal_c,
-                 "a model with a 3D shape: send c of the expression seen straight on, the head's turn in its angles "
-                 "only (for a receiver that renders the angles; today's aam-play draws c as it is)");
+                 "a model with a 3D shape: send c of the expression apart from the head's pose, the turn in its angles "
+                 "only; the stream says so, and aam-play puts the turn back (a model exported with C_BY_ANGLES)");
     app.add_option("--params-out", a.params_out, "write one c vector a frame (aam-play --params-file format)");
     app.add_option("--overlay", a.overlay, "write a Y4M of each frame with the fitted mesh beside the rebuild");
     app.add_option("--sequence-out", a.sequence_out, "write c and the pose of each tracked frame (aam-stream-bench's input)");

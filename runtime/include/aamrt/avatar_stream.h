@@ -11,8 +11,9 @@
 // previous frame with an adaptive binary range coder; every key_interval frames (and on
 // requestKeyFrame()) a key frame codes absolute values and repeats the stream's header, so a
 // receiver that lost a packet (or joined late) heals at the next one. Every packet carries a
-// CRC-16 that also covers the model's fingerprint, so packets of another model's stream are
-// never decoded into this one's state.
+// CRC-16 that also covers the model's fingerprint (and, in a version 4 delta packet, the
+// sequence number it no longer spells out), so packets of another model's stream are never
+// decoded into this one's state.
 //
 // Runtime rules: C++ standard library only, no exceptions, no heap allocation (the state is
 // fixed-size arrays inside the objects), every function that can fail returns a Status and
@@ -29,10 +30,12 @@
 namespace aamrt {
 
 namespace stream {
-// Packet versions: 3 adds the head's angles (HeadAngles, optional frame by frame); 2 adds the
-// light (Light: a gain and an offset per colour channel) and a held flag to every frame; 1 (c
-// and pose only) and 2 are still decoded, 1 as the model's own light, both without angles.
-inline constexpr int kVersion = 3;
+// Packet versions: 4 leaves the sequence number out of delta packets (the CRC covers it: the
+// receiver knows which it expects) and adds the settings' flags (StreamSettings::expression_apart);
+// 3 adds the head's angles (HeadAngles, optional frame by frame); 2 adds the light (Light: a gain
+// and an offset per colour channel) and a held flag to every frame; 1 (c and pose only), 2 and 3
+// are still decoded, 1 as the model's own light, 1 and 2 without angles.
+inline constexpr int kVersion = 4;
 inline constexpr int kOldestVersion = 1;
 inline constexpr int kMaxModes = 128;
 inline constexpr int kMaxSlots = kMaxModes + 4 + 6 + 3;  // c, pose, light, head angles: the levels of one frame
@@ -45,9 +48,10 @@ inline constexpr int kMaxFramesPerPacket = 8;
 inline constexpr std::size_t kMaxPacketBytes = 8192;
 inline constexpr std::size_t kFileHeaderBytes = 40;
 // Stream files: version 2 ends with an end record (below), version 3 holds version 2 packets,
-// version 4 version 3 packets; version 1 files, written before the end record existed, are
-// still read (docs/avatar-stream.md says how). Files of versions 1 and 2 hold version 1 packets.
-inline constexpr int kFileVersion = 4;
+// version 4 version 3 packets, version 5 version 4 packets (and the settings' flags in header
+// byte 35); version 1 files, written before the end record existed, are still read
+// (docs/avatar-stream.md says how). Files of versions 1 and 2 hold version 1 packets.
+inline constexpr int kFileVersion = 5;
 inline constexpr int kOldestFileVersion = 1;
 // The end record: a u16 length of 0 (no packet is that short), the file's packet count and
 // frame count (u32 each) and a CRC-32 of those 10 bytes. A file that lacks it was cut short.
@@ -99,9 +103,13 @@ struct StreamSettings {
                                     //   about 35 bytes (its header and absolute values)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
-    int packet_version = stream::kVersion;  // 2 for a player older than the head angles (none
-                                            //   is sent), 1 for one older than the light (no light
-                                            //   is sent; a held frame repeats the one before)
+    int packet_version = stream::kVersion;  // 3 for a player older than version 4 (each delta
+                                            //   packet a byte longer), 2 for one older than the
+                                            //   head angles (none is sent), 1 for one older than
+                                            //   the light (no light; a held frame repeats the one before)
+    bool expression_apart = false;  // packet version 4: c is the expression apart from the head's
+                                    //   turn (aam-track --frontal-c), which a receiver puts back
+                                    //   from the sent angles (aamrt::cAtHead) before drawing
 };
 
 class StreamEncoder {
@@ -207,6 +215,7 @@ struct StreamPacketResult {
     int lost_frames = 0;     // frames missing before this packet, counted when it is taken (from the sequence numbers)
     bool restart = false;    // a key frame taken as the sender's new start: no loss counted before it
     bool key = false;        // the packet began with a key frame
+    std::uint8_t sequence = 0;  // its sequence number (a taken packet's; in a version 4 delta packet, the one expected)
     bool refused = false;
     StreamRefusal reason = StreamRefusal::Count;
 };
@@ -249,6 +258,9 @@ public:
     // Also forgets the sequence number: the key frame that takes the stream up again may be a
     // restarted sender's, and the frames in the silence are not counted as lost.
     void resync() { synced_ = seen_sequence_ = false; }
+    // The sequence number the next delta packet must have (a version 4 delta packet has it only
+    // in its CRC): the one after the last packet taken.
+    std::uint8_t expectedSequence() const { return next_sequence_; }
     bool synced() const { return synced_; }
     // The stream's settings, from its first key frame or file header (has_settings false before).
     bool hasSettings() const { return has_settings_; }
@@ -270,7 +282,10 @@ public:
 
 private:
     Status refuse(StreamRefusal reason, StreamPacketResult* result, Diagnostic* why, const char* format, ...);
-    Status adoptSettings(const std::uint8_t* block, StreamPacketResult* result, Diagnostic* why);
+    Status adoptSettings(const std::uint8_t* block, std::uint32_t flags, StreamPacketResult* result, Diagnostic* why);
+    Status checkSpelledPacket(const std::uint8_t* data, std::size_t size, bool key, StreamPacketResult* result,
+                              Diagnostic* why);
+    Status refuseUnexpected(const std::uint8_t* data, std::size_t size, StreamPacketResult* result, Diagnostic* why);
 
     bool open_ = false;
     bool synced_ = false;
