@@ -611,6 +611,76 @@ TEST_CASE("avatar stream sink: bad targets and settings are refused with a messa
 }
 
 #ifdef AAM_TEST_RUNS_TOOLS
+// aam-play --input stream:PORT (a free port) showing `shown_frames` frames of 160x120 raw RGB
+// while the sequence is sent to it over loopback UDP at about 25 fps with these settings (and,
+// with `osc_too`, an OSC packet every tenth frame), until it exits (within 120 s). No timing is
+// asserted: the limit is generous.
+struct LiveRun {
+    bool exited = false;
+    int status = 0;
+    int port = 0;
+    std::string log;
+    std::vector<std::vector<std::uint8_t>> shown;
+};
+
+LiveRun playLive(const Loaded& f, const aamrt::StreamSettings& settings, const std::vector<aam::stream::ParamFrame>& frames,
+                 int shown_frames, bool osc_too, TempDir& dir)
+{
+    LiveRun run;
+    run.port = freeUdpPort();
+    const std::string out = dir.file("live.rgb"), err = dir.file("live.err");
+    const std::string port_arg = "stream:" + std::to_string(run.port);
+    std::vector<std::string> args = {kPlay,    "--model", kColour,         "--input",      port_arg,
+                                     "--fps",  "25",      "--frames",      std::to_string(shown_frames),
+                                     "--size", "160x120", "--stream-pose", "map",          "--raw",
+                                     "-o",     out,       "-v"};
+    std::vector<char*> argv;
+    for (auto& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t child = 0;
+    REQUIRE(posix_spawn(&child, kPlay.c_str(), &actions, nullptr, argv.data(), environ) == 0);
+    posix_spawn_file_actions_destroy(&actions);
+
+    aamrt::host::AvatarStreamSink sink;
+    REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(run.port)).c_str(), settings, f.sd.data()));
+    aam::player::test::UdpSender notAStream(run.port);
+    const std::vector<std::uint8_t> osc = aam::player::test::OscBuilder().string("/aam/c").string(",f").float32(1).bytes();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    for (std::size_t i = 0; std::chrono::steady_clock::now() < deadline; ++i) {
+        const auto& frame = frames[i % frames.size()];
+        REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
+        if (osc_too && i % 10 == 5)
+            notAStream.send(osc);  // refused and counted by the player
+        if (waitpid(child, &run.status, WNOHANG) == child) {
+            run.exited = true;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+    if (!run.exited) {
+        kill(child, SIGKILL);
+        waitpid(child, &run.status, 0);
+    }
+    REQUIRE(sink.close());
+    run.log = readText(err);
+    run.shown = splitFrames(readBytes(out), 160 * 120 * 3);
+    return run;
+}
+
+// The mean face where the player shows it before the first frame of a stream.
+std::vector<std::uint8_t> meanFace(Loaded& f)
+{
+    std::vector<std::uint8_t> mean(160 * 120 * 3);
+    const std::vector<float> zeros(std::size_t(f.model.modeCount()), 0.0f);
+    REQUIRE(f.renderer.render(zeros.data(), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120),
+                              {mean.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888}, {0, 0, 0}) == aamrt::Status::Ok);
+    return mean;
+}
+
 TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PORT", "[stream]")
 {
     Loaded f(kColour);
@@ -623,59 +693,16 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     aamrt::host::StreamFileReader reader;
     REQUIRE(reader.open(stream.c_str(), f.model));
     const auto decoded = expectedFrames(f, reader, 160, 120);
-    std::vector<std::uint8_t> mean(160 * 120 * 3);
-    const std::vector<float> zeros(std::size_t(f.model.modeCount()), 0.0f);
-    REQUIRE(f.renderer.render(zeros.data(), f.model.modeCount(), aamrt::defaultPose(f.model, 160, 120),
-                              {mean.data(), 160, 120, 480, aamrt::PixelFormat::Rgb888}, {0, 0, 0}) == aamrt::Status::Ok);
+    const std::vector<std::uint8_t> mean = meanFace(f);
 
-    const int port = freeUdpPort();
-    const std::string out = dir.file("live.rgb"), err = dir.file("live.err");
-    const std::string port_arg = "stream:" + std::to_string(port);
-    std::vector<std::string> args = {kPlay, "--model", kColour, "--input", port_arg, "--fps", "25", "--frames", "100",
-                                     "--size", "160x120", "--stream-pose", "map", "--raw", "-o", out, "-v"};
-    std::vector<char*> argv;
-    for (auto& a : args)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t child = 0;
-    REQUIRE(posix_spawn(&child, kPlay.c_str(), &actions, nullptr, argv.data(), environ) == 0);
-    posix_spawn_file_actions_destroy(&actions);
-
-    // Send the sequence over and over at about 25 fps until the player has shown its frames
-    // (no timing is asserted: 100 frames at 25 fps take 4 s, the limit is generous).
-    aamrt::host::AvatarStreamSink sink;
-    REQUIRE(sink.openUdp(("127.0.0.1:" + std::to_string(port)).c_str(), settingsFor(f), f.sd.data()));
-    aam::player::test::UdpSender notAStream(port);
-    const std::vector<std::uint8_t> osc = aam::player::test::OscBuilder().string("/aam/c").string(",f").float32(1).bytes();
-    int status = 0;
-    bool exited = false;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    for (std::size_t i = 0; std::chrono::steady_clock::now() < deadline; ++i) {
-        const auto& frame = frames[i % frames.size()];
-        REQUIRE(sink.send(frame.c.data(), int(frame.c.size()), frame.pose));
-        if (i % 10 == 5)
-            notAStream.send(osc);  // refused and counted by the player
-        if (waitpid(child, &status, WNOHANG) == child) {
-            exited = true;
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(40));
-    }
-    if (!exited) {
-        kill(child, SIGKILL);
-        waitpid(child, &status, 0);
-    }
-    REQUIRE(sink.close());
-    const std::string log = readText(err);
+    const LiveRun run = playLive(f, settingsFor(f), frames, 100, true, dir);
+    const std::string& log = run.log;
     INFO(log);
-    REQUIRE(exited);
-    REQUIRE(WIFEXITED(status));
-    REQUIRE(WEXITSTATUS(status) == 0);
+    REQUIRE(run.exited);
+    REQUIRE(WIFEXITED(run.status));
+    REQUIRE(WEXITSTATUS(run.status) == 0);
     // Every address of the machine by default; loopback is among the senders heard.
-    CHECK(log.find("avatar stream on 0.0.0.0:" + std::to_string(port)) != std::string::npos);
+    CHECK(log.find("avatar stream on 0.0.0.0:" + std::to_string(run.port)) != std::string::npos);
     CHECK(log.find("senders allowed: local") != std::string::npos);
     // Packets sent before the player listened are lost; it then waits for a key frame, which
     // is the only kind of refusal a clean loopback run may show.
@@ -691,11 +718,10 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     CHECK(log.find("bad input lines/packets skipped") == std::string::npos);
     CHECK(log.find(" frames shown, ") != std::string::npos);
 
-    const auto shown = splitFrames(readBytes(out), 160 * 120 * 3);
-    REQUIRE(shown.size() == 100);
+    REQUIRE(run.shown.size() == 100);
     std::set<std::size_t> distinct;
     std::size_t from_stream = 0;
-    for (const auto& frame : shown) {
+    for (const auto& frame : run.shown) {
         if (frame == mean)
             continue;
         std::size_t match = decoded.size();
@@ -708,6 +734,36 @@ TEST_CASE("loopback call: real parameters over UDP to aam-play --input stream:PO
     }
     CHECK(from_stream > 40);      // the frames arrived
     CHECK(distinct.size() > 15);  // and the face moved through the sequence
+}
+
+// A stream that says it sends the expression apart from the pose (aam-track --frontal-c), to a
+// player whose model cannot put the turn back (no C_BY_ANGLES: the 2D model here): said once,
+// and not drawn; the player keeps showing the mean face rather than the face straight on.
+TEST_CASE("loopback call: a stream of the expression apart is not drawn by a model that cannot turn it", "[stream]")
+{
+    Loaded f(kColour);
+    const auto frames = sequence(f.model.modeCount(), 1);
+    TempDir dir;
+    aamrt::StreamSettings apart = settingsFor(f);
+    apart.expression_apart = true;
+    const LiveRun run = playLive(f, apart, frames, 50, false, dir);
+    INFO(run.log);
+    REQUIRE(run.exited);
+    REQUIRE(WIFEXITED(run.status));
+    CHECK(WEXITSTATUS(run.status) == 0);
+    const std::string said = "avatar stream not drawn: the stream sends the expression apart from the head's pose";
+    const std::size_t first = run.log.find(said);
+    REQUIRE(first != std::string::npos);
+    CHECK(run.log.find(said, first + 1) == std::string::npos);  // once
+    CHECK(run.log.find("no C_BY_ANGLES") != std::string::npos);
+    // The stream was heard (its frames taken, counted), and none drawn.
+    const std::size_t received = run.log.find(" frames received");
+    REQUIRE(received != std::string::npos);
+    CHECK(std::atoi(run.log.c_str() + run.log.rfind("avatar stream: ", received) + 15) > 10);
+    REQUIRE(run.shown.size() == 50);
+    const std::vector<std::uint8_t> mean = meanFace(f);
+    for (const auto& frame : run.shown)
+        REQUIRE(frame == mean);
 }
 #endif
 
