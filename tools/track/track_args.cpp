@@ -41,6 +41,13 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
                    "seconds over which the light sent is averaged (0: each frame's own measure)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 10.0));
+    // Pose steps four times the format's: against the real face they cost 0.02 dB (franck) and
+    // 0.04 dB (cap12_edit) and save 7 bits a frame, a tenth of the call (docs/avatar-stream.md,
+    // "Against H.264"). The format's finer steps move the outline less against the sender's own
+    // render, which is not what the receiver's viewer sees.
+    a.stream_settings.translation_step = 0.2f;
+    a.stream_settings.rotation_step = 0.002f;
+    a.stream_settings.log_scale_step = 0.002f;
     app.add_option("--translation-step", a.stream_settings.translation_step, "the stream's pose step in pixels")
         ->capture_default_str()
         ->check(CLI::Range(0.001, 65.0));

@@ -13,7 +13,7 @@ namespace aam::track {
 struct TrackArgs {
     std::string model, device, camera, replay, input;
     std::string osc, params_out, sequence_out, timing_out, overlay, landmarks_out, plot, stream, stream_file;
-    aamrt::StreamSettings stream_settings;  // the format's defaults unless given
+    aamrt::StreamSettings stream_settings;  // the format's defaults unless given, but the pose steps (track_args.cpp)
     bool stream_q_given = false;            // --stream-q given: else a stream with the angles is coarser
     int stream_version = 0;                 // packet version; 0: 3 for a model with a 3D shape, else 2
     bool stream_light = true;               // send the light the face is seen in
