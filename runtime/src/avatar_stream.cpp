@@ -17,26 +17,28 @@ namespace {
 
 using namespace stream;
 
-// Packet kinds: 0xA0 | key << 3 | (frames - 1). Anything else is not a packet of this format.
+// Packet kinds: 0xA0 | key << 3 | (frames - 1), the first byte of key packets and of every
+// packet before version 4; a version 4 delta packet has none (it is bare: its coded values and
+// its CRC). Before version 4 any other first byte is not a packet of this format.
 constexpr std::uint8_t kKindMask = 0xF0, kKindTag = 0xA0, kKeyBit = 0x08;
 constexpr std::size_t kSettingsBytes = 23;             // the settings block (docs: "Settings")
 constexpr std::size_t kCrcBytes = 2;
-constexpr std::size_t kMinPacketBytes = 1 + kCrcBytes;  // a version 4 delta packet: kind, (no values), CRC
+constexpr std::size_t kMinPacketBytes = kCrcBytes;  // a version 4 delta packet: (its values,) its CRC
 // The settings' flags (packet version 4: a byte after the settings block in a key packet, byte
 // 35 of a version 5 file's header). Bits this program does not know are refused: each changes
 // what the values mean.
 constexpr std::uint32_t kFlagExpressionApart = 1;  // c is the expression apart from the head's turn
 constexpr std::uint32_t kKnownFlags = kFlagExpressionApart;
 constexpr int kFirstFlagsVersion = 4;
-// Packet version 4 leaves a delta packet's sequence number to the CRC.
-constexpr int kFirstImplicitSequenceVersion = 4;
+// Packet version 4's delta packets are bare: no kind byte, the sequence number in the CRC only.
+constexpr int kFirstBareDeltaVersion = 4;
 
 // A key packet's bytes after kind and sequence: version, settings and, from version 4, flags.
 std::size_t keyHeaderBytes(int version) { return 1 + kSettingsBytes + (version >= kFirstFlagsVersion ? 1 : 0); }
 // Bytes before a packet's coded values.
 std::size_t packetHeaderBytes(int version, bool key)
 {
-    return key ? 2 + keyHeaderBytes(version) : version >= kFirstImplicitSequenceVersion ? 1 : 2;
+    return key ? 2 + keyHeaderBytes(version) : version >= kFirstBareDeltaVersion ? 0 : 2;
 }
 
 // Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
@@ -66,7 +68,15 @@ constexpr int kDeltaContexts = (kMaxModes + kPoseSlots + kLightSlots + kHeadSlot
 constexpr int kAbsoluteContexts = (1 + kPoseSlots + kLightSlots + kHeadSlots) * kBinsPerValue;
 constexpr int kHeldContext = kDeltaContexts + kAbsoluteContexts;  // one bit a frame (version 2)
 constexpr int kHasHeadContext = kHeldContext + 1;                 // one bit a frame (version 3)
-constexpr int kContexts = kHasHeadContext + 1;
+// A bare delta packet begins with a 0 coded at this fixed probability (of 2048): its first
+// byte is then below 0xA0, so it never looks like a packet kind: the first byte alone tells a
+// bare packet from a key packet (only one reading's CRC is checked, so every single-bit error
+// is still caught). It costs 0.68 bits. (A bare packet of no values is its CRC alone.)
+constexpr std::uint16_t kBareMarkProbability = 1280;
+// Version 4's bare delta packets with frames_per_packet > 1: after each frame but the last a
+// bundle may hold, whether another follows (the last packet of a stream may be short).
+constexpr int kMoreFramesContext = kHasHeadContext + 1;
+constexpr int kContexts = kMoreFramesContext + 1;
 static_assert(kContexts <= kContextCount, "kContextCount in the header is too small");
 static_assert(kMaxSlots == kMaxModes + kPoseSlots + kLightSlots + kHeadSlots, "kMaxSlots in the header disagrees");
 
@@ -115,6 +125,13 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t cr
             crc = std::uint16_t(crc & 0x8000 ? (crc << 1) ^ 0x1021 : crc << 1);
     }
     return crc;
+}
+
+// Whether a packet that failed as a bare delta packet looks like OSC (an address pattern, '/'
+// and a 4-byte-aligned length, or a "#bundle"): only to name the refusal.
+bool looksLikeOsc(const std::uint8_t* data, std::size_t size)
+{
+    return size % 4 == 0 && (data[0] == '/' || (size >= 8 && std::memcmp(data, "#bundle", 8) == 0));
 }
 
 // A packet's CRC covers the receiver's model fingerprint too: a delta packet of another model's
@@ -739,11 +756,12 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     const int frames = pending_frames_;
     pending_frames_ = 0;
     std::size_t at = 0;
-    packet_[at++] = std::uint8_t(kKindTag | (pending_key_ ? kKeyBit : 0) | (frames - 1));
-    // From version 4 a delta packet's sequence number is only in its CRC (below).
-    const bool implicit_sequence = !pending_key_ && version >= kFirstImplicitSequenceVersion;
-    if (!implicit_sequence)
+    // From version 4 a delta packet is bare: no kind, its sequence number only in its CRC (below).
+    const bool bare = !pending_key_ && version >= kFirstBareDeltaVersion;
+    if (!bare) {
+        packet_[at++] = std::uint8_t(kKindTag | (pending_key_ ? kKeyBit : 0) | (frames - 1));
         packet_[at++] = sequence_;
+    }
     if (pending_key_) {
         packet_[at++] = std::uint8_t(version);
         const StoredSettings stored = toStored(settings_);
@@ -753,6 +771,10 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
             packet_[at++] = std::uint8_t(stored.flags);
     }
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
+    if (bare) {
+        std::uint16_t mark = kBareMarkProbability;  // fixed: a copy the coder may adapt
+        coder.bit(&mark, 0);
+    }
     for (int f = 0; f < frames; ++f) {
         const std::int32_t* level = pending_[f];
         const bool absolute = f == 0 && pending_key_;
@@ -778,11 +800,13 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
         }
         std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
         previous_has_head_ = has_head;
+        if (bare && f + 1 < settings_.frames_per_packet)
+            coder.bit(&contexts_[kMoreFramesContext], f + 1 < frames ? 1 : 0);
     }
     at += coder.finish();
     if (coder.overflowed())
         return Status::BadParams;  // cannot happen within kMaxPacketBytes (docs: sizes)
-    putU16(packet_ + at, packetCrc(settings_.model_id, packet_, at, implicit_sequence ? sequence_ : -1));
+    putU16(packet_ + at, packetCrc(settings_.model_id, packet_, at, bare ? sequence_ : -1));
     at += kCrcBytes;
     ++sequence_;
     ++packets_;
@@ -968,26 +992,32 @@ Status StreamDecoder::checkSpelledPacket(const std::uint8_t* data, std::size_t s
                   unsigned(packetCrc(model_id_, data, body)), unsigned(stored_crc));
 }
 
-// A version 4 delta packet whose CRC fails at the sequence number expected. Which number it
-// passes at says what it is, for the count of refusals only (nothing is taken from it): a later
-// one follows a loss, an earlier one is a duplicate or came late; at none, it is corrupted or
-// another model's. (Trying 255 numbers, a corrupted packet passes at one of them by chance once
-// in 257 times: it is then refused under the wrong reason, never taken.)
+// A version 4 delta packet whose CRC fails at the sequence number expected. Which nearby number
+// it passes at says what it is, for the count of refusals only (nothing is taken from it): one
+// up to 16 ahead follows a loss, one up to 16 behind is a duplicate or came late; at none, it
+// is corrupted, another model's, or further off. (Trying 32 numbers, a corrupted packet passes
+// at one of them by chance once in 2,048 times: it is then refused under the wrong reason, never
+// taken. A few, not all 255: junk sent at the port costs the receiver 32 CRCs a packet.)
 Status StreamDecoder::refuseUnexpected(const std::uint8_t* data, std::size_t size, StreamPacketResult* result,
                                        Diagnostic* why)
 {
     const std::size_t body = size - kCrcBytes;
     const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
-    for (int ahead = 1; ahead < 256; ++ahead) {
+    constexpr int kLabelTries = 16;
+    for (int offset = 1; offset <= 2 * kLabelTries; ++offset) {
+        const int ahead = offset <= kLabelTries ? offset : kLabelTries - offset;  // 1..16, then -1..-16
         const std::uint8_t sequence = std::uint8_t(next_sequence_ + ahead);
         if (packetCrc(model_id_, data, body, sequence) != stored_crc)
             continue;
-        if (ahead < 128)
+        if (ahead > 0)
             return refuse(StreamRefusal::NoKeyFrame, result, why, "packet %u follows a loss: waiting for a key frame",
                           unsigned(sequence));
         return refuse(StreamRefusal::Stale, result, why, "packet %u is older than the expected %u", unsigned(sequence),
                       unsigned(next_sequence_));
     }
+    if (looksLikeOsc(data, size))
+        return refuse(StreamRefusal::NotAStream, result, why, "first byte 0x%02x: an OSC packet, not an avatar stream packet",
+                      unsigned(data[0]));
     return refuse(StreamRefusal::BadCrc, result, why,
                   "packet CRC-16 %04x at the expected sequence number %u, stored %04x (corrupted, or not this model's "
                   "stream)",
@@ -1011,24 +1041,37 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
     if (size > kMaxPacketBytes)
         return refuse(StreamRefusal::TooLong, result, why, "packet of %zu bytes is longer than %zu", size,
                       kMaxPacketBytes);
-    const std::uint8_t kind = data[0];
-    if ((kind & kKindMask) != kKindTag)
-        return refuse(StreamRefusal::NotAStream, result, why, "first byte 0x%02x is not an avatar stream packet kind",
-                      unsigned(kind));
-    const bool key = (kind & kKeyBit) != 0;
-    const int frames = (kind & 7) + 1;
     const std::size_t body = size - kCrcBytes;
     const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
+    // In a version 4 stream a delta packet is bare (no kind byte): one that has values begins
+    // below 0xA0 (kBareMarkProbability), so the first byte tells a packet with a kind.
+    const bool bare_deltas = version_ >= kFirstBareDeltaVersion;
+    const std::uint8_t kind = data[0];
+    const bool tagged = (kind & kKindMask) == kKindTag;
+    const bool bare = bare_deltas && (!tagged || size == kCrcBytes);
+    if (!bare && !tagged)
+        return refuse(StreamRefusal::NotAStream, result, why, "first byte 0x%02x is not an avatar stream packet kind",
+                      unsigned(kind));
+    const bool key = !bare && (kind & kKeyBit) != 0;
+    // A delta packet of an older version (a sender that restarted so, whose key frame was lost).
+    if (bare_deltas && !bare && !key)
+        return refuse(StreamRefusal::NoKeyFrame, result, why,
+                      "a version 1..3 delta packet in a version 4 stream: waiting for its key frame");
+    int frames = bare ? settings_.frames_per_packet : (kind & 7) + 1;
     std::uint8_t sequence = 0;
-    if (key || version_ < kFirstImplicitSequenceVersion) {
+    if (!bare) {
         if (Status s = checkSpelledPacket(data, size, key, result, why); s != Status::Ok)
             return s;
         sequence = data[1];
     } else {
-        // Version 4: a delta packet's sequence number is the one the decoder expects, or its
-        // CRC fails. Waiting for a key frame, no number is expected.
+        // Its sequence number is the one the decoder expects, or its CRC fails. Waiting for a
+        // key frame, no number is expected (and OSC on the stream's port is only told by its
+        // look: its packets begin with '/' or "#bundle").
         if (!synced_)
-            return refuse(StreamRefusal::NoKeyFrame, result, why, "delta packet while waiting for a key frame");
+            return looksLikeOsc(data, size)
+                       ? refuse(StreamRefusal::NotAStream, result, why,
+                                "first byte 0x%02x: an OSC packet, not an avatar stream packet", unsigned(kind))
+                       : refuse(StreamRefusal::NoKeyFrame, result, why, "delta packet while waiting for a key frame");
         if (packetCrc(model_id_, data, body, next_sequence_) != stored_crc)
             return refuseUnexpected(data, size, result, why);
         sequence = next_sequence_;
@@ -1072,6 +1115,12 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
 
     const int m = mode_count_, slots = slotsOf(version_, m);
     RangeDecoder coder(data + at, body - at);
+    std::uint16_t mark = kBareMarkProbability;
+    if (bare && coder.bit(&mark) != 0) {
+        synced_ = false;
+        return refuse(StreamRefusal::BadPayload, result, why, "packet %u does not begin as a delta packet",
+                      unsigned(sequence));
+    }
     for (int f = 0; f < frames; ++f) {
         std::int32_t* level = decoded_[f];
         const bool absolute = f == 0 && key;
@@ -1103,6 +1152,9 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         }
         std::memcpy(previous_, level, sizeof(std::int32_t) * std::size_t(slots));
         previous_has_head_ = has_head_[f];
+        // A bare packet's bundle may end early (the last packet of a stream).
+        if (bare && f + 1 < frames && coder.bit(&contexts_[kMoreFramesContext]) == 0)
+            frames = f + 1;
         dequantise(settings_, step_, level, c_[f], &pose_[f]);
         if (version_ >= 2)
             dequantiseLight(m, level, &light_[f]);

@@ -112,8 +112,9 @@ Decoded decodeAll(const Fixture& f, const std::vector<Packet>& packets)
     for (const Packet& p : packets) {
         StreamPacketResult r;
         Diagnostic why;
+        const Status st = decoder.decodePacket(p.data(), p.size(), &r, &why);
         INFO(why.message);
-        REQUIRE(decoder.decodePacket(p.data(), p.size(), &r, &why) == Status::Ok);
+        REQUIRE(st == Status::Ok);
         collect(decoder, r, out);
     }
     CHECK(decoder.refused() == 0);
@@ -141,7 +142,9 @@ std::uint16_t crcOf(const Packet& p, std::size_t size, std::uint32_t model_id, i
     return crc;
 }
 
-bool isKey(const Packet& p) { return (p[0] & 0x08) != 0; }
+// A key packet begins with its kind, 0xA8 | (frames - 1); a version 4 delta packet has no kind,
+// and begins below 0xA0 (docs/avatar-stream.md, "Packets").
+bool isKey(const Packet& p) { return p.size() > 2 && (p[0] & 0xF8) == 0xA8; }
 
 void repairCrc(Packet& p, std::uint32_t model_id, int implicit_sequence = -1)
 {
@@ -317,7 +320,7 @@ TEST_CASE("avatar stream: a lost packet is counted and heals at the next key fra
         if (i == 3)
             encoder.requestKeyFrame();
         REQUIRE(encoder.addFrame(frames[i].c.data(), int(frames[i].c.size()), frames[i].pose, &p, &n) == Status::Ok);
-        CHECK(((p[0] & 0x08) != 0) == (i == 0 || i == 3));
+        CHECK(isKey(Packet(p, p + n)) == (i == 0 || i == 3));
     }
 }
 
@@ -341,8 +344,8 @@ TEST_CASE("avatar stream: corrupted, truncated and foreign packets are refused w
                 Packet bad = good;
                 bad[bit / 8] ^= std::uint8_t(1u << (bit % 8));
                 StreamPacketResult r;
+                INFO("bit " << bit << " of a packet of " << good.size() << " bytes, first byte " << int(good[0]) << " packet " << (&good - &packets[0]));
                 REQUIRE(decoder.decodePacket(bad.data(), bad.size(), &r) == Status::BadContent);
-                INFO("bit " << bit << " of a packet of " << good.size() << " bytes");
                 // A version 4 delta packet fails at the number expected; which other number its
                 // CRC passes at only labels the refusal (and a key packet whose key bit flipped is
                 // a delta packet that is not expected).
@@ -1099,10 +1102,11 @@ TEST_CASE("avatar stream: a delta packet after a gap leaves the decoder waiting 
     CHECK(decoder.framesLost() == 14);
 }
 
-// Version 4 leaves the sequence number out of delta packets: the CRC covers the number the
-// receiver expects, so each delta packet is a byte shorter (at 25 packets a second, 0.2 kbit/s
-// of a call's 2) and decodes to the same values as version 3's.
-TEST_CASE("avatar stream: version 4 delta packets carry their number in the CRC only, a byte shorter",
+// Version 4's delta packets are bare: no kind byte, and no sequence number (the CRC covers the
+// number the receiver expects). Each is about two bytes shorter (at 25 packets a second, 0.3-0.4
+// kbit/s of a call's 2; the mark that keeps its first byte below the kinds costs 0.68 bits) and
+// decodes to the same values as version 3's.
+TEST_CASE("avatar stream: version 4 delta packets are bare, their number in the CRC only, two bytes shorter",
           "[runtime][stream]")
 {
     const Fixture f("cootes-colour-dense.aamq");
@@ -1115,14 +1119,26 @@ TEST_CASE("avatar stream: version 4 delta packets carry their number in the CRC 
         const auto v3 = encode(f, s3, frames), v4 = encode(f, s4, frames);
         REQUIRE(v3.size() == v4.size());
         int keys = 0;
+        std::size_t saved = 0;
         for (std::size_t i = 0; i < v3.size(); ++i) {
             INFO("packet " << i);
             REQUIRE(isKey(v3[i]) == isKey(v4[i]));
             keys += isKey(v4[i]) ? 1 : 0;
-            // A key packet keeps its number and gains the flags byte; a delta packet loses its number.
-            CHECK(v4[i].size() == v3[i].size() + (isKey(v4[i]) ? 1 : -1));
+            // A key packet keeps its kind and number and gains the flags byte; a delta packet
+            // loses both; its values may take a byte more or less for the mark (and the bundle's end).
+            if (isKey(v4[i])) {
+                CHECK(v4[i].size() == v3[i].size() + 1);
+            } else {
+                CHECK(v4[i][0] < 0xA0);
+                CHECK(v3[i].size() - v4[i].size() >= 1);
+                CHECK(v3[i].size() - v4[i].size() <= 3);  // the coded part too may end a byte sooner
+                saved += v3[i].size() - v4[i].size();
+            }
         }
         CHECK(keys == 4);  // frames 0, 12, 24, 36
+        const std::size_t deltas = v3.size() - std::size_t(keys);
+        INFO(saved << " bytes saved over " << deltas << " delta packets");
+        CHECK(saved * 10 >= deltas * 15);  // 1.5 bytes a packet at least
         const Decoded a = decodeAll(f, v3), b = decodeAll(f, v4);
         CHECK(a.c == b.c);
         REQUIRE(a.pose.size() == b.pose.size());

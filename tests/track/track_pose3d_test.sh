@@ -103,12 +103,13 @@ grep -q '^# packet version 4, file version 5, q 0.200' "$tmp/v4.txt" ||
   fail "not a version 4 stream at the angles' q 0.2: $(tail -1 "$tmp/v4.txt")"
 "$dump" "$tmp/f3d.aamq" "$tmp/v3.aams" >"$tmp/v3.txt"
 grep -q '^# packet version 3, file version 4, q 0.200' "$tmp/v3.txt" || fail "--stream-version 3 is not version 3"
-# Version 4's delta packets leave their sequence number to the CRC: a byte each less, against
-# the key packets' (one every 50 frames) byte more for the flags.
+# Version 4's delta packets are bare (no kind byte, the sequence number in the CRC only): 1-2
+# bytes each less, against the key packets' (one every 50 frames) byte more for the flags.
 keys=$(( (frames + 49) / 50 ))
 saved=$(( $(stat -c %s "$tmp/v3.aams") - $(stat -c %s "$tmp/v4.aams") ))
 echo "version 4 against version 3: $saved bytes less over $frames frames ($keys key packets)"
-[ "$saved" -eq $(( frames - 2 * keys )) ] || fail "version 4 saves $saved bytes, not a byte a delta packet"
+[ "$saved" -ge $(( (frames - keys) * 3 / 2 - keys )) ] && [ "$saved" -le $(( (frames - keys) * 2 - keys )) ] ||
+  fail "version 4 saves $saved bytes, not 1.5-2 a delta packet"
 paste <(grep -v '^#' "$tmp/v4.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
   { if ($2 != 0 || $3 != 1) bad = 1
     for (i = 0; i < 3; i++) { d = $(4 + i) - $(9 + i); if (d < 0) d = -d; if (d > worst) worst = d } n++ }

@@ -58,7 +58,7 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
         ->capture_default_str()
         ->check(CLI::Range(0.00001, 0.65));
     app.add_option("--stream-version", a.stream_version,
-                   "the stream's packet version (default: 4): 3 for players older than version 4 (a byte a packet "
+                   "the stream's packet version (default: 4): 3 for players older than version 4 (two bytes a packet "
                    "more), 2 for players older than the head's angles (none sent), 1 for players older than the "
                    "light (no light, no held frames)")
         ->check(CLI::Range(1, 4));
