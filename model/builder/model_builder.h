@@ -43,13 +43,15 @@ struct BuildOptions {
 
     // Measured on the two bundled videos (docs/build.md, scripts/build-bench.sh): 98% of the
     // shape variance keeps the rarer expressions a video's few frames show (franck's pursed lips
-    // were lost with 95%), and 8 appearance modes keep the avatar stream under 2 kbit/s.
+    // were lost with 95%), and 12 appearance modes give the face 0.7 dB more than 8 with the
+    // avatar stream at 1.5-1.6 kbit/s (16: 0.4 dB more again, 1.65-1.81 kbit/s, and a third more
+    // of the board's texture work).
     static TrainOptions defaultTraining()
     {
         TrainOptions t;
         t.color = true;
         t.shape_modes.share = 0.98;
-        t.appearance_modes.count = 8;
+        t.appearance_modes.count = 12;
         return t;
     }
 };
