@@ -1,6 +1,7 @@
 #include "model3d.h"
 
 #include "error.h"
+#include "spread.h"
 
 #include <cmath>
 
@@ -34,11 +35,9 @@ constexpr std::size_t kMirrorCheckViews = 400;
 
 std::vector<Shape> everyNth(const std::vector<Shape>& views, std::size_t at_most)
 {
-    if (views.size() <= at_most)
-        return views;
     std::vector<Shape> some;
-    for (std::size_t k = 0; k < at_most; ++k)
-        some.push_back(views[k * views.size() / at_most]);
+    for (std::size_t at : evenlySpread(views.size(), at_most))
+        some.push_back(views[at]);
     return some;
 }
 

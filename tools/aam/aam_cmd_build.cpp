@@ -19,6 +19,7 @@
 #include "report.h"
 #include "sheets.h"
 #include "sheets3d.h"
+#include "spread.h"
 #include "y4m_source.h"
 
 #include <chrono>
@@ -292,9 +293,8 @@ std::vector<const aam::build::Candidate*> everyNthCandidate(const std::vector<aa
                                                             std::size_t at_most)
 {
     std::vector<const aam::build::Candidate*> some;
-    const std::size_t n = std::min(all.size(), at_most);
-    for (std::size_t k = 0; k < n; ++k)
-        some.push_back(&all[k * all.size() / n]);
+    for (std::size_t at : aam::evenlySpread(all.size(), at_most))
+        some.push_back(&all[at]);
     return some;
 }
 
