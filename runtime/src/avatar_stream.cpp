@@ -35,11 +35,6 @@ constexpr int kFirstBareDeltaVersion = 4;
 
 // A key packet's bytes after kind and sequence: version, settings and, from version 4, flags.
 std::size_t keyHeaderBytes(int version) { return 1 + kSettingsBytes + (version >= kFirstFlagsVersion ? 1 : 0); }
-// Bytes before a packet's coded values.
-std::size_t packetHeaderBytes(int version, bool key)
-{
-    return key ? 2 + keyHeaderBytes(version) : version >= kFirstBareDeltaVersion ? 0 : 2;
-}
 
 // Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
 // light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B; from version 3 the
@@ -1082,7 +1077,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
     if (!key && synced_ && gap >= 128)
         return refuse(StreamRefusal::Stale, result, why, "packet %u is older than the expected %u", unsigned(sequence),
                       unsigned(next_sequence_));
-    std::size_t at = 2;
+    std::size_t at = bare ? 0 : 2;  // past kind and sequence
     if (key) {
         if (data[2] < kOldestVersion || data[2] > kVersion)
             return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d..%d",
@@ -1100,8 +1095,6 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         version_ = data[2];
         settings_.packet_version = version_;
         at += keyHeaderBytes(version_);
-    } else {
-        at = packetHeaderBytes(version_, false);
     }
     // A delta packet out of sequence changes nothing: its sequence number is believed only once
     // a packet is taken (a corrupted or hostile packet whose CRC passes carries any number), and

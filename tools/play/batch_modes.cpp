@@ -209,8 +209,8 @@ const char* expressionRefusal(const PlayerOptions& play, const aamrt::StreamSett
 const float* streamParams(const PlayerOptions& play, const aamrt::StreamSettings& stream, const Runtime& rt,
                           const float* sent_c, const aamrt::HeadAngles* sent, float (&seen_c)[aamrt::stream::kMaxModes])
 {
-    if (!streamSendsExpression(play, stream) || !sent || !rt.model.hasCByAngles() ||
-        rt.model.modeCount() > aamrt::stream::kMaxModes)
+    // Without C_BY_ANGLES cAtHead says so, and the sent c is drawn (callers refuse such a stream first).
+    if (!streamSendsExpression(play, stream) || !sent || rt.model.modeCount() > aamrt::stream::kMaxModes)
         return sent_c;
     const aamrt::HeadPose at{sent->yaw * kRadians, sent->pitch * kRadians, sent->roll * kRadians};
     return aamrt::cAtHead(rt.model, sent_c, rt.model.modeCount(), at, seen_c) == aamrt::Status::Ok ? seen_c : sent_c;

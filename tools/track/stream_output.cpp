@@ -13,7 +13,7 @@ constexpr float kHeadStreamQ = 0.2f;  // the default quantiser of a stream that 
 
 }  // namespace
 
-int streamPacketVersion(const TrackArgs& a, const AamModel& /*model*/)
+int streamPacketVersion(const TrackArgs& a)
 {
     // Every model's stream is the newest unless asked: version 4 is two bytes a packet cheaper.
     return a.stream_version > 0 ? a.stream_version : aamrt::stream::kVersion;
@@ -21,7 +21,7 @@ int streamPacketVersion(const TrackArgs& a, const AamModel& /*model*/)
 
 StreamOutput::StreamOutput(const TrackArgs& a, const AamModel& model, double fps, double lost_residual)
     : args_(a), doubt_(a.doubt, fit::boundingBox(model.frame.mean_shape).width, lost_residual), fps_(fps),
-      packet_version_(streamPacketVersion(a, model)), sends_head_(!model.shape3d.empty() && packet_version_ >= 3)
+      packet_version_(streamPacketVersion(a)), sends_head_(!model.shape3d.empty() && packet_version_ >= 3)
 {
     const Vec sd = model.appearanceSd();
     for (Eigen::Index i = 0; i < sd.size(); ++i)

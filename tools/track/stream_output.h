@@ -17,7 +17,7 @@ namespace aam::track {
 
 // The packet version sent: --stream-version, else the newest (4) for every model; older players
 // need --stream-version (3 for players older than version 4, 2 for those older than the angles).
-int streamPacketVersion(const TrackArgs& a, const AamModel& model);
+int streamPacketVersion(const TrackArgs& a);
 
 class StreamOutput {
 public:

@@ -262,14 +262,14 @@ int runTrack(const TrackArgs& a)
     if (!a.plot.empty())
         plot.emplace(a.plot, lost_residual);
     tracker.setParamsNeeded(osc || stream || params || sequence);
-    tracker.setLightNeeded(stream && a.stream_light && streamPacketVersion(a, model) >= 2);
+    tracker.setLightNeeded(stream && a.stream_light && streamPacketVersion(a) >= 2);
     tracker.setHeadNeeded(tracker.hasHeadAngles() && (osc || landmarks || (stream && stream->sendsHeadAngles())));
     if (a.frontal_c && !tracker.hasHeadAngles())
         aam::fail(a.model + ": --frontal-c needs a model with a 3D shape (aam train --3d)");
     if (a.frontal_c && !aam::pose3d::hasCByAngles(model))
         aam::fail(a.model + ": --frontal-c needs a model that learnt c's change with the head's angles, which this "
                             "one, trained before it did, has not: train or build it again with --3d");
-    if (a.frontal_c && stream && streamPacketVersion(a, model) < 4)
+    if (a.frontal_c && stream && streamPacketVersion(a) < 4)
         aam::fail("--frontal-c sends the expression apart from the pose, which only packet version 4 can say (an "
                   "older player would draw the face straight on whatever way it turned): leave out --stream-version " +
                   std::to_string(a.stream_version));

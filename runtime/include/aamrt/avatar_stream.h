@@ -30,8 +30,8 @@
 namespace aamrt {
 
 namespace stream {
-// Packet versions: 4 leaves the sequence number out of delta packets (the CRC covers it: the
-// receiver knows which it expects) and adds the settings' flags (StreamSettings::expression_apart);
+// Packet versions: 4 makes delta packets bare, without kind byte or sequence number (the CRC
+// covers the number the receiver expects), and adds the settings' flags (StreamSettings::expression_apart);
 // 3 adds the head's angles (HeadAngles, optional frame by frame); 2 adds the light (Light: a gain
 // and an offset per colour channel) and a held flag to every frame; 1 (c and pose only), 2 and 3
 // are still decoded, 1 as the model's own light, 1 and 2 without angles.
@@ -104,7 +104,7 @@ struct StreamSettings {
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
     int packet_version = stream::kVersion;  // 3 for a player older than version 4 (each delta
-                                            //   packet a byte longer), 2 for one older than the
+                                            //   packet two bytes longer), 2 for one older than the
                                             //   head angles (none is sent), 1 for one older than
                                             //   the light (no light; a held frame repeats the one before)
     bool expression_apart = false;  // packet version 4: c is the expression apart from the head's
