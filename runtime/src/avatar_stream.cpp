@@ -33,8 +33,21 @@ constexpr int kFirstFlagsVersion = 4;
 // Packet version 4's delta packets are bare: no kind byte, the sequence number in the CRC only.
 constexpr int kFirstBareDeltaVersion = 4;
 
-// A key packet's bytes after kind and sequence: version, settings and, from version 4, flags.
-std::size_t keyHeaderBytes(int version) { return 1 + kSettingsBytes + (version >= kFirstFlagsVersion ? 1 : 0); }
+// Version 5's key packets carry the settings in short form: the fields that vary from call to
+// call always, the others only when they differ from their usual values (docs: "Settings").
+constexpr int kFirstShortSettingsVersion = 5;
+constexpr std::size_t kShortSettingsFixedBytes = 12;  // model id, modes, width, height, q, which others follow
+// Version 5's adaptive bits start at their measured probabilities (kMeasuredStart), not at one half.
+constexpr int kFirstMeasuredStartVersion = 5;
+
+// A key packet's bytes after kind and sequence, at least: version, settings and, from version
+// 4, flags (in version 5 the short settings, which may be longer).
+std::size_t keyHeaderMinBytes(int version)
+{
+    if (version >= kFirstShortSettingsVersion)
+        return 1 + kShortSettingsFixedBytes;
+    return 1 + kSettingsBytes + (version >= kFirstFlagsVersion ? 1 : 0);
+}
 
 // Pose slots follow the m values of c: ln(scale), rotation, tx, ty; from packet version 2 the
 // light slots follow them: ln(gain) of R, G, B, then the offsets of R, G, B; from version 3 the
@@ -141,13 +154,19 @@ std::uint16_t packetCrc(std::uint32_t model_id, const std::uint8_t* data, std::s
     return crc16(data, size, crc16(id, implicit_sequence < 0 ? 4 : 5, 0xFFFF));
 }
 
+}  // namespace
+
 // The settings as stored: steps in integer units (docs: "Settings").
-struct StoredSettings {
+struct StoredStreamSettings {
     std::uint32_t model_id, modes, centi_fps, width, height;
     std::uint32_t q_milli, translation_milli, rotation_e5, log_scale_e5, key_interval, frames_per_packet;
     std::uint32_t step_exponent_centi;
     std::uint32_t flags;  // packet version 4 (0 before)
 };
+
+namespace {
+
+using StoredSettings = StoredStreamSettings;
 
 StoredSettings toStored(const StreamSettings& s)
 {
@@ -239,6 +258,69 @@ StoredSettings readSettings(const std::uint8_t* p, std::uint32_t flags)
 
 bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// The short settings' optional fields, in order: bit i of the presence byte says field i
+// follows; a field left out has its usual value (aam-track's defaults).
+struct OptionalField {
+    std::uint32_t StoredSettings::*field;
+    int bytes;
+    std::uint32_t usual;
+};
+constexpr OptionalField kOptionalFields[8] = {
+    {&StoredSettings::centi_fps, 2, 2500},       {&StoredSettings::translation_milli, 2, 200},
+    {&StoredSettings::rotation_e5, 2, 200},      {&StoredSettings::log_scale_e5, 2, 200},
+    {&StoredSettings::key_interval, 2, 50},      {&StoredSettings::frames_per_packet, 1, 1},
+    {&StoredSettings::step_exponent_centi, 1, 0}, {&StoredSettings::flags, 1, 0},
+};
+
+// Version 5's settings: model id, modes, width, height, q, the presence byte, then the fields it
+// names. Returns the bytes written (at most kShortSettingsFixedBytes + 13).
+std::size_t writeShortSettings(std::uint8_t* p, const StoredSettings& t)
+{
+    putU32(p, t.model_id);
+    p[4] = std::uint8_t(t.modes);
+    putU16(p + 5, t.width);
+    putU16(p + 7, t.height);
+    putU16(p + 9, t.q_milli);
+    std::uint8_t present = 0;
+    std::size_t at = kShortSettingsFixedBytes;
+    for (int i = 0; i < 8; ++i) {
+        const OptionalField& f = kOptionalFields[i];
+        if (t.*f.field == f.usual)
+            continue;
+        present = std::uint8_t(present | 1u << i);
+        if (f.bytes == 2)
+            putU16(p + at, t.*f.field);
+        else
+            p[at] = std::uint8_t(t.*f.field);
+        at += std::size_t(f.bytes);
+    }
+    p[11] = present;
+    return at;
+}
+
+// Reads version 5's settings from the `size` bytes at p; false when they end first.
+bool readShortSettings(const std::uint8_t* p, std::size_t size, StoredSettings* t, std::size_t* used)
+{
+    if (size < kShortSettingsFixedBytes)
+        return false;
+    *t = StoredSettings{getU32(p), p[4], 0, getU16(p + 5), getU16(p + 7), getU16(p + 9), 0, 0, 0, 0, 0, 0, 0};
+    const std::uint8_t present = p[11];
+    std::size_t at = kShortSettingsFixedBytes;
+    for (int i = 0; i < 8; ++i) {
+        const OptionalField& f = kOptionalFields[i];
+        if (!(present >> i & 1)) {
+            t->*f.field = f.usual;
+            continue;
+        }
+        if (size < at + std::size_t(f.bytes))
+            return false;
+        t->*f.field = f.bytes == 2 ? getU16(p + at) : p[at];
+        at += std::size_t(f.bytes);
+    }
+    *used = at;
+    return true;
+}
+
 std::int32_t levelLimit(double value) { return value < kMaxLevel ? std::int32_t(value) : kMaxLevel; }
 
 // Steps and level limits of every slot, computed the same way by encoder and decoder so that
@@ -301,10 +383,59 @@ std::int32_t clampLevel(double value, std::int32_t limit)
     return std::int32_t(r > limit ? limit : r < -limit ? -limit : r);
 }
 
-void resetContexts(std::uint16_t* contexts, int count)
+// Version 5's adaptive bits start where real calls take them: the contexts start afresh at
+// every key frame, and learning each from one half cost about 3.5 bits a frame (docs, "Version
+// 5"). The probabilities of a 0 (in 2048ths) were measured by aam-stream-contexts
+// (tools/stream) on both bundled videos' calls. Rows of kStartBins (zero, sign, Exp-Golomb
+// prefix bits 0..7; later prefix bits start at one half): the deltas of c modes 0..11 (later
+// modes start as mode 11), of the pose, light and head slots, then the key frames' absolute
+// values (c, pose, light, head), then the held, has-head and more-frames bits.
+constexpr int kStartModes = 12;
+constexpr int kStartBins = 10;
+constexpr int kDeltaStartRows = kStartModes + kPoseSlots + kLightSlots + kHeadSlots;
+constexpr int kAbsoluteStartRows = 1 + kPoseSlots + kLightSlots + kHeadSlots;
+static_assert(kStartEntries == (kDeltaStartRows + kAbsoluteStartRows) * kStartBins + 3,
+              "kStartEntries in the header disagrees");
+constexpr std::uint16_t kMeasuredStart[kStartEntries] = {
+#include "avatar_stream_start.inc"
+};
+// Every entry given, and a probability the coder can use (0 or 2048 would stall it).
+constexpr bool everyStartUsable()
 {
-    for (int i = 0; i < count; ++i)
-        contexts[i] = kProbabilityHalf;
+    for (const std::uint16_t p : kMeasuredStart)
+        if (p < 1 || p >= (1u << kProbabilityBits))
+            return false;
+    return true;
+}
+static_assert(everyStartUsable(), "avatar_stream_start.inc: an entry is missing or out of 1..2047");
+
+// The entry of kMeasuredStart that context `context` starts at (kStartEntries of them), -1
+// for one half.
+int startEntry(int context, int modes)
+{
+    if (context >= kHeldContext)
+        return (kDeltaStartRows + kAbsoluteStartRows) * kStartBins + (context - kHeldContext);
+    const bool absolute = context >= kDeltaContexts;
+    const int group = (absolute ? context - kDeltaContexts : context) / kBinsPerValue;
+    const int bin = context % kBinsPerValue;
+    // (Delta slots past this model's m + 13 are never coded.)
+    if (bin >= kStartBins || (!absolute && group >= modes + kPoseSlots + kLightSlots + kHeadSlots))
+        return -1;
+    int row;
+    if (absolute)
+        row = kDeltaStartRows + group;
+    else
+        row = group < modes ? (group < kStartModes ? group : kStartModes - 1) : kStartModes + (group - modes);
+    return row * kStartBins + bin;
+}
+
+// The contexts at a key frame: one half each before version 5, measured from it.
+void startContexts(std::uint16_t* contexts, int version, int modes)
+{
+    for (int i = 0; i < kContexts; ++i) {
+        const int entry = version >= kFirstMeasuredStartVersion ? startEntry(i, modes) : -1;
+        contexts[i] = entry < 0 ? kProbabilityHalf : kMeasuredStart[entry];
+    }
 }
 
 // The range coder: LZMA's arithmetic (11-bit probabilities, 32-bit range, carry through a cached
@@ -411,6 +542,14 @@ public:
             code_ = code_ << 8 | next();
     }
 
+    // Counts each adaptive bit of `contexts` by its starting entry (StreamDecoder::countBits).
+    void countInto(std::uint32_t* counts, const std::uint16_t* contexts, int modes)
+    {
+        counts_ = counts;
+        contexts_ = contexts;
+        modes_ = modes;
+    }
+
     int bit(std::uint16_t* probability)
     {
         const std::uint32_t bound = (range_ >> kProbabilityBits) * *probability;
@@ -426,6 +565,11 @@ public:
             value = 1;
         }
         normalise();
+        if (counts_ && probability >= contexts_ && probability < contexts_ + kContexts) {
+            const int entry = startEntry(int(probability - contexts_), modes_);
+            if (entry >= 0)
+                ++counts_[2 * entry + value];
+        }
         return value;
     }
 
@@ -455,6 +599,9 @@ private:
     const std::uint8_t* in_;
     std::size_t size_, position_ = 0;
     std::uint32_t code_ = 0, range_ = 0xFFFFFFFFu;
+    std::uint32_t* counts_ = nullptr;
+    const std::uint16_t* contexts_ = nullptr;
+    int modes_ = 0;
 };
 
 // A signed integer as bins: zero?, sign, then |v| - 1 in Exp-Golomb order 0 (adaptive prefix,
@@ -760,10 +907,14 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     if (pending_key_) {
         packet_[at++] = std::uint8_t(version);
         const StoredSettings stored = toStored(settings_);
-        writeSettings(packet_ + at, stored);
-        at += kSettingsBytes;
-        if (version >= kFirstFlagsVersion)
-            packet_[at++] = std::uint8_t(stored.flags);
+        if (version >= kFirstShortSettingsVersion) {
+            at += writeShortSettings(packet_ + at, stored);
+        } else {
+            writeSettings(packet_ + at, stored);
+            at += kSettingsBytes;
+            if (version >= kFirstFlagsVersion)
+                packet_[at++] = std::uint8_t(stored.flags);
+        }
     }
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
     if (bare) {
@@ -774,7 +925,7 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
         const std::int32_t* level = pending_[f];
         const bool absolute = f == 0 && pending_key_;
         if (absolute)
-            resetContexts(contexts_, kContexts);
+            startContexts(contexts_, version, m);
         // Version 1 has no held flag: a held frame is coded as no change.
         const bool held = version >= 2 && pending_held_[f];
         if (version >= 2)
@@ -896,10 +1047,8 @@ Status StreamDecoder::refuse(StreamRefusal reason, StreamPacketResult* result, D
     return Status::BadContent;
 }
 
-Status StreamDecoder::adoptSettings(const std::uint8_t* block, std::uint32_t flags, StreamPacketResult* result,
-                                    Diagnostic* why)
+Status StreamDecoder::adoptSettings(const StoredSettings& stored, StreamPacketResult* result, Diagnostic* why)
 {
-    const StoredSettings stored = readSettings(block, flags);
     if (stored.model_id != model_id_ || stored.modes != std::uint32_t(mode_count_))
         return refuse(StreamRefusal::ForeignModel, result, why,
                       "stream is for model %08x with %u modes, this model is %08x with %d modes",
@@ -935,7 +1084,7 @@ Status StreamDecoder::readFileHeader(const std::uint8_t* data, std::size_t size,
     settings_locked_ = false;
     StreamPacketResult result;
     Diagnostic inner;
-    if (adoptSettings(data + 12, has_flags ? data[35] : 0, &result, &inner) != Status::Ok) {
+    if (adoptSettings(readSettings(data + 12, has_flags ? data[35] : 0), &result, &inner) != Status::Ok) {
         // Not a packet's refusal: undo its count.
         --refusals_[int(result.reason)];
         --refused_total_;
@@ -976,7 +1125,7 @@ Status StreamDecoder::checkSpelledPacket(const std::uint8_t* data, std::size_t s
     const std::uint16_t stored_crc = std::uint16_t(getU16(data + body));
     if (packetCrc(model_id_, data, body) == stored_crc)
         return Status::Ok;
-    if (key && data[2] >= kOldestVersion && data[2] <= kVersion && size >= 2 + keyHeaderBytes(data[2]) + kCrcBytes) {
+    if (key && data[2] >= kOldestVersion && data[2] <= kVersion && size >= 2 + keyHeaderMinBytes(data[2]) + kCrcBytes) {
         const std::uint32_t other = getU32(data + 3);
         if (other != model_id_ && packetCrc(other, data, body) == stored_crc)
             return refuse(StreamRefusal::ForeignModel, result, why,
@@ -1082,19 +1231,29 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         if (data[2] < kOldestVersion || data[2] > kVersion)
             return refuse(StreamRefusal::BadHeader, result, why, "stream format version %u, this program reads %d..%d",
                           unsigned(data[2]), kOldestVersion, kVersion);
-        if (size < 2 + keyHeaderBytes(data[2]) + kCrcBytes)
+        if (size < 2 + keyHeaderMinBytes(data[2]) + kCrcBytes)
             return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes has no room for its header",
                           size);
         if (settings_locked_ && data[2] != packetVersionOfFile(file_version_))
             return refuse(StreamRefusal::HeaderChanged, result, why,
                           "a version %u packet in a file of version %d (whose packets are version %d)",
                           unsigned(data[2]), file_version_, packetVersionOfFile(file_version_));
-        const std::uint32_t flags = data[2] >= kFirstFlagsVersion ? data[3 + kSettingsBytes] : 0;
-        if (Status s = adoptSettings(data + 3, flags, result, why); s != Status::Ok)
+        StoredSettings stored;
+        std::size_t settings_bytes = kSettingsBytes;
+        if (data[2] >= kFirstShortSettingsVersion) {
+            if (!readShortSettings(data + 3, body - 3, &stored, &settings_bytes))
+                return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes ends inside its settings",
+                              size);
+        } else {
+            const bool has_flags = data[2] >= kFirstFlagsVersion;
+            stored = readSettings(data + 3, has_flags ? data[3 + kSettingsBytes] : 0);
+            settings_bytes += has_flags ? 1 : 0;
+        }
+        if (Status s = adoptSettings(stored, result, why); s != Status::Ok)
             return s;
         version_ = data[2];
         settings_.packet_version = version_;
-        at += keyHeaderBytes(version_);
+        at += 1 + settings_bytes;
     }
     // A delta packet out of sequence changes nothing: its sequence number is believed only once
     // a packet is taken (a corrupted or hostile packet whose CRC passes carries any number), and
@@ -1108,6 +1267,8 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
 
     const int m = mode_count_, slots = slotsOf(version_, m);
     RangeDecoder coder(data + at, body - at);
+    if (bit_counts_)
+        coder.countInto(bit_counts_, contexts_, m);
     std::uint16_t mark = kBareMarkProbability;
     if (bare && coder.bit(&mark) != 0) {
         synced_ = false;
@@ -1118,7 +1279,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
         std::int32_t* level = decoded_[f];
         const bool absolute = f == 0 && key;
         if (absolute)
-            resetContexts(contexts_, kContexts);
+            startContexts(contexts_, version_, m);
         held_[f] = version_ >= 2 && coder.bit(&contexts_[kHeldContext]) != 0;
         // A held frame repeats the frame before; first in a key packet it codes the values again.
         const bool repeat = held_[f] && !absolute;

@@ -74,7 +74,7 @@ std::uint16_t crc16(const std::uint8_t* data, std::size_t size, std::uint16_t cr
     if (n < 3)
         return;
     const bool key = (p[0] & 0xF8) == 0xA8;
-    if (key && n >= 2 + 24 + 2)  // a key frame: kind, sequence, version, settings, (flags,) CRC
+    if (key && n >= 2 + 1 + 4 + 2)  // a key frame: kind, sequence, version, model id first in every version's settings, ..., CRC
         for (int i = 0; i < 4; ++i)
             p[3 + i] = std::uint8_t(id >> (8 * i));
     std::uint8_t ids[5];
@@ -151,19 +151,17 @@ int main(int argc, char** argv)
     }
     std::fclose(in);
     // Half the variants carry the head's angles (packet version 3 on), every fifth frame without;
-    // the newest version's with and without its flag (the expression apart from the pose), and
-    // version 3, whose delta packets spell their sequence numbers out.
+    // versions 5 and 4 with and without their flag (the expression apart from the pose), version
+    // 5's short settings with all the usual values (key 50: aam-track's steps) and with unusual
+    // ones, and version 3, whose delta packets spell their sequence numbers out.
     const struct {
         float q;
         int bundle, key;
         bool angles;
         int version;
         bool apart;
-    } variants[] = {{0.05f, 1, 25, true, 4, true},
-                    {0.02f, 3, 4, false, 4, false},
-                    {0.3f, 8, 10, true, 3, false},
-                    {1.0f, 2, 1, false, 4, false},
-                    {0.08f, 1, 50, true, 3, false}};
+    } variants[] = {{0.05f, 1, 25, true, 5, true},  {0.02f, 3, 4, false, 4, false}, {0.3f, 8, 10, true, 3, false},
+                    {1.0f, 2, 1, false, 5, false}, {0.2f, 1, 50, true, 5, false},  {0.08f, 1, 50, true, 4, true}};
     int written = 0;
     for (const auto& v : variants) {
         aamrt::StreamSettings s;
@@ -176,6 +174,8 @@ int main(int argc, char** argv)
         s.key_interval = v.key;
         s.packet_version = v.version;
         s.expression_apart = v.apart;
+        if (v.key == 50)
+            s.translation_step = 0.2f, s.rotation_step = 0.002f, s.log_scale_step = 0.002f;
         aamrt::StreamEncoder encoder;
         if (encoder.open(s, kSd) != aamrt::Status::Ok)
             return 1;

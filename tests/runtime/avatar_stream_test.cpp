@@ -146,6 +146,25 @@ std::uint16_t crcOf(const Packet& p, std::size_t size, std::uint32_t model_id, i
 // and begins below 0xA0 (docs/avatar-stream.md, "Packets").
 bool isKey(const Packet& p) { return p.size() > 2 && (p[0] & 0xF8) == 0xA8; }
 
+// Version 5's short settings (docs/avatar-stream.md, "Settings"): after kind, sequence and
+// version, 12 bytes (model id, modes, width, height, q, the presence byte), then the optional
+// fields that bit i of the presence byte names, of these sizes (the flags last).
+constexpr std::size_t kShortSettingsAt = 3, kPresenceAt = kShortSettingsAt + 11;
+constexpr int kOptionalBytes[8] = {2, 2, 2, 2, 2, 1, 1, 1};
+
+// Where a key packet's flags byte is: version 4's after the 23-byte settings block, version 5's
+// the last optional field (present only when a flag is set).
+std::size_t flagsOffset(const Packet& p)
+{
+    if (p[2] < 5)
+        return 3 + 23;
+    REQUIRE((p[kPresenceAt] & 0x80) != 0);
+    std::size_t at = kShortSettingsAt + 12;
+    for (int i = 0; i < 7; ++i)
+        at += (p[kPresenceAt] >> i & 1) ? std::size_t(kOptionalBytes[i]) : 0;
+    return at;
+}
+
 void repairCrc(Packet& p, std::uint32_t model_id, int implicit_sequence = -1)
 {
     const std::uint16_t crc = crcOf(p, p.size(), model_id, implicit_sequence);
@@ -457,15 +476,15 @@ TEST_CASE("avatar stream: the file end record carries the packet and frame count
         CHECK(decoder.readFileEndRecord(bad, sizeof bad, &packets, &counted) != Status::Ok);
     }
     CHECK(decoder.readFileEndRecord(record, sizeof record - 1, &packets, &counted) != Status::Ok);
-    // The header of a file with an end record and version 4 packets says version 5; one of
-    // version 3 packets (for players older than version 4) 4, of version 2 packets (older than
-    // the head angles) 3, of version 1 packets (older than the light) 2; version 1 files are
-    // still read.
+    // The header of a file with an end record and version 5 packets says version 6; one of
+    // version 4 packets (for players older than version 5) 5, of version 3 packets (older than
+    // version 4) 4, of version 2 packets (older than the head angles) 3, of version 1 packets
+    // (older than the light) 2; version 1 files are still read.
     std::uint8_t header[stream::kFileHeaderBytes];
     encoder.fileHeader(header);
     REQUIRE(decoder.readFileHeader(header, sizeof header) == Status::Ok);
-    CHECK(decoder.fileVersion() == 5);
-    for (const int packets_version : {3, 2, 1}) {
+    CHECK(decoder.fileVersion() == 6);
+    for (const int packets_version : {4, 3, 2, 1}) {
         StreamSettings old = settingsFor(f, 0.05f, 3);
         old.packet_version = packets_version;
         StreamEncoder old_encoder;
@@ -709,21 +728,24 @@ TEST_CASE("avatar stream: the light and held frames travel with the face", "[run
                 CHECK(std::fabs(got[i].offset[ch] - sent[i].offset[ch]) <= 1.0f + 1e-5f);
             }
         }
-        // The light is nearly free: a steady light codes as no change.
-        StreamEncoder plain;
-        REQUIRE(plain.open(settingsFor(f, 0.05f, bundle, 10), f.sd.data()) == Status::Ok);
-        for (const auto& frame : frames)
-            REQUIRE(plain.addFrame(frame.c.data(), m, frame.pose, Light{}, &p, &n) == Status::Ok);
-        REQUIRE(plain.flush(&p, &n) == Status::Ok);
-        StreamEncoder old;
-        StreamSettings v1 = settingsFor(f, 0.05f, bundle, 10);
-        v1.packet_version = 1;
-        REQUIRE(old.open(v1, f.sd.data()) == Status::Ok);
-        for (const auto& frame : frames)
-            REQUIRE(old.addFrame(frame.c.data(), m, frame.pose, &p, &n) == Status::Ok);
-        REQUIRE(old.flush(&p, &n) == Status::Ok);
-        INFO("steady light: " << plain.payloadBytes() << " bytes, version 1: " << old.payloadBytes());
-        CHECK(plain.payloadBytes() <= old.payloadBytes() + frames.size() / 8 + 16 * (frames.size() / 10 + 1));
+        // The light is nearly free: a steady light codes as no change. (Against version 1, which
+        // has none, with version 4: its bits start at one half, as version 1's do. Version 5's
+        // start where real calls take them, and this sequence's jumps from photo to photo are
+        // no call's: it costs 4-8% more in version 5, docs/avatar-stream.md, "Version 5".)
+        auto steadyBytes = [&](int version) {
+            StreamEncoder e;
+            StreamSettings sv = settingsFor(f, 0.05f, bundle, 10);
+            sv.packet_version = version;
+            REQUIRE(e.open(sv, f.sd.data()) == Status::Ok);
+            for (const auto& frame : frames)
+                REQUIRE((version == 1 ? e.addFrame(frame.c.data(), m, frame.pose, &p, &n)
+                                      : e.addFrame(frame.c.data(), m, frame.pose, Light{}, &p, &n)) == Status::Ok);
+            REQUIRE(e.flush(&p, &n) == Status::Ok);
+            return e.payloadBytes();
+        };
+        const std::uint64_t v1 = steadyBytes(1), v4 = steadyBytes(4);
+        INFO("steady light: version 4 " << v4 << " bytes, version 1 (no light): " << v1);
+        CHECK(v4 <= v1 + frames.size() / 8 + 16 * (frames.size() / 10 + 1));
     }
 }
 
@@ -1176,6 +1198,117 @@ TEST_CASE("avatar stream: version 4 delta packets are bare, their number in the 
     CHECK(r.sequence == 13);
 }
 
+// Version 5 leaves a key packet's usual settings out (12 bytes instead of 24 with aam-track's
+// defaults) and starts the coder's bits where real calls take them (what that saves is
+// measured on real calls: tests/track/track_pose3d_test.sh, docs/avatar-stream.md). Every
+// setting still travels, each optional field when it differs from its usual value, and the
+// frames decode to version 4's values exactly.
+TEST_CASE("avatar stream: version 5 keeps the settings short and decodes version 4's values", "[runtime][stream]")
+{
+    const Fixture f("cootes-colour-dense.aamq");
+    const auto frames = photoSequence(f.model.modeCount(), 2);  // 43 frames
+    StreamSettings usual = settingsFor(f, 0.2f, 1, 50);
+    usual.translation_step = 0.2f, usual.rotation_step = 0.002f, usual.log_scale_step = 0.002f;
+    // The usual settings, then each optional field away from its usual value, then all of them.
+    std::vector<StreamSettings> cases{usual};
+    for (int field = 0; field <= 8; ++field) {
+        StreamSettings s = usual;
+        if (field == 0 || field == 8)
+            s.frame_rate = 30;
+        if (field == 1 || field == 8)
+            s.translation_step = 0.05f;
+        if (field == 2 || field == 8)
+            s.rotation_step = 0.0005f;
+        if (field == 3 || field == 8)
+            s.log_scale_step = 0.0005f;
+        if (field == 4 || field == 8)
+            s.key_interval = 12;
+        if (field == 5 || field == 8)
+            s.frames_per_packet = 3;
+        if (field == 6 || field == 8)
+            s.step_exponent = 0.5f;
+        if (field == 7 || field == 8)
+            s.expression_apart = true;
+        cases.push_back(s);
+    }
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+        INFO("case " << k);
+        StreamSettings s4 = cases[k], s5 = cases[k];
+        s4.packet_version = 4;
+        s5.packet_version = 5;
+        const auto v4 = encode(f, s4, frames), v5 = encode(f, s5, frames);
+        REQUIRE(v4.size() == v5.size());
+        REQUIRE(isKey(v5[0]));
+        CHECK(v5[0][2] == 5);
+        // The presence byte names exactly the fields away from their usual values.
+        const int expected = k == 0 ? 0 : k == cases.size() - 1 ? 0xFF : 1 << (k - 1);
+        CHECK(int(v5[0][kPresenceAt]) == expected);
+        std::size_t optional = 0;
+        for (int i = 0; i < 8; ++i)
+            optional += (expected >> i & 1) ? std::size_t(kOptionalBytes[i]) : 0;
+        // The coded values start right after the settings: their first byte is no longer the
+        // header's (the same coder state would give the same byte: checked by decoding).
+        const Decoded a = decodeAll(f, v4), b = decodeAll(f, v5);
+        CHECK(a.c == b.c);
+        REQUIRE(a.pose.size() == b.pose.size());
+        for (std::size_t i = 0; i < a.pose.size(); ++i)
+            CHECK(std::memcmp(&a.pose[i], &b.pose[i], sizeof(Pose)) == 0);
+        // Every setting arrives as the encoder rounded it.
+        StreamEncoder encoder;
+        REQUIRE(encoder.open(s5, f.sd.data()) == Status::Ok);
+        StreamDecoder decoder;
+        REQUIRE(decoder.open(f.model) == Status::Ok);
+        REQUIRE(decoder.decodePacket(v5[0].data(), v5[0].size(), nullptr) == Status::Ok);
+        const StreamSettings& sent = encoder.settings();
+        const StreamSettings& got = decoder.settings();
+        CHECK(got.frame_rate == sent.frame_rate);
+        CHECK(got.frame_width == sent.frame_width);
+        CHECK(got.frame_height == sent.frame_height);
+        CHECK(got.q == sent.q);
+        CHECK(got.translation_step == sent.translation_step);
+        CHECK(got.rotation_step == sent.rotation_step);
+        CHECK(got.log_scale_step == sent.log_scale_step);
+        CHECK(got.key_interval == sent.key_interval);
+        CHECK(got.frames_per_packet == sent.frames_per_packet);
+        CHECK(got.step_exponent == sent.step_exponent);
+        CHECK(got.expression_apart == sent.expression_apart);
+        CHECK(decoder.packetVersion() == 5);
+
+        // Cut anywhere inside its optional fields (the CRC repaired): refused as too short.
+        // (Cut after them, it is a shorter key frame whose values fail or run out: not taken
+        // for the settings it lacks.)
+        const std::uint32_t id = modelFingerprint(f.model);
+        for (std::size_t cut = 0; cut < optional; ++cut) {
+            Packet p(v5[0].begin(), v5[0].begin() + std::ptrdiff_t(kPresenceAt + 1 + cut));
+            p.resize(p.size() + 2);
+            repairCrc(p, id);
+            StreamDecoder d;
+            REQUIRE(d.open(f.model) == Status::Ok);
+            StreamPacketResult r;
+            Diagnostic why;
+            INFO("cut after " << cut << " of " << optional << " optional bytes");
+            CHECK(d.decodePacket(p.data(), p.size(), &r, &why) == Status::BadContent);
+            CHECK(r.reason == StreamRefusal::TooShort);
+            CHECK(std::string(why.message).find("ends inside its settings") != std::string::npos);
+        }
+    }
+
+    // An optional field out of range is refused as the header's, as in version 4.
+    StreamSettings s5 = usual;
+    s5.frames_per_packet = 3;
+    Packet p = encode(f, s5, frames)[0];
+    REQUIRE(p[kPresenceAt] == 1 << 5);
+    p[kPresenceAt + 1] = 9;  // frames per packet: 1..8
+    repairCrc(p, modelFingerprint(f.model));
+    StreamDecoder d;
+    REQUIRE(d.open(f.model) == Status::Ok);
+    StreamPacketResult r;
+    Diagnostic why;
+    CHECK(d.decodePacket(p.data(), p.size(), &r, &why) == Status::BadContent);
+    CHECK(r.reason == StreamRefusal::BadHeader);
+    CHECK(std::string(why.message).find("frames per packet") != std::string::npos);
+}
+
 // Version 4's settings say whether c is the expression apart from the head's turn (aam-track
 // --frontal-c): a receiver must put the turn back, and one that cannot must not draw it. Older
 // versions cannot say it, so the encoder refuses it for them; flags this program does not know
@@ -1219,16 +1352,25 @@ TEST_CASE("avatar stream: the expression apart from the pose is said in the sett
               std::string::npos);
     }
 
-    // A flag of a later version: refused, in a key packet (CRC repaired) and in a file header.
-    Packet later = packets[0];
-    later[2 + 1 + 23] |= 0x02;
-    repairCrc(later, modelFingerprint(f.model));
-    StreamDecoder d;
-    REQUIRE(d.open(f.model) == Status::Ok);
-    StreamPacketResult r;
-    CHECK(d.decodePacket(later.data(), later.size(), &r, &why) == Status::BadContent);
-    CHECK(r.reason == StreamRefusal::BadHeader);
-    CHECK(std::string(why.message).find("flags") != std::string::npos);
+    // A flag of a later version: refused, in a key packet (CRC repaired; versions 4 and 5 keep
+    // the flags in different places) and in a file header.
+    for (const int version : {4, 5}) {
+        StreamSettings sv = s;
+        sv.packet_version = version;
+        Packet later = encode(f, sv, frames)[0];
+        REQUIRE(later[2] == version);
+        const std::size_t flags_at = flagsOffset(later);
+        CHECK(later[flags_at] == 1);
+        later[flags_at] |= 0x02;
+        repairCrc(later, modelFingerprint(f.model));
+        StreamDecoder d;
+        REQUIRE(d.open(f.model) == Status::Ok);
+        StreamPacketResult r;
+        INFO("version " << version);
+        CHECK(d.decodePacket(later.data(), later.size(), &r, &why) == Status::BadContent);
+        CHECK(r.reason == StreamRefusal::BadHeader);
+        CHECK(std::string(why.message).find("flags") != std::string::npos);
+    }
     std::uint8_t bad_header[stream::kFileHeaderBytes];
     std::memcpy(bad_header, header, sizeof header);
     bad_header[35] = 0x03;

@@ -4,8 +4,8 @@
 # over OSC as /aam/angles with three floats beside the placement, and in the avatar stream (packet
 # version 3), where the player's reader decodes them within the format's step. On the committed
 # franck clip and its mirror image (which must turn and roll the other way); the stream's angles
-# change nothing else (the player draws version 3 and version 2 streams byte for byte alike); a
-# 2D model sends none and streams version 2 by default. aam-play --stream-head shows the face at
+# and versions 4 and 5 change nothing else (the player draws version 2, 3, 4 and 5 streams byte
+# for byte alike), only the bytes; a 2D model sends none. aam-play --stream-head shows the face at
 # another yaw and pitch. --frontal-c changes c, not the angles, and takes the turn out of c.
 # Usage: track_pose3d_test.sh AAM AAM_TRACK AAM_PLAY STREAM_ANGLES_DUMP DATA_DIR
 set -euo pipefail
@@ -60,12 +60,13 @@ for _ in $(seq 100); do [ -s "$tmp/osc.port" ] && break; sleep 0.05; done
 [ -s "$tmp/osc.port" ] || fail "the OSC receiver did not start"
 port=$(cat "$tmp/osc.port")
 
-"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v4.aams" \
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --landmarks-out "$tmp/points.txt" --stream-file "$tmp/v5.aams" \
   --osc "127.0.0.1:$port" 2>"$tmp/track.log" || { cat "$tmp/track.log" >&2; fail "aam-track failed"; }
 "$track" "$tmp/f3d.aam" --input "$tmp/mirror.y4m" --landmarks-out "$tmp/mirror.txt" 2>/dev/null
 # (at the q a stream with the angles takes by default, so that only the angles differ)
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v2.aams" --stream-version 2 --stream-q 0.2 2>/dev/null
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v3.aams" --stream-version 3 2>/dev/null
+"$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --stream-file "$tmp/v4.aams" --stream-version 4 2>/dev/null
 "$track" "$tmp/f2d.aam" --input "$tmp/clip.y4m" --frames 5 --landmarks-out "$tmp/points2d.txt" --stream-file "$tmp/2d.aams" 2>/dev/null
 
 # --landmarks-out: each frame's line, then its "#pose FRAME YAW PITCH ROLL"; readers that skip
@@ -96,11 +97,13 @@ paste <(grep '^/aam/angles ,fff ' "$tmp/osc.txt") <(grep '^#pose' "$tmp/points.t
   { for (i = 0; i < 3; i++) { d = $(3 + i) - $(8 + i); if (d < 0) d = -d; if (d > 0.002) bad = 1 } n++ }
   END { exit bad || n != 74 }' || fail "the OSC angles are not the landmarks' ($(grep -c ',fff ' "$tmp/osc.txt") messages)"
 
-# The stream: version 4 packets in a version 5 file, every frame with its angles, each within
+# The stream: version 5 packets in a version 6 file, every frame with its angles, each within
 # the step (0.5 degrees; the dead band keeps a level until the angle leaves it by a step).
+"$dump" "$tmp/f3d.aamq" "$tmp/v5.aams" >"$tmp/v5.txt"
+grep -q '^# packet version 5, file version 6, q 0.200' "$tmp/v5.txt" ||
+  fail "not a version 5 stream at the angles' q 0.2: $(tail -1 "$tmp/v5.txt")"
 "$dump" "$tmp/f3d.aamq" "$tmp/v4.aams" >"$tmp/v4.txt"
-grep -q '^# packet version 4, file version 5, q 0.200' "$tmp/v4.txt" ||
-  fail "not a version 4 stream at the angles' q 0.2: $(tail -1 "$tmp/v4.txt")"
+grep -q '^# packet version 4, file version 5, q 0.200' "$tmp/v4.txt" || fail "--stream-version 4 is not version 4"
 "$dump" "$tmp/f3d.aamq" "$tmp/v3.aams" >"$tmp/v3.txt"
 grep -q '^# packet version 3, file version 4, q 0.200' "$tmp/v3.txt" || fail "--stream-version 3 is not version 3"
 # Version 4's delta packets are bare (no kind byte, the sequence number in the CRC only): 1-2
@@ -110,7 +113,14 @@ saved=$(( $(stat -c %s "$tmp/v3.aams") - $(stat -c %s "$tmp/v4.aams") ))
 echo "version 4 against version 3: $saved bytes less over $frames frames ($keys key packets)"
 [ "$saved" -ge $(( (frames - keys) * 3 / 2 - keys )) ] && [ "$saved" -le $(( (frames - keys) * 2 - keys )) ] ||
   fail "version 4 saves $saved bytes, not 1.5-2 a delta packet"
-paste <(grep -v '^#' "$tmp/v4.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
+# Version 5 leaves the usual settings out of its key packets (this clip's 24 fps is not the
+# usual 25: 10 bytes less each) and starts the coder's bits where real calls take them: on this
+# real call its values cost less too.
+v4_bytes=$(stat -c %s "$tmp/v4.aams")
+saved5=$(( v4_bytes - $(stat -c %s "$tmp/v5.aams") ))
+echo "version 5 against version 4: $saved5 bytes less over $frames frames (of $v4_bytes; $(( keys * 10 )) from the settings)"
+[ "$saved5" -gt $(( keys * 10 + frames / 4 )) ] || fail "version 5 saves $saved5 bytes: its values cost as much as version 4's"
+paste <(grep -v '^#' "$tmp/v5.txt") <(grep '^#pose' "$tmp/points.txt") | awk '
   { if ($2 != 0 || $3 != 1) bad = 1
     for (i = 0; i < 3; i++) { d = $(4 + i) - $(9 + i); if (d < 0) d = -d; if (d > worst) worst = d } n++ }
   END { printf "stream: the angles received within %.3f degrees of the tracked ones\n", worst; exit bad || n != 74 || worst > 0.501 }' ||
@@ -120,26 +130,27 @@ grep -q '^# packet version 2, file version 3' "$tmp/v2.txt" || fail "--stream-ve
 awk '!/^#/ && $3 != 0 { exit 1 }' "$tmp/v2.txt" || fail "a version 2 stream has angles"
 # (The 3D shape leaves the 2D model, and so the stream's model fingerprint, as it was.)
 "$dump" "$tmp/f3d.aamq" "$tmp/2d.aams" >"$tmp/2d.txt"
-grep -q '^# packet version 4, file version 5, q 0.080' "$tmp/2d.txt" ||
-  fail "a 2D model does not stream version 4 at q 0.08 by default: $(tail -1 "$tmp/2d.txt")"
+grep -q '^# packet version 5, file version 6, q 0.080' "$tmp/2d.txt" ||
+  fail "a 2D model does not stream version 5 at q 0.08 by default: $(tail -1 "$tmp/2d.txt")"
 # The angles change nothing else: the player draws both streams byte for byte alike.
-for v in v2 v3 v4; do
+for v in v2 v3 v4 v5; do
   "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/$v.aams" -o "$tmp/$v.y4m" -q 2>"$tmp/$v.play" ||
     { cat "$tmp/$v.play" >&2; fail "aam-play does not play the $v stream"; }
 done
-drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/v4.y4m")
-[ "$drawn" -eq "$frames" ] || fail "aam-play drew $drawn frames of the version 4 stream's $frames"
-distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v4.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
-[ "$distinct" -gt 30 ] || fail "the version 4 stream draws only $distinct distinct frames"
-cmp -s "$tmp/v2.y4m" "$tmp/v4.y4m" || fail "the version 4 stream draws other frames than version 2"
-cmp -s "$tmp/v3.y4m" "$tmp/v4.y4m" || fail "the version 4 stream draws other frames than version 3"
+drawn=$(ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/v5.y4m")
+[ "$drawn" -eq "$frames" ] || fail "aam-play drew $drawn frames of the version 5 stream's $frames"
+distinct=$(ffmpeg -nostdin -loglevel error -i "$tmp/v5.y4m" -f framemd5 - | grep -v '^#' | cut -d, -f6 | sort -u | wc -l)
+[ "$distinct" -gt 30 ] || fail "the version 5 stream draws only $distinct distinct frames"
+for v in v2 v3 v4; do
+  cmp -s "$tmp/$v.y4m" "$tmp/v5.y4m" || fail "the version 5 stream draws other frames than $v"
+done
 # aam-play --stream-head YAW,PITCH shows the sender's face at that yaw and pitch, whatever way it
 # was seen: the stream's angles say how c's shape is turned, the model's depths (HEAD_3D) turn it.
 # Read back by tracking the drawn avatar again (on a background like the clip's wall): as seen,
 # it turns as the clip did; at 0,0 it looks at the camera; at 12,0 (within the 20 photos' turns,
 # which the tracker needs) it turns 12 degrees.
 for head in off 0,0 12,0; do
-  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head "$head" --background 3c78dc \
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v5.aams" --stream-head "$head" --background 3c78dc \
     -o "$tmp/head-$head.y4m" -q 2>"$tmp/head.err" || { cat "$tmp/head.err" >&2; fail "--stream-head $head failed"; }
   "$track" "$tmp/f3d.aam" --input "$tmp/head-$head.y4m" --landmarks-out "$tmp/head-$head.txt" 2>/dev/null
 done
@@ -175,11 +186,11 @@ live_yaw=$(awk '/^#pose/ { if (++n > 45) { s += $3; k++ } } END { printf "%.2f",
 echo "--stream-head live, stdin asking for yaw 12: the drawn face's yaw reads back $live_yaw (frames 46 on)"
 awk -v y="$live_yaw" 'BEGIN { exit !(y > 9 && y < 15) }' || fail "--stream-head live does not turn the head as stdin asks"
 expect_error "--stream-head live takes the head from live inputs" \
-  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head live -o "$tmp/x.y4m" -q
+  "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v5.aams" --stream-head live -o "$tmp/x.y4m" -q
 "$aam" export "$tmp/f3d.aam" --no-3d -o "$tmp/flat.aamq" >/dev/null
 expect_error "flat.aamq: --stream-head needs a model exported with its 3D shape" \
-  "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v4.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
-expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" --stream-head left -o "$tmp/x.y4m" -q
+  "$play" --model "$tmp/flat.aamq" --stream-file "$tmp/v5.aams" --stream-head 0,0 -o "$tmp/x.y4m" -q
+expect_error "off, live or YAW,PITCH" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v5.aams" --stream-head left -o "$tmp/x.y4m" -q
 # --frontal-c (e, the expression at the reference pose: c less its learnt change with the angles):
 # the same angles, other c, the turn gone from it; a 2D model refused.
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --params-out "$tmp/frontal.c" \
@@ -225,7 +236,7 @@ expect_error "needs a model with a 3D shape" "$track" "$tmp/f2d.aam" --input "$t
 "$aam" inspect "$tmp/f3d.aamq" | grep -q "the expression apart from the pose: C_BY_ANGLES" ||
   fail "the .aamq does not carry c's change with the angles"
 "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --stream-file "$tmp/e.aams" 2>/dev/null
-"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v4.aams" -o "$tmp/drawn-c.y4m" -q
+"$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/v5.aams" -o "$tmp/drawn-c.y4m" -q
 "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c seen -o "$tmp/drawn-e.y4m" -q
 "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" -o "$tmp/drawn-e-put.y4m" -q
 "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c expression -o "$tmp/drawn-e-asked.y4m" -q
@@ -246,7 +257,7 @@ expect_error "e.aams: the stream sends the expression apart from the head's pose
   "$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" -o "$tmp/x.y4m" -q
 "$play" --model "$tmp/noapart.aamq" --stream-file "$tmp/e.aams" --stream-c seen -o "$tmp/x.y4m" -q ||
   fail "--stream-c seen does not draw the e stream as sent"
-expect_error "--frontal-c sends the expression apart from the pose, which only packet version 4 can say" \
+expect_error "--frontal-c sends the expression apart from the pose, which only packet version 4 and later can say" \
   "$track" "$tmp/f3d.aam" --input "$tmp/clip.y4m" --frontal-c --stream-file "$tmp/x.aams" --stream-version 3
 expect_error "auto, seen or expression" "$play" --model "$tmp/f3d.aamq" --stream-file "$tmp/e.aams" --stream-c frontal -o "$tmp/x.y4m" -q
 grep -q "bits a frame" "$tmp/track.log" || fail "no stream summary"

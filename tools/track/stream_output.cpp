@@ -15,7 +15,7 @@ constexpr float kHeadStreamQ = 0.2f;  // the default quantiser of a stream that 
 
 int streamPacketVersion(const TrackArgs& a)
 {
-    // Every model's stream is the newest unless asked: version 4 is two bytes a packet cheaper.
+    // Every model's stream is the newest unless asked: each version has been cheaper than the last.
     return a.stream_version > 0 ? a.stream_version : aamrt::stream::kVersion;
 }
 

@@ -15,8 +15,9 @@
 
 namespace aam::track {
 
-// The packet version sent: --stream-version, else the newest (4) for every model; older players
-// need --stream-version (3 for players older than version 4, 2 for those older than the angles).
+// The packet version sent: --stream-version, else the newest (5) for every model; older players
+// need --stream-version (4 for players older than version 5, 3 for those older than version 4, 2
+// for those older than the angles).
 int streamPacketVersion(const TrackArgs& a);
 
 class StreamOutput {

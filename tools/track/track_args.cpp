@@ -58,10 +58,10 @@ int parseTrackArgs(int argc, char** argv, TrackArgs& a)
         ->capture_default_str()
         ->check(CLI::Range(0.00001, 0.65));
     app.add_option("--stream-version", a.stream_version,
-                   "the stream's packet version (default: 4): 3 for players older than version 4 (two bytes a packet "
-                   "more), 2 for players older than the head's angles (none sent), 1 for players older than the "
-                   "light (no light, no held frames)")
-        ->check(CLI::Range(1, 4));
+                   "the stream's packet version (default: 5): 4 for players older than version 5 (about 5 bits a "
+                   "frame more), 3 for players older than version 4 (two bytes a packet more), 2 for players older "
+                   "than the head's angles (none sent), 1 for players older than the light (no light, no held frames)")
+        ->check(CLI::Range(1, aamrt::stream::kVersion));
     app.add_option("--frames-per-packet", a.stream_settings.frames_per_packet,
                    "frames bundled into a packet: fewer header bytes, (N-1) frames more latency")
         ->capture_default_str()

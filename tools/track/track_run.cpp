@@ -270,7 +270,7 @@ int runTrack(const TrackArgs& a)
         aam::fail(a.model + ": --frontal-c needs a model that learnt c's change with the head's angles, which this "
                             "one, trained before it did, has not: train or build it again with --3d");
     if (a.frontal_c && stream && streamPacketVersion(a) < 4)
-        aam::fail("--frontal-c sends the expression apart from the pose, which only packet version 4 can say (an "
+        aam::fail("--frontal-c sends the expression apart from the pose, which only packet version 4 and later can say (an "
                   "older player would draw the face straight on whatever way it turned): leave out --stream-version " +
                   std::to_string(a.stream_version));
     tracker.setFrontalParams(a.frontal_c);

@@ -30,16 +30,19 @@
 namespace aamrt {
 
 namespace stream {
-// Packet versions: 4 makes delta packets bare, without kind byte or sequence number (the CRC
+// Packet versions: 5 starts every adaptive bit of the range coder at its probability measured
+// on real calls instead of one half, and shortens a key packet's settings (the usual values left
+// out); 4 makes delta packets bare, without kind byte or sequence number (the CRC
 // covers the number the receiver expects), and adds the settings' flags (StreamSettings::expression_apart);
 // 3 adds the head's angles (HeadAngles, optional frame by frame); 2 adds the light (Light: a gain
 // and an offset per colour channel) and a held flag to every frame; 1 (c and pose only), 2 and 3
 // are still decoded, 1 as the model's own light, 1 and 2 without angles.
-inline constexpr int kVersion = 4;
+inline constexpr int kVersion = 5;
 inline constexpr int kOldestVersion = 1;
 inline constexpr int kMaxModes = 128;
 inline constexpr int kMaxSlots = kMaxModes + 4 + 6 + 3;  // c, pose, light, head angles: the levels of one frame
 inline constexpr int kContextCount = 5000;                // the range coder's adaptive bits
+inline constexpr int kStartEntries = 393;  // version 5's measured starting probabilities (StreamDecoder::countBits)
 // The head angles' quantisation (degrees a level) and dead band (levels): docs/avatar-stream.md.
 inline constexpr float kHeadAngleStep = 0.5f;
 inline constexpr int kMaxFramesPerPacket = 8;
@@ -49,9 +52,9 @@ inline constexpr std::size_t kMaxPacketBytes = 8192;
 inline constexpr std::size_t kFileHeaderBytes = 40;
 // Stream files: version 2 ends with an end record (below), version 3 holds version 2 packets,
 // version 4 version 3 packets, version 5 version 4 packets (and the settings' flags in header
-// byte 35); version 1 files, written before the end record existed, are still read
+// byte 35), version 6 version 5 packets; version 1 files, written before the end record existed, are still read
 // (docs/avatar-stream.md says how). Files of versions 1 and 2 hold version 1 packets.
-inline constexpr int kFileVersion = 5;
+inline constexpr int kFileVersion = 6;
 inline constexpr int kOldestFileVersion = 1;
 // The end record: a u16 length of 0 (no packet is that short), the file's packet count and
 // frame count (u32 each) and a CRC-32 of those 10 bytes. A file that lacks it was cut short.
@@ -103,8 +106,9 @@ struct StreamSettings {
                                     //   about 35 bytes (its header and absolute values)
     int frames_per_packet = 1;      // frames bundled into one packet (1..8): fewer bytes of
                                     //   overhead a frame, (n - 1) frame times more latency
-    int packet_version = stream::kVersion;  // 3 for a player older than version 4 (each delta
-                                            //   packet two bytes longer), 2 for one older than the
+    int packet_version = stream::kVersion;  // 4 for a player older than version 5 (about 5 bits
+                                            //   a frame more), 3 for one older than version 4 (each
+                                            //   delta packet two bytes longer), 2 for one older than the
                                             //   head angles (none is sent), 1 for one older than
                                             //   the light (no light; a held frame repeats the one before)
     bool expression_apart = false;  // packet version 4: c is the expression apart from the head's
@@ -220,6 +224,8 @@ struct StreamPacketResult {
     StreamRefusal reason = StreamRefusal::Count;
 };
 
+struct StoredStreamSettings;  // the settings as a packet stores them (avatar_stream.cpp)
+
 class StreamDecoder {
 public:
     // The receiver's model: streams for any other fingerprint or mode count are refused.
@@ -280,9 +286,15 @@ public:
     std::uint64_t refused() const { return refused_total_; }
     std::uint64_t refusals(StreamRefusal reason) const;
 
+    // Counts the adaptive bits decoded from now on by the starting probability they share in
+    // version 5: counts[2 * entry + bit], stream::kStartEntries entries (null stops). For the
+    // tool that measures those probabilities (aam-stream-contexts); the bits are the same in
+    // every version from 4 on, only where they start differs.
+    void countBits(std::uint32_t* counts) { bit_counts_ = counts; }
+
 private:
     Status refuse(StreamRefusal reason, StreamPacketResult* result, Diagnostic* why, const char* format, ...);
-    Status adoptSettings(const std::uint8_t* block, std::uint32_t flags, StreamPacketResult* result, Diagnostic* why);
+    Status adoptSettings(const StoredStreamSettings& stored, StreamPacketResult* result, Diagnostic* why);
     Status checkSpelledPacket(const std::uint8_t* data, std::size_t size, bool key, StreamPacketResult* result,
                               Diagnostic* why);
     Status refuseUnexpected(const std::uint8_t* data, std::size_t size, StreamPacketResult* result, Diagnostic* why);
@@ -314,6 +326,7 @@ private:
     std::uint64_t frames_ = 0, lost_ = 0, packets_ = 0, refused_total_ = 0, held_total_ = 0, restarts_ = 0;
     std::uint64_t refusals_[int(StreamRefusal::Count)] = {};
     std::uint16_t contexts_[stream::kContextCount] = {};
+    std::uint32_t* bit_counts_ = nullptr;
 };
 
 }  // namespace aamrt

@@ -1,0 +1,105 @@
+// aam-stream-contexts: measures where the avatar stream's adaptive bits should start (packet
+// version 5's starting probabilities, runtime/src/avatar_stream_start.inc). It decodes real
+// calls' stream files of packet version 4 (aam-track --stream-version 4: their bits are version
+// 5's, but they start at one half, so that they decode whatever table this program was built
+// with), counts each adaptive bit by the starting entry it shares, and prints the entries as the
+// table's C++ rows: the probability of a 0 in 2048ths, (zeros + 1) / (all + 2), kept within
+// [kClamp, 2048 - kClamp] so that a bit against the odds costs at most log2(2048 / kClamp) bits. A tool for the format's maintainers:
+// the table is part of the format, a new one is a new version.
+//
+//   aam-stream-contexts MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...] > avatar_stream_start.inc
+//   --clamp N (first): keep within [N, 2048 - N] instead of [128, 1920]
+#include "aamq_file.h"
+#include "aamrt/avatar_stream.h"
+#include "avatar_stream_io.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+namespace {
+
+constexpr int kRowEntries = 10;  // the table's rows: avatar_stream.cpp's kStartBins
+constexpr std::uint32_t kOne = 2048, kClamp = 128;  // 4 bits at most; 32 and 256 measured no better
+
+// Adds the counts of one stream file's packets; false with a message naming the file.
+bool countFile(const char* model_path, const char* stream_path, std::vector<std::uint32_t>& counts)
+{
+    aamrt::host::HostedModel hosted;
+    if (!aamrt::host::loadAamqFile("aam-stream-contexts", model_path, aamrt::host::HostedUse::Decode, hosted))
+        return false;
+    // The reader checks the file whole (its messages name the file and the offset) ...
+    auto reader = std::make_unique<aamrt::host::StreamFileReader>();
+    if (!reader->open(stream_path, hosted.model)) {
+        std::fprintf(stderr, "aam-stream-contexts: %s\n", reader->error());
+        return false;
+    }
+    // ... so that its packets can be decoded again here without a check of their own.
+    std::FILE* f = std::fopen(stream_path, "rb");
+    std::vector<std::uint8_t> bytes;
+    for (int ch; f && (ch = std::fgetc(f)) != EOF;)
+        bytes.push_back(std::uint8_t(ch));
+    if (f)
+        std::fclose(f);
+    auto decoder = std::make_unique<aamrt::StreamDecoder>();
+    aamrt::Diagnostic why;
+    if (decoder->open(hosted.model, &why) != aamrt::Status::Ok ||
+        decoder->readFileHeader(bytes.data(), bytes.size(), &why) != aamrt::Status::Ok) {
+        std::fprintf(stderr, "aam-stream-contexts: %s: %s\n", stream_path, why.message);
+        return false;
+    }
+    if (decoder->settings().packet_version != 4) {
+        std::fprintf(stderr,
+                     "aam-stream-contexts: %s holds version %d packets, not 4 (write it with aam-track --stream-version 4)\n",
+                     stream_path, decoder->settings().packet_version);
+        return false;
+    }
+    decoder->countBits(counts.data());
+    std::size_t at = aamrt::stream::kFileHeaderBytes;
+    while (at + 2 <= bytes.size()) {
+        const std::size_t size = std::size_t(bytes[at]) | std::size_t(bytes[at + 1]) << 8;
+        if (size == 0 || at + 2 + size > bytes.size())
+            break;  // the end record
+        aamrt::StreamPacketResult result;
+        decoder->decodePacket(bytes.data() + at + 2, size, &result);
+        at += 2 + size;
+    }
+    std::fprintf(stderr, "aam-stream-contexts: %s: %llu frames\n", stream_path,
+                 (unsigned long long)decoder->framesDecoded());
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    std::uint32_t clamp = kClamp;
+    if (argc > 2 && std::strcmp(argv[1], "--clamp") == 0) {
+        clamp = std::uint32_t(std::atoi(argv[2]));
+        if (clamp < 1 || clamp > kOne / 2)
+            return std::fprintf(stderr, "aam-stream-contexts: --clamp 1..1024, got %s\n", argv[2]), 2;
+        argc -= 2, argv += 2;
+    }
+    if (argc < 3 || argc % 2 != 1) {
+        std::fprintf(stderr, "usage: aam-stream-contexts [--clamp N] MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...]\n");
+        return 2;
+    }
+    std::vector<std::uint32_t> counts(2 * aamrt::stream::kStartEntries, 0);
+    for (int i = 1; i + 1 < argc; i += 2)
+        if (!countFile(argv[i], argv[i + 1], counts))
+            return 1;
+    std::printf("// Written by aam-stream-contexts (tools/stream/stream_contexts.cpp) from:");
+    for (int i = 2; i < argc; i += 2)
+        std::printf(" %s", argv[i]);
+    std::printf("\n");
+    for (int e = 0; e < aamrt::stream::kStartEntries; ++e) {
+        const std::uint64_t zeros = counts[2 * std::size_t(e)], all = zeros + counts[2 * std::size_t(e) + 1];
+        std::uint32_t p = std::uint32_t((kOne * (zeros + 1) + (all + 2) / 2) / (all + 2));
+        p = p < clamp ? clamp : p > kOne - clamp ? kOne - clamp : p;
+        std::printf("%4u,%s", unsigned(p), (e + 1) % kRowEntries == 0 || e + 1 == aamrt::stream::kStartEntries ? "\n" : " ");
+    }
+    return 0;
+}
