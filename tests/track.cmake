@@ -33,3 +33,12 @@ if(TARGET aam-track AND TARGET aam AND TARGET aam-play)
   set_tests_properties("aam-track with a 3D model: the head's angles in the landmarks, over OSC and in the stream"
                        PROPERTIES LABELS "stream")
 endif()
+
+# The tool that measures version 5's starting odds, on the committed clip's call.
+if(TARGET aam-track AND TARGET aam AND TARGET aam-stream-contexts)
+  add_test(NAME "aam-stream-contexts: version 5's starting odds measured from a version 4 call"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/track/stream_contexts_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-track>
+                   $<TARGET_FILE:aam-stream-contexts> ${AAM_DATA_DIR})
+  set_tests_properties("aam-stream-contexts: version 5's starting odds measured from a version 4 call"
+                       PROPERTIES LABELS "stream")
+endif()
