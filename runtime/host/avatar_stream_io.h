@@ -187,6 +187,8 @@ public:
     void rewind();
     const aamrt::StreamSettings& settings() const { return decoder_.settings(); }
     const aamrt::StreamDecoder& decoder() const { return decoder_; }
+    // Counts the adaptive bits next() decodes (aamrt::StreamDecoder::countBits).
+    void countBits(std::uint32_t* counts) { playback_.countBits(counts); }
     const char* error() const { return error_; }
 
 private:

@@ -321,6 +321,31 @@ bool readShortSettings(const std::uint8_t* p, std::size_t size, StoredSettings* 
     return true;
 }
 
+// A key packet's settings after its version byte, as `version` stores them: from version 5
+// short, before it the block and, from version 4, the flags byte. Returns the bytes written.
+std::size_t writeKeySettings(std::uint8_t* p, int version, const StoredSettings& t)
+{
+    if (version >= kFirstShortSettingsVersion)
+        return writeShortSettings(p, t);
+    writeSettings(p, t);
+    if (version < kFirstFlagsVersion)
+        return kSettingsBytes;
+    p[kSettingsBytes] = std::uint8_t(t.flags);
+    return kSettingsBytes + 1;
+}
+
+// Reads them from the `size` bytes at p; false when they end first.
+bool readKeySettings(const std::uint8_t* p, std::size_t size, int version, StoredSettings* t, std::size_t* used)
+{
+    if (version >= kFirstShortSettingsVersion)
+        return readShortSettings(p, size, t, used);
+    *used = keyHeaderMinBytes(version) - 1;
+    if (size < *used)
+        return false;
+    *t = readSettings(p, version >= kFirstFlagsVersion ? p[kSettingsBytes] : 0);
+    return true;
+}
+
 std::int32_t levelLimit(double value) { return value < kMaxLevel ? std::int32_t(value) : kMaxLevel; }
 
 // Steps and level limits of every slot, computed the same way by encoder and decoder so that
@@ -906,15 +931,7 @@ Status StreamEncoder::finishPacket(const std::uint8_t** packet, std::size_t* siz
     }
     if (pending_key_) {
         packet_[at++] = std::uint8_t(version);
-        const StoredSettings stored = toStored(settings_);
-        if (version >= kFirstShortSettingsVersion) {
-            at += writeShortSettings(packet_ + at, stored);
-        } else {
-            writeSettings(packet_ + at, stored);
-            at += kSettingsBytes;
-            if (version >= kFirstFlagsVersion)
-                packet_[at++] = std::uint8_t(stored.flags);
-        }
+        at += writeKeySettings(packet_ + at, version, toStored(settings_));
     }
     RangeEncoder coder(packet_ + at, sizeof packet_ - at - kCrcBytes);
     if (bare) {
@@ -1239,16 +1256,9 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
                           "a version %u packet in a file of version %d (whose packets are version %d)",
                           unsigned(data[2]), file_version_, packetVersionOfFile(file_version_));
         StoredSettings stored;
-        std::size_t settings_bytes = kSettingsBytes;
-        if (data[2] >= kFirstShortSettingsVersion) {
-            if (!readShortSettings(data + 3, body - 3, &stored, &settings_bytes))
-                return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes ends inside its settings",
-                              size);
-        } else {
-            const bool has_flags = data[2] >= kFirstFlagsVersion;
-            stored = readSettings(data + 3, has_flags ? data[3 + kSettingsBytes] : 0);
-            settings_bytes += has_flags ? 1 : 0;
-        }
+        std::size_t settings_bytes = 0;
+        if (!readKeySettings(data + 3, body - 3, data[2], &stored, &settings_bytes))
+            return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes ends inside its settings", size);
         if (Status s = adoptSettings(stored, result, why); s != Status::Ok)
             return s;
         version_ = data[2];

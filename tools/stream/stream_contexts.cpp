@@ -31,44 +31,24 @@ bool countFile(const char* model_path, const char* stream_path, std::vector<std:
     aamrt::host::HostedModel hosted;
     if (!aamrt::host::loadAamqFile("aam-stream-contexts", model_path, aamrt::host::HostedUse::Decode, hosted))
         return false;
-    // The reader checks the file whole (its messages name the file and the offset) ...
+    // The reader checks the file whole (its messages name the file and the offset), then
+    // decodes its frames again, counting their bits.
     auto reader = std::make_unique<aamrt::host::StreamFileReader>();
     if (!reader->open(stream_path, hosted.model)) {
         std::fprintf(stderr, "aam-stream-contexts: %s\n", reader->error());
         return false;
     }
-    // ... so that its packets can be decoded again here without a check of their own.
-    std::FILE* f = std::fopen(stream_path, "rb");
-    std::vector<std::uint8_t> bytes;
-    for (int ch; f && (ch = std::fgetc(f)) != EOF;)
-        bytes.push_back(std::uint8_t(ch));
-    if (f)
-        std::fclose(f);
-    auto decoder = std::make_unique<aamrt::StreamDecoder>();
-    aamrt::Diagnostic why;
-    if (decoder->open(hosted.model, &why) != aamrt::Status::Ok ||
-        decoder->readFileHeader(bytes.data(), bytes.size(), &why) != aamrt::Status::Ok) {
-        std::fprintf(stderr, "aam-stream-contexts: %s: %s\n", stream_path, why.message);
-        return false;
-    }
-    if (decoder->settings().packet_version != 4) {
+    if (reader->settings().packet_version != 4) {
         std::fprintf(stderr,
                      "aam-stream-contexts: %s holds version %d packets, not 4 (write it with aam-track --stream-version 4)\n",
-                     stream_path, decoder->settings().packet_version);
+                     stream_path, reader->settings().packet_version);
         return false;
     }
-    decoder->countBits(counts.data());
-    std::size_t at = aamrt::stream::kFileHeaderBytes;
-    while (at + 2 <= bytes.size()) {
-        const std::size_t size = std::size_t(bytes[at]) | std::size_t(bytes[at + 1]) << 8;
-        if (size == 0 || at + 2 + size > bytes.size())
-            break;  // the end record
-        aamrt::StreamPacketResult result;
-        decoder->decodePacket(bytes.data() + at + 2, size, &result);
-        at += 2 + size;
+    reader->countBits(counts.data());
+    aamrt::StreamFrame frame;
+    while (reader->next(&frame)) {
     }
-    std::fprintf(stderr, "aam-stream-contexts: %s: %llu frames\n", stream_path,
-                 (unsigned long long)decoder->framesDecoded());
+    std::fprintf(stderr, "aam-stream-contexts: %s: %d frames\n", stream_path, reader->frameCount());
     return true;
 }
 
