@@ -13,3 +13,8 @@ if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam-track)
                          PROPERTIES ENVIRONMENT AAM_TEST_UNDER_SANITIZERS=1)
   endif()
 endif()
+if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam-hand-marks)
+  add_test(NAME "aam-hand-marks: dlib and the built model against the man's hand marks"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/builder/hand_marks_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-hand-marks>
+                   ${AAM_DATA_DIR})
+endif()

@@ -35,6 +35,13 @@ if(AAM_BUILD_DESKTOP)
   # annotator's proposals against its marks (docs/annotate.md).
   add_executable(aam-marks-consistency marks_consistency.cpp mark_tally.cpp)
   target_link_libraries(aam-marks-consistency PRIVATE aam_model CLI11::CLI11)
+
+  # aam-hand-marks: a built model's fits and dlib's points against independent hand marks at
+  # the points both schemes share (docs/build.md, scripts/hand-marks-bench.sh).
+  if(TARGET aam_build)
+    add_executable(aam-hand-marks hand_marks.cpp)
+    target_link_libraries(aam-hand-marks PRIVATE aam_build CLI11::CLI11)
+  endif()
 endif()
 
 # aam-face-psnr: PSNR inside the tracked face and rate-distortion plots, for the avatar stream's
