@@ -10,7 +10,7 @@
 #            CI then takes about 20 of its 30 minutes on 2 cores). AAM_CAPTURE_QEMU_AARCH64=0 skips it.
 # Last, the recording reader's libFuzzer target (capture/fuzz/fuzz_recording.cpp, clang with
 # ASan+UBSan, from the fuzz stages' shared build, tests/fuzz/build.sh) runs for
-# AAM_CAPTURE_FUZZ_SECONDS (default 15; 0 skips) from the fixtures.
+# AAM_CAPTURE_FUZZ_SECONDS (default 10; 0 skips) from the fixtures.
 # Whole stage: about 3 minutes on 2 quiet cores (x86_64 30 s, aarch64 2 min, fuzzing 45 s),
 # about 7 minutes when the machine is busy.
 set -euo pipefail

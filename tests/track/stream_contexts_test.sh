@@ -4,7 +4,8 @@
 # by its 20-frame 2D model it prints the table's 393 entries, every one within [128, 1920] of
 # 2048, the bits the call codes measured (c's and the light's) and those it never codes (the
 # head's angles: a 2D model sends none) left at one half; --clamp narrows the range; a version 5
-# file (whose bits start where this program's table says, not at one half) is refused.
+# file (whose bits start where this program's table says, not at one half) is refused, as are a
+# model without its call and a --clamp out of range.
 # Usage: stream_contexts_test.sh AAM AAM_TRACK AAM_STREAM_CONTEXTS DATA_DIR
 set -euo pipefail
 aam=$1
@@ -45,5 +46,6 @@ done
   awk 'NF && ($1 < 512 || $1 > 1536) { bad = 1 } END { exit bad }' || fail "--clamp 512 leaves an entry outside [512, 1536]"
 expect_error "holds version 5 packets, not 4 (write it with aam-track --stream-version 4)" \
   "$contexts" "$tmp/f.aamq" "$tmp/v5.aams"
-expect_error "usage: aam-stream-contexts" "$contexts" "$tmp/f.aamq"
+expect_error "f.aamq has no call beside it (give MODEL.aamq CALL.aams pairs)" "$contexts" "$tmp/f.aamq"
+expect_error "--clamp: Value 2000 not in range 1 to 1024" "$contexts" --clamp 2000 "$tmp/f.aamq" "$tmp/v4.aams"
 echo "aam-stream-contexts: 393 entries from the clip's call; $measured_light of 6 light zero flags measured"

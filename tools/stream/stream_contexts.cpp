@@ -7,17 +7,18 @@
 // [kClamp, 2048 - kClamp] so that a bit against the odds costs at most log2(2048 / kClamp) bits. A tool for the format's maintainers:
 // the table is part of the format, a new one is a new version.
 //
-//   aam-stream-contexts MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...] > avatar_stream_start.inc
-//   --clamp N (first): keep within [N, 2048 - N] instead of [128, 1920]
+//   aam-stream-contexts [--clamp N] MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...] > avatar_stream_start.inc
+//   --clamp N: keep within [N, 2048 - N] instead of [128, 1920]
 #include "aamq_file.h"
 #include "aamrt/avatar_stream.h"
 #include "avatar_stream_io.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace {
@@ -57,23 +58,26 @@ bool countFile(const char* model_path, const char* stream_path, std::vector<std:
 int main(int argc, char** argv)
 {
     std::uint32_t clamp = kClamp;
-    if (argc > 2 && std::strcmp(argv[1], "--clamp") == 0) {
-        clamp = std::uint32_t(std::atoi(argv[2]));
-        if (clamp < 1 || clamp > kOne / 2)
-            return std::fprintf(stderr, "aam-stream-contexts: --clamp 1..1024, got %s\n", argv[2]), 2;
-        argc -= 2, argv += 2;
-    }
-    if (argc < 3 || argc % 2 != 1) {
-        std::fprintf(stderr, "usage: aam-stream-contexts [--clamp N] MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...]\n");
+    std::vector<std::string> files;
+    CLI::App app{"where the avatar stream's adaptive bits should start: packet version 5's table, from version 4 calls"};
+    app.add_option("--clamp", clamp, "keep each entry within [N, 2048 - N] (a bit against the odds costs at most log2(2048 / N) bits)")
+        ->check(CLI::Range(1u, kOne / 2))
+        ->capture_default_str();
+    app.add_option("files", files, "MODEL.aamq CALL.aams pairs: each call (aam-track --stream-version 4) with the model it was sent for")
+        ->required();
+    CLI11_PARSE(app, argc, argv);
+    if (files.size() % 2 != 0) {
+        std::fprintf(stderr, "aam-stream-contexts: %s has no call beside it (give MODEL.aamq CALL.aams pairs)\n",
+                     files.back().c_str());
         return 2;
     }
     std::vector<std::uint32_t> counts(2 * aamrt::stream::kStartEntries, 0);
-    for (int i = 1; i + 1 < argc; i += 2)
-        if (!countFile(argv[i], argv[i + 1], counts))
+    for (std::size_t i = 0; i < files.size(); i += 2)
+        if (!countFile(files[i].c_str(), files[i + 1].c_str(), counts))
             return 1;
     std::printf("// Written by aam-stream-contexts (tools/stream/stream_contexts.cpp) from:");
-    for (int i = 2; i < argc; i += 2)
-        std::printf(" %s", argv[i]);
+    for (std::size_t i = 1; i < files.size(); i += 2)
+        std::printf(" %s", files[i].c_str());
     std::printf("\n");
     for (int e = 0; e < aamrt::stream::kStartEntries; ++e) {
         const std::uint64_t zeros = counts[2 * std::size_t(e)], all = zeros + counts[2 * std::size_t(e) + 1];
