@@ -17,4 +17,9 @@ if(AAM_BUILD_DESKTOP AND TARGET aam AND TARGET aam-hand-marks)
   add_test(NAME "aam-hand-marks: dlib and the built model against the man's hand marks"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/builder/hand_marks_test.sh $<TARGET_FILE:aam> $<TARGET_FILE:aam-hand-marks>
                    ${AAM_DATA_DIR})
+  if(AAM_SANITIZE)
+    # 4 photos measured instead of 22 (hand_marks_test.sh says why); the Release suite runs it all.
+    set_tests_properties("aam-hand-marks: dlib and the built model against the man's hand marks"
+                         PROPERTIES ENVIRONMENT AAM_TEST_UNDER_SANITIZERS=1)
+  endif()
 endif()

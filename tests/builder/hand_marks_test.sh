@@ -5,6 +5,9 @@
 # fixed offset (so the error with the offset taken out is the smaller); the fits refined by the
 # point regressor trained on the build's marks miss less of what is left than dlib's own points;
 # bad point pairs are refused naming what is wrong.
+# Under the sanitizers (AAM_TEST_UNDER_SANITIZERS=1, set by tests/builder.cmake), where dlib runs
+# about 5 times slower, the model is built from the 18 training photos and measured on the 4
+# held-out ones: the same code, too few photos for the comparison of the figures.
 # Usage: hand_marks_test.sh AAM AAM_HAND_MARKS DATA_DIR
 set -euo pipefail
 aam=$1
@@ -17,6 +20,17 @@ source "$(dirname "${BASH_SOURCE[0]}")/../cli_helpers.sh"
 export OMP_NUM_THREADS=1
 
 mkdir "$tmp/photos"
+if [ "${AAM_TEST_UNDER_SANITIZERS:-0}" = 1 ]; then
+  "$aam" build "$data/cootes/train" -o "$tmp/built.aam" --marks-out "$tmp/marks" -q >/dev/null
+  ln -s "$data"/cootes/test/* "$tmp/photos"/
+  "$hand_marks" "$tmp/built.aam" "$tmp/photos" --refine "$tmp/marks" >"$tmp/table"
+  cat "$tmp/table"
+  grep -q "^4 photos of .*found a face in 4; the model's fits: " "$tmp/table" || fail "not every photo measured"
+  grep -q "^fits, refined  *4 " "$tmp/table" || fail "no refined fits measured"
+  expect_error "--pairs: '68:1' is not GENERIC:HAND" "$hand_marks" "$tmp/built.aam" "$tmp/photos" --pairs 68:1
+  echo "hand marks test passed (under the sanitizers: 4 photos)"
+  exit 0
+fi
 ln -s "$data"/cootes/train/* "$data"/cootes/test/* "$tmp/photos"/
 "$aam" build "$tmp/photos" -o "$tmp/built.aam" --marks-out "$tmp/marks" -q >/dev/null
 "$hand_marks" "$tmp/built.aam" "$tmp/photos" --refine "$tmp/marks" >"$tmp/table" 2>"$tmp/err"
