@@ -26,4 +26,4 @@ export OMP_NUM_THREADS=1
 rm -rf "$out/marks"
 "$tools/aam" build "$photos" -o "$out/built.aam" --marks-out "$out/marks" -q "${build_opts[@]}" >"$out/build.txt"
 echo "aam build $photos: $(grep '^chose' "$out/build.txt" | cut -d';' -f1); $(grep '^trained on' "$out/build.txt")"
-"$tools/aam-hand-marks" "$out/built.aam" "$photos" --refine "$out/marks" 2>/dev/null
+"$tools/aam-hand-marks" "$out/built.aam" "$photos" --refine "$out/marks"

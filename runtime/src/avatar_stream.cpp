@@ -166,9 +166,7 @@ struct StoredStreamSettings {
 
 namespace {
 
-using StoredSettings = StoredStreamSettings;
-
-StoredSettings toStored(const StreamSettings& s)
+StoredStreamSettings toStored(const StreamSettings& s)
 {
     auto units = [](float value, double unit) { return std::uint32_t(std::lround(double(value) / unit)); };
     return {s.model_id,
@@ -186,7 +184,7 @@ StoredSettings toStored(const StreamSettings& s)
             s.expression_apart ? kFlagExpressionApart : 0};
 }
 
-StreamSettings fromStored(const StoredSettings& t)
+StreamSettings fromStored(const StoredStreamSettings& t)
 {
     StreamSettings s;
     s.model_id = t.model_id;
@@ -206,7 +204,7 @@ StreamSettings fromStored(const StoredSettings& t)
 }
 
 // Null when the stored settings are valid, else the name of the first bad field and its range.
-const char* checkStored(const StoredSettings& t)
+const char* checkStored(const StoredStreamSettings& t)
 {
     if (t.modes < 1 || t.modes > std::uint32_t(kMaxModes))
         return "mode count (1..128)";
@@ -233,7 +231,7 @@ const char* checkStored(const StoredSettings& t)
     return nullptr;
 }
 
-void writeSettings(std::uint8_t* p, const StoredSettings& t)
+void writeSettings(std::uint8_t* p, const StoredStreamSettings& t)
 {
     putU32(p, t.model_id);
     p[4] = std::uint8_t(t.modes);
@@ -250,31 +248,34 @@ void writeSettings(std::uint8_t* p, const StoredSettings& t)
 }
 
 // The settings block and the flags stored apart from it (0 before version 4).
-StoredSettings readSettings(const std::uint8_t* p, std::uint32_t flags)
+StoredStreamSettings readSettings(const std::uint8_t* p, std::uint32_t flags)
 {
     return {getU32(p),      p[4],           getU16(p + 5),  getU16(p + 7),  getU16(p + 9), getU16(p + 11),
             getU16(p + 13), getU16(p + 15), getU16(p + 17), getU16(p + 19), p[21],          p[22], flags};
 }
 
-bool sameStored(const StoredSettings& a, const StoredSettings& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameStored(const StoredStreamSettings& a, const StoredStreamSettings& b)
+{
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 // The short settings' optional fields, in order: bit i of the presence byte says field i
 // follows; a field left out has its usual value (aam-track's defaults).
 struct OptionalField {
-    std::uint32_t StoredSettings::*field;
+    std::uint32_t StoredStreamSettings::*field;
     int bytes;
     std::uint32_t usual;
 };
 constexpr OptionalField kOptionalFields[8] = {
-    {&StoredSettings::centi_fps, 2, 2500},       {&StoredSettings::translation_milli, 2, 200},
-    {&StoredSettings::rotation_e5, 2, 200},      {&StoredSettings::log_scale_e5, 2, 200},
-    {&StoredSettings::key_interval, 2, 50},      {&StoredSettings::frames_per_packet, 1, 1},
-    {&StoredSettings::step_exponent_centi, 1, 0}, {&StoredSettings::flags, 1, 0},
+    {&StoredStreamSettings::centi_fps, 2, 2500},       {&StoredStreamSettings::translation_milli, 2, 200},
+    {&StoredStreamSettings::rotation_e5, 2, 200},      {&StoredStreamSettings::log_scale_e5, 2, 200},
+    {&StoredStreamSettings::key_interval, 2, 50},      {&StoredStreamSettings::frames_per_packet, 1, 1},
+    {&StoredStreamSettings::step_exponent_centi, 1, 0}, {&StoredStreamSettings::flags, 1, 0},
 };
 
 // Version 5's settings: model id, modes, width, height, q, the presence byte, then the fields it
 // names. Returns the bytes written (at most kShortSettingsFixedBytes + 13).
-std::size_t writeShortSettings(std::uint8_t* p, const StoredSettings& t)
+std::size_t writeShortSettings(std::uint8_t* p, const StoredStreamSettings& t)
 {
     putU32(p, t.model_id);
     p[4] = std::uint8_t(t.modes);
@@ -299,11 +300,11 @@ std::size_t writeShortSettings(std::uint8_t* p, const StoredSettings& t)
 }
 
 // Reads version 5's settings from the `size` bytes at p; false when they end first.
-bool readShortSettings(const std::uint8_t* p, std::size_t size, StoredSettings* t, std::size_t* used)
+bool readShortSettings(const std::uint8_t* p, std::size_t size, StoredStreamSettings* t, std::size_t* used)
 {
     if (size < kShortSettingsFixedBytes)
         return false;
-    *t = StoredSettings{getU32(p), p[4], 0, getU16(p + 5), getU16(p + 7), getU16(p + 9), 0, 0, 0, 0, 0, 0, 0};
+    *t = StoredStreamSettings{getU32(p), p[4], 0, getU16(p + 5), getU16(p + 7), getU16(p + 9), 0, 0, 0, 0, 0, 0, 0};
     const std::uint8_t present = p[11];
     std::size_t at = kShortSettingsFixedBytes;
     for (int i = 0; i < 8; ++i) {
@@ -323,7 +324,7 @@ bool readShortSettings(const std::uint8_t* p, std::size_t size, StoredSettings* 
 
 // A key packet's settings after its version byte, as `version` stores them: from version 5
 // short, before it the block and, from version 4, the flags byte. Returns the bytes written.
-std::size_t writeKeySettings(std::uint8_t* p, int version, const StoredSettings& t)
+std::size_t writeKeySettings(std::uint8_t* p, int version, const StoredStreamSettings& t)
 {
     if (version >= kFirstShortSettingsVersion)
         return writeShortSettings(p, t);
@@ -335,7 +336,7 @@ std::size_t writeKeySettings(std::uint8_t* p, int version, const StoredSettings&
 }
 
 // Reads them from the `size` bytes at p; false when they end first.
-bool readKeySettings(const std::uint8_t* p, std::size_t size, int version, StoredSettings* t, std::size_t* used)
+bool readKeySettings(const std::uint8_t* p, std::size_t size, int version, StoredStreamSettings* t, std::size_t* used)
 {
     if (version >= kFirstShortSettingsVersion)
         return readShortSettings(p, size, t, used);
@@ -728,7 +729,7 @@ Status StreamEncoder::open(const StreamSettings& settings, const float* mode_sd,
     open_ = false;
     if (!mode_sd)
         return report(why, Status::BadParams, "avatar stream: no mode standard deviations");
-    const StoredSettings stored = toStored(settings);
+    const StoredStreamSettings stored = toStored(settings);
     if (settings.mode_count < 1 || settings.mode_count > kMaxModes)
         return report(why, Status::BadOption, "avatar stream: mode count %d out of range (1..128)", settings.mode_count);
     if (!(settings.frame_rate > 0 && settings.q > 0 && settings.translation_step > 0 && settings.rotation_step > 0 &&
@@ -984,7 +985,7 @@ void StreamEncoder::fileHeader(std::uint8_t out[kFileHeaderBytes]) const
     std::memset(out, 0, kFileHeaderBytes);
     std::memcpy(out, kFileMagic, 8);
     putU32(out + 8, std::uint32_t(fileVersionOfPackets(settings_.packet_version)));  // the newest file of these packets
-    const StoredSettings stored = toStored(settings_);
+    const StoredStreamSettings stored = toStored(settings_);
     writeSettings(out + 12, stored);
     out[35] = std::uint8_t(stored.flags);  // the flags from version 5 (0 in older files: reserved)
     putU32(out + 36, crc32(out, 36));
@@ -1064,7 +1065,7 @@ Status StreamDecoder::refuse(StreamRefusal reason, StreamPacketResult* result, D
     return Status::BadContent;
 }
 
-Status StreamDecoder::adoptSettings(const StoredSettings& stored, StreamPacketResult* result, Diagnostic* why)
+Status StreamDecoder::adoptSettings(const StoredStreamSettings& stored, StreamPacketResult* result, Diagnostic* why)
 {
     if (stored.model_id != model_id_ || stored.modes != std::uint32_t(mode_count_))
         return refuse(StreamRefusal::ForeignModel, result, why,
@@ -1255,7 +1256,7 @@ Status StreamDecoder::decodePacket(const std::uint8_t* data, std::size_t size, S
             return refuse(StreamRefusal::HeaderChanged, result, why,
                           "a version %u packet in a file of version %d (whose packets are version %d)",
                           unsigned(data[2]), file_version_, packetVersionOfFile(file_version_));
-        StoredSettings stored;
+        StoredStreamSettings stored;
         std::size_t settings_bytes = 0;
         if (!readKeySettings(data + 3, body - 3, data[2], &stored, &settings_bytes))
             return refuse(StreamRefusal::TooShort, result, why, "key packet of %zu bytes ends inside its settings", size);

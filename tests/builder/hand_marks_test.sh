@@ -21,21 +21,23 @@ export OMP_NUM_THREADS=1
 
 mkdir "$tmp/photos"
 if [ "${AAM_TEST_UNDER_SANITIZERS:-0}" = 1 ]; then
-  "$aam" build "$data/cootes/train" -o "$tmp/built.aam" --marks-out "$tmp/marks" -q >/dev/null
+  built_from=$data/cootes/train photos=4
   ln -s "$data"/cootes/test/* "$tmp/photos"/
-  "$hand_marks" "$tmp/built.aam" "$tmp/photos" --refine "$tmp/marks" >"$tmp/table"
-  cat "$tmp/table"
-  grep -q "^4 photos of .*found a face in 4; the model's fits: " "$tmp/table" || fail "not every photo measured"
+else
+  built_from=$tmp/photos photos=22
+  ln -s "$data"/cootes/train/* "$data"/cootes/test/* "$tmp/photos"/
+fi
+"$aam" build "$built_from" -o "$tmp/built.aam" --marks-out "$tmp/marks" -q >/dev/null
+"$hand_marks" "$tmp/built.aam" "$tmp/photos" --refine "$tmp/marks" >"$tmp/table" 2>"$tmp/err"
+cat "$tmp/table"
+grep -q "^$photos photos of .*found a face in $photos; the model's fits: " "$tmp/table" || fail "not every photo measured"
+if [ "$photos" = 4 ]; then
   grep -q "^fits, refined  *4 " "$tmp/table" || fail "no refined fits measured"
   expect_error "--pairs: '68:1' is not GENERIC:HAND" "$hand_marks" "$tmp/built.aam" "$tmp/photos" --pairs 68:1
   echo "hand marks test passed (under the sanitizers: 4 photos)"
   exit 0
 fi
-ln -s "$data"/cootes/train/* "$data"/cootes/test/* "$tmp/photos"/
-"$aam" build "$tmp/photos" -o "$tmp/built.aam" --marks-out "$tmp/marks" -q >/dev/null
-"$hand_marks" "$tmp/built.aam" "$tmp/photos" --refine "$tmp/marks" >"$tmp/table" 2>"$tmp/err"
-cat "$tmp/table"
-grep -q "^22 photos of .*found a face in 22; the model's fits: 0 lost" "$tmp/table" || fail "not every photo measured"
+grep -q "the model's fits: 0 lost" "$tmp/table" || fail "a fit was lost"
 # row LABEL: "n all de-meaned" of that row of the table.
 row() { sed -n -E "s/^$1 +([0-9]+) .* ([0-9.]+) px +([0-9.]+) px\$/\1 \2 \3/p" "$tmp/table"; }
 read -r n_dlib all_dlib demeaned_dlib <<<"$(row landmarker)"

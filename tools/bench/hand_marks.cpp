@@ -8,8 +8,9 @@
 // photos); MODEL is an iBUG 68-point model, e.g. `aam build FOLDER`'s. For each photo: the
 // landmarker's points on the surest face it detects, and the model's fit from the automatic
 // start (as `aam fit` does). Both are compared with the hand marks at each pair (iBUG point :
-// hand-mark point, 0-based), over the photos where the landmarker found a face. A scheme's convention (where it puts an eye corner) shows as a
-// mean offset of a point over the photos, the same for every photo; the error with that offset
+// hand-mark point, 0-based), over the photos where the landmarker found a face. A scheme's
+// convention (where it puts an eye corner) shows as a mean offset of a point over the photos,
+// the same for every photo; the error with that offset
 // taken out is what is left of each photo's own miss, so both are printed. With --refine, the
 // fits are also measured after the point regressor trained on MARKS_DIR (as `aam fit --refine`;
 // e.g. the marks `aam build --marks-out` wrote).
@@ -20,14 +21,13 @@
 #include "fit_setup.h"
 #include "generic_landmarker.h"
 #include "ibug68.h"
+#include "point_regressor.h"
 
 #include <CLI/CLI.hpp>
 
-#include "point_regressor.h"
-
 #include <cmath>
-#include <optional>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -147,7 +147,8 @@ int run(const Args& a)
                 aam::failAt(photo.landmark_path, 0, "has " + std::to_string(aam::pointCount(photo.points)) +
                                                         " points; --pairs names point " + std::to_string(p.hand));
         const cv::Mat image = aam::loadImage(photo.image_path, model.channels);
-        const std::vector<aam::build::GenericFace> faces = landmarker->findFaces(aam::greyOf(image));
+        const cv::Mat grey = aam::greyOf(image);  // what the landmarker and the regressor read
+        const std::vector<aam::build::GenericFace> faces = landmarker->findFaces(grey);
         const aam::fit::ImagePyramid pyramid = aam::fit::buildPyramid(fitting.fm, image, photo.image_path);
         const aam::fit::FitResult fit = aam::fit::fitAutomatic(fitting.fm, pyramid, fitting.options);
         if (fit.points.size() == 0)
@@ -161,7 +162,7 @@ int run(const Args& a)
         generic.add(faces.front().points, photo.points, pairs);
         fits.add(fit.points, photo.points, pairs);
         if (refiner)
-            refined.add(aam::fit::applyPointRegressor(*refiner, aam::greyOf(image), fit.points), photo.points, pairs);
+            refined.add(aam::fit::applyPointRegressor(*refiner, grey, fit.points), photo.points, pairs);
     }
     if (generic.photos() == 0)
         aam::fail(a.folder + ": the landmarker found no face in any photo");

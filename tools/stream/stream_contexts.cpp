@@ -4,8 +4,8 @@
 // 5's, but they start at one half, so that they decode whatever table this program was built
 // with), counts each adaptive bit by the starting entry it shares, and prints the entries as the
 // table's C++ rows: the probability of a 0 in 2048ths, (zeros + 1) / (all + 2), kept within
-// [kClamp, 2048 - kClamp] so that a bit against the odds costs at most log2(2048 / kClamp) bits. A tool for the format's maintainers:
-// the table is part of the format, a new one is a new version.
+// [kClamp, 2048 - kClamp] so that a bit against the odds costs at most log2(2048 / kClamp) bits.
+// A tool for the format's maintainers: the table is part of the format, a new one is a new version.
 //
 //   aam-stream-contexts [--clamp N] MODEL.aamq CALL.aams [MODEL.aamq CALL.aams ...] > avatar_stream_start.inc
 //   --clamp N: keep within [N, 2048 - N] instead of [128, 1920]
